@@ -1,0 +1,34 @@
+#pragma once
+// Options every subcommand shares, and the helpers that apply them.
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+#include <vector>
+
+namespace egom2p::app {
+
+struct GlobalOptions {
+  std::vector<std::string> plugins;  // --plugin FILE (repeatable)
+  bool debug = false;                // --debug: backtraces, debug logs
+  int verbosity = 0;                 // -v / -q
+};
+
+/// Adds --plugin, --debug, -v, -q to the main app.
+void add_global_options(CLI::App& app, GlobalOptions& options);
+
+/// Applies verbosity and loads the plugins from --plugin and EGOM2P_PLUGINS.
+void apply_global_options(const GlobalOptions& options);
+
+/// `--config FILE` and repeatable `--set key=value` of a command.
+struct ConfigOptions {
+  std::string file;
+  std::vector<std::string> overrides;
+};
+void add_config_options(CLI::App& cmd, ConfigOptions& options, bool file_required);
+
+void add_cmd_modalities(CLI::App& app, GlobalOptions& global);
+void add_cmd_config(CLI::App& app, GlobalOptions& global);
+void add_cmd_bench(CLI::App& app, GlobalOptions& global);
+
+}  // namespace egom2p::app

@@ -1,0 +1,20 @@
+egom2p_add_library(NAME framework
+  SRCS
+    atomic_write.cpp
+    config.cpp
+    config_node.cpp
+    config_reader.cpp
+    config_visitor.cpp
+    config_writer.cpp
+    error.cpp
+    interfaces.cpp
+    log.cpp
+    modality.cpp
+    plugin_loader.cpp
+    progress_bar.cpp
+    registry.cpp
+    runtime.cpp
+    size_literal.cpp
+    text_util.cpp
+  LINK torch fmt::fmt Eigen3::Eigen
+  PRIVATE_LINK yaml-cpp ${CMAKE_DL_LIBS})

@@ -1,0 +1,67 @@
+#pragma once
+// The DatasetAdapter interface (DESIGN 3, 4.2): reads one recording folder of a dataset layout
+// (generic, tum_rgbd, aria_mps, ...) into time-stamped streams in declared conventions, which
+// curation then standardizes into clips. Adapters register by name like modalities.
+
+#include "framework/registry.h"
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace egom2p {
+
+/// Pinhole intrinsics in pixels of an image of width x height.
+struct PinholeIntrinsics {
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  int64_t width = 0, height = 0;
+};
+
+/// Frames on disk (a video file, or one image file per frame) with their times in seconds.
+struct FrameStream {
+  std::string video_path;                // a container file, or empty when `frame_paths` is used
+  std::vector<std::string> frame_paths;  // one image per frame
+  std::vector<double> t;                 // seconds, increasing; may be empty for a video file
+  double depth_scale = 0;                // depth images only: stored value / depth_scale = metres
+};
+
+/// Camera poses already converted to OpenCV axes (x right, y down, z forward), metres.
+struct PoseStream {
+  std::vector<double> t;
+  std::vector<Eigen::Matrix4d> world_from_cam;
+};
+
+/// Eye gaze as 2D image points normalized to [0, 1] (x right, y down), with validity.
+struct GazeStream {
+  std::vector<double> t;
+  std::vector<Eigen::Vector2d> point;
+  std::vector<bool> valid;
+};
+
+/// Everything one recording offers; absent streams are empty optionals.
+struct Recording {
+  std::string id;
+  std::optional<FrameStream> rgb;
+  std::optional<FrameStream> depth;
+  std::optional<PoseStream> cam;
+  std::optional<GazeStream> gaze;
+  std::optional<PinholeIntrinsics> intrinsics;
+};
+
+class DatasetAdapter {
+ public:
+  static constexpr const char* kRegistryName = "dataset adapter";
+  virtual ~DatasetAdapter() = default;
+
+  /// Recording folders under a dataset root, sorted.
+  virtual std::vector<std::string> list_recordings(const std::string& root) const = 0;
+  /// Reads one recording; bad or inconsistent files are DataErrors naming file and line.
+  virtual Recording read(const std::string& recording_dir) const = 0;
+};
+
+using DatasetAdapterRegistry = Registry<DatasetAdapter>;
+extern template class Registry<DatasetAdapter>;
+
+}  // namespace egom2p

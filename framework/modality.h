@@ -1,0 +1,99 @@
+#pragma once
+// The Modality plugin interface (DESIGN 3) and the plain descriptions it gives of its signal
+// and token layout. Clip I/O, tokenizers and metrics join this interface in later issues; each
+// is a virtual method here, so nothing outside a plugin branches on which modality it is.
+
+#include "framework/config_visitor.h"
+#include "framework/registry.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace at {
+class Tensor;
+}
+
+namespace egom2p {
+
+/// Size presets (DESIGN 1.1): tiny runs on 2 CPU cores, base is the paper's.
+enum class Profile { kTiny, kBase };
+Profile parse_profile(const std::string& name);  // "tiny" | "base"; UsageError otherwise
+std::string to_string(Profile profile);
+inline const std::vector<std::string>& profile_names() {
+  static const std::vector<std::string> names{"tiny", "base"};
+  return names;
+}
+
+enum class ModalityKind { kVideo, kSequence };
+std::string to_string(ModalityKind kind);
+
+/// The standardized signal of one clip (DESIGN 4.1): frames x channels [x height x width].
+struct SignalShape {
+  int64_t num_frames = 0;
+  double fps = 0;
+  int64_t channels = 0;
+  int64_t height = 0;  // video only; 0 for sequences
+  int64_t width = 0;
+};
+
+/// Timing and size of a video modality's clip; keys `frames`, `fps`, `height`, `width`.
+struct VideoFormat {
+  int64_t num_frames = 16;  // frames per 2 s clip
+  double fps = 8;
+  int64_t height = 256;  // pixels after resize + centre crop
+  int64_t width = 256;
+  void visit(ConfigVisitor& v);
+};
+
+/// Timing of a stream modality's clip; keys `frames`, `fps`.
+struct StreamFormat {
+  int64_t num_frames = 60;  // samples per 2 s clip
+  double fps = 30;
+  void visit(ConfigVisitor& v);
+};
+
+/// The discrete tokens of one clip: a grid of token positions, each one of codebook_size codes.
+struct TokenLayout {
+  std::vector<int64_t> grid;  // {t, h, w} for video, {n} for sequences
+  int64_t codebook_size = 0;
+  int64_t num_tokens() const;
+  std::string grid_string() const;  // "5x32x32"
+};
+
+/// A modality plugin. One instance per run; its config is the `modalities.<name>` section,
+/// with defaults set by the profile.
+class Modality {
+ public:
+  static constexpr const char* kRegistryName = "modality";
+  virtual ~Modality() = default;
+
+  /// Short [a-z0-9_] name, as registered ("rgb").
+  virtual std::string name() const = 0;
+  virtual ModalityKind kind() const = 0;
+  /// Resets the config to the profile's defaults (before the config file is read).
+  virtual void set_profile(Profile profile) = 0;
+  /// Declares the config keys of `modalities.<name>`.
+  virtual void visit_config(ConfigVisitor& v) = 0;
+  /// The standardized clip signal under the current config.
+  virtual SignalShape signal() const = 0;
+  /// The token grid and codebook size under the current config.
+  virtual TokenLayout layout() const = 0;
+  /// Fixed sin-cos positional embedding of the token grid: [num_tokens, dim] float.
+  virtual at::Tensor posemb(int64_t dim) const = 0;
+
+  /// Lets a Modality be a config section (ConfigVisitor::section calls s.visit(v)).
+  void visit(ConfigVisitor& v) { visit_config(v); }
+};
+
+using ModalityRegistry = Registry<Modality>;
+extern template class Registry<Modality>;
+
+}  // namespace egom2p
+
+/// Registers a Modality subclass; the last line of a plugin's .cpp.
+#define EGOM2P_REGISTER_MODALITY(Class, name, help)                              \
+  static const ::egom2p::Registrar<::egom2p::Modality> EGOM2P_REGISTRY_CONCAT(    \
+      egom2p_modality_registrar_, __LINE__)(name, help, [] {                     \
+    return std::unique_ptr<::egom2p::Modality>(std::make_unique<Class>());       \
+  })

@@ -1,0 +1,75 @@
+#include "framework/runtime.h"
+
+#include "framework/config.h"
+#include "framework/error.h"
+#include "framework/log.h"
+
+#include <ATen/Context.h>
+#include <ATen/Parallel.h>
+#include <link.h>
+#include <malloc.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <filesystem>
+#include <cstring>
+#include <thread>
+
+namespace egom2p {
+namespace {
+
+bool g_allocator_tuned = false;
+
+int collect_blas(dl_phdr_info* info, size_t, void* data) {
+  auto* out = static_cast<std::string*>(data);
+  const char* name = info->dlpi_name;
+  if (name && (std::strstr(name, "libblas") || std::strstr(name, "openblas")) && out->empty())
+    *out = std::filesystem::weakly_canonical(name).string();
+  return 0;
+}
+
+}  // namespace
+
+void tune_allocator() {
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_TOP_PAD, 64 << 20);
+  g_allocator_tuned = true;
+}
+
+void reexec_with_omp_wait_policy(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
+  const char* no = std::getenv("EGOM2P_NO_REEXEC");
+  if (no && std::strcmp(no, "0") != 0) return;
+  setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+  execv("/proc/self/exe", argv);
+  // exec failed (no /proc?): carry on with libgomp's default policy.
+  log::warn("runtime: could not re-exec with OMP_WAIT_POLICY=PASSIVE: {}", std::strerror(errno));
+}
+
+RunContext init_runtime(const RuntimeConfig& runtime, int64_t seed, const std::string& out) {
+  RunContext ctx;
+  ctx.seed = seed;
+  ctx.out = out;
+  ctx.num_threads = runtime.threads > 0
+                        ? runtime.threads
+                        : std::max<int64_t>(1, std::thread::hardware_concurrency());
+  at::set_num_threads(static_cast<int>(ctx.num_threads));
+  ctx.device = c10::Device(runtime.device);
+  if (ctx.device.is_cuda() && !at::hasCUDA())
+    throw UsageError(fmt::format("runtime.device is '{}' but this LibTorch build has no CUDA",
+                                 runtime.device));
+  return ctx;
+}
+
+std::string describe_runtime() {
+  std::string blas;
+  dl_iterate_phdr(collect_blas, &blas);
+  const char* wait = std::getenv("OMP_WAIT_POLICY");
+  return fmt::format("threads {}, BLAS {}, OMP_WAIT_POLICY {}, malloc {}", at::get_num_threads(),
+                     blas.empty() ? "?" : blas, wait ? wait : "unset",
+                     g_allocator_tuned ? "tuned" : "default");
+}
+
+}  // namespace egom2p

@@ -1,0 +1,21 @@
+#pragma once
+// Small string helpers used by error messages: did-you-mean suggestions and joins.
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace egom2p {
+
+/// Levenshtein distance (insert, delete, substitute; adjacent swap counts 1).
+int edit_distance(std::string_view a, std::string_view b);
+
+/// The closest candidate within a distance that scales with the word, or "" when none is close.
+std::string closest_match(std::string_view word, const std::vector<std::string>& candidates);
+
+/// "; did you mean 'x'?" or "" (ready to append to a message).
+std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates);
+
+std::string join(const std::vector<std::string>& items, std::string_view separator);
+
+}  // namespace egom2p

@@ -1,0 +1,35 @@
+#pragma once
+// The Tokenizer interface (DESIGN 3): a torch module that maps a modality's standardized signal
+// to discrete tokens and back. Implementations live in models/ (VQ-VAE, video FSQ tokenizer)
+// and are built by their modality's plugin.
+
+#include <torch/nn/module.h>
+
+#include <string>
+#include <vector>
+
+namespace egom2p {
+
+/// What a tokenizer's own training step returns; `total` is what the optimizer minimizes.
+struct TokenizerLoss {
+  at::Tensor total;           // scalar
+  at::Tensor reconstruction;  // scalar, detached
+  at::Tensor commitment;      // scalar, detached; undefined for quantizers without one (FSQ)
+};
+
+class Tokenizer : public torch::nn::Module {
+ public:
+  ~Tokenizer() override = default;
+
+  /// x: [B, ...signal] standardized signal; mask: validity, same leading shape (or undefined).
+  /// Returns [B, num_tokens] int64 codes in [0, codebook_size()).
+  virtual at::Tensor encode(const at::Tensor& x, const at::Tensor& mask) = 0;
+  /// tokens: [B, num_tokens] int64 -> [B, ...signal].
+  virtual at::Tensor decode(const at::Tensor& tokens) = 0;
+  virtual int64_t codebook_size() const = 0;
+  virtual std::vector<int64_t> grid() const = 0;
+  /// The loss of one training batch (reconstruction + quantizer terms).
+  virtual TokenizerLoss loss(const at::Tensor& x, const at::Tensor& mask) = 0;
+};
+
+}  // namespace egom2p

@@ -1,0 +1,17 @@
+#include "framework/modality.h"
+#include "models/modality_bases.h"
+
+namespace egom2p::gaze {
+namespace {
+
+// The gaze modality: gaze points x, y in [0, 1] with validity (DESIGN 4.1).
+class GazeModality final : public models::SequenceModalityBase {
+ public:
+  GazeModality() : SequenceModalityBase(/*channels=*/2) { set_profile(Profile::kTiny); }
+  std::string name() const override { return "gaze"; }
+};
+
+}  // namespace
+}  // namespace egom2p::gaze
+
+EGOM2P_REGISTER_MODALITY(egom2p::gaze::GazeModality, "gaze", "2D eye gaze, 60 x 2 at 30 FPS, normalized image coordinates");

@@ -1,0 +1,7 @@
+egom2p_add_library(NAME models
+  SRCS
+    modality_bases.cpp
+    sincos_posemb.cpp
+    tokenizer_configs.cpp
+  LINK egom2p_framework torch
+  TORCH_PCH)

@@ -1,0 +1,47 @@
+#pragma once
+// Reusable halves of modality plugins: the config, layout and positional embedding of a video
+// modality tokenized by the video tokenizer, and of a stream modality tokenized by the
+// Transformer VQ-VAE. A plugin derives, names itself and adds its clip I/O and metrics.
+
+#include "framework/modality.h"
+#include "models/tokenizer_configs.h"
+
+namespace egom2p::models {
+
+/// Video clip: frames x channels x H x W; profile tiny 64x64, base 256x256 (DESIGN 1.1).
+class VideoModalityBase : public Modality {
+ public:
+  explicit VideoModalityBase(int64_t channels) : channels_(channels) {}
+
+  ModalityKind kind() const override { return ModalityKind::kVideo; }
+  void set_profile(Profile profile) override;
+  void visit_config(ConfigVisitor& v) override;
+  SignalShape signal() const override;
+  TokenLayout layout() const override;
+  at::Tensor posemb(int64_t dim) const override;  // 3D sin-cos over the latent grid
+
+ protected:
+  int64_t channels_;
+  VideoFormat format_;
+  VideoTokenizerConfig tokenizer_;
+};
+
+/// Stream clip: 60 samples x channels at 30 FPS -> 30 tokens of 256 codes (DESIGN 5.1).
+class SequenceModalityBase : public Modality {
+ public:
+  explicit SequenceModalityBase(int64_t channels) : channels_(channels) {}
+
+  ModalityKind kind() const override { return ModalityKind::kSequence; }
+  void set_profile(Profile profile) override;
+  void visit_config(ConfigVisitor& v) override;
+  SignalShape signal() const override;
+  TokenLayout layout() const override;
+  at::Tensor posemb(int64_t dim) const override;  // 1D sin-cos over the tokens
+
+ protected:
+  int64_t channels_;
+  StreamFormat format_;
+  SequenceTokenizerConfig tokenizer_;
+};
+
+}  // namespace egom2p::models

@@ -1,0 +1,46 @@
+#pragma once
+// Config sections of the tokenizers, and the token grids they imply (DESIGN 1.1, 5).
+// The networks themselves arrive with the tokenizer issues; these structs fix the keys
+// and the layout arithmetic every later stage relies on.
+
+#include "framework/config_visitor.h"
+#include "framework/modality.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace egom2p::models {
+
+/// Discrete video tokenizer, Cosmos DV style (DESIGN 5.2): causal temporal compression,
+/// spatial compression, FSQ quantization.
+struct VideoTokenizerConfig {
+  int64_t temporal_compression = 4;                 // latent frames = 1 + ceil((T-1)/4)
+  int64_t spatial_compression = 8;                  // per side, after padding to 16
+  std::vector<int64_t> fsq_levels{8, 8, 8, 5, 5, 5};  // codebook = product (64000)
+
+  static VideoTokenizerConfig for_profile(Profile profile);
+  void visit(ConfigVisitor& v);
+  int64_t codebook_size() const;
+  /// {latent frames, h, w} for a clip of the given format.
+  std::vector<int64_t> grid(const VideoFormat& format) const;
+};
+
+/// Transformer VQ-VAE for short streams (DESIGN 5.1): Conv1d patching, cosine-sim codebook.
+struct SequenceTokenizerConfig {
+  int64_t patch_size = 2;       // Conv1d kernel = stride: 60 samples -> 30 tokens
+  int64_t codebook_size = 256;  // codes
+  int64_t code_dim = 32;        // code space after the 1x1 projection
+  int64_t dim = 768;            // transformer width
+  int64_t num_layers = 12;      // transformer blocks (encoder; the decoder mirrors it)
+  int64_t num_heads = 12;
+
+  static SequenceTokenizerConfig for_profile(Profile profile);
+  void visit(ConfigVisitor& v);
+  /// {tokens} for a stream of the given format.
+  std::vector<int64_t> grid(const StreamFormat& format) const;
+};
+
+/// Largest codebook the token database stores (uint16 on disk, DESIGN 6).
+inline constexpr int64_t kMaxCodebookSize = 65536;
+
+}  // namespace egom2p::models
