@@ -70,7 +70,10 @@ std::string read_text(const std::string& path, const SourceLocation& referenced_
 ConfigNode load_layered(const std::string& path, std::vector<std::string>& chain,
                         const SourceLocation& referenced_from) {
   const std::string text = read_text(path, referenced_from, referenced_from.file.empty() ? "" : "base");
-  const std::string canonical = fs::weakly_canonical(path).string();
+  std::error_code ec;  // pipes such as /dev/fd/63 have no canonical path
+  fs::path canonical_path = fs::weakly_canonical(path, ec);
+  if (ec) canonical_path = fs::absolute(path, ec);
+  const std::string canonical = canonical_path.string();
   for (const auto& c : chain) {
     if (c == canonical) {
       std::string cycle;

@@ -19,6 +19,7 @@ ProgressBar::ProgressBar(int64_t total, ProgressBarOptions options)
     : total_(std::max<int64_t>(total, 0)), options_(std::move(options)) {
   tty_ = options_.tty >= 0 ? options_.tty == 1 : isatty(fileno(options_.stream)) == 1;
   start_ = now();
+  last_draw_ = start_ - 1;  // a terminal draws at the first step; plain lines wait for 10 %
 }
 
 ProgressBar::~ProgressBar() {
@@ -51,7 +52,7 @@ void ProgressBar::advance(int64_t n, const std::string& postfix) {
   if (!postfix.empty()) postfix_ = postfix;
   const double t = now();
   if (tty_) {
-    if (last_draw_ < 0 || t - last_draw_ >= 0.1) draw(false);
+    if (t - last_draw_ >= 0.1) draw(false);
     return;
   }
   const int64_t decile = total_ > 0 ? std::min<int64_t>(10, done_ * 10 / total_) : -1;

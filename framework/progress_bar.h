@@ -43,8 +43,8 @@ class ProgressBar {
   bool tty_;
   bool finished_ = false;
   double start_;
-  double last_draw_ = -1;
-  int64_t last_decile_ = -1;
+  double last_draw_;
+  int64_t last_decile_ = 0;
   std::string postfix_;
 };
 

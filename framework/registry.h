@@ -42,7 +42,9 @@ class Registry {
       if (!is_valid_registry_name(name)) {
         problems_.push_back(fmt::format("{} name '{}' (from {}) must match [a-z0-9_]+",
                                         T::kRegistryName, name, origin));
-      } else if (const Entry* prior = find(name)) {
+        return;
+      }
+      if (const Entry* prior = find(name)) {
         problems_.push_back(fmt::format("{} '{}' registered twice: by {} and by {}",
                                         T::kRegistryName, name, prior->origin, origin));
         return;

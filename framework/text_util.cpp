@@ -22,7 +22,8 @@ int edit_distance(std::string_view a, std::string_view b) {
 }
 
 std::string closest_match(std::string_view word, const std::vector<std::string>& candidates) {
-  const int limit = std::max<int>(1, static_cast<int>(word.size()) / 3);
+  // One edit on a one-letter word matches any other letter: no suggestion below two letters.
+  const int limit = word.size() < 2 ? 0 : std::max<int>(1, static_cast<int>(word.size()) / 3);
   std::string best;
   int best_distance = limit + 1;
   for (const auto& c : candidates) {

@@ -1,0 +1,78 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+# Catch2's main is compiled once and shared by every test executable.
+add_library(egom2p_catch_main STATIC catch_main.cpp)
+target_link_libraries(egom2p_catch_main PUBLIC Catch2::Catch2)
+
+# Environment of every test: libgomp's policy set up front (no re-exec), real data location.
+set(EGOM2P_TEST_ENV "OMP_WAIT_POLICY=PASSIVE")
+
+# egom2p_add_test(NAME framework SRCS ... LINK ... [SLOW]): one Catch2 executable test_<NAME>.
+# Fast ones are discovered case by case; SLOW ones are one ctest entry labelled `slow`.
+function(egom2p_add_test)
+  cmake_parse_arguments(ARG "SLOW;TORCH_PCH" "NAME" "SRCS;LINK" ${ARGN})
+  set(target test_${ARG_NAME})
+  add_executable(${target} ${ARG_SRCS})
+  target_link_libraries(${target} PRIVATE egom2p_catch_main ${ARG_LINK})
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(${target} PRIVATE
+    EGOM2P_REALDATA_DIR="${EGOM2P_REALDATA_DIR}"
+    EGOM2P_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    EGOM2P_BINARY="$<TARGET_FILE:egom2p>")
+  if(ARG_SLOW)
+    add_test(NAME ${ARG_NAME} COMMAND ${target})
+    set_tests_properties(${ARG_NAME} PROPERTIES LABELS slow ENVIRONMENT "${EGOM2P_TEST_ENV}")
+  else()
+    catch_discover_tests(${target} TEST_PREFIX "${ARG_NAME}/"
+                         PROPERTIES LABELS unit ENVIRONMENT "${EGOM2P_TEST_ENV}")
+  endif()
+endfunction()
+
+egom2p_add_test(NAME framework
+  SRCS
+    framework/atomic_write_test.cpp
+    framework/config_test.cpp
+    framework/progress_bar_test.cpp
+    framework/registry_test.cpp
+    framework/runtime_test.cpp
+    framework/size_literal_test.cpp
+    framework/text_util_test.cpp
+  LINK egom2p_framework)
+
+egom2p_add_test(NAME models
+  SRCS models/sincos_posemb_test.cpp models/tokenizer_configs_test.cpp
+  LINK egom2p_models)
+
+egom2p_add_test(NAME data
+  SRCS data/text_table_test.cpp
+  LINK egom2p_data)
+
+egom2p_add_test(NAME modalities
+  SRCS modalities/builtin_modalities_test.cpp
+  LINK egom2p_framework egom2p_models)
+egom2p_link_builtin_modalities(test_modalities)
+
+egom2p_add_test(NAME cli
+  SRCS app/cli_test.cpp
+  LINK egom2p_framework)
+add_dependencies(test_cli egom2p)
+
+# Include directions (DESIGN 2): the real tree must pass, and a planted violation must fail,
+# so the checker itself is tested.
+add_test(NAME layout/check_includes
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/check_includes.cmake)
+add_test(NAME layout/check_includes_rejects_violation
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/fixtures/bad_includes
+          -P ${PROJECT_SOURCE_DIR}/cmake/check_includes.cmake)
+set_tests_properties(layout/check_includes layout/check_includes_rejects_violation
+                     PROPERTIES LABELS unit)
+set_tests_properties(layout/check_includes_rejects_violation PROPERTIES WILL_FAIL TRUE)
+
+# Out-of-tree plugin built against the installed package, loaded by the installed binary.
+# Budget: ~90 s on 2 cores (install + configure + one torch-including TU).
+add_test(NAME plugins/out_of_tree_imu
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plugins/run_plugin_test.sh
+          ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plugin_test ${CMAKE_CURRENT_SOURCE_DIR}/plugins/imu)
+set_tests_properties(plugins/out_of_tree_imu PROPERTIES LABELS slow TIMEOUT 600
+                     ENVIRONMENT "${EGOM2P_TEST_ENV}")

@@ -1,0 +1,104 @@
+// Runs the real `egom2p` binary: exit codes and messages as a user sees them.
+#include "tests/test_support.h"
+
+#include <fmt/format.h>
+
+using egom2p::test::run_command;
+
+namespace {
+
+const std::string kBroken = std::string(EGOM2P_SOURCE_DIR) + "/tests/configs/broken/";
+
+egom2p::test::CommandResult egom2p_cli(const std::string& args) {
+  return run_command(std::string(EGOM2P_BINARY) + " " + args);
+}
+
+}  // namespace
+
+TEST_CASE("CLI: --version, --help, and a missing subcommand", "[app][cli]") {
+  auto r = egom2p_cli("--version");
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Catch::StartsWith("egom2p 0.1.0 (LibTorch 1.13"));
+  r = egom2p_cli("--help");
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Catch::Contains("modalities") && Catch::Contains("config"));
+  r = egom2p_cli("");
+  CHECK(r.exit_code == 2);
+  r = egom2p_cli("frobnicate");
+  CHECK(r.exit_code == 2);
+}
+
+TEST_CASE("CLI: modalities lists the four built-ins with their layouts", "[app][cli]") {
+  auto r = egom2p_cli("modalities --profile base");
+  REQUIRE(r.exit_code == 0);
+  for (const char* line : {"rgb      video    16@8", "depth    video    16@8", "gaze     sequence 60@30",
+                           "cam      sequence 60@30"})
+    CHECK_THAT(r.output, Catch::Contains(line));
+  CHECK_THAT(r.output, Catch::Contains("5x32x32") && Catch::Contains("64000"));
+  r = egom2p_cli("modalities --profile tiny");
+  CHECK_THAT(r.output, Catch::Contains("5x8x8") && Catch::Contains("1000"));
+  r = egom2p_cli("modalities --profile huge");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("unknown profile 'huge'"));
+}
+
+TEST_CASE("CLI: config check prints the resolved config", "[app][cli]") {
+  const std::string good = std::string(EGOM2P_SOURCE_DIR) + "/tests/configs/good/layered.yaml";
+  auto r = egom2p_cli("config check " + good + " --set runtime.threads=1");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Catch::Contains("seed: 11"));          // the file over its base
+  CHECK_THAT(r.output, Catch::Contains("out: \"runs/layered\""));  // from the base
+  CHECK_THAT(r.output, Catch::Contains("threads: 1"));         // --set over both
+  CHECK_THAT(r.output, Catch::Contains("codebook_size: 512"));  // base's modality key
+  CHECK_THAT(r.output, Catch::Contains("height: 128"));
+}
+
+// Each broken config: the message names file:line:col and the key, and the exit code is 2.
+TEST_CASE("CLI: broken configs give file:line:col: key: message and exit 2", "[app][cli]") {
+  struct Case {
+    const char* args;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {"unknown_key.yaml", "unknown_key.yaml:2:1: bogus: unknown key"},
+      {"typo_key.yaml", "typo_key.yaml:3:3: runtime.thread: unknown key; did you mean 'threads'?"},
+      {"wrong_type.yaml", "wrong_type.yaml:1:7: seed: expected an integer (e.g. 8, 50M, 1.5B), got 'hello'"},
+      {"bad_size_literal.yaml",
+       "bad_size_literal.yaml:4:22: modalities.gaze.tokenizer.codebook_size: expected an integer"},
+      {"negative_count.yaml", "negative_count.yaml:2:12: runtime.threads: must be >= 0, got -2"},
+      {"missing_base_file.yaml", "missing_base_file.yaml:1:7: base: config file"},
+      {"cycle_a.yaml", "cycle_b.yaml:2:7: base: include cycle:"},
+      {"section_not_map.yaml", "section_not_map.yaml:1:10: runtime: expected a section"},
+      {"fsq_level_too_small.yaml",
+       "fsq_level_too_small.yaml:4:19: modalities.rgb.tokenizer.fsq_levels: must be >= 2, got 1 (item 1)"},
+      {"invalid_yaml.yaml", "invalid_yaml.yaml:2:1: <root>: invalid YAML"},
+      {"bad_profile.yaml", "bad_profile.yaml:1:10: profile: must be one of tiny, base, got 'tinny'; did you mean 'tiny'?"},
+      {"unknown_modality.yaml", "unknown_modality.yaml:2:3: modalities.gzae: unknown key; did you mean 'gaze'?"},
+      {"bad_device.yaml", "bad_device.yaml:2:11: runtime.device: 'gpu0' is not a device"},
+      {"../good/layered.yaml --set seed.x=3", "--set seed.x=3: seed: is '11' (set at "},
+      {"../good/layered.yaml --set modalities.rgb.hieght=3",
+       "--set modalities.rgb.hieght=3: modalities.rgb.hieght: unknown key; did you mean 'height'?"},
+      {"../good/layered.yaml --set seed", "--set seed: seed: expected key=value"},
+  };
+  for (const auto& c : cases) {
+    const auto r = egom2p_cli(fmt::format("config check {}{}", kBroken, c.args));
+    INFO(c.args << "\n" << r.output);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.output, Catch::Contains(std::string("egom2p: error: ") +
+                                         (c.expected[0] == '-' ? "" : kBroken) + c.expected));
+  }
+}
+
+TEST_CASE("CLI: a missing config file or plugin is named, exit 2", "[app][cli]") {
+  auto r = egom2p_cli("config check /nonexistent/run.yaml");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("/nonexistent/run.yaml") && Catch::Contains("does not exist"));
+  r = egom2p_cli("--plugin /nonexistent/libx.so modalities");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("plugin '/nonexistent/libx.so': no such file"));
+  // A file that is not a shared object: the loader's reason is passed on.
+  r = egom2p_cli("--plugin " + kBroken + "unknown_key.yaml modalities");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("cannot load"));
+}

@@ -1,0 +1,2 @@
+runtime:
+  device: gpu0

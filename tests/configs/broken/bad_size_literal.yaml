@@ -1,0 +1,4 @@
+modalities:
+  gaze:
+    tokenizer:
+      codebook_size: 12X

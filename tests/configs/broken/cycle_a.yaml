@@ -1,0 +1,2 @@
+base: cycle_b.yaml
+seed: 1

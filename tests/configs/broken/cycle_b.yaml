@@ -1,0 +1,2 @@
+# layered on cycle_a.yaml, which layers on this file
+base: cycle_a.yaml

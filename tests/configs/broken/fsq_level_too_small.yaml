@@ -1,0 +1,4 @@
+modalities:
+  rgb:
+    tokenizer:
+      fsq_levels: [8, 1, 5]

@@ -1,0 +1,2 @@
+base: does_not_exist.yaml
+seed: 3

@@ -1,0 +1,2 @@
+runtime:
+  threads: -2

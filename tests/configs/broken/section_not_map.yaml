@@ -1,0 +1,1 @@
+runtime: 5

@@ -1,0 +1,3 @@
+seed: 1
+runtime:
+  thread: 4

@@ -1,0 +1,3 @@
+modalities:
+  gzae:
+    frames: 30

@@ -1,0 +1,56 @@
+#include "framework/config_node.h"
+#include "framework/config_reader.h"
+#include "models/tokenizer_configs.h"
+
+#include <catch2/catch.hpp>
+
+using namespace egom2p;
+using namespace egom2p::models;
+
+TEST_CASE("VideoTokenizerConfig: latent grid of the DV 4x8x8 tokenizer", "[models][tokenizer_configs]") {
+  struct Case {
+    int64_t frames, height, width;
+    std::vector<int64_t> grid;
+  };
+  const Case cases[] = {
+      {16, 256, 256, {5, 32, 32}},  // the paper: 5120 tokens
+      {17, 256, 256, {5, 32, 32}},  // 1 + ceil(16/4)
+      {16, 64, 64, {5, 8, 8}},      // tiny: 320 tokens
+      {1, 64, 64, {1, 8, 8}},
+      {16, 120, 200, {5, 16, 26}},  // padded to 128 x 208
+  };
+  const VideoTokenizerConfig c = VideoTokenizerConfig::for_profile(Profile::kBase);
+  for (const auto& k : cases) {
+    VideoFormat f;
+    f.num_frames = k.frames;
+    f.height = k.height;
+    f.width = k.width;
+    CHECK(c.grid(f) == k.grid);
+  }
+  CHECK(c.codebook_size() == 64000);
+  CHECK(VideoTokenizerConfig::for_profile(Profile::kTiny).codebook_size() == 1000);
+}
+
+TEST_CASE("VideoTokenizerConfig: a codebook beyond uint16 tokens is rejected", "[models][tokenizer_configs]") {
+  VideoTokenizerConfig c;
+  const ConfigNode doc = parse_config_text("fsq_levels: [8, 8, 8, 8, 8, 8]\n", "v.yaml");
+  try {
+    ConfigReader::read(doc, c);
+    FAIL("no error");
+  } catch (const ConfigError& e) {
+    CHECK_THAT(e.what(), Catch::StartsWith("v.yaml:1:13: fsq_levels: codebook of 262144 codes"));
+  }
+}
+
+TEST_CASE("SequenceTokenizerConfig: 60 samples -> 30 tokens", "[models][tokenizer_configs]") {
+  SequenceTokenizerConfig c = SequenceTokenizerConfig::for_profile(Profile::kBase);
+  StreamFormat f;
+  CHECK(c.grid(f) == std::vector<int64_t>{30});
+  CHECK(c.dim == 768);
+  CHECK(c.num_layers == 12);
+  c.patch_size = 4;
+  CHECK(c.grid(f) == std::vector<int64_t>{15});
+  SequenceTokenizerConfig bad;
+  CHECK_THROWS_AS(ConfigReader::read(parse_config_text("dim: 100\nnum_heads: 12\n", "s.yaml"), bad),
+                  ConfigError);
+}
