@@ -21,7 +21,6 @@ void print_error(const std::string& what) { std::fprintf(stderr, "egom2p: error:
 }  // namespace
 
 int main(int argc, char** argv) {
-  egom2p::tune_allocator();  // before the first tensor (DESIGN 12)
   egom2p::reexec_with_omp_wait_policy(argv);
 
   CLI::App app{"egom2p: egocentric multimodal multitask masked pretraining (EgoM2P)", "egom2p"};
@@ -32,6 +31,7 @@ int main(int argc, char** argv) {
   egom2p::app::add_global_options(app, global);
   egom2p::app::add_cmd_modalities(app, global);
   egom2p::app::add_cmd_config(app, global);
+  egom2p::app::add_cmd_bench(app, global);
 
   try {
     app.parse(argc, argv);

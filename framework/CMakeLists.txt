@@ -14,6 +14,7 @@ egom2p_add_library(NAME framework
     progress_bar.cpp
     registry.cpp
     runtime.cpp
+    runtime_bench.cpp
     size_literal.cpp
     text_util.cpp
   LINK torch fmt::fmt Eigen3::Eigen

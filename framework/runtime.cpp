@@ -49,6 +49,7 @@ void reexec_with_omp_wait_policy(char** argv) {
 }
 
 RunContext init_runtime(const RuntimeConfig& runtime, int64_t seed, const std::string& out) {
+  if (runtime.tune_allocator) tune_allocator();  // before the run's first tensor
   RunContext ctx;
   ctx.seed = seed;
   ctx.out = out;

@@ -28,7 +28,8 @@ struct RunContext {
   std::string out;
 };
 
-/// Applies threads (0 = all cores) and checks the device is usable.
+/// Applies the allocator settings, threads (0 = all cores), and checks the device is usable.
+/// Commands call it after reading their config, before their first tensor.
 RunContext init_runtime(const RuntimeConfig& runtime, int64_t seed, const std::string& out);
 
 /// One line about the runtime for logs: threads, BLAS, OMP_WAIT_POLICY, allocator.

@@ -102,3 +102,16 @@ TEST_CASE("CLI: a missing config file or plugin is named, exit 2", "[app][cli]")
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Catch::Contains("cannot load"));
 }
+
+TEST_CASE("CLI: every shipped config under configs/ is valid", "[app][cli]") {
+  int checked = 0;
+  for (const auto& e :
+       std::filesystem::recursive_directory_iterator(std::string(EGOM2P_SOURCE_DIR) + "/configs")) {
+    if (e.path().extension() != ".yaml") continue;
+    const auto r = egom2p_cli("config check " + e.path().string());
+    INFO(e.path() << "\n" << r.output);
+    CHECK(r.exit_code == 0);
+    ++checked;
+  }
+  CHECK(checked >= 2);
+}
