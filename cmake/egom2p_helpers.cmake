@@ -17,7 +17,9 @@ function(egom2p_enable_ccache)
 endfunction()
 
 # An object library that owns the precompiled <torch/torch.h>; targets reuse it (REUSE_FROM),
-# so the ~20 s header parse happens once per build instead of once per target.
+# so the ~20 s header parse happens once per build instead of once per TU. Worth it for targets
+# whose TUs include <torch/torch.h> or torch::nn (models/); a TU that needs only ATen compiles
+# faster without it.
 function(egom2p_add_torch_pch)
   add_library(egom2p_torch_pch OBJECT ${PROJECT_SOURCE_DIR}/cmake/torch_pch.cpp)
   target_link_libraries(egom2p_torch_pch PUBLIC torch)
@@ -46,12 +48,18 @@ function(egom2p_add_library)
   set_property(GLOBAL APPEND PROPERTY EGOM2P_LIBRARIES ${target})
 endfunction()
 
-# egom2p_add_modality(NAME gaze SRCS ... [LINK ...]): an in-tree modality plugin.
+# egom2p_add_modality(NAME gaze SRCS ... [LINK ...] [TORCH_PCH]): an in-tree modality plugin.
 # Its registrar runs when the library loads; app and tests link it with --no-as-needed.
+# TORCH_PCH only for plugins whose sources include <torch/torch.h>: loading the 570 MB PCH
+# costs ~3 s per TU, more than it saves on a TU that needs only ATen.
 function(egom2p_add_modality)
-  cmake_parse_arguments(ARG "" "NAME" "SRCS;LINK" ${ARGN})
+  cmake_parse_arguments(ARG "TORCH_PCH" "NAME" "SRCS;LINK" ${ARGN})
+  set(pch "")
+  if(ARG_TORCH_PCH)
+    set(pch TORCH_PCH)
+  endif()
   egom2p_add_library(NAME modality_${ARG_NAME} SRCS ${ARG_SRCS}
-                     LINK egom2p_framework ${ARG_LINK} TORCH_PCH)
+                     LINK egom2p_framework ${ARG_LINK} ${pch})
   set_property(GLOBAL APPEND PROPERTY EGOM2P_MODALITY_LIBRARIES egom2p_modality_${ARG_NAME})
 endfunction()
 

@@ -44,4 +44,13 @@ set +e
 msg=$("$bin" config check <(printf 'modalities:\n  imu:\n    frames: 60\n') 2>&1); rc=$?
 set -e
 [[ $rc == 2 && $msg == *"modalities.imu: unknown key"* ]] || fail "imu accepted without plugin: $msg"
+# A plugin that registers a built-in's name is refused, naming both libraries.
+dup_src="$(dirname "$src")/duplicate"
+cmake -S "$dup_src" -B "$work/dup" -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/dup-configure.log"
+cmake --build "$work/dup" > "$work/dup-build.log" || { cat "$work/dup-build.log"; fail "duplicate build"; }
+set +e
+msg=$("$bin" --plugin "$work/dup/libegom2p_duplicate_rgb.so" modalities 2>&1); rc=$?
+set -e
+[[ $rc != 0 && $msg == *"modality 'rgb' registered twice: by "*"libegom2p_modality_rgb.so"*"libegom2p_duplicate_rgb.so"* ]] \
+  || fail "duplicate registration not refused (rc $rc): $msg"
 echo "plugin test passed"
