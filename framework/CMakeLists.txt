@@ -7,6 +7,7 @@ egom2p_add_library(NAME framework
     config_visitor.cpp
     config_writer.cpp
     error.cpp
+    geometry.cpp
     interfaces.cpp
     log.cpp
     modality.cpp

@@ -33,6 +33,7 @@ egom2p_add_test(NAME framework
   SRCS
     framework/atomic_write_test.cpp
     framework/config_test.cpp
+    framework/geometry_test.cpp
     framework/log_test.cpp
     framework/progress_bar_test.cpp
     framework/registry_test.cpp
