@@ -32,7 +32,6 @@ class ConfigReader final : public ConfigVisitor {
                                            std::string_view doc) override;
 
   bool reading() const override { return true; }
-  std::string path() const override { return frames_.back().path; }
   [[noreturn]] void fail(std::string_view key, const std::string& message) const override;
   std::vector<std::string> present_keys() const override;
   bool enter(std::string_view name, std::string_view doc) override;

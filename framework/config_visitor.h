@@ -82,8 +82,6 @@ class ConfigVisitor {
 
   /// Whether this visitor fills structs from a document (checks are active).
   virtual bool reading() const = 0;
-  /// Dotted path of the current section ("" at the root), for messages.
-  virtual std::string path() const = 0;
   /// Raises a ConfigError at the current section (cross-key checks in visit()).
   [[noreturn]] virtual void fail(std::string_view key, const std::string& message) const = 0;
   /// Keys the document has in the current section (reading only), e.g. to know which optional

@@ -6,7 +6,6 @@ namespace egom2p {
 
 struct ConfigWriter::Impl {
   YAML::Emitter out;
-  std::vector<std::string> path;
 };
 
 namespace {
@@ -79,12 +78,6 @@ FieldCheck<std::vector<std::string>> ConfigWriter::key(std::string_view name,
   return no_check(value);
 }
 
-std::string ConfigWriter::path() const {
-  std::string p;
-  for (const auto& s : impl_->path) p += (p.empty() ? "" : ".") + s;
-  return p;
-}
-
 void ConfigWriter::fail(std::string_view key, const std::string& message) const {
   throw ConfigError({"<resolved config>", 0, 0}, std::string(key), message);
 }
@@ -93,13 +86,11 @@ bool ConfigWriter::enter(std::string_view name, std::string_view doc) {
   impl_->out << YAML::Key << std::string(name);
   comment(impl_->out, doc);
   impl_->out << YAML::Value << YAML::BeginMap;
-  impl_->path.emplace_back(name);
   return true;
 }
 
 void ConfigWriter::leave() {
   impl_->out << YAML::EndMap;
-  impl_->path.pop_back();
 }
 
 std::string ConfigWriter::finish() {

@@ -33,7 +33,6 @@ class ConfigWriter final : public ConfigVisitor {
                                            std::string_view doc) override;
 
   bool reading() const override { return false; }
-  std::string path() const override;
   [[noreturn]] void fail(std::string_view key, const std::string& message) const override;
   std::vector<std::string> present_keys() const override { return {}; }
   bool enter(std::string_view name, std::string_view doc) override;
