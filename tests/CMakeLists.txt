@@ -47,7 +47,7 @@ egom2p_add_test(NAME models
   LINK egom2p_models)
 
 egom2p_add_test(NAME data
-  SRCS data/text_table_test.cpp
+  SRCS data/text_table_test.cpp data/video_io_test.cpp
   LINK egom2p_data)
 
 egom2p_add_test(NAME modalities
