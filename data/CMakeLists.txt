@@ -4,6 +4,8 @@ pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswsca
 
 egom2p_add_library(NAME data
   SRCS
+    clip_streams.cpp
+    depth_codec.cpp
     libav_util.cpp
     text_table.cpp
     video_reader.cpp

@@ -81,7 +81,7 @@ struct VideoEncodeOptions {
   enum class Codec { kH264, kFfv1Gray16 };
   Codec codec = Codec::kH264;
   double fps = 8;
-  int crf = 10;                  // H.264 quality: 0 lossless .. 51; 10 is visually lossless
+  int64_t crf = 10;                  // H.264 quality: 0 lossless .. 51; 10 is visually lossless
   std::string preset = "medium";  // x264 speed/size trade-off
   bool full_chroma = true;        // H.264: yuv444p (High 4:4:4); false: yuv420p for old players
   int threads = 1;

@@ -1,6 +1,7 @@
 egom2p_add_library(NAME framework
   SRCS
     atomic_write.cpp
+    clip_store.cpp
     config.cpp
     config_node.cpp
     config_reader.cpp
@@ -17,6 +18,7 @@ egom2p_add_library(NAME framework
     runtime.cpp
     runtime_bench.cpp
     size_literal.cpp
+    stream_csv.cpp
     text_util.cpp
   LINK torch fmt::fmt Eigen3::Eigen
   PRIVATE_LINK yaml-cpp ${CMAKE_DL_LIBS})

@@ -3,6 +3,7 @@
 // (generic, tum_rgbd, aria_mps, ...) into time-stamped streams in declared conventions, which
 // curation then standardizes into clips. Adapters register by name like modalities.
 
+#include "framework/intrinsics.h"
 #include "framework/registry.h"
 
 #include <Eigen/Core>
@@ -12,12 +13,6 @@
 #include <vector>
 
 namespace egom2p {
-
-/// Pinhole intrinsics in pixels of an image of width x height.
-struct PinholeIntrinsics {
-  double fx = 0, fy = 0, cx = 0, cy = 0;
-  int64_t width = 0, height = 0;
-};
 
 /// Frames on disk (a video file, or one image file per frame) with their times in seconds.
 struct FrameStream {

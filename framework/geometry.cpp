@@ -124,4 +124,18 @@ Sim3 umeyama_alignment(const Eigen::Matrix3Xd& src, const Eigen::Matrix3Xd& dst,
   return out;
 }
 
+Vector9d pose_to_9d(const Eigen::Matrix4d& pose) {
+  Vector9d nine;
+  nine.head<6>() = rotation_to_6d(pose.topLeftCorner<3, 3>());
+  nine.tail<3>() = pose.topRightCorner<3, 1>();
+  return nine;
+}
+
+Eigen::Matrix4d pose_from_9d(const Vector9d& nine) {
+  Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
+  pose.topLeftCorner<3, 3>() = rotation_from_6d(nine.head<6>());
+  pose.topRightCorner<3, 1>() = nine.tail<3>();
+  return pose;
+}
+
 }  // namespace egom2p::geometry

@@ -25,6 +25,12 @@ Vector6d rotation_to_6d(const Eigen::Matrix3d& rotation);
 /// Gram-Schmidt back to a rotation: b1 = n(a1), b2 = n(a2 - (b1.a2) b1), b3 = b1 x b2.
 Eigen::Matrix3d rotation_from_6d(const Vector6d& six);
 
+using Vector9d = Eigen::Matrix<double, 9, 1>;
+/// The camera tokenizer's pose vector (DESIGN 4.1): [r00, r10, r20, r01, r11, r21, tx, ty, tz].
+Vector9d pose_to_9d(const Eigen::Matrix4d& pose);
+/// Back to a rigid 4x4 pose, the rotation through rotation_from_6d (Gram-Schmidt).
+Eigen::Matrix4d pose_from_9d(const Vector9d& nine);
+
 /// Camera axes as three letters, the directions of +x, +y, +z: R/L (right/left), U/D (up/down),
 /// F/B (forward/back). "RDF" = OpenCV, "RUB" = OpenGL / ARKit, "FLU" = ROS body, "RUF" = Unity.
 /// Returns M with point_in_opencv = M * point_in_those_axes (det -1 for left-handed axes).

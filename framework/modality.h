@@ -16,6 +16,10 @@ class Tensor;
 
 namespace egom2p {
 
+class Clip;
+class ClipWriter;
+struct ClipSignal;  // framework/clip_signal.h
+
 /// Size presets (DESIGN 1.1): tiny runs on 2 CPU cores, base is the paper's.
 enum class Profile { kTiny, kBase };
 Profile parse_profile(const std::string& name);  // "tiny" | "base"; UsageError otherwise
@@ -81,6 +85,12 @@ class Modality {
   virtual TokenLayout layout() const = 0;
   /// Fixed sin-cos positional embedding of the token grid: [num_tokens, dim] float.
   virtual at::Tensor posemb(int64_t dim) const = 0;
+
+  /// The clip's standardized signal (shape signal()) and validity; DataError naming the file
+  /// when the clip's file is malformed or of another shape.
+  virtual ClipSignal read(const Clip& clip) const = 0;
+  /// Writes `signal` (shape signal()) as this modality's file of a clip under construction.
+  virtual void write(ClipWriter& clip, const ClipSignal& signal) const = 0;
 
   /// Lets a Modality be a config section (ConfigVisitor::section calls s.visit(v)).
   void visit(ConfigVisitor& v) { visit_config(v); }

@@ -2,7 +2,16 @@
 
 #include "models/sincos_posemb.h"
 
-#include <ATen/core/Tensor.h>
+#include "framework/clip_signal.h"
+#include "framework/clip_store.h"
+#include "framework/error.h"
+#include "framework/stream_csv.h"
+
+#include <ATen/ATen.h>
+
+#include <fmt/ranges.h>
+
+#include <cmath>
 
 namespace egom2p::models {
 
@@ -64,6 +73,54 @@ TokenLayout SequenceModalityBase::layout() const {
 
 at::Tensor SequenceModalityBase::posemb(int64_t dim) const {
   return sincos_1d(tokenizer_.grid(format_)[0], dim);
+}
+
+std::vector<std::string> SequenceModalityBase::csv_columns() const {
+  std::vector<std::string> names;
+  for (int64_t c = 0; c < channels_; ++c) names.push_back("c" + std::to_string(c));
+  return names;
+}
+
+ClipSignal SequenceModalityBase::read(const Clip& clip) const {
+  const StreamTable table = read_stream_csv(clip.file(name()), csv_columns(), csv_has_valid(),
+                                            static_cast<size_t>(format_.num_frames));
+  const int64_t n = format_.num_frames;
+  at::Tensor values = at::zeros({n, channels_}, at::kFloat);
+  at::Tensor valid = at::ones({n}, at::kBool);
+  auto v = values.accessor<float, 2>();
+  auto ok = valid.accessor<bool, 1>();
+  for (int64_t i = 0; i < n; ++i) {
+    if (!table.valid.empty()) ok[i] = table.valid[static_cast<size_t>(i)];
+    for (int64_t c = 0; c < channels_; ++c) {
+      const double x = table.rows[static_cast<size_t>(i)][static_cast<size_t>(c)];
+      v[i][c] = std::isfinite(x) ? static_cast<float>(x) : 0.0f;  // NaN only in invalid rows
+    }
+  }
+  return {values, valid};
+}
+
+void SequenceModalityBase::write(ClipWriter& clip, const ClipSignal& signal) const {
+  const int64_t n = format_.num_frames;
+  const std::string where = clip.final_dir().string() + ": " + name();
+  EGOM2P_CHECK(signal.values.defined() && signal.values.dim() == 2 && signal.values.size(0) == n &&
+                   signal.values.size(1) == channels_,
+               DataError, "{}: expected values [{}, {}], got {}", where, n, channels_,
+               signal.values.defined() ? fmt::format("{}", fmt::join(signal.values.sizes(), ", ")) : "none");
+  const at::Tensor values = signal.values.to(at::kFloat).contiguous();
+  at::Tensor valid = signal.valid.defined() ? signal.valid.to(at::kBool).reshape({-1}) : at::ones({n}, at::kBool);
+  EGOM2P_CHECK(valid.numel() == n, DataError, "{}: expected {} valid flags, got {}", where, n, valid.numel());
+  StreamTable table;
+  table.columns = csv_columns();
+  auto v = values.accessor<float, 2>();
+  auto ok = valid.accessor<bool, 1>();
+  for (int64_t i = 0; i < n; ++i) {
+    table.t.push_back(static_cast<double>(i) / format_.fps);
+    std::vector<double> row;
+    for (int64_t c = 0; c < channels_; ++c) row.push_back(decimal_of_float(v[i][c]));
+    table.rows.push_back(row);
+    if (csv_has_valid()) table.valid.push_back(ok[i]);
+  }
+  write_stream_csv(clip.add(name(), name() + ".csv", n, format_.fps), table);
 }
 
 }  // namespace egom2p::models

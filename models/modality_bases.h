@@ -6,6 +6,9 @@
 #include "framework/modality.h"
 #include "models/tokenizer_configs.h"
 
+#include <string>
+#include <vector>
+
 namespace egom2p::models {
 
 /// Video clip: frames x channels x H x W; profile tiny 64x64, base 256x256 (DESIGN 1.1).
@@ -38,7 +41,17 @@ class SequenceModalityBase : public Modality {
   TokenLayout layout() const override;
   at::Tensor posemb(int64_t dim) const override;  // 1D sin-cos over the tokens
 
+  /// Generic stream file `<name>.csv` (header t,<csv_columns()>[,valid]): values [frames,
+  /// channels], valid [frames]; invalid rows read as 0 where the file has NaN.
+  ClipSignal read(const Clip& clip) const override;
+  void write(ClipWriter& clip, const ClipSignal& signal) const override;
+
  protected:
+  /// Value columns of the stream file; default c0, c1, ...
+  virtual std::vector<std::string> csv_columns() const;
+  /// Whether the file carries a `valid` column.
+  virtual bool csv_has_valid() const { return false; }
+
   int64_t channels_;
   StreamFormat format_;
   SequenceTokenizerConfig tokenizer_;

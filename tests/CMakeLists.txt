@@ -32,6 +32,7 @@ endfunction()
 egom2p_add_test(NAME framework
   SRCS
     framework/atomic_write_test.cpp
+    framework/clip_store_test.cpp
     framework/config_test.cpp
     framework/geometry_test.cpp
     framework/log_test.cpp
@@ -51,7 +52,7 @@ egom2p_add_test(NAME data
   LINK egom2p_data)
 
 egom2p_add_test(NAME modalities
-  SRCS modalities/builtin_modalities_test.cpp
+  SRCS modalities/builtin_modalities_test.cpp modalities/clip_io_test.cpp
   LINK egom2p_framework egom2p_models)
 egom2p_link_builtin_modalities(test_modalities)
 

@@ -1,14 +1,55 @@
+#include "data/clip_streams.h"
+#include "framework/clip_signal.h"
+#include "framework/clip_store.h"
+#include "framework/error.h"
+#include "framework/geometry.h"
 #include "framework/modality.h"
+#include "framework/stream_csv.h"
 #include "models/modality_bases.h"
+
+#include <ATen/ATen.h>
 
 namespace egom2p::cam {
 namespace {
 
 // The cam modality: camera-to-world poses relative to the first frame, OpenCV axes (DESIGN 4.1).
+// cam.csv stores row-major [R | t]; the signal is the tokenizer's 9-D vector (6D rotation + t).
 class CamModality final : public models::SequenceModalityBase {
  public:
   CamModality() : SequenceModalityBase(/*channels=*/9) { set_profile(Profile::kTiny); }
   std::string name() const override { return "cam"; }
+
+  ClipSignal read(const Clip& clip) const override {
+    const auto path = clip.file("cam");
+    const StreamTable table = read_stream_csv(path, data::cam_csv_columns(), false,
+                                              static_cast<size_t>(format_.num_frames));
+    const auto poses = data::cam_poses(table, path.string());
+    at::Tensor values = at::empty({format_.num_frames, 9}, at::kFloat);
+    auto v = values.accessor<float, 2>();
+    for (int64_t i = 0; i < format_.num_frames; ++i) {
+      const geometry::Vector9d nine = geometry::pose_to_9d(poses[static_cast<size_t>(i)]);
+      for (int c = 0; c < 9; ++c) v[i][c] = static_cast<float>(nine[c]);
+    }
+    return {values, at::ones({format_.num_frames}, at::kBool)};
+  }
+
+  void write(ClipWriter& clip, const ClipSignal& signal) const override {
+    const int64_t n = format_.num_frames;
+    EGOM2P_CHECK(signal.values.defined() && signal.values.dim() == 2 && signal.values.size(0) == n &&
+                     signal.values.size(1) == 9,
+                 DataError, "{}: cam: expected values [{}, 9]", clip.final_dir().string(), n);
+    const at::Tensor values = signal.values.to(at::kFloat).contiguous();
+    auto v = values.accessor<float, 2>();
+    std::vector<double> t;
+    std::vector<Eigen::Matrix4d> poses;
+    for (int64_t i = 0; i < n; ++i) {
+      geometry::Vector9d nine;
+      for (int c = 0; c < 9; ++c) nine[c] = decimal_of_float(v[i][c]);
+      t.push_back(static_cast<double>(i) / format_.fps);
+      poses.push_back(geometry::pose_from_9d(nine));  // a predicted 6D becomes a true rotation
+    }
+    write_stream_csv(clip.add("cam", "cam.csv", n, format_.fps), data::cam_table(t, poses));
+  }
 };
 
 }  // namespace

@@ -1,14 +1,20 @@
+#include "data/clip_streams.h"
 #include "framework/modality.h"
 #include "models/modality_bases.h"
 
 namespace egom2p::gaze {
 namespace {
 
-// The gaze modality: gaze points x, y in [0, 1] with validity (DESIGN 4.1).
+// The gaze modality: gaze points x, y in [0, 1] with validity (DESIGN 4.1). The stream file is
+// the generic one of the base (gaze.csv, t,x,y,valid); invalid rows stay in the clip, marked.
 class GazeModality final : public models::SequenceModalityBase {
  public:
   GazeModality() : SequenceModalityBase(/*channels=*/2) { set_profile(Profile::kTiny); }
   std::string name() const override { return "gaze"; }
+
+ protected:
+  std::vector<std::string> csv_columns() const override { return data::gaze_csv_columns(); }
+  bool csv_has_valid() const override { return true; }
 };
 
 }  // namespace

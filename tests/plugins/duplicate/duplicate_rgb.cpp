@@ -1,4 +1,6 @@
 // Registers "rgb" a second time: egom2p must refuse it at start-up, naming both origins.
+#include "framework/clip_signal.h"
+#include "framework/error.h"
 #include "framework/modality.h"
 #include "models/modality_bases.h"
 
@@ -8,6 +10,9 @@ class ShadowRgb final : public egom2p::models::VideoModalityBase {
  public:
   ShadowRgb() : VideoModalityBase(3) { set_profile(egom2p::Profile::kTiny); }
   std::string name() const override { return "rgb"; }
+  // Never called: the registration is refused before any instance is made.
+  egom2p::ClipSignal read(const egom2p::Clip&) const override { throw egom2p::Error("fixture"); }
+  void write(egom2p::ClipWriter&, const egom2p::ClipSignal&) const override { throw egom2p::Error("fixture"); }
 };
 
 }  // namespace

@@ -1,0 +1,17 @@
+#pragma once
+// A modality's standardized signal for one clip, as read from or written to a clip folder.
+
+#include <ATen/core/Tensor.h>
+
+namespace egom2p {
+
+/// values: float [frames, channels(, H, W)] in the modality's standardized units
+/// (rgb [-1, 1]; depth normalized inverse depth in [-1, 1]; gaze [0, 1]; cam 9-D).
+/// valid: bool, broadcastable to values (rgb/cam [frames]; depth [frames, 1, H, W];
+/// gaze [frames]); false marks what a loss or metric must ignore.
+struct ClipSignal {
+  at::Tensor values;
+  at::Tensor valid;
+};
+
+}  // namespace egom2p
