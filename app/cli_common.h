@@ -30,5 +30,6 @@ void add_config_options(CLI::App& cmd, ConfigOptions& options, bool file_require
 void add_cmd_modalities(CLI::App& app, GlobalOptions& global);
 void add_cmd_config(CLI::App& app, GlobalOptions& global);
 void add_cmd_bench(CLI::App& app, GlobalOptions& global);
+void add_cmd_curate(CLI::App& app, GlobalOptions& global);
 
 }  // namespace egom2p::app

@@ -4,9 +4,18 @@ pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswsca
 
 egom2p_add_library(NAME data
   SRCS
+    adapters/adapter_util.cpp
+    adapters/aria_calibration.cpp
+    adapters/aria_mps_adapter.cpp
+    adapters/generic_adapter.cpp
+    adapters/tum_rgbd_adapter.cpp
     clip_streams.cpp
+    curate.cpp
+    curate_run.cpp
     depth_codec.cpp
+    fisheye_camera.cpp
     libav_util.cpp
+    standardize.cpp
     text_table.cpp
     video_reader.cpp
     video_writer.cpp

@@ -25,8 +25,9 @@ struct VideoInfo {
   double header_duration_s = 0;
 };
 
-/// Pixel layout of decoded frames: 8-bit RGB (CV_8UC3, R first) or 16-bit gray (CV_16UC1).
-enum class PixelLayout { kRgb8, kGray16 };
+/// Pixel layout of decoded frames: 8-bit RGB (CV_8UC3, R first), 16-bit gray (CV_16UC1), or
+/// none (timestamps only: frames are decoded but not converted).
+enum class PixelLayout { kRgb8, kGray16, kNone };
 
 struct VideoFrame {
   int64_t index = 0;  // 0-based position in decoding order
@@ -106,6 +107,12 @@ class VideoWriter {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// The frames at `indices` (ascending decoding positions, repeats allowed) in one decoding pass,
+/// each passed through `transform` once; DataError when the file has fewer frames.
+std::vector<cv::Mat> read_frames_at(const std::string& path, PixelLayout layout,
+                                    const std::vector<int64_t>& indices,
+                                    const std::function<cv::Mat(const cv::Mat&)>& transform = {});
 
 /// Convenience: a whole clip at once.
 void write_video(const std::string& path, const std::vector<cv::Mat>& frames,

@@ -138,7 +138,7 @@ struct VideoReader::Impl {
       if (err == 0) {
         out.index = frames_decoded;
         out.t = frame_time(frame);
-        convert(frame, out.image);
+        if (layout != PixelLayout::kNone) convert(frame, out.image);
         av_frame_unref(frame);
         if (out.t <= last_t)
           log::warn("{}: frame {} has time {:.4f} s, not after the previous {:.4f} s", info.path,
@@ -217,7 +217,7 @@ std::vector<VideoFrame> read_video(const std::string& path, PixelLayout layout) 
 }
 
 std::vector<double> read_frame_times(const std::string& path) {
-  VideoReader reader(path, PixelLayout::kGray16);
+  VideoReader reader(path, PixelLayout::kNone);
   std::vector<double> times;
   VideoFrame frame;
   while (reader.next(frame)) times.push_back(frame.t);
@@ -237,6 +237,27 @@ std::vector<int64_t> nearest_indices(const std::vector<double>& times,
       best = i + 1;
     out.push_back(static_cast<int64_t>(best));
   }
+  return out;
+}
+
+std::vector<cv::Mat> read_frames_at(const std::string& path, PixelLayout layout,
+                                    const std::vector<int64_t>& indices,
+                                    const std::function<cv::Mat(const cv::Mat&)>& transform) {
+  std::vector<cv::Mat> out(indices.size());
+  if (indices.empty()) return out;
+  for (size_t k = 1; k < indices.size(); ++k)
+    EGOM2P_CHECK(indices[k] >= indices[k - 1], DataError, "{}: read_frames_at needs ascending indices", path);
+  VideoReader reader(path, layout);
+  VideoFrame frame;
+  size_t k = 0;
+  while (k < indices.size() && reader.next(frame)) {
+    if (frame.index != indices[k]) continue;
+    const cv::Mat result = transform ? transform(frame.image) : frame.image.clone();
+    while (k < indices.size() && indices[k] == frame.index) out[k++] = result;
+    frame.image = cv::Mat();
+  }
+  EGOM2P_CHECK(k == indices.size(), DataError, "{}: frame {} requested, the video has {} frames", path,
+               indices[k < indices.size() ? k : 0], reader.info().header_frames);
   return out;
 }
 

@@ -19,6 +19,7 @@ struct FrameStream {
   std::string video_path;                // a container file, or empty when `frame_paths` is used
   std::vector<std::string> frame_paths;  // one image per frame
   std::vector<double> t;                 // seconds, increasing; may be empty for a video file
+  double time_offset = 0;                // video file: recording time of its first frame
   double depth_scale = 0;                // depth images only: stored value / depth_scale = metres
 };
 
@@ -35,14 +36,17 @@ struct GazeStream {
   std::vector<bool> valid;
 };
 
-/// Everything one recording offers; absent streams are empty optionals.
+/// Everything one recording offers; absent streams are empty optionals. All times are seconds
+/// on one clock (the recording's). Gaze points are normalized to the rgb camera's image.
 struct Recording {
   std::string id;
+  std::string path;
   std::optional<FrameStream> rgb;
   std::optional<FrameStream> depth;
   std::optional<PoseStream> cam;
   std::optional<GazeStream> gaze;
-  std::optional<PinholeIntrinsics> intrinsics;
+  std::optional<PinholeIntrinsics> intrinsics;  // of the rgb (and registered depth) frames
+  bool noisy_depth = false;  // Kinect-style depth: curation fills holes and denoises it
 };
 
 class DatasetAdapter {

@@ -48,8 +48,8 @@ egom2p_add_test(NAME models
   LINK egom2p_models)
 
 egom2p_add_test(NAME data
-  SRCS data/text_table_test.cpp data/video_io_test.cpp
-  LINK egom2p_data)
+  SRCS data/text_table_test.cpp data/video_io_test.cpp data/standardize_test.cpp
+  LINK egom2p_data opencv_imgcodecs)
 
 egom2p_add_test(NAME modalities
   SRCS modalities/builtin_modalities_test.cpp modalities/clip_io_test.cpp

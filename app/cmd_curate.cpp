@@ -1,0 +1,68 @@
+// `egom2p curate --config configs/curate/<name>.yaml`: recordings -> standardized clips.
+#include "app/cli_common.h"
+
+#include "data/curate_run.h"
+#include "framework/config.h"
+#include "framework/error.h"
+#include "framework/modality.h"
+#include "framework/runtime.h"
+
+#include <fmt/format.h>
+
+namespace egom2p::app {
+namespace {
+
+struct CurateOptions {
+  ConfigOptions config;
+  bool fail_fast = false;
+};
+
+void run_curate(const GlobalOptions& global, const CurateOptions& o) {
+  apply_global_options(global);
+  Config config = load_config(o.config.file, o.config.overrides);
+  const RunContext rc = init_runtime(config.runtime, config.seed, config.out);
+  const auto& curate = config.section<data::CurateConfig>("curate");
+
+  std::map<std::string, const Modality*> modalities;
+  for (const char* name : {"rgb", "depth", "gaze", "cam"})
+    for (const auto& m : config.modalities())
+      if (m->name() == name) modalities[name] = m.get();
+  data::ClipFormat format;
+  if (modalities.count("rgb")) {
+    const SignalShape video = modalities["rgb"]->signal();
+    format.video_frames = video.num_frames;
+    format.video_fps = video.fps;
+    format.width = video.width;
+    format.height = video.height;
+  }
+  if (modalities.count("gaze")) {
+    const SignalShape stream = modalities["gaze"]->signal();
+    format.stream_frames = stream.num_frames;
+    format.stream_fps = stream.fps;
+  }
+  data::CurateRunOptions run;
+  run.out_root = config.out;
+  run.seed = static_cast<uint64_t>(config.seed);
+  run.workers = curate.workers > 0 ? curate.workers : rc.num_threads;
+  run.fail_fast = o.fail_fast;
+  const data::CurateSummary s = data::curate_dataset(curate, format, modalities, run);
+  fmt::print("curate: {} recordings, {} failed; {} clips written, {} already complete\n", s.recordings.size(),
+             s.failed, s.clips_written, s.clips_existing);
+  for (const auto& r : s.recordings)
+    if (r.failed()) fmt::print("curate: skipped {}: {}\n", r.recording, r.error);
+  fmt::print("curate: summary in {}\n", s.summary_path);
+  EGOM2P_CHECK(s.failed == 0, DataError, "{} of {} recordings failed (see {})", s.failed, s.recordings.size(),
+               s.summary_path);
+}
+
+}  // namespace
+
+void add_cmd_curate(CLI::App& app, GlobalOptions& global) {
+  auto o = std::make_shared<CurateOptions>();
+  CLI::App* cmd = app.add_subcommand("curate", "recordings of a dataset layout -> standardized 2 s clips");
+  add_config_options(*cmd, o->config, /*file_required=*/true);
+  cmd->add_flag("--fail-fast", o->fail_fast, "stop at the first failing recording");
+  cmd->callback([&global, o] { run_curate(global, *o); });
+}
+
+}  // namespace egom2p::app

@@ -1,0 +1,85 @@
+#include "data/adapters/adapter_util.h"
+
+#include "data/standardize.h"
+#include "data/text_table.h"
+#include "framework/error.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace egom2p::data {
+namespace fs = std::filesystem;
+
+Eigen::Matrix4d pose_from_tq(const Eigen::Vector3d& t, const Eigen::Vector4d& xyzw, const std::string& where) {
+  EGOM2P_CHECK(t.allFinite() && xyzw.allFinite(), DataError, "{}: pose has a non-finite value", where);
+  EGOM2P_CHECK(xyzw.norm() > 1e-6, DataError, "{}: zero quaternion", where);
+  Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
+  pose.topLeftCorner<3, 3>() = geometry::rotation_from_quaternion(xyzw);
+  pose.topRightCorner<3, 1>() = t;
+  return pose;
+}
+
+PoseStream read_tum_trajectory(const std::string& path, const geometry::PoseConvention& convention) {
+  TextTableOptions options;
+  options.has_header = false;
+  options.min_columns = 8;
+  const TextTable table = read_text_table(path, options);
+  PoseStream poses;
+  for (int64_t i = 0; i < table.num_rows(); ++i) {
+    const auto& r = table.rows[static_cast<size_t>(i)];
+    const std::string where = fmt::format("{}:{}", path, table.lines[static_cast<size_t>(i)]);
+    poses.t.push_back(r[0]);
+    const Eigen::Matrix4d source = pose_from_tq({r[1], r[2], r[3]}, {r[4], r[5], r[6], r[7]}, where);
+    poses.world_from_cam.push_back(geometry::to_opencv_world_from_cam(source, convention));
+  }
+  EGOM2P_CHECK(!poses.t.empty(), DataError, "{}: no poses", path);
+  check_increasing(poses.t, path);
+  return poses;
+}
+
+std::vector<double> read_times_file(const std::string& path) {
+  TextTableOptions options;
+  options.has_header = false;
+  options.min_columns = 1;
+  const TextTable table = read_text_table(path, options);
+  std::vector<double> t;
+  for (const auto& row : table.rows) t.push_back(row[0]);
+  check_increasing(t, path);
+  return t;
+}
+
+std::optional<fs::path> find_by_suffix(const fs::path& dir, const std::vector<std::string>& suffixes) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return std::nullopt;
+  for (const std::string& suffix : suffixes) {
+    std::vector<fs::path> hits;
+    for (const auto& e : fs::directory_iterator(dir)) {
+      const std::string name = e.path().filename().string();
+      if (name.size() >= suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0 &&
+          fs::is_regular_file(e.path()))
+        hits.push_back(e.path());
+    }
+    if (hits.size() > 1)
+      throw DataError(fmt::format("{}: several files end in '{}' ({} and {}); keep one", dir.string(), suffix,
+                                  hits[0].filename().string(), hits[1].filename().string()));
+    if (hits.size() == 1) return hits[0];
+  }
+  return std::nullopt;
+}
+
+std::vector<std::string> list_images(const fs::path& dir) {
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    std::string ext = e.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+    if (e.is_regular_file() && (ext == ".png" || ext == ".jpg" || ext == ".jpeg")) files.push_back(e.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+void require_file(const fs::path& path, const std::string& what) {
+  if (!fs::exists(path)) throw IoError(fmt::format("{}: missing ({})", path.string(), what));
+}
+
+}  // namespace egom2p::data

@@ -1,0 +1,37 @@
+#pragma once
+// Pieces shared by the dataset adapters: timestamp lists, TUM-format trajectories, quaternion
+// poses, file discovery by suffix, and the read-time checks every stream gets.
+
+#include "framework/dataset_adapter.h"
+#include "framework/geometry.h"
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace egom2p::data {
+
+/// A pose from translation and a Hamilton quaternion (x, y, z, w); DataError naming `where`
+/// for a non-finite value or a zero quaternion.
+Eigen::Matrix4d pose_from_tq(const Eigen::Vector3d& t, const Eigen::Vector4d& xyzw, const std::string& where);
+
+/// `timestamp tx ty tz qx qy qz qw` (TUM; '#' comments; spaces or commas) converted with
+/// `convention` to OpenCV world_from_cam. Timestamps must increase.
+PoseStream read_tum_trajectory(const std::string& path, const geometry::PoseConvention& convention);
+
+/// One number per line (seconds); '#' comments. Timestamps must increase.
+std::vector<double> read_times_file(const std::string& path);
+
+/// The single file in `dir` whose name ends with one of `suffixes` (tried in order); nullopt
+/// when there is none, DataError when a suffix matches several files.
+std::optional<std::filesystem::path> find_by_suffix(const std::filesystem::path& dir,
+                                                    const std::vector<std::string>& suffixes);
+
+/// Sorted image files (png/jpg) of a folder.
+std::vector<std::string> list_images(const std::filesystem::path& dir);
+
+/// A required file: IoError naming it when missing.
+void require_file(const std::filesystem::path& path, const std::string& what);
+
+}  // namespace egom2p::data

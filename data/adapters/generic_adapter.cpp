@@ -1,0 +1,202 @@
+// The `generic` dataset layout (DESIGN 4.2; docs/data-format.md): one folder per recording with
+// recording.yaml, a video (video.*) or rgb/ frames + rgb_times.txt, optional depth/ frames +
+// depth_times.txt, trajectory.csv and gaze.csv. The synthetic generator writes this layout.
+#include "data/adapters/adapter_util.h"
+#include "data/standardize.h"
+#include "data/text_table.h"
+#include "framework/config_node.h"
+#include "framework/config_reader.h"
+#include "framework/dataset_adapter.h"
+#include "framework/error.h"
+
+#include <cmath>
+
+namespace egom2p::data {
+namespace {
+namespace fs = std::filesystem;
+
+struct IntrinsicsKeys {
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  int64_t width = 0, height = 0;
+  void visit(ConfigVisitor& v) {
+    v.key("fx", fx, "focal length x, pixels").required().positive();
+    v.key("fy", fy, "focal length y, pixels").required().positive();
+    v.key("cx", cx, "principal point x, pixels (OpenCV: pixel centres at integers)").required();
+    v.key("cy", cy, "principal point y, pixels").required();
+    v.key("width", width, "image width of these intrinsics").required().positive();
+    v.key("height", height, "image height").required().positive();
+  }
+};
+
+struct TrajectoryKeys {
+  std::string camera_axes = "RDF";
+  std::string direction = "world_from_cam";
+  std::string units = "m";
+  void visit(ConfigVisitor& v) {
+    v.key("camera_axes", camera_axes, "camera frame axes: RDF (OpenCV), RUB (OpenGL/ARKit), FLU, ...");
+    v.key("direction", direction, "world_from_cam or cam_from_world").one_of({"world_from_cam", "cam_from_world"});
+    v.key("units", units, "translation unit").one_of({"m", "cm", "mm"});
+  }
+};
+
+struct GazeKeys {
+  std::string units = "normalized";
+  std::string ray_axes = "RDF";
+  void visit(ConfigVisitor& v) {
+    v.key("units", units, "t,x,y,valid files: normalized ([0, 1]) or pixels").one_of({"normalized", "pixels"});
+    v.key("ray_axes", ray_axes, "t,dx,dy,dz[,depth] files: axes of the ray's camera frame");
+  }
+};
+
+struct RecordingKeys {
+  IntrinsicsKeys intrinsics;
+  bool has_intrinsics = false;
+  double depth_scale = 1000;
+  bool noisy_depth = false;
+  double video_time_offset = 0;
+  TrajectoryKeys trajectory;
+  GazeKeys gaze;
+  void visit(ConfigVisitor& v) {
+    const auto present = v.present_keys();
+    has_intrinsics = std::find(present.begin(), present.end(), "intrinsics") != present.end();
+    v.section("intrinsics", intrinsics);
+    v.key("depth_scale", depth_scale, "stored depth value per metre (1000: millimetres)").positive();
+    v.key("noisy_depth", noisy_depth, "Kinect-style depth: fill holes and denoise when curating");
+    v.key("video_time_offset", video_time_offset, "recording time (s) of the video's first frame");
+    v.section("trajectory", trajectory);
+    v.section("gaze", gaze);
+  }
+};
+
+double units_to_metres(const std::string& units) { return units == "mm" ? 0.001 : units == "cm" ? 0.01 : 1.0; }
+
+FrameStream frames_with_times(const fs::path& dir, const fs::path& times_file, const std::string& what) {
+  require_file(times_file, "the frame times of " + dir.string());
+  FrameStream frames;
+  frames.frame_paths = list_images(dir);
+  frames.t = read_times_file(times_file.string());
+  EGOM2P_CHECK(!frames.frame_paths.empty(), DataError, "{}: no png/jpg {} frames", dir.string(), what);
+  EGOM2P_CHECK(frames.frame_paths.size() == frames.t.size(), DataError,
+               "{}: {} times for {} {} frames in {}", times_file.string(), frames.t.size(),
+               frames.frame_paths.size(), what, dir.string());
+  return frames;
+}
+
+GazeStream read_gaze(const std::string& path, const RecordingKeys& keys, const std::optional<PinholeIntrinsics>& k) {
+  TextTableOptions options;
+  const TextTable table = read_text_table(path, options);
+  const auto has = [&](const std::string& c) {
+    return std::find(table.columns.begin(), table.columns.end(), c) != table.columns.end();
+  };
+  GazeStream gaze;
+  gaze.t = table.column("t");
+  check_increasing(gaze.t, path);
+  if (has("dx")) {  // 3D rays in the camera frame
+    EGOM2P_CHECK(k.has_value(), DataError, "{}: gaze rays need the camera intrinsics (recording.yaml: intrinsics)", path);
+    const auto dx = table.column("dx"), dy = table.column("dy"), dz = table.column("dz");
+    const std::vector<double> depth = has("depth") ? table.column("depth") : std::vector<double>(dx.size(), NAN);
+    const Eigen::Matrix3d to_cv = geometry::opencv_from_axes(keys.gaze.ray_axes);
+    for (size_t i = 0; i < dx.size(); ++i) {
+      const GazePoint g = project_gaze_ray(to_cv * Eigen::Vector3d(dx[i], dy[i], dz[i]), depth[i], *k);
+      gaze.point.push_back(g.point);
+      gaze.valid.push_back(g.valid);
+    }
+    return gaze;
+  }
+  const auto x = table.column("x"), y = table.column("y");
+  const std::vector<double> valid = has("valid") ? table.column("valid") : std::vector<double>(x.size(), 1);
+  const bool pixels = keys.gaze.units == "pixels";
+  EGOM2P_CHECK(!pixels || k.has_value(), DataError, "{}: gaze in pixels needs the intrinsics' image size", path);
+  for (size_t i = 0; i < x.size(); ++i) {
+    Eigen::Vector2d p(x[i], y[i]);
+    if (pixels) p = {(p.x() + 0.5) / k->width, (p.y() + 0.5) / k->height};
+    const bool inside = p.allFinite() && p.x() >= 0 && p.x() <= 1 && p.y() >= 0 && p.y() <= 1;
+    gaze.point.push_back(p);
+    gaze.valid.push_back(valid[i] != 0 && inside);  // NaN, lost and outside: marked, kept
+  }
+  return gaze;
+}
+
+class GenericAdapter final : public DatasetAdapter {
+ public:
+  std::vector<std::string> list_recordings(const std::string& root) const override {
+    std::vector<std::string> out;
+    if (fs::exists(fs::path(root) / "recording.yaml")) return {root};
+    EGOM2P_CHECK(fs::is_directory(root), IoError, "{}: no such dataset folder", root);
+    for (const auto& e : fs::directory_iterator(root))
+      if (e.is_directory() && fs::exists(e.path() / "recording.yaml")) out.push_back(e.path().string());
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
+  Recording read(const std::string& recording_dir) const override {
+    const fs::path dir(recording_dir);
+    const fs::path yaml = dir / "recording.yaml";
+    require_file(yaml, "every generic recording has one; see docs/data-format.md");
+    RecordingKeys keys;
+    try {
+      ConfigReader::read(load_config_file(yaml.string()), keys);
+    } catch (const ConfigError& e) {
+      throw DataError(e.what());  // a bad recording is bad data: reported and skipped by curation
+    }
+    Recording rec;
+    rec.id = dir.filename().string();
+    rec.path = recording_dir;
+    rec.noisy_depth = keys.noisy_depth;
+    if (keys.has_intrinsics) {
+      const IntrinsicsKeys& k = keys.intrinsics;
+      rec.intrinsics = PinholeIntrinsics{k.fx, k.fy, k.cx, k.cy, k.width, k.height};
+    }
+
+    if (auto video = find_by_suffix(dir, {".mp4", ".mkv", ".avi", ".mov", ".webm"}); video) {
+      FrameStream rgb;
+      rgb.video_path = video->string();
+      rgb.time_offset = keys.video_time_offset;
+      rec.rgb = rgb;
+    } else if (fs::is_directory(dir / "rgb")) {
+      rec.rgb = frames_with_times(dir / "rgb", dir / "rgb_times.txt", "rgb");
+    }
+    if (fs::is_directory(dir / "depth")) {
+      rec.depth = frames_with_times(dir / "depth", dir / "depth_times.txt", "depth");
+      rec.depth->depth_scale = keys.depth_scale;
+    }
+    if ((rec.rgb || rec.depth) && !rec.intrinsics)
+      throw DataError(fmt::format("{}: intrinsics missing: a recording with video needs "
+                                  "intrinsics: {{fx, fy, cx, cy, width, height}}", yaml.string()));
+
+    if (fs::exists(dir / "trajectory.csv")) {
+      const std::string path = (dir / "trajectory.csv").string();
+      const TextTable table = read_text_table(path, {});
+      geometry::PoseConvention convention;
+      convention.camera_axes = keys.trajectory.camera_axes;
+      convention.world_from_cam = keys.trajectory.direction == "world_from_cam";
+      convention.metres_per_unit = units_to_metres(keys.trajectory.units);
+      PoseStream poses;
+      const std::vector<std::string> names{"t", "tx", "ty", "tz", "qx", "qy", "qz", "qw"};
+      std::vector<size_t> col;
+      for (const auto& n : names) col.push_back(table.column_index(n));
+      for (size_t i = 0; i < table.rows.size(); ++i) {
+        const auto& r = table.rows[i];
+        const std::string where = fmt::format("{}:{}", path, table.lines[i]);
+        poses.t.push_back(r[col[0]]);
+        const Eigen::Matrix4d source =
+            pose_from_tq({r[col[1]], r[col[2]], r[col[3]]}, {r[col[4]], r[col[5]], r[col[6]], r[col[7]]}, where);
+        poses.world_from_cam.push_back(geometry::to_opencv_world_from_cam(source, convention));
+      }
+      check_increasing(poses.t, path);
+      rec.cam = poses;
+    }
+    if (fs::exists(dir / "gaze.csv")) rec.gaze = read_gaze((dir / "gaze.csv").string(), keys, rec.intrinsics);
+    EGOM2P_CHECK(rec.rgb || rec.depth || rec.cam || rec.gaze, DataError,
+                 "{}: no stream found (video.*, rgb/, depth/, trajectory.csv, gaze.csv)", recording_dir);
+    return rec;
+  }
+};
+
+}  // namespace
+
+static const Registrar<DatasetAdapter> generic_registrar(
+    "generic", "folder layout of docs/data-format.md (video or frames, depth, trajectory, gaze)",
+    [] { return std::unique_ptr<DatasetAdapter>(std::make_unique<GenericAdapter>()); });
+
+}  // namespace egom2p::data

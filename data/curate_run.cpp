@@ -1,0 +1,138 @@
+#include "data/curate_run.h"
+
+#include "framework/atomic_write.h"
+#include "framework/error.h"
+#include "framework/log.h"
+#include "framework/progress_bar.h"
+
+#include <c10/util/Exception.h>
+#include <opencv2/core.hpp>
+
+#include <atomic>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+namespace egom2p::data {
+namespace fs = std::filesystem;
+
+namespace {
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c == '\n' ? ' ' : c;
+  }
+  return out + "\"";
+}
+}  // namespace
+
+std::string format_curate_summary(const CurateConfig& config, const CurateSummary& s) {
+  std::map<std::string, int64_t> per_split, per_modality;
+  for (const auto& r : s.recordings) {
+    per_split[r.split] += r.clips_written + r.clips_existing;
+    for (const auto& [m, n] : r.modalities_written) per_modality[m] += n;
+  }
+  std::string out = "# egom2p curate summary\n";
+  out += fmt::format("dataset: {}\nadapter: {}\ninput: {}\n", config.dataset, config.adapter, quoted(config.input));
+  out += fmt::format("recordings: {}\nrecordings_failed: {}\nclips_written: {}\nclips_existing: {}\n",
+                     s.recordings.size(), s.failed, s.clips_written, s.clips_existing);
+  out += "clips_per_split:";
+  for (const auto& [k, v] : per_split) out += fmt::format("\n  {}: {}", k, v);
+  out += per_split.empty() ? " {}\n" : "\n";
+  out += "modalities_written:";
+  for (const auto& [k, v] : per_modality) out += fmt::format("\n  {}: {}", k, v);
+  out += per_modality.empty() ? " {}\n" : "\n";
+  out += "per_recording:\n";
+  for (const auto& r : s.recordings) {
+    out += fmt::format("  - recording: {}\n    split: {}\n    clips_written: {}\n    clips_existing: {}\n",
+                       quoted(r.recording), r.split, r.clips_written, r.clips_existing);
+    if (r.failed()) out += fmt::format("    error: {}\n", quoted(r.error));
+    if (!r.notes.empty()) {
+      out += "    notes:\n";
+      for (const auto& n : r.notes) out += fmt::format("      - {}\n", quoted(n));
+    }
+  }
+  return out;
+}
+
+CurateSummary curate_dataset(const CurateConfig& config, const ClipFormat& format,
+                             const std::map<std::string, const Modality*>& modalities,
+                             const CurateRunOptions& options) {
+  EGOM2P_CHECK(!config.input.empty(), UsageError, "curate.input: no dataset folder given (--set curate.input=DIR)");
+  const auto adapter = DatasetAdapterRegistry::global().create(config.adapter);
+  const std::vector<std::string> dirs = adapter->list_recordings(config.input);
+  EGOM2P_CHECK(!dirs.empty(), DataError, "{}: no {} recordings found", config.input, config.adapter);
+
+  CurateSummary summary;
+  summary.recordings.resize(dirs.size());
+  const int64_t workers = std::max<int64_t>(1, std::min<int64_t>(options.workers, static_cast<int64_t>(dirs.size())));
+  if (workers > 1) cv::setNumThreads(1);  // parallel over recordings, not inside OpenCV calls
+
+  ProgressBarOptions bar_options;
+  bar_options.label = "curate " + config.dataset;
+  bar_options.unit = "recordings";
+  std::unique_ptr<ProgressBar> bar;
+  if (options.progress) bar = std::make_unique<ProgressBar>(static_cast<int64_t>(dirs.size()), bar_options);
+  std::mutex mutex;
+  std::atomic<size_t> next{0};
+  std::atomic<bool> stop{false};
+  std::exception_ptr first_error;
+  int64_t clips_so_far = 0;
+
+  auto work = [&] {
+    while (!stop) {
+      const size_t i = next++;
+      if (i >= dirs.size()) return;
+      RecordingReport report;
+      report.recording = fs::path(dirs[i]).filename().string();
+      try {
+        const Recording rec = adapter->read(dirs[i]);
+        report = curate_recording(rec, options.out_root, split_of(rec.id, config, options.seed), config, format, modalities);
+      } catch (const Error& e) {
+        report.error = e.what();
+        if (options.fail_fast) {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (!first_error) first_error = std::current_exception();
+          stop = true;
+        }
+      } catch (const cv::Exception& e) {
+        report.error = fmt::format("{}: OpenCV: {}", dirs[i], e.what());
+      } catch (const c10::Error& e) {
+        report.error = fmt::format("{}: {}", dirs[i], e.what_without_backtrace());
+      }
+      std::lock_guard<std::mutex> lock(mutex);
+      if (report.failed()) log::warn("curate: {} skipped: {}", report.recording, report.error);
+      if (report.failed() && options.fail_fast && !first_error) {
+        first_error = std::make_exception_ptr(DataError(report.error));
+        stop = true;
+      }
+      clips_so_far += report.clips_written + report.clips_existing;
+      summary.recordings[i] = std::move(report);
+      if (bar) bar->advance(1, fmt::format("{} clips", clips_so_far));
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int64_t w = 1; w < workers; ++w) threads.emplace_back(work);
+  work();
+  for (auto& t : threads) t.join();
+  if (bar) bar->finish();
+
+  // Recordings never started (fail-fast) are left out of the summary.
+  summary.recordings.erase(std::remove_if(summary.recordings.begin(), summary.recordings.end(),
+                                          [](const RecordingReport& r) { return r.recording.empty(); }),
+                           summary.recordings.end());
+  for (const auto& r : summary.recordings) {
+    summary.clips_written += r.clips_written;
+    summary.clips_existing += r.clips_existing;
+    summary.failed += r.failed() ? 1 : 0;
+  }
+  const fs::path dataset_dir = fs::path(options.out_root) / config.dataset;
+  fs::create_directories(dataset_dir);
+  summary.summary_path = (dataset_dir / "curate_summary.yaml").string();
+  write_file_atomic(summary.summary_path, format_curate_summary(config, summary));
+  if (first_error) std::rethrow_exception(first_error);
+  return summary;
+}
+
+}  // namespace egom2p::data
