@@ -64,13 +64,17 @@ std::string sanitize(const std::string& id) {
   return out;
 }
 
-uint64_t fnv1a(const std::string& s, uint64_t seed) {
-  uint64_t h = 1469598103934665603ull ^ (seed * 0x9E3779B97F4A7C15ull);
+// FNV-1a of the id, finished with splitmix64 so that the top bits mix well for short ids.
+uint64_t stable_hash(const std::string& s, uint64_t seed) {
+  uint64_t h = 1469598103934665603ull;
   for (unsigned char c : s) {
     h ^= c;
     h *= 1099511628211ull;
   }
-  return h;
+  h ^= seed + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
+  h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
+  h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
+  return h ^ (h >> 31);
 }
 
 at::Tensor tensor_from_rgb(const std::vector<cv::Mat>& frames) {
@@ -168,7 +172,7 @@ std::string clip_id_for(const std::string& recording_id, int64_t index) {
 std::string split_of(const std::string& id, const CurateConfig& c, uint64_t seed) {
   if (std::find(c.test_recordings.begin(), c.test_recordings.end(), id) != c.test_recordings.end()) return "test";
   if (std::find(c.val_recordings.begin(), c.val_recordings.end(), id) != c.val_recordings.end()) return "val";
-  const double u = static_cast<double>(fnv1a(id, seed) >> 11) / static_cast<double>(1ull << 53);
+  const double u = static_cast<double>(stable_hash(id, seed) >> 11) / static_cast<double>(1ull << 53);
   if (u < c.test_fraction) return "test";
   if (u < c.test_fraction + c.val_fraction) return "val";
   return "train";

@@ -60,7 +60,8 @@ std::vector<VideoFrame> read_video(const std::string& path, PixelLayout layout);
 std::vector<double> read_frame_times(const std::string& path);
 
 /// For each target time (ascending), the index into `times` (ascending) of the nearest one;
-/// ties go to the earlier frame.
+/// ties go to the even index (round half to even: 8 FPS clip frame j of a 30 FPS source is
+/// round(3.75 j) = 0, 4, 8, 11, 15, 19, 22, ... as DESIGN 4.1 lists).
 std::vector<int64_t> nearest_indices(const std::vector<double>& times,
                                      const std::vector<double>& targets);
 

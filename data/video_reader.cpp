@@ -233,8 +233,13 @@ std::vector<int64_t> nearest_indices(const std::vector<double>& times,
   for (double target : targets) {
     while (i + 1 < times.size() && times[i + 1] <= target) ++i;
     size_t best = i;
-    if (i + 1 < times.size() && std::abs(times[i + 1] - target) < std::abs(times[i] - target))
-      best = i + 1;
+    if (i + 1 < times.size()) {
+      const double before = std::abs(times[i] - target), after = std::abs(times[i + 1] - target);
+      // Ties (within rounding) go to the even index, as round-half-even gives DESIGN 4.1's
+      // pairing of 8 FPS frame j with 30 FPS sample round(3.75 j): 7.5 -> 8, 22.5 -> 22.
+      if (std::abs(after - before) <= 1e-9) best = (i % 2 == 0) ? i : i + 1;
+      else if (after < before) best = i + 1;
+    }
     out.push_back(static_cast<int64_t>(best));
   }
   return out;
@@ -292,7 +297,8 @@ SelectedFrames select_frames(const std::string& path, PixelLayout layout,
     cur.valid = true;
     cur.transformed = cv::Mat();
     while (k < targets.size() && cur.frame.t >= targets[k]) {
-      const bool use_prev = prev.valid && (targets[k] - prev.frame.t) <= (cur.frame.t - targets[k]);
+      const double before = targets[k] - prev.frame.t, after = cur.frame.t - targets[k];
+      const bool use_prev = prev.valid && (std::abs(after - before) <= 1e-9 ? prev.frame.index % 2 == 0 : before < after);
       assign(k, use_prev ? prev : cur);
       ++k;
     }

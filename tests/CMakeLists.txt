@@ -51,6 +51,11 @@ egom2p_add_test(NAME data
   SRCS data/text_table_test.cpp data/video_io_test.cpp data/standardize_test.cpp
   LINK egom2p_data opencv_imgcodecs)
 
+egom2p_add_test(NAME curate
+  SRCS data/curate_test.cpp data/adapters_test.cpp
+  LINK egom2p_data opencv_imgcodecs)
+egom2p_link_builtin_modalities(test_curate)
+
 egom2p_add_test(NAME modalities
   SRCS modalities/builtin_modalities_test.cpp modalities/clip_io_test.cpp
   LINK egom2p_framework egom2p_models)

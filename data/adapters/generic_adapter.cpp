@@ -59,7 +59,7 @@ struct RecordingKeys {
   void visit(ConfigVisitor& v) {
     const auto present = v.present_keys();
     has_intrinsics = std::find(present.begin(), present.end(), "intrinsics") != present.end();
-    v.section("intrinsics", intrinsics);
+    if (has_intrinsics || !v.reading()) v.section("intrinsics", intrinsics);  // optional as a whole
     v.key("depth_scale", depth_scale, "stored depth value per metre (1000: millimetres)").positive();
     v.key("noisy_depth", noisy_depth, "Kinect-style depth: fill holes and denoise when curating");
     v.key("video_time_offset", video_time_offset, "recording time (s) of the video's first frame");

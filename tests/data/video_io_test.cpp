@@ -103,7 +103,12 @@ TEST_CASE("select_frames picks the frame nearest each target time in one pass", 
   CHECK(sel.frame_t[4] == Approx(56 / 30.0));
   CHECK(sel.images[0].cols == 16);
   CHECK(transformed == 5);
-  CHECK(nearest_indices({0, 1, 2, 3}, {0.4, 0.5, 0.6, 2.9, 7}) == std::vector<int64_t>{0, 0, 1, 3, 3});
+  CHECK(nearest_indices({0, 1, 2, 3}, {0.4, 0.5, 1.5, 2.9, 7}) == std::vector<int64_t>{0, 0, 2, 3, 3});
+  std::vector<double> t30;
+  for (int i = 0; i < 60; ++i) t30.push_back(i / 30.0);
+  std::vector<double> t8;
+  for (int j = 0; j < 16; ++j) t8.push_back(j / 8.0);
+  CHECK(nearest_indices(t30, t8) == std::vector<int64_t>{0, 4, 8, 11, 15, 19, 22, 26, 30, 34, 38, 41, 45, 49, 52, 56});
   // A target far from every frame is an error naming it.
   CHECK_THROWS_WITH(select_frames(path, PixelLayout::kRgb8, {5.0}, 0.05),
                     Contains("t = 5.000 s") && Contains("too sparse"));

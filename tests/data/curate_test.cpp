@@ -1,0 +1,250 @@
+// Curation end to end on recordings written by the test and on the real files of realdata/.
+#include "data/curate_run.h"
+#include "framework/clip_signal.h"
+#include "framework/clip_store.h"
+#include "framework/error.h"
+#include "framework/geometry.h"
+#include "framework/log.h"
+#include "framework/modality.h"
+#include "tests/data/recording_fixture.h"
+
+#include <ATen/ATen.h>
+#include <opencv2/imgcodecs.hpp>
+
+using namespace egom2p;
+using namespace egom2p::data;
+using Catch::Matchers::Contains;
+namespace fs = std::filesystem;
+
+namespace {
+
+// The four built-in plugins at their tiny defaults (64 x 64 video).
+struct Plugins {
+  std::vector<std::unique_ptr<Modality>> owned;
+  std::map<std::string, const Modality*> map;
+  Plugins() {
+    for (const char* name : {"rgb", "depth", "gaze", "cam"}) {
+      owned.push_back(ModalityRegistry::global().create(name));
+      map[name] = owned.back().get();
+    }
+  }
+  const Modality& operator[](const std::string& n) const { return *map.at(n); }
+};
+
+CurateSummary run(const fs::path& input, const fs::path& out, const std::string& adapter, CurateConfig c = {}) {
+  c.adapter = adapter;
+  c.input = input.string();
+  c.dataset = "test";
+  c.val_fraction = 0;
+  CurateRunOptions o;
+  o.out_root = out.string();
+  o.workers = 2;
+  o.progress = false;
+  static const Plugins plugins;
+  return curate_dataset(c, ClipFormat{}, plugins.map, o);
+}
+
+std::string quiet_error(const CurateSummary& s) { return s.recordings.empty() ? "" : s.recordings[0].error; }
+
+}  // namespace
+
+TEST_CASE("a 5 s recording curates into standardized clips", "[unit][curate]") {
+  test::TempDir dir;
+  const test::FixtureRecording fixture;
+  fixture.write(dir / "in" / "walk01");
+  const CurateSummary s = run(dir / "in", dir / "clips", "generic");
+  REQUIRE(s.failed == 0);
+  CHECK(s.clips_written == 2);  // starts 0 s and 2 s; a third would end after 4.967 s
+  const ClipStore store(dir / "clips");
+  const auto ids = store.clip_ids("test", "train");
+  REQUIRE(ids == std::vector<std::string>{"walk01_000000", "walk01_000001"});
+  const Plugins plugins;
+
+  for (int c = 0; c < 2; ++c) {
+    const Clip clip = store.open("test", "train", ids[static_cast<size_t>(c)]);
+    const double start = 2.0 * c;
+    CHECK(clip.meta().source_start_s == Approx(start));
+    CHECK(clip.meta().intrinsics->width == 64);
+    // 128 x 96 -> 85 x 64 -> crop 10 px each side.
+    CHECK(clip.meta().intrinsics->fx == Approx(100 * 85.0 / 128));
+    CHECK(clip.meta().intrinsics->cx == Approx((63.5 + 0.5) * 85 / 128 - 0.5 - 10));
+
+    // rgb: 16 frames, frame j is source frame round(30 (start + j / 8)).
+    const ClipSignal rgb = plugins["rgb"].read(clip);
+    REQUIRE(rgb.values.sizes() == at::IntArrayRef({16, 3, 64, 64}));
+    const int64_t pairs[16] = {0, 4, 8, 11, 15, 19, 22, 26, 30, 34, 38, 41, 45, 49, 52, 56};
+    for (int j = 0; j < 16; ++j) {
+      const double red = (rgb.values[j][0].mean().item<double>() + 1) * 127.5;
+      CHECK(red == Approx(40 + 60 * c + pairs[j]).margin(1.5));
+    }
+
+    // cam: 60 rows, row 0 identity, OpenCV axes, relative to the clip's first sample.
+    const ClipSignal cam = plugins["cam"].read(clip);
+    REQUIRE(cam.values.sizes() == at::IntArrayRef({60, 9}));
+    const Eigen::Matrix4d flip = Eigen::Vector4d(1, -1, -1, 1).asDiagonal();
+    const Eigen::Matrix4d first = test::FixtureRecording::gl_pose(start) * flip;
+    for (int k = 0; k < 60; ++k) {
+      geometry::Vector9d nine;
+      for (int i = 0; i < 9; ++i) nine[i] = cam.values[k][i].item<double>();
+      const Eigen::Matrix4d expected = geometry::invert_rigid(first) * test::FixtureRecording::gl_pose(start + k / 30.0) * flip;
+      CHECK((geometry::pose_from_9d(nine) - expected).cwiseAbs().maxCoeff() < 1e-5);
+    }
+    CHECK((geometry::pose_from_9d(geometry::Vector9d(cam.values[0].to(at::kDouble).data_ptr<double>())) -
+           Eigen::Matrix4d::Identity()).norm() < 1e-6);
+    // Forward in OpenCV is +z: walking along OpenGL -z shows as +z motion in the first camera's frame.
+    CHECK(cam.values[59][8].item<double>() > 1.0);
+
+    // gaze: where the rays hit the 64 x 64 image; outside the crop: kept, marked invalid.
+    const ClipSignal gaze = plugins["gaze"].read(clip);
+    int valid = 0;
+    for (int k = 0; k < 60; ++k) {
+      const Eigen::Vector2d px = fixture.gaze_pixel(start + k / 30.0);
+      const double x = ((px.x() + 0.5) * 85 / 128 - 10) / 64, y = (px.y() + 0.5) * 64 / 96 / 64;
+      const bool inside = x >= 0 && x <= 1 && y >= 0 && y <= 1;
+      CHECK(gaze.valid[k].item<bool>() == inside);
+      if (inside) {
+        ++valid;
+        CHECK(gaze.values[k][0].item<double>() == Approx(x).margin(1e-5));
+        CHECK(gaze.values[k][1].item<double>() == Approx(y).margin(1e-5));
+      }
+    }
+    CHECK(valid > 20);
+  }
+  const std::string summary = test::read_text(s.summary_path);
+  CHECK_THAT(summary, Contains("clips_written: 2") && Contains("rgb: 2") && Contains("cam: 2"));
+
+  // Resumable: a second run writes nothing new; a deleted clip is written again.
+  CHECK(run(dir / "in", dir / "clips", "generic").clips_existing == 2);
+  fs::remove_all(store.clip_dir("test", "train", ids[1]));
+  const CurateSummary again = run(dir / "in", dir / "clips", "generic");
+  CHECK(again.clips_written == 1);
+  CHECK(again.clips_existing == 1);
+}
+
+TEST_CASE("clips are split by recording, never one recording in two splits", "[unit][curate]") {
+  CurateConfig c;
+  c.val_fraction = 0.3;
+  c.test_fraction = 0.2;
+  c.val_recordings = {"rec_pinned"};
+  std::map<std::string, int> counts;
+  for (int i = 0; i < 400; ++i) {
+    const std::string id = "rec" + std::to_string(i);
+    const std::string split = split_of(id, c, 7);
+    CHECK(split == split_of(id, c, 7));  // deterministic
+    ++counts[split];
+  }
+  CHECK(counts["val"] > 80);
+  CHECK(counts["val"] < 160);
+  CHECK(counts["test"] > 40);
+  CHECK(split_of("rec_pinned", c, 7) == "val");
+
+  test::TempDir dir;
+  test::FixtureRecording fixture;
+  fixture.seconds = 2.5;
+  fixture.write(dir / "in" / "solo");
+  CHECK(run(dir / "in", dir / "clips", "generic").clips_written == 1);
+  CurateConfig moved;
+  moved.val_recordings = {"solo"};
+  const CurateSummary s = run(dir / "in", dir / "clips", "generic", moved);
+  CHECK(s.failed == 1);
+  CHECK_THAT(quiet_error(s), Contains("two splits"));
+}
+
+TEST_CASE("bad recordings are reported with their message and skipped", "[unit][curate]") {
+  test::TempDir dir;
+  const fs::path in = dir / "in";
+  auto expect_failure = [&](const std::string& name, const std::string& message) {
+    const CurateSummary s = run(in / name, dir / ("clips_" + name), "generic");
+    REQUIRE(s.recordings.size() == 1);
+    CHECK(s.failed == 1);
+    CHECK_THAT(s.recordings[0].error, Contains(message));
+    CHECK_THAT(test::read_text(s.summary_path), Contains("recordings_failed: 1"));
+  };
+  test::FixtureRecording base;
+  base.seconds = 2.5;
+  base.with_video = false;
+
+  SECTION("CSV with a missing column") {
+    base.write(in / "r");
+    std::string t = test::read_text(in / "r" / "trajectory.csv");
+    t.replace(0, t.find('\n'), "t,tx,ty,tz,qx,qy,qz,qq");
+    test::write_text(in / "r" / "trajectory.csv", t);
+    expect_failure("r", "missing column 'qw'");
+  }
+  SECTION("non-monotonic timestamps") {
+    base.write(in / "r");
+    std::string g = test::read_text(in / "r" / "gaze.csv");
+    g += "0.5,0,0,1,1\n";
+    test::write_text(in / "r" / "gaze.csv", g);
+    expect_failure("r", "not increasing");
+  }
+  SECTION("NaN in a pose") {
+    base.write(in / "r");
+    std::string t = test::read_text(in / "r" / "trajectory.csv");
+    const size_t line3 = t.find('\n', t.find('\n', t.find('\n') + 1) + 1) + 1;
+    const size_t cell = t.find(',', line3) + 1;  // tx of the third pose (file line 4)
+    t.replace(cell, t.find(',', cell) - cell, "nan");
+    test::write_text(in / "r" / "trajectory.csv", t);
+    expect_failure("r", "trajectory.csv:4: pose has a non-finite value");
+  }
+  SECTION("intrinsics missing") {
+    base.with_video = true;
+    base.with_intrinsics = false;
+    base.write(in / "r");
+    expect_failure("r", "intrinsics missing");
+  }
+  SECTION("depth PNG of the wrong bit depth") {
+    base.write(in / "r");
+    fs::create_directories(in / "r" / "depth");
+    std::string times;
+    for (int i = 0; i < 75; ++i) {
+      cv::imwrite((in / "r" / "depth" / fmt::format("{:06d}.png", i)).string(), cv::Mat(96, 128, CV_8U, cv::Scalar(100)));
+      times += fmt::format("{}\n", i / 30.0);
+    }
+    test::write_text(in / "r" / "rgb_times.txt", times);
+    test::write_text(in / "r" / "depth_times.txt", times);
+    expect_failure("r", "16-bit");
+  }
+  SECTION("a recording shorter than one clip") {
+    base.seconds = 1.5;
+    base.write(in / "r");
+    expect_failure("r", "shorter than one clip");
+  }
+  SECTION("a truncated video") {
+    base.with_video = true;
+    base.write(in / "r");
+    fs::resize_file(in / "r" / "video.mp4", fs::file_size(in / "r" / "video.mp4") / 3);
+    expect_failure("r", "video.mp4");
+  }
+  SECTION("the real tree.avi: its header says 444 frames, 68 decode, far too sparse for 8 FPS") {
+    const std::string tree = test::realdata("video/opencv_samples_tree.avi");
+    if (tree.empty()) return;
+    fs::create_directories(in / "tree");
+    test::write_text(in / "tree" / "recording.yaml", "intrinsics: {fx: 300, fy: 300, cx: 159.5, cy: 119.5, width: 320, height: 240}\n");
+    fs::create_symlink(tree, in / "tree" / "video.avi");
+    std::vector<std::string> warnings;
+    log::set_sink([&](log::Level level, std::string_view line) {
+      if (level == log::Level::kWarn) warnings.emplace_back(line);
+    });
+    expect_failure("tree", "too sparse");
+    log::set_sink(nullptr);
+    bool header_warned = false;
+    for (const auto& w : warnings) header_warned |= w.find("header says 444 frames, 68 decode") != std::string::npos;
+    CHECK(header_warned);
+  }
+  SECTION("fail-fast stops and rethrows") {
+    base.seconds = 1.0;
+    base.write(in / "a");
+    base.write(in / "b");
+    CurateConfig c;
+    c.adapter = "generic";
+    c.input = in.string();
+    c.dataset = "test";
+    CurateRunOptions o;
+    o.out_root = (dir / "ff").string();
+    o.fail_fast = true;
+    o.progress = false;
+    const Plugins plugins;
+    CHECK_THROWS_WITH(curate_dataset(c, ClipFormat{}, plugins.map, o), Contains("shorter than one clip"));
+  }
+}
