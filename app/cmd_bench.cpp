@@ -1,8 +1,12 @@
 // `egom2p bench <stage>`: throughput numbers. Stages join as their issues land; `runtime`
-// measures a training step under the runtime settings of the config.
+// measures a training step under the runtime settings of the config, `curate` the video path
+// of curation against the ffmpeg CLI.
 #include "app/cli_common.h"
 
+#include "data/curate_bench.h"
+#include "framework/atomic_write.h"
 #include "framework/config.h"
+#include "framework/modality.h"
 #include "framework/runtime.h"
 #include "framework/runtime_bench.h"
 
@@ -33,6 +37,42 @@ void run_runtime(const GlobalOptions& global, const BenchRuntimeOptions& o) {
   }
 }
 
+struct BenchCurateOptions {
+  ConfigOptions config;
+  data::CurateBenchOptions bench;
+};
+
+void run_curate(const GlobalOptions& global, BenchCurateOptions o) {
+  apply_global_options(global);
+  // The rgb plugin encodes with the same settings that ffmpeg is given.
+  o.config.overrides.push_back(fmt::format("modalities.rgb.crf={}", o.bench.crf));
+  o.config.overrides.push_back("modalities.rgb.preset=" + o.bench.preset);
+  Config config = load_config(o.config.file, o.config.overrides);
+  init_runtime(config.runtime, config.seed, config.out);
+  const Modality& rgb = config.modality("rgb");
+  const SignalShape video = rgb.signal();
+  data::ClipFormat format;
+  format.video_frames = video.num_frames;
+  format.video_fps = video.fps;
+  format.width = video.width;
+  format.height = video.height;
+  o.bench.work_dir = temporary_sibling(std::filesystem::temp_directory_path() / "egom2p-bench-curate").string();
+  fmt::print("bench curate: {}, clips {} frames {}x{} at {} FPS, H.264 crf {} preset {}, {} codec thread(s)\n",
+             o.bench.input.empty() ? fmt::format("generated 640x480 30 FPS video, {} s", o.bench.seconds) : o.bench.input,
+             format.video_frames, format.width, format.height, format.video_fps, o.bench.crf, o.bench.preset,
+             o.bench.threads);
+  const data::CurateBenchResult r = data::bench_curate(o.bench, format, rgb);
+  fmt::print("bench curate: egom2p {:8.1f} source frames/s ({} frames -> {} clips, {:.2f} s)\n", r.egom2p_fps(),
+             r.source_frames, r.clips, r.egom2p_s);
+  if (r.ffmpeg_s <= 0) {
+    fmt::print("bench curate: ffmpeg  unavailable: {}\n", r.ffmpeg_error);
+    return;
+  }
+  fmt::print("bench curate: ffmpeg  {:8.1f} source frames/s (same decode + 8 FPS + scale/crop + encode, {:.2f} s)\n",
+             r.ffmpeg_fps(), r.ffmpeg_s);
+  fmt::print("bench curate: ratio egom2p / ffmpeg = {:.2f}\n", r.egom2p_fps() / r.ffmpeg_fps());
+}
+
 }  // namespace
 
 void add_cmd_bench(CLI::App& app, GlobalOptions& global) {
@@ -46,6 +86,18 @@ void add_cmd_bench(CLI::App& app, GlobalOptions& global) {
   runtime->add_option("--dim", o->bench.dim, "model width")->check(CLI::PositiveNumber);
   runtime->add_option("--steps", o->bench.num_steps, "timed steps")->check(CLI::PositiveNumber);
   runtime->callback([&global, o] { run_runtime(global, *o); });
+
+  auto c = std::make_shared<BenchCurateOptions>();
+  CLI::App* curate = bench->add_subcommand(
+      "curate", "frames/s of decode + resize + encode into clips, against the ffmpeg CLI on the same input");
+  add_config_options(*curate, c->config, /*file_required=*/false);
+  curate->add_option("--input", c->bench.input, "video file (default: a generated 640x480 30 FPS video)");
+  curate->add_option("--seconds", c->bench.seconds, "length of the generated video")->check(CLI::PositiveNumber);
+  curate->add_option("--threads", c->bench.threads, "codec threads, both sides")->check(CLI::PositiveNumber);
+  curate->add_option("--crf", c->bench.crf, "H.264 quality, both sides")->check(CLI::Range(0, 51));
+  curate->add_option("--preset", c->bench.preset, "x264 preset, both sides");
+  curate->add_option("--ffmpeg", c->bench.ffmpeg, "the ffmpeg executable");
+  curate->callback([&global, c] { run_curate(global, *c); });
 }
 
 }  // namespace egom2p::app

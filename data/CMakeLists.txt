@@ -11,6 +11,7 @@ egom2p_add_library(NAME data
     adapters/tum_rgbd_adapter.cpp
     clip_streams.cpp
     curate.cpp
+    curate_bench.cpp
     curate_run.cpp
     depth_codec.cpp
     fisheye_camera.cpp

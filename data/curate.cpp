@@ -104,14 +104,26 @@ class FrameSource {
   const std::vector<double>& times() const { return times_; }
   std::string name() const { return stream_.video_path.empty() ? fs::path(stream_.frame_paths[0]).parent_path().string() : stream_.video_path; }
 
+  /// The frames any clip will ask for: the others are decoded but never converted.
+  void set_needed(std::set<int64_t> needed) { needed_ = std::move(needed); }
+
   const cv::Mat& get(int64_t index) {
     auto it = cache_.find(index);
     if (it != cache_.end()) return it->second;
     if (stream_.video_path.empty()) return cache_[index] = transform_(read_image(stream_.frame_paths[static_cast<size_t>(index)]));
     if (!reader_) reader_ = std::make_unique<VideoReader>(stream_.video_path, layout_);
     VideoFrame frame;
-    while (reader_->next(frame)) {
+    while (reader_->next(frame, next_index_ == index || needed_.count(next_index_) > 0)) {
+      ++next_index_;
+      // Frame times come from the packets; the decoded frames must agree with them.
+      EGOM2P_CHECK(frame.index < static_cast<int64_t>(times_.size()), DataError,
+                   "{}: decodes more frames than its {} packets", stream_.video_path, times_.size());
+      const double expected = times_.at(static_cast<size_t>(frame.index)) - stream_.time_offset;
+      EGOM2P_CHECK(std::abs(frame.t - expected) < 1e-3, DataError,
+                   "{}: frame {} decodes at t = {:.4f} s but its packet says {:.4f} s", stream_.video_path,
+                   frame.index, frame.t, expected);
       if (frame.index == index) return cache_[index] = transform_(frame.image);
+      if (!frame.image.empty()) cache_[frame.index] = transform_(frame.image);  // a later clip's
       frame.image = cv::Mat();
       EGOM2P_CHECK(frame.index < index, DataError, "{}: frame {} requested after it was passed", stream_.video_path, index);
     }
@@ -137,6 +149,8 @@ class FrameSource {
   Transform transform_;
   std::vector<double> times_;
   std::unique_ptr<VideoReader> reader_;
+  int64_t next_index_ = 0;  // of the reader's next frame
+  std::set<int64_t> needed_;
   std::map<int64_t, cv::Mat> cache_;
 };
 
@@ -253,6 +267,22 @@ RecordingReport curate_recording(const Recording& rec, const std::string& out_ro
   }
   const ClipPlan plan = plan_clips(rec, format, config.stride_s, rgb ? rgb->times() : std::vector<double>{});
   const PinholeIntrinsics* intrinsics = rec.intrinsics ? &*rec.intrinsics : nullptr;
+  auto video_times = [&](double start) {
+    std::vector<double> t;
+    for (int64_t j = 0; j < format.video_frames; ++j) t.push_back(start + j / format.video_fps);
+    return t;
+  };
+  auto clip_exists = [&](size_t index) {
+    return config.resume && store.contains(dataset, split, clip_id_for(rec.id, static_cast<int64_t>(index)));
+  };
+  for (FrameSource* source : {rgb.get(), depth.get()}) {
+    if (!source) continue;
+    std::set<int64_t> needed;
+    for (size_t index = 0; index < plan.starts.size(); ++index)
+      if (!clip_exists(index))
+        for (int64_t i : nearest_indices(source->times(), video_times(plan.starts[index]))) needed.insert(i);
+    source->set_needed(std::move(needed));
+  }
 
   for (size_t index = 0; index < plan.starts.size(); ++index) {
     const double start = plan.starts[index];
@@ -263,15 +293,11 @@ RecordingReport curate_recording(const Recording& rec, const std::string& out_ro
     meta.source_recording = rec.id;
     meta.source_start_s = start;
     meta.duration_s = format.duration_s();
-    if (config.resume && store.contains(dataset, split, meta.clip_id)) {
+    if (clip_exists(index)) {
       ++report.clips_existing;
       continue;
     }
-    const std::vector<double> video_t = [&] {
-      std::vector<double> t;
-      for (int64_t j = 0; j < format.video_frames; ++j) t.push_back(start + j / format.video_fps);
-      return t;
-    }();
+    const std::vector<double> video_t = video_times(start);
     const std::vector<double> stream_t = clip_times(start, format.stream_frames, format.stream_fps);
     ClipWriter writer(out_root, meta);
     std::vector<std::string> written;

@@ -45,8 +45,13 @@ class VideoReader {
   VideoReader& operator=(const VideoReader&) = delete;
 
   const VideoInfo& info() const;
-  /// Decodes the next frame; false at the end of the stream.
-  bool next(VideoFrame& frame);
+  /// Decodes the next frame; false at the end of the stream. With convert == false the frame is
+  /// decoded (time and index set) but its pixels are not converted (frame.image left empty).
+  bool next(VideoFrame& frame, bool convert = true);
+  /// Presentation times of every frame from the packets alone (no decoding), in the time base
+  /// of next(); empty when the container gives packets without timestamps. Reads the whole
+  /// file: call it on a reader that is not used for next().
+  std::vector<double> packet_times();
 
  private:
   struct Impl;
@@ -56,7 +61,8 @@ class VideoReader {
 /// Every frame of a file (small files, tests).
 std::vector<VideoFrame> read_video(const std::string& path, PixelLayout layout);
 
-/// Timestamps of every decodable frame (decodes; header counts are not trusted).
+/// Timestamps of every frame, from packet timestamps when the container has them (fast: no
+/// decoding), else by decoding. Header frame counts are never trusted.
 std::vector<double> read_frame_times(const std::string& path);
 
 /// For each target time (ascending), the index into `times` (ascending) of the nearest one;

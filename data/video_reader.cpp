@@ -11,6 +11,7 @@ extern "C" {
 #include <libswscale/swscale.h>
 }
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -132,13 +133,14 @@ struct VideoReader::Impl {
   }
 
   // Feeds packets until the decoder yields a frame; false at the end.
-  bool decode_next(VideoFrame& out) {
+  bool decode_next(VideoFrame& out, bool want_pixels) {
     while (!finished) {
       int err = avcodec_receive_frame(codec, frame);
       if (err == 0) {
         out.index = frames_decoded;
         out.t = frame_time(frame);
-        if (layout != PixelLayout::kNone) convert(frame, out.image);
+        if (layout != PixelLayout::kNone && want_pixels) convert(frame, out.image);
+        else out.image = cv::Mat();
         av_frame_unref(frame);
         if (out.t <= last_t)
           log::warn("{}: frame {} has time {:.4f} s, not after the previous {:.4f} s", info.path,
@@ -193,6 +195,32 @@ struct VideoReader::Impl {
   }
 };
 
+std::vector<double> VideoReader::packet_times() {
+  Impl& m = *impl_;
+  std::vector<int64_t> pts;
+  while (true) {
+    const int err = av_read_frame(m.format, m.packet);
+    if (err == AVERROR_EOF) break;
+    if (err < 0) m.corrupt("reading failed", err);
+    const bool mine = m.packet->stream_index == m.stream_index;
+    const bool skip = (m.packet->flags & AV_PKT_FLAG_DISCARD) || m.packet->size == 0;
+    const int64_t ts = m.packet->pts != AV_NOPTS_VALUE ? m.packet->pts : m.packet->dts;
+    const bool corrupt = m.packet->flags & AV_PKT_FLAG_CORRUPT;
+    av_packet_unref(m.packet);
+    if (!mine || skip) continue;
+    if (corrupt) m.corrupt("damaged packet", AVERROR_INVALIDDATA);
+    if (ts == AV_NOPTS_VALUE) return {};  // no timestamps: the caller decodes instead
+    pts.push_back(ts);
+  }
+  std::sort(pts.begin(), pts.end());
+  std::vector<double> times;
+  for (int64_t p : pts) times.push_back((p - pts.front()) * av_q2d(m.time_base));
+  if (m.index_is_exact && m.info.header_frames > 0 && static_cast<int64_t>(times.size()) < m.info.header_frames)
+    throw DataError(fmt::format("{}: truncated video: its index lists {} frames, {} are present", m.info.path,
+                                m.info.header_frames, times.size()));
+  return times;
+}
+
 VideoReader::VideoReader(const std::string& path, PixelLayout layout, int threads)
     : impl_(std::make_unique<Impl>()) {
   impl_->layout = layout;
@@ -203,7 +231,7 @@ VideoReader::~VideoReader() = default;
 
 const VideoInfo& VideoReader::info() const { return impl_->info; }
 
-bool VideoReader::next(VideoFrame& frame) { return impl_->decode_next(frame); }
+bool VideoReader::next(VideoFrame& frame, bool convert) { return impl_->decode_next(frame, convert); }
 
 std::vector<VideoFrame> read_video(const std::string& path, PixelLayout layout) {
   VideoReader reader(path, layout);
@@ -217,6 +245,16 @@ std::vector<VideoFrame> read_video(const std::string& path, PixelLayout layout) 
 }
 
 std::vector<double> read_frame_times(const std::string& path) {
+  {
+    VideoReader scan(path, PixelLayout::kNone);
+    std::vector<double> times = scan.packet_times();
+    if (!times.empty()) {
+      if (scan.info().header_frames > 0 && scan.info().header_frames != static_cast<int64_t>(times.size()))
+        log::warn("{}: header says {} frames, {} decode (timestamps are used, not the header)", path,
+                  scan.info().header_frames, times.size());
+      return times;
+    }
+  }
   VideoReader reader(path, PixelLayout::kNone);
   std::vector<double> times;
   VideoFrame frame;
