@@ -60,7 +60,8 @@ void run_curate(const GlobalOptions& global, const CurateOptions& o) {
 void add_cmd_curate(CLI::App& app, GlobalOptions& global) {
   auto o = std::make_shared<CurateOptions>();
   CLI::App* cmd = app.add_subcommand("curate", "recordings of a dataset layout -> standardized 2 s clips");
-  add_config_options(*cmd, o->config, /*file_required=*/true);
+  add_config_options(*cmd, o->config, /*file_required=*/false);
+  cmd->get_option("--config")->required();
   cmd->add_flag("--fail-fast", o->fail_fast, "stop at the first failing recording");
   cmd->callback([&global, o] { run_curate(global, *o); });
 }

@@ -305,6 +305,7 @@ RecordingReport curate_recording(const Recording& rec, const std::string& out_ro
     if (rgb) {
       std::vector<int64_t> idx;
       if (auto why = frames_for(rgb->times(), video_t, config.max_frame_error_s, idx)) {
+        ++report.modalities_dropped["rgb"];
         note(fmt::format("{}: rgb dropped: {}", meta.clip_id, *why));
       } else {
         std::vector<cv::Mat> frames;
@@ -317,6 +318,7 @@ RecordingReport curate_recording(const Recording& rec, const std::string& out_ro
     if (depth) {
       std::vector<int64_t> idx;
       if (auto why = frames_for(depth->times(), video_t, config.max_frame_error_s, idx)) {
+        ++report.modalities_dropped["depth"];
         note(fmt::format("{}: depth dropped: {}", meta.clip_id, *why));
       } else {
         std::vector<cv::Mat> inv;
@@ -341,7 +343,8 @@ RecordingReport curate_recording(const Recording& rec, const std::string& out_ro
           written.push_back("depth");
         } catch (const DataError& e) {
           writer.meta().depth.reset();
-          note(fmt::format("{}: depth dropped: {}", meta.clip_id, e.what()));
+          ++report.modalities_dropped["depth"];
+        note(fmt::format("{}: depth dropped: {}", meta.clip_id, e.what()));
         }
       }
     }
@@ -374,10 +377,14 @@ RecordingReport curate_recording(const Recording& rec, const std::string& out_ro
         plugin("cam")->write(writer, {values, at::ones({format.stream_frames}, at::kBool)});
         written.push_back("cam");
       } catch (const DataError& e) {
+        ++report.modalities_dropped["cam"];
         note(fmt::format("{}: cam dropped: {}", meta.clip_id, e.what()));
       }
     }
-    if (written.empty()) continue;  // nothing usable in this window: no clip
+    if (written.empty()) {  // nothing usable in this window: no clip
+      ++report.windows_empty;
+      continue;
+    }
     const bool has_video = std::count(written.begin(), written.end(), "rgb") || std::count(written.begin(), written.end(), "depth");
     if (has_video && intrinsics) {
       const CropResize& c = rgb_crop ? *rgb_crop : *depth_crop;

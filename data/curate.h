@@ -69,6 +69,8 @@ struct RecordingReport {
   int64_t clips_written = 0;
   int64_t clips_existing = 0;   // skipped because complete (resume)
   std::map<std::string, int64_t> modalities_written;  // per modality, clips that have it
+  std::map<std::string, int64_t> modalities_dropped;  // per modality, clips it was left out of
+  int64_t windows_empty = 0;       // clip windows where no modality was usable (not written)
   std::vector<std::string> notes;  // dropped modalities and why (first few)
   std::string error;               // non-empty: the recording failed
   bool failed() const { return !error.empty(); }

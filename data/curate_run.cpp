@@ -47,6 +47,12 @@ std::string format_curate_summary(const CurateConfig& config, const CurateSummar
   for (const auto& r : s.recordings) {
     out += fmt::format("  - recording: {}\n    split: {}\n    clips_written: {}\n    clips_existing: {}\n",
                        quoted(r.recording), r.split, r.clips_written, r.clips_existing);
+    if (r.windows_empty) out += fmt::format("    windows_without_usable_data: {}\n", r.windows_empty);
+    if (!r.modalities_dropped.empty()) {
+      std::vector<std::string> items;
+      for (const auto& [m, n] : r.modalities_dropped) items.push_back(fmt::format("{}: {}", m, n));
+      out += fmt::format("    clips_missing_a_modality: {{{}}}\n", fmt::join(items, ", "));
+    }
     if (r.failed()) out += fmt::format("    error: {}\n", quoted(r.error));
     if (!r.notes.empty()) {
       out += "    notes:\n";

@@ -62,8 +62,8 @@ egom2p_add_test(NAME modalities
 egom2p_link_builtin_modalities(test_modalities)
 
 egom2p_add_test(NAME cli
-  SRCS app/cli_test.cpp
-  LINK egom2p_framework)
+  SRCS app/cli_test.cpp app/curate_cli_test.cpp
+  LINK egom2p_framework egom2p_data)
 add_dependencies(test_cli egom2p)
 
 # Include directions (DESIGN 2): the real tree must pass, and a planted violation must fail,

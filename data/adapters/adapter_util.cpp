@@ -3,6 +3,7 @@
 #include "data/standardize.h"
 #include "data/text_table.h"
 #include "framework/error.h"
+#include "framework/log.h"
 
 #include <algorithm>
 #include <cmath>
@@ -33,8 +34,38 @@ PoseStream read_tum_trajectory(const std::string& path, const geometry::PoseConv
     poses.world_from_cam.push_back(geometry::to_opencv_world_from_cam(source, convention));
   }
   EGOM2P_CHECK(!poses.t.empty(), DataError, "{}: no poses", path);
+  drop_duplicate_times(poses, path);
   check_increasing(poses.t, path);
   return poses;
+}
+
+namespace {
+template <class... Vectors>
+void drop_duplicates(std::vector<double>& t, const std::string& path, Vectors&... columns) {
+  size_t kept = 0, dropped = 0;
+  for (size_t i = 0; i < t.size(); ++i) {
+    if (kept > 0 && t[i] == t[kept - 1]) {
+      ++dropped;
+      continue;
+    }
+    t[kept] = t[i];
+    ((columns[kept] = columns[i]), ...);
+    ++kept;
+  }
+  t.resize(kept);
+  (columns.resize(kept), ...);
+  if (dropped) log::warn("{}: {} sample(s) with a repeated timestamp dropped", path, dropped);
+}
+}  // namespace
+
+void drop_duplicate_times(PoseStream& poses, const std::string& path) {
+  drop_duplicates(poses.t, path, poses.world_from_cam);
+}
+
+void drop_duplicate_times(GazeStream& gaze, const std::string& path) {
+  std::vector<int> valid(gaze.valid.begin(), gaze.valid.end());
+  drop_duplicates(gaze.t, path, gaze.point, valid);
+  gaze.valid.assign(valid.begin(), valid.end());
 }
 
 std::vector<double> read_times_file(const std::string& path) {

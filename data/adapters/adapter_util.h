@@ -20,6 +20,11 @@ Eigen::Matrix4d pose_from_tq(const Eigen::Vector3d& t, const Eigen::Vector4d& xy
 /// `convention` to OpenCV world_from_cam. Timestamps must increase.
 PoseStream read_tum_trajectory(const std::string& path, const geometry::PoseConvention& convention);
 
+/// Drops samples whose time equals the previous one (real trajectories have a few, e.g. TUM
+/// fr2/desk), with one warning naming the file; decreasing times stay an error (later check).
+void drop_duplicate_times(PoseStream& poses, const std::string& path);
+void drop_duplicate_times(GazeStream& gaze, const std::string& path);
+
 /// One number per line (seconds); '#' comments. Timestamps must increase.
 std::vector<double> read_times_file(const std::string& path);
 

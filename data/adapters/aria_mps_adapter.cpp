@@ -105,6 +105,7 @@ class AriaMpsAdapter final : public DatasetAdapter {
       poses.world_from_cam.push_back(world_from_device * device_from_rgb);  // Aria cameras: RDF axes
     }
     EGOM2P_CHECK(!poses.t.empty(), DataError, "{}: no poses", path);
+    drop_duplicate_times(poses, path);
     check_increasing(poses.t, path);
     return poses;
   }
@@ -127,6 +128,7 @@ class AriaMpsAdapter final : public DatasetAdapter {
       gaze.point.push_back(g.point);
       gaze.valid.push_back(g.valid && std::isfinite(yaw[i]) && std::isfinite(pitch[i]));
     }
+    drop_duplicate_times(gaze, path);
     check_increasing(gaze.t, path);
     return gaze;
   }

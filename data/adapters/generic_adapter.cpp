@@ -90,7 +90,6 @@ GazeStream read_gaze(const std::string& path, const RecordingKeys& keys, const s
   };
   GazeStream gaze;
   gaze.t = table.column("t");
-  check_increasing(gaze.t, path);
   if (has("dx")) {  // 3D rays in the camera frame
     EGOM2P_CHECK(k.has_value(), DataError, "{}: gaze rays need the camera intrinsics (recording.yaml: intrinsics)", path);
     const auto dx = table.column("dx"), dy = table.column("dy"), dz = table.column("dz");
@@ -101,6 +100,8 @@ GazeStream read_gaze(const std::string& path, const RecordingKeys& keys, const s
       gaze.point.push_back(g.point);
       gaze.valid.push_back(g.valid);
     }
+    drop_duplicate_times(gaze, path);
+    check_increasing(gaze.t, path);
     return gaze;
   }
   const auto x = table.column("x"), y = table.column("y");
@@ -114,6 +115,8 @@ GazeStream read_gaze(const std::string& path, const RecordingKeys& keys, const s
     gaze.point.push_back(p);
     gaze.valid.push_back(valid[i] != 0 && inside);  // NaN, lost and outside: marked, kept
   }
+  drop_duplicate_times(gaze, path);
+  check_increasing(gaze.t, path);
   return gaze;
 }
 
@@ -183,6 +186,7 @@ class GenericAdapter final : public DatasetAdapter {
             pose_from_tq({r[col[1]], r[col[2]], r[col[3]]}, {r[col[4]], r[col[5]], r[col[6]], r[col[7]]}, where);
         poses.world_from_cam.push_back(geometry::to_opencv_world_from_cam(source, convention));
       }
+      drop_duplicate_times(poses, path);
       check_increasing(poses.t, path);
       rec.cam = poses;
     }

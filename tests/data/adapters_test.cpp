@@ -82,6 +82,22 @@ TEST_CASE("tum_rgbd: the real fr1/xyz ground truth is a trajectory-only recordin
   CHECK(travel < 1.0);
 }
 
+TEST_CASE("tum_rgbd: the real fr2/desk ground truth has a repeated timestamp and mocap gaps", "[unit][adapters][realdata]") {
+  const std::string gt = test::realdata("trajectories/tum_fr2_desk_groundtruth.txt");
+  if (gt.empty()) return;
+  test::TempDir dir;
+  link(dir / "in" / "rgbd_dataset_freiburg2_desk", gt, "groundtruth.txt");
+  const Recording rec = adapter("tum_rgbd")->read((dir / "in" / "rgbd_dataset_freiburg2_desk").string());
+  CHECK(rec.cam->t.size() == 20956);  // 20957 rows, one repeats its predecessor's time
+  const CurateSummary s = curate(dir / "in", dir / "clips", "tum_rgbd");
+  REQUIRE(s.failed == 0);
+  const RecordingReport& r = s.recordings.at(0);
+  CHECK(r.clips_written > 20);
+  CHECK(r.windows_empty > 0);  // windows across a mocap gap have no cam and no other stream
+  CHECK_THAT(r.notes.at(0), Contains("gap of") && Contains("cam dropped"));
+  CHECK_THAT(test::read_text(s.summary_path), Contains("clips_missing_a_modality: {cam:"));
+}
+
 TEST_CASE("tum_rgbd: rgb.txt / depth.txt / groundtruth.txt fixture with PNG / 5000 depth", "[unit][adapters]") {
   test::TempDir dir;
   const fs::path rec = dir / "in" / "rgbd_dataset_freiburg2_fixture";

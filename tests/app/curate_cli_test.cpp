@@ -1,0 +1,64 @@
+// `egom2p curate` and `egom2p bench curate` as a user runs them: exit codes, summary, resume.
+#include "tests/data/recording_fixture.h"
+#include "tests/test_support.h"
+
+using egom2p::test::run_command;
+using Catch::Matchers::Contains;
+namespace fs = std::filesystem;
+
+namespace {
+egom2p::test::CommandResult egom2p_cli(const std::string& args) {
+  return run_command(std::string(EGOM2P_BINARY) + " " + args);
+}
+const std::string kConfig = std::string(EGOM2P_SOURCE_DIR) + "/configs/curate/generic.yaml";
+}  // namespace
+
+TEST_CASE("CLI: egom2p curate writes clips and a summary, resumes, reports failures", "[app][cli][curate]") {
+  egom2p::test::TempDir dir;
+  egom2p::test::FixtureRecording fixture;
+  fixture.seconds = 4.5;
+  fixture.write(dir / "in" / "walk_a");
+  fixture.write(dir / "in" / "walk_b");
+  const std::string args = fmt::format("curate --config {} --set curate.input={} --set out={} --set curate.val_fraction=0 -q",
+                                       kConfig, (dir / "in").string(), (dir / "clips").string());
+  auto r = egom2p_cli(args);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("2 recordings, 0 failed; 4 clips written"));
+  CHECK(fs::exists(dir / "clips" / "generic" / "train" / "walk_b_000001" / "rgb.mp4"));
+  CHECK(fs::exists(dir / "clips" / "generic" / "curate_summary.yaml"));
+
+  r = egom2p_cli(args);
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("0 clips written, 4 already complete"));
+
+  // A recording too short for a clip: reported, skipped, exit 1; --fail-fast too.
+  fixture.seconds = 1.0;
+  fixture.write(dir / "in" / "walk_c");
+  r = egom2p_cli(args);
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains("skipped walk_c") && Contains("shorter than one clip") &&
+                           Contains("1 of 3 recordings failed"));
+  CHECK_THAT(egom2p::test::read_text(dir / "clips" / "generic" / "curate_summary.yaml"),
+             Contains("recordings_failed: 1"));
+  r = egom2p_cli(args + " --fail-fast --set curate.workers=1");
+  CHECK(r.exit_code == 1);
+
+  // A config mistake is exit 2 with its key.
+  r = egom2p_cli(args + " --set curate.strid_s=1");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("strid_s") && Contains("stride_s"));
+  r = egom2p_cli(fmt::format("curate --config {} --set curate.adapter=nope --set curate.input={} --set out={}", kConfig,
+                             (dir / "in").string(), (dir / "x").string()));
+  CHECK(r.exit_code != 0);
+  CHECK_THAT(r.output, Contains("nope") && Contains("generic"));
+}
+
+TEST_CASE("CLI: bench curate prints egom2p and ffmpeg frames/s and their ratio", "[app][cli][curate]") {
+  auto r = egom2p_cli("bench curate --seconds 2 --preset ultrafast");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("egom2p") && Contains("source frames/s"));
+  // ffmpeg is a declared dependency (scripts/setup.sh), so the ratio is there.
+  CHECK_THAT(r.output, Contains("ratio egom2p / ffmpeg ="));
+}
