@@ -111,6 +111,8 @@ TextTable read_text_table(const std::string& path, const TextTableOptions& optio
     table.lines.push_back(line_no);
   }
   if (in.bad()) throw IoError(fmt::format("{}: read error", path));
+  if (header_pending)
+    throw DataError(fmt::format("{}: empty file, expected a header line and rows", path));
   return table;
 }
 

@@ -171,6 +171,11 @@ TEST_CASE("bad recordings are reported with their message and skipped", "[unit][
     test::write_text(in / "r" / "trajectory.csv", t);
     expect_failure("r", "missing column 'qw'");
   }
+  SECTION("an empty CSV") {
+    base.write(in / "r");
+    test::write_text(in / "r" / "trajectory.csv", "");
+    expect_failure("r", "trajectory.csv: empty file");
+  }
   SECTION("non-monotonic timestamps") {
     base.write(in / "r");
     std::string g = test::read_text(in / "r" / "gaze.csv");

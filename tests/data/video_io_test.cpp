@@ -131,6 +131,22 @@ TEST_CASE("bad video files are clear errors naming the file", "[unit][video]") {
     CHECK_THROWS_AS(read_video(path, PixelLayout::kRgb8), DataError);
     CHECK_THROWS_WITH(read_video(path, PixelLayout::kRgb8), Contains("cut.mp4"));
   }
+  SECTION("damage in the middle of an FFV1 file names the position") {
+    const std::string path = (dir / "hurt.mkv").string();
+    std::vector<cv::Mat> frames(16, cv::Mat(64, 64, CV_16UC1, cv::Scalar(1234)));
+    for (int i = 0; i < 16; ++i) frames[i] = cv::Mat(64, 64, CV_16UC1, cv::Scalar(1000 + 100 * i));
+    VideoEncodeOptions options;
+    options.codec = VideoEncodeOptions::Codec::kFfv1Gray16;
+    write_video(path, frames, options);
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    const auto size = static_cast<std::streamoff>(std::filesystem::file_size(path));
+    f.seekp(size / 2);
+    const std::string noise(64, '\x5a');
+    f.write(noise.data(), static_cast<std::streamsize>(noise.size()));
+    f.close();
+    CHECK_THROWS_WITH(read_video(path, PixelLayout::kGray16),
+                      Contains("hurt.mkv") && Contains("corrupt") && Contains("after frame"));
+  }
   SECTION("garbage") {
     test::write_text(dir / "noise.avi", std::string(4096, 'x'));
     CHECK_THROWS_WITH(read_video((dir / "noise.avi").string(), PixelLayout::kRgb8),
