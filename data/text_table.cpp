@@ -43,14 +43,6 @@ std::vector<std::string> split(const std::string& line, char delimiter) {
   return cells;
 }
 
-bool parse_number(const std::string& cell, double& out) {
-  if (cell.empty()) return false;
-  char* end = nullptr;
-  errno = 0;
-  out = std::strtod(cell.c_str(), &end);
-  return end == cell.c_str() + cell.size() && errno != ERANGE;
-}
-
 }  // namespace
 
 size_t TextTable::column_index(const std::string& name) const {

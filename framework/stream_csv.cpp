@@ -42,16 +42,6 @@ void write_stream_csv(const std::filesystem::path& path, const StreamTable& tabl
   write_file_atomic(path, text);
 }
 
-namespace {
-bool parse(const std::string& cell, double& out) {
-  if (cell.empty()) return false;
-  char* end = nullptr;
-  errno = 0;
-  out = std::strtod(cell.c_str(), &end);
-  return end == cell.c_str() + cell.size() && errno != ERANGE;
-}
-}  // namespace
-
 StreamTable read_stream_csv(const std::filesystem::path& path, const std::vector<std::string>& columns,
                             bool with_valid, size_t expected_rows) {
   const std::string file = path.string();
@@ -85,7 +75,7 @@ StreamTable read_stream_csv(const std::filesystem::path& path, const std::vector
                                   header.size(), expected_header));
     std::vector<double> values(cells.size());
     for (size_t j = 0; j < cells.size(); ++j)
-      if (!parse(cells[j], values[j]))
+      if (!parse_number(cells[j], values[j]))
         throw DataError(fmt::format("{}:{}: column '{}': '{}' is not a number", file, line_no, header[j], cells[j]));
     bool valid = true;
     if (with_valid) {

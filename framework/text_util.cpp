@@ -1,5 +1,8 @@
 #include "framework/text_util.h"
 
+#include <cerrno>
+#include <cstdlib>
+
 #include <algorithm>
 
 namespace egom2p {
@@ -48,6 +51,14 @@ std::string join(const std::vector<std::string>& items, std::string_view separat
     out += items[i];
   }
   return out;
+}
+
+bool parse_number(const std::string& cell, double& out) {
+  if (cell.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  out = std::strtod(cell.c_str(), &end);
+  return end == cell.c_str() + cell.size() && errno != ERANGE;
 }
 
 }  // namespace egom2p

@@ -1,5 +1,5 @@
 #pragma once
-// Small string helpers used by error messages: did-you-mean suggestions and joins.
+// Small string helpers: did-you-mean suggestions and joins for error messages, number cells.
 
 #include <string>
 #include <string_view>
@@ -17,5 +17,9 @@ std::string closest_match(std::string_view word, const std::vector<std::string>&
 std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates);
 
 std::string join(const std::vector<std::string>& items, std::string_view separator);
+
+/// Parses a whole cell as a number (strtod: "nan", "inf", exponents); false for an empty cell,
+/// trailing text or an out-of-range value.
+bool parse_number(const std::string& cell, double& out);
 
 }  // namespace egom2p

@@ -48,13 +48,7 @@ std::optional<fs::path> find_cad_table(const fs::path& dir) {
 class AriaMpsAdapter final : public DatasetAdapter {
  public:
   std::vector<std::string> list_recordings(const std::string& root) const override {
-    if (find_trajectory(root)) return {root};
-    EGOM2P_CHECK(fs::is_directory(root), IoError, "{}: no such dataset folder", root);
-    std::vector<std::string> out;
-    for (const auto& e : fs::directory_iterator(root))
-      if (e.is_directory() && find_trajectory(e.path())) out.push_back(e.path().string());
-    std::sort(out.begin(), out.end());
-    return out;
+    return list_recording_folders(root, [](const fs::path& dir) { return find_trajectory(dir).has_value(); });
   }
 
   Recording read(const std::string& recording_dir) const override {
@@ -136,8 +130,7 @@ class AriaMpsAdapter final : public DatasetAdapter {
 
 }  // namespace
 
-static const Registrar<DatasetAdapter> aria_registrar(
-    "aria_mps", "Project Aria MPS: closed-loop trajectory, eye gaze in the CPF, device calibration",
-    [] { return std::unique_ptr<DatasetAdapter>(std::make_unique<AriaMpsAdapter>()); });
-
 }  // namespace egom2p::data
+
+EGOM2P_REGISTER_DATASET_ADAPTER(egom2p::data::AriaMpsAdapter, "aria_mps",
+                                "Project Aria MPS: closed-loop trajectory, eye gaze in the CPF, device calibration");

@@ -123,13 +123,7 @@ GazeStream read_gaze(const std::string& path, const RecordingKeys& keys, const s
 class GenericAdapter final : public DatasetAdapter {
  public:
   std::vector<std::string> list_recordings(const std::string& root) const override {
-    std::vector<std::string> out;
-    if (fs::exists(fs::path(root) / "recording.yaml")) return {root};
-    EGOM2P_CHECK(fs::is_directory(root), IoError, "{}: no such dataset folder", root);
-    for (const auto& e : fs::directory_iterator(root))
-      if (e.is_directory() && fs::exists(e.path() / "recording.yaml")) out.push_back(e.path().string());
-    std::sort(out.begin(), out.end());
-    return out;
+    return list_recording_folders(root, [](const fs::path& dir) { return fs::exists(dir / "recording.yaml"); });
   }
 
   Recording read(const std::string& recording_dir) const override {
@@ -199,8 +193,7 @@ class GenericAdapter final : public DatasetAdapter {
 
 }  // namespace
 
-static const Registrar<DatasetAdapter> generic_registrar(
-    "generic", "folder layout of docs/data-format.md (video or frames, depth, trajectory, gaze)",
-    [] { return std::unique_ptr<DatasetAdapter>(std::make_unique<GenericAdapter>()); });
-
 }  // namespace egom2p::data
+
+EGOM2P_REGISTER_DATASET_ADAPTER(egom2p::data::GenericAdapter, "generic",
+                                "folder layout of docs/data-format.md (video or frames, depth, trajectory, gaze)");

@@ -58,13 +58,7 @@ PinholeIntrinsics tum_intrinsics(const std::string& name) {
 class TumRgbdAdapter final : public DatasetAdapter {
  public:
   std::vector<std::string> list_recordings(const std::string& root) const override {
-    if (is_recording(root)) return {root};
-    EGOM2P_CHECK(fs::is_directory(root), IoError, "{}: no such dataset folder", root);
-    std::vector<std::string> out;
-    for (const auto& e : fs::directory_iterator(root))
-      if (e.is_directory() && is_recording(e.path())) out.push_back(e.path().string());
-    std::sort(out.begin(), out.end());
-    return out;
+    return list_recording_folders(root, is_recording);
   }
 
   Recording read(const std::string& recording_dir) const override {
@@ -88,8 +82,7 @@ class TumRgbdAdapter final : public DatasetAdapter {
 
 }  // namespace
 
-static const Registrar<DatasetAdapter> tum_registrar(
-    "tum_rgbd", "TUM RGB-D: rgb.txt, depth.txt (PNG / 5000), groundtruth.txt; any may be missing",
-    [] { return std::unique_ptr<DatasetAdapter>(std::make_unique<TumRgbdAdapter>()); });
-
 }  // namespace egom2p::data
+
+EGOM2P_REGISTER_DATASET_ADAPTER(egom2p::data::TumRgbdAdapter, "tum_rgbd",
+                                "TUM RGB-D: rgb.txt, depth.txt (PNG / 5000), groundtruth.txt; any may be missing");
