@@ -348,6 +348,8 @@ RecordingReport curate_recording(const Recording& rec, const std::string& out_ro
         }
       }
     }
+    // Gaze points are normalized to the recording's camera image; they follow its crop.
+    const CropResize* video_crop = rgb_crop ? &*rgb_crop : depth_crop ? &*depth_crop : nullptr;
     if (rec.gaze && plugin("gaze")) {
       GazeStream g = resample_gaze(*rec.gaze, stream_t, config.max_gaze_gap_s);
       at::Tensor values = at::empty({format.stream_frames, 2}, at::kFloat);
@@ -355,8 +357,8 @@ RecordingReport curate_recording(const Recording& rec, const std::string& out_ro
       for (int64_t k = 0; k < format.stream_frames; ++k) {
         Eigen::Vector2d p = g.point[static_cast<size_t>(k)];
         bool ok = g.valid[static_cast<size_t>(k)];
-        if (rgb_crop && p.allFinite()) {  // into the cropped image; outside it: kept, marked invalid
-          p = rgb_crop->apply_normalized(p);
+        if (video_crop && p.allFinite()) {  // into the cropped image; outside it: kept, marked invalid
+          p = video_crop->apply_normalized(p);
           ok = ok && p.x() >= 0 && p.x() <= 1 && p.y() >= 0 && p.y() <= 1;
         }
         values[k][0] = static_cast<float>(p.x());

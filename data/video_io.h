@@ -92,6 +92,7 @@ struct VideoEncodeOptions {
   int64_t crf = 10;                  // H.264 quality: 0 lossless .. 51; 10 is visually lossless
   std::string preset = "medium";  // x264 speed/size trade-off
   bool full_chroma = true;        // H.264: yuv444p (High 4:4:4); false: yuv420p for old players
+  bool faststart = true;          // .mp4: index (moov) before the data, readable while streaming
   int threads = 1;
 };
 

@@ -46,7 +46,8 @@ struct VideoReader::Impl {
 
   std::string position() const {
     const int64_t byte = format && format->pb ? avio_tell(format->pb) : -1;
-    std::string where = fmt::format("after frame {}", frames_decoded);
+    std::string where = frames_decoded == 0 && packets_read > 0 ? fmt::format("at packet {}", packets_read)
+                                                                : fmt::format("after frame {}", frames_decoded);
     if (frames_decoded > 0) where += fmt::format(" (t = {:.3f} s)", last_t);
     if (byte >= 0) where += fmt::format(", byte {}", byte);
     return where;
@@ -208,6 +209,7 @@ std::vector<double> VideoReader::packet_times() {
     const bool corrupt = m.packet->flags & AV_PKT_FLAG_CORRUPT;
     av_packet_unref(m.packet);
     if (!mine || skip) continue;
+    ++m.packets_read;
     if (corrupt) m.corrupt("damaged packet", AVERROR_INVALIDDATA);
     if (ts == AV_NOPTS_VALUE) return {};  // no timestamps: the caller decodes instead
     pts.push_back(ts);

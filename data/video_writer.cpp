@@ -95,7 +95,11 @@ struct VideoWriter::Impl {
     stream->avg_frame_rate = codec->framerate;
     err = avio_open(&format->pb, temp.c_str(), AVIO_FLAG_WRITE);
     if (err < 0) fail("cannot open for writing", err);
-    err = avformat_write_header(format, nullptr);
+    AVDictionary* muxer_options = nullptr;
+    if (options.faststart && std::string(container->name).find("mp4") != std::string::npos)
+      av_dict_set(&muxer_options, "movflags", "+faststart", 0);
+    err = avformat_write_header(format, &muxer_options);
+    av_dict_free(&muxer_options);
     if (err < 0) fail("cannot write the container header", err);
     header_written = true;
 

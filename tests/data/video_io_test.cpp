@@ -124,9 +124,11 @@ TEST_CASE("bad video files are clear errors naming the file", "[unit][video]") {
     CHECK_THROWS_WITH(VideoReader((dir / "empty.mp4").string(), PixelLayout::kRgb8),
                       Contains("empty.mp4") && Contains("empty file"));
   }
-  SECTION("truncated mp4") {
+  SECTION("truncated mp4, index at the end (lost)") {
     const std::string path = (dir / "cut.mp4").string();
-    write_video(path, gradient_frames(16, 64, 64), {});
+    VideoEncodeOptions options;
+    options.faststart = false;
+    write_video(path, gradient_frames(16, 64, 64), options);
     std::filesystem::resize_file(path, std::filesystem::file_size(path) / 2);
     CHECK_THROWS_AS(read_video(path, PixelLayout::kRgb8), DataError);
     CHECK_THROWS_WITH(read_video(path, PixelLayout::kRgb8), Contains("cut.mp4"));
@@ -146,6 +148,13 @@ TEST_CASE("bad video files are clear errors naming the file", "[unit][video]") {
     f.close();
     CHECK_THROWS_WITH(read_video(path, PixelLayout::kGray16),
                       Contains("hurt.mkv") && Contains("corrupt") && Contains("after frame"));
+  }
+  SECTION("truncated mp4, index first (kept): the missing frames are named") {
+    const std::string path = (dir / "cut_fast.mp4").string();
+    write_video(path, gradient_frames(16, 64, 64), {});
+    std::filesystem::resize_file(path, std::filesystem::file_size(path) * 2 / 3);
+    CHECK_THROWS_WITH(read_frame_times(path), Contains("cut_fast.mp4") && Contains("truncated"));
+    CHECK_THROWS_WITH(read_video(path, PixelLayout::kRgb8), Contains("cut_fast.mp4"));
   }
   SECTION("garbage") {
     test::write_text(dir / "noise.avi", std::string(4096, 'x'));
