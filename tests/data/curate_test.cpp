@@ -121,6 +121,52 @@ TEST_CASE("a 5 s recording curates into standardized clips", "[unit][curate]") {
   CHECK(again.clips_existing == 1);
 }
 
+TEST_CASE("generic frames + depth PNGs with jittered times: nearest frames, metric inverse depth", "[unit][curate]") {
+  test::TempDir dir;
+  const fs::path rec = dir / "in" / "desk";
+  fs::create_directories(rec / "rgb");
+  fs::create_directories(rec / "depth");
+  test::write_text(rec / "recording.yaml",
+                   "intrinsics: {fx: 80, fy: 80, cx: 39.5, cy: 29.5, width: 80, height: 60}\ndepth_scale: 1000\n");
+  std::string rgb_times, depth_times;
+  std::vector<double> times;
+  for (int i = 0; i < 66; ++i) {  // 2.2 s at ~30 FPS with +-4 ms jitter (a variable frame rate)
+    const double t = i / 30.0 + ((i * 7) % 5 - 2) * 0.002;
+    times.push_back(t);
+    cv::imwrite((rec / "rgb" / fmt::format("{:06d}.png", i)).string(), cv::Mat(60, 80, CV_8UC3, cv::Scalar(90, 128, 40 + 2 * i)));
+    cv::Mat d(60, 80, CV_16U);
+    for (int x = 0; x < 80; ++x) d.col(x).setTo(1000 + 25 * x);  // 1.0 .. 2.975 m, left to right
+    d(cv::Rect(0, 0, 80, 4)) = 0;                                 // invalid rows at the top
+    cv::imwrite((rec / "depth" / fmt::format("{:06d}.png", i)).string(), d);
+    rgb_times += fmt::format("{}\n", t);
+    depth_times += fmt::format("{}\n", t + 0.001);
+  }
+  test::write_text(rec / "rgb_times.txt", rgb_times);
+  test::write_text(rec / "depth_times.txt", depth_times);
+  const CurateSummary s = run(dir / "in", dir / "clips", "generic");
+  REQUIRE(s.failed == 0);
+  REQUIRE(s.clips_written == 1);
+  const Clip clip = ClipStore(dir / "clips").open("test", "train", "desk_000000");
+  const Plugins plugins;
+  const ClipSignal rgb = plugins["rgb"].read(clip);
+  for (int j = 0; j < 16; ++j) {  // the frame nearest j / 8 under the jitter; red carries 2 i
+    int nearest = 0;
+    for (int i = 0; i < 66; ++i)
+      if (std::abs(times[i] - j / 8.0) < std::abs(times[nearest] - j / 8.0)) nearest = i;
+    CHECK((rgb.values[j][0].mean().item<double>() + 1) * 127.5 == Approx(40 + 2 * nearest).margin(1.5));
+  }
+  // 80 x 60 -> 85 x 64 -> crop 10 px: the clip sees columns ~9.4 .. 69.6 of the source.
+  const DepthNormalization range = *clip.meta().depth;
+  CHECK(1 / range.inv_max == Approx(1.0 + 0.025 * 10).margin(0.03));
+  CHECK(1 / range.inv_min == Approx(1.0 + 0.025 * 69).margin(0.03));
+  const ClipSignal depth = plugins["depth"].read(clip);
+  CHECK_FALSE(depth.valid[0][0][0][32].item<bool>());  // the invalid top rows stay invalid
+  CHECK(depth.valid[0][0][40][32].item<bool>());
+  // Left is nearer: larger inverse depth, so a larger normalized value.
+  CHECK(depth.values[5][0][40][2].item<double>() > depth.values[5][0][40][60].item<double>());
+  CHECK(depth.values[5][0][40][0].item<double>() == Approx(1.0).margin(1e-4));
+}
+
 TEST_CASE("clips are split by recording, never one recording in two splits", "[unit][curate]") {
   CurateConfig c;
   c.val_fraction = 0.3;
