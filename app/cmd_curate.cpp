@@ -45,14 +45,17 @@ void run_curate(const GlobalOptions& global, const CurateOptions& o) {
   run.seed = static_cast<uint64_t>(config.seed);
   run.workers = curate.workers > 0 ? curate.workers : rc.num_threads;
   run.fail_fast = o.fail_fast;
-  const data::CurateSummary s = data::curate_dataset(curate, format, modalities, run);
-  fmt::print("curate: {} recordings, {} failed; {} clips written, {} already complete\n", s.recordings.size(),
-             s.failed, s.clips_written, s.clips_existing);
-  for (const auto& r : s.recordings)
-    if (r.failed()) fmt::print("curate: skipped {}: {}\n", r.recording, r.error);
-  fmt::print("curate: summary in {}\n", s.summary_path);
-  EGOM2P_CHECK(s.failed == 0, DataError, "{} of {} recordings failed (see {})", s.failed, s.recordings.size(),
-               s.summary_path);
+  int64_t failed = 0, total = 0;
+  for (const data::CurateSummary& s : data::curate_all(curate, format, modalities, run)) {
+    fmt::print("curate: {}: {} recordings, {} failed; {} clips written, {} already complete\n", s.dataset,
+               s.recordings.size(), s.failed, s.clips_written, s.clips_existing);
+    for (const auto& r : s.recordings)
+      if (r.failed()) fmt::print("curate: skipped {}: {}\n", r.recording, r.error);
+    fmt::print("curate: summary in {}\n", s.summary_path);
+    failed += s.failed;
+    total += static_cast<int64_t>(s.recordings.size());
+  }
+  EGOM2P_CHECK(failed == 0, DataError, "{} of {} recordings failed (see the summaries above)", failed, total);
 }
 
 }  // namespace

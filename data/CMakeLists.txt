@@ -17,6 +17,11 @@ egom2p_add_library(NAME data
     fisheye_camera.cpp
     libav_util.cpp
     standardize.cpp
+    synth/kinect_noise.cpp
+    synth/motion.cpp
+    synth/render.cpp
+    synth/scene.cpp
+    synth/synth.cpp
     text_table.cpp
     video_reader.cpp
     video_writer.cpp

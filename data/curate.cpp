@@ -25,6 +25,8 @@ void CurateConfig::visit(ConfigVisitor& v) {
   v.key("adapter", adapter, "dataset layout of the input: generic, tum_rgbd, aria_mps, or a plugin's").non_empty();
   v.key("input", input, "dataset root folder (or a single recording folder)");
   v.key("dataset", dataset, "dataset name in the clip store: <out>/<dataset>/<split>/<clip>").non_empty();
+  v.key("input_holds_datasets", input_holds_datasets,
+        "each subfolder of input is one dataset, named after it (e.g. the synth variants)");
   v.key("stride_s", stride_s, "seconds between clip starts (2: back to back; 1: half overlap)").positive();
   v.key("val_fraction", val_fraction, "fraction of recordings in the val split").in_range(0, 1);
   v.key("test_fraction", test_fraction, "fraction of recordings in the test split").in_range(0, 1);

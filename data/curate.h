@@ -24,6 +24,7 @@ struct CurateConfig {
   std::string adapter = "generic";  // a registered DatasetAdapter
   std::string input;                // dataset root (or one recording folder)
   std::string dataset = "dataset";  // dataset name in the clip store
+  bool input_holds_datasets = false;  // each subfolder of input is a dataset named after it
   double stride_s = 2.0;            // clip start spacing; < 2 s overlaps clips
   double val_fraction = 0.1;        // recordings (not clips) per split, by a seeded hash of the id
   double test_fraction = 0.0;

@@ -94,9 +94,9 @@ CurateBenchResult bench_curate(const CurateBenchOptions& options, const ClipForm
                                          format.video_fps, format.width, format.height, format.width, format.height);
   const std::string command = fmt::format(
       "{} -nostdin -hide_banner -loglevel error -y -threads {} -i {} -vf {} -frames:v {} -c:v libx264 -preset {} "
-      "-crf {} -pix_fmt yuv444p -threads {} {}",
+      "-crf {} -x264-params {} -pix_fmt yuv444p -threads {} {}",
       options.ffmpeg, options.threads, shell_quote(input), shell_quote(filter), result.clip_frames, options.preset,
-      options.crf, options.threads, shell_quote((work / "ffmpeg_out.mp4").string()));
+      options.crf, kX264Params, options.threads, shell_quote((work / "ffmpeg_out.mp4").string()));
   std::string output;
   const auto t1 = std::chrono::steady_clock::now();
   const int status = run(command, output);

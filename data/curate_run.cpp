@@ -1,6 +1,7 @@
 #include "data/curate_run.h"
 
 #include "framework/atomic_write.h"
+#include "framework/clip_store.h"
 #include "framework/error.h"
 #include "framework/log.h"
 #include "framework/progress_bar.h"
@@ -71,6 +72,7 @@ CurateSummary curate_dataset(const CurateConfig& config, const ClipFormat& forma
   EGOM2P_CHECK(!dirs.empty(), DataError, "{}: no {} recordings found", config.input, config.adapter);
 
   CurateSummary summary;
+  summary.dataset = config.dataset;
   summary.recordings.resize(dirs.size());
   const int64_t workers = std::max<int64_t>(1, std::min<int64_t>(options.workers, static_cast<int64_t>(dirs.size())));
   if (workers > 1) cv::setNumThreads(1);  // parallel over recordings, not inside OpenCV calls
@@ -139,6 +141,27 @@ CurateSummary curate_dataset(const CurateConfig& config, const ClipFormat& forma
   write_file_atomic(summary.summary_path, format_curate_summary(config, summary));
   if (first_error) std::rethrow_exception(first_error);
   return summary;
+}
+
+std::vector<CurateSummary> curate_all(const CurateConfig& config, const ClipFormat& format,
+                                      const std::map<std::string, const Modality*>& modalities,
+                                      const CurateRunOptions& options) {
+  if (!config.input_holds_datasets) return {curate_dataset(config, format, modalities, options)};
+  EGOM2P_CHECK(fs::is_directory(config.input), IoError, "{}: no such folder of datasets", config.input);
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(config.input))
+    if (e.is_directory() && is_valid_clip_name(e.path().filename().string())) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EGOM2P_CHECK(!names.empty(), DataError, "{}: no dataset folders", config.input);
+  std::vector<CurateSummary> out;
+  for (const std::string& name : names) {
+    CurateConfig one = config;
+    one.input_holds_datasets = false;
+    one.dataset = name;
+    one.input = (fs::path(config.input) / name).string();
+    out.push_back(curate_dataset(one, format, modalities, options));
+  }
+  return out;
 }
 
 }  // namespace egom2p::data

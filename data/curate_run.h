@@ -19,6 +19,7 @@ struct CurateRunOptions {
 };
 
 struct CurateSummary {
+  std::string dataset;
   std::vector<RecordingReport> recordings;  // in recording order
   int64_t clips_written = 0, clips_existing = 0, failed = 0;
   std::string summary_path;  // <out>/<dataset>/curate_summary.yaml
@@ -29,6 +30,12 @@ struct CurateSummary {
 CurateSummary curate_dataset(const CurateConfig& config, const ClipFormat& format,
                              const std::map<std::string, const Modality*>& modalities,
                              const CurateRunOptions& options);
+
+/// curate_dataset for the input, or with config.input_holds_datasets for each subfolder of it
+/// as a dataset of that name (sorted). One summary per dataset.
+std::vector<CurateSummary> curate_all(const CurateConfig& config, const ClipFormat& format,
+                                      const std::map<std::string, const Modality*>& modalities,
+                                      const CurateRunOptions& options);
 
 /// The summary as YAML (what curate_summary.yaml holds).
 std::string format_curate_summary(const CurateConfig& config, const CurateSummary& summary);

@@ -96,6 +96,10 @@ struct VideoEncodeOptions {
   int threads = 1;
 };
 
+/// x264 settings every H.264 file gets (reproducible bytes); the ffmpeg reference in
+/// `bench curate` uses them too.
+extern const char* const kX264Params;
+
 /// Writes frames of one size into a container chosen by the file extension (.mp4, .mkv, ...).
 /// The file appears at `path` only after finish() (temporary name + rename).
 class VideoWriter {

@@ -17,6 +17,8 @@ extern "C" {
 
 namespace egom2p::data {
 
+const char* const kX264Params = "mbtree=0:lookahead-threads=1:sync-lookahead=0";
+
 struct VideoWriter::Impl {
   std::string path;
   std::filesystem::path temp;
@@ -81,6 +83,10 @@ struct VideoWriter::Impl {
     if (h264) {
       av_opt_set(codec->priv_data, "preset", options.preset.c_str(), 0);
       av_opt_set(codec->priv_data, "crf", std::to_string(options.crf).c_str(), 0);
+      // Same frames, same bytes (DESIGN 12 determinism): measured here, x264's macroblock-tree
+      // rate control (mbtree) and its lookahead threads give different bits for the same input
+      // from one encode to the next within a process; without them output is reproducible.
+      av_opt_set(codec->priv_data, "x264-params", kX264Params, 0);
       codec->color_range = AVCOL_RANGE_MPEG;
       codec->colorspace = AVCOL_SPC_BT470BG;  // what swscale's default conversion uses (BT.601)
     } else {
@@ -88,6 +94,9 @@ struct VideoWriter::Impl {
       av_opt_set_int(codec->priv_data, "level", 3, 0);
     }
     if (format->oformat->flags & AVFMT_GLOBALHEADER) codec->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
+    // Same frames, same bytes: no random container ids, dates or version strings.
+    codec->flags |= AV_CODEC_FLAG_BITEXACT;
+    format->flags |= AVFMT_FLAG_BITEXACT;
     err = avcodec_open2(codec, encoder, nullptr);
     if (err < 0) fail(fmt::format("cannot open the {} encoder", encoder->name), err);
     avcodec_parameters_from_context(stream->codecpar, codec);

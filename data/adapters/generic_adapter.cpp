@@ -1,6 +1,7 @@
 // The `generic` dataset layout (DESIGN 4.2; docs/data-format.md): one folder per recording with
-// recording.yaml, a video (video.*) or rgb/ frames + rgb_times.txt, optional depth/ frames +
-// depth_times.txt, trajectory.csv and gaze.csv. The synthetic generator writes this layout.
+// recording.yaml, a video (video.*) or rgb/ frames + rgb_times.txt, optional depth (a gray16
+// video depth.* or depth/ frames + depth_times.txt), trajectory.csv and gaze.csv. The synthetic
+// generator writes this layout.
 #include "data/adapters/adapter_util.h"
 #include "data/standardize.h"
 #include "data/text_table.h"
@@ -54,6 +55,7 @@ struct RecordingKeys {
   double depth_scale = 1000;
   bool noisy_depth = false;
   double video_time_offset = 0;
+  double depth_time_offset = 0;
   TrajectoryKeys trajectory;
   GazeKeys gaze;
   void visit(ConfigVisitor& v) {
@@ -63,10 +65,20 @@ struct RecordingKeys {
     v.key("depth_scale", depth_scale, "stored depth value per metre (1000: millimetres)").positive();
     v.key("noisy_depth", noisy_depth, "Kinect-style depth: fill holes and denoise when curating");
     v.key("video_time_offset", video_time_offset, "recording time (s) of the video's first frame");
+    v.key("depth_time_offset", depth_time_offset, "recording time (s) of depth.mkv's first frame");
     v.section("trajectory", trajectory);
     v.section("gaze", gaze);
   }
 };
+
+// `<stem>.<ext>` for a video extension FFmpeg reads; nullopt when there is none.
+std::optional<fs::path> find_video(const fs::path& dir, const std::string& stem) {
+  for (const char* ext : {".mp4", ".mkv", ".avi", ".mov", ".webm", ".m4v"}) {
+    const fs::path p = dir / (stem + ext);
+    if (fs::is_regular_file(p) || fs::is_symlink(p)) return p;
+  }
+  return std::nullopt;
+}
 
 double units_to_metres(const std::string& units) { return units == "mm" ? 0.001 : units == "cm" ? 0.01 : 1.0; }
 
@@ -145,7 +157,7 @@ class GenericAdapter final : public DatasetAdapter {
       rec.intrinsics = PinholeIntrinsics{k.fx, k.fy, k.cx, k.cy, k.width, k.height};
     }
 
-    if (auto video = find_by_suffix(dir, {".mp4", ".mkv", ".avi", ".mov", ".webm"}); video) {
+    if (auto video = find_video(dir, "video")) {
       FrameStream rgb;
       rgb.video_path = video->string();
       rgb.time_offset = keys.video_time_offset;
@@ -153,7 +165,13 @@ class GenericAdapter final : public DatasetAdapter {
     } else if (fs::is_directory(dir / "rgb")) {
       rec.rgb = frames_with_times(dir / "rgb", dir / "rgb_times.txt", "rgb");
     }
-    if (fs::is_directory(dir / "depth")) {
+    if (auto depth_video = find_video(dir, "depth")) {  // gray16 video (FFV1), e.g. the generator's
+      FrameStream depth;
+      depth.video_path = depth_video->string();
+      depth.time_offset = keys.depth_time_offset;
+      rec.depth = depth;
+      rec.depth->depth_scale = keys.depth_scale;
+    } else if (fs::is_directory(dir / "depth")) {
       rec.depth = frames_with_times(dir / "depth", dir / "depth_times.txt", "depth");
       rec.depth->depth_scale = keys.depth_scale;
     }

@@ -24,7 +24,7 @@ TEST_CASE("CLI: egom2p curate writes clips and a summary, resumes, reports failu
   auto r = egom2p_cli(args);
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
-  CHECK_THAT(r.output, Contains("2 recordings, 0 failed; 4 clips written"));
+  CHECK_THAT(r.output, Contains("generic: 2 recordings, 0 failed; 4 clips written"));
   CHECK(fs::exists(dir / "clips" / "generic" / "train" / "walk_b_000001" / "rgb.mp4"));
   CHECK(fs::exists(dir / "clips" / "generic" / "curate_summary.yaml"));
 

@@ -1,0 +1,259 @@
+#include "data/synth/synth.h"
+
+#include "data/synth/kinect_noise.h"
+#include "data/synth/render.h"
+#include "data/video_io.h"
+#include "framework/atomic_write.h"
+#include "framework/config.h"
+#include "framework/error.h"
+#include "framework/geometry.h"
+#include "framework/log.h"
+#include "framework/progress_bar.h"
+
+#include <Eigen/Geometry>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+namespace egom2p::data::synth {
+namespace fs = std::filesystem;
+
+void Variant::visit(ConfigVisitor& v) {
+  v.key("recordings", recordings, "recordings of this variant (0: none)").at_least(0);
+  v.key("seconds", seconds, "length of each recording").in_range(2, 3600);
+  v.key("rgb", rgb, "write video.mp4");
+  v.key("depth", depth, "write depth.mkv");
+  v.key("gaze", gaze, "write gaze.csv");
+  v.key("cam", cam, "write trajectory.csv");
+  v.key("noisy_depth", noisy_depth, "Kinect-like depth noise (curation cleans it)");
+}
+
+void SynthConfig::visit(ConfigVisitor& v) {
+  v.key("width", width, "rendered width, pixels").in_range(16, 4096);
+  v.key("height", height, "rendered height, pixels").in_range(16, 4096);
+  v.key("fps", fps, "recording frame rate (all streams)").positive();
+  v.key("hfov_deg", hfov_deg, "horizontal field of view").in_range(20, 150);
+  v.key("crf", crf, "H.264 quality of video.mp4").in_range(0, 51);
+  v.key("workers", workers, "recordings in parallel; 0 = runtime.threads").at_least(0);
+  v.key("resume", resume, "keep recordings that are already complete");
+  v.section("full", full);
+  v.section("nogaze", nogaze);
+  v.section("nodepth", nodepth);
+  v.section("noisy", noisy);
+  if (v.reading() && ((width % 2) || (height % 2))) v.fail("width", "width and height must be even (H.264)");
+}
+
+EGOM2P_REGISTER_CONFIG_SECTION(SynthConfig, "synth", "synthetic egocentric recordings (egom2p synth)");
+
+namespace {
+uint64_t mix(uint64_t h) {
+  h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
+  h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
+  return h ^ (h >> 31);
+}
+uint64_t seed_of(uint64_t seed, const std::string& name) {
+  uint64_t h = mix(seed + 0x9E3779B97F4A7C15ull);
+  for (unsigned char c : name) h = mix(h ^ c);
+  return h;
+}
+}  // namespace
+
+std::vector<Job> plan_jobs(const SynthConfig& c, uint64_t seed) {
+  std::vector<Job> jobs;
+  const std::pair<const char*, const Variant*> variants[] = {
+      {"synth_full", &c.full}, {"synth_nogaze", &c.nogaze}, {"synth_nodepth", &c.nodepth}, {"synth_noisy", &c.noisy}};
+  for (const auto& [name, v] : variants)
+    for (int64_t i = 0; i < v->recordings; ++i) {
+      Job job;
+      job.dataset = name;
+      job.id = fmt::format("rec{:04d}", i);
+      job.seed = seed_of(seed, job.dataset + "/" + job.id);
+      job.variant = *v;
+      jobs.push_back(job);
+    }
+  return jobs;
+}
+
+Scene scene_of(const Job& job) { return generate_scene(job.seed); }
+
+PinholeIntrinsics intrinsics_of(const SynthConfig& c) { return intrinsics_for(c.width, c.height, c.hfov_deg); }
+
+Motion motion_of(const Job& job, const Scene& scene, const SynthConfig& c) {
+  const auto frames = static_cast<int64_t>(std::llround(job.variant.seconds * c.fps));
+  return simulate_motion(scene, frames, c.fps, intrinsics_of(c), mix(job.seed + 1));
+}
+
+int64_t write_recording(const Job& job, const SynthConfig& c, const std::string& out_root) {
+  const fs::path final_dir = fs::path(out_root) / job.dataset / job.id;
+  fs::create_directories(final_dir.parent_path());
+  AtomicDir dir(final_dir);
+  const fs::path tmp = dir.temp_path();
+  const Scene scene = scene_of(job);
+  const Motion motion = motion_of(job, scene, c);
+  const PinholeIntrinsics k = intrinsics_of(c);
+  const auto n = static_cast<int64_t>(motion.world_from_cam.size());
+  const Variant& v = job.variant;
+
+  std::string yaml = fmt::format(
+      "# egom2p synth: {} {} (seed {})\n"
+      "intrinsics: {{fx: {}, fy: {}, cx: {}, cy: {}, width: {}, height: {}}}\n"
+      "depth_scale: 1000\nnoisy_depth: {}\n"
+      "trajectory: {{camera_axes: RUB, direction: world_from_cam, units: m}}\n"
+      "gaze: {{ray_axes: RDF}}\n",
+      job.dataset, job.id, job.seed, k.fx, k.fy, k.cx, k.cy, k.width, k.height, v.noisy_depth ? "true" : "false");
+  write_file_atomic(tmp / "recording.yaml", yaml);
+
+  std::unique_ptr<VideoWriter> rgb, depth;
+  if (v.rgb) {
+    VideoEncodeOptions o;
+    o.fps = c.fps;
+    o.crf = c.crf;
+    o.preset = "veryfast";
+    rgb = std::make_unique<VideoWriter>((tmp / "video.mp4").string(), k.width, k.height, o);
+  }
+  if (v.depth) {
+    VideoEncodeOptions o;
+    o.codec = VideoEncodeOptions::Codec::kFfv1Gray16;
+    o.fps = c.fps;
+    depth = std::make_unique<VideoWriter>((tmp / "depth.mkv").string(), k.width, k.height, o);
+  }
+  std::string trajectory = "t,tx,ty,tz,qx,qy,qz,qw\n";
+  std::string gaze = "t,dx,dy,dz,depth\n";
+  const Eigen::Matrix4d gl_from_cv = Eigen::Vector4d(1, -1, -1, 1).asDiagonal();
+  for (int64_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) / c.fps;
+    const Eigen::Matrix4d& pose = motion.world_from_cam[static_cast<size_t>(i)];
+    if (rgb || depth) {
+      const Frame f = render(scene, pose, k);
+      if (rgb) rgb->write(f.rgb);
+      if (depth) {
+        const cv::Mat metres = v.noisy_depth ? kinect_noise(f.depth, mix(job.seed ^ static_cast<uint64_t>(i))) : f.depth;
+        cv::Mat mm;
+        metres.convertTo(mm, CV_16U, 1000.0);  // saturates at 65.535 m; 0 stays invalid
+        depth->write(mm);
+      }
+    }
+    if (v.cam) {  // stored in OpenGL axes, as many capture tools do; curation converts it
+      const Eigen::Matrix4d gl = pose * gl_from_cv;
+      const Eigen::Quaterniond q(Eigen::Matrix3d(gl.topLeftCorner<3, 3>()));
+      trajectory += fmt::format("{},{},{},{},{},{},{},{}\n", t, gl(0, 3), gl(1, 3), gl(2, 3), q.x(), q.y(), q.z(), q.w());
+    }
+    if (v.gaze) {
+      const GazeSample& g = motion.gaze[static_cast<size_t>(i)];
+      const Eigen::Vector3d in_cam = (geometry::invert_rigid(pose) * g.target.homogeneous()).head<3>();
+      if (g.valid && in_cam.z() > 0) {
+        const double distance = in_cam.norm();
+        const Eigen::Vector3d d = in_cam / distance;
+        gaze += fmt::format("{},{},{},{},{}\n", t, d.x(), d.y(), d.z(), distance);
+      } else {
+        gaze += fmt::format("{},nan,nan,nan,nan\n", t);
+      }
+    }
+  }
+  if (rgb) rgb->finish();
+  if (depth) depth->finish();
+  if (v.cam) write_file_atomic(tmp / "trajectory.csv", trajectory);
+  if (v.gaze) write_file_atomic(tmp / "gaze.csv", gaze);
+  std::string meta = fmt::format("seed: {}\nvariant: {}\nseconds: {}\nroom: [{}, {}, {}]\nobjects:\n", job.seed,
+                                 job.dataset, v.seconds, scene.size.x(), scene.size.y(), scene.size.z());
+  for (size_t i = 1; i < scene.objects.size(); ++i) {
+    const Object& o = scene.objects[i];
+    meta += fmt::format("  - {{id: {}, name: {}, salient: {}, center: [{:.3f}, {:.3f}, {:.3f}]}}\n", i, o.name,
+                        o.salient ? "true" : "false", o.center.x(), o.center.y(), o.center.z());
+  }
+  write_file_atomic(tmp / "synth.yaml", meta);
+  dir.commit();
+  return n;
+}
+
+SynthSummary synthesize(const SynthConfig& config, uint64_t seed, const std::string& out_root, int64_t workers,
+                        bool progress) {
+  const std::vector<Job> jobs = plan_jobs(config, seed);
+  EGOM2P_CHECK(!jobs.empty(), UsageError, "synth: every variant has 0 recordings");
+  SynthSummary summary;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::unique_ptr<ProgressBar> bar;
+  if (progress) {
+    ProgressBarOptions o;
+    o.label = "synth";
+    o.unit = "recordings";
+    bar = std::make_unique<ProgressBar>(static_cast<int64_t>(jobs.size()), o);
+  }
+  std::mutex mutex;
+  std::atomic<size_t> next{0};
+  std::exception_ptr error;
+  auto work = [&] {
+    while (true) {
+      const size_t i = next++;
+      if (i >= jobs.size()) return;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (error) return;
+      }
+      const Job& job = jobs[i];
+      try {
+        const fs::path final_dir = fs::path(out_root) / job.dataset / job.id;
+        int64_t frames = 0;
+        const bool existing = config.resume && fs::exists(final_dir / "recording.yaml");
+        if (!existing) frames = write_recording(job, config, out_root);
+        std::lock_guard<std::mutex> lock(mutex);
+        (existing ? summary.recordings_existing : summary.recordings_written) += 1;
+        summary.frames += frames;
+        if (bar) bar->advance(1, fmt::format("{} frames", summary.frames));
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!error) error = std::current_exception();
+      }
+    }
+  };
+  const int64_t n = std::max<int64_t>(1, std::min<int64_t>(workers, static_cast<int64_t>(jobs.size())));
+  if (n > 1) cv::setNumThreads(1);
+  std::vector<std::thread> threads;
+  for (int64_t w = 1; w < n; ++w) threads.emplace_back(work);
+  work();
+  for (auto& t : threads) t.join();
+  if (bar) bar->finish();
+  if (error) std::rethrow_exception(error);
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return summary;
+}
+
+void write_preview(const Job& job, const SynthConfig& config, int64_t index, const std::string& png_path) {
+  const Scene scene = scene_of(job);
+  const Motion motion = motion_of(job, scene, config);
+  EGOM2P_CHECK(index >= 0 && index < static_cast<int64_t>(motion.world_from_cam.size()), UsageError,
+               "synth preview: frame {} is outside the recording", index);
+  const PinholeIntrinsics k = intrinsics_of(config);
+  const Eigen::Matrix4d& pose = motion.world_from_cam[static_cast<size_t>(index)];
+  const Frame f = render(scene, pose, k);
+  cv::Mat bgr, inv, depth_u8, depth_colour;
+  cv::cvtColor(f.rgb, bgr, cv::COLOR_RGB2BGR);
+  cv::divide(1.0, f.depth, inv);
+  cv::patchNaNs(inv, 0);
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(inv, &lo, &hi, nullptr, nullptr, f.depth > 0);
+  inv.convertTo(depth_u8, CV_8U, 255.0 / std::max(1e-6, hi - lo), -lo * 255.0 / std::max(1e-6, hi - lo));
+  cv::applyColorMap(depth_u8, depth_colour, cv::COLORMAP_TURBO);
+  const GazeSample& g = motion.gaze[static_cast<size_t>(index)];
+  const Eigen::Vector3d c = (geometry::invert_rigid(pose) * g.target.homogeneous()).head<3>();
+  if (g.valid && c.z() > 0) {
+    const cv::Point p(static_cast<int>(k.fx * c.x() / c.z() + k.cx), static_cast<int>(k.fy * c.y() / c.z() + k.cy));
+    const int r = std::max(3, static_cast<int>(k.width / 40));
+    for (cv::Mat* m : {&bgr, &depth_colour}) {
+      cv::circle(*m, p, r + 1, {0, 0, 0}, 2, cv::LINE_AA);
+      cv::circle(*m, p, r, {255, 255, 255}, 2, cv::LINE_AA);
+    }
+  }
+  cv::Mat both;
+  cv::hconcat(bgr, depth_colour, both);
+  std::vector<uchar> png;
+  cv::imencode(".png", both, png);
+  write_file_atomic(png_path, std::string(png.begin(), png.end()));
+}
+
+}  // namespace egom2p::data::synth

@@ -1,0 +1,206 @@
+// The synthetic generator: geometry consistency on curated clips, gaze on the fixated objects,
+// determinism and variation.
+#include "data/curate_run.h"
+#include "data/video_io.h"
+#include "data/synth/render.h"
+#include "data/synth/synth.h"
+#include "framework/clip_signal.h"
+#include "framework/clip_store.h"
+#include "framework/dataset_adapter.h"
+#include "framework/geometry.h"
+#include "framework/modality.h"
+#include "tests/test_support.h"
+
+#include <ATen/ATen.h>
+#include <opencv2/core.hpp>
+
+#include <fstream>
+
+using namespace egom2p;
+using namespace egom2p::data;
+namespace fs = std::filesystem;
+
+namespace {
+
+synth::SynthConfig small_config() {
+  synth::SynthConfig c;
+  c.full = {1, 4.5};
+  c.nogaze.recordings = 0;
+  c.nodepth.recordings = 0;
+  c.noisy.recordings = 0;
+  return c;
+}
+
+std::string bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+}  // namespace
+
+TEST_CASE("synth: depth of frame i reprojected with the poses matches frame j's depth", "[unit][synth]") {
+  test::TempDir dir;
+  const synth::SynthConfig config = small_config();
+  const auto jobs = synth::plan_jobs(config, 3);
+  REQUIRE(jobs.size() == 1);
+  synth::write_recording(jobs[0], config, (dir / "rec").string());
+
+  std::vector<std::unique_ptr<Modality>> owned;
+  std::map<std::string, const Modality*> plugins;
+  for (const char* m : {"rgb", "depth", "gaze", "cam"}) {
+    owned.push_back(ModalityRegistry::global().create(m));
+    plugins[m] = owned.back().get();
+  }
+  CurateConfig cc;
+  cc.input = (dir / "rec").string();
+  cc.input_holds_datasets = true;
+  cc.val_fraction = 0;
+  CurateRunOptions ro;
+  ro.out_root = (dir / "clips").string();
+  ro.progress = false;
+  const auto summaries = curate_all(cc, ClipFormat{}, plugins, ro);
+  REQUIRE(summaries.size() == 1);
+  REQUIRE(summaries[0].clips_written == 2);
+
+  const ClipStore store(dir / "clips");
+  for (const std::string& id : store.clip_ids("synth_full", "train")) {
+    const Clip clip = store.open("synth_full", "train", id);
+    for (const char* m : {"rgb", "depth", "gaze", "cam"}) REQUIRE(clip.has(m));
+    const ClipSignal depth = plugins["depth"]->read(clip);
+    const ClipSignal cam = plugins["cam"]->read(clip);  // checks rotations and row 0 = identity
+    const PinholeIntrinsics k = *clip.meta().intrinsics;
+    const DepthNormalization range = *clip.meta().depth;
+    auto metres = [&](int frame, int v, int u) {
+      if (!depth.valid[frame][0][v][u].item<bool>()) return 0.0;
+      const double x = depth.values[frame][0][v][u].item<double>();
+      return 1.0 / (range.inv_min + (x + 1) / 2 * (range.inv_max - range.inv_min));
+    };
+    auto pose = [&](int sample) {
+      geometry::Vector9d nine;
+      for (int c = 0; c < 9; ++c) nine[c] = cam.values[sample][c].item<double>();
+      return geometry::pose_from_9d(nine);
+    };
+    const int pairs[16] = {0, 4, 8, 11, 15, 19, 22, 26, 30, 34, 38, 41, 45, 49, 52, 56};
+    int checked = 0, agree = 0;
+    for (int i = 0; i + 1 < 16; i += 3) {
+      const int j = i + 1;
+      const Eigen::Matrix4d j_from_i = geometry::invert_rigid(pose(pairs[j])) * pose(pairs[i]);
+      for (int v = 0; v < 64; v += 2)
+        for (int u = 0; u < 64; u += 2) {
+          const double z = metres(i, v, u);
+          if (z <= 0) continue;
+          const Eigen::Vector3d p_i((u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z);
+          const Eigen::Vector3d p_j = (j_from_i * p_i.homogeneous()).head<3>();
+          if (p_j.z() <= 0.1) continue;
+          const int uj = static_cast<int>(std::lround(k.fx * p_j.x() / p_j.z() + k.cx));
+          const int vj = static_cast<int>(std::lround(k.fy * p_j.y() / p_j.z() + k.cy));
+          if (uj < 0 || uj >= 64 || vj < 0 || vj >= 64) continue;
+          const double zj = metres(j, vj, uj);
+          if (zj <= 0) continue;
+          ++checked;
+          if (std::abs(zj - p_j.z()) < 0.05 * p_j.z()) ++agree;
+        }
+    }
+    INFO(id << ": " << agree << " of " << checked << " reprojected pixels agree");
+    REQUIRE(checked > 1000);
+    CHECK(agree > 0.9 * checked);
+  }
+}
+
+TEST_CASE("synth: valid gaze lands on the fixated object, through gaze.csv and the adapter", "[unit][synth]") {
+  test::TempDir dir;
+  const synth::SynthConfig config = small_config();
+  const synth::Job job = synth::plan_jobs(config, 11).at(0);
+  synth::write_recording(job, config, dir.path().string());
+  const Recording rec = DatasetAdapterRegistry::global().create("generic")->read((dir / job.dataset / job.id).string());
+  REQUIRE(rec.gaze);
+  const synth::Scene scene = synth::scene_of(job);
+  const synth::Motion motion = synth::motion_of(job, scene, config);
+  const PinholeIntrinsics k = synth::intrinsics_of(config);
+  REQUIRE(rec.gaze->t.size() == motion.gaze.size());
+  int fixations = 0, on_target = 0, invalid = 0;
+  for (size_t i = 0; i < motion.gaze.size(); i += 2) {
+    const synth::GazeSample& g = motion.gaze[i];
+    if (!rec.gaze->valid[i]) ++invalid;
+    if (!g.valid || g.object < 0 || g.saccade || !rec.gaze->valid[i]) continue;
+    const synth::Frame f = synth::render(scene, motion.world_from_cam[i], k);
+    const int u = static_cast<int>(rec.gaze->point[i].x() * k.width - 0.5 + 0.5);
+    const int v = static_cast<int>(rec.gaze->point[i].y() * k.height - 0.5 + 0.5);
+    ++fixations;
+    if (u >= 0 && u < k.width && v >= 0 && v < k.height && f.object.at<int32_t>(v, u) == g.object) ++on_target;
+  }
+  INFO(on_target << " of " << fixations << " fixation samples on target, " << invalid << " invalid");
+  REQUIRE(fixations > 20);
+  CHECK(on_target > 0.9 * fixations);
+  CHECK(invalid > 0);  // blinks
+  // Poses are rotations.
+  for (const auto& p : motion.world_from_cam) CHECK(std::abs(p.topLeftCorner<3, 3>().determinant() - 1) < 1e-9);
+}
+
+TEST_CASE("synth: same seed, same bytes; other seeds, other scenes", "[unit][synth]") {
+  test::TempDir dir;
+  synth::SynthConfig config = small_config();
+  config.full.seconds = 2.5;
+  const synth::Job a = synth::plan_jobs(config, 5).at(0);
+  synth::write_recording(a, config, (dir / "one").string());
+  synth::write_recording(a, config, (dir / "two").string());
+  for (const char* f : {"video.mp4", "depth.mkv", "trajectory.csv", "gaze.csv", "recording.yaml", "synth.yaml"}) {
+    INFO(f);
+    const std::string x = bytes(dir / "one" / a.dataset / a.id / f);
+    CHECK(!x.empty());
+    CHECK(x == bytes(dir / "two" / a.dataset / a.id / f));
+  }
+  const synth::Job b = synth::plan_jobs(config, 6).at(0);
+  CHECK(a.seed != b.seed);
+  const synth::Scene sa = synth::scene_of(a), sb = synth::scene_of(b);
+  CHECK((sa.size - sb.size).norm() > 1e-3);
+  const PinholeIntrinsics k = synth::intrinsics_of(config);
+  const synth::Frame fa = synth::render(sa, synth::motion_of(a, sa, config).world_from_cam[0], k);
+  const synth::Frame fb = synth::render(sb, synth::motion_of(b, sb, config).world_from_cam[0], k);
+  CHECK(cv::norm(fa.rgb, fb.rgb, cv::NORM_L1) > 1000);
+  // Variants: recordings per variant and which streams each has.
+  synth::SynthConfig all;
+  const auto jobs = synth::plan_jobs(all, 0);
+  std::map<std::string, int> per;
+  for (const auto& j : jobs) ++per[j.dataset];
+  CHECK(per["synth_full"] == 8);
+  CHECK(per["synth_nogaze"] == 4);
+  CHECK(per["synth_noisy"] == 3);
+  CHECK_FALSE(all.nogaze.gaze);
+  CHECK_FALSE(all.nodepth.depth);
+  CHECK(all.noisy.noisy_depth);
+}
+
+TEST_CASE("synth: the noisy variant has Kinect-like holes that curation fills", "[unit][synth]") {
+  test::TempDir dir;
+  synth::SynthConfig config = small_config();
+  config.full.recordings = 0;
+  config.noisy = {1, 2.5, true, true, false, true, true};
+  const synth::Job job = synth::plan_jobs(config, 2).at(0);
+  synth::write_recording(job, config, dir.path().string());
+  const Recording rec = DatasetAdapterRegistry::global().create("generic")->read((dir / job.dataset / job.id).string());
+  CHECK(rec.noisy_depth);
+  std::vector<std::unique_ptr<Modality>> owned;
+  std::map<std::string, const Modality*> plugins;
+  for (const char* m : {"rgb", "depth", "cam"}) {
+    owned.push_back(ModalityRegistry::global().create(m));
+    plugins[m] = owned.back().get();
+  }
+  const RecordingReport r = curate_recording(rec, (dir / "clips").string(), "train", CurateConfig{}, ClipFormat{}, plugins);
+  REQUIRE(r.clips_written == 1);
+  const Clip clip = ClipStore(dir / "clips").open("dataset", "train", r.recording + "_000000");
+  const ClipSignal depth = plugins["depth"]->read(clip);
+  // The raw frames' holes (speckle, edges, blobs, out of range) against the curated clip's:
+  // closing + inpainting fill the small ones; beyond-range regions stay invalid.
+  double raw_invalid = 0;
+  const auto raw = read_video((dir / job.dataset / job.id / "depth.mkv").string(), PixelLayout::kGray16);
+  for (int j = 0; j < 16; ++j) {
+    const cv::Mat crop = raw[static_cast<size_t>(std::lround(3.75 * j))].image(cv::Rect(8, 0, 64, 64));
+    raw_invalid += 1.0 - cv::countNonZero(crop) / 4096.0;
+  }
+  raw_invalid /= 16;
+  const double invalid = 1 - depth.valid.to(at::kFloat).mean().item<double>();
+  INFO("invalid: raw " << raw_invalid << ", curated " << invalid);
+  CHECK(raw_invalid > 0.02);
+  CHECK(invalid < 0.8 * raw_invalid);
+}
