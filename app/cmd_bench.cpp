@@ -1,9 +1,11 @@
 // `egom2p bench <stage>`: throughput numbers. Stages join as their issues land; `runtime`
 // measures a training step under the runtime settings of the config, `curate` the video path
-// of curation against the ffmpeg CLI.
+// of curation against the ffmpeg CLI, `synth` the synthetic generator.
 #include "app/cli_common.h"
 
 #include "data/curate_bench.h"
+#include "data/synth/render.h"
+#include "data/synth/synth.h"
 #include "framework/atomic_write.h"
 #include "framework/config.h"
 #include "framework/modality.h"
@@ -11,6 +13,9 @@
 #include "framework/runtime_bench.h"
 
 #include <fmt/format.h>
+
+#include <chrono>
+#include <filesystem>
 
 namespace egom2p::app {
 namespace {
@@ -73,6 +78,42 @@ void run_curate(const GlobalOptions& global, BenchCurateOptions o) {
   fmt::print("bench curate: ratio egom2p / ffmpeg = {:.2f}\n", r.egom2p_fps() / r.ffmpeg_fps());
 }
 
+struct BenchSynthOptions {
+  ConfigOptions config;
+  int64_t recordings = 4;
+  double seconds = 10;
+};
+
+void run_synth(const GlobalOptions& global, const BenchSynthOptions& o) {
+  apply_global_options(global);
+  Config config = load_config(o.config.file, o.config.overrides);
+  const RunContext rc = init_runtime(config.runtime, config.seed, config.out);
+  data::synth::SynthConfig synth = config.section<data::synth::SynthConfig>("synth");
+  synth.full.recordings = o.recordings;
+  synth.full.seconds = o.seconds;
+  synth.nogaze.recordings = synth.nodepth.recordings = synth.noisy.recordings = 0;
+  synth.resume = false;
+  const int64_t workers = synth.workers > 0 ? synth.workers : rc.num_threads;
+  fmt::print("bench synth: {} recordings x {} s at {}x{} {} FPS (rgb, depth, gaze, cam), {} worker(s)\n", o.recordings,
+             o.seconds, synth.width, synth.height, synth.fps, workers);
+  // Rendering alone, one thread: the cost of a frame.
+  const auto jobs = data::synth::plan_jobs(synth, static_cast<uint64_t>(config.seed));
+  const data::synth::Scene scene = data::synth::scene_of(jobs.at(0));
+  const data::synth::Motion motion = data::synth::motion_of(jobs.at(0), scene, synth);
+  const PinholeIntrinsics k = data::synth::intrinsics_of(synth);
+  const auto t0 = std::chrono::steady_clock::now();
+  const int64_t n = std::min<int64_t>(150, static_cast<int64_t>(motion.world_from_cam.size()));
+  for (int64_t i = 0; i < n; ++i) data::synth::render(scene, motion.world_from_cam[static_cast<size_t>(i)], k);
+  const double render_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  fmt::print("bench synth: render  {:8.0f} frames/s on one thread ({:.2f} ms/frame)\n", n / render_s, 1e3 * render_s / n);
+  const std::string out = temporary_sibling(std::filesystem::temp_directory_path() / "egom2p-bench-synth").string();
+  const data::synth::SynthSummary s = data::synth::synthesize(synth, static_cast<uint64_t>(config.seed), out, workers, false);
+  std::error_code ec;
+  std::filesystem::remove_all(out, ec);
+  fmt::print("bench synth: total   {:8.0f} frames/s, {:.2f} recordings/s ({} frames rendered, encoded, written in {:.2f} s)\n",
+             s.frames / s.seconds, s.recordings_written / s.seconds, s.frames, s.seconds);
+}
+
 }  // namespace
 
 void add_cmd_bench(CLI::App& app, GlobalOptions& global) {
@@ -98,6 +139,13 @@ void add_cmd_bench(CLI::App& app, GlobalOptions& global) {
   curate->add_option("--preset", c->bench.preset, "x264 preset, both sides");
   curate->add_option("--ffmpeg", c->bench.ffmpeg, "the ffmpeg executable");
   curate->callback([&global, c] { run_curate(global, *c); });
+
+  auto y = std::make_shared<BenchSynthOptions>();
+  CLI::App* synth = bench->add_subcommand("synth", "recordings/s and frames/s of the synthetic generator");
+  add_config_options(*synth, y->config, /*file_required=*/false);
+  synth->add_option("--recordings", y->recordings, "recordings to generate")->check(CLI::PositiveNumber);
+  synth->add_option("--seconds", y->seconds, "seconds per recording")->check(CLI::Range(2.0, 600.0));
+  synth->callback([&global, y] { run_synth(global, *y); });
 }
 
 }  // namespace egom2p::app

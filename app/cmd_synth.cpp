@@ -30,7 +30,7 @@ void run_synth(const GlobalOptions& global, SynthOptions o) {
     const auto jobs = data::synth::plan_jobs(synth, static_cast<uint64_t>(config.seed));
     EGOM2P_CHECK(!jobs.empty(), UsageError, "synth: every variant has 0 recordings");
     std::filesystem::create_directories(o.preview);
-    const std::pair<size_t, int64_t> picks[] = {{0, 45}, {jobs.size() > 1 ? 1 : 0, 200}};
+    const std::pair<size_t, int64_t> picks[] = {{0, 45}, {jobs.size() > 1 ? 1 : 0, 400}};
     for (size_t p = 0; p < 2; ++p) {
       const std::string path = fmt::format("{}/synth_frame_{}.png", o.preview, p + 1);
       data::synth::write_preview(jobs[picks[p].first], synth, picks[p].second, path);

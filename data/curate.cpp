@@ -97,12 +97,27 @@ class FrameSource {
   using Transform = std::function<cv::Mat(const cv::Mat&)>;
   FrameSource(const FrameStream& stream, PixelLayout layout, Transform transform)
       : stream_(stream), layout_(layout), transform_(std::move(transform)) {
+    init_times();
+  }
+  /// Video files decode straight to this size (the resize happens in the colour conversion);
+  /// `transform` then receives frames of this size instead of the stream's.
+  void decode_at(int64_t width, int64_t height, Transform transform) {
+    if (stream_.video_path.empty()) return;
+    decode_width_ = width;
+    decode_height_ = height;
+    transform_ = std::move(transform);
+  }
+
+ private:
+  void init_times() {
     if (!stream_.video_path.empty()) {
       for (double t : read_frame_times(stream_.video_path)) times_.push_back(t + stream_.time_offset);
     } else {
       times_ = stream_.t;
     }
   }
+
+ public:
   const std::vector<double>& times() const { return times_; }
   std::string name() const { return stream_.video_path.empty() ? fs::path(stream_.frame_paths[0]).parent_path().string() : stream_.video_path; }
 
@@ -113,7 +128,10 @@ class FrameSource {
     auto it = cache_.find(index);
     if (it != cache_.end()) return it->second;
     if (stream_.video_path.empty()) return cache_[index] = transform_(read_image(stream_.frame_paths[static_cast<size_t>(index)]));
-    if (!reader_) reader_ = std::make_unique<VideoReader>(stream_.video_path, layout_);
+    if (!reader_) {
+      reader_ = std::make_unique<VideoReader>(stream_.video_path, layout_);
+      if (decode_width_ > 0) reader_->set_output_size(decode_width_, decode_height_);
+    }
     VideoFrame frame;
     while (reader_->next(frame, next_index_ == index || needed_.count(next_index_) > 0)) {
       ++next_index_;
@@ -152,6 +170,7 @@ class FrameSource {
   std::vector<double> times_;
   std::unique_ptr<VideoReader> reader_;
   int64_t next_index_ = 0;  // of the reader's next frame
+  int64_t decode_width_ = 0, decode_height_ = 0;
   std::set<int64_t> needed_;
   std::map<int64_t, cv::Mat> cache_;
 };
@@ -254,6 +273,8 @@ RecordingReport curate_recording(const Recording& rec, const std::string& out_ro
     rgb_crop = CropResize::plan(size.width, size.height, format.width, format.height);
     rgb = std::make_unique<FrameSource>(*rec.rgb, PixelLayout::kRgb8,
                                         [c = *rgb_crop](const cv::Mat& m) { return c.apply(m, false); });
+    rgb->decode_at(rgb_crop->resized_width(), rgb_crop->resized_height(),
+                   [c = *rgb_crop](const cv::Mat& m) { return c.crop(m); });
   }
   if (rec.depth && plugin("depth")) {
     const cv::Size size = image_size(*rec.depth, PixelLayout::kGray16);

@@ -89,14 +89,15 @@ CurateBenchResult bench_curate(const CurateBenchOptions& options, const ClipForm
   result.clip_frames = report.clips_written * format.video_frames;
   result.source_frames = static_cast<int64_t>(read_frame_times(input).size());
 
-  // ffmpeg: decode, 8 FPS, scale to cover + centre crop, the same H.264 settings.
+  // ffmpeg: decode, 8 FPS, scale to cover + centre crop, the same H.264 settings, and a keyframe
+  // every clip length (each clip file starts with one).
   const std::string filter = fmt::format("fps={},scale={}:{}:force_original_aspect_ratio=increase:flags=area,crop={}:{}",
                                          format.video_fps, format.width, format.height, format.width, format.height);
   const std::string command = fmt::format(
       "{} -nostdin -hide_banner -loglevel error -y -threads {} -i {} -vf {} -frames:v {} -c:v libx264 -preset {} "
-      "-crf {} -x264-params {} -pix_fmt yuv444p -threads {} {}",
+      "-crf {} -g {} -x264-params {} -pix_fmt yuv444p -threads {} {}",
       options.ffmpeg, options.threads, shell_quote(input), shell_quote(filter), result.clip_frames, options.preset,
-      options.crf, kX264Params, options.threads, shell_quote((work / "ffmpeg_out.mp4").string()));
+      options.crf, format.video_frames, kX264Params, options.threads, shell_quote((work / "ffmpeg_out.mp4").string()));
   std::string output;
   const auto t1 = std::chrono::steady_clock::now();
   const int status = run(command, output);

@@ -118,6 +118,17 @@ namespace {
 int64_t resized(int64_t src, double scale, int64_t dst) { return std::max<int64_t>(dst, std::llround(src * scale)); }
 }  // namespace
 
+int64_t CropResize::resized_width() const { return resized(src_width, scale, dst_width); }
+int64_t CropResize::resized_height() const { return resized(src_height, scale, dst_height); }
+
+cv::Mat CropResize::crop(const cv::Mat& image) const {
+  EGOM2P_CHECK(image.cols == resized_width() && image.rows == resized_height(), DataError,
+               "resized frame is {}x{}, expected {}x{}", image.cols, image.rows, resized_width(), resized_height());
+  return image(cv::Rect(static_cast<int>(crop_x), static_cast<int>(crop_y), static_cast<int>(dst_width),
+                        static_cast<int>(dst_height)))
+      .clone();
+}
+
 cv::Mat CropResize::apply(const cv::Mat& image, bool nearest) const {
   EGOM2P_CHECK(image.cols == src_width && image.rows == src_height, DataError,
                "frame is {}x{}, the recording's frames are {}x{}", image.cols, image.rows, src_width, src_height);

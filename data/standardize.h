@@ -49,6 +49,11 @@ struct CropResize {
   /// valid and an invalid pixel).
   cv::Mat apply(const cv::Mat& image, bool nearest) const;
   PinholeIntrinsics apply(const PinholeIntrinsics& k) const;
+  /// Size after the resize, before the crop.
+  int64_t resized_width() const;
+  int64_t resized_height() const;
+  /// The crop alone, of an image already resized to resized_width() x resized_height().
+  cv::Mat crop(const cv::Mat& resized) const;
   /// A normalized image point (x = (u + 0.5) / width) of the source -> of the output.
   Eigen::Vector2d apply_normalized(const Eigen::Vector2d& p) const;
 };

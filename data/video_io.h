@@ -45,6 +45,9 @@ class VideoReader {
   VideoReader& operator=(const VideoReader&) = delete;
 
   const VideoInfo& info() const;
+  /// Frames come out resized to width x height (area averaging when shrinking) in the same
+  /// conversion that changes their pixel format: cheaper than converting, then resizing.
+  void set_output_size(int64_t width, int64_t height);
   /// Decodes the next frame; false at the end of the stream. With convert == false the frame is
   /// decoded (time and index set) but its pixels are not converted (frame.image left empty).
   bool next(VideoFrame& frame, bool convert = true);

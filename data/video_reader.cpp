@@ -30,6 +30,7 @@ struct VideoReader::Impl {
   AVRational time_base{0, 1};
   int64_t first_pts = AV_NOPTS_VALUE;
   int64_t frames_decoded = 0;
+  int64_t out_width = 0, out_height = 0;  // 0: the stream's size
   int64_t packets_read = 0;
   double last_t = -std::numeric_limits<double>::infinity();
   bool flushing = false;
@@ -121,13 +122,15 @@ struct VideoReader::Impl {
 
   void convert(const AVFrame* f, cv::Mat& out) {
     const AVPixelFormat target = layout == PixelLayout::kRgb8 ? AV_PIX_FMT_RGB24 : AV_PIX_FMT_GRAY16LE;
-    sws = sws_getCachedContext(sws, f->width, f->height, static_cast<AVPixelFormat>(f->format),
-                               f->width, f->height, target, SWS_BICUBIC | SWS_ACCURATE_RND,
-                               nullptr, nullptr, nullptr);
+    const int w = out_width > 0 ? static_cast<int>(out_width) : f->width;
+    const int h = out_height > 0 ? static_cast<int>(out_height) : f->height;
+    const int flags = (w < f->width || h < f->height) ? SWS_AREA : SWS_BICUBIC;
+    sws = sws_getCachedContext(sws, f->width, f->height, static_cast<AVPixelFormat>(f->format), w, h, target,
+                               flags, nullptr, nullptr, nullptr);
     if (!sws)
       throw DataError(fmt::format("{}: cannot convert pixel format {} {}", info.path,
                                   av_get_pix_fmt_name(static_cast<AVPixelFormat>(f->format)), position()));
-    out.create(f->height, f->width, layout == PixelLayout::kRgb8 ? CV_8UC3 : CV_16UC1);
+    out.create(h, w, layout == PixelLayout::kRgb8 ? CV_8UC3 : CV_16UC1);
     uint8_t* planes[4] = {out.data, nullptr, nullptr, nullptr};
     int strides[4] = {static_cast<int>(out.step[0]), 0, 0, 0};
     sws_scale(sws, f->data, f->linesize, 0, f->height, planes, strides);
@@ -232,6 +235,12 @@ VideoReader::VideoReader(const std::string& path, PixelLayout layout, int thread
 VideoReader::~VideoReader() = default;
 
 const VideoInfo& VideoReader::info() const { return impl_->info; }
+
+void VideoReader::set_output_size(int64_t width, int64_t height) {
+  EGOM2P_CHECK(width > 0 && height > 0, DataError, "{}: output size {}x{}", impl_->info.path, width, height);
+  impl_->out_width = width;
+  impl_->out_height = height;
+}
 
 bool VideoReader::next(VideoFrame& frame, bool convert) { return impl_->decode_next(frame, convert); }
 

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The README's main command: installs what is missing, builds, and runs the longest path that
 # works end to end today: the registered modality plugins with their token layouts, the fully
-# resolved default config, curation of the real recordings of ../shared/realdata (TUM RGB-D
-# ground truth, Project Aria MPS trajectory + eye gaze) into standardized clips, and the runtime
-# and curation benchmarks of this machine. (It becomes `egom2p demo` once the pipeline lands.)
+# resolved default config, the synthetic dataset generated and curated into clips, curation of
+# the real recordings of ../shared/realdata (TUM RGB-D ground truth, Project Aria MPS trajectory
+# + eye gaze), and the runtime, generator and curation benchmarks of this machine.
+# (It becomes `egom2p demo` once the pipeline lands.)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${EGOM2P_BUILD_DIR:-$here/build}"
@@ -17,10 +18,15 @@ runs="${EGOM2P_RUNS_DIR:-$here/runs/main_job}"
 "$egom2p" modalities
 "$egom2p" config check "$here/configs/default.yaml"
 
+# The embedded synthetic dataset, curated into clips like any real recording.
+"$egom2p" synth --config "$here/configs/synth/default.yaml" --out "$runs/synth"
+"$egom2p" curate --config "$here/configs/curate/synth.yaml" \
+  --set curate.input="$runs/synth" --set out="$runs/clips"
+
 if [[ -d "$realdata" ]]; then
   # Recording folders of links to the real files (the files themselves stay where they are).
   rec="$runs/recordings"
-  rm -rf "$rec" "$runs/clips"
+  rm -rf "$rec"
   mkdir -p "$rec/tum/rgbd_dataset_freiburg1_xyz" "$rec/tum/rgbd_dataset_freiburg2_desk" \
            "$rec/aria/mps_sample/slam" "$rec/aria/mps_sample/eye_gaze"
   ln -s "$realdata/trajectories/tum_fr1_xyz_groundtruth.txt" "$rec/tum/rgbd_dataset_freiburg1_xyz/groundtruth.txt"
@@ -39,4 +45,5 @@ else
 fi
 
 "$egom2p" bench runtime --config "$here/configs/default.yaml"
+"$egom2p" bench synth --config "$here/configs/synth/default.yaml"
 "$egom2p" bench curate --config "$here/configs/default.yaml"

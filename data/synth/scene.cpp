@@ -229,7 +229,7 @@ Material random_material(std::mt19937_64& rng, bool muted) {
   std::uniform_real_distribution<float> u(0, 1);
   Material m;
   const float hue = u(rng);
-  m.albedo = hsv(hue, muted ? 0.1f + 0.35f * u(rng) : 0.5f, 0.45f + 0.45f * u(rng));
+  m.albedo = hsv(hue, muted ? 0.15f + 0.35f * u(rng) : 0.55f, 0.3f + 0.45f * u(rng));
   m.albedo2 = m.albedo * (0.4f + 0.3f * u(rng));
   const Texture kinds[] = {Texture::kSolid, Texture::kChecker, Texture::kPlanks, Texture::kTiles, Texture::kStripes, Texture::kNoise};
   m.texture = kinds[rng() % 6];
@@ -332,7 +332,7 @@ Scene generate_scene(uint64_t seed) {
   for (int l = 0; l < lights; ++l)
     s.lights.push_back({Eigen::Vector3f(s.size.x() * (0.2f + 0.6f * u(rng)), s.size.y() - 0.2f,
                                         s.size.z() * (0.2f + 0.6f * u(rng))),
-                        1.2f + 1.0f * u(rng)});
+                        0.7f + 0.6f * u(rng)});
   s.ambient = 0.18f + 0.12f * u(rng);
   return s;
 }

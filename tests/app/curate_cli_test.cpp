@@ -62,3 +62,33 @@ TEST_CASE("CLI: bench curate prints egom2p and ffmpeg frames/s and their ratio",
   // ffmpeg is a declared dependency (scripts/setup.sh), so the ratio is there.
   CHECK_THAT(r.output, Contains("ratio egom2p / ffmpeg ="));
 }
+
+TEST_CASE("CLI: egom2p synth writes generic recordings that egom2p curate turns into clips", "[app][cli][synth]") {
+  egom2p::test::TempDir dir;
+  const std::string synth_config = std::string(EGOM2P_SOURCE_DIR) + "/configs/synth/default.yaml";
+  const std::string small = " --set synth.full.recordings=1 --set synth.full.seconds=4.5 --set synth.nogaze.recordings=1"
+                            " --set synth.nogaze.seconds=2.5 --set synth.nodepth.recordings=0 --set synth.noisy.recordings=0";
+  auto r = egom2p_cli("synth --config " + synth_config + " --out " + (dir / "synth").string() + small);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("2 recordings written"));
+  for (const char* f : {"recording.yaml", "video.mp4", "depth.mkv", "trajectory.csv", "gaze.csv"})
+    CHECK(fs::exists(dir / "synth" / "synth_full" / "rec0000" / f));
+  CHECK_FALSE(fs::exists(dir / "synth" / "synth_nogaze" / "rec0000" / "gaze.csv"));
+  r = egom2p_cli("synth --config " + synth_config + " --out " + (dir / "synth").string() + small);
+  CHECK_THAT(r.output, Contains("0 recordings written, 2 already complete"));
+
+  const std::string curate_config = std::string(EGOM2P_SOURCE_DIR) + "/configs/curate/synth.yaml";
+  r = egom2p_cli("curate --config " + curate_config + " --set curate.input=" + (dir / "synth").string() +
+                 " --set out=" + (dir / "clips").string() + " --set curate.val_fraction=0");
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("synth_full: 1 recordings, 0 failed; 2 clips written") &&
+                           Contains("synth_nogaze: 1 recordings, 0 failed; 1 clips written"));
+
+  r = egom2p_cli("synth --config " + synth_config + " --out " + (dir / "x").string() + " --set synth.widht=64");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("widht") && Contains("width"));
+  r = egom2p_cli("synth --config " + synth_config + " --preview " + (dir / "preview").string());
+  CHECK(r.exit_code == 0);
+  CHECK(fs::exists(dir / "preview" / "synth_frame_1.png"));
+}
