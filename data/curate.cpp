@@ -1,6 +1,7 @@
 #include "data/curate.h"
 
 #include "data/depth_codec.h"
+#include "data/frame_source.h"
 #include "data/video_io.h"
 #include "framework/config.h"
 #include "framework/clip_signal.h"
@@ -11,7 +12,6 @@
 #include "framework/modality.h"
 
 #include <ATen/ATen.h>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -90,91 +90,6 @@ at::Tensor tensor_from_rgb(const std::vector<cv::Mat>& frames) {
   return out;
 }
 
-// Frames of one stream (video file or image list), fetched by index in ascending order of the
-// clips that need them, each transformed once and kept only while a later clip may reuse it.
-class FrameSource {
- public:
-  using Transform = std::function<cv::Mat(const cv::Mat&)>;
-  FrameSource(const FrameStream& stream, PixelLayout layout, Transform transform)
-      : stream_(stream), layout_(layout), transform_(std::move(transform)) {
-    init_times();
-  }
-  /// Video files decode straight to this size (the resize happens in the colour conversion);
-  /// `transform` then receives frames of this size instead of the stream's.
-  void decode_at(int64_t width, int64_t height, Transform transform) {
-    if (stream_.video_path.empty()) return;
-    decode_width_ = width;
-    decode_height_ = height;
-    transform_ = std::move(transform);
-  }
-
- private:
-  void init_times() {
-    if (!stream_.video_path.empty()) {
-      for (double t : read_frame_times(stream_.video_path)) times_.push_back(t + stream_.time_offset);
-    } else {
-      times_ = stream_.t;
-    }
-  }
-
- public:
-  const std::vector<double>& times() const { return times_; }
-  std::string name() const { return stream_.video_path.empty() ? fs::path(stream_.frame_paths[0]).parent_path().string() : stream_.video_path; }
-
-  /// The frames any clip will ask for: the others are decoded but never converted.
-  void set_needed(std::set<int64_t> needed) { needed_ = std::move(needed); }
-
-  const cv::Mat& get(int64_t index) {
-    auto it = cache_.find(index);
-    if (it != cache_.end()) return it->second;
-    if (stream_.video_path.empty()) return cache_[index] = transform_(read_image(stream_.frame_paths[static_cast<size_t>(index)]));
-    if (!reader_) {
-      reader_ = std::make_unique<VideoReader>(stream_.video_path, layout_);
-      if (decode_width_ > 0) reader_->set_output_size(decode_width_, decode_height_);
-    }
-    VideoFrame frame;
-    while (reader_->next(frame, next_index_ == index || needed_.count(next_index_) > 0)) {
-      ++next_index_;
-      // Frame times come from the packets; the decoded frames must agree with them.
-      EGOM2P_CHECK(frame.index < static_cast<int64_t>(times_.size()), DataError,
-                   "{}: decodes more frames than its {} packets", stream_.video_path, times_.size());
-      const double expected = times_.at(static_cast<size_t>(frame.index)) - stream_.time_offset;
-      EGOM2P_CHECK(std::abs(frame.t - expected) < 1e-3, DataError,
-                   "{}: frame {} decodes at t = {:.4f} s but its packet says {:.4f} s", stream_.video_path,
-                   frame.index, frame.t, expected);
-      if (frame.index == index) return cache_[index] = transform_(frame.image);
-      if (!frame.image.empty()) cache_[frame.index] = transform_(frame.image);  // a later clip's
-      frame.image = cv::Mat();
-      EGOM2P_CHECK(frame.index < index, DataError, "{}: frame {} requested after it was passed", stream_.video_path, index);
-    }
-    throw DataError(fmt::format("{}: frame {} requested, the video ended first", stream_.video_path, index));
-  }
-  void release_before(int64_t index) { cache_.erase(cache_.begin(), cache_.lower_bound(index)); }
-
- private:
-  cv::Mat read_image(const std::string& path) const {
-    EGOM2P_CHECK(fs::exists(path), IoError, "{}: missing frame", path);
-    cv::Mat m = cv::imread(path, layout_ == PixelLayout::kRgb8 ? cv::IMREAD_COLOR : cv::IMREAD_UNCHANGED);
-    EGOM2P_CHECK(!m.empty(), DataError, "{}: not a readable image", path);
-    if (layout_ == PixelLayout::kRgb8) cv::cvtColor(m, m, cv::COLOR_BGR2RGB);
-    else
-      EGOM2P_CHECK(m.channels() == 1 && m.depth() == CV_16U, DataError,
-                   "{}: depth PNG must be 16-bit single channel, got {}-bit with {} channel(s)", path,
-                   m.depth() == CV_8U ? 8 : m.depth() == CV_16U ? 16 : 32, m.channels());
-    return m;
-  }
-
-  FrameStream stream_;
-  PixelLayout layout_;
-  Transform transform_;
-  std::vector<double> times_;
-  std::unique_ptr<VideoReader> reader_;
-  int64_t next_index_ = 0;  // of the reader's next frame
-  int64_t decode_width_ = 0, decode_height_ = 0;
-  std::set<int64_t> needed_;
-  std::map<int64_t, cv::Mat> cache_;
-};
-
 // Frame indices for a clip's video times, or a reason when a frame is too far from its time.
 std::optional<std::string> frames_for(const std::vector<double>& times, const std::vector<double>& targets,
                                       double max_error, std::vector<int64_t>& indices) {
@@ -186,16 +101,6 @@ std::optional<std::string> frames_for(const std::vector<double>& times, const st
                          targets[j], error, max_error);
   }
   return std::nullopt;
-}
-
-cv::Size image_size(const FrameStream& s, PixelLayout layout) {
-  if (!s.video_path.empty()) {
-    VideoReader reader(s.video_path, PixelLayout::kNone);
-    return {static_cast<int>(reader.info().width), static_cast<int>(reader.info().height)};
-  }
-  const cv::Mat m = cv::imread(s.frame_paths.at(0), layout == PixelLayout::kRgb8 ? cv::IMREAD_COLOR : cv::IMREAD_UNCHANGED);
-  EGOM2P_CHECK(!m.empty(), DataError, "{}: not a readable image", s.frame_paths[0]);
-  return m.size();
 }
 
 }  // namespace
@@ -269,7 +174,7 @@ RecordingReport curate_recording(const Recording& rec, const std::string& out_ro
   std::optional<CropResize> rgb_crop, depth_crop;
   std::unique_ptr<FrameSource> rgb, depth;
   if (rec.rgb && plugin("rgb")) {
-    const cv::Size size = image_size(*rec.rgb, PixelLayout::kRgb8);
+    const cv::Size size = frame_size(*rec.rgb, PixelLayout::kRgb8);
     rgb_crop = CropResize::plan(size.width, size.height, format.width, format.height);
     rgb = std::make_unique<FrameSource>(*rec.rgb, PixelLayout::kRgb8,
                                         [c = *rgb_crop](const cv::Mat& m) { return c.apply(m, false); });
@@ -277,7 +182,7 @@ RecordingReport curate_recording(const Recording& rec, const std::string& out_ro
                    [c = *rgb_crop](const cv::Mat& m) { return c.crop(m); });
   }
   if (rec.depth && plugin("depth")) {
-    const cv::Size size = image_size(*rec.depth, PixelLayout::kGray16);
+    const cv::Size size = frame_size(*rec.depth, PixelLayout::kGray16);
     depth_crop = CropResize::plan(size.width, size.height, format.width, format.height);
     const double scale = rec.depth->depth_scale;
     const bool noisy = rec.noisy_depth;

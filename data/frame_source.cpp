@@ -1,0 +1,83 @@
+#include "data/frame_source.h"
+
+#include "framework/error.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <filesystem>
+
+namespace egom2p::data {
+namespace fs = std::filesystem;
+
+FrameSource::FrameSource(const FrameStream& stream, PixelLayout layout, Transform transform)
+    : stream_(stream), layout_(layout), transform_(std::move(transform)) {
+  if (!stream_.video_path.empty()) {
+    for (double t : read_frame_times(stream_.video_path)) times_.push_back(t + stream_.time_offset);
+  } else {
+    times_ = stream_.t;
+  }
+}
+
+void FrameSource::decode_at(int64_t width, int64_t height, Transform transform) {
+  if (stream_.video_path.empty()) return;
+  decode_width_ = width;
+  decode_height_ = height;
+  transform_ = std::move(transform);
+}
+
+const cv::Mat& FrameSource::get(int64_t index) {
+  auto it = cache_.find(index);
+  if (it != cache_.end()) return it->second;
+  if (stream_.video_path.empty())
+    return cache_[index] = transform_(read_image(stream_.frame_paths.at(static_cast<size_t>(index))));
+  if (!reader_) {
+    reader_ = std::make_unique<VideoReader>(stream_.video_path, layout_);
+    if (decode_width_ > 0) reader_->set_output_size(decode_width_, decode_height_);
+  }
+  VideoFrame frame;
+  while (reader_->next(frame, next_index_ == index || needed_.count(next_index_) > 0)) {
+    ++next_index_;
+    // Frame times come from the packets; the decoded frames must agree with them.
+    EGOM2P_CHECK(frame.index < static_cast<int64_t>(times_.size()), DataError,
+                 "{}: decodes more frames than its {} packets", stream_.video_path, times_.size());
+    const double expected = times_[static_cast<size_t>(frame.index)] - stream_.time_offset;
+    EGOM2P_CHECK(std::abs(frame.t - expected) < 1e-3, DataError,
+                 "{}: frame {} decodes at t = {:.4f} s but its packet says {:.4f} s", stream_.video_path,
+                 frame.index, frame.t, expected);
+    if (frame.index == index) return cache_[index] = transform_(frame.image);
+    if (!frame.image.empty()) cache_[frame.index] = transform_(frame.image);  // a later clip's
+    frame.image = cv::Mat();
+    EGOM2P_CHECK(frame.index < index, DataError, "{}: frame {} requested after it was passed",
+                 stream_.video_path, index);
+  }
+  throw DataError(fmt::format("{}: frame {} requested, the video ended first", stream_.video_path, index));
+}
+
+cv::Mat FrameSource::read_image(const std::string& path) const {
+  EGOM2P_CHECK(fs::exists(path), IoError, "{}: missing frame", path);
+  cv::Mat m = cv::imread(path, layout_ == PixelLayout::kRgb8 ? cv::IMREAD_COLOR : cv::IMREAD_UNCHANGED);
+  EGOM2P_CHECK(!m.empty(), DataError, "{}: not a readable image", path);
+  if (layout_ == PixelLayout::kRgb8) {
+    cv::cvtColor(m, m, cv::COLOR_BGR2RGB);
+  } else {
+    EGOM2P_CHECK(m.channels() == 1 && m.depth() == CV_16U, DataError,
+                 "{}: depth PNG must be 16-bit single channel, got {}-bit with {} channel(s)", path,
+                 m.depth() == CV_8U ? 8 : m.depth() == CV_16U ? 16 : 32, m.channels());
+  }
+  return m;
+}
+
+cv::Size frame_size(const FrameStream& s, PixelLayout layout) {
+  if (!s.video_path.empty()) {
+    VideoReader reader(s.video_path, PixelLayout::kNone);
+    return {static_cast<int>(reader.info().width), static_cast<int>(reader.info().height)};
+  }
+  EGOM2P_CHECK(!s.frame_paths.empty(), DataError, "frame stream without frames");
+  const cv::Mat m = cv::imread(s.frame_paths[0], layout == PixelLayout::kRgb8 ? cv::IMREAD_COLOR : cv::IMREAD_UNCHANGED);
+  EGOM2P_CHECK(!m.empty(), DataError, "{}: not a readable image", s.frame_paths[0]);
+  return m.size();
+}
+
+}  // namespace egom2p::data
