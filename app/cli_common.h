@@ -32,5 +32,6 @@ void add_cmd_config(CLI::App& app, GlobalOptions& global);
 void add_cmd_bench(CLI::App& app, GlobalOptions& global);
 void add_cmd_curate(CLI::App& app, GlobalOptions& global);
 void add_cmd_synth(CLI::App& app, GlobalOptions& global);
+void add_cmd_metrics(CLI::App& app, GlobalOptions& global);
 
 }  // namespace egom2p::app

@@ -1,3 +1,3 @@
 egom2p_add_modality(NAME cam
-  SRCS cam_modality.cpp
+  SRCS cam_modality.cpp cam_metrics.cpp
   LINK egom2p_models egom2p_data)

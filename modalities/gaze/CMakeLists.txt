@@ -1,3 +1,3 @@
 egom2p_add_modality(NAME gaze
-  SRCS gaze_modality.cpp
+  SRCS gaze_modality.cpp gaze_metrics.cpp
   LINK egom2p_models egom2p_data)

@@ -92,3 +92,24 @@ TEST_CASE("CLI: egom2p synth writes generic recordings that egom2p curate turns 
   CHECK(r.exit_code == 0);
   CHECK(fs::exists(dir / "preview" / "synth_frame_1.png"));
 }
+
+TEST_CASE("CLI: metrics cam prints evo-style APE / RPE summaries of two TUM files", "[app][cli][metrics]") {
+  const std::string gt = egom2p::test::realdata("trajectories/tum_fr1_xyz_groundtruth.txt");
+  const std::string est = egom2p::test::realdata("trajectories/tum_fr1_xyz_rgbdslam_estimate.txt");
+  if (gt.empty() || est.empty()) return;
+  auto r = egom2p_cli("metrics cam --gt " + gt + " --est " + est);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("785 of 788 estimated poses matched") && Contains("APE w.r.t. translation part (m)") &&
+                           Contains("RPE w.r.t. rotation angle (deg)") && Contains("rmse"));
+  r = egom2p_cli("metrics cam --gt " + gt + " --est " + est + " --align none --max-dt 0.02");
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("alignment none"));
+  r = egom2p_cli("metrics cam --gt " + gt + " --est " + est + " --align sim4");
+  CHECK(r.exit_code == 2);
+  egom2p::test::TempDir dir;
+  egom2p::test::write_text(dir / "far.txt", "100 0 0 0 0 0 0 1\n101 0 0 0 0 0 0 1\n102 0 0 0 0 0 0 1\n");
+  r = egom2p_cli("metrics cam --gt " + gt + " --est " + (dir / "far.txt").string());
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains("only 0 poses match"));
+}

@@ -1,0 +1,53 @@
+#pragma once
+// Camera-tracking metrics (DESIGN 11, evo's formulas): ATE after Umeyama Sim(3) / SE(3) / no
+// alignment of the estimated positions to ground truth, and RTE / RRE over pose pairs (i, i +
+// delta) of E = (Q_i^-1 Q_i+d)^-1 (P_i^-1 P_i+d) with P the aligned estimate: |t_E| and the
+// rotation angle of R_E in degrees. Public free functions for tests, `egom2p metrics` and eval.
+
+#include "framework/geometry.h"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace egom2p::cam {
+
+enum class Alignment { kSim3, kSE3, kNone };
+/// "sim3" | "se3" | "none"; UsageError otherwise.
+Alignment parse_alignment(const std::string& name);
+std::string to_string(Alignment a);
+
+/// Summary statistics of per-pose (or per-pair) errors, as evo prints them.
+struct ErrorStats {
+  double rmse = 0, mean = 0, median = 0, std = 0, min = 0, max = 0, sse = 0;
+  int64_t count = 0;
+};
+ErrorStats error_stats(const std::vector<double>& errors);
+
+struct TrajectoryErrors {
+  geometry::Sim3 alignment;          // estimate -> ground truth
+  std::vector<double> ate_m;         // per pose
+  std::vector<double> rte_m;         // per pair
+  std::vector<double> rre_deg;       // per pair
+  ErrorStats ate, rte, rre;
+};
+
+/// Errors of `estimate` against `ground_truth` (world_from_cam, same length, already
+/// associated). DataError for fewer than 2 poses (3 with alignment) or a degenerate alignment.
+TrajectoryErrors trajectory_errors(const std::vector<Eigen::Matrix4d>& ground_truth,
+                                   const std::vector<Eigen::Matrix4d>& estimate, Alignment alignment,
+                                   int64_t delta = 1);
+
+/// RMSE conveniences.
+double ate(const std::vector<Eigen::Matrix4d>& gt, const std::vector<Eigen::Matrix4d>& est, Alignment a);
+double rte(const std::vector<Eigen::Matrix4d>& gt, const std::vector<Eigen::Matrix4d>& est, Alignment a);
+double rre_deg(const std::vector<Eigen::Matrix4d>& gt, const std::vector<Eigen::Matrix4d>& est, Alignment a);
+
+/// Pairs (gt index, est index) matched by nearest timestamp within max_dt, one-to-one, in time
+/// order (evo's association of TUM trajectories).
+std::vector<std::pair<size_t, size_t>> associate(const std::vector<double>& gt_t, const std::vector<double>& est_t,
+                                                 double max_dt);
+
+}  // namespace egom2p::cam

@@ -1,0 +1,121 @@
+// Camera and gaze metrics on hand-made inputs with known answers, and on the real TUM files.
+#include "data/adapters/adapter_util.h"
+#include "framework/error.h"
+#include "modalities/cam/cam_metrics.h"
+#include "modalities/gaze/gaze_metrics.h"
+#include "tests/test_support.h"
+
+#include <ATen/ATen.h>
+#include <Eigen/Geometry>
+
+#include <cmath>
+
+using namespace egom2p;
+using Catch::Matchers::Contains;
+
+namespace {
+
+Eigen::Matrix4d pose(const Eigen::Matrix3d& r, const Eigen::Vector3d& t) {
+  Eigen::Matrix4d p = Eigen::Matrix4d::Identity();
+  p.topLeftCorner<3, 3>() = r;
+  p.topRightCorner<3, 1>() = t;
+  return p;
+}
+
+// A curvy 3D walk with turning cameras.
+std::vector<Eigen::Matrix4d> walk(int n) {
+  std::vector<Eigen::Matrix4d> out;
+  for (int i = 0; i < n; ++i) {
+    const double t = 0.1 * i;
+    out.push_back(pose(Eigen::AngleAxisd(0.3 * t, Eigen::Vector3d::UnitY()).toRotationMatrix() *
+                           Eigen::AngleAxisd(0.1 * std::sin(t), Eigen::Vector3d::UnitX()).toRotationMatrix(),
+                       Eigen::Vector3d(std::sin(t), 0.2 * t, std::cos(0.7 * t))));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("cam metrics: a rotated, translated, scaled copy has ATE 0 after Sim(3) only", "[unit][metrics]") {
+  const auto gt = walk(60);
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Vector3d t(4, -2, 1);
+  const double s = 0.4;  // e.g. monocular scale
+  std::vector<Eigen::Matrix4d> est;
+  for (const auto& p : gt) est.push_back(pose(r * p.topLeftCorner<3, 3>(), s * r * p.topRightCorner<3, 1>() + t));
+  const cam::TrajectoryErrors e = cam::trajectory_errors(gt, est, cam::Alignment::kSim3);
+  CHECK(e.ate.rmse < 1e-9);
+  CHECK(e.rte.rmse < 1e-9);
+  CHECK(e.rre.rmse < 1e-9);
+  CHECK(e.alignment.scale == Approx(1 / s));
+  CHECK(cam::ate(gt, est, cam::Alignment::kSE3) > 0.05);  // SE(3) cannot undo the scale
+  CHECK(cam::ate(gt, est, cam::Alignment::kNone) > 1.0);
+  CHECK(cam::rre_deg(gt, est, cam::Alignment::kSE3) < 1e-9);  // relative rotations are untouched
+}
+
+TEST_CASE("cam metrics: known per-step errors give the expected RTE and RRE", "[unit][metrics]") {
+  const auto gt = walk(40);
+  // Each estimated step carries an extra 0.5 degree about z and 2 cm along the camera's x.
+  const double extra = 0.5 * M_PI / 180;
+  const Eigen::Matrix4d err = pose(Eigen::AngleAxisd(extra, Eigen::Vector3d::UnitZ()).toRotationMatrix(),
+                                   Eigen::Vector3d(0.02, 0, 0));
+  std::vector<Eigen::Matrix4d> est{gt[0]};
+  for (size_t i = 1; i < gt.size(); ++i) est.push_back(est.back() * (geometry::invert_rigid(gt[i - 1]) * gt[i]) * err);
+  const cam::TrajectoryErrors e = cam::trajectory_errors(gt, est, cam::Alignment::kNone);
+  REQUIRE(e.rre_deg.size() == 39);
+  for (double x : e.rre_deg) CHECK(x == Approx(0.5).epsilon(1e-9));
+  for (double x : e.rte_m) CHECK(x == Approx(0.02).epsilon(1e-9));
+  CHECK(e.rte.rmse == Approx(0.02));
+  CHECK(e.ate_m[0] == Approx(0).margin(1e-12));
+  CHECK(e.ate.max > 0.1);  // the drift accumulates
+  const cam::ErrorStats s = cam::error_stats({1, 2, 3, 4});
+  CHECK(s.median == 2.5);
+  CHECK(s.rmse == Approx(std::sqrt(7.5)));
+  CHECK(s.std == Approx(std::sqrt(1.25)));
+  CHECK_THROWS_AS(cam::parse_alignment("sim4"), UsageError);
+  CHECK_THROWS_AS(cam::trajectory_errors({gt[0]}, {gt[0]}, cam::Alignment::kNone), DataError);
+}
+
+TEST_CASE("cam metrics: association by nearest timestamp within max_dt", "[unit][metrics]") {
+  const std::vector<double> gt{0.00, 0.01, 0.02, 0.03, 0.50, 0.51};
+  const std::vector<double> est{0.004, 0.006, 0.031, 0.2, 0.502};
+  const auto pairs = cam::associate(gt, est, 0.005);
+  REQUIRE(pairs.size() == 4);
+  CHECK(pairs[0] == std::pair<size_t, size_t>{0, 0});
+  CHECK(pairs[1] == std::pair<size_t, size_t>{1, 1});  // 0.006 is nearer 0.01
+  CHECK(pairs[2] == std::pair<size_t, size_t>{3, 2});
+  CHECK(pairs[3].second == 4);  // 0.2 has no partner
+}
+
+TEST_CASE("cam metrics: real TUM fr1/xyz RGBDSLAM estimate against its ground truth", "[unit][metrics][realdata]") {
+  const std::string gt_path = test::realdata("trajectories/tum_fr1_xyz_groundtruth.txt");
+  const std::string est_path = test::realdata("trajectories/tum_fr1_xyz_rgbdslam_estimate.txt");
+  if (gt_path.empty() || est_path.empty()) return;
+  const PoseStream gt = data::read_tum_trajectory(gt_path, {});
+  const PoseStream est = data::read_tum_trajectory(est_path, {});
+  const auto pairs = cam::associate(gt.t, est.t, 0.01);
+  CHECK(pairs.size() > 700);
+  std::vector<Eigen::Matrix4d> g, e;
+  for (const auto& [a, b] : pairs) {
+    g.push_back(gt.world_from_cam[a]);
+    e.push_back(est.world_from_cam[b]);
+  }
+  const cam::TrajectoryErrors r = cam::trajectory_errors(g, e, cam::Alignment::kSim3);
+  // A good RGB-D SLAM on a slow handheld sequence: about a centimetre.
+  CHECK(r.ate.rmse > 0.005);
+  CHECK(r.ate.rmse < 0.03);
+  CHECK(r.alignment.scale == Approx(1).margin(0.05));
+  CHECK(r.rre.rmse < 2.0);
+  CHECK(cam::ate(g, e, cam::Alignment::kNone) > r.ate.rmse);
+}
+
+TEST_CASE("gaze mse: only valid frames count", "[unit][metrics]") {
+  at::Tensor gt = at::full({2, 4, 2}, 0.5);
+  at::Tensor pred = gt.clone();
+  pred[0][1][0] = 0.6;                // error 0.1 in x on a valid frame
+  pred[1][2][1] = std::nanf("");      // garbage on an invalid frame
+  at::Tensor valid = at::ones({2, 4}, at::kBool);
+  valid[1][2] = false;
+  CHECK(gaze::mse(pred, gt, valid) == Approx(0.01 / 14));
+  CHECK_THROWS_AS(gaze::mse(pred, gt, at::zeros({2, 4}, at::kBool)), DataError);
+}
