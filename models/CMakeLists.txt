@@ -1,5 +1,6 @@
 egom2p_add_library(NAME models
   SRCS
+    cosine_quantizer.cpp
     modality_bases.cpp
     sincos_posemb.cpp
     tokenizer_configs.cpp
