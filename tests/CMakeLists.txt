@@ -44,7 +44,7 @@ egom2p_add_test(NAME framework
   LINK egom2p_framework)
 
 egom2p_add_test(NAME models
-  SRCS models/sincos_posemb_test.cpp models/tokenizer_configs_test.cpp models/cosine_quantizer_test.cpp
+  SRCS models/sincos_posemb_test.cpp models/tokenizer_configs_test.cpp models/cosine_quantizer_test.cpp models/sequence_vqvae_test.cpp
   LINK egom2p_models)
 
 egom2p_add_test(NAME data

@@ -1,0 +1,116 @@
+#include "models/sequence_vqvae.h"
+
+#include "framework/error.h"
+#include "models/sincos_posemb.h"
+
+#include <torch/torch.h>
+
+#include <cmath>
+
+namespace egom2p::models {
+namespace F = torch::nn::functional;
+
+TransformerBlockImpl::TransformerBlockImpl(int64_t dim, int64_t heads) : heads_(heads) {
+  EGOM2P_CHECK(dim % heads == 0, UsageError, "transformer: width {} is not a multiple of {} heads", dim, heads);
+  norm1_ = register_module("norm1", torch::nn::LayerNorm(torch::nn::LayerNormOptions({dim}).eps(1e-6)));
+  norm2_ = register_module("norm2", torch::nn::LayerNorm(torch::nn::LayerNormOptions({dim}).eps(1e-6)));
+  qkv_ = register_module("qkv", torch::nn::Linear(torch::nn::LinearOptions(dim, 3 * dim).bias(true)));
+  proj_ = register_module("proj", torch::nn::Linear(dim, dim));
+  fc1_ = register_module("fc1", torch::nn::Linear(dim, 4 * dim));
+  fc2_ = register_module("fc2", torch::nn::Linear(4 * dim, dim));
+}
+
+at::Tensor TransformerBlockImpl::forward(const at::Tensor& x) {
+  const int64_t b = x.size(0), n = x.size(1), d = x.size(2), hd = d / heads_;
+  const at::Tensor qkv = qkv_(norm1_(x)).view({b, n, 3, heads_, hd}).permute({2, 0, 3, 1, 4});
+  const at::Tensor attn = torch::softmax(qkv[0].matmul(qkv[1].transpose(-2, -1)) / std::sqrt(static_cast<double>(hd)), -1);
+  at::Tensor y = x + proj_(attn.matmul(qkv[2]).transpose(1, 2).reshape({b, n, d}));
+  return y + fc2_(F::gelu(fc1_(norm2_(y))));
+}
+
+at::Tensor masked_mse(const at::Tensor& prediction, const at::Tensor& target, const at::Tensor& mask) {
+  if (!mask.defined()) return F::mse_loss(prediction, target);
+  const at::Tensor m = mask.to(prediction.scalar_type()).unsqueeze(-1).expand_as(prediction);
+  const at::Tensor diff = torch::where(m > 0, prediction - target, torch::zeros_like(prediction));  // NaN-safe
+  return (diff * diff).sum() / m.sum().clamp_min(1);
+}
+
+SequenceVqVae::SequenceVqVae(const SequenceVqVaeOptions& o) : options_(o) {
+  const SequenceTokenizerConfig& c = o.config;
+  EGOM2P_CHECK(o.frames % c.patch_size == 0, UsageError, "tokenizer: {} frames are not a multiple of patch {}",
+               o.frames, c.patch_size);
+  num_tokens_ = o.frames / c.patch_size;
+  patch_ = register_module("patch", torch::nn::Conv1d(torch::nn::Conv1dOptions(o.channels, c.dim, c.patch_size).stride(c.patch_size)));
+  encoder_ = register_module("encoder", torch::nn::ModuleList());
+  decoder_ = register_module("decoder", torch::nn::ModuleList());
+  for (int64_t i = 0; i < c.num_layers; ++i) {
+    encoder_->push_back(TransformerBlock(c.dim, c.num_heads));
+    decoder_->push_back(TransformerBlock(c.dim, c.num_heads));
+  }
+  enc_norm_ = register_module("enc_norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({c.dim}).eps(1e-6)));
+  dec_norm_ = register_module("dec_norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({c.dim}).eps(1e-6)));
+  enc_mlp1_ = register_module("enc_mlp1", torch::nn::Linear(c.dim, c.dim));
+  enc_mlp2_ = register_module("enc_mlp2", torch::nn::Linear(c.dim, c.dim));
+  to_code_ = register_module("to_code", torch::nn::Linear(c.dim, c.code_dim));
+  from_code_ = register_module("from_code", torch::nn::Linear(c.code_dim, c.dim));
+  dec_mlp1_ = register_module("dec_mlp1", torch::nn::Linear(c.dim, c.dim));
+  dec_mlp2_ = register_module("dec_mlp2", torch::nn::Linear(c.dim, c.dim));
+  to_signal_ = register_module("to_signal", torch::nn::Linear(c.dim, c.patch_size * o.channels));
+  CosineQuantizerOptions q;
+  q.codebook_size = c.codebook_size;
+  q.dim = c.code_dim;
+  q.decay = o.decay;
+  q.dead_threshold = o.dead_threshold;
+  q.beta = o.beta;
+  quantizer_ = register_module("quantizer", CosineQuantizer(q));
+  posemb_ = register_buffer("posemb", sincos_1d(num_tokens_, c.dim));
+}
+
+at::Tensor SequenceVqVae::latents(const at::Tensor& x, const at::Tensor& mask) {
+  EGOM2P_CHECK(x.dim() == 3 && x.size(1) == options_.frames && x.size(2) == options_.channels, DataError,
+               "tokenizer: expected [B, {}, {}] input", options_.frames, options_.channels);
+  at::Tensor in = x;
+  if (mask.defined()) in = torch::where(mask.unsqueeze(-1).to(torch::kBool), x, torch::zeros_like(x));  // x * mask
+  at::Tensor h = patch_(in.transpose(1, 2)).transpose(1, 2) + posemb_;  // [B, tokens, dim]
+  for (const auto& block : *encoder_) h = block->as<TransformerBlockImpl>()->forward(h);
+  h = enc_norm_(h);
+  h = h + enc_mlp2_(torch::tanh(enc_mlp1_(h)));  // residual tanh MLP
+  return to_code_(h);
+}
+
+at::Tensor SequenceVqVae::reconstruct(const at::Tensor& codes) {
+  at::Tensor h = from_code_(codes) + posemb_;
+  for (const auto& block : *decoder_) h = block->as<TransformerBlockImpl>()->forward(h);
+  h = dec_norm_(h);
+  h = h + dec_mlp2_(torch::tanh(dec_mlp1_(h)));
+  return to_signal_(h).reshape({codes.size(0), options_.frames, options_.channels});
+}
+
+SequenceVqVae::Forward SequenceVqVae::forward(const at::Tensor& x, const at::Tensor& mask) {
+  Forward out;
+  out.quantizer = quantizer_->forward(latents(x, mask));
+  out.reconstruction = reconstruct(out.quantizer.quantized);
+  return out;
+}
+
+at::Tensor SequenceVqVae::encode(const at::Tensor& x, const at::Tensor& mask) {
+  return quantizer_->assign(latents(x, mask));
+}
+
+at::Tensor SequenceVqVae::decode(const at::Tensor& tokens) {
+  EGOM2P_CHECK(tokens.dim() == 2 && tokens.size(1) == num_tokens_, DataError, "tokenizer: expected [B, {}] tokens",
+               num_tokens_);
+  return reconstruct(quantizer_->lookup(tokens));
+}
+
+TokenizerLoss SequenceVqVae::loss(const at::Tensor& x, const at::Tensor& mask) {
+  const Forward f = forward(x, mask);
+  const at::Tensor rec = masked_mse(f.reconstruction, x, options_.masked_loss ? mask : at::Tensor());
+  TokenizerLoss l;
+  l.total = rec + f.quantizer.commitment;
+  l.reconstruction = rec.detach();
+  l.commitment = f.quantizer.commitment.detach();
+  return l;
+}
+
+}  // namespace egom2p::models

@@ -1,0 +1,76 @@
+#pragma once
+// The Transformer VQ-VAE of the gaze and camera streams (DESIGN 5.1): Conv1d patching (kernel =
+// stride = patch_size: 60 samples -> 30 tokens), fixed 1D sin-cos positions, pre-norm
+// transformer blocks, a residual tanh MLP, a 1x1 projection to the code space, the cosine EMA
+// quantizer, and a mirrored decoder ending in a linear map back to the channels.
+
+#include "framework/tokenizer.h"
+#include "models/cosine_quantizer.h"
+#include "models/tokenizer_configs.h"
+
+#include <torch/nn/modules/container/modulelist.h>
+#include <torch/nn/modules/conv.h>
+#include <torch/nn/modules/linear.h>
+#include <torch/nn/modules/normalization.h>
+
+namespace egom2p::models {
+
+/// Pre-norm transformer block: x + attn(ln(x)), x + mlp(ln(x)); GELU, LayerNorm eps 1e-6.
+class TransformerBlockImpl : public torch::nn::Module {
+ public:
+  TransformerBlockImpl(int64_t dim, int64_t heads);
+  at::Tensor forward(const at::Tensor& x);
+
+ private:
+  int64_t heads_;
+  torch::nn::LayerNorm norm1_{nullptr}, norm2_{nullptr};
+  torch::nn::Linear qkv_{nullptr}, proj_{nullptr}, fc1_{nullptr}, fc2_{nullptr};
+};
+TORCH_MODULE(TransformerBlock);
+
+struct SequenceVqVaeOptions {
+  int64_t channels = 2;    // 2 gaze, 9 camera
+  int64_t frames = 60;     // samples per clip
+  SequenceTokenizerConfig config;
+  double decay = 0.99, dead_threshold = 2.0, beta = 1.0;
+  bool masked_loss = false;  // gaze: only valid entries count
+};
+
+class SequenceVqVae final : public Tokenizer {
+ public:
+  explicit SequenceVqVae(const SequenceVqVaeOptions& options);
+
+  at::Tensor encode(const at::Tensor& x, const at::Tensor& mask) override;
+  at::Tensor decode(const at::Tensor& tokens) override;
+  int64_t codebook_size() const override { return options_.config.codebook_size; }
+  std::vector<int64_t> grid() const override { return {num_tokens_}; }
+  TokenizerLoss loss(const at::Tensor& x, const at::Tensor& mask) override;
+
+  /// Reconstruction through the quantizer (what training sees).
+  struct Forward {
+    at::Tensor reconstruction;
+    QuantizerOutput quantizer;
+  };
+  Forward forward(const at::Tensor& x, const at::Tensor& mask);
+  CosineQuantizer& quantizer() { return quantizer_; }
+  const SequenceVqVaeOptions& options() const { return options_; }
+
+ private:
+  at::Tensor latents(const at::Tensor& x, const at::Tensor& mask);  // [B, tokens, code_dim]
+  at::Tensor reconstruct(const at::Tensor& codes);                   // [B, tokens, code_dim] -> [B, frames, C]
+
+  SequenceVqVaeOptions options_;
+  int64_t num_tokens_;
+  torch::nn::Conv1d patch_{nullptr};
+  torch::nn::ModuleList encoder_, decoder_;
+  torch::nn::Linear enc_mlp1_{nullptr}, enc_mlp2_{nullptr}, to_code_{nullptr};
+  torch::nn::Linear from_code_{nullptr}, dec_mlp1_{nullptr}, dec_mlp2_{nullptr}, to_signal_{nullptr};
+  torch::nn::LayerNorm enc_norm_{nullptr}, dec_norm_{nullptr};
+  CosineQuantizer quantizer_{nullptr};
+  at::Tensor posemb_;  // buffer [tokens, dim]
+};
+
+/// Masked MSE: sum m (y - y^)^2 / sum m (m broadcast over channels); plain MSE without a mask.
+at::Tensor masked_mse(const at::Tensor& prediction, const at::Tensor& target, const at::Tensor& mask);
+
+}  // namespace egom2p::models
