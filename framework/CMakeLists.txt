@@ -11,6 +11,7 @@ egom2p_add_library(NAME framework
     geometry.cpp
     interfaces.cpp
     log.cpp
+    lr_schedule.cpp
     modality.cpp
     plugin_loader.cpp
     progress_bar.cpp
@@ -20,5 +21,6 @@ egom2p_add_library(NAME framework
     size_literal.cpp
     stream_csv.cpp
     text_util.cpp
+    trainer.cpp
   LINK torch fmt::fmt Eigen3::Eigen
   PRIVATE_LINK yaml-cpp ${CMAKE_DL_LIBS})

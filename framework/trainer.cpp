@@ -1,0 +1,268 @@
+#include "framework/trainer.h"
+
+#include "framework/atomic_write.h"
+#include "framework/error.h"
+#include "framework/log.h"
+#include "framework/progress_bar.h"
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <torch/torch.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace egom2p {
+namespace fs = std::filesystem;
+
+void TrainConfig::visit(ConfigVisitor& v) {
+  v.key("steps", steps, "optimizer steps").positive();
+  v.key("batch_size", batch_size, "samples per step (all micro-batches and ranks)").positive();
+  v.key("accumulation", accumulation, "micro-batches per step (gradient accumulation)").positive();
+  v.key("base_lr", base_lr, "lr = base_lr * batch_size / 256").positive();
+  v.key("min_lr", min_lr, "floor of the cosine decay").at_least(0);
+  v.key("warmup_steps", warmup_steps, "linear warmup steps").at_least(0);
+  v.key("beta1", beta1, "AdamW beta1").in_range(0, 0.999999);
+  v.key("beta2", beta2, "AdamW beta2").in_range(0, 0.999999);
+  v.key("weight_decay", weight_decay, "AdamW weight decay (not on biases, norms, 1-D parameters)").at_least(0);
+  v.key("clip_grad", clip_grad, "global gradient-norm clip; 0 = off").at_least(0);
+  v.key("log_every", log_every, "steps between log lines").positive();
+  v.key("val_every", val_every, "steps between validations; 0 = only at the end").at_least(0);
+  v.key("checkpoint_every", checkpoint_every, "steps between checkpoints").positive();
+  v.key("keep_checkpoints", keep_checkpoints, "checkpoints kept (the newest)").positive();
+  if (v.reading() && batch_size % accumulation != 0)
+    v.fail("accumulation", fmt::format("batch_size {} is not a multiple of accumulation {}", batch_size, accumulation));
+}
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+}  // namespace
+
+void install_stop_handlers() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+  });
+}
+bool stop_requested() { return g_stop; }
+void request_stop() { g_stop = true; }
+void clear_stop_request() { g_stop = false; }
+
+std::vector<torch::optim::OptimizerParamGroup> parameter_groups(const torch::nn::Module& model, double weight_decay) {
+  std::vector<at::Tensor> decay, no_decay;
+  for (const auto& p : model.named_parameters(/*recurse=*/true)) {
+    if (!p.value().requires_grad()) continue;
+    const std::string& name = p.key();
+    const bool exempt = p.value().dim() <= 1 || name.find("norm") != std::string::npos ||
+                        name.find("embed") != std::string::npos;
+    (exempt ? no_decay : decay).push_back(p.value());
+  }
+  std::vector<torch::optim::OptimizerParamGroup> groups;
+  auto options = [](double wd) {
+    auto o = std::make_unique<torch::optim::AdamWOptions>(1e-4);
+    o->weight_decay(wd);
+    return o;
+  };
+  if (!decay.empty()) groups.emplace_back(decay, options(weight_decay));
+  if (!no_decay.empty()) groups.emplace_back(no_decay, options(0.0));
+  return groups;
+}
+
+struct Trainer::Impl {
+  TrainConfig config;
+  torch::nn::Module& model;
+  fs::path run_dir;
+  std::shared_ptr<TrainerHooks> hooks;
+  std::unique_ptr<torch::optim::AdamW> optimizer;
+  WarmupCosine schedule;
+  std::vector<std::string> log_columns;
+
+  Impl(TrainConfig c, torch::nn::Module& m, std::string dir, std::shared_ptr<TrainerHooks> h)
+      : config(std::move(c)), model(m), run_dir(std::move(dir)), hooks(h ? std::move(h) : std::make_shared<TrainerHooks>()) {
+    optimizer = std::make_unique<torch::optim::AdamW>(parameter_groups(model, config.weight_decay),
+                                                      torch::optim::AdamWOptions(config.peak_lr())
+                                                          .betas({config.beta1, config.beta2})
+                                                          .weight_decay(config.weight_decay));
+    for (auto& g : optimizer->param_groups()) {
+      auto& o = static_cast<torch::optim::AdamWOptions&>(g.options());
+      o.betas({config.beta1, config.beta2});
+    }
+    schedule = WarmupCosine{config.peak_lr(), config.min_lr, config.warmup_steps, config.steps};
+  }
+
+  fs::path checkpoint_root() const { return run_dir / "checkpoints"; }
+  fs::path log_path() const { return run_dir / "train_log.csv"; }
+};
+
+Trainer::Trainer(TrainConfig config, torch::nn::Module& model, std::string run_dir, std::shared_ptr<TrainerHooks> hooks)
+    : impl_(std::make_unique<Impl>(std::move(config), model, std::move(run_dir), std::move(hooks))) {}
+
+Trainer::~Trainer() = default;
+
+std::vector<std::string> Trainer::checkpoints() const {
+  std::vector<std::string> out;
+  std::error_code ec;
+  if (!fs::is_directory(impl_->checkpoint_root(), ec)) return out;
+  for (const auto& e : fs::directory_iterator(impl_->checkpoint_root())) {
+    const std::string name = e.path().filename().string();
+    if (e.is_directory() && name.rfind("step_", 0) == 0 && fs::exists(e.path() / "state.txt")) out.push_back(e.path().string());
+  }
+  std::sort(out.begin(), out.end());  // step_%010d sorts by step
+  return out;
+}
+
+void Trainer::save_checkpoint() {
+  if (!impl_->hooks->is_main()) return;
+  const fs::path dir = impl_->checkpoint_root() / fmt::format("step_{:010d}", step_);
+  fs::create_directories(dir.parent_path());
+  AtomicDir tmp(dir);
+  {
+    torch::serialize::OutputArchive model;
+    impl_->model.save(model);
+    model.save_to((tmp.temp_path() / "model.pt").string());
+  }
+  {
+    torch::serialize::OutputArchive optimizer;
+    impl_->optimizer->save(optimizer);
+    optimizer.save_to((tmp.temp_path() / "optimizer.pt").string());
+  }
+  {
+    torch::serialize::OutputArchive rng;
+    at::Generator generator = at::detail::getDefaultCPUGenerator();
+    std::lock_guard<std::mutex> lock(generator.mutex());
+    rng.write("cpu", generator.get_state());
+    rng.save_to((tmp.temp_path() / "rng.pt").string());
+  }
+  write_file_atomic(tmp.temp_path() / "state.txt", fmt::format("step {}\n", step_));
+  tmp.commit();
+  // Keep the newest K.
+  const auto all = checkpoints();
+  for (size_t i = 0; i + static_cast<size_t>(impl_->config.keep_checkpoints) < all.size(); ++i) {
+    std::error_code ec;
+    fs::remove_all(all[i], ec);
+  }
+}
+
+std::optional<int64_t> Trainer::resume() {
+  const auto all = checkpoints();
+  if (all.empty()) return std::nullopt;
+  const fs::path dir = all.back();
+  std::ifstream state(dir / "state.txt");
+  std::string word;
+  int64_t step = -1;
+  state >> word >> step;
+  EGOM2P_CHECK(word == "step" && step >= 0, DataError, "{}: unreadable checkpoint state", (dir / "state.txt").string());
+  try {
+    torch::serialize::InputArchive model;
+    model.load_from((dir / "model.pt").string());
+    impl_->model.load(model);
+    torch::serialize::InputArchive optimizer;
+    optimizer.load_from((dir / "optimizer.pt").string());
+    impl_->optimizer->load(optimizer);
+    torch::serialize::InputArchive rng;
+    rng.load_from((dir / "rng.pt").string());
+    at::Tensor state_tensor;
+    rng.read("cpu", state_tensor);
+    at::Generator generator = at::detail::getDefaultCPUGenerator();
+    std::lock_guard<std::mutex> lock(generator.mutex());
+    generator.set_state(state_tensor);
+  } catch (const c10::Error& e) {
+    throw DataError(fmt::format("{}: cannot load the checkpoint (another model or config?): {}", dir.string(),
+                                e.what_without_backtrace()));
+  }
+  step_ = step;
+  // Log rows written after this checkpoint belong to the lost part of the run.
+  if (impl_->hooks->is_main() && fs::exists(impl_->log_path())) {
+    std::ifstream in(impl_->log_path());
+    std::string line, kept;
+    bool header = true;
+    while (std::getline(in, line)) {
+      if (header || std::stoll(line.substr(0, line.find(','))) <= step) kept += line + "\n";
+      header = false;
+    }
+    write_file_atomic(impl_->log_path(), kept);
+  }
+  log::info("resumed from {} (step {})", dir.string(), step);
+  return step;
+}
+
+TrainResult Trainer::fit(const TrainStepFn& step_fn, const ValidateFn& validate, bool progress) {
+  install_stop_handlers();
+  Impl& m = *impl_;
+  const TrainConfig& c = m.config;
+  TrainResult result;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<at::Tensor> params;
+  for (const auto& g : m.optimizer->param_groups())
+    for (const auto& p : g.params()) params.push_back(p);
+  std::unique_ptr<ProgressBar> bar;
+  if (progress && m.hooks->is_main()) {
+    ProgressBarOptions o;
+    o.label = "train";
+    o.unit = "steps";
+    bar = std::make_unique<ProgressBar>(std::max<int64_t>(0, c.steps - step_), o);
+  }
+  if (m.hooks->is_main()) fs::create_directories(m.run_dir);
+  std::ofstream csv;
+  auto write_log = [&](const std::map<std::string, double>& terms, double lr) {
+    if (!m.hooks->is_main()) return;
+    if (!csv.is_open()) {
+      const bool fresh = !fs::exists(m.log_path()) || fs::file_size(m.log_path()) == 0;
+      csv.open(m.log_path(), std::ios::app);
+      if (fresh) {
+        csv << "step,lr";
+        for (const auto& [k, v] : terms) csv << "," << k;
+        csv << ",seconds\n";
+      }
+    }
+    csv << step_ << "," << fmt::format("{:.6g}", lr);
+    for (const auto& [k, v] : terms) csv << "," << fmt::format("{:.6g}", v);
+    csv << "," << fmt::format("{:.3f}", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()) << "\n";
+    csv.flush();
+  };
+  m.model.train();
+  while (step_ < c.steps) {
+    const double lr = m.schedule(step_);
+    for (auto& g : m.optimizer->param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
+    m.optimizer->zero_grad();
+    std::map<std::string, double> terms;
+    for (int64_t micro = 0; micro < c.accumulation; ++micro) {
+      const LossTerms loss = step_fn(step_, micro);
+      auto it = loss.find("loss");
+      EGOM2P_CHECK(it != loss.end(), UsageError, "train step returned no \"loss\" term");
+      (it->second / static_cast<double>(c.accumulation)).backward();
+      for (const auto& [k, v] : loss) terms[k] += v.detach().item<double>() / static_cast<double>(c.accumulation);
+    }
+    EGOM2P_CHECK(std::isfinite(terms["loss"]), DataError, "training diverged at step {}: loss {}", step_, terms["loss"]);
+    m.hooks->all_reduce_gradients(params);
+    if (c.clip_grad > 0) terms["grad_norm"] = torch::nn::utils::clip_grad_norm_(params, c.clip_grad);
+    m.optimizer->step();
+    ++step_;
+    result.last_train = terms;
+    if (step_ % c.log_every == 0 || step_ == c.steps) write_log(terms, lr);
+    if (bar) bar->advance(1, fmt::format("loss {:.4g}", terms["loss"]));
+    if (validate && c.val_every > 0 && step_ % c.val_every == 0 && step_ < c.steps) {
+      result.last_val = validate(step_);
+      m.model.train();
+    }
+    if (step_ % c.checkpoint_every == 0 && step_ < c.steps) save_checkpoint();
+    if (stop_requested()) {
+      result.interrupted = true;
+      break;
+    }
+  }
+  if (bar) bar->finish();
+  save_checkpoint();
+  if (validate && !result.interrupted) result.last_val = validate(step_);
+  result.steps_done = step_;
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (result.interrupted) log::warn("training stopped by a signal at step {}; resume with the same command", step_);
+  return result;
+}
+
+}  // namespace egom2p

@@ -1,0 +1,105 @@
+#pragma once
+// The one training loop (DESIGN 9) that the tokenizers and the EgoM2P model use: AdamW with
+// parameter groups (no weight decay on biases, norms and embeddings), warmup + cosine schedule,
+// gradient accumulation and clipping, periodic validation, atomic checkpoints (keep the last K,
+// exact resume), a CSV log, a progress bar, and a clean stop on SIGINT / SIGTERM with a final
+// checkpoint. Data parallelism plugs in through TrainerHooks (gradient all-reduce, rank).
+
+#include "framework/config_visitor.h"
+#include "framework/lr_schedule.h"
+
+#include <torch/nn/module.h>
+#include <torch/optim/optimizer.h>
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace egom2p {
+
+/// `train:` keys shared by every trainer.
+struct TrainConfig {
+  int64_t steps = 1000;           // optimizer steps
+  int64_t batch_size = 64;        // per step, across accumulation and ranks
+  int64_t accumulation = 1;       // micro-batches per step
+  double base_lr = 1e-4;          // lr = base_lr * batch_size / 256 (DESIGN 9)
+  double min_lr = 0;
+  int64_t warmup_steps = 0;
+  double beta1 = 0.9, beta2 = 0.95;
+  double weight_decay = 0.05;
+  double clip_grad = 1.0;         // global norm; 0 = off
+  int64_t log_every = 10;
+  int64_t val_every = 0;          // 0 = only at the end
+  int64_t checkpoint_every = 500;
+  int64_t keep_checkpoints = 3;
+  void visit(ConfigVisitor& v);
+  double peak_lr() const { return base_lr * static_cast<double>(batch_size) / 256.0; }
+};
+
+/// What a data-parallel runtime provides; the defaults are a single process.
+class TrainerHooks {
+ public:
+  virtual ~TrainerHooks() = default;
+  virtual int64_t rank() const { return 0; }
+  virtual int64_t world_size() const { return 1; }
+  /// Averages gradients across ranks before clipping (no-op for one process).
+  virtual void all_reduce_gradients(const std::vector<at::Tensor>& /*parameters*/) {}
+  bool is_main() const { return rank() == 0; }
+};
+
+/// Loss terms of one micro-batch: "loss" is minimized, the others are logged.
+using LossTerms = std::map<std::string, at::Tensor>;
+/// Builds micro-batch `micro` of step `step` and returns its loss terms. Must depend only on
+/// (step, micro) and the model, so that a resumed run sees the same batches.
+using TrainStepFn = std::function<LossTerms(int64_t step, int64_t micro)>;
+/// Validation metrics (name -> value), called every val_every steps and at the end.
+using ValidateFn = std::function<std::map<std::string, double>(int64_t step)>;
+
+struct TrainResult {
+  int64_t steps_done = 0;   // total steps of the run, including resumed ones
+  bool interrupted = false;  // stopped by SIGINT / SIGTERM (a checkpoint was written)
+  std::map<std::string, double> last_train;  // loss terms of the last step
+  std::map<std::string, double> last_val;
+  double seconds = 0;
+};
+
+/// AdamW parameter groups: decay for weights, none for biases, norms and 1-D parameters.
+std::vector<torch::optim::OptimizerParamGroup> parameter_groups(const torch::nn::Module& model, double weight_decay);
+
+class Trainer {
+ public:
+  /// `run_dir` holds checkpoints/ and train_log.csv; `extra_state` (e.g. a config dump) is
+  /// saved next to every checkpoint.
+  Trainer(TrainConfig config, torch::nn::Module& model, std::string run_dir,
+          std::shared_ptr<TrainerHooks> hooks = nullptr);
+  ~Trainer();
+
+  /// Resumes from the newest complete checkpoint of run_dir (model, optimizer, step, RNG);
+  /// returns the step it continues from, or nullopt when there is none.
+  std::optional<int64_t> resume();
+  /// Trains until config.steps (or a stop signal).
+  TrainResult fit(const TrainStepFn& step_fn, const ValidateFn& validate = {}, bool progress = true);
+  /// Writes a checkpoint of the current state now.
+  void save_checkpoint();
+  int64_t step() const { return step_; }
+  /// Checkpoint folders, oldest first.
+  std::vector<std::string> checkpoints() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  int64_t step_ = 0;
+};
+
+/// Installs SIGINT/SIGTERM handlers that ask running trainers to stop at the next step
+/// (idempotent); `stop_requested()` tells, `clear_stop_request()` resets (tests).
+void install_stop_handlers();
+bool stop_requested();
+void request_stop();
+void clear_stop_request();
+
+}  // namespace egom2p
