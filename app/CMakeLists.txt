@@ -6,7 +6,8 @@ add_executable(egom2p
   cmd_curate.cpp
   cmd_metrics.cpp
   cmd_modalities.cpp
-  cmd_synth.cpp)
+  cmd_synth.cpp
+  cmd_tokenizer.cpp)
 target_link_libraries(egom2p PRIVATE egom2p_framework egom2p_models egom2p_data egom2p_modality_cam CLI11::CLI11)
 target_compile_definitions(egom2p PRIVATE EGOM2P_VERSION="${PROJECT_VERSION}")
 egom2p_link_builtin_modalities(egom2p)

@@ -33,5 +33,6 @@ void add_cmd_bench(CLI::App& app, GlobalOptions& global);
 void add_cmd_curate(CLI::App& app, GlobalOptions& global);
 void add_cmd_synth(CLI::App& app, GlobalOptions& global);
 void add_cmd_metrics(CLI::App& app, GlobalOptions& global);
+void add_cmd_tokenizer(CLI::App& app, GlobalOptions& global);
 
 }  // namespace egom2p::app

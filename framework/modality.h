@@ -7,6 +7,7 @@
 #include "framework/registry.h"
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -91,6 +92,13 @@ class Modality {
   virtual ClipSignal read(const Clip& clip) const = 0;
   /// Writes `signal` (shape signal()) as this modality's file of a clip under construction.
   virtual void write(ClipWriter& clip, const ClipSignal& signal) const = 0;
+
+  /// Benchmark metrics of predicted against ground-truth signals ([N, ...signal] each; the
+  /// ground truth's validity applies), averaged over the N clips: name -> value. The default
+  /// has none.
+  virtual std::map<std::string, double> metrics(const ClipSignal& prediction, const ClipSignal& ground_truth) const {
+    return {};
+  }
 
   /// Lets a Modality be a config section (ConfigVisitor::section calls s.visit(v)).
   void visit(ConfigVisitor& v) { visit_config(v); }

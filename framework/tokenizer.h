@@ -5,6 +5,7 @@
 
 #include <torch/nn/module.h>
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,7 @@ struct TokenizerLoss {
   at::Tensor total;           // scalar
   at::Tensor reconstruction;  // scalar, detached
   at::Tensor commitment;      // scalar, detached; undefined for quantizers without one (FSQ)
+  std::map<std::string, double> stats;  // logged: codebook usage, perplexity, codes replaced
 };
 
 class Tokenizer : public torch::nn::Module {

@@ -1,6 +1,7 @@
 #include "framework/trainer.h"
 
 #include "framework/atomic_write.h"
+#include "framework/config.h"
 #include "framework/error.h"
 #include "framework/log.h"
 #include "framework/progress_bar.h"
@@ -36,6 +37,8 @@ void TrainConfig::visit(ConfigVisitor& v) {
   if (v.reading() && batch_size % accumulation != 0)
     v.fail("accumulation", fmt::format("batch_size {} is not a multiple of accumulation {}", batch_size, accumulation));
 }
+
+EGOM2P_REGISTER_CONFIG_SECTION(TrainConfig, "train", "optimization of every trainer (tokenizers, EgoM2P)");
 
 namespace {
 std::atomic<bool> g_stop{false};

@@ -1,5 +1,6 @@
 #include "models/modality_bases.h"
 
+#include "models/sequence_vqvae.h"
 #include "models/sincos_posemb.h"
 
 #include "framework/clip_signal.h"
@@ -121,6 +122,15 @@ void SequenceModalityBase::write(ClipWriter& clip, const ClipSignal& signal) con
     if (csv_has_valid()) table.valid.push_back(ok[i]);
   }
   write_stream_csv(clip.add(name(), name() + ".csv", n, format_.fps), table);
+}
+
+std::shared_ptr<SequenceVqVae> SequenceModalityBase::make_tokenizer() const {
+  SequenceVqVaeOptions o;
+  o.channels = channels_;
+  o.frames = format_.num_frames;
+  o.config = tokenizer_;
+  o.masked_loss = masked_reconstruction();
+  return std::make_shared<SequenceVqVae>(o);
 }
 
 }  // namespace egom2p::models

@@ -6,10 +6,14 @@
 #include "framework/modality.h"
 #include "models/tokenizer_configs.h"
 
+#include <memory>
+
 #include <string>
 #include <vector>
 
 namespace egom2p::models {
+
+class SequenceVqVae;
 
 /// Video clip: frames x channels x H x W; profile tiny 64x64, base 256x256 (DESIGN 1.1).
 class VideoModalityBase : public Modality {
@@ -41,6 +45,10 @@ class SequenceModalityBase : public Modality {
   TokenLayout layout() const override;
   at::Tensor posemb(int64_t dim) const override;  // 1D sin-cos over the tokens
 
+  /// The Transformer VQ-VAE of this stream under the current config (DESIGN 5.1).
+  std::shared_ptr<SequenceVqVae> make_tokenizer() const;
+  const SequenceTokenizerConfig& tokenizer_config() const { return tokenizer_; }
+
   /// Generic stream file `<name>.csv` (header t,<csv_columns()>[,valid]): values [frames,
   /// channels], valid [frames]; invalid rows read as 0 where the file has NaN.
   ClipSignal read(const Clip& clip) const override;
@@ -51,6 +59,8 @@ class SequenceModalityBase : public Modality {
   virtual std::vector<std::string> csv_columns() const;
   /// Whether the file carries a `valid` column.
   virtual bool csv_has_valid() const { return false; }
+  /// Whether the tokenizer's reconstruction loss counts valid entries only (gaze).
+  virtual bool masked_reconstruction() const { return false; }
 
   int64_t channels_;
   StreamFormat format_;

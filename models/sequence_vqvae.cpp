@@ -110,6 +110,10 @@ TokenizerLoss SequenceVqVae::loss(const at::Tensor& x, const at::Tensor& mask) {
   l.total = rec + f.quantizer.commitment;
   l.reconstruction = rec.detach();
   l.commitment = f.quantizer.commitment.detach();
+  l.stats = {{"usage", f.quantizer.usage},
+             {"perplexity", f.quantizer.perplexity},
+             {"codes_replaced", static_cast<double>(f.quantizer.codes_replaced)},
+             {"live_codes", quantizer_->live_fraction()}};
   return l;
 }
 

@@ -6,6 +6,7 @@
 #include "framework/modality.h"
 #include "framework/stream_csv.h"
 #include "models/modality_bases.h"
+#include "modalities/cam/cam_metrics.h"
 
 #include <ATen/ATen.h>
 
@@ -31,6 +32,32 @@ class CamModality final : public models::SequenceModalityBase {
       for (int c = 0; c < 9; ++c) v[i][c] = static_cast<float>(nine[c]);
     }
     return {values, at::ones({format_.num_frames}, at::kBool)};
+  }
+
+  /// ATE / RTE / RRE (Sim(3)-aligned, DESIGN 11) per clip, averaged over clips.
+  std::map<std::string, double> metrics(const ClipSignal& pred, const ClipSignal& gt) const override {
+    EGOM2P_CHECK(pred.values.sizes() == gt.values.sizes() && pred.values.dim() == 3, DataError,
+                 "cam metrics: expected [N, frames, 9] predictions and ground truth");
+    const at::Tensor p = pred.values.to(at::kDouble).contiguous(), g = gt.values.to(at::kDouble).contiguous();
+    double ate = 0, rte = 0, rre = 0;
+    const int64_t n = p.size(0);
+    for (int64_t i = 0; i < n; ++i) {
+      std::vector<Eigen::Matrix4d> a, b;
+      for (int64_t k = 0; k < p.size(1); ++k) {
+        a.push_back(geometry::pose_from_9d(geometry::Vector9d(p[i][k].data_ptr<double>())));
+        b.push_back(geometry::pose_from_9d(geometry::Vector9d(g[i][k].data_ptr<double>())));
+      }
+      TrajectoryErrors e;
+      try {
+        e = trajectory_errors(b, a, Alignment::kSim3);
+      } catch (const DataError&) {  // a (nearly) static clip: Sim(3) is degenerate, compare as is
+        e = trajectory_errors(b, a, Alignment::kNone);
+      }
+      ate += e.ate.rmse;
+      rte += e.rte.rmse;
+      rre += e.rre.rmse;
+    }
+    return {{"ate_m", ate / n}, {"rte_m", rte / n}, {"rre_deg", rre / n}};
   }
 
   void write(ClipWriter& clip, const ClipSignal& signal) const override {

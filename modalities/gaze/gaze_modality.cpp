@@ -1,4 +1,6 @@
 #include "data/clip_streams.h"
+#include "framework/clip_signal.h"
+#include "modalities/gaze/gaze_metrics.h"
 #include "framework/modality.h"
 #include "models/modality_bases.h"
 
@@ -15,6 +17,12 @@ class GazeModality final : public models::SequenceModalityBase {
  protected:
   std::vector<std::string> csv_columns() const override { return data::gaze_csv_columns(); }
   bool csv_has_valid() const override { return true; }
+  bool masked_reconstruction() const override { return true; }
+
+ public:
+  std::map<std::string, double> metrics(const ClipSignal& pred, const ClipSignal& gt) const override {
+    return {{"mse", mse(pred.values, gt.values, gt.valid)}};
+  }
 };
 
 }  // namespace

@@ -113,3 +113,32 @@ TEST_CASE("CLI: metrics cam prints evo-style APE / RPE summaries of two TUM file
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains("only 0 poses match"));
 }
+
+TEST_CASE("CLI: tokenizer train and eval on synthetic clips; --resume continues", "[app][cli][tokenizer]") {
+  egom2p::test::TempDir dir;
+  const std::string root = EGOM2P_SOURCE_DIR;
+  const std::string synth = " --set synth.full.recordings=2 --set synth.full.seconds=6.5 --set synth.nogaze.recordings=0"
+                            " --set synth.nodepth.recordings=0 --set synth.noisy.recordings=0";
+  REQUIRE(egom2p_cli("synth --config " + root + "/configs/synth/default.yaml --out " + (dir / "synth").string() + synth).exit_code == 0);
+  REQUIRE(egom2p_cli("curate --config " + root + "/configs/curate/synth.yaml --set curate.input=" + (dir / "synth").string() +
+                     " --set out=" + (dir / "clips").string() + " --set curate.val_recordings=[rec0001] --set curate.val_fraction=0")
+              .exit_code == 0);
+  const std::string args = "--config " + root + "/configs/tokenizers/gaze_tiny.yaml --set tokenizer.clips=" +
+                           (dir / "clips").string() + " --set out=" + (dir / "tok").string() +
+                           " --set train.steps=12 --set train.checkpoint_every=6 --set train.val_every=0 --set train.log_every=3";
+  auto r = egom2p_cli("tokenizer train " + args);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("gaze on 3 clips (3 val)") && Contains("12 steps") && Contains("mse"));
+  CHECK(fs::exists(dir / "tok" / "tokenizer.pt"));
+  CHECK_THAT(egom2p::test::read_text(dir / "tok" / "train_log.csv"), Contains("codes_replaced") && Contains("perplexity"));
+  r = egom2p_cli("tokenizer train " + args + " --set train.steps=15 --resume");
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("resumed at step 12") && Contains("15 steps"));
+  r = egom2p_cli("tokenizer eval " + args);
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("tokenizer eval: gaze on 3 clips of 'val'") && Contains("codes_used"));
+  r = egom2p_cli("tokenizer eval " + args + " --set tokenizer.modality=rgb");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("video modality"));
+}

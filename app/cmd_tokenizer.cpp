@@ -1,0 +1,179 @@
+// `egom2p tokenizer train|eval --config configs/tokenizers/<name>.yaml`: trains a modality's
+// tokenizer on the clips of a clip store, and reports its quantization error (the paper's
+// table: camera ATE / RTE / RRE, gaze MSE) with codebook usage.
+#include "app/cli_common.h"
+
+#include "framework/clip_dataset.h"
+#include "framework/config.h"
+#include "framework/error.h"
+#include "framework/log.h"
+#include "framework/runtime.h"
+#include "framework/trainer.h"
+#include "models/modality_bases.h"
+#include "models/sequence_vqvae.h"
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <fmt/format.h>
+#include <torch/torch.h>
+
+#include <filesystem>
+
+namespace egom2p::app {
+namespace {
+namespace fs = std::filesystem;
+
+/// `tokenizer:` — what to train on.
+struct TokenizerDataConfig {
+  std::string modality = "cam";
+  std::string clips = "runs/clips";  // clip store root
+  std::vector<std::string> datasets;  // empty: all
+  std::string train_split = "train";
+  std::string val_split = "val";
+  void visit(ConfigVisitor& v) {
+    v.key("modality", modality, "the stream modality whose tokenizer is trained (cam, gaze, ...)").non_empty();
+    v.key("clips", clips, "clip store root (egom2p curate's out)").non_empty();
+    v.key("datasets", datasets, "datasets of the store to use; empty = all");
+    v.key("train_split", train_split, "split trained on").non_empty();
+    v.key("val_split", val_split, "split validated and evaluated on").non_empty();
+  }
+};
+EGOM2P_REGISTER_CONFIG_SECTION(TokenizerDataConfig, "tokenizer", "data of egom2p tokenizer train / eval");
+
+struct Setup {
+  Config config;
+  RunContext rc;
+  const Modality* modality = nullptr;
+  std::shared_ptr<models::SequenceVqVae> tokenizer;
+};
+
+Setup setup(const ConfigOptions& o) {
+  Setup s{load_config(o.file, o.overrides), {}, nullptr, nullptr};
+  s.rc = init_runtime(s.config.runtime, s.config.seed, s.config.out);
+  const auto& data = s.config.section<TokenizerDataConfig>("tokenizer");
+  s.modality = &s.config.modality(data.modality);
+  const auto* seq = dynamic_cast<const models::SequenceModalityBase*>(s.modality);
+  EGOM2P_CHECK(seq, UsageError, "tokenizer.modality: '{}' is a video modality; its tokenizer is not a VQ-VAE",
+               data.modality);
+  s.tokenizer = seq->make_tokenizer();
+  return s;
+}
+
+std::map<std::string, double> evaluate(const Modality& modality, models::SequenceVqVae& tok, const ClipTensors& data) {
+  torch::NoGradGuard no_grad;
+  tok.eval();
+  const at::Tensor tokens = tok.encode(data.signal.values, data.signal.valid);
+  ClipSignal rec{tok.decode(tokens), data.signal.valid};
+  std::map<std::string, double> m = modality.metrics(rec, data.signal);
+  m["codes_used"] = static_cast<double>(std::get<0>(at::_unique(tokens)).numel()) / static_cast<double>(tok.codebook_size());
+  return m;
+}
+
+std::string format_metrics(const std::map<std::string, double>& m) {
+  std::string out;
+  for (const auto& [k, v] : m) out += fmt::format("{}{} {:.6g}", out.empty() ? "" : ", ", k, v);
+  return out;
+}
+
+struct TrainOptions {
+  ConfigOptions config;
+  bool resume = false;
+};
+
+void run_train(const GlobalOptions& global, const TrainOptions& o) {
+  apply_global_options(global);
+  Setup s = setup(o.config);
+  const auto& data = s.config.section<TokenizerDataConfig>("tokenizer");
+  const TrainConfig& train = s.config.section<TrainConfig>("train");
+  const ClipTensors clips = load_clip_tensors(data.clips, *s.modality, data.datasets, data.train_split);
+  ClipTensors val;
+  try {
+    val = load_clip_tensors(data.clips, *s.modality, data.datasets, data.val_split);
+  } catch (const DataError& e) {
+    log::warn("{}; validating on the training clips", e.what());
+    val = clips;
+  }
+  fmt::print("tokenizer train: {} on {} clips ({} val), {} tokens x {} codes, {} parameters\n", data.modality,
+             clips.size(), val.size(), s.tokenizer->grid()[0], s.tokenizer->codebook_size(),
+             [&] { int64_t n = 0; for (const auto& p : s.tokenizer->parameters()) n += p.numel(); return n; }());
+  Trainer trainer(train, *s.tokenizer, s.config.out);
+  if (o.resume) {
+    const auto from = trainer.resume();
+    fmt::print("tokenizer train: {}\n", from ? fmt::format("resumed at step {}", *from) : "no checkpoint, starting fresh");
+  }
+  const int64_t micro = train.batch_size / train.accumulation;
+  const uint64_t seed = static_cast<uint64_t>(s.config.seed);
+  auto tok = s.tokenizer;
+  const TrainResult r = trainer.fit(
+      [&](int64_t step, int64_t m) {
+        auto gen = at::detail::createCPUGenerator(seed * 1000003u + static_cast<uint64_t>(step * train.accumulation + m));
+        const at::Tensor idx = at::randint(clips.size(), {micro}, gen, at::kLong);
+        const TokenizerLoss l = tok->loss(clips.signal.values.index_select(0, idx), clips.signal.valid.index_select(0, idx));
+        LossTerms terms{{"loss", l.total}, {"reconstruction", l.reconstruction}, {"commitment", l.commitment}};
+        for (const auto& [k, v] : l.stats) terms[k] = at::scalar_tensor(v);
+        return terms;
+      },
+      [&](int64_t step) {
+        auto m = evaluate(*s.modality, *tok, val);
+        fmt::print("tokenizer train: step {}: {}\n", step, format_metrics(m));
+        return m;
+      });
+  const fs::path final_path = fs::path(s.config.out) / "tokenizer.pt";
+  {
+    torch::serialize::OutputArchive archive;
+    tok->save(archive);
+    const fs::path tmp = final_path.string() + ".tmp";
+    archive.save_to(tmp.string());
+    fs::rename(tmp, final_path);
+  }
+  fmt::print("tokenizer train: {} steps in {:.1f} s{}; val {}\n", r.steps_done, r.seconds,
+             r.interrupted ? " (stopped by a signal)" : "", format_metrics(r.last_val));
+  fmt::print("tokenizer train: weights in {}\n", final_path.string());
+}
+
+struct EvalOptions {
+  ConfigOptions config;
+  std::string checkpoint, clips, split;
+};
+
+void run_eval(const GlobalOptions& global, const EvalOptions& o) {
+  apply_global_options(global);
+  Setup s = setup(o.config);
+  const auto& data = s.config.section<TokenizerDataConfig>("tokenizer");
+  const std::string path = o.checkpoint.empty() ? (fs::path(s.config.out) / "tokenizer.pt").string() : o.checkpoint;
+  EGOM2P_CHECK(fs::exists(path), IoError, "{}: no tokenizer weights (train first, or pass --checkpoint)", path);
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(path);
+    s.tokenizer->load(archive);
+  } catch (const c10::Error& e) {
+    throw DataError(fmt::format("{}: not weights of this tokenizer config: {}", path, e.what_without_backtrace()));
+  }
+  const std::string split = o.split.empty() ? data.val_split : o.split;
+  const ClipTensors clips = load_clip_tensors(o.clips.empty() ? data.clips : o.clips, *s.modality, data.datasets, split);
+  const auto m = evaluate(*s.modality, *s.tokenizer, clips);
+  fmt::print("tokenizer eval: {} on {} clips of '{}'\n", data.modality, clips.size(), split);
+  for (const auto& [k, v] : m) fmt::print("{:>12}  {:.6g}\n", k, v);
+}
+
+}  // namespace
+
+void add_cmd_tokenizer(CLI::App& app, GlobalOptions& global) {
+  CLI::App* cmd = app.add_subcommand("tokenizer", "train or evaluate a modality tokenizer");
+  cmd->require_subcommand(1);
+  auto t = std::make_shared<TrainOptions>();
+  CLI::App* train = cmd->add_subcommand("train", "train a stream tokenizer (Transformer VQ-VAE) on curated clips");
+  add_config_options(*train, t->config, false);
+  train->get_option("--config")->required();
+  train->add_flag("--resume", t->resume, "continue from the newest checkpoint in `out`");
+  train->callback([&global, t] { run_train(global, *t); });
+  auto e = std::make_shared<EvalOptions>();
+  CLI::App* eval = cmd->add_subcommand("eval", "quantization error and codebook usage of a trained tokenizer");
+  add_config_options(*eval, e->config, false);
+  eval->get_option("--config")->required();
+  eval->add_option("--checkpoint", e->checkpoint, "tokenizer weights (default: <out>/tokenizer.pt)");
+  eval->add_option("--data", e->clips, "clip store root (default: tokenizer.clips)");
+  eval->add_option("--split", e->split, "split to evaluate (default: tokenizer.val_split)");
+  eval->callback([&global, e] { run_eval(global, *e); });
+}
+
+}  // namespace egom2p::app

@@ -1,0 +1,34 @@
+#include "framework/clip_dataset.h"
+
+#include "framework/clip_store.h"
+#include "framework/error.h"
+#include "framework/modality.h"
+
+#include <ATen/ATen.h>
+#include <fmt/ranges.h>
+
+namespace egom2p {
+
+ClipTensors load_clip_tensors(const std::string& root, const Modality& modality, const std::vector<std::string>& datasets,
+                              const std::string& split) {
+  const ClipStore store(root);
+  const std::vector<std::string> names = datasets.empty() ? store.datasets() : datasets;
+  std::vector<at::Tensor> values, valid;
+  ClipTensors out;
+  for (const std::string& dataset : names)
+    for (const std::string& id : store.clip_ids(dataset, split)) {
+      const Clip clip = store.open(dataset, split, id);
+      if (!clip.has(modality.name())) continue;
+      ClipSignal s = modality.read(clip);
+      values.push_back(s.values);
+      valid.push_back(s.valid);
+      out.ids.push_back(dataset + "/" + split + "/" + id);
+    }
+  EGOM2P_CHECK(!values.empty(), DataError, "{}: no '{}' clips in split '{}' (datasets: {})", root, modality.name(),
+               split, names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", ")));
+  out.signal.values = at::stack(values);
+  out.signal.valid = at::stack(valid);
+  return out;
+}
+
+}  // namespace egom2p
