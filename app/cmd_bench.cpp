@@ -1,6 +1,7 @@
 // `egom2p bench <stage>`: throughput numbers. Stages join as their issues land; `runtime`
 // measures a training step under the runtime settings of the config, `curate` the video path
-// of curation against the ffmpeg CLI, `synth` the synthetic generator.
+// of curation against the ffmpeg CLI, `synth` the synthetic generator, `tokenizer` a stream
+// tokenizer's encode / decode throughput.
 #include "app/cli_common.h"
 
 #include "data/curate_bench.h"
@@ -9,6 +10,8 @@
 #include "framework/atomic_write.h"
 #include "framework/config.h"
 #include "framework/modality.h"
+#include "models/modality_bases.h"
+#include "models/sequence_vqvae.h"
 #include "framework/runtime.h"
 #include "framework/runtime_bench.h"
 
@@ -114,6 +117,39 @@ void run_synth(const GlobalOptions& global, const BenchSynthOptions& o) {
              s.frames / s.seconds, s.recordings_written / s.seconds, s.frames, s.seconds);
 }
 
+struct BenchTokenizerOptions {
+  ConfigOptions config;
+  std::string modality = "cam";
+  int64_t batch = 256;
+  int64_t repeats = 5;
+};
+
+void run_tokenizer(const GlobalOptions& global, const BenchTokenizerOptions& o) {
+  apply_global_options(global);
+  Config config = load_config(o.config.file, o.config.overrides);
+  init_runtime(config.runtime, config.seed, config.out);
+  const auto* seq = dynamic_cast<const models::SequenceModalityBase*>(&config.modality(o.modality));
+  EGOM2P_CHECK(seq, UsageError, "bench tokenizer: '{}' is not a stream modality", o.modality);
+  auto tok = seq->make_tokenizer();
+  tok->eval();
+  torch::NoGradGuard no_grad;
+  const SignalShape shape = seq->signal();
+  const at::Tensor x = torch::randn({o.batch, shape.num_frames, shape.channels});
+  const at::Tensor mask = torch::ones({o.batch, shape.num_frames}, torch::kBool);
+  at::Tensor tokens = tok->encode(x, mask);  // warm-up
+  tok->decode(tokens);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int64_t r = 0; r < o.repeats; ++r) tokens = tok->encode(x, mask);
+  const double enc = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto t1 = std::chrono::steady_clock::now();
+  for (int64_t r = 0; r < o.repeats; ++r) tok->decode(tokens);
+  const double dec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  const double clips = static_cast<double>(o.batch * o.repeats);
+  fmt::print("bench tokenizer: {} ({} blocks x {}, {} codes), batch {}, {}\n", o.modality, seq->tokenizer_config().num_layers,
+             seq->tokenizer_config().dim, tok->codebook_size(), o.batch, describe_runtime());
+  fmt::print("bench tokenizer: encode {:9.0f} clips/s, decode {:9.0f} clips/s\n", clips / enc, clips / dec);
+}
+
 }  // namespace
 
 void add_cmd_bench(CLI::App& app, GlobalOptions& global) {
@@ -146,6 +182,14 @@ void add_cmd_bench(CLI::App& app, GlobalOptions& global) {
   synth->add_option("--recordings", y->recordings, "recordings to generate")->check(CLI::PositiveNumber);
   synth->add_option("--seconds", y->seconds, "seconds per recording")->check(CLI::Range(2.0, 600.0));
   synth->callback([&global, y] { run_synth(global, *y); });
+
+  auto k = std::make_shared<BenchTokenizerOptions>();
+  CLI::App* tokenizer = bench->add_subcommand("tokenizer", "encode and decode clips/s of a stream tokenizer");
+  add_config_options(*tokenizer, k->config, /*file_required=*/false);
+  tokenizer->add_option("--modality", k->modality, "cam, gaze, or a plugin's stream modality");
+  tokenizer->add_option("--batch", k->batch, "clips per call")->check(CLI::PositiveNumber);
+  tokenizer->add_option("--repeats", k->repeats, "timed calls")->check(CLI::PositiveNumber);
+  tokenizer->callback([&global, k] { run_tokenizer(global, *k); });
 }
 
 }  // namespace egom2p::app

@@ -3,7 +3,8 @@
 # works end to end today: the registered modality plugins with their token layouts, the fully
 # resolved default config, the synthetic dataset generated and curated into clips, curation of
 # the real recordings of ../shared/realdata (TUM RGB-D ground truth, Project Aria MPS trajectory
-# + eye gaze), and the runtime, generator and curation benchmarks of this machine.
+# + eye gaze), short trainings of the camera and gaze tokenizers with their quantization error
+# on the real motion, and the runtime, generator and curation benchmarks of this machine.
 # (It becomes `egom2p demo` once the pipeline lands.)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -43,6 +44,19 @@ if [[ -d "$realdata" ]]; then
 else
   echo "main_job: $realdata not found; skipping curation of the real recordings" >&2
 fi
+
+# Short runs of the camera and gaze tokenizers on the synthetic clips (the configs' full budget
+# is ~11 min each), then their quantization error on real motion (TUM, Aria) they never saw.
+for m in cam gaze; do
+  "$egom2p" tokenizer train --config "$here/configs/tokenizers/${m}_tiny.yaml" \
+    --set tokenizer.clips="$runs/clips" --set out="$runs/tokenizers/$m" \
+    --set train.steps=400 --set train.val_every=0 --set train.checkpoint_every=200
+  if [[ -d "$realdata" ]]; then
+    "$egom2p" tokenizer eval --config "$here/configs/tokenizers/${m}_tiny.yaml" \
+      --set out="$runs/tokenizers/$m" --data "$runs/clips" --split train \
+      --set "tokenizer.datasets=[$([[ $m == cam ]] && echo tum_rgbd,aria || echo aria)]"
+  fi
+done
 
 "$egom2p" bench runtime --config "$here/configs/default.yaml"
 "$egom2p" bench synth --config "$here/configs/synth/default.yaml"

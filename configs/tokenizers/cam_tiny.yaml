@@ -5,16 +5,17 @@ base: ../default.yaml
 out: runs/tokenizers/cam_tiny
 tokenizer:
   modality: cam
-  clips: runs/clips
+  clips: runs/clips     # egom2p curate --config configs/curate/synth.yaml (stride_s 0.5 gives 4x the clips)
+  datasets: [synth_full, synth_nogaze, synth_nodepth, synth_noisy]   # synthetic only
 train:
-  steps: 2000
+  steps: 4500           # ~11 min on 2 cores (6.6 steps/s)
   batch_size: 64
-  base_lr: 0.0008       # lr = base_lr * 64 / 256 = 2e-4
-  warmup_steps: 100
+  base_lr: 0.004        # lr = base_lr * 64 / 256 = 1e-3
+  warmup_steps: 200
   beta1: 0.9
   beta2: 0.95
   weight_decay: 0.05
   clip_grad: 1.0
   log_every: 50
-  val_every: 500
+  val_every: 1500
   checkpoint_every: 500

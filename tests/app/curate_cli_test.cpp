@@ -142,3 +142,11 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips; --resume continues"
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("video modality"));
 }
+
+TEST_CASE("CLI: bench tokenizer prints encode and decode clips/s", "[app][cli][tokenizer]") {
+  auto r = egom2p_cli("bench tokenizer --modality gaze --batch 8 --repeats 1");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("encode") && Contains("clips/s"));
+  CHECK(egom2p_cli("bench tokenizer --modality rgb").exit_code == 2);
+}
