@@ -48,6 +48,11 @@ egom2p_add_test(NAME models
   SRCS models/sincos_posemb_test.cpp models/tokenizer_configs_test.cpp models/cosine_quantizer_test.cpp models/sequence_vqvae_test.cpp
   LINK egom2p_models)
 
+# Training runs (label slow; budget: 30 s on 2 cores).
+egom2p_add_test(NAME training SLOW
+  SRCS models/vqvae_training_test.cpp
+  LINK egom2p_models)
+
 egom2p_add_test(NAME data
   SRCS data/text_table_test.cpp data/video_io_test.cpp data/standardize_test.cpp
   LINK egom2p_data opencv_imgcodecs)
