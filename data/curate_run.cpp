@@ -4,15 +4,14 @@
 #include "framework/clip_store.h"
 #include "framework/error.h"
 #include "framework/log.h"
+#include "framework/parallel.h"
 #include "framework/progress_bar.h"
 
 #include <c10/util/Exception.h>
 #include <opencv2/core.hpp>
 
-#include <atomic>
 #include <filesystem>
 #include <mutex>
-#include <thread>
 
 namespace egom2p::data {
 namespace fs = std::filesystem;
@@ -83,47 +82,38 @@ CurateSummary curate_dataset(const CurateConfig& config, const ClipFormat& forma
   std::unique_ptr<ProgressBar> bar;
   if (options.progress) bar = std::make_unique<ProgressBar>(static_cast<int64_t>(dirs.size()), bar_options);
   std::mutex mutex;
-  std::atomic<size_t> next{0};
-  std::atomic<bool> stop{false};
-  std::exception_ptr first_error;
   int64_t clips_so_far = 0;
-
-  auto work = [&] {
-    while (!stop) {
-      const size_t i = next++;
-      if (i >= dirs.size()) return;
+  std::exception_ptr fail_fast_error;
+  try {
+    parallel_for(dirs.size(), workers, [&](size_t i) {
       RecordingReport report;
       report.recording = fs::path(dirs[i]).filename().string();
+      std::exception_ptr error;  // egom2p errors are rethrown as they are (their exit code)
       try {
         const Recording rec = adapter->read(dirs[i]);
         report = curate_recording(rec, options.out_root, split_of(rec.id, config, options.seed), config, format, modalities);
       } catch (const Error& e) {
         report.error = e.what();
-        if (options.fail_fast) {
-          std::lock_guard<std::mutex> lock(mutex);
-          if (!first_error) first_error = std::current_exception();
-          stop = true;
-        }
+        error = std::current_exception();
       } catch (const cv::Exception& e) {
         report.error = fmt::format("{}: OpenCV: {}", dirs[i], e.what());
       } catch (const c10::Error& e) {
         report.error = fmt::format("{}: {}", dirs[i], e.what_without_backtrace());
       }
-      std::lock_guard<std::mutex> lock(mutex);
-      if (report.failed()) log::warn("curate: {} skipped: {}", report.recording, report.error);
-      if (report.failed() && options.fail_fast && !first_error) {
-        first_error = std::make_exception_ptr(DataError(report.error));
-        stop = true;
+      const std::string message = report.error;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (report.failed()) log::warn("curate: {} skipped: {}", report.recording, report.error);
+        clips_so_far += report.clips_written + report.clips_existing;
+        summary.recordings[i] = std::move(report);
+        if (bar) bar->advance(1, fmt::format("{} clips", clips_so_far));
       }
-      clips_so_far += report.clips_written + report.clips_existing;
-      summary.recordings[i] = std::move(report);
-      if (bar) bar->advance(1, fmt::format("{} clips", clips_so_far));
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int64_t w = 1; w < workers; ++w) threads.emplace_back(work);
-  work();
-  for (auto& t : threads) t.join();
+      if (!message.empty() && options.fail_fast)
+        std::rethrow_exception(error ? error : std::make_exception_ptr(DataError(message)));
+    });
+  } catch (...) {
+    fail_fast_error = std::current_exception();  // the summary is written first
+  }
   if (bar) bar->finish();
 
   // Recordings never started (fail-fast) are left out of the summary.
@@ -139,7 +129,7 @@ CurateSummary curate_dataset(const CurateConfig& config, const ClipFormat& forma
   fs::create_directories(dataset_dir);
   summary.summary_path = (dataset_dir / "curate_summary.yaml").string();
   write_file_atomic(summary.summary_path, format_curate_summary(config, summary));
-  if (first_error) std::rethrow_exception(first_error);
+  if (fail_fast_error) std::rethrow_exception(fail_fast_error);
   return summary;
 }
 

@@ -14,6 +14,7 @@ egom2p_add_library(NAME framework
     log.cpp
     lr_schedule.cpp
     modality.cpp
+    parallel.cpp
     plugin_loader.cpp
     progress_bar.cpp
     registry.cpp

@@ -8,17 +8,16 @@
 #include "framework/error.h"
 #include "framework/geometry.h"
 #include "framework/log.h"
+#include "framework/parallel.h"
 #include "framework/progress_bar.h"
 
 #include <Eigen/Geometry>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <mutex>
-#include <thread>
 
 namespace egom2p::data::synth {
 namespace fs = std::filesystem;
@@ -185,40 +184,18 @@ SynthSummary synthesize(const SynthConfig& config, uint64_t seed, const std::str
     bar = std::make_unique<ProgressBar>(static_cast<int64_t>(jobs.size()), o);
   }
   std::mutex mutex;
-  std::atomic<size_t> next{0};
-  std::exception_ptr error;
-  auto work = [&] {
-    while (true) {
-      const size_t i = next++;
-      if (i >= jobs.size()) return;
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (error) return;
-      }
-      const Job& job = jobs[i];
-      try {
-        const fs::path final_dir = fs::path(out_root) / job.dataset / job.id;
-        int64_t frames = 0;
-        const bool existing = config.resume && fs::exists(final_dir / "recording.yaml");
-        if (!existing) frames = write_recording(job, config, out_root);
-        std::lock_guard<std::mutex> lock(mutex);
-        (existing ? summary.recordings_existing : summary.recordings_written) += 1;
-        summary.frames += frames;
-        if (bar) bar->advance(1, fmt::format("{} frames", summary.frames));
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!error) error = std::current_exception();
-      }
-    }
-  };
-  const int64_t n = std::max<int64_t>(1, std::min<int64_t>(workers, static_cast<int64_t>(jobs.size())));
-  if (n > 1) cv::setNumThreads(1);
-  std::vector<std::thread> threads;
-  for (int64_t w = 1; w < n; ++w) threads.emplace_back(work);
-  work();
-  for (auto& t : threads) t.join();
+  if (std::min<int64_t>(workers, static_cast<int64_t>(jobs.size())) > 1) cv::setNumThreads(1);
+  parallel_for(jobs.size(), workers, [&](size_t i) {
+    const Job& job = jobs[i];
+    const fs::path final_dir = fs::path(out_root) / job.dataset / job.id;
+    const bool existing = config.resume && fs::exists(final_dir / "recording.yaml");
+    const int64_t frames = existing ? 0 : write_recording(job, config, out_root);
+    std::lock_guard<std::mutex> lock(mutex);
+    (existing ? summary.recordings_existing : summary.recordings_written) += 1;
+    summary.frames += frames;
+    if (bar) bar->advance(1, fmt::format("{} frames", summary.frames));
+  });  // on an error the bar's destructor ends its line
   if (bar) bar->finish();
-  if (error) std::rethrow_exception(error);
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return summary;
 }
