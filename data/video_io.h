@@ -74,14 +74,13 @@ std::vector<double> read_frame_times(const std::string& path);
 std::vector<int64_t> nearest_indices(const std::vector<double>& times,
                                      const std::vector<double>& targets);
 
-/// Frame-accurate selection by time in one decoding pass: for each target time (ascending,
+/// Frame-accurate selection by time with one decoding pass: for each target time (ascending,
 /// seconds on the stream's clock) the frame nearest to it, passed through `transform` (e.g. a
 /// resize) as soon as it is chosen so that only the selected, transformed frames are kept.
 /// `max_error_s` > 0 bounds |frame time - target|: DataError naming the target otherwise.
 struct SelectedFrames {
   std::vector<cv::Mat> images;  // one per target
   std::vector<double> frame_t;  // time of the chosen frame, per target
-  int64_t frames_decoded = 0;
 };
 SelectedFrames select_frames(const std::string& path, PixelLayout layout,
                              const std::vector<double>& targets, double max_error_s,

@@ -321,53 +321,20 @@ SelectedFrames select_frames(const std::string& path, PixelLayout layout,
   for (size_t k = 1; k < targets.size(); ++k)
     EGOM2P_CHECK(targets[k] >= targets[k - 1], DataError,
                  "{}: select_frames needs ascending target times", path);
+  // Times from the packets (no decoding), the nearest frame per target by nearest_indices'
+  // rule, then one decoding pass that converts only the chosen frames.
+  const std::vector<double> times = read_frame_times(path);
+  const std::vector<int64_t> indices = nearest_indices(times, targets);
   SelectedFrames out;
-  out.images.resize(targets.size());
-  out.frame_t.resize(targets.size());
-
-  // The previous and current frame, each transformed at most once.
-  struct Candidate {
-    VideoFrame frame;
-    cv::Mat transformed;
-    bool valid = false;
-    const cv::Mat& result(const std::function<cv::Mat(const cv::Mat&)>& fn) {
-      if (transformed.empty()) transformed = fn ? fn(frame.image) : frame.image.clone();
-      return transformed;
-    }
-  };
-  Candidate prev, cur;
-  size_t k = 0;
-  auto assign = [&](size_t target, Candidate& c) {
-    out.images[target] = c.result(transform);
-    out.frame_t[target] = c.frame.t;
-  };
-  VideoReader reader(path, layout);
-  while (k < targets.size() && reader.next(cur.frame)) {
-    cur.valid = true;
-    cur.transformed = cv::Mat();
-    while (k < targets.size() && cur.frame.t >= targets[k]) {
-      const double before = targets[k] - prev.frame.t, after = cur.frame.t - targets[k];
-      const bool use_prev = prev.valid && (std::abs(after - before) <= 1e-9 ? prev.frame.index % 2 == 0 : before < after);
-      assign(k, use_prev ? prev : cur);
-      ++k;
-    }
-    std::swap(prev, cur);
-    cur.frame.image = cv::Mat();  // never decode into pixels a selection still shares
+  for (size_t j = 0; j < targets.size(); ++j) {
+    out.frame_t.push_back(times[static_cast<size_t>(indices[j])]);
+    const double error = std::abs(out.frame_t[j] - targets[j]);
+    EGOM2P_CHECK(max_error_s <= 0 || error <= max_error_s, DataError,
+                 "{}: no frame near t = {:.3f} s (nearest at {:.3f} s, {:.3f} s away; at most {:.3f} "
+                 "s allowed): the video is too sparse for the clip frame rate",
+                 path, targets[j], out.frame_t[j], error, max_error_s);
   }
-  out.frames_decoded = prev.valid ? prev.frame.index + 1 : 0;
-  for (; k < targets.size(); ++k) {
-    EGOM2P_CHECK(prev.valid, DataError, "{}: no frame decoded", path);
-    assign(k, prev);
-  }
-  if (max_error_s > 0) {
-    for (size_t j = 0; j < targets.size(); ++j) {
-      const double error = std::abs(out.frame_t[j] - targets[j]);
-      EGOM2P_CHECK(error <= max_error_s, DataError,
-                   "{}: no frame near t = {:.3f} s (nearest at {:.3f} s, {:.3f} s away; at most {:.3f} "
-                   "s allowed): the video is too sparse for the clip frame rate",
-                   path, targets[j], out.frame_t[j], error, max_error_s);
-    }
-  }
+  out.images = read_frames_at(path, layout, indices, transform);
   return out;
 }
 
