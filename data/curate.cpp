@@ -287,7 +287,7 @@ RecordingReport curate_recording(const Recording& rec, const std::string& out_ro
         bool ok = g.valid[static_cast<size_t>(k)];
         if (video_crop && p.allFinite()) {  // into the cropped image; outside it: kept, marked invalid
           p = video_crop->apply_normalized(p);
-          ok = ok && p.x() >= 0 && p.x() <= 1 && p.y() >= 0 && p.y() <= 1;
+          ok = ok && inside_image(p);
         }
         values[k][0] = static_cast<float>(p.x());
         values[k][1] = static_cast<float>(p.y());

@@ -220,7 +220,7 @@ GazePoint normalized_gaze(const std::optional<Eigen::Vector2d>& pixel, int64_t w
   GazePoint g;
   if (!pixel || !pixel->allFinite()) return g;
   g.point = {(pixel->x() + 0.5) / width, (pixel->y() + 0.5) / height};
-  g.valid = g.point.x() >= 0 && g.point.x() <= 1 && g.point.y() >= 0 && g.point.y() <= 1;
+  g.valid = inside_image(g.point);
   return g;
 }
 

@@ -83,6 +83,11 @@ cv::Mat clean_kinect_depth(const cv::Mat& metres, const DepthFilterOptions& opti
 
 // ---- gaze ------------------------------------------------------------------------------
 
+/// Whether a normalized point lies on the image ([0, 1] x [0, 1]; NaN is not).
+inline bool inside_image(const Eigen::Vector2d& p) {
+  return p.x() >= 0 && p.x() <= 1 && p.y() >= 0 && p.y() <= 1;
+}
+
 /// A normalized point (x = (u + 0.5) / width, y likewise) of a pixel; valid when inside.
 struct GazePoint {
   Eigen::Vector2d point{std::nan(""), std::nan("")};

@@ -1,7 +1,7 @@
 #include "data/adapters/aria_calibration.h"
 
 #include "data/adapters/adapter_util.h"
-#include "data/text_table.h"
+#include "framework/text_util.h"
 #include "framework/error.h"
 
 #include <Eigen/Geometry>
@@ -9,6 +9,8 @@
 
 #include <cmath>
 #include <fstream>
+#include <sstream>
+#include <vector>
 
 namespace egom2p::data::aria {
 
@@ -72,34 +74,34 @@ CameraCalibration read_camera_calibration(const std::string& path, const std::st
 
 Eigen::Matrix4d read_cpf_from_sensor(const std::string& cad_csv, const std::string& component) {
   require_file(cad_csv, "Aria CAD extrinsics relative to the CPF");
-  TextTableOptions options;
-  options.allow_text = true;  // the first column names the component
-  const TextTable table = read_text_table(cad_csv, options);
-  // The names are text, so read the file's first column directly.
+  // One pass over `component, tx, ty, tz, Yi, Yj, Yk, Zi, Zj, Zk` rows (the first cell is text).
   std::ifstream in(cad_csv);
   std::string line;
-  std::getline(in, line);  // header
-  size_t row = 0;
+  int line_no = 0;
   while (std::getline(in, line)) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    std::string name = line.substr(0, line.find(','));
-    name.erase(0, name.find_first_not_of(' '));
-    name.erase(name.find_last_not_of(' ') + 1);
-    if (row >= table.rows.size()) break;
-    if (name == component) {
-      const auto& r = table.rows[row];
-      EGOM2P_CHECK(r.size() >= 10, DataError, "{}:{}: expected 10 columns", cad_csv, table.lines[row]);
-      const Eigen::Vector3d y(r[4], r[5], r[6]), z(r[7], r[8], r[9]);
-      EGOM2P_CHECK(std::abs(y.norm() - 1) < 1e-3 && std::abs(z.norm() - 1) < 1e-3 && std::abs(y.dot(z)) < 1e-3,
-                   DataError, "{}:{}: Y and Z axes of {} are not orthonormal", cad_csv, table.lines[row], component);
-      Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
-      pose.block<3, 1>(0, 0) = y.cross(z);
-      pose.block<3, 1>(0, 1) = y;
-      pose.block<3, 1>(0, 2) = z;
-      pose.block<3, 1>(0, 3) = Eigen::Vector3d(r[1], r[2], r[3]);
-      return pose;
+    if (++line_no == 1 || line.find_first_not_of(" \t\r") == std::string::npos) continue;  // header
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) {
+      cell.erase(0, cell.find_first_not_of(" \t"));
+      cell.erase(cell.find_last_not_of(" \t\r") + 1);
+      cells.push_back(cell);
     }
-    ++row;
+    if (cells.empty() || cells[0] != component) continue;
+    EGOM2P_CHECK(cells.size() >= 10, DataError, "{}:{}: expected 10 columns", cad_csv, line_no);
+    double r[10] = {0};
+    for (size_t j = 1; j < 10; ++j)
+      EGOM2P_CHECK(parse_number(cells[j], r[j]), DataError, "{}:{}: column {}: '{}' is not a number", cad_csv, line_no,
+                   j + 1, cells[j]);
+    const Eigen::Vector3d y(r[4], r[5], r[6]), z(r[7], r[8], r[9]);
+    EGOM2P_CHECK(std::abs(y.norm() - 1) < 1e-3 && std::abs(z.norm() - 1) < 1e-3 && std::abs(y.dot(z)) < 1e-3,
+                 DataError, "{}:{}: Y and Z axes of {} are not orthonormal", cad_csv, line_no, component);
+    Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
+    pose.block<3, 1>(0, 0) = y.cross(z);
+    pose.block<3, 1>(0, 1) = y;
+    pose.block<3, 1>(0, 2) = z;
+    pose.block<3, 1>(0, 3) = Eigen::Vector3d(r[1], r[2], r[3]);
+    return pose;
   }
   throw DataError(fmt::format("{}: no row for '{}'", cad_csv, component));
 }

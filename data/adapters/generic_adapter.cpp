@@ -123,7 +123,7 @@ GazeStream read_gaze(const std::string& path, const RecordingKeys& keys, const s
   for (size_t i = 0; i < x.size(); ++i) {
     Eigen::Vector2d p(x[i], y[i]);
     if (pixels) p = {(p.x() + 0.5) / k->width, (p.y() + 0.5) / k->height};
-    const bool inside = p.allFinite() && p.x() >= 0 && p.x() <= 1 && p.y() >= 0 && p.y() <= 1;
+    const bool inside = inside_image(p);
     gaze.point.push_back(p);
     gaze.valid.push_back(valid[i] != 0 && inside);  // NaN, lost and outside: marked, kept
   }
