@@ -1,6 +1,7 @@
 #include "data/curate.h"
 
 #include "data/depth_codec.h"
+#include "data/footage.h"
 #include "data/frame_source.h"
 #include "data/video_io.h"
 #include "framework/config.h"
@@ -79,17 +80,6 @@ uint64_t stable_hash(const std::string& s, uint64_t seed) {
   return h ^ (h >> 31);
 }
 
-at::Tensor tensor_from_rgb(const std::vector<cv::Mat>& frames) {
-  const int64_t n = static_cast<int64_t>(frames.size()), h = frames[0].rows, w = frames[0].cols;
-  at::Tensor out = at::empty({n, 3, h, w}, at::kFloat);
-  for (int64_t i = 0; i < n; ++i) {
-    const cv::Mat& m = frames[static_cast<size_t>(i)];
-    const at::Tensor hwc = at::from_blob(m.data, {h, w, 3}, {static_cast<int64_t>(m.step[0]), 3, 1}, at::kByte);
-    out[i].copy_(hwc.permute({2, 0, 1}).to(at::kFloat).div_(127.5).sub_(1.0));
-  }
-  return out;
-}
-
 // Frame indices for a clip's video times, or a reason when a frame is too far from its time.
 std::optional<std::string> frames_for(const std::vector<double>& times, const std::vector<double>& targets,
                                       double max_error, std::vector<int64_t>& indices) {
@@ -109,13 +99,36 @@ std::string clip_id_for(const std::string& recording_id, int64_t index) {
   return fmt::format("{}_{:06d}", sanitize(recording_id), index);
 }
 
-std::string split_of(const std::string& id, const CurateConfig& c, uint64_t seed) {
-  if (std::find(c.test_recordings.begin(), c.test_recordings.end(), id) != c.test_recordings.end()) return "test";
-  if (std::find(c.val_recordings.begin(), c.val_recordings.end(), id) != c.val_recordings.end()) return "val";
-  const double u = static_cast<double>(stable_hash(id, seed) >> 11) / static_cast<double>(1ull << 53);
-  if (u < c.test_fraction) return "test";
-  if (u < c.test_fraction + c.val_fraction) return "val";
-  return "train";
+std::vector<std::string> assign_splits(const std::vector<std::string>& ids, const CurateConfig& c, uint64_t seed) {
+  auto pinned = [](const std::vector<std::string>& list, const std::string& id) {
+    return std::find(list.begin(), list.end(), id) != list.end();
+  };
+  const auto n = static_cast<double>(ids.size());
+  int64_t test_left = std::llround(c.test_fraction * n), val_left = std::llround(c.val_fraction * n);
+  std::vector<std::string> out(ids.size(), "train");
+  std::vector<std::pair<uint64_t, size_t>> ranked;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    if (pinned(c.test_recordings, ids[i])) {
+      out[i] = "test";
+      --test_left;
+    } else if (pinned(c.val_recordings, ids[i])) {
+      out[i] = "val";
+      --val_left;
+    } else {
+      ranked.emplace_back(stable_hash(ids[i], seed), i);
+    }
+  }
+  std::sort(ranked.begin(), ranked.end());
+  for (const auto& [hash, i] : ranked) {
+    if (test_left > 0) {
+      out[i] = "test";
+      --test_left;
+    } else if (val_left > 0) {
+      out[i] = "val";
+      --val_left;
+    }
+  }
+  return out;
 }
 
 ClipPlan plan_clips(const Recording& rec, const ClipFormat& format, double stride_s,
@@ -239,7 +252,7 @@ RecordingReport curate_recording(const Recording& rec, const std::string& out_ro
         std::vector<cv::Mat> frames;
         for (int64_t i : idx) frames.push_back(rgb->get(i));
         rgb->release_before(idx.front());
-        plugin("rgb")->write(writer, {tensor_from_rgb(frames), at::ones({format.video_frames}, at::kBool)});
+        plugin("rgb")->write(writer, {rgb_tensor(frames), at::ones({format.video_frames}, at::kBool)});
         written.push_back("rgb");
       }
     }
@@ -253,21 +266,9 @@ RecordingReport curate_recording(const Recording& rec, const std::string& out_ro
         for (int64_t i : idx) inv.push_back(inverse_depth(depth->get(i), config.min_depth_m, config.max_depth_m));
         depth->release_before(idx.front());
         try {
-          const DepthNormalization range = inverse_depth_range(inv);
-          writer.meta().depth = range;
-          const double span = range.inv_max - range.inv_min;
-          at::Tensor values = at::empty({format.video_frames, 1, format.height, format.width}, at::kFloat);
-          at::Tensor valid = at::empty_like(values, at::kBool);
-          for (int64_t j = 0; j < format.video_frames; ++j) {
-            const cv::Mat& m = inv[static_cast<size_t>(j)];
-            const at::Tensor x = at::from_blob(m.data, {format.height, format.width},
-                                               {static_cast<int64_t>(m.step[0] / 4), 1}, at::kFloat);
-            valid[j][0].copy_(x.gt(0));
-            values[j][0].copy_(span > 0 ? ((x.to(at::kDouble) - range.inv_min) / span * 2 - 1).clamp(-1, 1).to(at::kFloat)
-                                        : at::full_like(x, -1.0f));
-          }
-          values.masked_fill_(valid.logical_not(), 0);
-          plugin("depth")->write(writer, {values, valid});
+          const ClipSignal signal = depth_signal(inv);
+          writer.meta().depth = DepthNormalization{signal.range[0].item<double>(), signal.range[1].item<double>()};
+          plugin("depth")->write(writer, signal);
           written.push_back("depth");
         } catch (const DataError& e) {
           writer.meta().depth.reset();

@@ -61,7 +61,12 @@ ClipPlan plan_clips(const Recording& rec, const ClipFormat& format, double strid
                     const std::vector<double>& video_times);
 
 /// "train", "val" or "test" for a recording id: explicit lists first, then a seeded hash.
-std::string split_of(const std::string& recording_id, const CurateConfig& config, uint64_t seed);
+/// The split of each recording of one dataset (ids in any order; result in the same order):
+/// the pinned lists first, then the others ranked by a seeded hash of their id, the first
+/// round(test_fraction N) to test and the next round(val_fraction N) to val, so that small
+/// datasets get the fractions they ask for. Adding recordings moves few others.
+std::vector<std::string> assign_splits(const std::vector<std::string>& recording_ids, const CurateConfig& config,
+                                       uint64_t seed);
 
 /// What curating one recording did.
 struct RecordingReport {

@@ -73,6 +73,10 @@ CurateSummary curate_dataset(const CurateConfig& config, const ClipFormat& forma
   CurateSummary summary;
   summary.dataset = config.dataset;
   summary.recordings.resize(dirs.size());
+  // Adapters name a recording by its folder, so the splits are known before anything is read.
+  std::vector<std::string> ids;
+  for (const std::string& d : dirs) ids.push_back(fs::path(d).filename().string());
+  const std::vector<std::string> splits = assign_splits(ids, config, options.seed);
   const int64_t workers = std::max<int64_t>(1, std::min<int64_t>(options.workers, static_cast<int64_t>(dirs.size())));
   if (workers > 1) cv::setNumThreads(1);  // parallel over recordings, not inside OpenCV calls
 
@@ -91,7 +95,7 @@ CurateSummary curate_dataset(const CurateConfig& config, const ClipFormat& forma
       std::exception_ptr error;  // egom2p errors are rethrown as they are (their exit code)
       try {
         const Recording rec = adapter->read(dirs[i]);
-        report = curate_recording(rec, options.out_root, split_of(rec.id, config, options.seed), config, format, modalities);
+        report = curate_recording(rec, options.out_root, splits[i], config, format, modalities);
       } catch (const Error& e) {
         report.error = e.what();
         error = std::current_exception();

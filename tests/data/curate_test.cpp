@@ -172,17 +172,27 @@ TEST_CASE("clips are split by recording, never one recording in two splits", "[u
   c.val_fraction = 0.3;
   c.test_fraction = 0.2;
   c.val_recordings = {"rec_pinned"};
+  std::vector<std::string> ids{"rec_pinned"};
+  for (int i = 0; i < 399; ++i) ids.push_back("rec" + std::to_string(i));
+  const std::vector<std::string> splits = assign_splits(ids, c, 7);
+  CHECK(splits == assign_splits(ids, c, 7));  // deterministic
   std::map<std::string, int> counts;
-  for (int i = 0; i < 400; ++i) {
-    const std::string id = "rec" + std::to_string(i);
-    const std::string split = split_of(id, c, 7);
-    CHECK(split == split_of(id, c, 7));  // deterministic
-    ++counts[split];
-  }
-  CHECK(counts["val"] > 80);
-  CHECK(counts["val"] < 160);
-  CHECK(counts["test"] > 40);
-  CHECK(split_of("rec_pinned", c, 7) == "val");
+  for (const std::string& s : splits) ++counts[s];
+  CHECK(counts["val"] == 120);  // exactly the fractions, the pinned recording included
+  CHECK(counts["test"] == 80);
+  CHECK(splits[0] == "val");
+  // The order of the ids does not matter; another seed gives another split.
+  std::vector<std::string> reversed(ids.rbegin(), ids.rend());
+  std::vector<std::string> back = assign_splits(reversed, c, 7);
+  std::reverse(back.begin(), back.end());
+  CHECK(back == splits);
+  CHECK(assign_splits(ids, c, 8) != splits);
+  // Small datasets get their share too: 8 recordings at 0.15 -> 1 val; 1 recording -> train.
+  CurateConfig small;
+  small.val_fraction = 0.15;
+  const auto eight = assign_splits({"a", "b", "c", "d", "e", "f", "g", "h"}, small, 0);
+  CHECK(std::count(eight.begin(), eight.end(), "val") == 1);
+  CHECK(assign_splits({"solo"}, small, 0) == std::vector<std::string>{"train"});
 
   test::TempDir dir;
   test::FixtureRecording fixture;
