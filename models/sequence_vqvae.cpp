@@ -35,6 +35,15 @@ at::Tensor masked_mse(const at::Tensor& prediction, const at::Tensor& target, co
   return (diff * diff).sum() / m.sum().clamp_min(1);
 }
 
+at::Tensor masked_velocity_mse(const at::Tensor& prediction, const at::Tensor& target, const at::Tensor& mask) {
+  const int64_t n = prediction.size(1);
+  const at::Tensor dp = prediction.narrow(1, 1, n - 1) - prediction.narrow(1, 0, n - 1);
+  const at::Tensor dt = target.narrow(1, 1, n - 1) - target.narrow(1, 0, n - 1);
+  if (!mask.defined()) return F::mse_loss(dp, dt);
+  const at::Tensor m = mask.to(torch::kBool);
+  return masked_mse(dp, dt, m.narrow(1, 1, n - 1).logical_and(m.narrow(1, 0, n - 1)));
+}
+
 SequenceVqVae::SequenceVqVae(const SequenceVqVaeOptions& o) : options_(o) {
   const SequenceTokenizerConfig& c = o.config;
   EGOM2P_CHECK(o.frames % c.patch_size == 0, UsageError, "tokenizer: {} frames are not a multiple of patch {}",
@@ -64,13 +73,43 @@ SequenceVqVae::SequenceVqVae(const SequenceVqVaeOptions& o) : options_(o) {
   q.beta = o.beta;
   quantizer_ = register_module("quantizer", CosineQuantizer(q));
   posemb_ = register_buffer("posemb", sincos_1d(num_tokens_, c.dim));
+  mean_ = register_buffer("norm_mean", torch::zeros({o.channels}));
+  std_ = register_buffer("norm_std", torch::ones({o.channels}));
+}
+
+void SequenceVqVae::set_normalization(const at::Tensor& mean, const at::Tensor& std) {
+  EGOM2P_CHECK(mean.sizes() == mean_.sizes() && std.sizes() == std_.sizes(), UsageError,
+               "tokenizer: normalization needs {} channels", options_.channels);
+  EGOM2P_CHECK(std.gt(0).all().item<bool>(), UsageError, "tokenizer: normalization std must be positive");
+  torch::NoGradGuard no_grad;
+  mean_.copy_(mean);
+  std_.copy_(std);
+}
+
+void SequenceVqVae::fit_normalization(const at::Tensor& x, const at::Tensor& mask) {
+  if (!options_.config.normalize) return;
+  const auto [mean, std] = channel_statistics(x, mask);
+  set_normalization(mean, std);
+}
+
+std::pair<at::Tensor, at::Tensor> SequenceVqVae::channel_statistics(const at::Tensor& x, const at::Tensor& mask) {
+  const at::Tensor flat = x.reshape({-1, x.size(-1)}).to(torch::kDouble);
+  const at::Tensor m = mask.defined() ? mask.reshape({-1}).to(torch::kBool) : torch::ones({flat.size(0)}, torch::kBool);
+  const at::Tensor v = flat.index({m});
+  EGOM2P_CHECK(v.size(0) > 1, DataError, "tokenizer: fewer than 2 valid samples to normalize by");
+  const at::Tensor mean = v.mean(0);
+  // Floor: 1e-3 of the largest channel's spread (and an absolute 1e-6), so a (nearly) constant
+  // channel, such as a rotation entry that barely moves, is not amplified into noise.
+  at::Tensor std = v.std(0, /*unbiased=*/false);
+  std = std.clamp_min(std::max(1e-6, 1e-3 * std.max().item<double>()));
+  return {mean.to(torch::kFloat), std.to(torch::kFloat)};
 }
 
 at::Tensor SequenceVqVae::latents(const at::Tensor& x, const at::Tensor& mask) {
   EGOM2P_CHECK(x.dim() == 3 && x.size(1) == options_.frames && x.size(2) == options_.channels, DataError,
                "tokenizer: expected [B, {}, {}] input", options_.frames, options_.channels);
-  at::Tensor in = x;
-  if (mask.defined()) in = torch::where(mask.unsqueeze(-1).to(torch::kBool), x, torch::zeros_like(x));  // x * mask
+  at::Tensor in = standardize(x);
+  if (mask.defined()) in = torch::where(mask.unsqueeze(-1).to(torch::kBool), in, torch::zeros_like(in));  // x * mask
   at::Tensor h = patch_(in.transpose(1, 2)).transpose(1, 2) + posemb_;  // [B, tokens, dim]
   for (const auto& block : *encoder_) h = block->as<TransformerBlockImpl>()->forward(h);
   h = enc_norm_(h);
@@ -78,7 +117,7 @@ at::Tensor SequenceVqVae::latents(const at::Tensor& x, const at::Tensor& mask) {
   return to_code_(h);
 }
 
-at::Tensor SequenceVqVae::reconstruct(const at::Tensor& codes) {
+at::Tensor SequenceVqVae::reconstruct_standardized(const at::Tensor& codes) {
   at::Tensor h = from_code_(codes) + posemb_;
   for (const auto& block : *decoder_) h = block->as<TransformerBlockImpl>()->forward(h);
   h = dec_norm_(h);
@@ -89,7 +128,7 @@ at::Tensor SequenceVqVae::reconstruct(const at::Tensor& codes) {
 SequenceVqVae::Forward SequenceVqVae::forward(const at::Tensor& x, const at::Tensor& mask) {
   Forward out;
   out.quantizer = quantizer_->forward(latents(x, mask));
-  out.reconstruction = reconstruct(out.quantizer.quantized);
+  out.reconstruction = reconstruct_standardized(out.quantizer.quantized);
   return out;
 }
 
@@ -100,20 +139,27 @@ at::Tensor SequenceVqVae::encode(const at::Tensor& x, const at::Tensor& mask) {
 at::Tensor SequenceVqVae::decode(const at::Tensor& tokens) {
   EGOM2P_CHECK(tokens.dim() == 2 && tokens.size(1) == num_tokens_, DataError, "tokenizer: expected [B, {}] tokens",
                num_tokens_);
-  return reconstruct(quantizer_->lookup(tokens));
+  return reconstruct_standardized(quantizer_->lookup(tokens)) * std_ + mean_;
 }
 
 TokenizerLoss SequenceVqVae::loss(const at::Tensor& x, const at::Tensor& mask) {
   const Forward f = forward(x, mask);
-  const at::Tensor rec = masked_mse(f.reconstruction, x, options_.masked_loss ? mask : at::Tensor());
+  const at::Tensor target = standardize(x);
+  const at::Tensor loss_mask = options_.masked_loss ? mask : at::Tensor();
+  const at::Tensor rec = masked_mse(f.reconstruction, target, loss_mask);
   TokenizerLoss l;
   l.total = rec + f.quantizer.commitment;
+  if (options_.config.velocity_weight > 0) {
+    const at::Tensor vel = masked_velocity_mse(f.reconstruction, target, loss_mask);
+    l.total = l.total + options_.config.velocity_weight * vel;
+    l.stats["velocity"] = vel.item<double>();
+  }
   l.reconstruction = rec.detach();
   l.commitment = f.quantizer.commitment.detach();
-  l.stats = {{"usage", f.quantizer.usage},
-             {"perplexity", f.quantizer.perplexity},
-             {"codes_replaced", static_cast<double>(f.quantizer.codes_replaced)},
-             {"live_codes", quantizer_->live_fraction()}};
+  l.stats["usage"] = f.quantizer.usage;
+  l.stats["perplexity"] = f.quantizer.perplexity;
+  l.stats["codes_replaced"] = static_cast<double>(f.quantizer.codes_replaced);
+  l.stats["live_codes"] = quantizer_->live_fraction();
   return l;
 }
 

@@ -45,19 +45,28 @@ class SequenceVqVae final : public Tokenizer {
   int64_t codebook_size() const override { return options_.config.codebook_size; }
   std::vector<int64_t> grid() const override { return {num_tokens_}; }
   TokenizerLoss loss(const at::Tensor& x, const at::Tensor& mask) override;
+  /// Config `normalize`: the per-channel mean / std of the training signals (else identity).
+  void fit_normalization(const at::Tensor& x, const at::Tensor& mask) override;
 
   /// Reconstruction through the quantizer (what training sees).
   struct Forward {
-    at::Tensor reconstruction;
+    at::Tensor reconstruction;  // standardized units
     QuantizerOutput quantizer;
   };
   Forward forward(const at::Tensor& x, const at::Tensor& mask);
   CosineQuantizer& quantizer() { return quantizer_; }
+  /// Per-channel standardization (config `normalize`): the encoder sees (x - mean) / std and the
+  /// decoder's output is mapped back. Buffers, so they travel with the weights. Identity until set.
+  void set_normalization(const at::Tensor& mean, const at::Tensor& std);
+  /// Per-channel mean and std of `x` [B, frames, C] over the entries `mask` [B, frames] marks
+  /// valid (all when undefined); std floored so a constant channel does not blow up.
+  static std::pair<at::Tensor, at::Tensor> channel_statistics(const at::Tensor& x, const at::Tensor& mask);
   const SequenceVqVaeOptions& options() const { return options_; }
 
  private:
   at::Tensor latents(const at::Tensor& x, const at::Tensor& mask);  // [B, tokens, code_dim]
-  at::Tensor reconstruct(const at::Tensor& codes);                   // [B, tokens, code_dim] -> [B, frames, C]
+  at::Tensor reconstruct_standardized(const at::Tensor& codes);      // [B, tokens, code_dim] -> [B, frames, C]
+  at::Tensor standardize(const at::Tensor& x) const { return (x - mean_) / std_; }
 
   SequenceVqVaeOptions options_;
   int64_t num_tokens_;
@@ -68,9 +77,14 @@ class SequenceVqVae final : public Tokenizer {
   torch::nn::LayerNorm enc_norm_{nullptr}, dec_norm_{nullptr};
   CosineQuantizer quantizer_{nullptr};
   at::Tensor posemb_;  // buffer [tokens, dim]
+  at::Tensor mean_, std_;  // buffers [C]: the standardization
 };
 
 /// Masked MSE: sum m (y - y^)^2 / sum m (m broadcast over channels); plain MSE without a mask.
 at::Tensor masked_mse(const at::Tensor& prediction, const at::Tensor& target, const at::Tensor& mask);
+
+/// Masked MSE of the frame-to-frame differences (y[t+1] - y[t]); a pair counts when both of its
+/// frames are valid.
+at::Tensor masked_velocity_mse(const at::Tensor& prediction, const at::Tensor& target, const at::Tensor& mask);
 
 }  // namespace egom2p::models

@@ -5,7 +5,14 @@ namespace egom2p::models {
 VideoTokenizerConfig VideoTokenizerConfig::for_profile(Profile profile) {
   VideoTokenizerConfig c;
   // A 64000-way head is infeasible on CPU at tiny size (DESIGN 1.1): tiny uses 1000 codes.
-  if (profile == Profile::kTiny) c.fsq_levels = {8, 5, 5, 5};
+  if (profile == Profile::kTiny) {
+    c.fsq_levels = {8, 5, 5, 5};
+    c.channels = 64;
+    c.channel_mult = {1, 2};
+    c.encoder_blocks = 1;
+    c.decoder_blocks = 2;
+    c.attention_resolutions = {};
+  }
   return c;
 }
 
@@ -17,6 +24,39 @@ void VideoTokenizerConfig::visit(ConfigVisitor& v) {
   v.key("fsq_levels", fsq_levels, "FSQ levels per latent channel; codebook = product")
       .non_empty()
       .at_least(2);
+  v.key("input_channels", input_channels,
+        "channels the network sees: 0 = the modality's own; depth may replicate its 1 channel to 3")
+      .at_least(0);
+  v.key("channels", channels, "network width at the first level").at_least(1);
+  v.key("channel_mult", channel_mult, "width multiplier per level; one spatial 2x down per level after the first, "
+        "until the spatial compression is reached").non_empty().at_least(1);
+  v.key("encoder_blocks", encoder_blocks, "residual blocks per encoder level").at_least(1);
+  v.key("decoder_blocks", decoder_blocks, "residual blocks per decoder level").at_least(1);
+  v.key("z_channels", z_channels, "latent width before the 1x1 projection to the FSQ channels").at_least(1);
+  v.key("attention_resolutions", attention_resolutions,
+        "latent sides (after patching) at which a level's blocks also attend (spatial + causal temporal)");
+  v.key("l1_weight", l1_weight, "weight of the L1 reconstruction loss").at_least(0);
+  v.key("ssim_weight", ssim_weight, "weight of the structural loss 1 - SSIM (per frame)").at_least(0);
+  v.key("gradient_weight", gradient_weight, "weight of the L1 loss on spatial image gradients").at_least(0);
+  v.key("perceptual_network", perceptual_network,
+        "TorchScript module mapping [N, 3, H, W] in [-1, 1] to features; empty = no perceptual loss");
+  v.key("perceptual_weight", perceptual_weight, "weight of the perceptual feature loss").at_least(0);
+  v.key("torchscript_encoder", torchscript_encoder,
+        "a pretrained TorchScript encoder ([B, C, T, H, W] -> indices [B, t, h, w], e.g. Cosmos' encoder.jit); "
+        "with torchscript_decoder it replaces the built-in network (inference only)");
+  v.key("torchscript_decoder", torchscript_decoder, "the matching TorchScript decoder (indices -> [B, C, T', H, W])");
+  if (v.reading() && torchscript_encoder.empty() != torchscript_decoder.empty())
+    v.fail(torchscript_encoder.empty() ? "torchscript_encoder" : "torchscript_decoder",
+           "set both torchscript_encoder and torchscript_decoder, or neither");
+  if (v.reading() && (temporal_compression < 2 || (temporal_compression & (temporal_compression - 1))))
+    v.fail("temporal_compression", fmt::format("{} is not a power of two >= 2 (it is the Haar patch size)",
+                                               temporal_compression));
+  if (v.reading() && (spatial_compression % temporal_compression != 0 ||
+                      spatial_compression / temporal_compression >
+                          (int64_t{1} << (static_cast<int64_t>(channel_mult.size()) - 1))))
+    v.fail("spatial_compression",
+           fmt::format("{} must be the patch size {} times 2^k with k < the {} levels of channel_mult",
+                       spatial_compression, temporal_compression, channel_mult.size()));
   if (v.reading() && codebook_size() > kMaxCodebookSize)
     v.fail("fsq_levels", fmt::format("codebook of {} codes exceeds the token database's {} "
                                      "(uint16 tokens)",
@@ -34,6 +74,12 @@ std::vector<int64_t> VideoTokenizerConfig::grid(const VideoFormat& f) const {
   auto padded = [](int64_t x) { return (x + 15) / 16 * 16; };
   const int64_t t = 1 + (f.num_frames - 1 + temporal_compression - 1) / temporal_compression;
   return {t, padded(f.height) / spatial_compression, padded(f.width) / spatial_compression};
+}
+
+int64_t VideoTokenizerConfig::patch_levels() const {
+  int64_t levels = 0;
+  while ((int64_t{1} << levels) < temporal_compression) ++levels;
+  return levels;
 }
 
 SequenceTokenizerConfig SequenceTokenizerConfig::for_profile(Profile profile) {
@@ -55,6 +101,13 @@ void SequenceTokenizerConfig::visit(ConfigVisitor& v) {
   v.key("num_layers", num_layers, "transformer blocks in the encoder and in the decoder")
       .at_least(1);
   v.key("num_heads", num_heads, "attention heads").at_least(1);
+  v.key("normalize", normalize,
+        "standardize each channel by the training clips' mean and std (stored with the weights); "
+        "the loss is then measured in standardized units");
+  v.key("velocity_weight", velocity_weight,
+        "weight of an extra MSE on frame-to-frame differences: penalizes jitter, which the "
+        "relative errors (RTE, RRE) see; 0 = the plain reconstruction loss")
+      .at_least(0);
   if (v.reading() && dim % num_heads != 0)
     v.fail("num_heads", fmt::format("dim {} is not divisible by num_heads {}", dim, num_heads));
 }

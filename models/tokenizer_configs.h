@@ -7,6 +7,7 @@
 #include "framework/modality.h"
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace egom2p::models {
@@ -17,12 +18,30 @@ struct VideoTokenizerConfig {
   int64_t temporal_compression = 4;                 // latent frames = 1 + ceil((T-1)/4)
   int64_t spatial_compression = 8;                  // per side, after padding to 16
   std::vector<int64_t> fsq_levels{8, 8, 8, 5, 5, 5};  // codebook = product (64000)
+  // Network (Cosmos DV sizes by default; tiny is smaller).
+  int64_t input_channels = 0;                 // 0: the modality's channels; depth may use 3 (replicated)
+  int64_t channels = 128;                     // width of the first level
+  std::vector<int64_t> channel_mult{2, 4, 4}; // width per level = channels * mult
+  int64_t encoder_blocks = 2;                 // res blocks per level (encoder)
+  int64_t decoder_blocks = 3;                 // res blocks per level (decoder)
+  int64_t z_channels = 16;                    // latent width before the 1x1 conv to FSQ
+  std::vector<int64_t> attention_resolutions{32};  // latent sides whose levels attend
+  // Loss of our own training (DESIGN 5.2).
+  double l1_weight = 1.0;
+  double ssim_weight = 0.2;       // structural term: 1 - SSIM
+  double gradient_weight = 0.0;   // L1 of the spatial image gradients
+  std::string perceptual_network; // TorchScript feature network (optional): L2 of its features
+  double perceptual_weight = 0.1;
+  // A pretrained TorchScript pair instead of the built-in network (inference only).
+  std::string torchscript_encoder, torchscript_decoder;
 
   static VideoTokenizerConfig for_profile(Profile profile);
   void visit(ConfigVisitor& v);
   int64_t codebook_size() const;
   /// {latent frames, h, w} for a clip of the given format.
   std::vector<int64_t> grid(const VideoFormat& format) const;
+  /// Haar levels of the patcher: log2 of the temporal compression (patch 4 -> 2 levels).
+  int64_t patch_levels() const;
 };
 
 /// Transformer VQ-VAE for short streams (DESIGN 5.1): Conv1d patching, cosine-sim codebook.
@@ -33,6 +52,8 @@ struct SequenceTokenizerConfig {
   int64_t dim = 768;            // transformer width
   int64_t num_layers = 12;      // transformer blocks (encoder; the decoder mirrors it)
   int64_t num_heads = 12;
+  bool normalize = true;         // standardize each channel by the training clips' mean / std
+  double velocity_weight = 0.0;  // weight of an MSE on frame-to-frame differences (0 = off)
 
   static SequenceTokenizerConfig for_profile(Profile profile);
   void visit(ConfigVisitor& v);
