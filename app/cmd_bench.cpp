@@ -128,14 +128,18 @@ void run_tokenizer(const GlobalOptions& global, const BenchTokenizerOptions& o) 
   apply_global_options(global);
   Config config = load_config(o.config.file, o.config.overrides);
   init_runtime(config.runtime, config.seed, config.out);
-  const auto* seq = dynamic_cast<const models::SequenceModalityBase*>(&config.modality(o.modality));
-  EGOM2P_CHECK(seq, UsageError, "bench tokenizer: '{}' is not a stream modality", o.modality);
-  auto tok = seq->make_tokenizer();
+  const Modality& modality = config.modality(o.modality);
+  auto tok = modality.make_tokenizer();
   tok->eval();
   torch::NoGradGuard no_grad;
-  const SignalShape shape = seq->signal();
-  const at::Tensor x = torch::randn({o.batch, shape.num_frames, shape.channels});
-  const at::Tensor mask = torch::ones({o.batch, shape.num_frames}, torch::kBool);
+  const SignalShape shape = modality.signal();
+  const bool video = modality.kind() == ModalityKind::kVideo;
+  // Video clips are ~3 orders of magnitude bigger than streams: a smaller default batch.
+  const int64_t batch = video && o.batch == 256 ? 4 : o.batch;
+  const at::Tensor x = video ? torch::rand({batch, shape.num_frames, shape.channels, shape.height, shape.width}) * 2 - 1
+                             : torch::randn({batch, shape.num_frames, shape.channels});
+  const at::Tensor mask = video ? torch::ones({batch, shape.num_frames, 1, shape.height, shape.width}, torch::kBool)
+                                : torch::ones({batch, shape.num_frames}, torch::kBool);
   at::Tensor tokens = tok->encode(x, mask);  // warm-up
   tok->decode(tokens);
   const auto t0 = std::chrono::steady_clock::now();
@@ -144,9 +148,16 @@ void run_tokenizer(const GlobalOptions& global, const BenchTokenizerOptions& o) 
   const auto t1 = std::chrono::steady_clock::now();
   for (int64_t r = 0; r < o.repeats; ++r) tok->decode(tokens);
   const double dec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-  const double clips = static_cast<double>(o.batch * o.repeats);
-  fmt::print("bench tokenizer: {} ({} blocks x {}, {} codes), batch {}, {}\n", o.modality, seq->tokenizer_config().num_layers,
-             seq->tokenizer_config().dim, tok->codebook_size(), o.batch, describe_runtime());
+  const double clips = static_cast<double>(batch * o.repeats);
+  int64_t params = 0;
+  for (const auto& p : tok->parameters()) params += p.numel();
+  fmt::print("bench tokenizer: {} (profile {}, {} parameters, {} tokens of {} codes), batch {}, {}\n", o.modality,
+             config.profile, params, modality.layout().num_tokens(), tok->codebook_size(), batch,
+             describe_runtime());
+  if (video)
+    fmt::print("bench tokenizer: encode {:9.1f} frames/s, decode {:9.1f} frames/s ({}x{})\n",
+               clips * static_cast<double>(shape.num_frames) / enc, clips * static_cast<double>(shape.num_frames) / dec,
+               shape.width, shape.height);
   fmt::print("bench tokenizer: encode {:9.0f} clips/s, decode {:9.0f} clips/s\n", clips / enc, clips / dec);
 }
 

@@ -43,7 +43,7 @@ struct Setup {
   Config config;
   RunContext rc;
   const Modality* modality = nullptr;
-  std::shared_ptr<models::SequenceVqVae> tokenizer;
+  std::shared_ptr<Tokenizer> tokenizer;
 };
 
 Setup setup(const ConfigOptions& o) {
@@ -51,20 +51,28 @@ Setup setup(const ConfigOptions& o) {
   s.rc = init_runtime(s.config.runtime, s.config.seed, s.config.out);
   const auto& data = s.config.section<TokenizerDataConfig>("tokenizer");
   s.modality = &s.config.modality(data.modality);
-  const auto* seq = dynamic_cast<const models::SequenceModalityBase*>(s.modality);
-  EGOM2P_CHECK(seq, UsageError, "tokenizer.modality: '{}' is a video modality; its tokenizer is not a VQ-VAE",
-               data.modality);
-  s.tokenizer = seq->make_tokenizer();
+  s.tokenizer = s.modality->make_tokenizer();
+  s.tokenizer->to(s.rc.device);
   return s;
 }
 
-std::map<std::string, double> evaluate(const Modality& modality, models::SequenceVqVae& tok, const ClipTensors& data) {
+// Clips per encode/decode call: bounds the activations of the video tokenizer.
+constexpr int64_t kEvalBatch = 32;
+
+std::map<std::string, double> evaluate(const Modality& modality, Tokenizer& tok, const ClipTensors& data) {
   torch::NoGradGuard no_grad;
   tok.eval();
-  const at::Tensor tokens = tok.encode(data.signal.values, data.signal.valid);
-  ClipSignal rec{tok.decode(tokens), data.signal.valid};
+  std::vector<at::Tensor> tokens, recs;
+  for (int64_t i = 0; i < data.size(); i += kEvalBatch) {
+    const int64_t n = std::min(kEvalBatch, data.size() - i);
+    const at::Tensor t = tok.encode(data.signal.values.narrow(0, i, n), data.signal.valid.narrow(0, i, n));
+    recs.push_back(tok.decode(t));
+    tokens.push_back(t);
+  }
+  const at::Tensor all = at::cat(tokens);
+  ClipSignal rec{at::cat(recs), data.signal.valid};
   std::map<std::string, double> m = modality.metrics(rec, data.signal);
-  m["codes_used"] = static_cast<double>(std::get<0>(at::_unique(tokens)).numel()) / static_cast<double>(tok.codebook_size());
+  m["codes_used"] = static_cast<double>(std::get<0>(at::_unique(all)).numel()) / static_cast<double>(tok.codebook_size());
   return m;
 }
 
@@ -93,8 +101,12 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
     val = clips;
   }
   fmt::print("tokenizer train: {} on {} clips ({} val), {} tokens x {} codes, {} parameters\n", data.modality,
-             clips.size(), val.size(), s.tokenizer->grid()[0], s.tokenizer->codebook_size(),
+             clips.size(), val.size(), s.modality->layout().grid_string(), s.tokenizer->codebook_size(),
              [&] { int64_t n = 0; for (const auto& p : s.tokenizer->parameters()) n += p.numel(); return n; }());
+  EGOM2P_CHECK(!s.tokenizer->parameters().empty(), UsageError,
+               "tokenizer.modality '{}': its configured tokenizer has nothing to train (a TorchScript pair?)",
+               data.modality);
+  s.tokenizer->fit_normalization(clips.signal.values, clips.signal.valid);
   Trainer trainer(train, *s.tokenizer, s.config.out);
   if (o.resume) {
     const auto from = trainer.resume();
@@ -108,7 +120,8 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
         auto gen = at::detail::createCPUGenerator(seed * 1000003u + static_cast<uint64_t>(step * train.accumulation + m));
         const at::Tensor idx = at::randint(clips.size(), {micro}, gen, at::kLong);
         const TokenizerLoss l = tok->loss(clips.signal.values.index_select(0, idx), clips.signal.valid.index_select(0, idx));
-        LossTerms terms{{"loss", l.total}, {"reconstruction", l.reconstruction}, {"commitment", l.commitment}};
+        LossTerms terms{{"loss", l.total}, {"reconstruction", l.reconstruction}};
+        if (l.commitment.defined()) terms["commitment"] = l.commitment;  // FSQ has none
         for (const auto& [k, v] : l.stats) terms[k] = at::scalar_tensor(v);
         return terms;
       },
@@ -133,6 +146,8 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
 struct EvalOptions {
   ConfigOptions config;
   std::string checkpoint, clips, split;
+  std::vector<std::string> footage;
+  FootageOptions footage_options;
 };
 
 void run_eval(const GlobalOptions& global, const EvalOptions& o) {
@@ -140,13 +155,24 @@ void run_eval(const GlobalOptions& global, const EvalOptions& o) {
   Setup s = setup(o.config);
   const auto& data = s.config.section<TokenizerDataConfig>("tokenizer");
   const std::string path = o.checkpoint.empty() ? (fs::path(s.config.out) / "tokenizer.pt").string() : o.checkpoint;
-  EGOM2P_CHECK(fs::exists(path), IoError, "{}: no tokenizer weights (train first, or pass --checkpoint)", path);
-  try {
+  const bool pretrained = s.tokenizer->parameters().empty();  // a TorchScript pair brings its own weights
+  if (!pretrained) EGOM2P_CHECK(fs::exists(path), IoError, "{}: no tokenizer weights (train first, or pass --checkpoint)", path);
+  if (!pretrained) try {
     torch::serialize::InputArchive archive;
     archive.load_from(path);
     s.tokenizer->load(archive);
   } catch (const c10::Error& e) {
     throw DataError(fmt::format("{}: not weights of this tokenizer config: {}", path, e.what_without_backtrace()));
+  }
+  if (!o.footage.empty()) {  // real frames outside a clip store, one clip each
+    for (const std::string& path : o.footage) {
+      const ClipSignal one = s.modality->read_footage(path, o.footage_options);
+      ClipTensors clip;
+      clip.signal = {one.values.unsqueeze(0), one.valid.unsqueeze(0), one.range.defined() ? one.range.unsqueeze(0) : at::Tensor()};
+      clip.ids = {path};
+      fmt::print("tokenizer eval: {} on {}: {}\n", data.modality, path, format_metrics(evaluate(*s.modality, *s.tokenizer, clip)));
+    }
+    return;
   }
   const std::string split = o.split.empty() ? data.val_split : o.split;
   const ClipTensors clips = load_clip_tensors(o.clips.empty() ? data.clips : o.clips, *s.modality, data.datasets, split);
@@ -173,6 +199,11 @@ void add_cmd_tokenizer(CLI::App& app, GlobalOptions& global) {
   eval->add_option("--checkpoint", e->checkpoint, "tokenizer weights (default: <out>/tokenizer.pt)");
   eval->add_option("--data", e->clips, "clip store root (default: tokenizer.clips)");
   eval->add_option("--split", e->split, "split to evaluate (default: tokenizer.val_split)");
+  eval->add_option("--footage", e->footage,
+                   "real footage instead of a split: a video file, an image folder or one image (repeatable); "
+                   "centre-cropped and resized to the profile, one clip each");
+  eval->add_option("--depth-scale", e->footage_options.depth_scale, "stored depth per metre of --footage depth images")
+      ->capture_default_str();
   eval->callback([&global, e] { run_eval(global, *e); });
 }
 

@@ -15,6 +15,7 @@ egom2p_add_library(NAME data
     curate_run.cpp
     depth_codec.cpp
     fisheye_camera.cpp
+    footage.cpp
     frame_source.cpp
     libav_util.cpp
     standardize.cpp

@@ -31,7 +31,7 @@ const cv::Mat& FrameSource::get(int64_t index) {
   auto it = cache_.find(index);
   if (it != cache_.end()) return it->second;
   if (stream_.video_path.empty())
-    return cache_[index] = transform_(read_image(stream_.frame_paths.at(static_cast<size_t>(index))));
+    return cache_[index] = transform_(read_image(stream_.frame_paths.at(static_cast<size_t>(index)), layout_));
   if (!reader_) {
     reader_ = std::make_unique<VideoReader>(stream_.video_path, layout_);
     if (decode_width_ > 0) reader_->set_output_size(decode_width_, decode_height_);
@@ -55,11 +55,11 @@ const cv::Mat& FrameSource::get(int64_t index) {
   throw DataError(fmt::format("{}: frame {} requested, the video ended first", stream_.video_path, index));
 }
 
-cv::Mat FrameSource::read_image(const std::string& path) const {
+cv::Mat read_image(const std::string& path, PixelLayout layout) {
   EGOM2P_CHECK(fs::exists(path), IoError, "{}: missing frame", path);
-  cv::Mat m = cv::imread(path, layout_ == PixelLayout::kRgb8 ? cv::IMREAD_COLOR : cv::IMREAD_UNCHANGED);
+  cv::Mat m = cv::imread(path, layout == PixelLayout::kRgb8 ? cv::IMREAD_COLOR : cv::IMREAD_UNCHANGED);
   EGOM2P_CHECK(!m.empty(), DataError, "{}: not a readable image", path);
-  if (layout_ == PixelLayout::kRgb8) {
+  if (layout == PixelLayout::kRgb8) {
     cv::cvtColor(m, m, cv::COLOR_BGR2RGB);
   } else {
     EGOM2P_CHECK(m.channels() == 1 && m.depth() == CV_16U, DataError,

@@ -37,7 +37,6 @@ class FrameSource {
   void release_before(int64_t index) { cache_.erase(cache_.begin(), cache_.lower_bound(index)); }
 
  private:
-  cv::Mat read_image(const std::string& path) const;
 
   FrameStream stream_;
   PixelLayout layout_;
@@ -51,6 +50,10 @@ class FrameSource {
 };
 
 /// Width x height of a stream's frames (the video header, or the first image).
+/// One image file as `layout` (RGB8 in RGB order, or 16-bit single-channel depth); DataError
+/// naming the file when it is unreadable or of another pixel type.
+cv::Mat read_image(const std::string& path, PixelLayout layout);
+
 cv::Size frame_size(const FrameStream& stream, PixelLayout layout);
 
 }  // namespace egom2p::data

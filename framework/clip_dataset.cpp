@@ -13,7 +13,7 @@ ClipTensors load_clip_tensors(const std::string& root, const Modality& modality,
                               const std::string& split) {
   const ClipStore store(root);
   const std::vector<std::string> names = datasets.empty() ? store.datasets() : datasets;
-  std::vector<at::Tensor> values, valid;
+  std::vector<at::Tensor> values, valid, range;
   ClipTensors out;
   for (const std::string& dataset : names)
     for (const std::string& id : store.clip_ids(dataset, split)) {
@@ -22,12 +22,14 @@ ClipTensors load_clip_tensors(const std::string& root, const Modality& modality,
       ClipSignal s = modality.read(clip);
       values.push_back(s.values);
       valid.push_back(s.valid);
+      if (s.range.defined()) range.push_back(s.range);
       out.ids.push_back(dataset + "/" + split + "/" + id);
     }
   EGOM2P_CHECK(!values.empty(), DataError, "{}: no '{}' clips in split '{}' (datasets: {})", root, modality.name(),
                split, names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", ")));
   out.signal.values = at::stack(values);
   out.signal.valid = at::stack(valid);
+  if (range.size() == values.size()) out.signal.range = at::stack(range);
   return out;
 }
 

@@ -12,6 +12,9 @@ namespace egom2p {
 struct ClipSignal {
   at::Tensor values;
   at::Tensor valid;
+  /// Optional: the per-clip range the standardization mapped onto [-1, 1] (depth: [2] =
+  /// inv_min, inv_max in 1/m), so metrics can return to physical units. Undefined otherwise.
+  at::Tensor range{};
 };
 
 }  // namespace egom2p

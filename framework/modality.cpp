@@ -1,5 +1,7 @@
 #include "framework/modality.h"
 
+#include "framework/clip_signal.h"
+
 namespace egom2p {
 
 template class Registry<Modality>;
@@ -12,6 +14,14 @@ Profile parse_profile(const std::string& name) {
 }
 
 std::string to_string(Profile profile) { return profile == Profile::kTiny ? "tiny" : "base"; }
+
+ClipSignal Modality::read_footage(const std::string& path, const FootageOptions&) const {
+  throw UsageError(fmt::format("{}: modality '{}' reads no loose footage", path, name()));
+}
+
+std::shared_ptr<Tokenizer> Modality::make_tokenizer() const {
+  throw UsageError(fmt::format("modality '{}' has no tokenizer", name()));
+}
 
 std::string to_string(ModalityKind kind) {
   return kind == ModalityKind::kVideo ? "video" : "sequence";

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,7 @@ class Tensor;
 }
 
 namespace egom2p {
+class Tokenizer;  // framework/tokenizer.h
 
 class Clip;
 class ClipWriter;
@@ -66,6 +68,12 @@ struct TokenLayout {
   std::string grid_string() const;  // "5x32x32"
 };
 
+/// How loose real footage is read (Modality::read_footage).
+struct FootageOptions {
+  double depth_scale = 1000;  // stored depth value per metre (1000: mm, 5000: TUM)
+  double min_depth_m = 0.05, max_depth_m = 20;
+};
+
 /// A modality plugin. One instance per run; its config is the `modalities.<name>` section,
 /// with defaults set by the profile.
 class Modality {
@@ -99,6 +107,16 @@ class Modality {
   virtual std::map<std::string, double> metrics(const ClipSignal& prediction, const ClipSignal& ground_truth) const {
     return {};
   }
+
+  /// A clip signal (shape signal()) from loose real footage: a video file, an image folder or
+  /// one image, centre-cropped and resized like curation, `frames` evenly spaced picks (a still
+  /// clip from one image). For checks on real frames outside any recording layout. The default:
+  /// UsageError, the modality reads none.
+  virtual ClipSignal read_footage(const std::string& path, const FootageOptions& options) const;
+
+  /// A new, untrained tokenizer of this modality under the current config (the caller loads
+  /// weights or trains it). The default: UsageError, the modality has none.
+  virtual std::shared_ptr<Tokenizer> make_tokenizer() const;
 
   /// Lets a Modality be a config section (ConfigVisitor::section calls s.visit(v)).
   void visit(ConfigVisitor& v) { visit_config(v); }

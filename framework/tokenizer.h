@@ -32,6 +32,9 @@ class Tokenizer : public torch::nn::Module {
   virtual std::vector<int64_t> grid() const = 0;
   /// The loss of one training batch (reconstruction + quantizer terms).
   virtual TokenizerLoss loss(const at::Tensor& x, const at::Tensor& mask) = 0;
+  /// Called once before training from scratch with all training signals [N, ...signal] (and
+  /// validity): a tokenizer that standardizes its input fixes its statistics here. Default: none.
+  virtual void fit_normalization(const at::Tensor& x, const at::Tensor& mask) {}
 };
 
 }  // namespace egom2p

@@ -1,9 +1,15 @@
 egom2p_add_library(NAME models
   SRCS
+    causal_conv3d.cpp
     cosine_quantizer.cpp
+    fsq_quantizer.cpp
+    haar_patcher.cpp
     modality_bases.cpp
     sequence_vqvae.cpp
     sincos_posemb.cpp
+    ssim.cpp
     tokenizer_configs.cpp
+    torchscript_tokenizer.cpp
+    video_tokenizer.cpp
   LINK egom2p_framework torch
   TORCH_PCH)

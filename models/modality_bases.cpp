@@ -2,6 +2,8 @@
 
 #include "models/sequence_vqvae.h"
 #include "models/sincos_posemb.h"
+#include "models/torchscript_tokenizer.h"
+#include "models/video_tokenizer.h"
 
 #include "framework/clip_signal.h"
 #include "framework/clip_store.h"
@@ -49,6 +51,28 @@ TokenLayout VideoModalityBase::layout() const {
 at::Tensor VideoModalityBase::posemb(int64_t dim) const {
   const auto g = tokenizer_.grid(format_);
   return sincos_3d(g[0], g[1], g[2], dim);
+}
+
+std::shared_ptr<Tokenizer> VideoModalityBase::make_tokenizer() const {
+  if (!tokenizer_.torchscript_encoder.empty()) {
+    TorchScriptTokenizerOptions o;
+    o.encoder_path = tokenizer_.torchscript_encoder;
+    o.decoder_path = tokenizer_.torchscript_decoder;
+    o.channels = channels_;
+    o.frames = format_.num_frames;
+    o.height = format_.height;
+    o.width = format_.width;
+    o.grid = tokenizer_.grid(format_);
+    o.codebook_size = tokenizer_.codebook_size();
+    return std::make_shared<TorchScriptTokenizer>(o);
+  }
+  VideoTokenizerOptions o;
+  o.channels = channels_;
+  o.frames = format_.num_frames;
+  o.height = format_.height;
+  o.width = format_.width;
+  o.config = tokenizer_;
+  return std::make_shared<VideoTokenizer>(o);
 }
 
 void SequenceModalityBase::set_profile(Profile profile) {
@@ -124,7 +148,9 @@ void SequenceModalityBase::write(ClipWriter& clip, const ClipSignal& signal) con
   write_stream_csv(clip.add(name(), name() + ".csv", n, format_.fps), table);
 }
 
-std::shared_ptr<SequenceVqVae> SequenceModalityBase::make_tokenizer() const {
+std::shared_ptr<Tokenizer> SequenceModalityBase::make_tokenizer() const { return make_vqvae(); }
+
+std::shared_ptr<SequenceVqVae> SequenceModalityBase::make_vqvae() const {
   SequenceVqVaeOptions o;
   o.channels = channels_;
   o.frames = format_.num_frames;

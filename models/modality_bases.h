@@ -26,6 +26,9 @@ class VideoModalityBase : public Modality {
   SignalShape signal() const override;
   TokenLayout layout() const override;
   at::Tensor posemb(int64_t dim) const override;  // 3D sin-cos over the latent grid
+  /// The discrete video tokenizer (DESIGN 5.2), or the configured TorchScript pair.
+  std::shared_ptr<Tokenizer> make_tokenizer() const override;
+  const VideoTokenizerConfig& tokenizer_config() const { return tokenizer_; }
 
  protected:
   int64_t channels_;
@@ -46,7 +49,8 @@ class SequenceModalityBase : public Modality {
   at::Tensor posemb(int64_t dim) const override;  // 1D sin-cos over the tokens
 
   /// The Transformer VQ-VAE of this stream under the current config (DESIGN 5.1).
-  std::shared_ptr<SequenceVqVae> make_tokenizer() const;
+  std::shared_ptr<Tokenizer> make_tokenizer() const override;
+  std::shared_ptr<SequenceVqVae> make_vqvae() const;
   const SequenceTokenizerConfig& tokenizer_config() const { return tokenizer_; }
 
   /// Generic stream file `<name>.csv` (header t,<csv_columns()>[,valid]): values [frames,

@@ -45,7 +45,9 @@ egom2p_add_test(NAME framework
   LINK egom2p_framework)
 
 egom2p_add_test(NAME models
-  SRCS models/sincos_posemb_test.cpp models/tokenizer_configs_test.cpp models/cosine_quantizer_test.cpp models/sequence_vqvae_test.cpp
+  SRCS models/sincos_posemb_test.cpp models/tokenizer_configs_test.cpp models/cosine_quantizer_test.cpp
+       models/sequence_vqvae_test.cpp models/fsq_quantizer_test.cpp models/video_blocks_test.cpp
+       models/video_tokenizer_test.cpp
   LINK egom2p_models)
 
 # Training runs (label slow; budget: 30 s on 2 cores).

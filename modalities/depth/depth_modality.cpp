@@ -1,10 +1,13 @@
 #include "data/depth_codec.h"
+#include "data/footage.h"
+#include "data/standardize.h"
 #include "data/video_io.h"
 #include "framework/clip_signal.h"
 #include "framework/clip_store.h"
 #include "framework/error.h"
 #include "framework/modality.h"
 #include "models/modality_bases.h"
+#include "modalities/depth/depth_metrics.h"
 
 #include <ATen/ATen.h>
 
@@ -16,6 +19,13 @@ namespace {
 class DepthModality final : public models::VideoModalityBase {
  public:
   DepthModality() : VideoModalityBase(/*channels=*/1) { set_profile(Profile::kTiny); }
+  void set_profile(Profile profile) override {
+    VideoModalityBase::set_profile(profile);
+    // Base replicates depth to 3 channels as EgoM2P does (so an RGB tokenizer's weights fit);
+    // tiny keeps 1 channel, a third of the patcher's input.
+    tokenizer_.input_channels = profile == Profile::kBase ? 3 : 1;
+    max_depth_ = 80.0;
+  }
   std::string name() const override { return "depth"; }
 
   ClipSignal read(const Clip& clip) const override {
@@ -36,8 +46,48 @@ class DepthModality final : public models::VideoModalityBase {
       values[i][0].copy_(codes.sub(1).to(at::kDouble).mul_(2.0 / data::kDepthCodeSpan).sub_(1.0)
                              .clamp_min_(-1.0).mul_(codes.gt(0)).to(at::kFloat));
     }
-    return {values, valid};
+    const DepthNormalization& r = *clip.meta().depth;
+    return {values, valid, at::tensor({r.inv_min, r.inv_max}, at::kDouble)};
   }
+
+  ClipSignal read_footage(const std::string& path, const FootageOptions& o) const override {
+    std::vector<cv::Mat> frames = data::pick_evenly(data::read_footage(path, data::PixelLayout::kGray16), format_.num_frames);
+    const auto plan = data::CropResize::plan(frames[0].cols, frames[0].rows, format_.width, format_.height);
+    for (cv::Mat& f : frames)
+      f = data::inverse_depth(plan.apply(data::depth_to_metres(f, o.depth_scale, path), /*nearest=*/true), o.min_depth_m,
+                              o.max_depth_m);
+    return data::depth_signal(frames);
+  }
+
+  void visit_config(ConfigVisitor& v) override {
+    VideoModalityBase::visit_config(v);
+    v.key("max_depth", max_depth_, "metres; ground truth beyond it is ignored by the depth metrics").positive();
+  }
+
+  /// AbsRel and delta<1.25 (DESIGN 11) per clip, averaged: the prediction's normalized inverse
+  /// depth is the disparity, aligned per clip; ground truth back in metres through its range.
+  std::map<std::string, double> metrics(const ClipSignal& pred, const ClipSignal& gt) const override {
+    EGOM2P_CHECK(pred.values.sizes() == gt.values.sizes() && gt.values.dim() == 5, DataError,
+                 "depth metrics: expected [N, {}, 1, {}, {}] prediction and ground truth", format_.num_frames,
+                 format_.height, format_.width);
+    EGOM2P_CHECK(gt.range.defined() && gt.range.size(0) == gt.values.size(0), DataError,
+                 "depth metrics: the ground truth lacks its clips' inverse-depth ranges (read them from clips)");
+    double abs_rel = 0, delta1 = 0;
+    const int64_t n = gt.values.size(0);
+    for (int64_t i = 0; i < n; ++i) {
+      const double lo = gt.range[i][0].item<double>(), hi = gt.range[i][1].item<double>();
+      const at::Tensor inv = (gt.values[i].to(at::kDouble) + 1) * 0.5 * (hi - lo) + lo;
+      const at::Tensor valid = gt.valid[i].to(at::kBool).logical_and(inv.gt(0));
+      const at::Tensor depth = at::where(valid, inv, at::ones_like(inv)).reciprocal();
+      const DepthErrors e = sequence_depth_errors(pred.values[i], depth, valid, max_depth_);
+      abs_rel += e.abs_rel;
+      delta1 += e.delta1;
+    }
+    return {{"abs_rel", abs_rel / static_cast<double>(n)}, {"delta1", delta1 / static_cast<double>(n)}};
+  }
+
+ private:
+  double max_depth_ = 80.0;
 
   void write(ClipWriter& clip, const ClipSignal& signal) const override {
     const int64_t n = format_.num_frames, h = format_.height, w = format_.width;

@@ -1,9 +1,12 @@
+#include "data/footage.h"
+#include "data/standardize.h"
 #include "data/video_io.h"
 #include "framework/clip_signal.h"
 #include "framework/clip_store.h"
 #include "framework/error.h"
 #include "framework/modality.h"
 #include "models/modality_bases.h"
+#include "modalities/rgb/rgb_metrics.h"
 
 #include <ATen/ATen.h>
 
@@ -23,6 +26,28 @@ class RgbModality final : public models::VideoModalityBase {
     v.key("preset", encode_.preset, "x264 speed/size preset of rgb.mp4")
         .one_of({"ultrafast", "superfast", "veryfast", "faster", "fast", "medium", "slow",
                  "slower", "veryslow"});
+  }
+
+  /// PSNR and SSIM (DESIGN 11) per frame, averaged over frames and clips.
+  std::map<std::string, double> metrics(const ClipSignal& pred, const ClipSignal& gt) const override {
+    EGOM2P_CHECK(pred.values.sizes() == gt.values.sizes() && gt.values.dim() == 5, DataError,
+                 "rgb metrics: expected [N, {}, 3, {}, {}] prediction and ground truth", format_.num_frames,
+                 format_.height, format_.width);
+    double psnr = 0, ssim = 0;
+    const int64_t n = gt.values.size(0);
+    for (int64_t i = 0; i < n; ++i) {
+      const VideoErrors e = video_errors(pred.values[i], gt.values[i]);
+      psnr += e.psnr;
+      ssim += e.ssim;
+    }
+    return {{"psnr", psnr / static_cast<double>(n)}, {"ssim", ssim / static_cast<double>(n)}};
+  }
+
+  ClipSignal read_footage(const std::string& path, const FootageOptions&) const override {
+    std::vector<cv::Mat> frames = data::pick_evenly(data::read_footage(path, data::PixelLayout::kRgb8), format_.num_frames);
+    const auto plan = data::CropResize::plan(frames[0].cols, frames[0].rows, format_.width, format_.height);
+    for (cv::Mat& f : frames) f = plan.apply(f, /*nearest=*/false);
+    return {data::rgb_tensor(frames), at::ones({format_.num_frames}, at::kBool)};
   }
 
   ClipSignal read(const Clip& clip) const override {

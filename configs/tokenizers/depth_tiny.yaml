@@ -1,0 +1,8 @@
+# Depth video tokenizer, CPU size (profile tiny): per-clip normalized inverse depth, 1 channel
+# (`modalities.depth.tokenizer.input_channels: 3` replicates it as EgoM2P does); invalid pixels
+# are excluded from the loss. Evaluated as AbsRel / delta<1.25 after per-clip scale and shift.
+#   egom2p tokenizer train --config configs/tokenizers/depth_tiny.yaml
+base: rgb_tiny.yaml
+out: runs/tokenizers/depth_tiny
+tokenizer:
+  modality: depth

@@ -1,0 +1,22 @@
+# RGB video tokenizer, CPU size (profile tiny, DESIGN 1.1 / 5.2): 16 frames of 64 x 64 ->
+# 5 x 8 x 8 tokens of FSQ [8, 5, 5, 5] = 1000 codes; a narrow Cosmos-DV network.
+#   egom2p tokenizer train --config configs/tokenizers/rgb_tiny.yaml
+#   egom2p tokenizer eval  --config configs/tokenizers/rgb_tiny.yaml
+base: ../default.yaml
+out: runs/tokenizers/rgb_tiny
+tokenizer:
+  modality: rgb
+  clips: runs/clips
+  datasets: [synth_full, synth_nogaze, synth_nodepth, synth_noisy]
+train:
+  steps: 3000
+  batch_size: 8
+  base_lr: 0.032        # lr = base_lr * 8 / 256 = 1e-3
+  warmup_steps: 100
+  beta1: 0.9
+  beta2: 0.95
+  weight_decay: 0.05
+  clip_grad: 1.0
+  log_every: 50
+  val_every: 1000
+  checkpoint_every: 500

@@ -1,0 +1,86 @@
+#include "data/footage.h"
+
+#include "data/depth_codec.h"
+#include "data/frame_source.h"
+#include "framework/error.h"
+
+#include <ATen/ATen.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+namespace egom2p::data {
+namespace fs = std::filesystem;
+
+at::Tensor rgb_tensor(const std::vector<cv::Mat>& frames) {
+  EGOM2P_CHECK(!frames.empty(), DataError, "rgb: no frames");
+  const int64_t n = static_cast<int64_t>(frames.size()), h = frames[0].rows, w = frames[0].cols;
+  at::Tensor out = at::empty({n, 3, h, w}, at::kFloat);
+  for (int64_t i = 0; i < n; ++i) {
+    const cv::Mat& m = frames[static_cast<size_t>(i)];
+    EGOM2P_CHECK(m.type() == CV_8UC3 && m.rows == h && m.cols == w, DataError,
+                 "rgb: frame {} is not {}x{} RGB8 like frame 0", i, w, h);
+    const at::Tensor hwc = at::from_blob(m.data, {h, w, 3}, {static_cast<int64_t>(m.step[0]), 3, 1}, at::kByte);
+    out[i].copy_(hwc.permute({2, 0, 1}).to(at::kFloat).div_(127.5).sub_(1.0));
+  }
+  return out;
+}
+
+ClipSignal depth_signal(const std::vector<cv::Mat>& inv) {
+  const DepthNormalization range = inverse_depth_range(inv);
+  const double span = range.inv_max - range.inv_min;
+  const int64_t n = static_cast<int64_t>(inv.size()), h = inv[0].rows, w = inv[0].cols;
+  at::Tensor values = at::empty({n, 1, h, w}, at::kFloat);
+  at::Tensor valid = at::empty_like(values, at::kBool);
+  for (int64_t j = 0; j < n; ++j) {
+    const cv::Mat& m = inv[static_cast<size_t>(j)];
+    EGOM2P_CHECK(m.type() == CV_32FC1 && m.rows == h && m.cols == w, DataError,
+                 "depth: frame {} is not {}x{} float like frame 0", j, w, h);
+    const at::Tensor x = at::from_blob(m.data, {h, w}, {static_cast<int64_t>(m.step[0] / 4), 1}, at::kFloat);
+    valid[j][0].copy_(x.gt(0));
+    // A clip of one depth everywhere has no span: it maps to -1 (inv_min).
+    values[j][0].copy_(span > 0 ? ((x.to(at::kDouble) - range.inv_min) / span * 2 - 1).clamp(-1, 1).to(at::kFloat)
+                                : at::full_like(x, -1.0f));
+  }
+  values.masked_fill_(valid.logical_not(), 0);
+  return {values, valid, at::tensor({range.inv_min, range.inv_max}, at::kDouble)};
+}
+
+std::vector<cv::Mat> read_footage(const std::string& path, PixelLayout layout) {
+  EGOM2P_CHECK(fs::exists(path), IoError, "{}: no such file or folder", path);
+  std::vector<cv::Mat> frames;
+  if (fs::is_directory(path)) {
+    std::vector<std::string> files;
+    for (const auto& e : fs::directory_iterator(path)) {
+      std::string ext = e.path().extension().string();
+      std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+      if (e.is_regular_file() && (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".pgm" || ext == ".ppm"))
+        files.push_back(e.path().string());
+    }
+    std::sort(files.begin(), files.end());
+    EGOM2P_CHECK(!files.empty(), DataError, "{}: no images (.png, .jpg, .pgm, .ppm) in the folder", path);
+    for (const std::string& f : files) frames.push_back(read_image(f, layout));
+    return frames;
+  }
+  const std::string ext = fs::path(path).extension().string();
+  if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".pgm" || ext == ".ppm" || ext == ".PNG" || ext == ".JPG")
+    return {read_image(path, layout)};
+  for (VideoFrame& f : read_video(path, layout)) frames.push_back(std::move(f.image));
+  EGOM2P_CHECK(!frames.empty(), DataError, "{}: the video has no frames", path);
+  return frames;
+}
+
+std::vector<cv::Mat> pick_evenly(const std::vector<cv::Mat>& frames, int64_t count) {
+  EGOM2P_CHECK(!frames.empty() && count > 0, DataError, "footage: nothing to pick from");
+  const int64_t n = static_cast<int64_t>(frames.size());
+  std::vector<cv::Mat> out;
+  for (int64_t i = 0; i < count; ++i) {
+    const int64_t k = n >= count ? (count == 1 ? 0 : static_cast<int64_t>(std::llround(static_cast<double>(i) * static_cast<double>(n - 1) / static_cast<double>(count - 1))))
+                                 : i * n / count;
+    out.push_back(frames[static_cast<size_t>(k)]);
+  }
+  return out;
+}
+
+}  // namespace egom2p::data

@@ -1,0 +1,33 @@
+#pragma once
+// Video-depth metrics (DESIGN 11, the DepthCrafter benchmark): the prediction is a relative
+// disparity; one least-squares scale and shift per sequence maps it onto the ground truth's
+// disparity (1 / depth) over the valid pixels (1e-3 < gt < max depth); depth = 1 / max(s p + t,
+// 1e-3); AbsRel = mean |d - g| / g and delta<1.25 = mean(max(d / g, g / d) < 1.25), per frame,
+// then averaged over frames. Public functions for tests, `egom2p metrics depth` and evaluation.
+
+#include <ATen/core/Tensor.h>
+
+#include <limits>
+
+namespace egom2p::depth {
+
+struct ScaleShift {
+  double scale = 1, shift = 0;
+};
+
+/// Least-squares s, t of s * disparity + t ~= 1 / gt_depth over `valid` ([T, ...] each).
+/// DataError when fewer than 2 pixels are valid or the disparity is constant on them.
+ScaleShift fit_disparity_scale_shift(const at::Tensor& disparity, const at::Tensor& gt_depth, const at::Tensor& valid);
+
+struct DepthErrors {
+  double abs_rel = 0, delta1 = 0;  // delta1: fraction in [0, 1]
+  int64_t frames = 0;              // frames with valid pixels (the average's count)
+  ScaleShift alignment;
+};
+
+/// One sequence: disparity, gt_depth [T, ...] (metres), gt validity `valid` (undefined: all),
+/// plus the range rule 1e-3 < gt < max_depth.
+DepthErrors sequence_depth_errors(const at::Tensor& disparity, const at::Tensor& gt_depth, const at::Tensor& valid,
+                                  double max_depth = std::numeric_limits<double>::infinity());
+
+}  // namespace egom2p::depth

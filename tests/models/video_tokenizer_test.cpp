@@ -1,0 +1,118 @@
+#include "models/torchscript_tokenizer.h"
+#include "models/video_tokenizer.h"
+#include "tests/test_support.h"
+
+#include <torch/script.h>
+#include <torch/torch.h>
+
+#include <filesystem>
+#include <fstream>
+
+using namespace egom2p;
+using namespace egom2p::models;
+
+namespace {
+VideoTokenizerOptions tiny(int64_t channels) {
+  VideoTokenizerOptions o;
+  o.channels = channels;
+  o.config = VideoTokenizerConfig::for_profile(Profile::kTiny);
+  o.config.channels = 8;  // small enough for a unit test
+  return o;
+}
+}  // namespace
+
+TEST_CASE("video tokenizer: token grid, code range and decoded shape (tiny profile)", "[unit][video_tokenizer]") {
+  torch::manual_seed(0);
+  VideoTokenizer tok(tiny(3));
+  tok.eval();
+  torch::NoGradGuard g;
+  CHECK(tok.grid() == std::vector<int64_t>{5, 8, 8});
+  CHECK(tok.codebook_size() == 1000);
+  const at::Tensor x = torch::rand({2, 16, 3, 64, 64}) * 2 - 1;
+  const at::Tensor tokens = tok.encode(x, torch::ones({2, 16}, torch::kBool));
+  CHECK(tokens.sizes() == at::IntArrayRef({2, 320}));
+  CHECK(tokens.min().item<int64_t>() >= 0);
+  CHECK(tokens.max().item<int64_t>() < 1000);
+  CHECK(tok.decode(tokens).sizes() == x.sizes());
+  // Causal: the first latent frame depends on frame 0 only.
+  at::Tensor x2 = x.clone();
+  x2.narrow(1, 1, 15).uniform_(-1, 1);
+  const at::Tensor t2 = tok.encode(x2, {});
+  CHECK(t2.view({2, 5, 64}).select(1, 0).equal(tokens.view({2, 5, 64}).select(1, 0)));
+}
+
+TEST_CASE("video tokenizer: depth replicated to 3 channels; invalid pixels excluded from the loss", "[unit][video_tokenizer]") {
+  torch::manual_seed(1);
+  VideoTokenizerOptions o = tiny(1);
+  o.config.input_channels = 3;
+  o.config.ssim_weight = 0;
+  VideoTokenizer tok(o);
+  const at::Tensor x = torch::rand({1, 16, 1, 64, 64}) * 2 - 1;
+  at::Tensor mask = torch::ones({1, 16, 1, 64, 64}, torch::kBool);
+  mask.narrow(3, 0, 32).fill_(false);
+  const double l = tok.loss(x, mask).total.item<double>();
+  // Changing invalid pixels of the target changes neither the input nor the loss.
+  at::Tensor x2 = x.clone();
+  x2.narrow(3, 0, 32).fill_(0.9);
+  CHECK(tok.loss(x2, mask).total.item<double>() == Approx(l).epsilon(1e-6));
+  CHECK(tok.forward(x, mask).reconstruction.sizes() == x.sizes());
+}
+
+namespace {
+// A TorchScript pair the test writes itself: the encoder maps a clip to its mean grey level as
+// one of 1000 indices (on every grid cell), the decoder paints that level back.
+std::string save_script(const std::string& path, const std::string& source) {
+  torch::jit::Module m("m");
+  m.define(source);
+  m.save(path);
+  return path;
+}
+const char* kEncoder = R"(
+def forward(self, x):
+    m = x.mean(dim=[1, 2, 3, 4])
+    idx = torch.round((m + 1.0) / 2.0 * 999.0).long()
+    return (idx.view([-1, 1, 1, 1]).expand([x.size(0), 5, 8, 8]), x)
+)";
+const char* kDecoder = R"(
+def forward(self, idx):
+    v = idx[:, 0, 0, 0].float() / 999.0 * 2.0 - 1.0
+    return v.view([-1, 1, 1, 1, 1]).expand([idx.size(0), 3, 17, 64, 64])
+)";
+}  // namespace
+
+TEST_CASE("torchscript tokenizer: a user-supplied pair is checked at load and used", "[unit][video_tokenizer]") {
+  const test::TempDir dir;
+  TorchScriptTokenizerOptions o;
+  o.encoder_path = save_script((dir.path() / "encoder.jit").string(), kEncoder);
+  o.decoder_path = save_script((dir.path() / "decoder.jit").string(), kDecoder);
+  o.grid = {5, 8, 8};
+  o.codebook_size = 1000;
+  TorchScriptTokenizer tok(o);
+  const at::Tensor x = torch::full({2, 16, 3, 64, 64}, 0.25f);
+  const at::Tensor rec = tok.decode(tok.encode(x, {}));
+  CHECK(rec.sizes() == x.sizes());
+  CHECK(rec.sub(0.25).abs().max().item<float>() < 1.5e-3f);
+  CHECK_THROWS_WITH(tok.loss(x, {}), Catch::Contains("inference-only"));
+
+  SECTION("an encoder of another grid") {
+    TorchScriptTokenizerOptions bad = o;
+    bad.grid = {5, 4, 4};
+    CHECK_THROWS_WITH(TorchScriptTokenizer(bad), Catch::Contains("encoder.jit") && Catch::Contains("expected integer indices [1, 5, 4, 4]"));
+  }
+  SECTION("a missing file, and a file that is no TorchScript") {
+    TorchScriptTokenizerOptions bad = o;
+    bad.decoder_path = (dir.path() / "nope.jit").string();
+    CHECK_THROWS_WITH(TorchScriptTokenizer(bad), Catch::Contains("nope.jit: no such TorchScript decoder"));
+    std::ofstream((dir.path() / "junk.jit").string()) << "not a zip archive";
+    bad.decoder_path = (dir.path() / "junk.jit").string();
+    CHECK_THROWS_WITH(TorchScriptTokenizer(bad), Catch::Contains("junk.jit: cannot load as a TorchScript decoder"));
+  }
+  SECTION("a decoder whose operator fails at run time") {
+    TorchScriptTokenizerOptions bad = o;
+    bad.decoder_path = save_script((dir.path() / "broken.jit").string(), R"(
+def forward(self, idx):
+    return idx.view([7, 7, 7])
+)");
+    CHECK_THROWS_WITH(TorchScriptTokenizer(bad), Catch::Contains("broken.jit: the TorchScript decoder failed"));
+  }
+}
