@@ -7,6 +7,7 @@
 #include "framework/config.h"
 #include "framework/error.h"
 #include "framework/log.h"
+#include "framework/module_io.h"
 #include "framework/runtime.h"
 #include "framework/trainer.h"
 #include "models/modality_bases.h"
@@ -131,13 +132,7 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
         return m;
       });
   const fs::path final_path = fs::path(s.config.out) / "tokenizer.pt";
-  {
-    torch::serialize::OutputArchive archive;
-    tok->save(archive);
-    const fs::path tmp = final_path.string() + ".tmp";
-    archive.save_to(tmp.string());
-    fs::rename(tmp, final_path);
-  }
+  save_module(*tok, final_path.string());
   fmt::print("tokenizer train: {} steps in {:.1f} s{}; val {}\n", r.steps_done, r.seconds,
              r.interrupted ? " (stopped by a signal)" : "", format_metrics(r.last_val));
   fmt::print("tokenizer train: weights in {}\n", final_path.string());
@@ -156,13 +151,9 @@ void run_eval(const GlobalOptions& global, const EvalOptions& o) {
   const auto& data = s.config.section<TokenizerDataConfig>("tokenizer");
   const std::string path = o.checkpoint.empty() ? (fs::path(s.config.out) / "tokenizer.pt").string() : o.checkpoint;
   const bool pretrained = s.tokenizer->parameters().empty();  // a TorchScript pair brings its own weights
-  if (!pretrained) EGOM2P_CHECK(fs::exists(path), IoError, "{}: no tokenizer weights (train first, or pass --checkpoint)", path);
-  if (!pretrained) try {
-    torch::serialize::InputArchive archive;
-    archive.load_from(path);
-    s.tokenizer->load(archive);
-  } catch (const c10::Error& e) {
-    throw DataError(fmt::format("{}: not weights of this tokenizer config: {}", path, e.what_without_backtrace()));
+  if (!pretrained) {
+    EGOM2P_CHECK(fs::exists(path), IoError, "{}: no tokenizer weights (train first, or pass --checkpoint)", path);
+    load_module(*s.tokenizer, path);
   }
   if (!o.footage.empty()) {  // real frames outside a clip store, one clip each
     for (const std::string& path : o.footage) {

@@ -8,18 +8,21 @@ egom2p_add_library(NAME framework
     config_reader.cpp
     config_visitor.cpp
     config_writer.cpp
+    dirichlet_sampler.cpp
     error.cpp
     geometry.cpp
     interfaces.cpp
     log.cpp
     lr_schedule.cpp
     modality.cpp
+    module_io.cpp
     parallel.cpp
     plugin_loader.cpp
     progress_bar.cpp
     registry.cpp
     runtime.cpp
     runtime_bench.cpp
+    sample_stream.cpp
     size_literal.cpp
     stream_csv.cpp
     text_util.cpp

@@ -4,6 +4,7 @@
 #include "framework/config.h"
 #include "framework/error.h"
 #include "framework/log.h"
+#include "framework/module_io.h"
 #include "framework/progress_bar.h"
 
 #include <ATen/CPUGeneratorImpl.h>
@@ -161,9 +162,7 @@ std::optional<int64_t> Trainer::resume() {
   state >> word >> step;
   EGOM2P_CHECK(word == "step" && step >= 0, DataError, "{}: unreadable checkpoint state", (dir / "state.txt").string());
   try {
-    torch::serialize::InputArchive model;
-    model.load_from((dir / "model.pt").string());
-    impl_->model.load(model);
+    load_module(impl_->model, (dir / "model.pt").string());
     torch::serialize::InputArchive optimizer;
     optimizer.load_from((dir / "optimizer.pt").string());
     impl_->optimizer->load(optimizer);
@@ -177,6 +176,8 @@ std::optional<int64_t> Trainer::resume() {
   } catch (const c10::Error& e) {
     throw DataError(fmt::format("{}: cannot load the checkpoint (another model or config?): {}", dir.string(),
                                 e.what_without_backtrace()));
+  } catch (const DataError& e) {
+    throw DataError(fmt::format("{}: cannot resume: {}", dir.string(), e.what()));
   }
   step_ = step;
   // Log rows written after this checkpoint belong to the lost part of the run.

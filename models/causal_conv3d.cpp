@@ -34,6 +34,12 @@ CausalTimeConvImpl::CausalTimeConvImpl(int64_t in, int64_t out, int64_t kernel) 
   bias_ = register_parameter("bias", torch::empty({out}).uniform_(-bound, bound));
 }
 
+void CausalTimeConvImpl::zero_() {
+  torch::NoGradGuard no_grad;
+  weight_.zero_();
+  bias_.zero_();
+}
+
 at::Tensor CausalTimeConvImpl::forward(const at::Tensor& x) {
   const int64_t t = x.size(1);
   const at::Tensor padded = torch::cat({x.narrow(1, 0, 1).expand({-1, kernel_ - 1, -1, -1, -1}), x}, 1);
@@ -69,6 +75,7 @@ CausalResBlockImpl::CausalResBlockImpl(int64_t in, int64_t out) {
   conv1_ = register_module("conv1", FactorizedConv3d(in, out));
   norm2_ = register_module("norm2", FrameNorm(out));
   conv2_ = register_module("conv2", FactorizedConv3d(out, out));
+  conv2_->zero_output();
   if (in != out) shortcut_ = register_module("shortcut", torch::nn::Linear(in, out));
 }
 
@@ -107,6 +114,9 @@ VideoAttentionImpl::VideoAttentionImpl(int64_t channels, bool temporal) : tempor
   norm_ = register_module("norm", FrameNorm(channels));
   qkv_ = register_module("qkv", torch::nn::Linear(channels, 3 * channels));
   proj_ = register_module("proj", torch::nn::Linear(channels, channels));
+  torch::NoGradGuard no_grad;
+  proj_->weight.zero_();
+  proj_->bias.zero_();
 }
 
 at::Tensor VideoAttentionImpl::forward(const at::Tensor& x) {

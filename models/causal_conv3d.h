@@ -38,6 +38,7 @@ class CausalTimeConvImpl : public torch::nn::Module {
  public:
   CausalTimeConvImpl(int64_t in, int64_t out, int64_t kernel = 3);
   at::Tensor forward(const at::Tensor& x);  // [B, T, H, W, C]
+  void zero_();  // weight and bias to zero
 
  private:
   int64_t kernel_;
@@ -51,6 +52,8 @@ class FactorizedConv3dImpl : public torch::nn::Module {
  public:
   FactorizedConv3dImpl(int64_t in, int64_t out);
   at::Tensor forward(const at::Tensor& x);
+  /// The output starts at zero: the temporal part's weights are zeroed.
+  void zero_output() { temporal_->zero_(); }
 
  private:
   FrameConv spatial_{nullptr};
@@ -70,6 +73,8 @@ class FrameNormImpl : public torch::nn::Module {
 TORCH_MODULE(FrameNorm);
 
 /// norm-SiLU-conv-norm-SiLU-conv plus the input (through a 1x1x1 conv when channels change).
+/// The branch's last layer starts at zero, so every block starts as the identity (measured:
+/// a small tokenizer's error after 300 steps 0.22 -> 0.095 against the default init).
 class CausalResBlockImpl : public torch::nn::Module {
  public:
   CausalResBlockImpl(int64_t in, int64_t out);
@@ -108,7 +113,8 @@ class SpatialUpsampleImpl : public torch::nn::Module {
 TORCH_MODULE(SpatialUpsample);
 
 /// Single-head self-attention with a residual: over the H*W pixels of each frame (`temporal`
-/// false), or over the T frames of each pixel with a causal mask (`temporal` true).
+/// false), or over the T frames of each pixel with a causal mask (`temporal` true). The output
+/// projection starts at zero (the block starts as the identity).
 class VideoAttentionImpl : public torch::nn::Module {
  public:
   VideoAttentionImpl(int64_t channels, bool temporal);

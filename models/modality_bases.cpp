@@ -72,7 +72,10 @@ std::shared_ptr<Tokenizer> VideoModalityBase::make_tokenizer() const {
   o.height = format_.height;
   o.width = format_.width;
   o.config = tokenizer_;
-  return std::make_shared<VideoTokenizer>(o);
+  auto tokenizer = std::make_shared<VideoTokenizer>(o);
+  if (!tokenizer_.perceptual_network.empty())
+    tokenizer->set_feature_network(load_feature_network(tokenizer_.perceptual_network, format_.height, format_.width));
+  return tokenizer;
 }
 
 void SequenceModalityBase::set_profile(Profile profile) {

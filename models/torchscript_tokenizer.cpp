@@ -17,7 +17,7 @@ struct TorchScriptTokenizer::Modules {
 
 namespace {
 
-torch::jit::Module load_module(const std::string& path, const char* role) {
+torch::jit::Module load_script(const std::string& path, const char* role) {
   EGOM2P_CHECK(!path.empty(), UsageError, "torchscript tokenizer: no {} file configured", role);
   EGOM2P_CHECK(std::filesystem::is_regular_file(path), IoError, "{}: no such TorchScript {} file", path, role);
   try {
@@ -58,8 +58,8 @@ at::Tensor run(torch::jit::Module& m, const at::Tensor& input, const std::string
 
 TorchScriptTokenizer::TorchScriptTokenizer(const TorchScriptTokenizerOptions& o)
     : options_(o), modules_(std::make_unique<Modules>()) {
-  modules_->encoder = load_module(o.encoder_path, "encoder");
-  modules_->decoder = load_module(o.decoder_path, "decoder");
+  modules_->encoder = load_script(o.encoder_path, "encoder");
+  modules_->decoder = load_script(o.decoder_path, "decoder");
   modules_->net_channels = o.channels == 1 ? 3 : o.channels;
   // Probe: a grey clip must come back as the expected grid and, decoded, as >= T frames of H x W.
   const at::Tensor probe = at::zeros({1, o.frames, o.channels, o.height, o.width});
@@ -107,6 +107,41 @@ TokenizerLoss TorchScriptTokenizer::loss(const at::Tensor&, const at::Tensor&) {
   throw UsageError(fmt::format("{}: a TorchScript tokenizer is pretrained and inference-only; train the "
                                "built-in tokenizer instead (leave torchscript_encoder empty)",
                                options_.encoder_path));
+}
+
+namespace {
+
+class TorchScriptFeatures final : public FeatureNetwork {
+ public:
+  TorchScriptFeatures(torch::jit::Module module, std::string path) : module_(std::move(module)), path_(std::move(path)) {
+    for (auto p : module_.parameters()) p.set_requires_grad(false);
+  }
+  at::Tensor features(const at::Tensor& images) override {
+    try {
+      const c10::IValue out = module_.forward({images});
+      EGOM2P_CHECK(out.isTensor(), DataError, "{}: the feature network must return a tensor", path_);
+      return out.toTensor();
+    } catch (const c10::Error& e) {
+      throw DataError(fmt::format("{}: the feature network failed: {}", path_, e.what_without_backtrace()));
+    } catch (const Error&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw DataError(fmt::format("{}: the feature network failed: {}", path_, e.what()));
+    }
+  }
+
+ private:
+  torch::jit::Module module_;
+  std::string path_;
+};
+
+}  // namespace
+
+std::shared_ptr<FeatureNetwork> load_feature_network(const std::string& path, int64_t height, int64_t width) {
+  auto net = std::make_shared<TorchScriptFeatures>(load_script(path, "feature network"), path);
+  torch::NoGradGuard no_grad;
+  net->features(at::zeros({1, 3, height, width}));  // probe: its operators run on this input
+  return net;
 }
 
 }  // namespace egom2p::models

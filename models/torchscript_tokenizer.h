@@ -37,4 +37,10 @@ class TorchScriptTokenizer final : public Tokenizer {
   std::unique_ptr<Modules> modules_;
 };
 
+class FeatureNetwork;  // models/video_tokenizer.h
+
+/// A user-supplied TorchScript feature network for the perceptual loss ([N, 3, H, W] in [-1, 1]
+/// -> features); checked at load on a probe batch. Its weights are frozen.
+std::shared_ptr<FeatureNetwork> load_feature_network(const std::string& path, int64_t height, int64_t width);
+
 }  // namespace egom2p::models

@@ -18,8 +18,20 @@ void add_mid_block(torch::nn::Sequential& seq, int64_t channels) {
   seq->push_back(CausalResBlock(channels, channels));
 }
 
-bool attends(const VideoTokenizerConfig& c, int64_t side) {
-  return std::find(c.attention_resolutions.begin(), c.attention_resolutions.end(), side) != c.attention_resolutions.end();
+// One level's res blocks (width -> out), each followed by spatial + causal temporal attention
+// when the level's side is one of the attention resolutions. Returns the new width.
+int64_t add_level(torch::nn::Sequential& seq, const VideoTokenizerConfig& c, int64_t blocks, int64_t width, int64_t out,
+                  int64_t side) {
+  const auto& sides = c.attention_resolutions;
+  const bool attend = std::find(sides.begin(), sides.end(), side) != sides.end();
+  for (int64_t b = 0; b < blocks; ++b, width = out) {
+    seq->push_back(CausalResBlock(width, out));
+    if (attend) {
+      seq->push_back(VideoAttention(out, /*temporal=*/false));
+      seq->push_back(VideoAttention(out, /*temporal=*/true));
+    }
+  }
+  return width;
 }
 
 }  // namespace
@@ -50,15 +62,7 @@ VideoTokenizer::VideoTokenizer(const VideoTokenizerOptions& o) : options_(o) {
   encoder_ = register_module("encoder", torch::nn::Sequential());
   int64_t width = c.channels, side = padded_h_ / patch;
   for (size_t i = 0; i < c.channel_mult.size(); ++i) {
-    const int64_t out = c.channels * c.channel_mult[i];
-    for (int64_t b = 0; b < c.encoder_blocks; ++b) {
-      encoder_->push_back(CausalResBlock(width, out));
-      width = out;
-      if (attends(c, side)) {
-        encoder_->push_back(VideoAttention(width, false));
-        encoder_->push_back(VideoAttention(width, true));
-      }
-    }
+    width = add_level(encoder_, c, c.encoder_blocks, width, c.channels * c.channel_mult[i], side);
     if (static_cast<int64_t>(i) < downs) {
       encoder_->push_back(SpatialDownsample(width));
       side /= 2;
@@ -78,15 +82,7 @@ VideoTokenizer::VideoTokenizer(const VideoTokenizerOptions& o) : options_(o) {
   add_mid_block(decoder_, width);
   const int64_t levels = static_cast<int64_t>(c.channel_mult.size());
   for (int64_t i = levels - 1; i >= 0; --i) {
-    const int64_t out = c.channels * c.channel_mult[static_cast<size_t>(i)];
-    for (int64_t b = 0; b < c.decoder_blocks; ++b) {
-      decoder_->push_back(CausalResBlock(width, out));
-      width = out;
-      if (attends(c, side)) {
-        decoder_->push_back(VideoAttention(width, false));
-        decoder_->push_back(VideoAttention(width, true));
-      }
-    }
+    width = add_level(decoder_, c, c.decoder_blocks, width, c.channels * c.channel_mult[static_cast<size_t>(i)], side);
     if (i != 0 && levels - 1 - i < downs) {
       decoder_->push_back(SpatialUpsample(width));
       side *= 2;

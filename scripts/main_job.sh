@@ -3,8 +3,9 @@
 # works end to end today: the registered modality plugins with their token layouts, the fully
 # resolved default config, the synthetic dataset generated and curated into clips, curation of
 # the real recordings of ../shared/realdata (TUM RGB-D ground truth, Project Aria MPS trajectory
-# + eye gaze), short trainings of the camera and gaze tokenizers with their quantization error
-# on the real motion, and the runtime, generator and curation benchmarks of this machine.
+# + eye gaze), short trainings of the four tokenizers (camera, gaze, rgb, depth) with their
+# quantization error on real motion and real frames, and the runtime, generator, curation and
+# tokenizer benchmarks of this machine.
 # (It becomes `egom2p demo` once the pipeline lands.)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -45,19 +46,32 @@ else
   echo "main_job: $realdata not found; skipping curation of the real recordings" >&2
 fi
 
-# Short runs of the camera and gaze tokenizers on the synthetic clips (the configs' full budget
-# is ~11 min each), then their quantization error on real motion (TUM, Aria) they never saw.
-for m in cam gaze; do
+# Short runs of the four tokenizers on the synthetic clips (the configs' full budgets are ~14 min
+# for cam / gaze and ~19 min for rgb / depth), then their error on real data they never saw:
+# motion (TUM, Aria) for cam / gaze, real frames (ADL egocentric video, TUM RGB-D) for rgb / depth.
+for m in cam gaze rgb depth; do
+  steps=400
+  [[ $m == rgb || $m == depth ]] && steps=40
   "$egom2p" tokenizer train --config "$here/configs/tokenizers/${m}_tiny.yaml" \
     --set tokenizer.clips="$runs/clips" --set out="$runs/tokenizers/$m" \
-    --set train.steps=400 --set train.val_every=0 --set train.checkpoint_every=200
-  if [[ -d "$realdata" ]]; then
-    "$egom2p" tokenizer eval --config "$here/configs/tokenizers/${m}_tiny.yaml" \
-      --set out="$runs/tokenizers/$m" --data "$runs/clips" --split train \
-      --set "tokenizer.datasets=[$([[ $m == cam ]] && echo tum_rgbd,aria || echo aria)]"
-  fi
+    --set train.steps=$steps --set train.val_every=0 --set train.checkpoint_every=200
+  [[ -d "$realdata" ]] || continue
+  case $m in
+    cam|gaze)
+      "$egom2p" tokenizer eval --config "$here/configs/tokenizers/${m}_tiny.yaml" \
+        --set out="$runs/tokenizers/$m" --data "$runs/clips" --split train \
+        --set "tokenizer.datasets=[$([[ $m == cam ]] && echo tum_rgbd,aria || echo aria)]" ;;
+    rgb)
+      "$egom2p" tokenizer eval --config "$here/configs/tokenizers/rgb_tiny.yaml" --set out="$runs/tokenizers/rgb" \
+        --footage "$realdata/video/adl_P11_16frames_mjpeg.avi" \
+        --footage "$realdata/rgbd/open3d_single_pairs/TUM_color.png" ;;
+    depth)
+      "$egom2p" tokenizer eval --config "$here/configs/tokenizers/depth_tiny.yaml" --set out="$runs/tokenizers/depth" \
+        --depth-scale 5000 --footage "$realdata/rgbd/open3d_single_pairs/TUM_depth.png" ;;
+  esac
 done
 
 "$egom2p" bench runtime --config "$here/configs/default.yaml"
 "$egom2p" bench synth --config "$here/configs/synth/default.yaml"
 "$egom2p" bench curate --config "$here/configs/default.yaml"
+for m in cam gaze rgb depth; do "$egom2p" bench tokenizer --modality $m --config "$here/configs/default.yaml"; done

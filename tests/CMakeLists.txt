@@ -39,6 +39,7 @@ egom2p_add_test(NAME framework
     framework/progress_bar_test.cpp
     framework/registry_test.cpp
     framework/runtime_test.cpp
+    framework/sampler_test.cpp
     framework/size_literal_test.cpp
     framework/text_util_test.cpp
     framework/trainer_test.cpp
@@ -50,9 +51,9 @@ egom2p_add_test(NAME models
        models/video_tokenizer_test.cpp
   LINK egom2p_models)
 
-# Training runs (label slow; budget: 30 s on 2 cores).
+# Training runs (label slow; budget: 70 s on 2 cores).
 egom2p_add_test(NAME training SLOW
-  SRCS models/vqvae_training_test.cpp
+  SRCS models/vqvae_training_test.cpp models/video_tokenizer_training_test.cpp
   LINK egom2p_models)
 
 egom2p_add_test(NAME data
@@ -66,7 +67,8 @@ egom2p_link_builtin_modalities(test_curate)
 
 egom2p_add_test(NAME modalities
   SRCS modalities/builtin_modalities_test.cpp modalities/clip_io_test.cpp modalities/metrics_test.cpp
-  LINK egom2p_framework egom2p_models egom2p_data egom2p_modality_cam egom2p_modality_gaze)
+  LINK egom2p_framework egom2p_models egom2p_data egom2p_modality_cam egom2p_modality_gaze egom2p_modality_rgb
+       egom2p_modality_depth)
 egom2p_link_builtin_modalities(test_modalities)
 
 egom2p_add_test(NAME cli

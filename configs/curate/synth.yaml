@@ -8,3 +8,4 @@ curate:
   input: runs/synth
   input_holds_datasets: true
   val_fraction: 0.15
+  stride_s: 0.5         # clips every 0.5 s (overlapping): 4x the training clips of the same recordings

@@ -7,8 +7,13 @@ tokenizer:
   modality: cam
   clips: runs/clips     # egom2p curate --config configs/curate/synth.yaml (stride_s 0.5 gives 4x the clips)
   datasets: [synth_full, synth_nogaze, synth_nodepth, synth_noisy]   # synthetic only
+modalities:
+  cam:
+    tokenizer:
+      normalize: false       # per-channel standardization over-weights the near-constant rotation entries
+      velocity_weight: 1.0   # frame-to-frame differences: jitter is what RTE / RRE see (RRE 2.5 -> 1.95 deg at 1000 steps)
 train:
-  steps: 4500           # ~11 min on 2 cores (6.6 steps/s)
+  steps: 5400           # ~14.5 min on 2 cores (6.2 steps/s)
   batch_size: 64
   base_lr: 0.004        # lr = base_lr * 64 / 256 = 1e-3
   warmup_steps: 200

@@ -4,3 +4,8 @@ base: cam_tiny.yaml
 out: runs/tokenizers/gaze_tiny
 tokenizer:
   modality: gaze
+modalities:
+  gaze:
+    tokenizer:
+      normalize: true        # x, y standardized (val MSE 9.9e-4 -> 7.4e-4 at 600 steps)
+      velocity_weight: 0.0   # saccades are jumps; the velocity term did not help (8.3e-4)

@@ -9,14 +9,14 @@ tokenizer:
   clips: runs/clips
   datasets: [synth_full, synth_nogaze, synth_nodepth, synth_noisy]
 train:
-  steps: 3000
+  steps: 1100           # ~19 min on 2 cores (1.0 s/step)
   batch_size: 8
   base_lr: 0.032        # lr = base_lr * 8 / 256 = 1e-3
-  warmup_steps: 100
+  warmup_steps: 50
   beta1: 0.9
   beta2: 0.95
   weight_decay: 0.05
   clip_grad: 1.0
   log_every: 50
-  val_every: 1000
+  val_every: 550
   checkpoint_every: 500

@@ -138,9 +138,41 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips; --resume continues"
   r = egom2p_cli("tokenizer eval " + args);
   CHECK(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("tokenizer eval: gaze on 3 clips of 'val'") && Contains("codes_used"));
-  r = egom2p_cli("tokenizer eval " + args + " --set tokenizer.modality=rgb");
-  CHECK(r.exit_code == 2);
-  CHECK_THAT(r.output, Contains("video modality"));
+  // Weights of another tokenizer, and no weights at all, are refused with the file named.
+  r = egom2p_cli("tokenizer eval " + args + " --set tokenizer.modality=cam");
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains("tokenizer.pt: not weights of this model / config: 'norm_mean' is [2] in the file, [9] here"));
+  r = egom2p_cli("tokenizer eval " + args + " --checkpoint " + (dir / "none.pt").string());
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains("none.pt: no tokenizer weights"));
+
+  // The video tokenizer on the same clips (a narrow network, a few steps), then on real footage.
+  const std::string rgb = "--config " + root + "/configs/tokenizers/rgb_tiny.yaml --set tokenizer.clips=" +
+                          (dir / "clips").string() + " --set out=" + (dir / "rgb").string() +
+                          " --set modalities.rgb.tokenizer.channels=8 --set train.steps=2 --set train.batch_size=2"
+                          " --set train.val_every=0 --set train.checkpoint_every=2";
+  r = egom2p_cli("tokenizer train " + rgb);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("rgb on 3 clips (3 val), 5x8x8 tokens x 1000 codes") && Contains("psnr") && Contains("ssim"));
+  r = egom2p_cli("tokenizer eval " + rgb + " --footage " + egom2p::test::realdata("video/adl_P11_16frames_mjpeg.avi") +
+                 " --footage " + egom2p::test::realdata("rgbd/open3d_single_pairs/TUM_color.png"));
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("adl_P11_16frames_mjpeg.avi: codes_used") && Contains("TUM_color.png: codes_used") &&
+                           Contains("psnr"));
+  const std::string depth = "--config " + root + "/configs/tokenizers/depth_tiny.yaml --set tokenizer.clips=" +
+                            (dir / "clips").string() + " --set out=" + (dir / "depth").string() +
+                            " --set modalities.depth.tokenizer.channels=8 --set train.steps=2 --set train.batch_size=2"
+                            " --set train.val_every=0";
+  r = egom2p_cli("tokenizer train " + depth);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("abs_rel") && Contains("delta1"));
+  r = egom2p_cli("tokenizer eval " + depth + " --depth-scale 5000 --footage " +
+                 egom2p::test::realdata("rgbd/open3d_single_pairs/TUM_depth.png"));
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("TUM_depth.png: abs_rel"));
+  r = egom2p_cli("tokenizer eval " + depth + " --footage " + egom2p::test::realdata("rgbd/open3d_single_pairs/TUM_color.png"));
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains("TUM_color.png: depth PNG must be 16-bit"));
 }
 
 TEST_CASE("CLI: bench tokenizer prints encode and decode clips/s", "[app][cli][tokenizer]") {
@@ -148,5 +180,8 @@ TEST_CASE("CLI: bench tokenizer prints encode and decode clips/s", "[app][cli][t
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("encode") && Contains("clips/s"));
-  CHECK(egom2p_cli("bench tokenizer --modality rgb").exit_code == 2);
+  r = egom2p_cli("bench tokenizer --modality rgb --repeats 1 --set modalities.rgb.tokenizer.channels=8");
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("frames/s (64x64)"));
+  CHECK(egom2p_cli("bench tokenizer --modality imu").exit_code == 2);
 }

@@ -2,7 +2,9 @@
 #include "data/adapters/adapter_util.h"
 #include "framework/error.h"
 #include "modalities/cam/cam_metrics.h"
+#include "modalities/depth/depth_metrics.h"
 #include "modalities/gaze/gaze_metrics.h"
+#include "modalities/rgb/rgb_metrics.h"
 #include "tests/test_support.h"
 
 #include <ATen/ATen.h>
@@ -118,4 +120,53 @@ TEST_CASE("gaze mse: only valid frames count", "[unit][metrics]") {
   valid[1][2] = false;
   CHECK(gaze::mse(pred, gt, valid) == Approx(0.01 / 14));
   CHECK_THROWS_AS(gaze::mse(pred, gt, at::zeros({2, 4}, at::kBool)), DataError);
+}
+
+TEST_CASE("depth metrics: the per-sequence alignment recovers a known scale and shift exactly", "[unit][metrics]") {
+  at::manual_seed(0);
+  const at::Tensor gt = at::rand({4, 1, 8, 8}, at::kDouble) * 4 + 1;  // metres
+  const at::Tensor disparity = (gt.reciprocal() - 0.3) / 2.5;           // 2.5 p + 0.3 = 1 / gt
+  const at::Tensor valid = at::ones({4, 1, 8, 8}, at::kBool);
+  const depth::ScaleShift a = depth::fit_disparity_scale_shift(disparity, gt, valid);
+  CHECK(a.scale == Approx(2.5).epsilon(1e-12));
+  CHECK(a.shift == Approx(0.3).epsilon(1e-12));
+  const depth::DepthErrors e = depth::sequence_depth_errors(disparity, gt, valid);
+  CHECK(e.abs_rel == Approx(0).margin(1e-12));
+  CHECK(e.delta1 == 1.0);
+  CHECK(e.frames == 4);
+  CHECK_THROWS_WITH(depth::fit_disparity_scale_shift(at::ones({1, 3}), at::ones({1, 3}), at::ones({1, 3}, at::kBool)),
+                    Contains("constant"));
+}
+
+TEST_CASE("depth metrics: AbsRel and delta on a hand-made case", "[unit][metrics]") {
+  // Disparity p = 0, 1, 2 against gt 1, 0.5, 0.25 m (1 / gt = 1, 2, 4): least squares gives
+  // s = 1.5, t = 5/6, so depths 6/5, 3/7, 6/23; one more pixel is beyond max depth and ignored.
+  const at::Tensor p = at::tensor({0.0, 1.0, 2.0, 7.0}, at::kDouble).view({1, 4});
+  const at::Tensor gt = at::tensor({1.0, 0.5, 0.25, 50.0}, at::kDouble).view({1, 4});
+  const depth::DepthErrors e = depth::sequence_depth_errors(p, gt, {}, /*max_depth=*/10);
+  CHECK(e.alignment.scale == Approx(1.5));
+  CHECK(e.alignment.shift == Approx(5.0 / 6));
+  CHECK(e.abs_rel == Approx((0.2 + (0.5 - 3.0 / 7) / 0.5 + (6.0 / 23 - 0.25) / 0.25) / 3));
+  CHECK(e.delta1 == 1.0);  // ratios 1.2, 1.17, 1.04
+  // Two frames, per-frame averaging: s = 1.25, t = -0.125 fit frame 0 exactly (depth 2) and give
+  // frame 1 a depth of 16/3 against 4 and 8: AbsRel 1/3 and no pixel within 1.25 there.
+  const at::Tensor p2 = at::tensor({0.5, 0.5, 0.25, 0.25}, at::kDouble).view({2, 2});
+  const at::Tensor gt2 = at::tensor({2.0, 2.0, 4.0, 8.0}, at::kDouble).view({2, 2});
+  const depth::DepthErrors e2 = depth::sequence_depth_errors(p2, gt2, at::ones({2, 2}, at::kBool));
+  CHECK(e2.frames == 2);
+  CHECK(e2.alignment.scale == Approx(1.25));
+  CHECK(e2.abs_rel == Approx(1.0 / 6));
+  CHECK(e2.delta1 == Approx(0.5));
+}
+
+TEST_CASE("rgb metrics: PSNR of a known offset, SSIM of identical frames", "[unit][metrics]") {
+  at::manual_seed(1);
+  const at::Tensor gt = (at::randint(20, 230, {2, 3, 16, 16}).to(at::kFloat)) / 127.5 - 1;
+  const rgb::VideoErrors same = rgb::video_errors(gt, gt);
+  CHECK(same.psnr == 100.0);  // capped: identical frames
+  CHECK(same.ssim == Approx(1.0));
+  const rgb::VideoErrors off = rgb::video_errors(gt + 10.0 / 127.5, gt);  // 10 grey levels everywhere
+  CHECK(off.psnr == Approx(20 * std::log10(255.0 / 10)).epsilon(1e-4));
+  CHECK(off.ssim < 1.0);
+  CHECK(off.ssim > 0.9);
 }

@@ -116,3 +116,41 @@ def forward(self, idx):
     CHECK_THROWS_WITH(TorchScriptTokenizer(bad), Catch::Contains("broken.jit: the TorchScript decoder failed"));
   }
 }
+
+TEST_CASE("video tokenizer: a user-supplied TorchScript feature network adds a perceptual loss", "[unit][video_tokenizer]") {
+  const test::TempDir dir;
+  const std::string path = save_script((dir.path() / "features.pt").string(), R"(
+def forward(self, x):
+    return torch.tanh(x[:, :, ::4, ::4]) * 2.0
+)");
+  VideoTokenizerOptions o = tiny(3);
+  o.config.perceptual_weight = 0.5;
+  VideoTokenizer tok(o);
+  tok.set_feature_network(load_feature_network(path, 64, 64));
+  const TokenizerLoss l = tok.loss(torch::rand({1, 16, 3, 64, 64}) * 2 - 1, {});
+  REQUIRE(l.stats.count("perceptual") == 1);
+  CHECK(l.stats.at("perceptual") > 0);
+  const std::string broken = save_script((dir.path() / "broken.pt").string(), R"(
+def forward(self, x):
+    return x.view([5, 5, 5])
+)");
+  CHECK_THROWS_WITH(load_feature_network(broken, 64, 64), Catch::Contains("broken.pt: the feature network failed"));
+}
+
+TEST_CASE("video tokenizer: the base (DV4x8x8) size has the reference's parameter counts", "[unit][video_tokenizer]") {
+  VideoTokenizerOptions o;
+  o.height = o.width = 256;
+  o.config = VideoTokenizerConfig::for_profile(Profile::kBase);
+  VideoTokenizer tok(o);
+  CHECK(tok.grid() == std::vector<int64_t>{5, 32, 32});
+  CHECK(tok.codebook_size() == 64000);
+  int64_t encoder = 0, decoder = 0;
+  for (const auto& p : tok.named_parameters()) {
+    const std::string& k = p.key();
+    (k.rfind("enc", 0) == 0 || k.rfind("quant_conv", 0) == 0 ? encoder : decoder) += p.value().numel();
+  }
+  INFO("encoder " << encoder << ", decoder " << decoder);
+  // DESIGN 5.2: ~46M encoder, ~66M decoder parameters (Cosmos DV4x8x8).
+  CHECK(encoder == Approx(46e6).epsilon(0.15));
+  CHECK(decoder == Approx(66e6).epsilon(0.15));
+}
