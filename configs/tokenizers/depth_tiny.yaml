@@ -6,3 +6,6 @@ base: rgb_tiny.yaml
 out: runs/tokenizers/depth_tiny
 tokenizer:
   modality: depth
+train:
+  steps: 1100           # 1 channel: cheaper than rgb (~0.8 s/step)
+  val_every: 550
