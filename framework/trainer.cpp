@@ -176,8 +176,8 @@ std::optional<int64_t> Trainer::resume() {
   } catch (const c10::Error& e) {
     throw DataError(fmt::format("{}: cannot load the checkpoint (another model or config?): {}", dir.string(),
                                 e.what_without_backtrace()));
-  } catch (const DataError& e) {
-    throw DataError(fmt::format("{}: cannot resume: {}", dir.string(), e.what()));
+  } catch (const DataError& e) {  // load_module: a tensor of another name or shape
+    throw DataError(fmt::format("{}: cannot load the checkpoint (another model or config?): {}", dir.string(), e.what()));
   }
   step_ = step;
   // Log rows written after this checkpoint belong to the lost part of the run.

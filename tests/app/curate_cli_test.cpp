@@ -82,8 +82,9 @@ TEST_CASE("CLI: egom2p synth writes generic recordings that egom2p curate turns 
   r = egom2p_cli("curate --config " + curate_config + " --set curate.input=" + (dir / "synth").string() +
                  " --set out=" + (dir / "clips").string() + " --set curate.val_fraction=0");
   REQUIRE(r.exit_code == 0);
-  CHECK_THAT(r.output, Contains("synth_full: 1 recordings, 0 failed; 2 clips written") &&
-                           Contains("synth_nogaze: 1 recordings, 0 failed; 1 clips written"));
+  // configs/curate/synth.yaml starts a clip every 0.5 s.
+  CHECK_THAT(r.output, Contains("synth_full: 1 recordings, 0 failed; 6 clips written") &&
+                           Contains("synth_nogaze: 1 recordings, 0 failed; 2 clips written"));
 
   r = egom2p_cli("synth --config " + synth_config + " --out " + (dir / "x").string() + " --set synth.widht=64");
   CHECK(r.exit_code == 2);
