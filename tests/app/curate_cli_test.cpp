@@ -115,14 +115,15 @@ TEST_CASE("CLI: metrics cam prints evo-style APE / RPE summaries of two TUM file
   CHECK_THAT(r.output, Contains("only 0 poses match"));
 }
 
-TEST_CASE("CLI: tokenizer train and eval on synthetic clips; --resume continues", "[app][cli][tokenizer]") {
+TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues", "[app][cli][tokenizer]") {
   egom2p::test::TempDir dir;
   const std::string root = EGOM2P_SOURCE_DIR;
   const std::string synth = " --set synth.full.recordings=2 --set synth.full.seconds=6.5 --set synth.nogaze.recordings=0"
                             " --set synth.nodepth.recordings=0 --set synth.noisy.recordings=0";
   REQUIRE(egom2p_cli("synth --config " + root + "/configs/synth/default.yaml --out " + (dir / "synth").string() + synth).exit_code == 0);
   REQUIRE(egom2p_cli("curate --config " + root + "/configs/curate/synth.yaml --set curate.input=" + (dir / "synth").string() +
-                     " --set out=" + (dir / "clips").string() + " --set curate.val_recordings=[rec0001] --set curate.val_fraction=0")
+                     " --set out=" + (dir / "clips").string() + " --set curate.val_recordings=[rec0001] --set curate.val_fraction=0"
+                     " --set curate.stride_s=2")
               .exit_code == 0);
   const std::string args = "--config " + root + "/configs/tokenizers/gaze_tiny.yaml --set tokenizer.clips=" +
                            (dir / "clips").string() + " --set out=" + (dir / "tok").string() +

@@ -45,7 +45,7 @@ TEST_CASE("poses resample by timestamps: slerp + lerp, holes and ends are errors
   CHECK_THROWS_WITH(resample_poses(s, {0.45}, 0.05, "traj"), Contains("gap of 0.210 s"));
 }
 
-TEST_CASE("gaze resamples linearly; gaps and invalid samples stay marked", "[unit][standardize]") {
+TEST_CASE("gaze resamples linearly, gaps and invalid samples stay marked", "[unit][standardize]") {
   GazeStream g;
   for (int i = 0; i < 11; ++i) {  // 10 Hz
     g.t.push_back(i * 0.1);
@@ -141,7 +141,7 @@ TEST_CASE("Kinect cleaning fills small holes of real depth, keeps large ones, de
   CHECK(cv::mean(diff, both)[0] < 0.02);
 }
 
-TEST_CASE("gaze rays reproject to 2D points; NaN, backward and outside are marked", "[unit][standardize]") {
+TEST_CASE("gaze rays reproject to 2D points, NaN, backward and outside are marked", "[unit][standardize]") {
   const PinholeIntrinsics k{100, 100, 63.5, 47.5, 128, 96};
   // A ray through pixel (90, 20).
   const Eigen::Vector3d ray((90 - 63.5) / 100, (20 - 47.5) / 100, 1);

@@ -137,7 +137,7 @@ TEST_CASE("synth: valid gaze lands on the fixated object, through gaze.csv and t
   for (const auto& p : motion.world_from_cam) CHECK(std::abs(p.topLeftCorner<3, 3>().determinant() - 1) < 1e-9);
 }
 
-TEST_CASE("synth: same seed, same bytes; other seeds, other scenes", "[unit][synth]") {
+TEST_CASE("synth: same seed, same bytes, other seeds, other scenes", "[unit][synth]") {
   test::TempDir dir;
   synth::SynthConfig config = small_config();
   config.full.seconds = 2.5;

@@ -81,7 +81,7 @@ TEST_CASE("sampler: input shares follow the Dirichlet mixture (budgets below eve
   }
 }
 
-TEST_CASE("sampler: budgets are clamped to the counts; targets to what the input left", "[unit][sampler]") {
+TEST_CASE("sampler: budgets are clamped to the counts, targets to what the input left", "[unit][sampler]") {
   DirichletSampler s(config(512, 512, {10.0}));  // alpha 10: shares near 1/2 each
   std::mt19937_64 rng(1);
   int clamped = 0;
@@ -95,7 +95,7 @@ TEST_CASE("sampler: budgets are clamped to the counts; targets to what the input
   CHECK(clamped == 500);  // a Dir(10, 10) share of 512 is far above 30 every time
 }
 
-TEST_CASE("sampler: missing modalities are never selected; inputs and targets never overlap", "[unit][sampler]") {
+TEST_CASE("sampler: missing modalities are never selected, inputs and targets never overlap", "[unit][sampler]") {
   DirichletSampler s(config(64, 48));
   std::mt19937_64 rng(7);
   std::uniform_int_distribution<int64_t> count(0, 80);
@@ -156,7 +156,7 @@ TEST_CASE("sample stream: dataset frequencies follow the weighting (chi-square)"
   CHECK(chi2 < 13.8);  // chi-square, 2 degrees of freedom: P(chi2 > 13.8) = 0.001
 }
 
-TEST_CASE("sample stream: 2 shards of batch B equal 1 stream of batch 2B; the loader matches", "[unit][sampler]") {
+TEST_CASE("sample stream: 2 shards of batch B equal 1 stream of batch 2B, the loader matches", "[unit][sampler]") {
   const MemorySource source({50, 80}, {30, 12, 20}, {2, -1});
   DirichletSampler sampler(config(24, 16));
   const SampleStream stream(source, sampler, 5);

@@ -76,7 +76,7 @@ TEST_CASE("depth clip I/O is bit-exact in its 16-bit codes, mask kept", "[unit][
   CHECK(back.values.masked_select(valid.logical_not()).abs().max().item<float>() == 0);
 }
 
-TEST_CASE("gaze clip I/O is exact; invalid rows stay, read as 0", "[unit][clip_io]") {
+TEST_CASE("gaze clip I/O is exact, invalid rows stay, read as 0", "[unit][clip_io]") {
   test::TempDir dir;
   at::Tensor values = at::rand({60, 2});
   at::Tensor valid = at::ones({60}, at::kBool);

@@ -7,7 +7,7 @@
 
 using namespace egom2p::models;
 
-TEST_CASE("haar: the inverse reconstructs the input; frame counts", "[unit][haar]") {
+TEST_CASE("haar: the inverse reconstructs the input, frame counts", "[unit][haar]") {
   torch::manual_seed(0);
   for (const int64_t t : {1, 5, 9, 16, 17}) {
     const at::Tensor x = torch::rand({2, 3, t, 16, 24}, torch::kDouble) * 2 - 1;
@@ -78,7 +78,7 @@ TEST_CASE("spatial down/up-sampling halve and double H and W", "[unit][causal]")
   CHECK(up(x).sizes() == at::IntArrayRef({2, 3, 16, 24, 4}));
 }
 
-TEST_CASE("ssim: identical images give 1; a known value for a constant offset", "[unit][ssim]") {
+TEST_CASE("ssim: identical images give 1, a known value for a constant offset", "[unit][ssim]") {
   torch::manual_seed(2);
   const at::Tensor a = torch::rand({2, 3, 16, 16}, torch::kDouble);
   CHECK(ssim(a, a, 1.0).sub(1).abs().max().item<double>() < 1e-12);

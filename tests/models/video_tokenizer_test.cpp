@@ -41,7 +41,7 @@ TEST_CASE("video tokenizer: token grid, code range and decoded shape (tiny profi
   CHECK(t2.view({2, 5, 64}).select(1, 0).equal(tokens.view({2, 5, 64}).select(1, 0)));
 }
 
-TEST_CASE("video tokenizer: depth replicated to 3 channels; invalid pixels excluded from the loss", "[unit][video_tokenizer]") {
+TEST_CASE("video tokenizer: depth replicated to 3 channels, invalid pixels excluded from the loss", "[unit][video_tokenizer]") {
   torch::manual_seed(1);
   VideoTokenizerOptions o = tiny(1);
   o.config.input_channels = 3;
