@@ -10,6 +10,7 @@
 #include "framework/atomic_write.h"
 #include "framework/config.h"
 #include "framework/modality.h"
+#include "framework/module_io.h"
 #include "models/modality_bases.h"
 #include "models/sequence_vqvae.h"
 #include "framework/runtime.h"
@@ -120,7 +121,7 @@ void run_synth(const GlobalOptions& global, const BenchSynthOptions& o) {
 struct BenchTokenizerOptions {
   ConfigOptions config;
   std::string modality = "cam";
-  int64_t batch = 256;
+  int64_t batch = 0;  // 0: 256 stream clips or 4 video clips
   int64_t repeats = 5;
 };
 
@@ -135,7 +136,7 @@ void run_tokenizer(const GlobalOptions& global, const BenchTokenizerOptions& o) 
   const SignalShape shape = modality.signal();
   const bool video = modality.kind() == ModalityKind::kVideo;
   // Video clips are ~3 orders of magnitude bigger than streams: a smaller default batch.
-  const int64_t batch = video && o.batch == 256 ? 4 : o.batch;
+  const int64_t batch = o.batch > 0 ? o.batch : video ? 4 : 256;
   const at::Tensor x = video ? torch::rand({batch, shape.num_frames, shape.channels, shape.height, shape.width}) * 2 - 1
                              : torch::randn({batch, shape.num_frames, shape.channels});
   const at::Tensor mask = video ? torch::ones({batch, shape.num_frames, 1, shape.height, shape.width}, torch::kBool)
@@ -149,10 +150,8 @@ void run_tokenizer(const GlobalOptions& global, const BenchTokenizerOptions& o) 
   for (int64_t r = 0; r < o.repeats; ++r) tok->decode(tokens);
   const double dec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   const double clips = static_cast<double>(batch * o.repeats);
-  int64_t params = 0;
-  for (const auto& p : tok->parameters()) params += p.numel();
   fmt::print("bench tokenizer: {} (profile {}, {} parameters, {} tokens of {} codes), batch {}, {}\n", o.modality,
-             config.profile, params, modality.layout().num_tokens(), tok->codebook_size(), batch,
+             config.profile, count_parameters(*tok), modality.layout().num_tokens(), tok->codebook_size(), batch,
              describe_runtime());
   if (video)
     fmt::print("bench tokenizer: encode {:9.1f} frames/s, decode {:9.1f} frames/s ({}x{})\n",
@@ -198,7 +197,7 @@ void add_cmd_bench(CLI::App& app, GlobalOptions& global) {
   CLI::App* tokenizer = bench->add_subcommand("tokenizer", "encode and decode clips/s of a stream tokenizer");
   add_config_options(*tokenizer, k->config, /*file_required=*/false);
   tokenizer->add_option("--modality", k->modality, "cam, gaze, or a plugin's stream modality");
-  tokenizer->add_option("--batch", k->batch, "clips per call")->check(CLI::PositiveNumber);
+  tokenizer->add_option("--batch", k->batch, "clips per call (default 256 stream clips, 4 video clips)")->check(CLI::PositiveNumber);
   tokenizer->add_option("--repeats", k->repeats, "timed calls")->check(CLI::PositiveNumber);
   tokenizer->callback([&global, k] { run_tokenizer(global, *k); });
 }

@@ -92,6 +92,10 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
   apply_global_options(global);
   Setup s = setup(o.config);
   const auto& data = s.config.section<TokenizerDataConfig>("tokenizer");
+  // Before any clip is read: a pretrained TorchScript pair has nothing to train.
+  EGOM2P_CHECK(!s.tokenizer->parameters().empty(), UsageError,
+               "tokenizer.modality '{}': its configured tokenizer has nothing to train (a TorchScript pair?)",
+               data.modality);
   const TrainConfig& train = s.config.section<TrainConfig>("train");
   const ClipTensors clips = load_clip_tensors(data.clips, *s.modality, data.datasets, data.train_split);
   ClipTensors val;
@@ -103,10 +107,7 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
   }
   fmt::print("tokenizer train: {} on {} clips ({} val), {} tokens x {} codes, {} parameters\n", data.modality,
              clips.size(), val.size(), s.modality->layout().grid_string(), s.tokenizer->codebook_size(),
-             [&] { int64_t n = 0; for (const auto& p : s.tokenizer->parameters()) n += p.numel(); return n; }());
-  EGOM2P_CHECK(!s.tokenizer->parameters().empty(), UsageError,
-               "tokenizer.modality '{}': its configured tokenizer has nothing to train (a TorchScript pair?)",
-               data.modality);
+             count_parameters(*s.tokenizer));
   s.tokenizer->fit_normalization(clips.signal.values, clips.signal.valid);
   Trainer trainer(train, *s.tokenizer, s.config.out);
   if (o.resume) {

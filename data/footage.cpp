@@ -12,6 +12,16 @@
 
 namespace egom2p::data {
 namespace fs = std::filesystem;
+namespace {
+
+// An image file by its (case-insensitive) extension.
+bool is_image_file(const fs::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".pgm" || ext == ".ppm";
+}
+
+}  // namespace
 
 at::Tensor rgb_tensor(const std::vector<cv::Mat>& frames) {
   EGOM2P_CHECK(!frames.empty(), DataError, "rgb: no frames");
@@ -52,20 +62,14 @@ std::vector<cv::Mat> read_footage(const std::string& path, PixelLayout layout) {
   std::vector<cv::Mat> frames;
   if (fs::is_directory(path)) {
     std::vector<std::string> files;
-    for (const auto& e : fs::directory_iterator(path)) {
-      std::string ext = e.path().extension().string();
-      std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-      if (e.is_regular_file() && (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".pgm" || ext == ".ppm"))
-        files.push_back(e.path().string());
-    }
+    for (const auto& e : fs::directory_iterator(path))
+      if (e.is_regular_file() && is_image_file(e.path())) files.push_back(e.path().string());
     std::sort(files.begin(), files.end());
     EGOM2P_CHECK(!files.empty(), DataError, "{}: no images (.png, .jpg, .pgm, .ppm) in the folder", path);
     for (const std::string& f : files) frames.push_back(read_image(f, layout));
     return frames;
   }
-  const std::string ext = fs::path(path).extension().string();
-  if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".pgm" || ext == ".ppm" || ext == ".PNG" || ext == ".JPG")
-    return {read_image(path, layout)};
+  if (is_image_file(path)) return {read_image(path, layout)};
   for (VideoFrame& f : read_video(path, layout)) frames.push_back(std::move(f.image));
   EGOM2P_CHECK(!frames.empty(), DataError, "{}: the video has no frames", path);
   return frames;

@@ -21,6 +21,12 @@ std::map<std::string, at::Tensor> named_tensors(const torch::nn::Module& m) {
 
 }  // namespace
 
+int64_t count_parameters(const torch::nn::Module& module) {
+  int64_t n = 0;
+  for (const auto& p : module.parameters()) n += p.numel();
+  return n;
+}
+
 void save_module(const torch::nn::Module& module, const std::string& path) {
   torch::serialize::OutputArchive archive;
   module.save(archive);
