@@ -2,12 +2,15 @@ add_executable(egom2p
   main.cpp
   cli_common.cpp
   cmd_bench.cpp
+  cmd_bench_tokens.cpp
   cmd_config.cpp
   cmd_curate.cpp
   cmd_metrics.cpp
   cmd_modalities.cpp
   cmd_synth.cpp
-  cmd_tokenizer.cpp)
+  cmd_tokenize.cpp
+  cmd_tokenizer.cpp
+  tokenizer_setup.cpp)
 target_link_libraries(egom2p PRIVATE egom2p_framework egom2p_models egom2p_data egom2p_modality_cam CLI11::CLI11)
 target_compile_definitions(egom2p PRIVATE EGOM2P_VERSION="${PROJECT_VERSION}")
 egom2p_link_builtin_modalities(egom2p)

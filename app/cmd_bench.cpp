@@ -200,6 +200,8 @@ void add_cmd_bench(CLI::App& app, GlobalOptions& global) {
   tokenizer->add_option("--batch", k->batch, "clips per call (default 256 stream clips, 4 video clips)")->check(CLI::PositiveNumber);
   tokenizer->add_option("--repeats", k->repeats, "timed calls")->check(CLI::PositiveNumber);
   tokenizer->callback([&global, k] { run_tokenizer(global, *k); });
+
+  add_bench_tokens(*bench, global);
 }
 
 }  // namespace egom2p::app

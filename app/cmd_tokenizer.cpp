@@ -2,8 +2,10 @@
 // tokenizer on the clips of a clip store, and reports its quantization error (the paper's
 // table: camera ATE / RTE / RRE, gaze MSE) with codebook usage.
 #include "app/cli_common.h"
+#include "app/tokenizer_setup.h"
 
 #include "framework/clip_dataset.h"
+#include "framework/atomic_write.h"
 #include "framework/config.h"
 #include "framework/error.h"
 #include "framework/log.h"
@@ -22,23 +24,6 @@
 namespace egom2p::app {
 namespace {
 namespace fs = std::filesystem;
-
-/// `tokenizer:` — what to train on.
-struct TokenizerDataConfig {
-  std::string modality = "cam";
-  std::string clips = "runs/clips";  // clip store root
-  std::vector<std::string> datasets;  // empty: all
-  std::string train_split = "train";
-  std::string val_split = "val";
-  void visit(ConfigVisitor& v) {
-    v.key("modality", modality, "the stream modality whose tokenizer is trained (cam, gaze, ...)").non_empty();
-    v.key("clips", clips, "clip store root (egom2p curate's out)").non_empty();
-    v.key("datasets", datasets, "datasets of the store to use; empty = all");
-    v.key("train_split", train_split, "split trained on").non_empty();
-    v.key("val_split", val_split, "split validated and evaluated on").non_empty();
-  }
-};
-EGOM2P_REGISTER_CONFIG_SECTION(TokenizerDataConfig, "tokenizer", "data of egom2p tokenizer train / eval");
 
 struct Setup {
   Config config;
@@ -105,6 +90,9 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
     log::warn("{}; validating on the training clips", e.what());
     val = clips;
   }
+  // Beside the weights, so `egom2p tokenize` can rebuild this tokenizer from the folder alone.
+  fs::create_directories(s.config.out);
+  write_file_atomic(fs::path(s.config.out) / kTokenizerConfigFile, s.config.dump());
   fmt::print("tokenizer train: {} on {} clips ({} val), {} tokens x {} codes, {} parameters\n", data.modality,
              clips.size(), val.size(), s.modality->layout().grid_string(), s.tokenizer->codebook_size(),
              count_parameters(*s.tokenizer));
@@ -132,7 +120,7 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
         fmt::print("tokenizer train: step {}: {}\n", step, format_metrics(m));
         return m;
       });
-  const fs::path final_path = fs::path(s.config.out) / "tokenizer.pt";
+  const fs::path final_path = fs::path(s.config.out) / kTokenizerWeightsFile;
   save_module(*tok, final_path.string());
   fmt::print("tokenizer train: {} steps in {:.1f} s{}; val {}\n", r.steps_done, r.seconds,
              r.interrupted ? " (stopped by a signal)" : "", format_metrics(r.last_val));
@@ -150,7 +138,7 @@ void run_eval(const GlobalOptions& global, const EvalOptions& o) {
   apply_global_options(global);
   Setup s = setup(o.config);
   const auto& data = s.config.section<TokenizerDataConfig>("tokenizer");
-  const std::string path = o.checkpoint.empty() ? (fs::path(s.config.out) / "tokenizer.pt").string() : o.checkpoint;
+  const std::string path = o.checkpoint.empty() ? (fs::path(s.config.out) / kTokenizerWeightsFile).string() : o.checkpoint;
   const bool pretrained = s.tokenizer->parameters().empty();  // a TorchScript pair brings its own weights
   if (!pretrained) {
     EGOM2P_CHECK(fs::exists(path), IoError, "{}: no tokenizer weights (train first, or pass --checkpoint)", path);

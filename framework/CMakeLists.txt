@@ -8,11 +8,13 @@ egom2p_add_library(NAME framework
     config_reader.cpp
     config_visitor.cpp
     config_writer.cpp
+    crc32c.cpp
     dirichlet_sampler.cpp
     error.cpp
     geometry.cpp
     interfaces.cpp
     log.cpp
+    mapped_file.cpp
     lr_schedule.cpp
     modality.cpp
     module_io.cpp
@@ -26,6 +28,8 @@ egom2p_add_library(NAME framework
     size_literal.cpp
     stream_csv.cpp
     text_util.cpp
+    tokenize_run.cpp
+    token_store.cpp
     trainer.cpp
   LINK torch fmt::fmt Eigen3::Eigen
   PRIVATE_LINK yaml-cpp ${CMAKE_DL_LIBS})

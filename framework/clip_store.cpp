@@ -3,6 +3,7 @@
 #include "framework/atomic_write.h"
 #include "framework/error.h"
 #include "framework/text_util.h"
+#include "framework/yaml_file_parser.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -56,58 +57,12 @@ void ClipMeta::validate(const std::string& where) const {
   }
 }
 
-namespace {
-
-// Reading with positions: every error names file:line and the key.
-class MetaParser {
- public:
-  explicit MetaParser(std::string file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& key, const std::string& msg) const {
-    const YAML::Mark mark = node.Mark();
-    const std::string pos = mark.line >= 0 ? fmt::format(":{}:{}", mark.line + 1, mark.column + 1) : "";
-    throw DataError(fmt::format("{}{}: {}: {}", file_, pos, key, msg));
-  }
-
-  void check_keys(const YAML::Node& map, const std::string& prefix, const std::set<std::string>& known) const {
-    if (!map.IsMap()) fail(map, prefix.empty() ? "meta" : prefix, "expected a mapping");
-    for (const auto& kv : map) {
-      const std::string key = kv.first.as<std::string>();
-      if (known.count(key)) continue;
-      const std::vector<std::string> names(known.begin(), known.end());
-      fail(kv.first, prefix.empty() ? key : prefix + "." + key,
-           "unknown key" + did_you_mean(key, names));
-    }
-  }
-
-  template <typename T>
-  T get(const YAML::Node& map, const std::string& name, const std::string& key) const {
-    const YAML::Node node = map[name];
-    if (!node) fail(map, key, "missing");
-    try {
-      return node.as<T>();
-    } catch (const YAML::Exception&) {
-      fail(node, key, fmt::format("'{}' is not {}", node.Scalar(),
-                                  std::is_same_v<T, std::string> ? "a string" : "a number"));
-    }
-  }
-
- private:
-  std::string file_;
-};
-
-}  // namespace
 
 ClipMeta read_clip_meta(const fs::path& meta_yaml) {
   const std::string file = meta_yaml.string();
   if (!fs::exists(meta_yaml)) throw DataError(fmt::format("{}: missing (not a complete clip)", file));
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::Exception& e) {
-    throw DataError(fmt::format("{}:{}:{}: {}", file, e.mark.line + 1, e.mark.column + 1, e.msg));
-  }
-  MetaParser p(file);
+  const YamlFileParser p(file, "meta");
+  const YAML::Node root = p.load();
   p.check_keys(root, "", {"version", "dataset", "split", "clip_id", "source", "duration_s",
                           "modalities", "intrinsics", "depth"});
   ClipMeta m;

@@ -1,5 +1,6 @@
 #include "framework/dirichlet_sampler.h"
 
+#include "framework/config.h"
 #include "framework/error.h"
 
 #include <algorithm>
@@ -18,6 +19,8 @@ void SamplerConfig::visit(ConfigVisitor& v) {
   if (v.reading() && !alpha_weights.empty() && alpha_weights.size() != alphas.size())
     v.fail("alpha_weights", fmt::format("{} weights for {} alphas", alpha_weights.size(), alphas.size()));
 }
+
+EGOM2P_REGISTER_CONFIG_SECTION(SamplerConfig, "sampler", "multimodal token sampling of pretraining (DESIGN 7)");
 
 DirichletSampler::DirichletSampler(const SamplerConfig& config) : config_(config) {
   EGOM2P_CHECK(!config_.alphas.empty(), UsageError, "sampler.alphas: empty");

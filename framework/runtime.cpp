@@ -12,6 +12,7 @@
 
 #include <cerrno>
 #include <cstdlib>
+#include <fstream>
 #include <filesystem>
 #include <cstring>
 #include <thread>
@@ -62,6 +63,23 @@ RunContext init_runtime(const RuntimeConfig& runtime, int64_t seed, const std::s
     throw UsageError(fmt::format("runtime.device is '{}' but this LibTorch build has no CUDA",
                                  runtime.device));
   return ctx;
+}
+
+MemoryUsage memory_usage() {
+  MemoryUsage m;
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto colon = line.find(':');
+    if (colon == std::string::npos) continue;
+    const std::string key = line.substr(0, colon);
+    const int64_t kib = std::atoll(line.c_str() + colon + 1);  // "   1234 kB"
+    if (key == "VmRSS") m.rss = kib * 1024;
+    if (key == "VmHWM") m.peak_rss = kib * 1024;
+    if (key == "RssAnon") m.rss_anon = kib * 1024;
+    if (key == "RssFile") m.rss_file = kib * 1024;
+  }
+  return m;
 }
 
 std::string describe_runtime() {

@@ -32,6 +32,13 @@ struct RunContext {
 /// Commands call it after reading their config, before their first tensor.
 RunContext init_runtime(const RuntimeConfig& runtime, int64_t seed, const std::string& out);
 
+/// This process's memory from /proc/self/status, in bytes (0 where the kernel does not say):
+/// resident now, its peak, and the resident split into private (anonymous) and file-backed pages.
+struct MemoryUsage {
+  int64_t rss = 0, peak_rss = 0, rss_anon = 0, rss_file = 0;
+};
+MemoryUsage memory_usage();
+
 /// One line about the runtime for logs: threads, BLAS, OMP_WAIT_POLICY, allocator.
 std::string describe_runtime();
 

@@ -42,6 +42,7 @@ egom2p_add_test(NAME framework
     framework/sampler_test.cpp
     framework/size_literal_test.cpp
     framework/text_util_test.cpp
+    framework/token_store_test.cpp
     framework/trainer_test.cpp
   LINK egom2p_framework)
 

@@ -7,5 +7,5 @@ out: runs/tokenizers/depth_tiny
 tokenizer:
   modality: depth
 train:
-  steps: 1100           # 1 channel: cheaper than rgb (~0.8 s/step)
-  val_every: 550
+  steps: 1400           # 1 channel: cheaper than rgb (~0.86 s/step)
+  val_every: 700

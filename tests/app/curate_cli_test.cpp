@@ -175,6 +175,35 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli("tokenizer eval " + depth + " --footage " + egom2p::test::realdata("rgbd/open3d_single_pairs/TUM_color.png"));
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains("TUM_color.png: depth PNG must be 16-bit"));
+
+  // The three tokenizers' run folders -> a token database; --info, --verify; a rerun resumes.
+  const std::string db = (dir / "tokens").string();
+  const std::string tokenize = "tokenize --config " + root + "/configs/tokenize/synth.yaml --set tokenize.clips=" +
+                               (dir / "clips").string() + " --set out=" + db + " --set tokenize.tokenizers=[" +
+                               (dir / "rgb").string() + "," + (dir / "depth").string() + "," + (dir / "tok").string() + "]";
+  r = egom2p_cli(tokenize);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("tokenize: 6 clips") && Contains("2 chunks written, 0 already complete") &&
+                           Contains("rgb 1920, depth 1920, gaze 180"));
+  r = egom2p_cli("tokenize --info " + db);
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("complete") && Contains("5x8x8") && Contains("synth_full") && Contains("yes") &&
+                           Contains("4020"));
+  r = egom2p_cli("tokenize --verify " + db);
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("OK: 2 index files, 6 shards"));
+  r = egom2p_cli(tokenize);
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("0 chunks written, 2 already complete"));
+  // Retrained gaze weights are another tokenizer: the database is not silently mixed.
+  REQUIRE(egom2p_cli("tokenizer train " + args + " --set train.steps=16 --resume").exit_code == 0);
+  r = egom2p_cli(tokenize);
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains(db + "/manifest.yaml: the database was made with other tokenizers: modality 2"));
+  r = egom2p_cli("tokenize --info " + (dir / "nowhere").string());
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains("nowhere/manifest.yaml: missing (not a token database"));
 }
 
 TEST_CASE("CLI: bench tokenizer prints encode and decode clips/s", "[app][cli][tokenizer]") {

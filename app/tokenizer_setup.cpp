@@ -1,0 +1,60 @@
+#include "app/tokenizer_setup.h"
+
+#include "framework/config_writer.h"
+#include "framework/crc32c.h"
+#include "framework/error.h"
+#include "framework/modality.h"
+#include "framework/module_io.h"
+#include "framework/tokenizer.h"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+namespace egom2p::app {
+namespace fs = std::filesystem;
+
+void TokenizerDataConfig::visit(ConfigVisitor& v) {
+  v.key("modality", modality, "the modality whose tokenizer is trained (cam, gaze, rgb, depth, ...)").non_empty();
+  v.key("clips", clips, "clip store root (egom2p curate's out)").non_empty();
+  v.key("datasets", datasets, "datasets of the store to use; empty = all");
+  v.key("train_split", train_split, "split trained on").non_empty();
+  v.key("val_split", val_split, "split validated and evaluated on").non_empty();
+}
+EGOM2P_REGISTER_CONFIG_SECTION(TokenizerDataConfig, "tokenizer", "data of egom2p tokenizer train / eval");
+
+TrainedTokenizer load_trained_tokenizer(const std::string& entry, c10::Device device) {
+  EGOM2P_CHECK(fs::exists(entry), IoError, "{}: no such tokenizer run folder or config file", entry);
+  const bool folder = fs::is_directory(entry);
+  const std::string config_file = folder ? (fs::path(entry) / kTokenizerConfigFile).string() : entry;
+  EGOM2P_CHECK(fs::exists(config_file), IoError, "{}: a tokenizer run folder holds {} (written by tokenizer train)",
+               entry, kTokenizerConfigFile);
+  TrainedTokenizer t;
+  t.config = std::make_unique<Config>(load_config(config_file));
+  const std::string name = t.config->section<TokenizerDataConfig>("tokenizer").modality;
+  Modality& modality = t.config->modality(name);
+  t.modality = &modality;
+  t.tokenizer = modality.make_tokenizer();
+  // The identity: the modality's settings (a TorchScript pair is named there) and the weights.
+  uint32_t crc = crc32c(ConfigWriter::write(modality));
+  if (!t.tokenizer->parameters().empty()) {
+    const std::string weights = ((folder ? fs::path(entry) : fs::path(t.config->out)) / kTokenizerWeightsFile).string();
+    EGOM2P_CHECK(fs::exists(weights), IoError, "{}: no tokenizer weights (from {}; train it first)", weights,
+                 config_file);
+    load_module(*t.tokenizer, weights);
+    std::ifstream in(weights, std::ios::binary);
+    const std::string bytes(std::istreambuf_iterator<char>(in), {});
+    crc = crc32c(bytes, crc);
+    t.files.push_back(weights);
+  } else {
+    t.files.push_back(config_file);
+  }
+  t.tokenizer->to(device);
+  t.tokenizer->eval();
+  t.id = fmt::format("crc32c:{:08x}", crc);
+  return t;
+}
+
+}  // namespace egom2p::app

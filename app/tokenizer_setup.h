@@ -1,0 +1,48 @@
+#pragma once
+// What `tokenizer train / eval` and `tokenize` share: the `tokenizer:` config section (which
+// modality, which clips) and loading a trained tokenizer from its config or run folder.
+
+#include "framework/config.h"
+#include "framework/config_visitor.h"
+
+#include <c10/core/Device.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace egom2p {
+class Modality;
+class Tokenizer;
+}  // namespace egom2p
+
+namespace egom2p::app {
+
+/// `tokenizer:` — what a tokenizer is trained and evaluated on.
+struct TokenizerDataConfig {
+  std::string modality = "cam";
+  std::string clips = "runs/clips";   // clip store root
+  std::vector<std::string> datasets;  // empty: all
+  std::string train_split = "train";
+  std::string val_split = "val";
+  void visit(ConfigVisitor& v);
+};
+
+/// Name of the resolved config `tokenizer train` writes beside its weights.
+inline constexpr const char* kTokenizerConfigFile = "config.yaml";
+inline constexpr const char* kTokenizerWeightsFile = "tokenizer.pt";
+
+/// A tokenizer ready to encode, with the config that built it (which owns its modality).
+struct TrainedTokenizer {
+  std::unique_ptr<Config> config;
+  const Modality* modality = nullptr;
+  std::shared_ptr<Tokenizer> tokenizer;
+  std::vector<std::string> files;  // what its weights are (tokenizer.pt, or a TorchScript pair)
+  std::string id;                  // "crc32c:<hex>" of those files' bytes
+};
+
+/// `entry` is a tokenizer run folder (`out` of tokenizer train: config.yaml + tokenizer.pt) or a
+/// tokenizer config file (weights in its `out`). Errors name the folder or file.
+TrainedTokenizer load_trained_tokenizer(const std::string& entry, c10::Device device);
+
+}  // namespace egom2p::app
