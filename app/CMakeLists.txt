@@ -3,6 +3,8 @@ add_executable(egom2p
   cli_common.cpp
   cmd_bench.cpp
   cmd_bench_tokens.cpp
+  cmd_bench_train.cpp
+  bench_sources.cpp
   cmd_config.cpp
   cmd_curate.cpp
   cmd_metrics.cpp
@@ -10,6 +12,8 @@ add_executable(egom2p
   cmd_synth.cpp
   cmd_tokenize.cpp
   cmd_tokenizer.cpp
+  cmd_train.cpp
+  pretrain_setup.cpp
   tokenizer_setup.cpp)
 target_link_libraries(egom2p PRIVATE egom2p_framework egom2p_models egom2p_data egom2p_modality_cam CLI11::CLI11)
 target_compile_definitions(egom2p PRIVATE EGOM2P_VERSION="${PROJECT_VERSION}")

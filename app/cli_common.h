@@ -32,10 +32,13 @@ void add_cmd_config(CLI::App& app, GlobalOptions& global);
 void add_cmd_bench(CLI::App& app, GlobalOptions& global);
 /// `bench tokendb` and `bench sampler` (cmd_bench_tokens.cpp), under `bench`.
 void add_bench_tokens(CLI::App& bench, GlobalOptions& global);
+/// `bench train` (cmd_bench_train.cpp), under `bench`.
+void add_bench_train(CLI::App& bench, GlobalOptions& global);
 void add_cmd_curate(CLI::App& app, GlobalOptions& global);
 void add_cmd_synth(CLI::App& app, GlobalOptions& global);
 void add_cmd_metrics(CLI::App& app, GlobalOptions& global);
 void add_cmd_tokenizer(CLI::App& app, GlobalOptions& global);
 void add_cmd_tokenize(CLI::App& app, GlobalOptions& global);
+void add_cmd_train(CLI::App& app, GlobalOptions& global);
 
 }  // namespace egom2p::app

@@ -202,6 +202,7 @@ void add_cmd_bench(CLI::App& app, GlobalOptions& global) {
   tokenizer->callback([&global, k] { run_tokenizer(global, *k); });
 
   add_bench_tokens(*bench, global);
+  add_bench_train(*bench, global);
 }
 
 }  // namespace egom2p::app

@@ -1,5 +1,6 @@
 // `egom2p bench tokendb` and `egom2p bench sampler`: the token database's write and random-read
 // throughput with the memory it takes, and the rate of sampling + collation of training batches.
+#include "app/bench_sources.h"
 #include "app/cli_common.h"
 
 #include "framework/config.h"
@@ -27,21 +28,6 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 std::string mb(int64_t bytes) { return fmt::format("{:.1f} MB", static_cast<double>(bytes) / 1e6); }
-
-/// The bench's modalities: every registered one under the config's profile, as the database
-/// would hold them; dataset d > 0 lacks modality (d - 1) % M, as real datasets lack some.
-std::vector<TokenModalityInfo> bench_modalities(const Config& config) {
-  std::vector<TokenModalityInfo> out;
-  for (const auto& m : config.modalities()) {
-    const TokenLayout layout = m->layout();
-    if (layout.num_tokens() > 0 && layout.codebook_size <= 65536)
-      out.push_back({m->name(), layout, "(bench: random tokens)", "crc32c:00000000"});
-  }
-  return out;
-}
-bool bench_has(int64_t dataset, int64_t modality, int64_t num_modalities) {
-  return dataset == 0 || (dataset - 1) % num_modalities != modality;
-}
 
 struct BenchTokenDbOptions {
   ConfigOptions config;
@@ -154,40 +140,6 @@ void run_tokendb(const GlobalOptions& global, const BenchTokenDbOptions& o) {
   if (!o.keep) fs::remove_all(o.out);
 }
 
-/// Clips of random tokens in memory: what the sampler bench draws from without a database.
-class RandomTokenSource final : public TokenSource {
- public:
-  RandomTokenSource(const std::vector<TokenModalityInfo>& mods, int64_t clips_per_dataset, uint64_t seed) {
-    std::mt19937_64 rng(seed);
-    const auto num_mod = static_cast<int64_t>(mods.size());
-    for (int64_t d = 0; d < 4; ++d) {
-      clips_.emplace_back();
-      for (int64_t c = 0; c < clips_per_dataset * (4 - d); ++c) {
-        std::vector<at::Tensor> t(mods.size());
-        for (int64_t m = 0; m < num_mod; ++m)
-          if (bench_has(d, m, num_mod))
-            t[static_cast<size_t>(m)] = at::randint(mods[static_cast<size_t>(m)].layout.codebook_size,
-                                                    {mods[static_cast<size_t>(m)].layout.num_tokens()}, at::kLong);
-        clips_.back().push_back(std::move(t));
-      }
-    }
-    num_mod_ = num_mod;
-  }
-  int64_t num_modalities() const override { return num_mod_; }
-  std::vector<int64_t> dataset_sizes() const override {
-    std::vector<int64_t> n;
-    for (const auto& d : clips_) n.push_back(static_cast<int64_t>(d.size()));
-    return n;
-  }
-  std::vector<at::Tensor> tokens(int64_t dataset, int64_t clip) const override {
-    return clips_[static_cast<size_t>(dataset)][static_cast<size_t>(clip)];
-  }
-
- private:
-  std::vector<std::vector<std::vector<at::Tensor>>> clips_;
-  int64_t num_mod_ = 0;
-};
-
 struct BenchSamplerOptions {
   ConfigOptions config;
   std::string db;  // empty: random tokens in memory
@@ -203,7 +155,7 @@ void run_sampler(const GlobalOptions& global, const BenchSamplerOptions& o) {
   const DirichletSampler sampler(sc);
   std::unique_ptr<TokenSource> source;
   if (o.db.empty())
-    source = std::make_unique<RandomTokenSource>(bench_modalities(config), 500, static_cast<uint64_t>(config.seed));
+    source = std::make_unique<RandomTokenSource>(bench_modalities(config), 500);
   else
     source = std::make_unique<TokenDatabase>(o.db, "train");
   const SampleStream stream(*source, sampler, static_cast<uint64_t>(config.seed));

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   egom2p::app::add_cmd_curate(app, global);
   egom2p::app::add_cmd_tokenizer(app, global);
   egom2p::app::add_cmd_tokenize(app, global);
+  egom2p::app::add_cmd_train(app, global);
   egom2p::app::add_cmd_metrics(app, global);
   egom2p::app::add_cmd_bench(app, global);
 

@@ -27,6 +27,7 @@ egom2p_add_library(NAME framework
     sample_stream.cpp
     size_literal.cpp
     stream_csv.cpp
+    tensorboard.cpp
     text_util.cpp
     tokenize_run.cpp
     token_store.cpp

@@ -6,6 +6,7 @@
 #include "framework/log.h"
 #include "framework/module_io.h"
 #include "framework/progress_bar.h"
+#include "framework/tensorboard.h"
 
 #include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
@@ -15,6 +16,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 namespace egom2p {
@@ -35,6 +37,7 @@ void TrainConfig::visit(ConfigVisitor& v) {
   v.key("val_every", val_every, "steps between validations; 0 = only at the end").at_least(0);
   v.key("checkpoint_every", checkpoint_every, "steps between checkpoints").positive();
   v.key("keep_checkpoints", keep_checkpoints, "checkpoints kept (the newest)").positive();
+  v.key("tensorboard", tensorboard, "also log scalars as TensorBoard event files in <out>/tensorboard/");
   if (v.reading() && batch_size % accumulation != 0)
     v.fail("accumulation", fmt::format("batch_size {} is not a multiple of accumulation {}", batch_size, accumulation));
 }
@@ -59,11 +62,16 @@ void clear_stop_request() { g_stop = false; }
 
 std::vector<torch::optim::OptimizerParamGroup> parameter_groups(const torch::nn::Module& model, double weight_decay) {
   std::vector<at::Tensor> decay, no_decay;
+  const auto* declared = dynamic_cast<const DeclaresNoDecay*>(&model);
+  std::set<const void*> exempt_set;
+  if (declared)
+    for (const at::Tensor& t : declared->no_decay_parameters()) exempt_set.insert(t.unsafeGetTensorImpl());
   for (const auto& p : model.named_parameters(/*recurse=*/true)) {
     if (!p.value().requires_grad()) continue;
     const std::string& name = p.key();
-    const bool exempt = p.value().dim() <= 1 || name.find("norm") != std::string::npos ||
-                        name.find("embed") != std::string::npos;
+    const bool exempt = declared ? exempt_set.count(p.value().unsafeGetTensorImpl()) > 0
+                                 : p.value().dim() <= 1 || name.find("norm") != std::string::npos ||
+                                       name.find("embed") != std::string::npos;
     (exempt ? no_decay : decay).push_back(p.value());
   }
   std::vector<torch::optim::OptimizerParamGroup> groups;
@@ -213,19 +221,46 @@ TrainResult Trainer::fit(const TrainStepFn& step_fn, const ValidateFn& validate,
   }
   if (m.hooks->is_main()) fs::create_directories(m.run_dir);
   std::ofstream csv;
+  std::vector<std::string> columns;  // of the CSV, fixed by its header
+  std::unique_ptr<TensorBoardWriter> tb;
+  if (c.tensorboard && m.hooks->is_main()) tb = std::make_unique<TensorBoardWriter>((m.run_dir / "tensorboard").string());
+  auto write_val = [&](const std::map<std::string, double>& metrics) {
+    if (!tb) return;
+    for (const auto& [k, v] : metrics) tb->scalar("val/" + k, static_cast<float>(v), step_);
+    tb->flush();
+  };
   auto write_log = [&](const std::map<std::string, double>& terms, double lr) {
     if (!m.hooks->is_main()) return;
+    if (tb) {
+      tb->scalar("lr", static_cast<float>(lr), step_);
+      for (const auto& [k, v] : terms) tb->scalar("train/" + k, static_cast<float>(v), step_);
+      tb->flush();
+    }
     if (!csv.is_open()) {
       const bool fresh = !fs::exists(m.log_path()) || fs::file_size(m.log_path()) == 0;
+      if (fresh) {
+        for (const auto& [k, v] : terms) columns.push_back(k);
+      } else {  // resumed: the columns of the existing header
+        std::ifstream in(m.log_path());
+        std::string header, cell;
+        std::getline(in, header);
+        std::stringstream cells(header);
+        while (std::getline(cells, cell, ','))
+          if (cell != "step" && cell != "lr" && cell != "seconds") columns.push_back(cell);
+      }
       csv.open(m.log_path(), std::ios::app);
       if (fresh) {
         csv << "step,lr";
-        for (const auto& [k, v] : terms) csv << "," << k;
+        for (const auto& k : columns) csv << "," << k;
         csv << ",seconds\n";
       }
     }
+    // A fixed set of columns: a term a step lacks (a modality without targets) is left empty.
     csv << step_ << "," << fmt::format("{:.6g}", lr);
-    for (const auto& [k, v] : terms) csv << "," << fmt::format("{:.6g}", v);
+    for (const auto& k : columns) {
+      auto it = terms.find(k);
+      csv << "," << (it == terms.end() ? std::string() : fmt::format("{:.6g}", it->second));
+    }
     csv << "," << fmt::format("{:.3f}", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()) << "\n";
     csv.flush();
   };
@@ -252,6 +287,7 @@ TrainResult Trainer::fit(const TrainStepFn& step_fn, const ValidateFn& validate,
     if (bar) bar->advance(1, fmt::format("loss {:.4g}", terms["loss"]));
     if (validate && c.val_every > 0 && step_ % c.val_every == 0 && step_ < c.steps) {
       result.last_val = validate(step_);
+      write_val(result.last_val);
       m.model.train();
     }
     if (step_ % c.checkpoint_every == 0 && step_ < c.steps) save_checkpoint();
@@ -262,7 +298,10 @@ TrainResult Trainer::fit(const TrainStepFn& step_fn, const ValidateFn& validate,
   }
   if (bar) bar->finish();
   save_checkpoint();
-  if (validate && !result.interrupted) result.last_val = validate(step_);
+  if (validate && !result.interrupted) {
+    result.last_val = validate(step_);
+    write_val(result.last_val);
+  }
   result.steps_done = step_;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (result.interrupted) log::warn("training stopped by a signal at step {}; resume with the same command", step_);

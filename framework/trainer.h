@@ -36,6 +36,7 @@ struct TrainConfig {
   int64_t val_every = 0;          // 0 = only at the end
   int64_t checkpoint_every = 500;
   int64_t keep_checkpoints = 3;
+  bool tensorboard = true;        // event files in <run>/tensorboard/
   void visit(ConfigVisitor& v);
   double peak_lr() const { return base_lr * static_cast<double>(batch_size) / 256.0; }
 };
@@ -67,7 +68,16 @@ struct TrainResult {
   double seconds = 0;
 };
 
-/// AdamW parameter groups: decay for weights, none for biases, norms and 1-D parameters.
+/// A model that declares which parameters weight decay must skip (DESIGN 9: the model says so;
+/// names are not guessed). Mixed into the model's torch::nn::Module class.
+class DeclaresNoDecay {
+ public:
+  virtual ~DeclaresNoDecay() = default;
+  virtual std::vector<at::Tensor> no_decay_parameters() const = 0;
+};
+
+/// AdamW parameter groups: decay for weights, none for what the model declares (DeclaresNoDecay);
+/// for a model that declares nothing, none for biases, norms, embeddings and 1-D parameters.
 std::vector<torch::optim::OptimizerParamGroup> parameter_groups(const torch::nn::Module& model, double weight_decay);
 
 class Trainer {

@@ -2,6 +2,8 @@ egom2p_add_library(NAME models
   SRCS
     causal_conv3d.cpp
     cosine_quantizer.cpp
+    egom2p_generator.cpp
+    egom2p_model.cpp
     fsq_quantizer.cpp
     haar_patcher.cpp
     modality_bases.cpp
@@ -10,6 +12,7 @@ egom2p_add_library(NAME models
     ssim.cpp
     tokenizer_configs.cpp
     torchscript_tokenizer.cpp
+    transformer_layers.cpp
     video_tokenizer.cpp
   LINK egom2p_framework torch
   TORCH_PCH)

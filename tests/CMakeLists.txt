@@ -41,6 +41,7 @@ egom2p_add_test(NAME framework
     framework/runtime_test.cpp
     framework/sampler_test.cpp
     framework/size_literal_test.cpp
+    framework/tensorboard_test.cpp
     framework/text_util_test.cpp
     framework/token_store_test.cpp
     framework/trainer_test.cpp
@@ -49,12 +50,12 @@ egom2p_add_test(NAME framework
 egom2p_add_test(NAME models
   SRCS models/sincos_posemb_test.cpp models/tokenizer_configs_test.cpp models/cosine_quantizer_test.cpp
        models/sequence_vqvae_test.cpp models/fsq_quantizer_test.cpp models/video_blocks_test.cpp
-       models/video_tokenizer_test.cpp
+       models/video_tokenizer_test.cpp models/egom2p_model_test.cpp models/egom2p_generator_test.cpp
   LINK egom2p_models)
 
-# Training runs (label slow; budget: 70 s on 2 cores).
+# Training runs (label slow; budget: 110 s on 2 cores).
 egom2p_add_test(NAME training SLOW
-  SRCS models/vqvae_training_test.cpp models/video_tokenizer_training_test.cpp
+  SRCS models/vqvae_training_test.cpp models/video_tokenizer_training_test.cpp models/egom2p_training_test.cpp
   LINK egom2p_models)
 
 egom2p_add_test(NAME data

@@ -204,6 +204,41 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli("tokenize --info " + (dir / "nowhere").string());
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains("nowhere/manifest.yaml: missing (not a token database"));
+
+  // Pretraining on that database (a small model, a few steps): logs, TensorBoard, weights.
+  const std::string pt = (dir / "pt").string();
+  const std::string train = "train --config " + root + "/configs/pretrain/tiny.yaml --set pretrain.tokens=" + db +
+                            " --set model.dim=48 --set model.encoder_layers=1 --set model.decoder_layers=1"
+                            " --set sampler.input_budget=32 --set sampler.target_budget=32 --set train.batch_size=4"
+                            " --set train.log_every=1 --set train.val_every=0 --set pretrain.val_batches=1"
+                            " --set train.checkpoint_every=2 --set train.warmup_steps=1";
+  r = egom2p_cli(train + " --set out=" + pt + " --set train.steps=4");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("parameters (") && Contains("with untied heads)") && Contains("(unigram ") &&
+                           Contains("4 steps in"));
+  CHECK(fs::exists(dir / "pt" / "model.pt"));
+  CHECK_THAT(egom2p::test::read_text(dir / "pt" / "train_log.csv"), Contains("loss_rgb") && Contains("loss_gaze"));
+  CHECK_FALSE(fs::is_empty(dir / "pt" / "tensorboard"));
+  // Killed (SIGKILL, no chance to clean up) after its second checkpoint; --resume continues.
+  const std::string killed = (dir / "killed").string();
+  egom2p::test::write_text(dir / "kill.sh", std::string(EGOM2P_BINARY) + " " + train + " --set out=" + killed +
+                                                " --set train.steps=100000 > /dev/null 2>&1 &\npid=$!\n"
+                                                "while [ ! -d " + killed + "/checkpoints/step_0000000004 ]; do sleep 0.05; done\n"
+                                                "kill -9 $pid\nwait $pid\nexit 0\n");
+  REQUIRE(run_command("bash " + (dir / "kill.sh").string()).exit_code == 0);
+  r = egom2p_cli(train + " --set out=" + killed + " --set train.steps=30 --resume");
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("resumed at step ") && Contains("30 steps in"));
+  // Wrong before the first step: a config error (exit 2), a database of another layout (exit 1).
+  r = egom2p_cli(train + " --set out=" + pt + " --set model.heads=5");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("heads: dim 48 is not a multiple of heads 5"));
+  r = egom2p_cli(train + " --set out=" + (dir / "pt3").string() + " --set modalities.rgb.frames=8");
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains(db + "/manifest.yaml: 'rgb' was tokenized with 1000 codes on a 5x8x8 grid; the "
+                                     "config expects 1000 codes on 3x8x8"));
+  CHECK_FALSE(fs::exists(dir / "pt3" / "checkpoints"));
 }
 
 TEST_CASE("CLI: bench tokenizer prints encode and decode clips/s", "[app][cli][tokenizer]") {

@@ -90,9 +90,9 @@ TEST_CASE("cosine quantizer: training on clustered data uses every code", "[unit
   o.codebook_size = 16;
   o.dim = 8;
   o.decay = 0.9;
+  torch::manual_seed(3);  // before the codebook's random init too: the run is fixed whatever ran before
   CosineQuantizer q(o);
   q->train();
-  torch::manual_seed(3);
   const auto centres = torch::nn::functional::normalize(torch::randn({16, 8}), torch::nn::functional::NormalizeFuncOptions().dim(1));
   double perplexity = 0;
   for (int step = 0; step < 60; ++step) {

@@ -1,0 +1,169 @@
+// `egom2p train --config configs/pretrain/<name>.yaml [--resume] [--init CHECKPOINT]`:
+// multimodal masked pretraining of EgoM2P on a token database (DESIGN 7-9), or post-training
+// initialised from another run's weights.
+#include "app/cli_common.h"
+#include "app/pretrain_setup.h"
+
+#include "framework/atomic_write.h"
+#include "framework/dirichlet_sampler.h"
+#include "framework/error.h"
+#include "framework/module_io.h"
+#include "framework/runtime.h"
+#include "framework/sample_stream.h"
+#include "framework/trainer.h"
+
+#include <fmt/format.h>
+#include <torch/torch.h>
+
+#include <cmath>
+#include <filesystem>
+
+namespace egom2p::app {
+namespace {
+namespace fs = std::filesystem;
+
+/// Per modality: the cross-entropy of predicting each code by its frequency in the training
+/// split (add-one smoothed) on the validation split's tokens: the loss a model that ignores its
+/// inputs reaches. The trained model must beat it.
+std::map<std::string, double> unigram_baselines(const TokenDatabase& train, const TokenDatabase& val) {
+  const auto& mods = train.manifest().modalities;
+  auto histogram = [&](const TokenDatabase& db) {
+    std::vector<at::Tensor> h;
+    for (const auto& m : mods) h.push_back(at::zeros({m.layout.codebook_size}, at::kDouble));
+    const auto sizes = db.dataset_sizes();
+    for (size_t d = 0; d < sizes.size(); ++d)
+      for (int64_t c = 0; c < sizes[d]; ++c) {
+        const auto t = db.tokens(static_cast<int64_t>(d), c);
+        for (size_t m = 0; m < mods.size(); ++m)
+          if (t[m].defined()) h[m] += at::bincount(t[m], {}, mods[m].layout.codebook_size).to(at::kDouble);
+      }
+    return h;
+  };
+  const auto ht = histogram(train), hv = histogram(val);
+  std::map<std::string, double> out;
+  for (size_t m = 0; m < mods.size(); ++m) {
+    const at::Tensor p = (ht[m] + 1.0) / (ht[m].sum() + static_cast<double>(mods[m].layout.codebook_size));
+    const double n = hv[m].sum().item<double>();
+    if (n > 0) out[mods[m].name] = -(hv[m] * p.log()).sum().item<double>() / n;
+  }
+  return out;
+}
+
+struct TrainOptions {
+  ConfigOptions config;
+  bool resume = false;
+  std::string init;
+};
+
+void run_train(const GlobalOptions& global, const TrainOptions& o) {
+  apply_global_options(global);
+  Config config = load_config(o.config.file, o.config.overrides);
+  const RunContext rc = init_runtime(config.runtime, config.seed, config.out);
+  const auto& pre = config.section<PretrainConfig>("pretrain");
+  auto& train = config.section<TrainConfig>("train");
+  const auto& sc = config.section<SamplerConfig>("sampler");
+  const int64_t per_step = tokens_per_step(config);
+  if (pre.total_tokens > 0) train.steps = (pre.total_tokens + per_step - 1) / per_step;
+  if (pre.warmup_tokens > 0) train.warmup_steps = (pre.warmup_tokens + per_step - 1) / per_step;
+
+  // Everything that can be wrong is checked before the first step.
+  const TokenDatabase db(pre.tokens, pre.train_split);
+  const TokenDatabase val_db(pre.tokens, pre.val_split);
+  models::EgoM2P model = build_model(config, db);
+  EGOM2P_CHECK(rc.device.is_cpu() || pre.precision == "fp32", UsageError,
+               "pretrain.precision bf16 is CPU autocast here; use fp32 on {}", rc.device.str());
+  model->to(rc.device);
+  const DirichletSampler sampler(sc);
+  const SampleStream stream(db, sampler, static_cast<uint64_t>(config.seed));
+  const SampleStream val_stream(val_db, sampler, static_cast<uint64_t>(config.seed) + 1);
+  const bool bf16 = pre.precision == "bf16";
+  std::vector<int64_t> vocab;
+  for (const auto& m : model->modalities()) vocab.push_back(m.vocab_size);
+  models::EgoM2PConfig untied = model->config();
+  untied.tie_heads = !untied.tie_heads;
+  fmt::print("train: EgoM2P D {}, {} + {} layers, {} heads, {} MLP: {} parameters ({} with {} heads)\n",
+             model->config().dim, model->config().encoder_layers, model->config().decoder_layers, model->config().heads,
+             model->config().mlp, count_parameters(*model), models::egom2p_parameter_formula(untied, vocab),
+             untied.tie_heads ? "tied" : "untied");
+  std::string sizes;
+  for (size_t d = 0; d < db.dataset_sizes().size(); ++d)
+    sizes += fmt::format("{}{} {}", d ? ", " : "", db.manifest().datasets[d].name, db.dataset_sizes()[d]);
+  fmt::print("train: {} ({}), {} steps x {} samples x {} tokens ({:.3g} tokens), {}\n", pre.tokens, sizes, train.steps,
+             train.batch_size, sc.input_budget + sc.target_budget, static_cast<double>(train.steps * per_step),
+             pre.precision);
+  const auto baselines = unigram_baselines(db, val_db);
+
+  fs::create_directories(config.out);
+  write_file_atomic(fs::path(config.out) / "config.yaml", config.dump());
+  Trainer trainer(train, *model, config.out);
+  if (o.resume) {
+    const auto from = trainer.resume();
+    fmt::print("train: {}\n", from ? fmt::format("resumed at step {}", *from) : "no checkpoint, starting fresh");
+  }
+  if (!o.init.empty() && trainer.step() == 0) {  // post-training: weights only, a fresh schedule
+    const fs::path p = fs::is_directory(o.init) ? fs::path(o.init) / "model.pt" : fs::path(o.init);
+    load_module(*model, p.string());
+    fmt::print("train: initialised from {}\n", p.string());
+  }
+  const int64_t micro = train.batch_size / train.accumulation;
+  const int64_t first_step = trainer.step();
+  BatchLoader loader(stream, micro, 0, 1, trainer.step() * train.accumulation);
+  const auto to_device = [&](TokenBatch b) {
+    for (at::Tensor* t : {&b.input_tokens, &b.input_modality, &b.input_position, &b.input_mask, &b.target_tokens,
+                          &b.target_modality, &b.target_position, &b.target_mask})
+      *t = t->to(rc.device);
+    return b;
+  };
+  const TrainResult r = trainer.fit(
+      [&](int64_t, int64_t) {
+        const TokenBatch batch = to_device(loader.next());
+        AutocastGuard autocast(bf16);
+        const models::EgoM2POutput out = model->forward(batch);
+        LossTerms terms{{"loss", out.loss}};
+        for (const auto& [name, ce] : out.per_modality) terms["loss_" + name] = ce.detach();
+        return terms;
+      },
+      [&](int64_t step) {
+        torch::NoGradGuard no_grad;
+        model->eval();
+        std::map<std::string, double> sum, count;
+        for (int64_t i = 0; i < pre.val_batches; ++i) {
+          const TokenBatch batch = to_device(val_stream.batch(i, micro));
+          AutocastGuard autocast(bf16);
+          const auto out = model->forward(batch);
+          for (const auto& [name, ce] : out.per_modality) {
+            sum[name] += ce.item<double>();
+            count[name] += 1;
+          }
+        }
+        std::map<std::string, double> m;
+        std::string line;
+        for (const auto& [name, s] : sum) {
+          m["val_loss_" + name] = s / count[name];
+          line += fmt::format("{}{} {:.4f} (unigram {:.4f})", line.empty() ? "" : ", ", name, m["val_loss_" + name],
+                              baselines.count(name) ? baselines.at(name) : NAN);
+        }
+        fmt::print("train: step {}: val {}\n", step, line);
+        return m;
+      });
+  const fs::path final_path = fs::path(config.out) / "model.pt";
+  save_module(*model, final_path.string());
+  fmt::print("train: {} steps in {:.1f} s ({:.0f} tokens/s){}\n", r.steps_done, r.seconds,
+             static_cast<double>(r.steps_done - first_step) * static_cast<double>(per_step) / r.seconds,
+             r.interrupted ? " (stopped by a signal)" : "");
+  fmt::print("train: weights in {}\n", final_path.string());
+}
+
+}  // namespace
+
+void add_cmd_train(CLI::App& app, GlobalOptions& global) {
+  auto o = std::make_shared<TrainOptions>();
+  CLI::App* cmd = app.add_subcommand("train", "multimodal masked pretraining of EgoM2P on a token database");
+  add_config_options(*cmd, o->config, false);
+  cmd->get_option("--config")->required();
+  cmd->add_flag("--resume", o->resume, "continue from the newest checkpoint in `out`");
+  cmd->add_option("--init", o->init, "initialise the weights from a run folder's model.pt or a checkpoint (post-training)");
+  cmd->callback([&global, o] { run_train(global, *o); });
+}
+
+}  // namespace egom2p::app

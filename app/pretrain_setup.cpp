@@ -1,0 +1,57 @@
+#include "app/pretrain_setup.h"
+
+#include "framework/dirichlet_sampler.h"
+#include "framework/error.h"
+#include "framework/modality.h"
+#include "framework/trainer.h"
+
+#include <ATen/autocast_mode.h>
+#include <torch/torch.h>
+
+namespace egom2p::app {
+
+void PretrainConfig::visit(ConfigVisitor& v) {
+  v.key("tokens", tokens, "token database (egom2p tokenize's out)").non_empty();
+  v.key("train_split", train_split, "split trained on").non_empty();
+  v.key("val_split", val_split, "split validated on").non_empty();
+  v.key("precision", precision, "bf16: autocast matmuls, fp32 master weights, norms and softmax; fp32: all fp32")
+      .one_of({"bf16", "fp32"});
+  v.key("val_batches", val_batches, "fixed validation batches (same every time)").at_least(0);
+  v.key("total_tokens", total_tokens, "> 0: the schedule in tokens (train.steps = total / tokens per step)").at_least(0);
+  v.key("warmup_tokens", warmup_tokens, "> 0: warmup in tokens (sets train.warmup_steps)").at_least(0);
+}
+EGOM2P_REGISTER_CONFIG_SECTION(PretrainConfig, "pretrain", "data and numerics of egom2p train");
+
+models::EgoM2P build_model(const Config& config, const TokenDatabase& db) {
+  for (const TokenModalityInfo& info : db.manifest().modalities) db.require(info.name, config.modality(info.name).layout());
+  return build_model(config, db.manifest().modalities);
+}
+
+models::EgoM2P build_model(const Config& config, const std::vector<TokenModalityInfo>& modalities) {
+  const auto& mc = config.section<models::EgoM2PConfig>("model");
+  std::vector<models::ModalitySpec> specs;
+  for (const TokenModalityInfo& info : modalities) {
+    const Modality& m = config.modality(info.name);
+    specs.push_back({info.name, m.layout().codebook_size, m.posemb(mc.dim)});
+  }
+  return models::EgoM2P(mc, std::move(specs));
+}
+
+int64_t tokens_per_step(const Config& config) {
+  const auto& s = config.section<SamplerConfig>("sampler");
+  return config.section<TrainConfig>("train").batch_size * (s.input_budget + s.target_budget);
+}
+
+AutocastGuard::AutocastGuard(bool enabled) : enabled_(enabled), previous_(at::autocast::is_cpu_enabled()) {
+  if (!enabled_) return;
+  at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
+  at::autocast::set_cpu_enabled(true);
+}
+
+AutocastGuard::~AutocastGuard() {
+  if (!enabled_) return;
+  at::autocast::set_cpu_enabled(previous_);
+  at::autocast::clear_cache();
+}
+
+}  // namespace egom2p::app

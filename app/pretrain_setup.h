@@ -1,0 +1,47 @@
+#pragma once
+// What `egom2p train` and `egom2p bench train` share: the `pretrain:` section, building the
+// EgoM2P model for a token database (refusing a database of other layouts), bf16 autocast.
+
+#include "framework/config.h"
+#include "framework/token_store.h"
+#include "models/egom2p_model.h"
+
+#include <memory>
+#include <string>
+
+namespace egom2p::app {
+
+/// `pretrain:` — data and numerics of multimodal masked pretraining.
+struct PretrainConfig {
+  std::string tokens = "runs/tokens";  // token database (egom2p tokenize's out)
+  std::string train_split = "train";
+  std::string val_split = "val";
+  std::string precision = "bf16";  // bf16 autocast (fp32 master weights) | fp32
+  int64_t val_batches = 8;
+  int64_t total_tokens = 0;   // > 0: train.steps = ceil(total_tokens / tokens per step)
+  int64_t warmup_tokens = 0;  // > 0: train.warmup_steps likewise
+  void visit(ConfigVisitor& v);
+};
+
+/// The model for the database's modalities, in manifest order; DataError naming the manifest
+/// when a modality's codebook or grid differs from the config's layout.
+models::EgoM2P build_model(const Config& config, const TokenDatabase& db);
+/// The model for these modalities (names of registered plugins; their layouts as configured).
+models::EgoM2P build_model(const Config& config, const std::vector<TokenModalityInfo>& modalities);
+
+/// Tokens one optimizer step trains on: batch x (input + target budgets).
+int64_t tokens_per_step(const Config& config);
+
+/// bf16 CPU autocast while alive (no-op when disabled); matmuls in bf16, the rest as written.
+class AutocastGuard {
+ public:
+  explicit AutocastGuard(bool enabled);
+  ~AutocastGuard();
+  AutocastGuard(const AutocastGuard&) = delete;
+  AutocastGuard& operator=(const AutocastGuard&) = delete;
+
+ private:
+  bool enabled_, previous_;
+};
+
+}  // namespace egom2p::app

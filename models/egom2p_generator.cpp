@@ -1,0 +1,156 @@
+#include "models/egom2p_generator.h"
+
+#include "framework/error.h"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <random>
+
+namespace egom2p::models {
+
+std::vector<int64_t> decoding_schedule(int64_t n, int64_t steps, const std::string& kind) {
+  EGOM2P_CHECK(steps >= 1 && steps <= std::max<int64_t>(n, 1), UsageError,
+               "decoding steps {}: must be in [1, {}] (the target's tokens)", steps, n);
+  EGOM2P_CHECK(kind == "linear" || kind == "cosine", UsageError, "decoding schedule '{}': linear or cosine", kind);
+  std::vector<int64_t> cumulative(static_cast<size_t>(steps) + 1, 0);
+  for (int64_t k = 0; k <= steps; ++k) {
+    const double f = static_cast<double>(k) / static_cast<double>(steps);
+    const double share = kind == "linear" ? f : 1.0 - std::cos(M_PI / 2 * f);
+    cumulative[static_cast<size_t>(k)] = static_cast<int64_t>(std::floor(share * static_cast<double>(n) + 1e-9));
+  }
+  cumulative.back() = n;
+  std::vector<int64_t> per_step;
+  for (int64_t k = 0; k < steps; ++k) per_step.push_back(cumulative[static_cast<size_t>(k) + 1] - cumulative[static_cast<size_t>(k)]);
+  // A step of zero tokens (cosine, few tokens) would be wasted: take one from the largest step.
+  for (auto& v : per_step)
+    if (v == 0) {
+      auto big = std::max_element(per_step.begin(), per_step.end());
+      --*big;
+      v = 1;
+    }
+  return per_step;
+}
+
+at::Tensor guided_logits(const at::Tensor& conditional, const at::Tensor& unconditional, double w) {
+  return unconditional + w * (conditional - unconditional);
+}
+
+at::Tensor top_k_filter(const at::Tensor& logits, int64_t k) {
+  if (k <= 0 || k >= logits.size(-1)) return logits;
+  const at::Tensor kth = std::get<0>(logits.topk(k, -1)).narrow(-1, k - 1, 1);
+  return logits.masked_fill(logits < kth, -std::numeric_limits<float>::infinity());
+}
+
+at::Tensor top_p_filter(const at::Tensor& logits, double p) {
+  if (p >= 1.0) return logits;
+  const auto [sorted, order] = logits.sort(-1, /*descending=*/true);
+  const at::Tensor probs = at::softmax(sorted.to(at::kFloat), -1);
+  // Mass strictly before each entry: an entry is kept while that is below p, so the entry that
+  // crosses p is the last one kept.
+  const at::Tensor before = probs.cumsum(-1) - probs;
+  const at::Tensor drop_sorted = before >= p;
+  const at::Tensor drop = at::zeros_like(drop_sorted).scatter(-1, order, drop_sorted);
+  return logits.masked_fill(drop, -std::numeric_limits<float>::infinity());
+}
+
+at::Tensor sample_codes(const at::Tensor& logits, double temperature, at::Generator& gen) {
+  if (temperature <= 0) return logits.argmax(-1);
+  const at::Tensor probs = at::softmax(logits.to(at::kFloat) / temperature, -1);
+  return at::multinomial(probs, 1, false, gen).squeeze(-1);
+}
+
+TokenBatch Generator::step_batch(const std::vector<ClipTokens>& conditions, int64_t target, const at::Tensor& tokens,
+                                 const std::vector<std::vector<int64_t>>& decoded,
+                                 const std::vector<std::vector<int64_t>>& chosen, bool unconditional) const {
+  const int64_t num_mod = static_cast<int64_t>(model_->modalities().size());
+  std::vector<TokenSample> samples;
+  int64_t in_budget = 1, tgt_budget = 1;
+  for (size_t c = 0; c < conditions.size(); ++c) {
+    TokenSample s;
+    s.tokens.resize(static_cast<size_t>(num_mod));
+    s.selection.resize(static_cast<size_t>(num_mod));
+    int64_t n_in = 0;
+    for (int64_t m = 0; m < num_mod; ++m) {
+      if (m == target || unconditional || !conditions[c][static_cast<size_t>(m)].defined()) continue;
+      s.tokens[static_cast<size_t>(m)] = conditions[c][static_cast<size_t>(m)];
+      auto& in = s.selection[static_cast<size_t>(m)].input;
+      in.resize(static_cast<size_t>(s.tokens[static_cast<size_t>(m)].numel()));
+      std::iota(in.begin(), in.end(), 0);
+      n_in += static_cast<int64_t>(in.size());
+    }
+    s.tokens[static_cast<size_t>(target)] = tokens[static_cast<int64_t>(c)];
+    s.selection[static_cast<size_t>(target)] = {decoded[c], chosen[c]};
+    n_in += static_cast<int64_t>(decoded[c].size());
+    in_budget = std::max(in_budget, n_in);
+    tgt_budget = std::max(tgt_budget, static_cast<int64_t>(chosen[c].size()));
+    samples.push_back(std::move(s));
+  }
+  return collate(samples, in_budget, tgt_budget, num_mod);
+}
+
+at::Tensor Generator::generate(const std::vector<ClipTokens>& conditions, int64_t target,
+                               const GenerationOptions& options) {
+  torch::NoGradGuard no_grad;
+  model_->eval();
+  const auto& spec = model_->modalities().at(static_cast<size_t>(target));
+  const int64_t n = spec.posemb.size(0), clips = static_cast<int64_t>(conditions.size());
+  const std::vector<int64_t> per_step = decoding_schedule(n, options.steps, options.schedule);
+  at::Tensor tokens = at::zeros({clips, n}, at::kLong);
+  std::mt19937_64 order_rng(options.seed);
+  at::Generator gen = at::detail::createCPUGenerator(options.seed ^ 0x5DEECE66Dull);
+  // ROAR: one random order of the positions per clip, decoded front to back.
+  std::vector<std::vector<int64_t>> order(static_cast<size_t>(clips), std::vector<int64_t>(static_cast<size_t>(n)));
+  for (auto& o : order) {
+    std::iota(o.begin(), o.end(), 0);
+    std::shuffle(o.begin(), o.end(), order_rng);
+  }
+  std::vector<std::vector<int64_t>> decoded(static_cast<size_t>(clips));
+  const bool guided = options.cfg != 1.0;
+  last_steps_.clear();
+  int64_t done = 0;
+  for (int64_t k = 0; k < options.steps; ++k) {
+    const int64_t take = per_step[static_cast<size_t>(k)];
+    std::vector<std::vector<int64_t>> chosen(static_cast<size_t>(clips));
+    for (int64_t c = 0; c < clips; ++c)
+      chosen[static_cast<size_t>(c)].assign(order[static_cast<size_t>(c)].begin() + done,
+                                            order[static_cast<size_t>(c)].begin() + done + take);
+    last_steps_.push_back(chosen);
+    TokenBatch batch = step_batch(conditions, target, tokens, decoded, chosen, false);
+    if (guided) {  // conditional and unconditional passes in one batch
+      const TokenBatch u = step_batch(conditions, target, tokens, decoded, chosen, true);
+      const int64_t in = std::max(batch.input_tokens.size(1), u.input_tokens.size(1));
+      auto pad = [&](const at::Tensor& t, int64_t value) {
+        return t.size(1) == in ? t : at::cat({t, at::full({t.size(0), in - t.size(1)}, value, t.options())}, 1);
+      };
+      batch.input_tokens = at::cat({pad(batch.input_tokens, 0), pad(u.input_tokens, 0)});
+      batch.input_modality = at::cat({pad(batch.input_modality, -1), pad(u.input_modality, -1)});
+      batch.input_position = at::cat({pad(batch.input_position, 0), pad(u.input_position, 0)});
+      batch.input_mask = at::cat({pad(batch.input_mask, 0), pad(u.input_mask, 0)});
+      for (at::Tensor TokenBatch::*f : {&TokenBatch::target_tokens, &TokenBatch::target_modality,
+                                        &TokenBatch::target_position, &TokenBatch::target_mask})
+        batch.*f = at::cat({batch.*f, u.*f});
+    }
+    const auto out = model_->forward(batch);
+    at::Tensor logits = out.logits[static_cast<size_t>(target)].to(at::kFloat).view({guided ? 2 * clips : clips, take, -1});
+    if (guided) logits = guided_logits(logits.narrow(0, 0, clips), logits.narrow(0, clips, clips), options.cfg);
+    const double t = options.temperature_schedule == "linear"
+                         ? options.temperature * (1.0 - static_cast<double>(k) / static_cast<double>(options.steps))
+                         : options.temperature;
+    logits = top_p_filter(top_k_filter(logits.reshape({clips * take, -1}), options.top_k), options.top_p);
+    const at::Tensor codes = sample_codes(logits, t, gen).view({clips, take});
+    for (int64_t c = 0; c < clips; ++c)
+      for (int64_t j = 0; j < take; ++j) {
+        const int64_t p = chosen[static_cast<size_t>(c)][static_cast<size_t>(j)];
+        tokens[c][p] = codes[c][j];
+        decoded[static_cast<size_t>(c)].push_back(p);
+      }
+    done += take;
+  }
+  return tokens;
+}
+
+}  // namespace egom2p::models

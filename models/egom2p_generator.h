@@ -1,0 +1,70 @@
+#pragma once
+// Any-to-any inference (DESIGN 10; 4M's generate.py, EgoM2P's Alg. "Inference"): a target
+// modality's n tokens are decoded over s steps in random order (ROAR); each step runs the model
+// conditioned on the given modalities and, with guidance w != 1, unconditioned (the conditioning
+// modalities masked out) in the same batch, combines the logits as l_u + w (l_c - l_u), and
+// samples with temperature, top-k and top-p. Decoded tokens join the encoder input.
+
+#include "framework/sample_stream.h"
+#include "models/egom2p_model.h"
+
+#include <ATen/core/Generator.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace egom2p::models {
+
+struct GenerationOptions {
+  int64_t steps = 1;                     // 1 for gaze / cam, 3-6 for video (Ego's evaluation)
+  std::string schedule = "linear";       // tokens per step: linear | cosine
+  double cfg = 2.0;                      // w: 1 = no guidance (and no unconditional pass)
+  double temperature = 0.01;
+  std::string temperature_schedule = "constant";  // constant | linear (T (1 - k / s) at step k)
+  double top_p = 0.8;                    // 1 = off
+  int64_t top_k = 0;                     // 0 = off
+  uint64_t seed = 0;
+};
+
+/// Tokens decoded at each of `steps` steps, summing to n. linear: diff(linspace(0, n, s + 1))
+/// (integer parts); cosine: n (1 - cos(pi/2 * k / s)) likewise, more tokens late. UsageError
+/// for an unknown kind or steps outside [1, n].
+std::vector<int64_t> decoding_schedule(int64_t n, int64_t steps, const std::string& kind);
+
+/// Classifier-free guidance on logits: l_u + w (l_c - l_u).
+at::Tensor guided_logits(const at::Tensor& conditional, const at::Tensor& unconditional, double w);
+/// Keeps the most probable entries of each row whose probabilities first reach p (the entry
+/// that crosses p included); the rest become -inf. p >= 1: unchanged.
+at::Tensor top_p_filter(const at::Tensor& logits, double p);
+/// Keeps the k largest entries of each row (k <= 0: unchanged).
+at::Tensor top_k_filter(const at::Tensor& logits, int64_t k);
+/// One code per row: argmax at temperature 0, else a draw from softmax(logits / T).
+at::Tensor sample_codes(const at::Tensor& logits, double temperature, at::Generator& gen);
+
+/// Per clip: per modality its tokens (undefined = absent / not conditioning).
+using ClipTokens = std::vector<at::Tensor>;
+
+class Generator {
+ public:
+  explicit Generator(EgoM2P model) : model_(std::move(model)) {}
+
+  /// Decodes `target` for every clip of `conditions` (its entry for `target` is ignored).
+  /// -> [clips, n_target] int64 codes. Same seed, same result.
+  at::Tensor generate(const std::vector<ClipTokens>& conditions, int64_t target, const GenerationOptions& options);
+
+  /// The batch of one step: per clip, the conditioning tokens (none when `unconditional`) and the
+  /// target's decoded positions as inputs, `chosen` positions as targets.
+  TokenBatch step_batch(const std::vector<ClipTokens>& conditions, int64_t target, const at::Tensor& tokens,
+                        const std::vector<std::vector<int64_t>>& decoded,
+                        const std::vector<std::vector<int64_t>>& chosen, bool unconditional) const;
+
+  /// The positions the last generate() decoded: [step][clip] -> positions.
+  const std::vector<std::vector<std::vector<int64_t>>>& last_steps() const { return last_steps_; }
+
+ private:
+  EgoM2P model_;
+  std::vector<std::vector<std::vector<int64_t>>> last_steps_;
+};
+
+}  // namespace egom2p::models

@@ -1,0 +1,187 @@
+#include "models/egom2p_model.h"
+
+#include "framework/config.h"
+#include "framework/sample_stream.h"
+
+#include <torch/torch.h>
+
+namespace egom2p::models {
+
+void EgoM2PConfig::visit(ConfigVisitor& v) {
+  v.key("dim", dim, "model width D (3D positions fill 6 * (D / 6) channels)").positive();
+  v.key("encoder_layers", encoder_layers, "encoder blocks").positive();
+  v.key("decoder_layers", decoder_layers, "decoder blocks").positive();
+  v.key("heads", heads, "attention heads").positive();
+  v.key("mlp_ratio", mlp_ratio, "MLP hidden size / D (SwiGLU uses 2/3 of it)").positive();
+  v.key("mlp", mlp, "MLP kind: swiglu (no biases, EgoM2P) or gelu").one_of({"swiglu", "gelu"});
+  v.key("bias", bias, "biases in attention and GELU-MLP linears");
+  v.key("tie_heads", tie_heads, "output heads share their modality's token embedding (4M / EgoM2P default)");
+  if (v.reading() && dim % heads != 0) v.fail("heads", fmt::format("dim {} is not a multiple of heads {}", dim, heads));
+}
+EGOM2P_REGISTER_CONFIG_SECTION(EgoM2PConfig, "model", "the EgoM2P encoder-decoder (DESIGN 8)");
+
+EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> modalities)
+    : config_(config), modalities_(std::move(modalities)) {
+  const int64_t d = config.dim;
+  TORCH_CHECK(!modalities_.empty(), "EgoM2P: no modalities");
+  token_embeddings_ = register_module("token_embeddings", torch::nn::ModuleList());
+  heads_ = register_module("heads", torch::nn::ModuleList());
+  for (const ModalitySpec& m : modalities_) {
+    TORCH_CHECK(m.posemb.dim() == 2 && m.posemb.size(1) == d, "EgoM2P: ", m.name, " positions are ",
+                m.posemb.sizes(), ", expected [n, ", d, "]");
+    torch::nn::Embedding emb(m.vocab_size, d);
+    torch::nn::init::normal_(emb->weight, 0.0, 0.02);
+    token_embeddings_->push_back(emb);
+    token_embedding_.push_back(emb);
+    if (!config.tie_heads) {
+      torch::nn::Linear head(torch::nn::LinearOptions(d, m.vocab_size).bias(false));
+      torch::nn::init::xavier_uniform_(head->weight);
+      heads_->push_back(head);
+      head_.push_back(head);
+    }
+    modality_embedding_.push_back(
+        register_parameter("modality_embedding_" + m.name, torch::randn({d}) * 0.02));
+    posemb_.push_back(register_buffer("posemb_" + m.name, m.posemb.to(at::kFloat).contiguous()));
+  }
+  mask_token_ = register_parameter("mask_token", torch::randn({d}) * 0.02);
+  BlockOptions b{d, config.heads, config.mlp_ratio, config.mlp, config.bias};
+  encoder_ = register_module("encoder", torch::nn::ModuleList());
+  decoder_ = register_module("decoder", torch::nn::ModuleList());
+  for (int64_t i = 0; i < config.encoder_layers; ++i) {
+    encoder_blocks_.push_back(EncoderBlock(b));
+    encoder_->push_back(encoder_blocks_.back());
+  }
+  for (int64_t i = 0; i < config.decoder_layers; ++i) {
+    decoder_blocks_.push_back(DecoderBlock(b));
+    decoder_->push_back(decoder_blocks_.back());
+  }
+  encoder_norm_ = register_module("encoder_norm", BiaslessLayerNorm(d));
+  decoder_norm_ = register_module("decoder_norm", BiaslessLayerNorm(d));
+  context_proj_ = register_module("context_proj", torch::nn::Linear(torch::nn::LinearOptions(d, d).bias(config.bias)));
+  // Xavier-uniform linears with zero biases (DESIGN 8); the heads were done above.
+  for (auto* list : {&encoder_, &decoder_})
+    for (auto& block : **list)
+      for (auto& p : block->named_parameters()) {
+        if (p.value().dim() == 2) torch::nn::init::xavier_uniform_(p.value());
+        else if (p.key().find("bias") != std::string::npos) torch::nn::init::zeros_(p.value());
+      }
+  torch::nn::init::xavier_uniform_(context_proj_->weight);
+  if (config.bias) torch::nn::init::zeros_(context_proj_->bias);
+}
+
+std::vector<at::Tensor> EgoM2PImpl::no_decay_parameters() const {
+  std::vector<at::Tensor> out(modality_embedding_.begin(), modality_embedding_.end());
+  out.push_back(mask_token_);
+  for (const auto& p : parameters())
+    if (p.dim() <= 1) out.push_back(p);  // norm weights, biases (the vectors above again: harmless)
+  return out;
+}
+
+namespace {
+/// Calls fn(m, idx) for each modality m with positions in `modality` (flattened indices idx)
+/// and scatters the [n, D] rows it returns into a [B, N, D] tensor (zeros elsewhere).
+template <class F>
+at::Tensor per_modality_rows(const at::Tensor& modality, int64_t num_modalities, int64_t dim, F fn) {
+  const at::Tensor flat = modality.reshape({-1});
+  at::Tensor out = at::zeros({flat.size(0), dim}, at::kFloat);
+  for (int64_t m = 0; m < num_modalities; ++m) {
+    const at::Tensor idx = (flat == m).nonzero().squeeze(1);
+    if (idx.numel() == 0) continue;
+    out = out.index_put({idx}, fn(m, idx).to(at::kFloat));
+  }
+  return out.view({modality.size(0), modality.size(1), dim});
+}
+}  // namespace
+
+at::Tensor EgoM2PImpl::embed(const at::Tensor& tokens, const at::Tensor& modality, const at::Tensor& position,
+                             bool decoder) {
+  const at::Tensor flat_tokens = tokens.reshape({-1}), flat_pos = position.reshape({-1});
+  return per_modality_rows(modality, static_cast<int64_t>(modalities_.size()), config_.dim, [&](int64_t m, const at::Tensor& idx) {
+    const at::Tensor pos = posemb_[m].index_select(0, flat_pos.index_select(0, idx)) + modality_embedding_[m];
+    if (decoder) return mask_token_ + pos;
+    return token_embedding_[m](flat_tokens.index_select(0, idx)) + pos;
+  });
+}
+
+at::Tensor EgoM2PImpl::positional(const at::Tensor& modality, const at::Tensor& position) {
+  const at::Tensor flat_pos = position.reshape({-1});
+  return per_modality_rows(modality, static_cast<int64_t>(modalities_.size()), config_.dim, [&](int64_t m, const at::Tensor& idx) {
+    return posemb_[m].index_select(0, flat_pos.index_select(0, idx)) + modality_embedding_[m];
+  });
+}
+
+at::Tensor EgoM2PImpl::encode(const TokenBatch& batch) {
+  at::Tensor x = embed(batch.input_tokens, batch.input_modality, batch.input_position, false);
+  // Keys that are padding are never attended to (queries at padding are computed and ignored).
+  const at::Tensor keys = batch.input_mask.unsqueeze(1).expand({-1, x.size(1), -1});
+  const AttentionMask mask = attention_mask(keys);
+  for (auto& block : encoder_blocks_) x = block(x, mask);
+  x = encoder_norm_(x);
+  // The context adds the encoder's own positions and modalities again (4M: decoder_proj_context).
+  return context_proj_(x).to(at::kFloat) + positional(batch.input_modality, batch.input_position);
+}
+
+EgoM2POutput EgoM2PImpl::forward(const TokenBatch& batch) {
+  const at::Tensor context = encode(batch);
+  at::Tensor y = embed(batch.target_tokens, batch.target_modality, batch.target_position, true);
+  const at::Tensor& tm = batch.target_modality;
+  const at::Tensor valid = batch.target_mask;
+  // Self-attention only among valid targets of the same modality; cross-attention to valid inputs.
+  const at::Tensor same = tm.unsqueeze(2).eq(tm.unsqueeze(1)) & valid.unsqueeze(1) & valid.unsqueeze(2);
+  const AttentionMask self_mask = attention_mask(same);
+  const AttentionMask cross_mask = attention_mask(batch.input_mask.unsqueeze(1).expand({-1, y.size(1), -1}));
+  for (auto& block : decoder_blocks_) y = block(y, context, self_mask, cross_mask);
+  y = decoder_norm_(y);
+
+  EgoM2POutput out;
+  const at::Tensor flat = y.reshape({-1, config_.dim});
+  const at::Tensor flat_mod = tm.reshape({-1}), flat_valid = valid.reshape({-1});
+  const at::Tensor flat_tokens = batch.target_tokens.reshape({-1});
+  std::vector<at::Tensor> losses;
+  for (size_t m = 0; m < modalities_.size(); ++m) {
+    const at::Tensor idx = (flat_mod.eq(static_cast<int64_t>(m)) & flat_valid).nonzero().squeeze(1);
+    if (idx.numel() == 0) {
+      out.logits.push_back(at::empty({0, modalities_[m].vocab_size}));
+      continue;
+    }
+    const at::Tensor h = flat.index_select(0, idx);
+    const at::Tensor logits = config_.tie_heads ? at::linear(h, token_embedding_[m]->weight) : head_[m](h);
+    const at::Tensor ce = at::cross_entropy_loss(logits.to(at::kFloat), flat_tokens.index_select(0, idx));
+    out.per_modality[modalities_[m].name] = ce;
+    out.logits.push_back(logits);
+    losses.push_back(ce);
+  }
+  // No targets at all (cannot happen with positive budgets): a zero that still has a graph.
+  out.loss = losses.empty() ? y.sum() * 0.0 : at::stack(losses).mean();
+  return out;
+}
+
+double egom2p_training_flops(const EgoM2PConfig& c, const std::vector<int64_t>& vocab_sizes, int64_t batch,
+                             int64_t n_in, int64_t n_tgt, const std::vector<int64_t>& targets) {
+  const double d = static_cast<double>(c.dim);
+  const double h = static_cast<double>(FeedForwardImpl::hidden_size(c.dim, c.mlp_ratio, c.mlp));
+  const double mlp = (c.mlp == "swiglu" ? 3.0 : 2.0) * d * h;
+  const double ni = static_cast<double>(n_in), nt = static_cast<double>(n_tgt);
+  const double enc = ni * (4 * d * d + mlp) + 2 * ni * ni * d;  // linears; QK^T and AV
+  const double dec = nt * (4 * d * d + 2 * d * d + mlp) + ni * 2 * d * d + 2 * nt * nt * d + 2 * nt * ni * d;
+  double macs = static_cast<double>(batch) *
+                (static_cast<double>(c.encoder_layers) * enc + static_cast<double>(c.decoder_layers) * dec + ni * d * d);
+  for (size_t m = 0; m < vocab_sizes.size() && m < targets.size(); ++m)
+    macs += static_cast<double>(targets[m]) * d * static_cast<double>(vocab_sizes[m]);
+  return 6.0 * macs;
+}
+
+int64_t egom2p_parameter_formula(const EgoM2PConfig& c, const std::vector<int64_t>& vocab_sizes) {
+  const int64_t d = c.dim, h = FeedForwardImpl::hidden_size(d, c.mlp_ratio, c.mlp);
+  const int64_t bias = c.bias ? 1 : 0;
+  const int64_t attention = 4 * d * d + bias * 4 * d;
+  const int64_t mlp = c.mlp == "swiglu" ? 3 * d * h : 2 * d * h + bias * (h + d);
+  int64_t n = d;  // mask token
+  for (int64_t v : vocab_sizes) n += v * d + d + (c.tie_heads ? 0 : v * d);
+  n += c.encoder_layers * (2 * d + attention + mlp);
+  n += c.decoder_layers * (4 * d + 2 * attention + mlp);
+  n += 2 * d + d * d + bias * d;  // final norms, context projection
+  return n;
+}
+
+}  // namespace egom2p::models

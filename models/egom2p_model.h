@@ -1,0 +1,98 @@
+#pragma once
+// The EgoM2P encoder-decoder (DESIGN 8; 4M's fm.py): per-modality token embeddings, a modality
+// embedding shared by encoder and decoder, fixed sin-cos positions (1D or 3D, from the modality
+// plugins), pre-norm encoder blocks over the visible input tokens, a decoder that starts from a
+// learned mask token at each target position, attends to the targets of its own modality and to
+// the projected encoder output, and per-modality heads (tied to the token embeddings or not).
+// Loss: cross-entropy per modality over its target tokens, averaged over the modalities that
+// have targets.
+
+#include "framework/config_visitor.h"
+#include "framework/trainer.h"
+#include "models/transformer_layers.h"
+
+#include <torch/nn/modules/embedding.h>
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace egom2p {
+struct TokenBatch;  // framework/sample_stream.h
+}
+
+namespace egom2p::models {
+
+/// `model:` — sizes of the encoder-decoder (DESIGN 1.1: tiny D 256, 4 + 4, 4 heads).
+struct EgoM2PConfig {
+  int64_t dim = 256;
+  int64_t encoder_layers = 4;
+  int64_t decoder_layers = 4;
+  int64_t heads = 4;
+  double mlp_ratio = 4.0;
+  std::string mlp = "swiglu";  // swiglu (no biases) | gelu
+  bool bias = false;           // attention / GELU-MLP biases
+  bool tie_heads = true;       // heads share their modality's token embedding
+  void visit(ConfigVisitor& v);
+};
+
+/// What the model knows of one modality: its vocabulary and token positions.
+struct ModalitySpec {
+  std::string name;
+  int64_t vocab_size = 0;
+  at::Tensor posemb;  // [num_tokens, dim] fixed sin-cos positions (Modality::posemb)
+};
+
+struct EgoM2POutput {
+  at::Tensor loss;                         // scalar: mean over modalities with targets
+  std::map<std::string, at::Tensor> per_modality;  // cross-entropy of each modality with targets
+  std::vector<at::Tensor> logits;          // per modality: [n_m, V_m] at its target positions (batch-major order)
+};
+
+class EgoM2PImpl : public torch::nn::Module, public DeclaresNoDecay {
+ public:
+  EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> modalities);
+
+  /// Encoder + decoder on a collated batch; logits only at target positions.
+  EgoM2POutput forward(const TokenBatch& batch);
+  /// Encoder output [B, Nin, D] and the context the decoder attends to.
+  at::Tensor encode(const TokenBatch& batch);
+
+  const EgoM2PConfig& config() const { return config_; }
+  const std::vector<ModalitySpec>& modalities() const { return modalities_; }
+  /// Parameters weight decay must not touch (DESIGN 9): modality embeddings, the mask token,
+  /// norms and biases. Token embeddings (tied to the heads) are decayed.
+  std::vector<at::Tensor> no_decay_parameters() const override;
+
+ private:
+  /// token emb + pos emb + mod emb (encoder) or mask token + pos emb + mod emb (decoder) at each
+  /// position of `modality` [B, N] (-1: padding, left zero).
+  at::Tensor embed(const at::Tensor& tokens, const at::Tensor& modality, const at::Tensor& position, bool decoder);
+  at::Tensor positional(const at::Tensor& modality, const at::Tensor& position);
+
+  EgoM2PConfig config_;
+  std::vector<ModalitySpec> modalities_;
+  torch::nn::ModuleList token_embeddings_, heads_;
+  std::vector<torch::nn::Embedding> token_embedding_;
+  std::vector<torch::nn::Linear> head_;
+  std::vector<at::Tensor> modality_embedding_;  // [D] each
+  std::vector<at::Tensor> posemb_;             // buffers [n_m, D]
+  at::Tensor mask_token_;
+  torch::nn::ModuleList encoder_, decoder_;
+  std::vector<EncoderBlock> encoder_blocks_;
+  std::vector<DecoderBlock> decoder_blocks_;
+  BiaslessLayerNorm encoder_norm_{nullptr}, decoder_norm_{nullptr};
+  torch::nn::Linear context_proj_{nullptr};
+};
+TORCH_MODULE(EgoM2P);
+
+/// Matmul FLOPs of one training step (forward + backward = 3x forward, 2 FLOPs per multiply-add)
+/// on `batch` samples padded to the budgets n_in / n_tgt (padding is computed too), with
+/// `targets[m]` target tokens of modality m in the whole batch (the heads run only there).
+double egom2p_training_flops(const EgoM2PConfig& config, const std::vector<int64_t>& vocab_sizes, int64_t batch,
+                             int64_t n_in, int64_t n_tgt, const std::vector<int64_t>& targets);
+
+/// The parameter count the architecture implies (DESIGN 8), for the tests and the printout.
+int64_t egom2p_parameter_formula(const EgoM2PConfig& config, const std::vector<int64_t>& vocab_sizes);
+
+}  // namespace egom2p::models

@@ -1,0 +1,112 @@
+#include "models/transformer_layers.h"
+
+#include <torch/torch.h>
+
+#include <cmath>
+#include <limits>
+
+namespace egom2p::models {
+namespace F = torch::nn::functional;
+
+BiaslessLayerNormImpl::BiaslessLayerNormImpl(int64_t dim, double eps) : eps_(eps) {
+  weight_ = register_parameter("weight", torch::ones({dim}));
+}
+
+at::Tensor BiaslessLayerNormImpl::forward(const at::Tensor& x) {
+  // fp32 even under autocast (which does not cover layer_norm in LibTorch 1.13: bf16 input with
+  // an fp32 weight raises), and bf16 layer_norm is ~10x slower on this build anyway.
+  return at::layer_norm(x.to(at::kFloat), {x.size(-1)}, weight_, {}, eps_);
+}
+
+AttentionMask attention_mask(const at::Tensor& allowed) {
+  const at::Tensor any = allowed.any(-1, /*keepdim=*/true);
+  const at::Tensor blocked = allowed.logical_not() & any;  // rows with nothing allowed stay 0
+  return {at::zeros(allowed.sizes(), at::kFloat).masked_fill_(blocked, -std::numeric_limits<float>::infinity()),
+          any.to(at::kFloat)};
+}
+
+AttentionImpl::AttentionImpl(int64_t dim, int64_t heads, bool bias, bool cross) : heads_(heads), cross_(cross) {
+  TORCH_CHECK(dim % heads == 0, "attention: dim ", dim, " is not a multiple of heads ", heads);
+  if (cross) {
+    q_ = register_module("q", torch::nn::Linear(torch::nn::LinearOptions(dim, dim).bias(bias)));
+    kv_ = register_module("kv", torch::nn::Linear(torch::nn::LinearOptions(dim, 2 * dim).bias(bias)));
+  } else {
+    qkv_ = register_module("qkv", torch::nn::Linear(torch::nn::LinearOptions(dim, 3 * dim).bias(bias)));
+  }
+  proj_ = register_module("proj", torch::nn::Linear(torch::nn::LinearOptions(dim, dim).bias(bias)));
+}
+
+at::Tensor AttentionImpl::forward(const at::Tensor& x, const at::Tensor& context, const AttentionMask& mask) {
+  const int64_t b = x.size(0), nq = x.size(1), d = x.size(2), dh = d / heads_;
+  at::Tensor q, k, v;
+  if (cross_) {
+    q = q_(x).view({b, nq, heads_, dh}).transpose(1, 2);
+    auto kv = kv_(context).view({b, context.size(1), 2, heads_, dh}).permute({2, 0, 3, 1, 4});
+    k = kv[0], v = kv[1];
+  } else {
+    auto qkv = qkv_(x).view({b, nq, 3, heads_, dh}).permute({2, 0, 3, 1, 4});
+    q = qkv[0], k = qkv[1], v = qkv[2];
+  }
+  at::Tensor scores = at::matmul(q, k.transpose(-2, -1)).to(at::kFloat) * (1.0 / std::sqrt(static_cast<double>(dh)));
+  scores = scores + mask.bias.unsqueeze(1);  // [B, 1, Nq, Nk] over the heads
+  const at::Tensor weights = at::softmax(scores, -1) * mask.keep.unsqueeze(1);
+  const at::Tensor out = at::matmul(weights.to(v.scalar_type()), v).transpose(1, 2).reshape({b, nq, d});
+  return proj_(out);
+}
+
+int64_t FeedForwardImpl::hidden_size(int64_t dim, double ratio, const std::string& kind) {
+  return kind == "swiglu" ? static_cast<int64_t>(2.0 * ratio * static_cast<double>(dim) / 3.0)
+                          : static_cast<int64_t>(ratio * static_cast<double>(dim));
+}
+
+FeedForwardImpl::FeedForwardImpl(int64_t dim, double ratio, const std::string& kind, bool bias)
+    : swiglu_(kind == "swiglu") {
+  TORCH_CHECK(kind == "swiglu" || kind == "gelu", "mlp kind '", kind, "'");
+  const int64_t h = hidden_size(dim, ratio, kind);
+  if (swiglu_) {
+    w1_ = register_module("w1", torch::nn::Linear(torch::nn::LinearOptions(dim, h).bias(false)));
+    w2_ = register_module("w2", torch::nn::Linear(torch::nn::LinearOptions(dim, h).bias(false)));
+    w3_ = register_module("w3", torch::nn::Linear(torch::nn::LinearOptions(h, dim).bias(false)));
+  } else {
+    w1_ = register_module("fc1", torch::nn::Linear(torch::nn::LinearOptions(dim, h).bias(bias)));
+    w3_ = register_module("fc2", torch::nn::Linear(torch::nn::LinearOptions(h, dim).bias(bias)));
+  }
+}
+
+at::Tensor FeedForwardImpl::forward(const at::Tensor& x) {
+  if (swiglu_) return w3_(at::silu(w1_(x)) * w2_(x));
+  return w3_(at::gelu(w1_(x)));
+}
+
+EncoderBlockImpl::EncoderBlockImpl(const BlockOptions& o) {
+  norm1_ = register_module("norm1", BiaslessLayerNorm(o.dim));
+  attn_ = register_module("attn", Attention(o.dim, o.heads, o.bias, false));
+  norm2_ = register_module("norm2", BiaslessLayerNorm(o.dim));
+  mlp_ = register_module("mlp", FeedForward(o.dim, o.mlp_ratio, o.mlp, o.bias));
+}
+
+at::Tensor EncoderBlockImpl::forward(const at::Tensor& x, const AttentionMask& self_mask) {
+  const at::Tensor h = norm1_(x);
+  at::Tensor y = x + attn_(h, h, self_mask).to(at::kFloat);  // the residual stream stays fp32
+  return y + mlp_(norm2_(y)).to(at::kFloat);
+}
+
+DecoderBlockImpl::DecoderBlockImpl(const BlockOptions& o) {
+  norm1_ = register_module("norm1", BiaslessLayerNorm(o.dim));
+  self_attn_ = register_module("self_attn", Attention(o.dim, o.heads, o.bias, false));
+  query_norm_ = register_module("query_norm", BiaslessLayerNorm(o.dim));
+  context_norm_ = register_module("context_norm", BiaslessLayerNorm(o.dim));
+  cross_attn_ = register_module("cross_attn", Attention(o.dim, o.heads, o.bias, true));
+  norm2_ = register_module("norm2", BiaslessLayerNorm(o.dim));
+  mlp_ = register_module("mlp", FeedForward(o.dim, o.mlp_ratio, o.mlp, o.bias));
+}
+
+at::Tensor DecoderBlockImpl::forward(const at::Tensor& x, const at::Tensor& context, const AttentionMask& self_mask,
+                                     const AttentionMask& cross_mask) {
+  const at::Tensor h = norm1_(x);
+  at::Tensor y = x + self_attn_(h, h, self_mask).to(at::kFloat);
+  y = y + cross_attn_(query_norm_(y), context_norm_(context), cross_mask).to(at::kFloat);
+  return y + mlp_(norm2_(y)).to(at::kFloat);
+}
+
+}  // namespace egom2p::models

@@ -1,0 +1,98 @@
+#pragma once
+// The blocks of the EgoM2P encoder-decoder (DESIGN 8): pre-norm attention and MLP blocks with
+// LayerNorm without bias (eps 1e-6), multi-head attention taking an additive mask, SwiGLU (no
+// biases, hidden int(2 * 4D / 3)) or GELU MLPs. Norms and softmax run in fp32 even under bf16
+// autocast (this CPU's bf16 elementwise kernels are slow, DESIGN 12); matmuls follow autocast.
+
+#include <torch/nn/module.h>
+#include <torch/nn/modules/container/modulelist.h>
+#include <torch/nn/modules/linear.h>
+
+#include <string>
+
+namespace egom2p::models {
+
+/// LayerNorm with a weight and no bias, computed in fp32; returns fp32.
+class BiaslessLayerNormImpl : public torch::nn::Module {
+ public:
+  explicit BiaslessLayerNormImpl(int64_t dim, double eps = 1e-6);
+  at::Tensor forward(const at::Tensor& x);
+
+ private:
+  at::Tensor weight_;
+  double eps_;
+};
+TORCH_MODULE(BiaslessLayerNorm);
+
+/// Which keys each query may attend to, as the attention uses it: `bias` [B, Nq, Nk] is 0 where
+/// allowed and -inf elsewhere, except in rows with nothing allowed, which are 0 and switched off
+/// by `keep` [B, Nq, 1] (1 / 0): such a query attends to nothing, and neither its softmax nor its
+/// gradient ever sees a NaN (an all -inf softmax row is NaN, and so is its backward).
+struct AttentionMask {
+  at::Tensor bias, keep;
+};
+AttentionMask attention_mask(const at::Tensor& allowed);
+
+/// Multi-head attention: queries from x, keys/values from `context` (x itself for
+/// self-attention), masked by `mask` (attention_mask).
+class AttentionImpl : public torch::nn::Module {
+ public:
+  AttentionImpl(int64_t dim, int64_t heads, bool bias, bool cross);
+  at::Tensor forward(const at::Tensor& x, const at::Tensor& context, const AttentionMask& mask);
+
+ private:
+  int64_t heads_;
+  bool cross_;
+  torch::nn::Linear qkv_{nullptr}, q_{nullptr}, kv_{nullptr}, proj_{nullptr};
+};
+TORCH_MODULE(Attention);
+
+/// "swiglu": w3(silu(w1 x) * w2 x), no biases, hidden int(2 * ratio * D / 3);
+/// "gelu": fc2(gelu(fc1 x)), hidden ratio * D, biases as configured.
+class FeedForwardImpl : public torch::nn::Module {
+ public:
+  FeedForwardImpl(int64_t dim, double ratio, const std::string& kind, bool bias);
+  at::Tensor forward(const at::Tensor& x);
+  static int64_t hidden_size(int64_t dim, double ratio, const std::string& kind);
+
+ private:
+  bool swiglu_;
+  torch::nn::Linear w1_{nullptr}, w2_{nullptr}, w3_{nullptr};
+};
+TORCH_MODULE(FeedForward);
+
+struct BlockOptions {
+  int64_t dim = 256, heads = 4;
+  double mlp_ratio = 4.0;
+  std::string mlp = "swiglu";
+  bool bias = false;  // attention and GELU-MLP linears
+};
+
+/// x += Attn(LN x); x += MLP(LN x).
+class EncoderBlockImpl : public torch::nn::Module {
+ public:
+  explicit EncoderBlockImpl(const BlockOptions& o);
+  at::Tensor forward(const at::Tensor& x, const AttentionMask& self_mask);
+
+ private:
+  BiaslessLayerNorm norm1_{nullptr}, norm2_{nullptr};
+  Attention attn_{nullptr};
+  FeedForward mlp_{nullptr};
+};
+TORCH_MODULE(EncoderBlock);
+
+/// x += SelfAttn(LN x); x += CrossAttn(LN_q x, LN_c context); x += MLP(LN x).
+class DecoderBlockImpl : public torch::nn::Module {
+ public:
+  explicit DecoderBlockImpl(const BlockOptions& o);
+  at::Tensor forward(const at::Tensor& x, const at::Tensor& context, const AttentionMask& self_mask,
+                     const AttentionMask& cross_mask);
+
+ private:
+  BiaslessLayerNorm norm1_{nullptr}, query_norm_{nullptr}, context_norm_{nullptr}, norm2_{nullptr};
+  Attention self_attn_{nullptr}, cross_attn_{nullptr};
+  FeedForward mlp_{nullptr};
+};
+TORCH_MODULE(DecoderBlock);
+
+}  // namespace egom2p::models

@@ -1,0 +1,106 @@
+// Any-to-any decoding (DESIGN 10): schedules, ROAR coverage, CFG, top-p / top-k, the
+// unconditional pass, determinism.
+#include "models/egom2p_generator.h"
+#include "models/sincos_posemb.h"
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <catch2/catch.hpp>
+#include <torch/torch.h>
+
+#include <numeric>
+#include <set>
+
+using namespace egom2p;
+using namespace egom2p::models;
+
+namespace {
+EgoM2P small_model() {
+  torch::manual_seed(4);
+  EgoM2PConfig c;
+  c.dim = 24;
+  c.encoder_layers = c.decoder_layers = 1;
+  c.heads = 2;
+  return EgoM2P(c, std::vector<ModalitySpec>{{"vid", 11, sincos_3d(2, 2, 2, 24)}, {"seq", 7, sincos_1d(5, 24)}});
+}
+std::vector<ClipTokens> conditions() {
+  return {{at::arange(8, at::kLong) % 11, at::Tensor()}, {(at::arange(8, at::kLong) * 3) % 11, at::Tensor()}};
+}
+}  // namespace
+
+TEST_CASE("generator: decoding schedules sum to n, one step decodes everything", "[unit][generator]") {
+  CHECK(decoding_schedule(30, 1, "linear") == std::vector<int64_t>{30});
+  CHECK(decoding_schedule(10, 3, "linear") == std::vector<int64_t>{3, 3, 4});  // diff(floor(linspace(0, 10, 4)))
+  const auto cos = decoding_schedule(320, 4, "cosine");
+  CHECK(std::accumulate(cos.begin(), cos.end(), int64_t{0}) == 320);
+  CHECK(cos.front() < cos.back());  // few tokens first
+  for (int64_t v : decoding_schedule(5, 5, "cosine")) CHECK(v == 1);
+  CHECK_THROWS_AS(decoding_schedule(5, 6, "linear"), UsageError);
+  CHECK_THROWS_AS(decoding_schedule(5, 2, "square"), UsageError);
+}
+
+TEST_CASE("generator: CFG, top-p and top-k on fixed logits", "[unit][generator]") {
+  const at::Tensor lc = at::tensor({1.0f, 2.0f, 0.5f}), lu = at::tensor({0.5f, 1.0f, 1.5f});
+  CHECK(at::allclose(guided_logits(lc, lu, 2.0), at::tensor({1.5f, 3.0f, -0.5f})));  // l_u + w (l_c - l_u)
+  CHECK(at::allclose(guided_logits(lc, lu, 1.0), lc));
+  // Probabilities 0.5, 0.3, 0.15, 0.05 (in a shuffled order): p = 0.7 keeps {0.5, 0.3} (0.5 alone
+  // is below 0.7, 0.8 crosses it); p = 0.8 likewise; p = 0.81 adds 0.15; p = 0.4 keeps only 0.5.
+  const at::Tensor l = at::log(at::tensor({0.15f, 0.5f, 0.05f, 0.3f})).unsqueeze(0);
+  auto kept = [&](double p) {
+    std::set<int64_t> k;
+    const at::Tensor f = top_p_filter(l, p)[0];
+    for (int64_t i = 0; i < 4; ++i)
+      if (std::isfinite(f[i].item<float>())) k.insert(i);
+    return k;
+  };
+  CHECK(kept(0.7) == std::set<int64_t>{1, 3});
+  CHECK(kept(0.81) == std::set<int64_t>{0, 1, 3});
+  CHECK(kept(0.4) == std::set<int64_t>{1});
+  CHECK(kept(1.0) == std::set<int64_t>{0, 1, 2, 3});
+  const at::Tensor k2 = top_k_filter(l, 2)[0];
+  CHECK(std::isfinite(k2[1].item<float>()));
+  CHECK(std::isfinite(k2[3].item<float>()));
+  CHECK_FALSE(std::isfinite(k2[0].item<float>()));
+  at::Generator gen = at::detail::createCPUGenerator(1);
+  CHECK(sample_codes(l, 0.0, gen).item<int64_t>() == 1);
+}
+
+TEST_CASE("generator: every position decoded once; the unconditional pass sees no condition", "[unit][generator]") {
+  Generator g(small_model());
+  const auto cond = conditions();
+  // The step batches as generate() builds them.
+  const at::Tensor tokens = at::zeros({2, 5}, at::kLong);
+  const std::vector<std::vector<int64_t>> decoded{{0, 3}, {1}}, chosen{{2, 4}, {0, 2}};
+  const TokenBatch c = g.step_batch(cond, 1, tokens, decoded, chosen, false);
+  const TokenBatch u = g.step_batch(cond, 1, tokens, decoded, chosen, true);
+  CHECK((c.input_modality.eq(0) & c.input_mask).sum().item<int64_t>() == 16);  // all 8 "vid" tokens of both clips
+  CHECK((u.input_modality.eq(0) & u.input_mask).sum().item<int64_t>() == 0);   // none unconditioned
+  CHECK((u.input_modality.eq(1) & u.input_mask).sum().item<int64_t>() == 3);   // the decoded "seq" tokens
+  CHECK(c.target_mask.sum().item<int64_t>() == 4);
+
+  GenerationOptions o;
+  o.steps = 5;  // one token per step
+  o.temperature = 1.0;
+  o.top_p = 1.0;
+  const at::Tensor a = g.generate(cond, 1, o);
+  REQUIRE(a.sizes() == at::IntArrayRef({2, 5}));
+  CHECK(((a >= 0) & (a < 7)).all().item<bool>());
+  REQUIRE(g.last_steps().size() == 5);
+  for (int64_t clip = 0; clip < 2; ++clip) {
+    std::multiset<int64_t> seen;
+    for (const auto& step : g.last_steps()) {
+      CHECK(step[clip].size() == 1);
+      seen.insert(step[clip].begin(), step[clip].end());
+    }
+    CHECK(seen == std::multiset<int64_t>{0, 1, 2, 3, 4});  // each position exactly once
+  }
+  CHECK(at::equal(a, g.generate(cond, 1, o)));  // same seed, same output
+  o.seed = 77;
+  bool differs = false;
+  for (int i = 0; i < 5 && !differs; ++i, ++o.seed) differs = !at::equal(a, g.generate(cond, 1, o));
+  CHECK(differs);  // at temperature 1 another seed draws other codes
+  o.steps = 1;
+  o.cfg = 1.0;
+  CHECK(g.generate(cond, 1, o).sizes() == at::IntArrayRef({2, 5}));
+  CHECK(g.last_steps().size() == 1);  // s = 1: all targets in one step
+  CHECK(g.last_steps()[0][0].size() == 5);
+}

@@ -1,0 +1,186 @@
+// The EgoM2P encoder-decoder (DESIGN 8): attention structure, padding, the loss, parameter counts
+// and weight-decay groups.
+#include "framework/module_io.h"
+#include "framework/sample_stream.h"
+#include "framework/trainer.h"
+#include "models/egom2p_model.h"
+#include "models/sincos_posemb.h"
+
+#include <catch2/catch.hpp>
+#include <torch/torch.h>
+
+#include <cmath>
+#include <set>
+
+using namespace egom2p;
+using namespace egom2p::models;
+
+namespace {
+
+EgoM2PConfig small_config() {
+  EgoM2PConfig c;
+  c.dim = 24;
+  c.encoder_layers = 2;
+  c.decoder_layers = 2;
+  c.heads = 2;
+  return c;
+}
+
+// "vid": 2x2x2 grid of 11 codes, "seq": 5 tokens of 7 codes.
+EgoM2P small_model(EgoM2PConfig c = small_config()) {
+  torch::manual_seed(3);
+  return EgoM2P(c, std::vector<ModalitySpec>{{"vid", 11, sincos_3d(2, 2, 2, c.dim)}, {"seq", 7, sincos_1d(5, c.dim)}});
+}
+
+TokenSample sample(std::vector<int64_t> vid_in, std::vector<int64_t> vid_tgt, std::vector<int64_t> seq_in,
+                   std::vector<int64_t> seq_tgt, int64_t offset = 0) {
+  TokenSample s;
+  s.tokens = {(at::arange(8, at::kLong) * 3 + offset) % 11, (at::arange(5, at::kLong) * 2 + offset) % 7};
+  s.selection = {{vid_in, vid_tgt}, {seq_in, seq_tgt}};
+  return s;
+}
+
+// Two samples; the second has fewer tokens, so both budgets carry padding.
+TokenBatch batch() {
+  return collate({sample({0, 3, 5}, {1, 2, 7}, {0, 4}, {1, 3}), sample({2}, {4, 6}, {1}, {0}, 1)}, 6, 6, 2);
+}
+
+bool same(const at::Tensor& a, const at::Tensor& b, double tol = 1e-6) {
+  return a.sizes() == b.sizes() && at::allclose(a, b, 0, tol);
+}
+
+}  // namespace
+
+TEST_CASE("EgoM2P: a modality's predictions ignore the other modality's targets", "[unit][egom2p]") {
+  EgoM2P model = small_model();
+  model->eval();
+  torch::NoGradGuard no_grad;
+  const TokenBatch a = batch();
+  TokenBatch b = a;
+  b.target_tokens = a.target_tokens.clone();
+  b.target_position = a.target_position.clone();
+  // Other values and other positions for every "seq" target.
+  const at::Tensor seq = a.target_modality.eq(1) & a.target_mask;
+  b.target_tokens.masked_fill_(seq, 6);
+  b.target_position.masked_fill_(seq, 4);
+  const auto oa = model->forward(a), ob = model->forward(b);
+  CHECK(same(oa.logits[0], ob.logits[0]));            // "vid" unchanged
+  CHECK_FALSE(same(oa.logits[1], ob.logits[1], 1e-4));  // "seq" did change (the check can fail)
+  // The input side does reach the decoder: another visible token changes "vid" predictions.
+  TokenBatch c = a;
+  c.input_tokens = a.input_tokens.clone();
+  c.input_tokens[0][0] = 10;
+  CHECK_FALSE(same(oa.logits[0], model->forward(c).logits[0], 1e-5));
+}
+
+TEST_CASE("EgoM2P: padded positions influence neither outputs nor gradients", "[unit][egom2p]") {
+  EgoM2P model = small_model();
+  const TokenBatch a = batch();
+  TokenBatch b = a;
+  for (auto [tokens, modality, position, mask] :
+       {std::tuple{&b.input_tokens, &b.input_modality, &b.input_position, &a.input_mask},
+        std::tuple{&b.target_tokens, &b.target_modality, &b.target_position, &a.target_mask}}) {
+    const at::Tensor pad = mask->logical_not();
+    REQUIRE(pad.any().item<bool>());
+    *tokens = tokens->masked_fill(pad, 5);
+    *modality = modality->masked_fill(pad, 0);  // even a real modality id, as long as the mask says padding
+    *position = position->masked_fill(pad, 3);
+  }
+  auto grads = [&](const TokenBatch& x) {
+    model->zero_grad();
+    const auto out = model->forward(x);
+    out.loss.backward();
+    std::vector<at::Tensor> g;
+    for (const auto& p : model->parameters()) g.push_back(p.grad().defined() ? p.grad().clone() : at::zeros_like(p));
+    return std::pair{out, g};
+  };
+  const auto [oa, ga] = grads(a);
+  const auto [ob, gb] = grads(b);
+  CHECK(oa.loss.item<double>() == Approx(ob.loss.item<double>()).epsilon(1e-7));
+  for (size_t m = 0; m < 2; ++m) CHECK(same(oa.logits[m], ob.logits[m]));
+  REQUIRE(ga.size() == gb.size());
+  for (size_t i = 0; i < ga.size(); ++i) {
+    CHECK(at::isfinite(ga[i]).all().item<bool>());  // padding rows attend to nothing, without NaN
+    CHECK(same(ga[i], gb[i]));
+  }
+}
+
+TEST_CASE("EgoM2P: the loss is the mean over modalities of each one's mean cross-entropy", "[unit][egom2p]") {
+  EgoM2P model = small_model();
+  torch::NoGradGuard no_grad;
+  const TokenBatch x = batch();
+  const auto out = model->forward(x);
+  // By hand: -log softmax(logits)[target], averaged per modality over its targets in batch order.
+  double total = 0;
+  for (int64_t m = 0; m < 2; ++m) {
+    std::vector<int64_t> targets;
+    for (int64_t b = 0; b < 2; ++b)
+      for (int64_t j = 0; j < 6; ++j)
+        if (x.target_mask[b][j].item<bool>() && x.target_modality[b][j].item<int64_t>() == m)
+          targets.push_back(x.target_tokens[b][j].item<int64_t>());
+    const at::Tensor logits = out.logits[m].to(at::kDouble);
+    REQUIRE(logits.size(0) == static_cast<int64_t>(targets.size()));
+    double ce = 0;
+    for (size_t i = 0; i < targets.size(); ++i) {
+      double z = 0;
+      for (int64_t v = 0; v < logits.size(1); ++v) z += std::exp(logits[i][v].item<double>());
+      ce += std::log(z) - logits[i][targets[i]].item<double>();
+    }
+    ce /= static_cast<double>(targets.size());
+    CHECK(out.per_modality.at(m == 0 ? "vid" : "seq").item<double>() == Approx(ce).epsilon(1e-5));
+    total += ce / 2;
+  }
+  CHECK(out.loss.item<double>() == Approx(total).epsilon(1e-5));
+}
+
+TEST_CASE("EgoM2P: parameter counts follow the formula; heads tied or not", "[unit][egom2p]") {
+  EgoM2PConfig c = small_config();
+  EgoM2P tied = small_model(c);
+  CHECK(count_parameters(*tied) == egom2p_parameter_formula(c, {11, 7}));
+  c.tie_heads = false;
+  EgoM2P untied = small_model(c);
+  CHECK(count_parameters(*untied) == egom2p_parameter_formula(c, {11, 7}));
+  CHECK(count_parameters(*untied) - count_parameters(*tied) == (11 + 7) * 24);
+  c.mlp = "gelu";
+  c.bias = true;
+  CHECK(count_parameters(*small_model(c)) == egom2p_parameter_formula(c, {11, 7}));
+
+  // The base model (DESIGN 8), counted by hand: D 768, SwiGLU hidden int(2 * 4 * 768 / 3) = 2048.
+  const int64_t d = 768, h = 2048;
+  const int64_t enc = 2 * d + 4 * d * d + 3 * d * h, dec = 4 * d + 8 * d * d + 3 * d * h;
+  const int64_t emb = (64000 + 64000 + 256 + 256) * d + 4 * d;
+  const int64_t base_tied = 12 * enc + 12 * dec + emb + d + 2 * d + d * d;
+  EgoM2PConfig base;
+  base.dim = 768;
+  base.encoder_layers = base.decoder_layers = base.heads = 12;
+  CHECK(egom2p_parameter_formula(base, {64000, 64000, 256, 256}) == base_tied);
+  CHECK(base_tied == Approx(298e6).epsilon(0.01));  // DESIGN 8: ~298M tied, ~400M untied
+  base.tie_heads = false;
+  CHECK(egom2p_parameter_formula(base, {64000, 64000, 256, 256}) == base_tied + (64000 + 64000 + 256 + 256) * d);
+  // And the module really has that many (built once: ~1.2 GB of fp32).
+  base.tie_heads = true;
+  EgoM2P big(base, std::vector<ModalitySpec>{{"rgb", 64000, sincos_3d(5, 32, 32, d)},
+                    {"depth", 64000, sincos_3d(5, 32, 32, d)},
+                    {"gaze", 256, sincos_1d(30, d)},
+                    {"cam", 256, sincos_1d(30, d)}});
+  CHECK(count_parameters(*big) == base_tied);
+}
+
+TEST_CASE("EgoM2P: weight decay skips modality embeddings, mask token, norms; decays token embeddings",
+          "[unit][egom2p]") {
+  EgoM2P model = small_model();
+  const auto groups = parameter_groups(*model, 0.05);
+  std::set<const void*> no_decay;
+  for (const auto& g : groups)
+    if (static_cast<const torch::optim::AdamWOptions&>(g.options()).weight_decay() == 0.0)
+      for (const auto& p : g.params()) no_decay.insert(p.unsafeGetTensorImpl());
+  for (const auto& p : model->named_parameters()) {
+    const std::string& n = p.key();
+    const bool exempt = no_decay.count(p.value().unsafeGetTensorImpl()) > 0;
+    INFO(n);
+    if (n.find("modality_embedding") != std::string::npos || n == "mask_token" || n.find("norm") != std::string::npos)
+      CHECK(exempt);
+    else
+      CHECK_FALSE(exempt);  // token embeddings (tied heads), attention and MLP weights
+  }
+}
