@@ -71,7 +71,21 @@ for m in cam gaze rgb depth; do
   esac
 done
 
+# Every clip (synthetic and real) through those tokenizers into the token database, its coverage
+# table, and a short pretraining of the tiny EgoM2P model on it (the config's budget is ~10 min).
+# The tokenizers were just retrained, so an earlier run's database is rebuilt, not continued.
+rm -rf "$runs/tokens"
+"$egom2p" tokenize --config "$here/configs/tokenize/synth.yaml" --set tokenize.clips="$runs/clips" \
+  --set out="$runs/tokens" \
+  --set "tokenize.tokenizers=[$runs/tokenizers/rgb,$runs/tokenizers/depth,$runs/tokenizers/gaze,$runs/tokenizers/cam]"
+"$egom2p" tokenize --info "$runs/tokens"
+"$egom2p" train --config "$here/configs/pretrain/tiny.yaml" --set pretrain.tokens="$runs/tokens" \
+  --set out="$runs/pretrain" --set train.steps=40 --set train.val_every=0 --set train.checkpoint_every=20
+
 "$egom2p" bench runtime --config "$here/configs/default.yaml"
 "$egom2p" bench synth --config "$here/configs/synth/default.yaml"
 "$egom2p" bench curate --config "$here/configs/default.yaml"
 for m in cam gaze rgb depth; do "$egom2p" bench tokenizer --modality $m --config "$here/configs/default.yaml"; done
+"$egom2p" bench tokendb --config "$here/configs/default.yaml" --tokens 1e8 --out "$runs/bench_tokendb"
+"$egom2p" bench sampler --config "$here/configs/pretrain/tiny.yaml" --db "$runs/tokens"
+"$egom2p" bench train --config "$here/configs/pretrain/tiny.yaml" --steps 3
