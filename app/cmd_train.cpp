@@ -7,6 +7,7 @@
 #include "framework/atomic_write.h"
 #include "framework/dirichlet_sampler.h"
 #include "framework/error.h"
+#include "framework/log.h"
 #include "framework/module_io.h"
 #include "framework/runtime.h"
 #include "framework/sample_stream.h"
@@ -24,7 +25,9 @@ namespace fs = std::filesystem;
 
 /// Per modality: the cross-entropy of predicting each code by its frequency in the training
 /// split (add-one smoothed) on the validation split's tokens: the loss a model that ignores its
-/// inputs reaches. The trained model must beat it.
+/// inputs reaches. The trained model must beat it. At most kBaselineClips clips per dataset are
+/// counted (evenly spaced), so a paper-scale database is not read in full for it.
+constexpr int64_t kBaselineClips = 4096;
 std::map<std::string, double> unigram_baselines(const TokenDatabase& train, const TokenDatabase& val) {
   const auto& mods = train.manifest().modalities;
   auto histogram = [&](const TokenDatabase& db) {
@@ -32,8 +35,8 @@ std::map<std::string, double> unigram_baselines(const TokenDatabase& train, cons
     for (const auto& m : mods) h.push_back(at::zeros({m.layout.codebook_size}, at::kDouble));
     const auto sizes = db.dataset_sizes();
     for (size_t d = 0; d < sizes.size(); ++d)
-      for (int64_t c = 0; c < sizes[d]; ++c) {
-        const auto t = db.tokens(static_cast<int64_t>(d), c);
+      for (int64_t i = 0, n = std::min(sizes[d], kBaselineClips); i < n; ++i) {
+        const auto t = db.tokens(static_cast<int64_t>(d), i * sizes[d] / n);
         for (size_t m = 0; m < mods.size(); ++m)
           if (t[m].defined()) h[m] += at::bincount(t[m], {}, mods[m].layout.codebook_size).to(at::kDouble);
       }
@@ -68,14 +71,24 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
 
   // Everything that can be wrong is checked before the first step.
   const TokenDatabase db(pre.tokens, pre.train_split);
-  const TokenDatabase val_db(pre.tokens, pre.val_split);
+  auto any_clips = [](const TokenDatabase& d) {
+    for (int64_t n : d.dataset_sizes())
+      if (n > 0) return true;
+    return false;
+  };
+  EGOM2P_CHECK(any_clips(db), DataError, "{}: no clips in split '{}' (pretrain.train_split)", pre.tokens,
+               pre.train_split);
+  TokenDatabase val_db(pre.tokens, pre.val_split);
+  const bool has_val = any_clips(val_db);
+  if (!has_val) log::warn("{}: no clips in split '{}'; validating on '{}'", pre.tokens, pre.val_split, pre.train_split);
+  const TokenDatabase& val_source = has_val ? val_db : db;
   models::EgoM2P model = build_model(config, db);
   EGOM2P_CHECK(rc.device.is_cpu() || pre.precision == "fp32", UsageError,
                "pretrain.precision bf16 is CPU autocast here; use fp32 on {}", rc.device.str());
   model->to(rc.device);
   const DirichletSampler sampler(sc);
   const SampleStream stream(db, sampler, static_cast<uint64_t>(config.seed));
-  const SampleStream val_stream(val_db, sampler, static_cast<uint64_t>(config.seed) + 1);
+  const SampleStream val_stream(val_source, sampler, static_cast<uint64_t>(config.seed) + 1);
   const bool bf16 = pre.precision == "bf16";
   std::vector<int64_t> vocab;
   for (const auto& m : model->modalities()) vocab.push_back(m.vocab_size);
@@ -91,7 +104,7 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
   fmt::print("train: {} ({}), {} steps x {} samples x {} tokens ({:.3g} tokens), {}\n", pre.tokens, sizes, train.steps,
              train.batch_size, sc.input_budget + sc.target_budget, static_cast<double>(train.steps * per_step),
              pre.precision);
-  const auto baselines = unigram_baselines(db, val_db);
+  const auto baselines = unigram_baselines(db, val_source);
 
   fs::create_directories(config.out);
   write_file_atomic(fs::path(config.out) / "config.yaml", config.dump());

@@ -175,6 +175,13 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli("tokenizer eval " + depth + " --footage " + egom2p::test::realdata("rgbd/open3d_single_pairs/TUM_color.png"));
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains("TUM_color.png: depth PNG must be 16-bit"));
+  fs::create_directories(dir / "no_images");
+  r = egom2p_cli("tokenizer eval " + rgb + " --footage " + (dir / "no_images").string());
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains("no_images: no images (.png, .jpg, .pgm, .ppm) in the folder"));
+  r = egom2p_cli("tokenizer eval " + args + " --footage " + (dir / "no_images").string());
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("no_images: modality 'gaze' reads no loose footage"));
 
   // The three tokenizers' run folders -> a token database; --info, --verify; a rerun resumes.
   const std::string db = (dir / "tokens").string();
@@ -220,6 +227,13 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   CHECK(fs::exists(dir / "pt" / "model.pt"));
   CHECK_THAT(egom2p::test::read_text(dir / "pt" / "train_log.csv"), Contains("loss_rgb") && Contains("loss_gaze"));
   CHECK_FALSE(fs::is_empty(dir / "pt" / "tensorboard"));
+  // Post-training: another run starts from those weights (a fresh schedule).
+  r = egom2p_cli(train + " --set out=" + (dir / "post").string() + " --set train.steps=2 --init " + pt);
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("initialised from " + pt + "/model.pt") && Contains("2 steps in"));
+  r = egom2p_cli(train + " --set out=" + (dir / "post2").string() + " --set model.dim=24 --set model.heads=4 --init " + pt);
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains("model.pt: not weights of this model / config"));
   // Killed (SIGKILL, no chance to clean up) after its second checkpoint; --resume continues.
   const std::string killed = (dir / "killed").string();
   egom2p::test::write_text(dir / "kill.sh", std::string(EGOM2P_BINARY) + " " + train + " --set out=" + killed +

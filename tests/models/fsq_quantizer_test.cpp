@@ -46,4 +46,6 @@ TEST_CASE("fsq: tokens outside the codebook are refused", "[unit][fsq]") {
   FsqQuantizer q(std::vector<int64_t>{8, 5, 5, 5});
   CHECK_THROWS_WITH(q->codes_of(torch::tensor({1000}, torch::kLong)), Catch::Contains("outside [0, 1000)"));
   CHECK_THROWS_WITH(FsqQuantizer(std::vector<int64_t>{8, 1}), Catch::Contains("at least 2"));
+  // Latents with another channel count than the levels.
+  CHECK_THROWS_WITH(q->forward(torch::zeros({2, 3})), Catch::Contains("fsq: expected [..., 4] latents"));
 }

@@ -1,3 +1,4 @@
+#include "framework/error.h"
 #include "models/sequence_vqvae.h"
 #include "tests/models/vqvae_fixtures.h"
 #include "tests/test_support.h"
@@ -10,6 +11,15 @@ using namespace egom2p::models;
 using namespace egom2p::models::test;
 
 
+
+TEST_CASE("sequence VQ-VAE: a normalization of another size or a non-positive std is refused", "[unit][vqvae]") {
+  SequenceVqVae m(tiny());
+  const int64_t c = m.options().channels;
+  CHECK_THROWS_WITH(m.set_normalization(torch::zeros({c}), torch::zeros({c})),
+                    Catch::Contains("normalization std must be positive"));
+  CHECK_THROWS_AS(m.set_normalization(torch::zeros({c + 1}), torch::ones({c + 1})), egom2p::UsageError);
+  CHECK_NOTHROW(m.set_normalization(torch::zeros({c}), torch::ones({c})));
+}
 
 TEST_CASE("sequence VQ-VAE: shapes, tokens in range, 60 samples -> 30 tokens", "[unit][vqvae]") {
   SequenceVqVae m(tiny());

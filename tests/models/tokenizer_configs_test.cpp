@@ -42,6 +42,25 @@ TEST_CASE("VideoTokenizerConfig: a codebook beyond uint16 tokens is rejected", "
   }
 }
 
+TEST_CASE("VideoTokenizerConfig: half a TorchScript pair and impossible compressions are rejected",
+          "[models][tokenizer_configs]") {
+  auto error_of = [](const std::string& text) {
+    VideoTokenizerConfig c;
+    try {
+      ConfigReader::read(parse_config_text(text, "v.yaml"), c);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  CHECK_THAT(error_of("torchscript_encoder: enc.jit\n"),
+             Catch::Contains("torchscript_decoder: set both torchscript_encoder and torchscript_decoder, or neither"));
+  CHECK_THAT(error_of("temporal_compression: 3\n"),
+             Catch::Contains("temporal_compression: 3 is not a power of two >= 2"));
+  CHECK_THAT(error_of("spatial_compression: 64\n"), Catch::Contains("spatial_compression: 64 must be the patch size"));
+  CHECK(error_of("torchscript_encoder: e.jit\ntorchscript_decoder: d.jit\n") == "(no error)");
+}
+
 TEST_CASE("SequenceTokenizerConfig: 60 samples -> 30 tokens", "[models][tokenizer_configs]") {
   SequenceTokenizerConfig c = SequenceTokenizerConfig::for_profile(Profile::kBase);
   StreamFormat f;
