@@ -9,7 +9,7 @@ tokenizer:
   clips: runs/clips
   datasets: [synth_full, synth_nogaze, synth_nodepth, synth_noisy]
 train:
-  steps: 1000           # ~18.5 min on 2 cores (1.1 s/step)
+  steps: 1000           # 19.5 min on 2 cores (1.17 s/step)
   batch_size: 8
   base_lr: 0.032        # lr = base_lr * 8 / 256 = 1e-3
   warmup_steps: 50
