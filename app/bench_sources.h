@@ -7,10 +7,16 @@
 #include "framework/sample_stream.h"
 #include "framework/token_store.h"
 
+#include <chrono>
 #include <cstdint>
 #include <vector>
 
 namespace egom2p::app {
+
+/// Seconds from t0 to now (steady clock): the timings every bench prints.
+inline double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
 
 /// The modalities the benches use, with their layouts under the config.
 std::vector<TokenModalityInfo> bench_modalities(const Config& config);

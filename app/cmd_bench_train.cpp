@@ -19,10 +19,6 @@
 namespace egom2p::app {
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 /// GFLOP/s of an n x n x n matmul in `dtype` (the peak a training step is measured against).
 double matmul_gflops(at::ScalarType dtype, int64_t n = 2048) {
   const at::Tensor a = at::randn({n, n}).to(dtype), b = at::randn({n, n}).to(dtype);

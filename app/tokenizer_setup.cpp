@@ -3,6 +3,7 @@
 #include "framework/config_writer.h"
 #include "framework/crc32c.h"
 #include "framework/error.h"
+#include "framework/mapped_file.h"
 #include "framework/modality.h"
 #include "framework/module_io.h"
 #include "framework/tokenizer.h"
@@ -10,8 +11,6 @@
 #include <fmt/format.h>
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 
 namespace egom2p::app {
 namespace fs = std::filesystem;
@@ -44,9 +43,7 @@ TrainedTokenizer load_trained_tokenizer(const std::string& entry, c10::Device de
     EGOM2P_CHECK(fs::exists(weights), IoError, "{}: no tokenizer weights (from {}; train it first)", weights,
                  config_file);
     load_module(*t.tokenizer, weights);
-    std::ifstream in(weights, std::ios::binary);
-    const std::string bytes(std::istreambuf_iterator<char>(in), {});
-    crc = crc32c(bytes, crc);
+    crc = file_crc32c(weights, 0, fs::file_size(weights), crc);
     t.files.push_back(weights);
   } else {
     t.files.push_back(config_file);

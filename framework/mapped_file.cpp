@@ -58,12 +58,11 @@ void evict_from_page_cache(const std::string& path) {
   ::posix_fadvise(f.fd, 0, 0, POSIX_FADV_DONTNEED);
 }
 
-uint32_t file_crc32c(const std::string& path, uint64_t offset, uint64_t n) {
+uint32_t file_crc32c(const std::string& path, uint64_t offset, uint64_t n, uint32_t crc) {
   Fd f{open_read(path)};
   // Sequential read-ahead helps this pass; the pages stay in the page cache, not in our RSS.
   ::posix_fadvise(f.fd, static_cast<off_t>(offset), static_cast<off_t>(n), POSIX_FADV_SEQUENTIAL);
   std::vector<unsigned char> block(1 << 20);
-  uint32_t crc = 0;
   uint64_t done = 0;
   while (done < n) {
     const size_t want = static_cast<size_t>(std::min<uint64_t>(block.size(), n - done));

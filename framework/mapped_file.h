@@ -35,9 +35,9 @@ class MappedFile {
 /// comes from disk: what a benchmark of cold reads needs. Best effort.
 void evict_from_page_cache(const std::string& path);
 
-/// CRC-32C of bytes [offset, offset + n) of a file, read in blocks with pread (not through a
-/// mapping, so checking a large shard does not grow the process's resident set). IoError when
-/// the file is shorter.
-uint32_t file_crc32c(const std::string& path, uint64_t offset, uint64_t n);
+/// CRC-32C of bytes [offset, offset + n) of a file (continuing from `crc`, as crc32c does), read
+/// in blocks with pread (not through a mapping, so checking a large shard does not grow the
+/// process's resident set). DataError when the file is shorter.
+uint32_t file_crc32c(const std::string& path, uint64_t offset, uint64_t n, uint32_t crc = 0);
 
 }  // namespace egom2p

@@ -116,6 +116,8 @@ class TokenDatabaseWriter {
                       std::string source);
 
   const std::vector<TokenModalityInfo>& modalities() const { return manifest_.modalities; }
+  /// What manifest.yaml says (complete after finish()).
+  const TokenManifest& manifest() const { return manifest_; }
   int64_t shard_clips() const { return manifest_.shard_clips; }
 
   /// Whether the chunk is on disk, whole, with exactly these clip ids (its counts are then recorded).

@@ -123,7 +123,7 @@ TokenizeSummary tokenize_clip_store(const std::string& clip_root, const std::str
   }
   writer.finish();
   if (bar) bar->finish();
-  const TokenManifest m = read_token_manifest(manifest_path(db));
+  const TokenManifest& m = writer.manifest();
   for (const auto& d : m.datasets)
     for (const auto& s : d.splits)
       for (size_t k = 0; k < bindings.size(); ++k)

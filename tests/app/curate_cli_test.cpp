@@ -208,6 +208,18 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli(tokenize);
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains(db + "/manifest.yaml: the database was made with other tokenizers: modality 2"));
+  // Configuration mistakes, each before anything is written.
+  const std::string tokenize_cfg = "tokenize --config " + root + "/configs/tokenize/synth.yaml --set tokenize.clips=" +
+                                   (dir / "clips").string() + " --set out=" + (dir / "tokens2").string();
+  r = egom2p_cli(tokenize_cfg + " --set tokenize.tokenizers=[" + (dir / "rgb").string() + "," + (dir / "rgb").string() + "]");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("tokenize.tokenizers: two tokenizers for 'rgb'"));
+  r = egom2p_cli(tokenize_cfg + " --set tokenize.tokenizers=[]");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("tokenize.tokenizers: empty"));
+  r = egom2p_cli(tokenize_cfg + " --set tokenize.tokenizers=[" + (dir / "rgb").string() + "] --set tokenize.datasets=[nope]");
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains("no dataset 'nope' (it has: synth_full)"));
   r = egom2p_cli("tokenize --info " + (dir / "nowhere").string());
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains("nowhere/manifest.yaml: missing (not a token database"));
