@@ -7,6 +7,8 @@ add_executable(egom2p
   bench_sources.cpp
   cmd_config.cpp
   cmd_curate.cpp
+  cmd_eval.cpp
+  eval_benchmark.cpp
   cmd_metrics.cpp
   cmd_modalities.cpp
   cmd_synth.cpp
@@ -14,6 +16,7 @@ add_executable(egom2p
   cmd_tokenizer.cpp
   cmd_train.cpp
   pretrain_setup.cpp
+  pretrained_model.cpp
   tokenizer_setup.cpp)
 target_link_libraries(egom2p PRIVATE egom2p_framework egom2p_models egom2p_data egom2p_modality_cam CLI11::CLI11)
 target_compile_definitions(egom2p PRIVATE EGOM2P_VERSION="${PROJECT_VERSION}")

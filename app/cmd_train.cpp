@@ -134,6 +134,8 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
         const models::EgoM2POutput out = model->forward(batch);
         LossTerms terms{{"loss", out.loss}};
         for (const auto& [name, ce] : out.per_modality) terms["loss_" + name] = ce.detach();
+        // Real (unpadded) input + target tokens, for the progress bar's tokens/s.
+        terms[kTokensTerm] = batch.input_mask.sum() + batch.target_mask.sum();
         return terms;
       },
       [&](int64_t step) {
@@ -161,7 +163,8 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
       });
   const fs::path final_path = fs::path(config.out) / "model.pt";
   save_module(*model, final_path.string());
-  fmt::print("train: {} steps in {:.1f} s ({:.0f} tokens/s){}\n", r.steps_done, r.seconds,
+  fmt::print("train: {} steps ({} this run) in {:.1f} s ({:.0f} tokens/s without padding, {:.0f} with){}\n",
+             r.steps_done, r.steps_done - first_step, r.seconds, r.tokens / r.seconds,
              static_cast<double>(r.steps_done - first_step) * static_cast<double>(per_step) / r.seconds,
              r.interrupted ? " (stopped by a signal)" : "");
   fmt::print("train: weights in {}\n", final_path.string());

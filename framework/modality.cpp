@@ -15,6 +15,8 @@ Profile parse_profile(const std::string& name) {
 
 std::string to_string(Profile profile) { return profile == Profile::kTiny ? "tiny" : "base"; }
 
+std::vector<std::pair<std::string, ClipSignal>> Modality::baselines(const ClipSignal&) const { return {}; }
+
 ClipSignal Modality::read_footage(const std::string& path, const FootageOptions&) const {
   throw UsageError(fmt::format("{}: modality '{}' reads no loose footage", path, name()));
 }

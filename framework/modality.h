@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace at {
@@ -107,6 +108,11 @@ class Modality {
   virtual std::map<std::string, double> metrics(const ClipSignal& prediction, const ClipSignal& ground_truth) const {
     return {};
   }
+
+  /// The naive predictions a benchmark reports beside a model (DESIGN 11), for the N clips of
+  /// `ground_truth` ([N, ...signal]): name -> prediction of the same shape. Each may use what a
+  /// trivial method would know (a clip's own mean, the image centre). The default has none.
+  virtual std::vector<std::pair<std::string, ClipSignal>> baselines(const ClipSignal& ground_truth) const;
 
   /// A clip signal (shape signal()) from loose real footage: a video file, an image folder or
   /// one image, centre-cropped and resized like curation, `frames` evenly spaced picks (a still

@@ -17,6 +17,10 @@ std::string closest_match(std::string_view word, const std::vector<std::string>&
 std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates);
 
 std::string join(const std::vector<std::string>& items, std::string_view separator);
+/// Pieces between separators ("a,,b" -> a, "", b); one piece for a string without any.
+std::vector<std::string> split_string(const std::string& text, char separator);
+/// Without leading and trailing whitespace.
+std::string trim(const std::string& text);
 
 /// Parses a whole cell as a number (strtod: "nan", "inf", exponents); false for an empty cell,
 /// trailing text or an out-of-range value.

@@ -203,6 +203,12 @@ std::optional<int64_t> Trainer::resume() {
   return step;
 }
 
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::max(1e-9, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+}
+}  // namespace
+
 TrainResult Trainer::fit(const TrainStepFn& step_fn, const ValidateFn& validate, bool progress) {
   install_stop_handlers();
   Impl& m = *impl_;
@@ -275,7 +281,10 @@ TrainResult Trainer::fit(const TrainStepFn& step_fn, const ValidateFn& validate,
       auto it = loss.find("loss");
       EGOM2P_CHECK(it != loss.end(), UsageError, "train step returned no \"loss\" term");
       (it->second / static_cast<double>(c.accumulation)).backward();
-      for (const auto& [k, v] : loss) terms[k] += v.detach().item<double>() / static_cast<double>(c.accumulation);
+      for (const auto& [k, v] : loss) {
+        if (k == kTokensTerm) result.tokens += v.detach().item<double>();  // a count, not a loss
+        else terms[k] += v.detach().item<double>() / static_cast<double>(c.accumulation);
+      }
     }
     EGOM2P_CHECK(std::isfinite(terms["loss"]), DataError, "training diverged at step {}: loss {}", step_, terms["loss"]);
     m.hooks->all_reduce_gradients(params);
@@ -284,7 +293,11 @@ TrainResult Trainer::fit(const TrainStepFn& step_fn, const ValidateFn& validate,
     ++step_;
     result.last_train = terms;
     if (step_ % c.log_every == 0 || step_ == c.steps) write_log(terms, lr);
-    if (bar) bar->advance(1, fmt::format("loss {:.4g}", terms["loss"]));
+    if (bar) {
+      std::string postfix = fmt::format("loss {:.4g}", terms["loss"]);
+      if (result.tokens > 0) postfix += fmt::format(" {:.0f} tok/s", result.tokens / seconds_since(t0));
+      bar->advance(1, postfix);
+    }
     if (validate && c.val_every > 0 && step_ % c.val_every == 0 && step_ < c.steps) {
       result.last_val = validate(step_);
       write_val(result.last_val);

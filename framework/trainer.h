@@ -52,8 +52,10 @@ class TrainerHooks {
   bool is_main() const { return rank() == 0; }
 };
 
-/// Loss terms of one micro-batch: "loss" is minimized, the others are logged.
+/// Loss terms of one micro-batch: "loss" is minimized, the others are logged, except
+/// kTokensTerm: the tokens the micro-batch processed, summed into the progress bar's tokens/s.
 using LossTerms = std::map<std::string, at::Tensor>;
+inline constexpr const char* kTokensTerm = "tokens";
 /// Builds micro-batch `micro` of step `step` and returns its loss terms. Must depend only on
 /// (step, micro) and the model, so that a resumed run sees the same batches.
 using TrainStepFn = std::function<LossTerms(int64_t step, int64_t micro)>;
@@ -66,6 +68,7 @@ struct TrainResult {
   std::map<std::string, double> last_train;  // loss terms of the last step
   std::map<std::string, double> last_val;
   double seconds = 0;
+  double tokens = 0;  // kTokensTerm summed over this run's steps (0 when the step reports none)
 };
 
 /// A model that declares which parameters weight decay must skip (DESIGN 9: the model says so;

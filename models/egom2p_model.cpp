@@ -16,6 +16,7 @@ void EgoM2PConfig::visit(ConfigVisitor& v) {
   v.key("mlp", mlp, "MLP kind: swiglu (no biases, EgoM2P) or gelu").one_of({"swiglu", "gelu"});
   v.key("bias", bias, "biases in attention and GELU-MLP linears");
   v.key("tie_heads", tie_heads, "output heads share their modality's token embedding (4M / EgoM2P default)");
+  v.key("token_embedding_std", token_embedding_std, "std of the normal init of the token embeddings").positive();
   if (v.reading() && dim % heads != 0) v.fail("heads", fmt::format("dim {} is not a multiple of heads {}", dim, heads));
 }
 EGOM2P_REGISTER_CONFIG_SECTION(EgoM2PConfig, "model", "the EgoM2P encoder-decoder (DESIGN 8)");
@@ -30,7 +31,7 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
     TORCH_CHECK(m.posemb.dim() == 2 && m.posemb.size(1) == d, "EgoM2P: ", m.name, " positions are ",
                 m.posemb.sizes(), ", expected [n, ", d, "]");
     torch::nn::Embedding emb(m.vocab_size, d);
-    torch::nn::init::normal_(emb->weight, 0.0, 0.02);
+    torch::nn::init::normal_(emb->weight, 0.0, config.token_embedding_std);
     token_embeddings_->push_back(emb);
     token_embedding_.push_back(emb);
     if (!config.tie_heads) {

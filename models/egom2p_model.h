@@ -33,6 +33,7 @@ struct EgoM2PConfig {
   std::string mlp = "swiglu";  // swiglu (no biases) | gelu
   bool bias = false;           // attention / GELU-MLP biases
   bool tie_heads = true;       // heads share their modality's token embedding
+  double token_embedding_std = 0.02;  // init of the token embeddings (DESIGN 8: N(0, 0.02))
   void visit(ConfigVisitor& v);
 };
 

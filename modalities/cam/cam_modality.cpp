@@ -34,12 +34,13 @@ class CamModality final : public models::SequenceModalityBase {
     return {values, at::ones({format_.num_frames}, at::kBool)};
   }
 
-  /// ATE / RTE / RRE (Sim(3)-aligned, DESIGN 11) per clip, averaged over clips.
+  /// ATE / RTE / RRE per clip, averaged over clips: Sim(3)-aligned (DESIGN 11) and, with the
+  /// suffix `_unaligned`, as estimated (how the static baseline is judged, and the model beside it).
   std::map<std::string, double> metrics(const ClipSignal& pred, const ClipSignal& gt) const override {
     EGOM2P_CHECK(pred.values.sizes() == gt.values.sizes() && pred.values.dim() == 3, DataError,
                  "cam metrics: expected [N, frames, 9] predictions and ground truth");
     const at::Tensor p = pred.values.to(at::kDouble).contiguous(), g = gt.values.to(at::kDouble).contiguous();
-    double ate = 0, rte = 0, rre = 0;
+    std::map<std::string, double> sum;
     const int64_t n = p.size(0);
     for (int64_t i = 0; i < n; ++i) {
       std::vector<Eigen::Matrix4d> a, b;
@@ -47,17 +48,30 @@ class CamModality final : public models::SequenceModalityBase {
         a.push_back(geometry::pose_from_9d(geometry::Vector9d(p[i][k].data_ptr<double>())));
         b.push_back(geometry::pose_from_9d(geometry::Vector9d(g[i][k].data_ptr<double>())));
       }
-      TrajectoryErrors e;
+      const TrajectoryErrors none = trajectory_errors(b, a, Alignment::kNone);
+      TrajectoryErrors sim3;
       try {
-        e = trajectory_errors(b, a, Alignment::kSim3);
-      } catch (const DataError&) {  // a (nearly) static clip: Sim(3) is degenerate, compare as is
-        e = trajectory_errors(b, a, Alignment::kNone);
+        sim3 = trajectory_errors(b, a, Alignment::kSim3);
+      } catch (const DataError&) {  // a (nearly) static estimate: Sim(3) is degenerate, compare as is
+        sim3 = none;
       }
-      ate += e.ate.rmse;
-      rte += e.rte.rmse;
-      rre += e.rre.rmse;
+      sum["ate_m"] += sim3.ate.rmse;
+      sum["rte_m"] += sim3.rte.rmse;
+      sum["rre_deg"] += sim3.rre.rmse;
+      sum["ate_m_unaligned"] += none.ate.rmse;
+      sum["rte_m_unaligned"] += none.rte.rmse;
+      sum["rre_deg_unaligned"] += none.rre.rmse;
     }
-    return {{"ate_m", ate / n}, {"rte_m", rte / n}, {"rre_deg", rre / n}};
+    for (auto& [k, v] : sum) v /= static_cast<double>(n);
+    return sum;
+  }
+
+  /// The static camera: the identity pose at every frame.
+  std::vector<std::pair<std::string, ClipSignal>> baselines(const ClipSignal& gt) const override {
+    const geometry::Vector9d identity = geometry::pose_to_9d(Eigen::Matrix4d::Identity());
+    at::Tensor row = at::empty({9}, at::kFloat);
+    for (int c = 0; c < 9; ++c) row[c] = static_cast<float>(identity[c]);
+    return {{"static camera", {row.expand(gt.values.sizes()).contiguous(), gt.valid}}};
   }
 
   void write(ClipWriter& clip, const ClipSignal& signal) const override {

@@ -15,7 +15,9 @@ ScaleShift fit_disparity_scale_shift(const at::Tensor& disparity, const at::Tens
   const double pm = p.mean().item<double>(), ym = y.mean().item<double>();
   const at::Tensor pc = p - pm;
   const double var = (pc * pc).sum().item<double>();
-  EGOM2P_CHECK(var > 0, DataError, "depth metrics: the predicted disparity is constant over the valid pixels");
+  // A constant prediction can only be shifted: the minimum-norm least-squares solution (s = 0,
+  // t = mean 1 / gt) is the best constant, which is how the per-clip mean-depth baseline is judged.
+  if (var <= 1e-18 * static_cast<double>(p.numel())) return {0.0, ym};
   const double s = (pc * (y - ym)).sum().item<double>() / var;
   return {s, ym - s * pm};
 }

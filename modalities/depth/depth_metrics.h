@@ -16,7 +16,8 @@ struct ScaleShift {
 };
 
 /// Least-squares s, t of s * disparity + t ~= 1 / gt_depth over `valid` ([T, ...] each).
-/// DataError when fewer than 2 pixels are valid or the disparity is constant on them.
+/// DataError when fewer than 2 pixels are valid. A disparity constant on them gets s = 0 and
+/// t = mean(1 / gt) (the minimum-norm solution: the best constant).
 ScaleShift fit_disparity_scale_shift(const at::Tensor& disparity, const at::Tensor& gt_depth, const at::Tensor& valid);
 
 struct DepthErrors {

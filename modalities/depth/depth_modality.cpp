@@ -86,6 +86,14 @@ class DepthModality final : public models::VideoModalityBase {
     return {{"abs_rel", abs_rel / static_cast<double>(n)}, {"delta1", delta1 / static_cast<double>(n)}};
   }
 
+  /// Per-clip mean depth: every pixel at the clip's mean valid (normalized inverse) depth.
+  std::vector<std::pair<std::string, ClipSignal>> baselines(const ClipSignal& gt) const override {
+    const at::Tensor valid = gt.valid.expand_as(gt.values).to(at::kFloat);
+    const at::Tensor mean = (gt.values * valid).sum({1, 2, 3, 4}) / valid.sum({1, 2, 3, 4}).clamp_min(1);
+    return {{"per-clip mean depth",
+             {mean.view({-1, 1, 1, 1, 1}).expand(gt.values.sizes()).contiguous(), gt.valid, gt.range}}};
+  }
+
  private:
   double max_depth_ = 80.0;
 

@@ -4,6 +4,8 @@
 #include "framework/modality.h"
 #include "models/modality_bases.h"
 
+#include <ATen/ATen.h>
+
 namespace egom2p::gaze {
 namespace {
 
@@ -22,6 +24,11 @@ class GazeModality final : public models::SequenceModalityBase {
  public:
   std::map<std::string, double> metrics(const ClipSignal& pred, const ClipSignal& gt) const override {
     return {{"mse", mse(pred.values, gt.values, gt.valid)}};
+  }
+
+  /// Centre gaze: (0.5, 0.5) at every frame.
+  std::vector<std::pair<std::string, ClipSignal>> baselines(const ClipSignal& gt) const override {
+    return {{"centre gaze", {at::full(gt.values.sizes(), 0.5, at::kFloat), gt.valid}}};
   }
 };
 

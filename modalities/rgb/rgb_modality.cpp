@@ -43,6 +43,11 @@ class RgbModality final : public models::VideoModalityBase {
     return {{"psnr", psnr / static_cast<double>(n)}, {"ssim", ssim / static_cast<double>(n)}};
   }
 
+  /// The mean frame: every frame is the clip's mean frame.
+  std::vector<std::pair<std::string, ClipSignal>> baselines(const ClipSignal& gt) const override {
+    return {{"mean frame", {gt.values.mean(1, true).expand(gt.values.sizes()).contiguous(), gt.valid}}};
+  }
+
   ClipSignal read_footage(const std::string& path, const FootageOptions&) const override {
     std::vector<cv::Mat> frames = data::pick_evenly(data::read_footage(path, data::PixelLayout::kRgb8), format_.num_frames);
     const auto plan = data::CropResize::plan(frames[0].cols, frames[0].rows, format_.width, format_.height);

@@ -235,14 +235,42 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("parameters (") && Contains("with untied heads)") && Contains("(unigram ") &&
-                           Contains("4 steps in"));
+                           Contains("4 steps (4 this run) in") && Contains(" tok/s"));
   CHECK(fs::exists(dir / "pt" / "model.pt"));
   CHECK_THAT(egom2p::test::read_text(dir / "pt" / "train_log.csv"), Contains("loss_rgb") && Contains("loss_gaze"));
   CHECK_FALSE(fs::is_empty(dir / "pt" / "tensorboard"));
+  // Benchmark evaluation of that model on the clips it was tokenized from: the video tasks with
+  // their baselines, the tables in three formats. (Gaze was retrained since: refused below.)
+  const std::string eval = "eval --config " + root + "/configs/eval/synth.yaml --set eval.checkpoint=" + pt +
+                           " --set eval.max_clips=2 --set eval.batch=2 --set eval.split=train";
+  r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->depth,depth->rgb]' --set eval.sweep_steps=[2] --set eval.sweep_cfg=[1.0]");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  for (const char* row : {"### rgb->depth (2 clips)", "### depth->rgb (2 clips)", "| EgoM2P (steps 6, cfg 2) |",
+                          "| EgoM2P (steps 2, cfg 1) |", "| EgoM2P unconditional |", "| per-clip mean depth |",
+                          "| mean frame |", "| tokenizer (ground-truth tokens, the ceiling) |", "abs_rel", "delta1",
+                          "psnr", "ssim"})
+    CHECK_THAT(r.output, Contains(row));
+  const std::string json = egom2p::test::read_text(dir / "pt" / "eval-train" / "eval.json");
+  CHECK_THAT(json, Contains("\"task\": \"depth->rgb\"") && Contains("\"psnr\": "));
+  CHECK_THAT(egom2p::test::read_text(dir / "pt" / "eval-train" / "eval.csv"),
+             Contains("task,clips,method,metric,value\nrgb->depth,2,\"EgoM2P (steps 6, cfg 2)\",abs_rel,"));
+  r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->gaze]'");
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains("the gaze tokenizer is crc32c:") && Contains("but the token database " + db));
+  r = egom2p_cli(eval + " --set eval.tasks=[rgb-cam]");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("eval task 'rgb-cam': expected conditions->target"));
+  r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->imu]'");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("the model has no modality 'imu' (it has rgb, depth, gaze)"));
+  r = egom2p_cli(eval + " --set eval.checkpoint=" + (dir / "clips").string());
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains("not a pretraining run folder"));
   // Post-training: another run starts from those weights (a fresh schedule).
   r = egom2p_cli(train + " --set out=" + (dir / "post").string() + " --set train.steps=2 --init " + pt);
   CHECK(r.exit_code == 0);
-  CHECK_THAT(r.output, Contains("initialised from " + pt + "/model.pt") && Contains("2 steps in"));
+  CHECK_THAT(r.output, Contains("initialised from " + pt + "/model.pt") && Contains("2 steps (2 this run) in"));
   r = egom2p_cli(train + " --set out=" + (dir / "post2").string() + " --set model.dim=24 --set model.heads=4 --init " + pt);
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains("model.pt: not weights of this model / config"));
@@ -255,7 +283,7 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   REQUIRE(run_command("bash " + (dir / "kill.sh").string()).exit_code == 0);
   r = egom2p_cli(train + " --set out=" + killed + " --set train.steps=30 --resume");
   CHECK(r.exit_code == 0);
-  CHECK_THAT(r.output, Contains("resumed at step ") && Contains("30 steps in"));
+  CHECK_THAT(r.output, Contains("resumed at step ") && Contains("30 steps (26 this run) in"));
   // Wrong before the first step: a config error (exit 2), a database of another layout (exit 1).
   r = egom2p_cli(train + " --set out=" + pt + " --set model.heads=5");
   CHECK(r.exit_code == 2);

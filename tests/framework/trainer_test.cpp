@@ -135,3 +135,25 @@ TEST_CASE("trainer: loss goes down, validation runs, a wrong checkpoint is a cle
   Trainer wrong(c, other, dir.path().string());
   CHECK_THROWS_WITH(wrong.resume(), Catch::Matchers::Contains("cannot load the checkpoint"));
 }
+
+TEST_CASE("trainer: a tokens term is counted for the rate, not logged as a loss", "[unit][trainer]") {
+  test::TempDir dir;
+  Net net;
+  TrainConfig c = small_config();
+  c.steps = 4;  // 2 micro-batches each
+  c.log_every = 1;
+  c.tensorboard = false;
+  Trainer t(c, *net, dir.path().string());
+  const TrainStepFn base = regression(net);
+  const TrainResult r = t.fit([&](int64_t step, int64_t micro) {
+    LossTerms terms = base(step, micro);
+    terms[kTokensTerm] = torch::tensor(static_cast<double>(10 * step + micro));
+    return terms;
+  }, {}, false);
+  // sum over steps 0..3 and micro 0..1 of 10 * step + micro
+  CHECK(r.tokens == Approx(2 * 10 * (0 + 1 + 2 + 3) + 4 * 1));
+  CHECK(r.last_train.count(kTokensTerm) == 0);
+  const std::string log = test::read_text(dir.path() / "train_log.csv");
+  CHECK(log.find("tokens") == std::string::npos);
+  CHECK(log.find("mse") != std::string::npos);
+}

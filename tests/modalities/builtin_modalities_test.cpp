@@ -1,3 +1,4 @@
+#include "framework/clip_signal.h"
 #include "framework/config.h"
 #include "framework/modality.h"
 
@@ -63,4 +64,54 @@ TEST_CASE("Builtin modalities: config keys change the layout", "[modalities]") {
   // The dump is itself a valid config that reproduces the layout.
   CHECK_THROWS_AS(load_config("", {"modalities.gaze.frames=61"}), ConfigError);
   CHECK_THROWS_WITH(config.modality("imu"), Catch::Contains("unknown modality 'imu'"));
+}
+
+// The naive predictions eval reports (DESIGN 11), each scored by its modality's own metrics.
+TEST_CASE("Builtin modalities: baselines are the static camera, centre gaze, mean depth, mean frame", "[modalities]") {
+  at::manual_seed(0);
+  auto baseline = [](const std::string& name, const ClipSignal& gt) {
+    const auto b = ModalityRegistry::global().create(name)->baselines(gt);
+    REQUIRE(b.size() == 1);
+    CHECK(b[0].second.values.sizes() == gt.values.sizes());
+    return b[0];
+  };
+  // cam: identity poses; unaligned ATE = RMS distance of the ground-truth positions from the origin.
+  at::Tensor cam = at::zeros({2, 60, 9});
+  cam.select(2, 0).fill_(1);  // 6D rotation of the identity: first two columns
+  cam.select(2, 4).fill_(1);
+  cam.select(2, 6).copy_(at::linspace(0, 0.59, 60).expand({2, 60}));  // x moves 1 cm per frame
+  const ClipSignal cam_gt{cam, at::ones({2, 60}, at::kBool)};
+  const auto [cam_name, static_cam] = baseline("cam", cam_gt);
+  CHECK(cam_name == "static camera");
+  CHECK(static_cam.values[1][30].equal(cam[0][0]));
+  const auto m = ModalityRegistry::global().create("cam")->metrics(static_cam, cam_gt);
+  const double rms = at::linspace(0, 0.59, 60).pow(2).mean().sqrt().item<double>();
+  CHECK(m.at("ate_m_unaligned") == Approx(rms).epsilon(1e-5));
+  CHECK(m.at("rte_m_unaligned") == Approx(0.01).epsilon(1e-4));
+  CHECK(m.at("rre_deg") == Approx(0).margin(1e-6));
+  // gaze: the image centre.
+  const auto [gaze_name, centre] = baseline("gaze", {at::rand({3, 60, 2}), at::ones({3, 60}, at::kBool)});
+  CHECK(gaze_name == "centre gaze");
+  CHECK(centre.values.eq(0.5).all().item<bool>());
+  // depth: each clip's mean over its valid pixels, as a constant.
+  auto depth = ModalityRegistry::global().create("depth");
+  const SignalShape ds = depth->signal();
+  at::Tensor dv = at::zeros({2, ds.num_frames, 1, ds.height, ds.width});
+  dv[0].fill_(0.25);
+  dv[1].fill_(-0.5);
+  at::Tensor valid = at::ones(dv.sizes(), at::kBool);
+  dv[1][0].fill_(0.9);  // invalid pixels do not count
+  valid[1][0].fill_(false);
+  const auto [depth_name, mean_depth] = baseline("depth", {dv, valid, at::tensor({0.1f, 1.0f}).expand({2, 2})});
+  CHECK(depth_name == "per-clip mean depth");
+  CHECK(mean_depth.values[0].eq(0.25).all().item<bool>());
+  CHECK(mean_depth.values[1].sub(-0.5).abs().max().item<float>() < 1e-6);
+  CHECK(mean_depth.range.defined());
+  // rgb: each clip's mean frame at every frame.
+  auto rgb = ModalityRegistry::global().create("rgb");
+  const SignalShape rs = rgb->signal();
+  const at::Tensor frames = at::rand({1, rs.num_frames, 3, rs.height, rs.width}) * 2 - 1;
+  const auto [rgb_name, mean_frame] = baseline("rgb", {frames, at::ones({1, rs.num_frames}, at::kBool)});
+  CHECK(rgb_name == "mean frame");
+  CHECK(mean_frame.values[0][3].allclose(frames[0].mean(0), 1e-5, 1e-6));
 }

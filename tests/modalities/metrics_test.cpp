@@ -134,8 +134,13 @@ TEST_CASE("depth metrics: the per-sequence alignment recovers a known scale and 
   CHECK(e.abs_rel == Approx(0).margin(1e-12));
   CHECK(e.delta1 == 1.0);
   CHECK(e.frames == 4);
-  CHECK_THROWS_WITH(depth::fit_disparity_scale_shift(at::ones({1, 3}), at::ones({1, 3}), at::ones({1, 3}, at::kBool)),
-                    Contains("constant"));
+  // A constant disparity: only the shift is determined, the best constant 1 / gt mean.
+  const depth::ScaleShift c = depth::fit_disparity_scale_shift(
+      at::ones({1, 3}), at::tensor({1.0, 0.5, 0.25}, at::kDouble).view({1, 3}), at::ones({1, 3}, at::kBool));
+  CHECK(c.scale == 0.0);
+  CHECK(c.shift == Approx((1.0 + 2.0 + 4.0) / 3.0));
+  CHECK_THROWS_WITH(depth::fit_disparity_scale_shift(at::ones({1, 3}), at::ones({1, 3}), at::zeros({1, 3}, at::kBool)),
+                    Contains("valid pixels"));
 }
 
 TEST_CASE("depth metrics: AbsRel and delta on a hand-made case", "[unit][metrics]") {

@@ -1,0 +1,51 @@
+// `egom2p eval --config configs/eval/<benchmark>.yaml [--set eval.checkpoint=RUN]`: the paper's
+// benchmark tasks on a split, beside the baselines, as markdown tables plus JSON and CSV.
+#include "app/cli_common.h"
+#include "app/eval_benchmark.h"
+#include "app/pretrained_model.h"
+
+#include "framework/atomic_write.h"
+#include "framework/config.h"
+#include "framework/runtime.h"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+
+namespace egom2p::app {
+namespace {
+namespace fs = std::filesystem;
+
+void run_eval(const GlobalOptions& global, const ConfigOptions& options) {
+  apply_global_options(global);
+  const Config config = load_config(options.file, options.overrides);
+  const RunContext rc = init_runtime(config.runtime, config.seed, config.out);
+  const auto& ec = config.section<EvalConfig>("eval");
+  std::vector<std::string> needed;  // a bad task fails before anything loads
+  for (const auto& spec : ec.tasks) {
+    const EvalTask t = parse_eval_task(spec);
+    needed.insert(needed.end(), t.conditions.begin(), t.conditions.end());
+    needed.push_back(t.target);
+  }
+  const PretrainedModel model = load_pretrained(ec.checkpoint, rc.device, needed);
+  const auto results = run_benchmark(ec, model);
+  const fs::path out = ec.out.empty() ? fs::path(model.run) / ("eval-" + ec.split) : fs::path(ec.out);
+  fs::create_directories(out);
+  const std::string tables = format_eval_tables(results);
+  write_file_atomic(out / "eval.md", "# egom2p eval: " + ec.checkpoint + " on split " + ec.split + "\n\n" + tables);
+  write_file_atomic(out / "eval.json", eval_results_json(results, ec));
+  write_file_atomic(out / "eval.csv", eval_results_csv(results));
+  fmt::print("{}eval: tables, JSON and CSV in {}\n", tables, out.string());
+}
+
+}  // namespace
+
+void add_cmd_eval(CLI::App& app, GlobalOptions& global) {
+  auto o = std::make_shared<ConfigOptions>();
+  CLI::App* cmd = app.add_subcommand("eval", "benchmark tasks (rgb->cam, rgb->gaze, rgb->depth, depth->rgb) against baselines");
+  add_config_options(*cmd, *o, false);
+  cmd->get_option("--config")->required();
+  cmd->callback([&global, o] { run_eval(global, *o); });
+}
+
+}  // namespace egom2p::app

@@ -1,0 +1,305 @@
+#include "app/eval_benchmark.h"
+
+#include "framework/clip_signal.h"
+#include "framework/clip_store.h"
+#include "framework/config.h"
+#include "framework/error.h"
+#include "framework/log.h"
+#include "framework/modality.h"
+#include "framework/text_util.h"
+#include "framework/tokenizer.h"
+
+#include <fmt/format.h>
+#include <torch/torch.h>
+
+#include <chrono>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+namespace egom2p::app {
+namespace fs = std::filesystem;
+
+void EvalConfig::visit(ConfigVisitor& v) {
+  v.key("checkpoint", checkpoint, "pretraining run folder (egom2p train's out: config.yaml + model.pt)");
+  v.key("clips", clips, "clip store to evaluate on; empty = the token database's source");
+  v.key("split", split, "clip-store split");
+  v.key("tasks", tasks, "conditions->target, e.g. rgb->cam, rgb,depth->gaze").non_empty();
+  v.key("max_clips", max_clips, "clips per task, spread evenly over the datasets").positive();
+  v.key("batch", batch, "clips decoded together").positive();
+  v.key("steps", steps, "decoding steps; 0 = 1 for sequences, 6 for video").at_least(0);
+  v.key("schedule", schedule, "tokens per step: linear | cosine").one_of({"linear", "cosine"});
+  v.key("cfg", cfg, "classifier-free guidance w (1 = none)");
+  v.key("temperature", temperature, "sampling temperature (0 = argmax)").at_least(0);
+  v.key("top_p", top_p, "nucleus sampling mass (1 = off)").positive();
+  v.key("top_k", top_k, "keep the k most likely codes (0 = off)").at_least(0);
+  v.key("unconditional", unconditional, "report the unconditional model (conditioning masked out)");
+  v.key("tokenizer_reference", tokenizer_reference, "report the tokenizer's reconstruction of the ground truth");
+  v.key("sweep_steps", sweep_steps, "extra model rows: decoding steps (with each sweep_cfg)").positive();
+  v.key("sweep_cfg", sweep_cfg, "extra model rows: guidance weights (with each sweep_steps)");
+  v.key("out", out, "report folder; empty = <checkpoint>/eval-<split>");
+}
+EGOM2P_REGISTER_CONFIG_SECTION(EvalConfig, "eval", "benchmark evaluation of a pretrained model (DESIGN 11)");
+
+EvalTask parse_eval_task(const std::string& spec) {
+  const size_t arrow = spec.find("->");
+  EGOM2P_CHECK(arrow != std::string::npos && arrow > 0 && arrow + 2 < spec.size(), UsageError,
+               "eval task '{}': expected conditions->target, e.g. rgb->cam", spec);
+  EvalTask t;
+  t.name = spec;
+  t.target = trim(spec.substr(arrow + 2));
+  for (const std::string& c : split_string(spec.substr(0, arrow), ','))
+    if (!trim(c).empty()) t.conditions.push_back(trim(c));
+  EGOM2P_CHECK(!t.conditions.empty(), UsageError, "eval task '{}': no conditioning modality", spec);
+  for (const auto& c : t.conditions)
+    EGOM2P_CHECK(c != t.target, UsageError, "eval task '{}': {} is both a condition and the target", spec, c);
+  return t;
+}
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+struct ClipRef {
+  std::string dataset, id;
+};
+
+/// Up to `max` clips of `split` that have every needed modality: the quota spread evenly over
+/// the datasets, each dataset's share evenly spaced over its clips (neighbouring clips overlap).
+std::vector<ClipRef> pick_clips(const ClipStore& store, const std::string& split, const std::vector<std::string>& needs,
+                                int64_t max) {
+  std::vector<std::pair<std::string, std::vector<std::string>>> candidates;
+  for (const std::string& ds : store.datasets()) {
+    std::vector<std::string> ids;
+    if (!fs::is_directory(store.root() / ds / split)) continue;
+    for (const std::string& id : store.clip_ids(ds, split)) {
+      const Clip clip = store.open(ds, split, id);
+      bool all = true;
+      for (const auto& m : needs) all = all && clip.has(m);
+      if (all) ids.push_back(id);
+    }
+    if (!ids.empty()) candidates.emplace_back(ds, std::move(ids));
+  }
+  std::vector<int64_t> quota(candidates.size(), 0);
+  for (int64_t given = 0, progress = 1; given < max && progress;) {  // round robin up to each size
+    progress = 0;
+    for (size_t d = 0; d < candidates.size() && given < max; ++d)
+      if (quota[d] < static_cast<int64_t>(candidates[d].second.size())) ++quota[d], ++given, progress = 1;
+  }
+  std::vector<ClipRef> out;
+  for (size_t d = 0; d < candidates.size(); ++d) {
+    const int64_t n = static_cast<int64_t>(candidates[d].second.size());
+    for (int64_t i = 0; i < quota[d]; ++i)
+      out.push_back({candidates[d].first, candidates[d].second[static_cast<size_t>(i * n / quota[d])]});
+  }
+  return out;
+}
+
+ClipSignal stack(const std::vector<ClipSignal>& s) {
+  std::vector<at::Tensor> v, m, r;
+  for (const auto& x : s) {
+    v.push_back(x.values);
+    m.push_back(x.valid);
+    if (x.range.defined()) r.push_back(x.range);
+  }
+  ClipSignal out{at::stack(v), at::stack(m)};
+  if (r.size() == s.size() && !r.empty()) out.range = at::stack(r);
+  return out;
+}
+
+ClipSignal rows(const ClipSignal& s, int64_t start, int64_t n) {
+  ClipSignal out{s.values.narrow(0, start, n), s.valid.narrow(0, start, n)};
+  if (s.range.defined()) out.range = s.range.narrow(0, start, n);
+  return out;
+}
+
+std::string method_name(int64_t steps, double cfg) { return fmt::format("EgoM2P (steps {}, cfg {:g})", steps, cfg); }
+}  // namespace
+
+std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedModel& pm) {
+  torch::NoGradGuard no_grad;
+  const std::string clips_root = c.clips.empty() ? pm.manifest.source : c.clips;
+  EGOM2P_CHECK(!clips_root.empty() && fs::is_directory(clips_root), IoError,
+               "{}: no clip store (eval.clips; the token database names '{}')", clips_root, pm.manifest.source);
+  const ClipStore store(clips_root);
+  const c10::Device device = pm.model->parameters().front().device();
+  models::Generator generator(pm.model);
+  std::vector<EvalTaskResult> results;
+  for (const std::string& spec : c.tasks) {
+    EvalTaskResult r;
+    r.task = parse_eval_task(spec);
+    const int64_t target = pm.modality_index(r.task.target);
+    std::vector<int64_t> conds;
+    for (const auto& name : r.task.conditions) conds.push_back(pm.modality_index(name));
+    std::vector<std::string> needs = r.task.conditions;
+    needs.push_back(r.task.target);
+    const std::vector<ClipRef> picked = pick_clips(store, c.split, needs, c.max_clips);
+    EGOM2P_CHECK(!picked.empty(), DataError, "{}: no clips of split '{}' have {} (eval task {})", clips_root, c.split,
+                 join(needs, ", "), spec);
+    r.clips = static_cast<int64_t>(picked.size());
+    const Modality& tm = pm.modality(target);
+    // Ground truth and conditions, read once.
+    std::vector<ClipSignal> gt_list;
+    std::vector<std::vector<ClipSignal>> cond_list(conds.size());
+    for (const ClipRef& ref : picked) {
+      const Clip clip = store.open(ref.dataset, c.split, ref.id);
+      gt_list.push_back(tm.read(clip));
+      for (size_t k = 0; k < conds.size(); ++k) cond_list[k].push_back(pm.modality(conds[k]).read(clip));
+    }
+    const ClipSignal gt = stack(gt_list);
+    std::vector<ClipSignal> cond_signals;
+    for (const auto& l : cond_list) cond_signals.push_back(stack(l));
+    log::info("eval {}: {} clips of {}/{}", spec, r.clips, clips_root, c.split);
+
+    const int64_t default_steps = tm.kind() == ModalityKind::kSequence ? 1 : 6;
+    std::vector<std::pair<int64_t, double>> settings{{c.steps > 0 ? c.steps : default_steps, c.cfg}};
+    for (int64_t s : c.sweep_steps)
+      for (double w : c.sweep_cfg.empty() ? std::vector<double>{c.cfg} : c.sweep_cfg)
+        if (std::find(settings.begin(), settings.end(), std::make_pair(s, w)) == settings.end()) settings.emplace_back(s, w);
+    if (c.sweep_steps.empty())
+      for (double w : c.sweep_cfg)
+        if (w != c.cfg) settings.emplace_back(settings.front().first, w);
+
+    // Decodes the target for every clip batch: conditioned (or not) on the tokenized conditions.
+    auto predict = [&](int64_t steps, double cfg, bool conditioned) {
+      models::GenerationOptions o;
+      o.steps = std::min<int64_t>(steps, pm.model->modalities()[static_cast<size_t>(target)].posemb.size(0));
+      o.schedule = c.schedule, o.cfg = conditioned ? cfg : 1.0, o.temperature = c.temperature, o.top_p = c.top_p;
+      o.top_k = c.top_k;
+      std::vector<at::Tensor> out;
+      const auto t0 = Clock::now();
+      for (int64_t start = 0; start < r.clips; start += c.batch) {
+        const int64_t n = std::min(c.batch, r.clips - start);
+        std::vector<models::ClipTokens> conditions(static_cast<size_t>(n),
+                                                   models::ClipTokens(static_cast<size_t>(pm.num_modalities())));
+        if (conditioned)
+          for (size_t k = 0; k < conds.size(); ++k) {
+            const ClipSignal s = rows(cond_signals[k], start, n);
+            const at::Tensor tokens = pm.tokenizer(conds[k]).encode(s.values.to(device), s.valid.to(device)).cpu();
+            for (int64_t i = 0; i < n; ++i) conditions[static_cast<size_t>(i)][static_cast<size_t>(conds[k])] = tokens[i];
+          }
+        o.seed = static_cast<uint64_t>(start);
+        const at::Tensor codes = generator.generate(conditions, target, o);
+        out.push_back(pm.tokenizer(target).decode(codes.to(device)).to(at::kFloat).cpu());
+      }
+      const double dt = seconds(t0);
+      return std::make_pair(ClipSignal{at::cat(out), gt.valid, gt.range}, dt / static_cast<double>(r.clips));
+    };
+    for (const auto& [steps, cfg] : settings) {
+      const auto [pred, dt] = predict(steps, cfg, true);
+      r.rows.push_back({method_name(std::min<int64_t>(steps, pm.model->modalities()[static_cast<size_t>(target)].posemb.size(0)), cfg),
+                        tm.metrics(pred, gt), dt});
+    }
+    if (c.unconditional) {
+      const auto [pred, dt] = predict(settings.front().first, 1.0, false);
+      r.rows.push_back({"EgoM2P unconditional", tm.metrics(pred, gt), dt});
+    }
+    for (const auto& [name, pred] : tm.baselines(gt)) {
+      ClipSignal p = pred;
+      if (!p.range.defined()) p.range = gt.range;
+      r.rows.push_back({name, tm.metrics(p, gt), -1});
+    }
+    if (c.tokenizer_reference) {
+      const auto t0 = Clock::now();
+      std::vector<at::Tensor> out;
+      for (int64_t start = 0; start < r.clips; start += c.batch) {
+        const ClipSignal s = rows(gt, start, std::min(c.batch, r.clips - start));
+        out.push_back(pm.tokenizer(target)
+                          .decode(pm.tokenizer(target).encode(s.values.to(device), s.valid.to(device)))
+                          .to(at::kFloat)
+                          .cpu());
+      }
+      const double dt = seconds(t0) / static_cast<double>(r.clips);
+      r.rows.push_back({"tokenizer (ground-truth tokens, the ceiling)", tm.metrics({at::cat(out), gt.valid, gt.range}, gt), dt});
+    }
+    results.push_back(std::move(r));
+  }
+  return results;
+}
+
+namespace {
+std::vector<std::string> metric_columns(const EvalTaskResult& r) {
+  std::vector<std::string> cols;
+  for (const auto& row : r.rows)
+    for (const auto& [k, v] : row.metrics)
+      if (std::find(cols.begin(), cols.end(), k) == cols.end()) cols.push_back(k);
+  return cols;
+}
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (const char ch : s) {
+    if (ch == '"' || ch == '\\') out += '\\';
+    if (static_cast<unsigned char>(ch) < 0x20) {
+      out += fmt::format("\\u{:04x}", static_cast<int>(ch));
+      continue;
+    }
+    out += ch;
+  }
+  return out + "\"";
+}
+
+std::string json_number(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : "null"; }
+}  // namespace
+
+std::string format_eval_tables(const std::vector<EvalTaskResult>& results) {
+  std::string out;
+  for (const auto& r : results) {
+    const auto cols = metric_columns(r);
+    out += fmt::format("### {} ({} clips)\n\n| method |", r.task.name, r.clips);
+    for (const auto& k : cols) out += " " + k + " |";
+    out += " s / clip |\n|---|";
+    for (size_t i = 0; i <= cols.size(); ++i) out += "---:|";
+    out += "\n";
+    for (const auto& row : r.rows) {
+      out += "| " + row.method + " |";
+      for (const auto& k : cols) {
+        auto it = row.metrics.find(k);
+        out += it == row.metrics.end() ? " - |" : fmt::format(" {:.4g} |", it->second);
+      }
+      out += row.seconds_per_clip < 0 ? " - |\n" : fmt::format(" {:.3f} |\n", row.seconds_per_clip);
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+std::string eval_results_json(const std::vector<EvalTaskResult>& results, const EvalConfig& c) {
+  std::string out = fmt::format(
+      "{{\n  \"checkpoint\": {},\n  \"split\": {},\n  \"decoding\": {{\"steps\": {}, \"schedule\": {}, \"cfg\": {}, "
+      "\"temperature\": {}, \"top_p\": {}, \"top_k\": {}}},\n  \"tasks\": [",
+      json_string(c.checkpoint), json_string(c.split), c.steps, json_string(c.schedule), json_number(c.cfg),
+      json_number(c.temperature), json_number(c.top_p), c.top_k);
+  for (size_t t = 0; t < results.size(); ++t) {
+    const auto& r = results[t];
+    out += fmt::format("{}\n    {{\"task\": {}, \"clips\": {}, \"rows\": [", t ? "," : "", json_string(r.task.name), r.clips);
+    for (size_t i = 0; i < r.rows.size(); ++i) {
+      const auto& row = r.rows[i];
+      out += fmt::format("{}\n      {{\"method\": {}, \"seconds_per_clip\": {}, \"metrics\": {{", i ? "," : "",
+                         json_string(row.method), row.seconds_per_clip < 0 ? "null" : json_number(row.seconds_per_clip));
+      bool first = true;
+      for (const auto& [k, v] : row.metrics) {
+        out += fmt::format("{}{}: {}", first ? "" : ", ", json_string(k), json_number(v));
+        first = false;
+      }
+      out += "}}";
+    }
+    out += "\n    ]}";
+  }
+  return out + "\n  ]\n}\n";
+}
+
+std::string eval_results_csv(const std::vector<EvalTaskResult>& results) {
+  std::string out = "task,clips,method,metric,value\n";
+  auto cell = [](const std::string& s) { return s.find(',') == std::string::npos ? s : "\"" + s + "\""; };
+  for (const auto& r : results)
+    for (const auto& row : r.rows) {
+      for (const auto& [k, v] : row.metrics)
+        out += fmt::format("{},{},{},{},{:.6g}\n", r.task.name, r.clips, cell(row.method), k, v);
+      if (row.seconds_per_clip >= 0)
+        out += fmt::format("{},{},{},seconds_per_clip,{:.6g}\n", r.task.name, r.clips, cell(row.method), row.seconds_per_clip);
+    }
+  return out;
+}
+
+}  // namespace egom2p::app

@@ -1,0 +1,69 @@
+#pragma once
+// `egom2p eval` (DESIGN 11): the paper's benchmark tasks (conditions -> target, e.g. rgb -> cam)
+// over N clips of a clip-store split. Each clip's conditions are tokenized, the target decoded by
+// the generator and detokenized, and scored by the target modality's metrics beside the
+// baselines: the modality's naive predictions, the unconditional model (conditioning masked
+// out), and the tokenizer's own reconstruction of the ground truth (the ceiling).
+
+#include "app/pretrained_model.h"
+#include "framework/config_visitor.h"
+#include "models/egom2p_generator.h"
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace egom2p::app {
+
+/// `eval:` — what to evaluate and how to decode.
+struct EvalConfig {
+  std::string checkpoint = "runs/pretrain/tiny";  // pretraining run folder
+  std::string clips;                              // clip store; empty = the token database's source
+  std::string split = "val";
+  std::vector<std::string> tasks{"rgb->cam", "rgb->gaze", "rgb->depth", "depth->rgb"};
+  int64_t max_clips = 32;  // per task, spread evenly over the datasets
+  int64_t batch = 8;       // clips decoded together
+  int64_t steps = 0;       // decoding steps; 0 = 1 for sequences, 6 for video (Ego's evaluation)
+  std::string schedule = "linear";
+  double cfg = 2.0;
+  double temperature = 0.01;
+  double top_p = 0.8;
+  int64_t top_k = 0;
+  bool unconditional = true;        // report the unconditional model
+  bool tokenizer_reference = true;  // report the tokenizer's reconstruction of the ground truth
+  std::vector<int64_t> sweep_steps;  // extra model rows: these step counts ...
+  std::vector<double> sweep_cfg;     // ... and guidance weights (all combinations)
+  std::string out;                   // report folder; empty = <checkpoint>/eval-<split>
+  void visit(ConfigVisitor& v);
+};
+
+/// One task as parsed: "rgb,depth->cam".
+struct EvalTask {
+  std::string name;
+  std::vector<std::string> conditions;
+  std::string target;
+};
+EvalTask parse_eval_task(const std::string& spec);  // UsageError naming the spec
+
+struct EvalRow {
+  std::string method;                  // "EgoM2P (steps 1, cfg 2)", "static camera", ...
+  std::map<std::string, double> metrics;
+  double seconds_per_clip = -1;        // tokenize + decode + detokenize; < 0: not timed
+};
+
+struct EvalTaskResult {
+  EvalTask task;
+  int64_t clips = 0;
+  std::vector<EvalRow> rows;
+};
+
+/// Runs every task; progress on stderr.
+std::vector<EvalTaskResult> run_benchmark(const EvalConfig& config, const PretrainedModel& model);
+
+/// Paper-style markdown tables, one per task.
+std::string format_eval_tables(const std::vector<EvalTaskResult>& results);
+std::string eval_results_json(const std::vector<EvalTaskResult>& results, const EvalConfig& config);
+/// task,clips,method,metric,value rows.
+std::string eval_results_csv(const std::vector<EvalTaskResult>& results);
+
+}  // namespace egom2p::app

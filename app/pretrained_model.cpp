@@ -1,0 +1,71 @@
+#include "app/pretrained_model.h"
+
+#include "app/pretrain_setup.h"
+#include "framework/error.h"
+#include "framework/modality.h"
+#include "framework/module_io.h"
+#include "framework/tokenizer.h"
+
+#include <torch/torch.h>
+
+#include <filesystem>
+
+namespace egom2p::app {
+namespace fs = std::filesystem;
+
+int64_t PretrainedModel::modality_index(const std::string& name) const {
+  const int64_t m = manifest.modality_index(name);
+  if (m >= 0) return m;
+  std::string names;
+  for (const auto& info : manifest.modalities) names += (names.empty() ? "" : ", ") + info.name;
+  throw UsageError(fmt::format("{}: the model has no modality '{}' (it has {})", run, name, names));
+}
+
+const Modality& PretrainedModel::modality(int64_t m) const {
+  return config->modality(manifest.modalities.at(static_cast<size_t>(m)).name);
+}
+
+Tokenizer& PretrainedModel::tokenizer(int64_t m) const {
+  EGOM2P_CHECK(static_cast<size_t>(m) < tokenizers.size() && tokenizers[static_cast<size_t>(m)].tokenizer,
+               UsageError, "{}: tokenizers not loaded", run);
+  return *tokenizers[static_cast<size_t>(m)].tokenizer;
+}
+
+std::string tokenizer_entry(const TokenModalityInfo& info) {
+  const fs::path p(info.tokenizer);
+  return p.filename() == kTokenizerWeightsFile ? p.parent_path().string() : p.string();
+}
+
+PretrainedModel load_pretrained(const std::string& run, c10::Device device, const std::vector<std::string>& tokenizers) {
+  PretrainedModel out;
+  fs::path dir(run);
+  if (fs::is_regular_file(dir)) dir = dir.parent_path();
+  out.run = dir.string();
+  const fs::path config_file = dir / "config.yaml", weights = fs::is_regular_file(run) ? fs::path(run) : dir / "model.pt";
+  EGOM2P_CHECK(fs::exists(config_file), IoError, "{}: not a pretraining run folder (no config.yaml; egom2p train writes it)",
+               run);
+  EGOM2P_CHECK(fs::exists(weights), IoError, "{}: no weights (train the run to its end, or pass a checkpoint's model.pt)",
+               weights.string());
+  out.config = std::make_unique<Config>(load_config(config_file.string()));
+  const auto& pre = out.config->section<PretrainConfig>("pretrain");
+  out.manifest = read_token_manifest(manifest_path(pre.tokens));
+  out.model = build_model(*out.config, out.manifest.modalities);
+  load_module(*out.model, weights.string());
+  out.model->to(device);
+  out.model->eval();
+  out.tokenizers.resize(out.manifest.modalities.size());
+  for (const std::string& name : tokenizers) {
+    const int64_t m = out.modality_index(name);
+    if (out.tokenizers[static_cast<size_t>(m)].tokenizer) continue;
+    const TokenModalityInfo& info = out.manifest.modalities[static_cast<size_t>(m)];
+    TrainedTokenizer t = load_trained_tokenizer(tokenizer_entry(info), device);
+    EGOM2P_CHECK(t.id == info.tokenizer_id, DataError,
+                 "{}: the {} tokenizer is {} now, but the token database {} was made with {}; re-tokenize and "
+                 "retrain, or restore that tokenizer",
+                 tokenizer_entry(info), info.name, t.id, pre.tokens, info.tokenizer_id);
+    out.tokenizers[static_cast<size_t>(m)] = std::move(t);
+  }
+  return out;
+}
+
+}  // namespace egom2p::app

@@ -1,0 +1,41 @@
+#pragma once
+// What inference commands (`eval`, `predict`, `bench predict`) start from: a pretraining run
+// folder (`out` of egom2p train: config.yaml + model.pt), the token database manifest it
+// trained on, and the tokenizers that made that database, each checked to be the same one.
+
+#include "app/tokenizer_setup.h"
+#include "framework/config.h"
+#include "framework/token_store.h"
+#include "models/egom2p_model.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace egom2p::app {
+
+struct PretrainedModel {
+  std::unique_ptr<Config> config;  // the run's config.yaml
+  std::string run;                 // the run folder
+  TokenManifest manifest;          // of its token database
+  models::EgoM2P model{nullptr};   // weights loaded, eval mode, on the device
+  std::vector<TrainedTokenizer> tokenizers;  // manifest order; those not asked for stay empty
+
+  int64_t num_modalities() const { return static_cast<int64_t>(manifest.modalities.size()); }
+  /// Manifest index of a modality; UsageError listing the model's modalities otherwise.
+  int64_t modality_index(const std::string& name) const;
+  /// The modality plugin as the run configured it.
+  const Modality& modality(int64_t m) const;
+  /// The tokenizer of modality m (UsageError when load_pretrained was not asked for it).
+  Tokenizer& tokenizer(int64_t m) const;
+};
+
+/// `run` is a run folder or its model.pt; the tokenizers of the modalities named in `tokenizers`
+/// are loaded too. Errors name the folder and what is missing; a tokenizer whose weights changed
+/// since the database was made is a DataError naming both.
+PretrainedModel load_pretrained(const std::string& run, c10::Device device, const std::vector<std::string>& tokenizers);
+
+/// The tokenizer run folder or config file a manifest entry was made with (its weights' folder).
+std::string tokenizer_entry(const TokenModalityInfo& info);
+
+}  // namespace egom2p::app

@@ -1,0 +1,15 @@
+# The paper's four benchmark tasks on the synthetic validation split (DESIGN 11), beside the
+# baselines: static camera, centre gaze, per-clip mean depth, the mean frame, the unconditional
+# model, and the tokenizer's own reconstruction (the ceiling).
+#   egom2p eval --config configs/eval/synth.yaml [--set eval.checkpoint=runs/pretrain/tiny]
+base: ../default.yaml
+eval:
+  checkpoint: runs/pretrain/tiny
+  split: val
+  tasks: [rgb->cam, rgb->gaze, rgb->depth, depth->rgb]
+  max_clips: 32
+  batch: 8
+  steps: 0            # 1 for gaze / cam, 6 for video
+  cfg: 2.0
+  temperature: 0.01
+  top_p: 0.8
