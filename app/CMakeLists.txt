@@ -11,6 +11,7 @@ add_executable(egom2p
   eval_benchmark.cpp
   cmd_metrics.cpp
   cmd_modalities.cpp
+  cmd_predict.cpp
   cmd_synth.cpp
   cmd_tokenize.cpp
   cmd_tokenizer.cpp

@@ -41,5 +41,6 @@ void add_cmd_tokenizer(CLI::App& app, GlobalOptions& global);
 void add_cmd_tokenize(CLI::App& app, GlobalOptions& global);
 void add_cmd_train(CLI::App& app, GlobalOptions& global);
 void add_cmd_eval(CLI::App& app, GlobalOptions& global);
+void add_cmd_predict(CLI::App& app, GlobalOptions& global);
 
 }  // namespace egom2p::app

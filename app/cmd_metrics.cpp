@@ -1,13 +1,22 @@
 // `egom2p metrics cam --gt GT.txt --est EST.txt`: camera-tracking metrics of two TUM-format
 // trajectories (`t tx ty tz qx qy qz qw`), associated by nearest timestamp and printed like
 // evo's evo_ape / evo_rpe summaries.
+// `egom2p metrics depth|gaze|video --gt CLIPS --pred CLIPS`: the modality plugin's own metrics
+// (the functions eval uses) on clip folders, e.g. curated ground truth against egom2p predict.
 #include "app/cli_common.h"
 
 #include "data/adapters/adapter_util.h"
+#include "framework/clip_signal.h"
+#include "framework/clip_store.h"
+#include "framework/config.h"
 #include "framework/error.h"
+#include "framework/modality.h"
 #include "modalities/cam/cam_metrics.h"
 
+#include <ATen/ATen.h>
 #include <fmt/format.h>
+
+#include <filesystem>
 
 namespace egom2p::app {
 namespace {
@@ -52,6 +61,70 @@ void run_metrics_cam(const GlobalOptions& global, const MetricsCamOptions& o) {
   fmt::print("metrics cam: ATE {:.6f} m  RTE {:.6f} m  RRE {:.6f} deg (RMSE)\n", r.ate.rmse, r.rte.rmse, r.rre.rmse);
 }
 
+struct MetricsClipOptions {
+  std::string modality;
+  std::string gt, pred;
+  ConfigOptions config;
+};
+
+namespace fs = std::filesystem;
+
+/// A clip folder (has meta.yaml) -> itself; a folder of clip folders -> them, by name.
+std::map<std::string, fs::path> clip_folders(const std::string& path) {
+  EGOM2P_CHECK(fs::is_directory(path), IoError, "{}: no such clip folder", path);
+  std::map<std::string, fs::path> out;
+  if (fs::exists(fs::path(path) / "meta.yaml")) {
+    out[fs::path(path).lexically_normal().filename().string()] = path;
+    return out;
+  }
+  for (const auto& e : fs::directory_iterator(path))
+    if (e.is_directory() && fs::exists(e.path() / "meta.yaml")) out[e.path().filename().string()] = e.path();
+  EGOM2P_CHECK(!out.empty(), DataError, "{}: neither a clip folder (meta.yaml) nor a folder of clip folders", path);
+  return out;
+}
+
+void run_metrics_clips(const GlobalOptions& global, const MetricsClipOptions& o) {
+  apply_global_options(global);
+  const Config config = load_config(o.config.file, o.config.overrides);
+  const Modality& modality = config.modality(o.modality);
+  const auto gt = clip_folders(o.gt), pred = clip_folders(o.pred);
+  std::vector<ClipSignal> g, p;
+  std::vector<std::string> names;
+  for (const auto& [name, dir] : gt) {
+    // One clip on each side: compare them whatever their names; otherwise match by clip id.
+    auto it = gt.size() == 1 && pred.size() == 1 ? pred.begin() : pred.find(name);
+    if (it == pred.end()) continue;
+    const Clip gc = Clip::open(dir), pc = Clip::open(it->second);
+    EGOM2P_CHECK(gc.has(o.modality), DataError, "{}: the clip has no {}", dir.string(), o.modality);
+    EGOM2P_CHECK(pc.has(o.modality), DataError, "{}: the clip has no {}", it->second.string(), o.modality);
+    g.push_back(modality.read(gc));
+    p.push_back(modality.read(pc));
+    names.push_back(name);
+  }
+  EGOM2P_CHECK(!g.empty(), DataError, "{} and {}: no clip ids in common", o.gt, o.pred);
+  auto stack = [](const std::vector<ClipSignal>& s) {
+    std::vector<at::Tensor> v, m, r;
+    for (const auto& x : s) {
+      v.push_back(x.values);
+      m.push_back(x.valid);
+      if (x.range.defined()) r.push_back(x.range);
+    }
+    ClipSignal out{at::stack(v), at::stack(m)};
+    if (r.size() == s.size()) out.range = at::stack(r);
+    return out;
+  };
+  const ClipSignal gs = stack(g), ps = stack(p);
+  fmt::print("metrics {}: {} clip(s)\n", o.modality, names.size());
+  for (size_t i = 0; i < names.size() && names.size() > 1; ++i) {
+    std::string line;
+    for (const auto& [k, v] : modality.metrics(stack({p[i]}), stack({g[i]}))) line += fmt::format("  {} {:.6g}", k, v);
+    fmt::print("  {}:{}\n", names[i], line);
+  }
+  std::string line;
+  for (const auto& [k, v] : modality.metrics(ps, gs)) line += fmt::format("  {} {:.6g}", k, v);
+  fmt::print("metrics {}: mean over clips:{}\n", o.modality, line);
+}
+
 }  // namespace
 
 void add_cmd_metrics(CLI::App& app, GlobalOptions& global) {
@@ -65,6 +138,19 @@ void add_cmd_metrics(CLI::App& app, GlobalOptions& global) {
   cam_cmd->add_option("--max-dt", o->max_dt, "largest timestamp difference of an associated pair, s")->check(CLI::PositiveNumber);
   cam_cmd->add_option("--delta", o->delta, "frames between the poses of an RPE pair")->check(CLI::PositiveNumber);
   cam_cmd->callback([&global, o] { run_metrics_cam(global, *o); });
+
+  // The clip-folder metrics: `video` is the rgb modality (PSNR, SSIM).
+  for (const auto& [command, modality, what] :
+       {std::tuple{"depth", "depth", "AbsRel and delta<1.25 after a per-clip disparity scale and shift"},
+        {"gaze", "gaze", "MSE of normalized 2D gaze over valid frames"}, {"video", "rgb", "PSNR and SSIM of rgb video"}}) {
+    auto c = std::make_shared<MetricsClipOptions>();
+    c->modality = modality;
+    CLI::App* cmd = metrics->add_subcommand(command, std::string(what) + ", on clip folders");
+    cmd->add_option("--gt", c->gt, "ground-truth clip folder, or a folder of clip folders")->required();
+    cmd->add_option("--pred", c->pred, "predicted clip folder(s), matched by clip id")->required();
+    add_config_options(*cmd, c->config, false);
+    cmd->callback([&global, c] { run_metrics_clips(global, *c); });
+  }
 }
 
 }  // namespace egom2p::app

@@ -54,7 +54,13 @@ PretrainedModel load_pretrained(const std::string& run, c10::Device device, cons
   out.model->to(device);
   out.model->eval();
   out.tokenizers.resize(out.manifest.modalities.size());
-  for (const std::string& name : tokenizers) {
+  load_tokenizers(out, tokenizers, device);
+  return out;
+}
+
+void load_tokenizers(PretrainedModel& out, const std::vector<std::string>& names, c10::Device device) {
+  const auto& pre = out.config->section<PretrainConfig>("pretrain");
+  for (const std::string& name : names) {
     const int64_t m = out.modality_index(name);
     if (out.tokenizers[static_cast<size_t>(m)].tokenizer) continue;
     const TokenModalityInfo& info = out.manifest.modalities[static_cast<size_t>(m)];
@@ -65,7 +71,6 @@ PretrainedModel load_pretrained(const std::string& run, c10::Device device, cons
                  tokenizer_entry(info), info.name, t.id, pre.tokens, info.tokenizer_id);
     out.tokenizers[static_cast<size_t>(m)] = std::move(t);
   }
-  return out;
 }
 
 }  // namespace egom2p::app

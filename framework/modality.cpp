@@ -17,6 +17,10 @@ std::string to_string(Profile profile) { return profile == Profile::kTiny ? "tin
 
 std::vector<std::pair<std::string, ClipSignal>> Modality::baselines(const ClipSignal&) const { return {}; }
 
+std::vector<std::string> Modality::export_files(const ClipSignal&, const std::string&) const { return {}; }
+
+bool Modality::render(const ClipSignal&, double, cv::Mat&) const { return false; }
+
 ClipSignal Modality::read_footage(const std::string& path, const FootageOptions&) const {
   throw UsageError(fmt::format("{}: modality '{}' reads no loose footage", path, name()));
 }

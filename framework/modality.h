@@ -16,6 +16,9 @@
 namespace at {
 class Tensor;
 }
+namespace cv {
+class Mat;
+}
 
 namespace egom2p {
 class Tokenizer;  // framework/tokenizer.h
@@ -113,6 +116,17 @@ class Modality {
   /// `ground_truth` ([N, ...signal]): name -> prediction of the same shape. Each may use what a
   /// trivial method would know (a clip's own mean, the image centre). The default has none.
   virtual std::vector<std::pair<std::string, ClipSignal>> baselines(const ClipSignal& ground_truth) const;
+
+  /// Writes one clip's signal (shape signal(); a prediction) as the files users open elsewhere
+  /// (a TUM trajectory for evo, a CSV, 16-bit frames, an mp4) into `dir`, each atomically;
+  /// returns their paths. The default writes none.
+  virtual std::vector<std::string> export_files(const ClipSignal& signal, const std::string& dir) const;
+
+  /// Draws one clip's signal at time t (s from the clip start) for a visualization. A video
+  /// modality replaces `canvas` by its frame as RGB8 (a panel); a stream modality draws onto the
+  /// RGB8 `canvas` it is given (a gaze dot, a trajectory inset). False when it draws nothing
+  /// (the default).
+  virtual bool render(const ClipSignal& signal, double t, cv::Mat& canvas) const;
 
   /// A clip signal (shape signal()) from loose real footage: a video file, an image folder or
   /// one image, centre-cropped and resized like curation, `frames` evenly spaced picks (a still

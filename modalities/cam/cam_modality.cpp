@@ -1,4 +1,6 @@
 #include "data/clip_streams.h"
+#include "data/signal_images.h"
+#include "framework/atomic_write.h"
 #include "framework/clip_signal.h"
 #include "framework/clip_store.h"
 #include "framework/error.h"
@@ -9,6 +11,8 @@
 #include "modalities/cam/cam_metrics.h"
 
 #include <ATen/ATen.h>
+#include <Eigen/Geometry>
+#include <fmt/format.h>
 
 namespace egom2p::cam {
 namespace {
@@ -66,6 +70,35 @@ class CamModality final : public models::SequenceModalityBase {
     return sum;
   }
 
+  /// cam_tum.txt (`t tx ty tz qx qy qz qw`, for evo and `egom2p metrics cam`) and cam_poses.csv
+  /// (t and the row-major 4x4 camera-to-world matrix, OpenCV axes, relative to the first frame).
+  std::vector<std::string> export_files(const ClipSignal& signal, const std::string& dir) const override {
+    std::string tum = "# egom2p predict: t tx ty tz qx qy qz qw (camera-to-world, OpenCV axes)\n";
+    std::string csv = "t,m00,m01,m02,m03,m10,m11,m12,m13,m20,m21,m22,m23,m30,m31,m32,m33\n";
+    for (const auto& [t, pose] : poses(signal)) {
+      const Eigen::Quaterniond q(pose.topLeftCorner<3, 3>());
+      const Eigen::Vector3d p = pose.topRightCorner<3, 1>();
+      tum += fmt::format("{:.6f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f}\n", t, p.x(), p.y(), p.z(), q.x(), q.y(),
+                         q.z(), q.w());
+      csv += fmt::format("{:.6f}", t);
+      for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) csv += fmt::format(",{:.9f}", pose(r, c));
+      csv += "\n";
+    }
+    write_file_atomic(dir + "/cam_tum.txt", tum);
+    write_file_atomic(dir + "/cam_poses.csv", csv);
+    return {dir + "/cam_tum.txt", dir + "/cam_poses.csv"};
+  }
+
+  /// A top-down inset of the trajectory (x right, z forward) with the pose at time t marked.
+  bool render(const ClipSignal& signal, double t, cv::Mat& canvas) const override {
+    if (canvas.empty()) return false;
+    std::vector<cv::Point2d> path;
+    for (const auto& [time, pose] : poses(signal)) path.emplace_back(pose(0, 3), pose(2, 3));
+    data::draw_path_inset(canvas, path, data::frame_at(t, format_.fps, static_cast<int64_t>(path.size())));
+    return true;
+  }
+
   /// The static camera: the identity pose at every frame.
   std::vector<std::pair<std::string, ClipSignal>> baselines(const ClipSignal& gt) const override {
     const geometry::Vector9d identity = geometry::pose_to_9d(Eigen::Matrix4d::Identity());
@@ -90,6 +123,16 @@ class CamModality final : public models::SequenceModalityBase {
       poses.push_back(geometry::pose_from_9d(nine));  // a predicted 6D becomes a true rotation
     }
     write_stream_csv(clip.add("cam", "cam.csv", n, format_.fps), data::cam_table(t, poses));
+  }
+
+ private:
+  std::vector<std::pair<double, Eigen::Matrix4d>> poses(const ClipSignal& signal) const {
+    const at::Tensor v = signal.values.to(at::kDouble).contiguous();
+    std::vector<std::pair<double, Eigen::Matrix4d>> out;
+    for (int64_t i = 0; i < v.size(0); ++i)
+      out.emplace_back(static_cast<double>(i) / format_.fps,
+                       geometry::pose_from_9d(geometry::Vector9d(v[i].data_ptr<double>())));
+    return out;
   }
 };
 

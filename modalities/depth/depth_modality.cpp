@@ -1,7 +1,9 @@
 #include "data/depth_codec.h"
 #include "data/footage.h"
+#include "data/signal_images.h"
 #include "data/standardize.h"
 #include "data/video_io.h"
+#include "framework/atomic_write.h"
 #include "framework/clip_signal.h"
 #include "framework/clip_store.h"
 #include "framework/error.h"
@@ -10,6 +12,9 @@
 #include "modalities/depth/depth_metrics.h"
 
 #include <ATen/ATen.h>
+#include <fmt/format.h>
+
+#include <filesystem>
 
 namespace egom2p::depth {
 namespace {
@@ -84,6 +89,33 @@ class DepthModality final : public models::VideoModalityBase {
       delta1 += e.delta1;
     }
     return {{"abs_rel", abs_rel / static_cast<double>(n)}, {"delta1", delta1 / static_cast<double>(n)}};
+  }
+
+  /// depth/NNNNNN.png (16-bit: normalized inverse depth, near = bright; invalid = 0) and
+  /// depth_colour.mp4 (the turbo colour map).
+  std::vector<std::string> export_files(const ClipSignal& signal, const std::string& dir) const override {
+    const std::string frames_dir = dir + "/depth";
+    std::filesystem::create_directories(frames_dir);
+    std::vector<cv::Mat> colour;
+    for (int64_t i = 0; i < signal.values.size(0); ++i) {
+      const at::Tensor valid = signal.valid.defined() ? signal.valid.expand_as(signal.values)[i] : at::Tensor();
+      at::Tensor frame = signal.values[i];
+      if (valid.defined()) frame = at::where(valid.to(at::kBool), frame, at::full_like(frame, -1.0));
+      write_file_atomic(fmt::format("{}/{:06d}.png", frames_dir, i), data::png_bytes(data::gray16_image(frame)));
+      colour.push_back(data::depth_colour_image(signal.values[i], valid));
+    }
+    data::VideoEncodeOptions o;
+    o.fps = format_.fps;
+    o.full_chroma = false;
+    data::write_video(dir + "/depth_colour.mp4", colour, o);
+    return {frames_dir, dir + "/depth_colour.mp4"};
+  }
+
+  bool render(const ClipSignal& signal, double t, cv::Mat& canvas) const override {
+    const int64_t i = data::frame_at(t, format_.fps, signal.values.size(0));
+    canvas = data::depth_colour_image(signal.values[i],
+                                      signal.valid.defined() ? signal.valid.expand_as(signal.values)[i] : at::Tensor());
+    return true;
   }
 
   /// Per-clip mean depth: every pixel at the clip's mean valid (normalized inverse) depth.

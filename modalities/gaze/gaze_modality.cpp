@@ -1,10 +1,13 @@
 #include "data/clip_streams.h"
+#include "data/signal_images.h"
+#include "framework/atomic_write.h"
 #include "framework/clip_signal.h"
 #include "modalities/gaze/gaze_metrics.h"
 #include "framework/modality.h"
 #include "models/modality_bases.h"
 
 #include <ATen/ATen.h>
+#include <fmt/format.h>
 
 namespace egom2p::gaze {
 namespace {
@@ -24,6 +27,29 @@ class GazeModality final : public models::SequenceModalityBase {
  public:
   std::map<std::string, double> metrics(const ClipSignal& pred, const ClipSignal& gt) const override {
     return {{"mse", mse(pred.values, gt.values, gt.valid)}};
+  }
+
+  /// gaze.csv: t,x,y,valid (x, y in [0, 1], image coordinates).
+  std::vector<std::string> export_files(const ClipSignal& signal, const std::string& dir) const override {
+    std::string csv = "t,x,y,valid\n";
+    const at::Tensor v = signal.values.to(at::kDouble).contiguous();
+    for (int64_t i = 0; i < v.size(0); ++i) {
+      const bool ok = !signal.valid.defined() || signal.valid[i].item<bool>();
+      csv += fmt::format("{:.6f},{:.6f},{:.6f},{}\n", static_cast<double>(i) / format_.fps, v[i][0].item<double>(),
+                         v[i][1].item<double>(), ok ? 1 : 0);
+    }
+    const std::string path = dir + "/gaze.csv";
+    write_file_atomic(path, csv);
+    return {path};
+  }
+
+  /// The gaze point at time t as a dot (nothing where the sample is invalid).
+  bool render(const ClipSignal& signal, double t, cv::Mat& canvas) const override {
+    const int64_t i = data::frame_at(t, format_.fps, signal.values.size(0));
+    if (canvas.empty() || (signal.valid.defined() && !signal.valid[i].item<bool>())) return false;
+    data::draw_point(canvas, signal.values[i][0].item<double>(), signal.values[i][1].item<double>(),
+                     cv::Scalar(60, 255, 60));
+    return true;
   }
 
   /// Centre gaze: (0.5, 0.5) at every frame.

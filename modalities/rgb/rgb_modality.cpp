@@ -1,4 +1,5 @@
 #include "data/footage.h"
+#include "data/signal_images.h"
 #include "data/standardize.h"
 #include "data/video_io.h"
 #include "framework/clip_signal.h"
@@ -41,6 +42,23 @@ class RgbModality final : public models::VideoModalityBase {
       ssim += e.ssim;
     }
     return {{"psnr", psnr / static_cast<double>(n)}, {"ssim", ssim / static_cast<double>(n)}};
+  }
+
+  /// rgb.mp4 (H.264 at the clip's rate).
+  std::vector<std::string> export_files(const ClipSignal& signal, const std::string& dir) const override {
+    std::vector<cv::Mat> frames;
+    for (int64_t i = 0; i < signal.values.size(0); ++i) frames.push_back(data::rgb_image(signal.values[i]));
+    data::VideoEncodeOptions o;
+    o.fps = format_.fps;
+    o.full_chroma = false;  // yuv420p: plays in browsers and every player
+    const std::string path = dir + "/rgb.mp4";
+    data::write_video(path, frames, o);
+    return {path};
+  }
+
+  bool render(const ClipSignal& signal, double t, cv::Mat& canvas) const override {
+    canvas = data::rgb_image(signal.values[data::frame_at(t, format_.fps, signal.values.size(0))]);
+    return true;
   }
 
   /// The mean frame: every frame is the clip's mean frame.

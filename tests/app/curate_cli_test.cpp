@@ -255,6 +255,33 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   CHECK_THAT(json, Contains("\"task\": \"depth->rgb\"") && Contains("\"psnr\": "));
   CHECK_THAT(egom2p::test::read_text(dir / "pt" / "eval-train" / "eval.csv"),
              Contains("task,clips,method,metric,value\nrgb->depth,2,\"EgoM2P (steps 6, cfg 2)\",abs_rel,"));
+  // One clip through predict: the target's files, the prediction as a clip, a visualization,
+  // and the clip-folder metrics on it against the ground truth.
+  const fs::path one = fs::path(dir / "clips" / "synth_full" / "train");
+  const std::string clip_id = fs::directory_iterator(one)->path().filename().string();
+  const std::string pred = (dir / "pred").string();
+  r = egom2p_cli("predict --checkpoint " + pt + " --input " + (one / clip_id).string() + " --target depth --out " + pred +
+                 " --conditions rgb --steps 2");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("predict: depth from rgb of ") && Contains("(320 tokens, 2 steps, cfg 2)") &&
+                           Contains("tokenize ") && Contains(" s in all"));
+  for (const char* file : {"depth/000000.png", "depth/000015.png", "depth_colour.mp4", "visualization.mp4"})
+    CHECK(fs::exists(fs::path(pred) / file));
+  const fs::path pred_clip = fs::path(pred) / "clips" / "synth_full" / "train" / clip_id;
+  CHECK(fs::exists(pred_clip / "meta.yaml"));
+  r = egom2p_cli("metrics depth --gt " + (one / clip_id).string() + " --pred " + pred_clip.string());
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("metrics depth: mean over clips:  abs_rel ") && Contains("delta1"));
+  r = egom2p_cli("metrics video --gt " + one.string() + " --pred " + one.string());
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("metrics rgb: 3 clip(s)") && Contains("psnr 100  ssim 1"));
+  r = egom2p_cli("metrics gaze --gt " + one.string() + " --pred " + pred_clip.string());
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains(pred_clip.string() + ": the clip has no gaze"));
+  r = egom2p_cli("predict --checkpoint " + pt + " --input " + (one / clip_id).string() + " --target cam");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("the model has no modality 'cam'"));
   r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->gaze]'");
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains("the gaze tokenizer is crc32c:") && Contains("but the token database " + db));

@@ -1,0 +1,176 @@
+// `egom2p predict --checkpoint RUN --input CLIP_OR_FOOTAGE --target cam|gaze|depth|rgb`: any-to-any
+// inference on one clip. The input is a standardized clip folder (its other modalities
+// condition) or loose footage (a video file, an image folder, one image) read as rgb and
+// standardized on the fly. Writes the target's files (TUM + 4x4 CSV, gaze CSV, 16-bit depth
+// frames + colour mp4, rgb mp4), the prediction as a clip folder (for `egom2p metrics`), and a
+// visualization (the target over / beside the conditioning video).
+#include "app/cli_common.h"
+#include "app/pretrained_model.h"
+
+#include "data/video_io.h"
+#include "framework/clip_signal.h"
+#include "framework/clip_store.h"
+#include "framework/config.h"
+#include "framework/error.h"
+#include "framework/modality.h"
+#include "framework/runtime.h"
+#include "framework/text_util.h"
+#include "framework/tokenizer.h"
+#include "models/egom2p_generator.h"
+
+#include <fmt/format.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <torch/torch.h>
+
+#include <chrono>
+#include <filesystem>
+
+namespace egom2p::app {
+namespace {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+double seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+struct PredictOptions {
+  ConfigOptions config;  // runtime settings (threads, device); the model's own config is the run's
+  std::string checkpoint, input, target, out;
+  std::vector<std::string> conditions;  // empty: every other modality the clip has
+  std::string footage_modality = "rgb";
+  models::GenerationOptions generation;
+  int64_t steps = 0;  // 0: 1 for sequences, 6 for video
+};
+
+void run_predict(const GlobalOptions& global, PredictOptions o) {
+  apply_global_options(global);
+  const Config runtime_config = load_config(o.config.file, o.config.overrides);
+  const RunContext rc = init_runtime(runtime_config.runtime, runtime_config.seed, "");
+  EGOM2P_CHECK(fs::exists(o.input), IoError, "{}: no such clip folder or footage", o.input);
+  const bool is_clip = fs::is_directory(o.input) && fs::exists(fs::path(o.input) / "meta.yaml");
+  std::optional<Clip> clip;
+  if (is_clip) clip = Clip::open(o.input);
+  if (o.conditions.empty()) {
+    if (!is_clip) o.conditions = {o.footage_modality};
+  }
+  // The model's modalities decide what can condition; a clip offers what it has.
+  PretrainedModel pm = load_pretrained(o.checkpoint, rc.device, {});
+  const int64_t target = pm.modality_index(o.target);
+  if (o.conditions.empty())
+    for (const auto& info : pm.manifest.modalities)
+      if (info.name != o.target && clip->has(info.name)) o.conditions.push_back(info.name);
+  EGOM2P_CHECK(!o.conditions.empty(), DataError, "{}: nothing to condition on (the clip has no modality but {})", o.input,
+               o.target);
+  std::vector<std::string> needed = o.conditions;
+  needed.push_back(o.target);
+  load_tokenizers(pm, needed, rc.device);
+  const Modality& tm = pm.modality(target);
+
+  torch::NoGradGuard no_grad;
+  const auto t0 = Clock::now();
+  models::ClipTokens conditions(static_cast<size_t>(pm.num_modalities()));
+  std::vector<std::pair<int64_t, ClipSignal>> inputs;
+  for (const std::string& name : o.conditions) {
+    EGOM2P_CHECK(name != o.target, UsageError, "--conditions: {} is also the target", name);
+    const int64_t m = pm.modality_index(name);
+    const Modality& mod = pm.modality(m);
+    ClipSignal s;
+    if (is_clip) {
+      EGOM2P_CHECK(clip->has(name), DataError, "{}: the clip has no {} to condition on", o.input, name);
+      s = mod.read(*clip);
+    } else {
+      s = mod.read_footage(o.input, {});
+    }
+    conditions[static_cast<size_t>(m)] =
+        pm.tokenizer(m).encode(s.values.unsqueeze(0).to(rc.device), s.valid.unsqueeze(0).to(rc.device)).cpu()[0];
+    inputs.emplace_back(m, std::move(s));
+  }
+  const double t_tokenize = seconds(t0);
+  o.generation.steps = o.steps > 0 ? o.steps : tm.kind() == ModalityKind::kSequence ? 1 : 6;
+  models::Generator generator(pm.model);
+  const auto t1 = Clock::now();
+  const at::Tensor codes = generator.generate({conditions}, target, o.generation);
+  const double t_generate = seconds(t1);
+  const auto t2 = Clock::now();
+  const at::Tensor values = pm.tokenizer(target).decode(codes.to(rc.device)).to(at::kFloat).cpu()[0];
+  const double t_detokenize = seconds(t2);
+  // All of a prediction is valid: per frame for streams, per pixel for video (as depth reads).
+  const at::Tensor valid = tm.kind() == ModalityKind::kSequence
+                               ? at::ones({values.size(0)}, at::kBool)
+                               : at::ones({values.size(0), 1, values.size(2), values.size(3)}, at::kBool);
+  ClipSignal prediction{values, valid};
+  if (is_clip && clip->has(o.target)) prediction.range = tm.read(*clip).range;  // the clip's own normalization
+
+  const std::string stem = is_clip ? clip->meta().clip_id : fs::path(o.input).stem().string();
+  const fs::path out = o.out.empty() ? fs::path("predictions") / (stem + "-" + o.target) : fs::path(o.out);
+  fs::create_directories(out);
+  std::vector<std::string> written = tm.export_files(prediction, out.string());
+  if (is_clip) {  // the prediction as a clip of the same id, in a clip-store layout
+    ClipMeta meta = clip->meta();
+    meta.modalities.clear();
+    if (!meta.depth) meta.depth = DepthNormalization{0.1, 1.0};  // nominal: a predicted depth is relative
+    ClipWriter w(out / "clips", meta);
+    tm.write(w, prediction);
+    w.commit();
+    written.push_back(w.final_dir().string());
+  }
+  // The visualization: the video panels side by side (conditions, then the target), the target's
+  // stream drawn over the first panel.
+  std::vector<std::pair<const Modality*, const ClipSignal*>> panels;
+  for (const auto& [m, s] : inputs)
+    if (pm.modality(m).kind() == ModalityKind::kVideo) panels.emplace_back(&pm.modality(m), &s);
+  if (tm.kind() == ModalityKind::kVideo) panels.emplace_back(&tm, &prediction);
+  if (!panels.empty()) {
+    const SignalShape first = panels.front().first->signal();
+    std::vector<cv::Mat> frames;
+    for (int64_t i = 0; i < first.num_frames; ++i) {
+      const double t = static_cast<double>(i) / first.fps;
+      std::vector<cv::Mat> row;
+      for (const auto& [mod, sig] : panels) {
+        cv::Mat panel;
+        mod->render(*sig, t, panel);
+        if (!row.empty() && panel.size() != row.front().size()) cv::resize(panel, panel, row.front().size());
+        row.push_back(panel);
+      }
+      if (tm.kind() == ModalityKind::kSequence) tm.render(prediction, t, row.front());
+      cv::Mat frame;
+      cv::hconcat(row, frame);
+      frames.push_back(frame);
+    }
+    data::VideoEncodeOptions v;
+    v.fps = first.fps;
+    v.full_chroma = false;
+    data::write_video((out / "visualization.mp4").string(), frames, v);
+    written.push_back((out / "visualization.mp4").string());
+  }
+  fmt::print("predict: {} from {} of {} ({} token{}, {} step{}, cfg {:g})\n", o.target, join(o.conditions, " + "),
+             o.input, codes.size(1), codes.size(1) == 1 ? "" : "s", o.generation.steps, o.generation.steps == 1 ? "" : "s",
+             o.generation.cfg);
+  fmt::print("predict: tokenize {:.3f} s, model {:.3f} s, detokenize {:.3f} s: {:.3f} s in all\n", t_tokenize, t_generate,
+             t_detokenize, t_tokenize + t_generate + t_detokenize);
+  for (const auto& w : written) fmt::print("predict: wrote {}\n", w);
+}
+
+}  // namespace
+
+void add_cmd_predict(CLI::App& app, GlobalOptions& global) {
+  auto o = std::make_shared<PredictOptions>();
+  CLI::App* cmd = app.add_subcommand("predict", "any-to-any inference on one clip or loose footage");
+  add_config_options(*cmd, o->config, false);
+  cmd->add_option("--checkpoint", o->checkpoint, "pretraining run folder (config.yaml + model.pt)")->required();
+  cmd->add_option("--input", o->input, "a clip folder, or footage: a video file, an image folder, one image")->required();
+  cmd->add_option("--target", o->target, "the modality to predict (cam, gaze, depth, rgb)")->required();
+  cmd->add_option("--out", o->out, "output folder (default predictions/<clip>-<target>)");
+  cmd->add_option("--conditions", o->conditions, "conditioning modalities (default: all others the clip has)")->delimiter(',');
+  cmd->add_option("--footage-modality", o->footage_modality, "what loose footage is (rgb or depth)");
+  cmd->add_option("--steps", o->steps, "decoding steps (default 1 for gaze / cam, 6 for video)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--cfg", o->generation.cfg, "classifier-free guidance w (1 = none)");
+  cmd->add_option("--top-p", o->generation.top_p, "nucleus sampling mass (1 = off)");
+  cmd->add_option("--top-k", o->generation.top_k, "keep the k most likely codes (0 = off)");
+  cmd->add_option("--temperature", o->generation.temperature, "sampling temperature (0 = argmax)");
+  cmd->add_option("--schedule", o->generation.schedule, "tokens per step: linear | cosine")
+      ->check(CLI::IsMember({"linear", "cosine"}));
+  cmd->add_option("--seed", o->generation.seed, "sampling seed");
+  cmd->callback([&global, o] { run_predict(global, *o); });
+}
+
+}  // namespace egom2p::app
