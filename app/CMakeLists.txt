@@ -4,6 +4,7 @@ add_executable(egom2p
   cmd_bench.cpp
   cmd_bench_tokens.cpp
   cmd_bench_train.cpp
+  cmd_bench_predict.cpp
   bench_sources.cpp
   cmd_config.cpp
   cmd_curate.cpp

@@ -34,6 +34,8 @@ void add_cmd_bench(CLI::App& app, GlobalOptions& global);
 void add_bench_tokens(CLI::App& bench, GlobalOptions& global);
 /// `bench train` (cmd_bench_train.cpp), under `bench`.
 void add_bench_train(CLI::App& bench, GlobalOptions& global);
+/// `bench predict` (cmd_bench_predict.cpp), under `bench`.
+void add_bench_predict(CLI::App& bench, GlobalOptions& global);
 void add_cmd_curate(CLI::App& app, GlobalOptions& global);
 void add_cmd_synth(CLI::App& app, GlobalOptions& global);
 void add_cmd_metrics(CLI::App& app, GlobalOptions& global);

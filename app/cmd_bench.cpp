@@ -203,6 +203,7 @@ void add_cmd_bench(CLI::App& app, GlobalOptions& global) {
 
   add_bench_tokens(*bench, global);
   add_bench_train(*bench, global);
+  add_bench_predict(*bench, global);
 }
 
 }  // namespace egom2p::app

@@ -282,6 +282,10 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli("predict --checkpoint " + pt + " --input " + (one / clip_id).string() + " --target cam");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("the model has no modality 'cam'"));
+  r = egom2p_cli("bench predict --checkpoint " + pt + " --split train --tasks 'rgb->depth' --repeats 1");
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("rgb->depth") && Contains("detokenize_s") && Contains("1 step is ") &&
+                           Contains("faster than 12 steps (cfg 2)"));
   r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->gaze]'");
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains("the gaze tokenizer is crc32c:") && Contains("but the token database " + db));
