@@ -12,6 +12,7 @@ egom2p_add_library(NAME models
     ssim.cpp
     tokenizer_configs.cpp
     torchscript_tokenizer.cpp
+    torchscript_util.cpp
     transformer_layers.cpp
     video_tokenizer.cpp
   LINK egom2p_framework torch

@@ -4,6 +4,8 @@
 #include "models/video_tokenizer.h"
 
 #include <fmt/ranges.h>
+#include "models/torchscript_util.h"
+
 #include <torch/script.h>
 
 #include <filesystem>
@@ -18,17 +20,7 @@ struct TorchScriptTokenizer::Modules {
 namespace {
 
 torch::jit::Module load_script(const std::string& path, const char* role) {
-  EGOM2P_CHECK(!path.empty(), UsageError, "torchscript tokenizer: no {} file configured", role);
-  EGOM2P_CHECK(std::filesystem::is_regular_file(path), IoError, "{}: no such TorchScript {} file", path, role);
-  try {
-    torch::jit::Module m = torch::jit::load(path);
-    m.eval();
-    return m;
-  } catch (const c10::Error& e) {
-    throw DataError(fmt::format("{}: cannot load as a TorchScript {} (an archive of a newer PyTorch, or "
-                                "operators this LibTorch lacks?): {}",
-                                path, role, e.what_without_backtrace()));
-  }
+  return load_torchscript(path, role);
 }
 
 // The encoder's indices: a tensor, or the first element of a tuple (Cosmos returns (indices, codes)).

@@ -1,0 +1,88 @@
+#include "framework/clip_signal.h"
+#include "framework/config.h"
+#include "framework/modality.h"
+#include "modalities/rgb/feature_metrics.h"
+#include "tests/test_support.h"
+
+#include <catch2/catch.hpp>
+#include <torch/script.h>
+#include <torch/torch.h>
+
+using namespace egom2p;
+using Catch::Contains;
+
+TEST_CASE("FVD: the Frechet distance of known Gaussians equals its closed form", "[unit][metrics]") {
+  // Diagonal covariances: sum over dimensions of (m1 - m2)^2 + (s1 - s2)^2.
+  Eigen::VectorXd m1(3), m2(3), s1(3), s2(3);
+  m1 << 0, 1, 2;
+  m2 << 1, 1, -1;
+  s1 << 1, 2, 0.5;
+  s2 << 3, 2, 1.5;
+  Eigen::MatrixXd c1 = s1.cwiseAbs2().asDiagonal(), c2 = s2.cwiseAbs2().asDiagonal();
+  const double expected = (m1 - m2).squaredNorm() + (s1 - s2).squaredNorm();  // (1 + 0 + 9) + (4 + 0 + 1)
+  CHECK(rgb::frechet_distance(m1, c1, m2, c2) == Approx(expected).epsilon(1e-12));
+  CHECK(expected == 15.0);
+  // A full covariance against 4x itself: tr(C + 4C - 2 * 2C) = tr(C); against itself: 0; and
+  // the distance is symmetric although C1 C2 != C2 C1.
+  Eigen::MatrixXd a = Eigen::MatrixXd::Random(4, 4);
+  const Eigen::MatrixXd c = a * a.transpose() + Eigen::MatrixXd::Identity(4, 4);
+  const Eigen::VectorXd z = Eigen::VectorXd::Zero(4);
+  CHECK(rgb::frechet_distance(z, c, z, 4 * c) == Approx(c.trace()).epsilon(1e-9));
+  CHECK(rgb::frechet_distance(z, c, z, c) == Approx(0).margin(1e-9));
+  Eigen::MatrixXd b = Eigen::MatrixXd::Random(4, 4);
+  const Eigen::MatrixXd d = b * b.transpose() + 0.5 * Eigen::MatrixXd::Identity(4, 4);
+  CHECK(rgb::frechet_distance(z, c, z, d) == Approx(rgb::frechet_distance(z, d, z, c)).epsilon(1e-9));
+  // Statistics: the mean and the n - 1 covariance.
+  Eigen::VectorXd mean;
+  Eigen::MatrixXd cov;
+  rgb::gaussian_statistics(torch::tensor({1.0, 2.0, 3.0, 4.0, 5.0, 0.0}).view({3, 2}), mean, cov);
+  CHECK(mean(0) == Approx(3));
+  CHECK(mean(1) == Approx(2));
+  CHECK(cov(0, 0) == Approx(4));   // ((-2)^2 + 0 + 2^2) / 2
+  CHECK(cov(1, 1) == Approx(4));   // (0 + 2^2 + (-2)^2) / 2
+  CHECK(cov(0, 1) == Approx(-2));  // (0 + 0 + 2 * -2) / 2
+  CHECK_THROWS_WITH(rgb::gaussian_statistics(torch::ones({1, 2}), mean, cov), Contains("at least 2 clips"));
+}
+
+TEST_CASE("FVD and LPIPS run end to end on small TorchScript networks", "[unit][metrics]") {
+  test::TempDir dir;
+  torch::manual_seed(0);
+  // A "video feature network": per-clip channel means projected to 4 features.
+  torch::jit::Module features("Features");
+  features.register_parameter("w", torch::randn({3, 4}), false);
+  features.define("def forward(self, x):\n  return torch.matmul(x.mean(dim=[1, 3, 4]), self.w)\n");
+  const std::string fvd_path = (dir.path() / "fvd.pt").string();
+  features.save(fvd_path);
+  // A "perceptual distance": a scaled mean squared difference per frame pair.
+  torch::jit::Module perceptual("Lpips");
+  perceptual.register_parameter("s", torch::tensor(0.5), false);
+  perceptual.define("def forward(self, a, b):\n  return ((a - b) ** 2).mean(dim=[1, 2, 3]) * self.s\n");
+  const std::string lpips_path = (dir.path() / "lpips.pt").string();
+  perceptual.save(lpips_path);
+
+  const at::Tensor real = torch::rand({6, 4, 3, 8, 8}) * 2 - 1;
+  const at::Tensor fake = (real + 0.3 * torch::randn(real.sizes())).clamp(-1, 1);
+  const rgb::FeatureNetwork fnet(fvd_path, "FVD network"), lnet(lpips_path, "LPIPS network");
+  CHECK(rgb::fvd(fnet, real, real, 4) == Approx(0).margin(1e-9));
+  // The same as the Frechet distance of the features computed here.
+  const at::Tensor w = features.attr("w").toTensor();
+  Eigen::VectorXd m1, m2;
+  Eigen::MatrixXd c1, c2;
+  rgb::gaussian_statistics(torch::matmul(fake.mean({1, 3, 4}), w), m1, c1);
+  rgb::gaussian_statistics(torch::matmul(real.mean({1, 3, 4}), w), m2, c2);
+  const double expected = rgb::frechet_distance(m1, c1, m2, c2);
+  CHECK(expected > 0);
+  CHECK(rgb::fvd(fnet, fake, real, 4) == Approx(expected).epsilon(1e-5));
+  CHECK(rgb::lpips(lnet, fake, real, 5) == Approx(0.5 * (fake - real).pow(2).mean().item<double>()).epsilon(1e-5));
+  // Through the rgb modality's metrics when its config names the networks.
+  const Config config = load_config("", {"modalities.rgb.fvd_network=" + fvd_path, "modalities.rgb.lpips_network=" + lpips_path});
+  const Modality& m = config.modality("rgb");
+  const SignalShape s = m.signal();
+  const at::Tensor gt = torch::rand({3, s.num_frames, 3, s.height, s.width}) * 2 - 1;
+  const auto metrics = m.metrics({gt.flip(0), at::ones({3, s.num_frames}, at::kBool)}, {gt, at::ones({3, s.num_frames}, at::kBool)});
+  CHECK(metrics.count("psnr") == 1);
+  CHECK(metrics.at("fvd") == Approx(0).margin(1e-6));  // the same set of clips, in another order
+  CHECK(metrics.at("lpips") > 0);
+  CHECK_THROWS_WITH(rgb::FeatureNetwork((dir.path() / "none.pt").string(), "FVD network"),
+                    Contains("none.pt: no such TorchScript FVD network file"));
+}
