@@ -13,6 +13,7 @@ add_executable(egom2p
   cmd_metrics.cpp
   cmd_modalities.cpp
   cmd_predict.cpp
+  cmd_reconstruct.cpp
   cmd_synth.cpp
   cmd_tokenize.cpp
   cmd_tokenizer.cpp
@@ -20,6 +21,6 @@ add_executable(egom2p
   pretrain_setup.cpp
   pretrained_model.cpp
   tokenizer_setup.cpp)
-target_link_libraries(egom2p PRIVATE egom2p_framework egom2p_models egom2p_data egom2p_modality_cam CLI11::CLI11)
+target_link_libraries(egom2p PRIVATE egom2p_framework egom2p_models egom2p_data egom2p_modality_cam egom2p_modality_depth egom2p_modality_rgb CLI11::CLI11)
 target_compile_definitions(egom2p PRIVATE EGOM2P_VERSION="${PROJECT_VERSION}")
 egom2p_link_builtin_modalities(egom2p)

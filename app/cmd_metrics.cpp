@@ -12,6 +12,7 @@
 #include "framework/error.h"
 #include "framework/modality.h"
 #include "modalities/cam/cam_metrics.h"
+#include "modalities/rgb/feature_metrics.h"
 
 #include <ATen/ATen.h>
 #include <fmt/format.h>
@@ -64,6 +65,7 @@ void run_metrics_cam(const GlobalOptions& global, const MetricsCamOptions& o) {
 struct MetricsClipOptions {
   std::string modality;
   std::string gt, pred;
+  std::string fvd_network, lpips_network;  // video only
   ConfigOptions config;
 };
 
@@ -120,8 +122,14 @@ void run_metrics_clips(const GlobalOptions& global, const MetricsClipOptions& o)
     for (const auto& [k, v] : modality.metrics(stack({p[i]}), stack({g[i]}))) line += fmt::format("  {} {:.6g}", k, v);
     fmt::print("  {}:{}\n", names[i], line);
   }
+  std::map<std::string, double> mean = modality.metrics(ps, gs);
+  if (!o.fvd_network.empty()) {
+    EGOM2P_CHECK(names.size() >= 2, DataError, "FVD compares sets of clips: {} and {} have 1 clip in common", o.gt, o.pred);
+    mean["fvd"] = rgb::fvd(rgb::FeatureNetwork(o.fvd_network, "FVD network"), ps.values, gs.values);
+  }
+  if (!o.lpips_network.empty()) mean["lpips"] = rgb::lpips(rgb::FeatureNetwork(o.lpips_network, "LPIPS network"), ps.values, gs.values);
   std::string line;
-  for (const auto& [k, v] : modality.metrics(ps, gs)) line += fmt::format("  {} {:.6g}", k, v);
+  for (const auto& [k, v] : mean) line += fmt::format("  {} {:.6g}", k, v);
   fmt::print("metrics {}: mean over clips:{}\n", o.modality, line);
 }
 
@@ -149,6 +157,10 @@ void add_cmd_metrics(CLI::App& app, GlobalOptions& global) {
     cmd->add_option("--gt", c->gt, "ground-truth clip folder, or a folder of clip folders")->required();
     cmd->add_option("--pred", c->pred, "predicted clip folder(s), matched by clip id")->required();
     add_config_options(*cmd, c->config, false);
+    if (std::string(command) == "video") {
+      cmd->add_option("--fvd-network", c->fvd_network, "TorchScript I3D-like network: [B, T, 3, H, W] in [-1, 1] -> [B, F]");
+      cmd->add_option("--lpips-network", c->lpips_network, "TorchScript LPIPS network: two [B, 3, H, W] -> [B]");
+    }
     cmd->callback([&global, c] { run_metrics_clips(global, *c); });
   }
 }

@@ -8,6 +8,7 @@
 #include "framework/modality.h"
 #include "framework/text_util.h"
 #include "framework/tokenizer.h"
+#include "modalities/rgb/feature_metrics.h"
 
 #include <fmt/format.h>
 #include <torch/torch.h>
@@ -38,6 +39,10 @@ void EvalConfig::visit(ConfigVisitor& v) {
   v.key("sweep_steps", sweep_steps, "extra model rows: decoding steps (with each sweep_cfg)").positive();
   v.key("sweep_cfg", sweep_cfg, "extra model rows: guidance weights (with each sweep_steps)");
   v.key("out", out, "report folder; empty = <checkpoint>/eval-<split>");
+  v.key("fvd_network", fvd_network,
+        "TorchScript video feature network for FVD of rgb targets: [B, T, 3, H, W] in [-1, 1] -> [B, F]; empty = none");
+  v.key("lpips_network", lpips_network,
+        "TorchScript LPIPS network for rgb targets: two [B, 3, H, W] in [-1, 1] -> [B]; empty = none");
 }
 EGOM2P_REGISTER_CONFIG_SECTION(EvalConfig, "eval", "benchmark evaluation of a pretrained model (DESIGN 11)");
 
@@ -122,6 +127,10 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
   EGOM2P_CHECK(!clips_root.empty() && fs::is_directory(clips_root), IoError,
                "{}: no clip store (eval.clips; the token database names '{}')", clips_root, pm.manifest.source);
   const ClipStore store(clips_root);
+  // The learned video metrics (loaded once), added to every row of an rgb target.
+  std::unique_ptr<rgb::FeatureNetwork> fvd_net, lpips_net;
+  if (!c.fvd_network.empty()) fvd_net = std::make_unique<rgb::FeatureNetwork>(c.fvd_network, "FVD network");
+  if (!c.lpips_network.empty()) lpips_net = std::make_unique<rgb::FeatureNetwork>(c.lpips_network, "LPIPS network");
   const c10::Device device = pm.model->parameters().front().device();
   models::Generator generator(pm.model);
   std::vector<EvalTaskResult> results;
@@ -138,6 +147,14 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
                  join(needs, ", "), spec);
     r.clips = static_cast<int64_t>(picked.size());
     const Modality& tm = pm.modality(target);
+    const auto score = [&](const ClipSignal& pred, const ClipSignal& gt) {
+      std::map<std::string, double> m = tm.metrics(pred, gt);
+      if (tm.name() == "rgb") {
+        if (fvd_net && gt.values.size(0) >= 2) m["fvd"] = rgb::fvd(*fvd_net, pred.values, gt.values);
+        if (lpips_net) m["lpips"] = rgb::lpips(*lpips_net, pred.values, gt.values);
+      }
+      return m;
+    };
     // Ground truth and conditions, read once.
     std::vector<ClipSignal> gt_list;
     std::vector<std::vector<ClipSignal>> cond_list(conds.size());
@@ -188,16 +205,16 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
     for (const auto& [steps, cfg] : settings) {
       const auto [pred, dt] = predict(steps, cfg, true);
       r.rows.push_back({method_name(std::min<int64_t>(steps, pm.model->modalities()[static_cast<size_t>(target)].posemb.size(0)), cfg),
-                        tm.metrics(pred, gt), dt});
+                        score(pred, gt), dt});
     }
     if (c.unconditional) {
       const auto [pred, dt] = predict(settings.front().first, 1.0, false);
-      r.rows.push_back({"EgoM2P unconditional", tm.metrics(pred, gt), dt});
+      r.rows.push_back({"EgoM2P unconditional", score(pred, gt), dt});
     }
     for (const auto& [name, pred] : tm.baselines(gt)) {
       ClipSignal p = pred;
       if (!p.range.defined()) p.range = gt.range;
-      r.rows.push_back({name, tm.metrics(p, gt), -1});
+      r.rows.push_back({name, score(p, gt), -1});
     }
     if (c.tokenizer_reference) {
       const auto t0 = Clock::now();
@@ -210,7 +227,7 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
                           .cpu());
       }
       const double dt = seconds(t0) / static_cast<double>(r.clips);
-      r.rows.push_back({"tokenizer (ground-truth tokens, the ceiling)", tm.metrics({at::cat(out), gt.valid, gt.range}, gt), dt});
+      r.rows.push_back({"tokenizer (ground-truth tokens, the ceiling)", score({at::cat(out), gt.valid, gt.range}, gt), dt});
     }
     results.push_back(std::move(r));
   }

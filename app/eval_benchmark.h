@@ -34,6 +34,8 @@ struct EvalConfig {
   std::vector<int64_t> sweep_steps;  // extra model rows: these step counts ...
   std::vector<double> sweep_cfg;     // ... and guidance weights (all combinations)
   std::string out;                   // report folder; empty = <checkpoint>/eval-<split>
+  std::string fvd_network;    // TorchScript video feature network (I3D) for FVD of rgb targets
+  std::string lpips_network;  // TorchScript LPIPS network for rgb targets
   void visit(ConfigVisitor& v);
 };
 

@@ -18,6 +18,7 @@ egom2p_add_library(NAME data
     footage.cpp
     frame_source.cpp
     libav_util.cpp
+    reconstruction.cpp
     signal_images.cpp
     standardize.cpp
     synth/kinect_noise.cpp

@@ -63,7 +63,7 @@ egom2p_add_test(NAME data
   LINK egom2p_data opencv_imgcodecs)
 
 egom2p_add_test(NAME curate
-  SRCS data/curate_test.cpp data/adapters_test.cpp data/synth_test.cpp
+  SRCS data/curate_test.cpp data/adapters_test.cpp data/synth_test.cpp data/reconstruction_test.cpp
   LINK egom2p_data opencv_imgcodecs)
 egom2p_link_builtin_modalities(test_curate)
 

@@ -13,3 +13,5 @@ eval:
   cfg: 2.0
   temperature: 0.01
   top_p: 0.8
+  fvd_network: ""    # TorchScript I3D-like network: [B, T, 3, H, W] in [-1, 1] -> [B, F]
+  lpips_network: ""  # TorchScript LPIPS: two [B, 3, H, W] in [-1, 1] -> [B]

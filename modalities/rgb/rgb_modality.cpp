@@ -7,7 +7,6 @@
 #include "framework/error.h"
 #include "framework/modality.h"
 #include "models/modality_bases.h"
-#include "modalities/rgb/feature_metrics.h"
 #include "modalities/rgb/rgb_metrics.h"
 
 #include <ATen/ATen.h>
@@ -28,11 +27,6 @@ class RgbModality final : public models::VideoModalityBase {
     v.key("preset", encode_.preset, "x264 speed/size preset of rgb.mp4")
         .one_of({"ultrafast", "superfast", "veryfast", "faster", "fast", "medium", "slow",
                  "slower", "veryslow"});
-    v.key("fvd_network", fvd_network_,
-          "TorchScript video feature network for FVD (I3D): [B, T, 3, H, W] in [-1, 1] -> [B, F]; empty = no FVD");
-    v.key("lpips_network", lpips_network_,
-          "TorchScript LPIPS network: two [B, 3, H, W] in [-1, 1] -> [B] distances; empty = no LPIPS");
-    if (v.reading()) fvd_.reset(), lpips_.reset();
   }
 
   /// PSNR and SSIM (DESIGN 11) per frame, averaged over frames and clips.
@@ -47,18 +41,7 @@ class RgbModality final : public models::VideoModalityBase {
       psnr += e.psnr;
       ssim += e.ssim;
     }
-    std::map<std::string, double> out{{"psnr", psnr / static_cast<double>(n)}, {"ssim", ssim / static_cast<double>(n)}};
-    // The learned metrics, when their networks are configured (loaded once). FVD compares sets
-    // of clips: it needs at least two.
-    if (!fvd_network_.empty() && n >= 2) {
-      if (!fvd_) fvd_ = std::make_shared<FeatureNetwork>(fvd_network_, "FVD network");
-      out["fvd"] = fvd(*fvd_, pred.values, gt.values);
-    }
-    if (!lpips_network_.empty()) {
-      if (!lpips_) lpips_ = std::make_shared<FeatureNetwork>(lpips_network_, "LPIPS network");
-      out["lpips"] = lpips(*lpips_, pred.values, gt.values);
-    }
-    return out;
+    return {{"psnr", psnr / static_cast<double>(n)}, {"ssim", ssim / static_cast<double>(n)}};
   }
 
   /// rgb.mp4 (H.264 at the clip's rate).
@@ -123,10 +106,6 @@ class RgbModality final : public models::VideoModalityBase {
 
  private:
   data::VideoEncodeOptions encode_;
-
- private:
-  std::string fvd_network_, lpips_network_;
-  mutable std::shared_ptr<FeatureNetwork> fvd_, lpips_;
 };
 
 }  // namespace

@@ -282,6 +282,18 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli("predict --checkpoint " + pt + " --input " + (one / clip_id).string() + " --target cam");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("the model has no modality 'cam'"));
+  const std::string rec = (dir / "rec").string();
+  r = egom2p_cli("reconstruct --input " + (one / clip_id).string() + " --out " + rec + " --depth given --cam given --stride 2");
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("16 frames, 16384 points fused") && Contains("s for the 2 s clip"));
+  CHECK(fs::exists(fs::path(rec) / "fused.ply"));
+  CHECK(fs::exists(fs::path(rec) / "frame_15.ply"));
+  r = egom2p_cli("reconstruct --input " + (one / clip_id).string() + " --out " + rec);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("--checkpoint is needed to predict depth or cam"));
+  r = egom2p_cli("reconstruct --checkpoint " + pt + " --input " + (one / clip_id).string() + " --out " + rec);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("the model has no modality 'cam'"));
   r = egom2p_cli("bench predict --checkpoint " + pt + " --split train --tasks 'rgb->depth' --repeats 1");
   CHECK(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("rgb->depth") && Contains("detokenize_s") && Contains("1 step is ") &&

@@ -74,15 +74,6 @@ TEST_CASE("FVD and LPIPS run end to end on small TorchScript networks", "[unit][
   CHECK(expected > 0);
   CHECK(rgb::fvd(fnet, fake, real, 4) == Approx(expected).epsilon(1e-5));
   CHECK(rgb::lpips(lnet, fake, real, 5) == Approx(0.5 * (fake - real).pow(2).mean().item<double>()).epsilon(1e-5));
-  // Through the rgb modality's metrics when its config names the networks.
-  const Config config = load_config("", {"modalities.rgb.fvd_network=" + fvd_path, "modalities.rgb.lpips_network=" + lpips_path});
-  const Modality& m = config.modality("rgb");
-  const SignalShape s = m.signal();
-  const at::Tensor gt = torch::rand({3, s.num_frames, 3, s.height, s.width}) * 2 - 1;
-  const auto metrics = m.metrics({gt.flip(0), at::ones({3, s.num_frames}, at::kBool)}, {gt, at::ones({3, s.num_frames}, at::kBool)});
-  CHECK(metrics.count("psnr") == 1);
-  CHECK(metrics.at("fvd") == Approx(0).margin(1e-6));  // the same set of clips, in another order
-  CHECK(metrics.at("lpips") > 0);
   CHECK_THROWS_WITH(rgb::FeatureNetwork((dir.path() / "none.pt").string(), "FVD network"),
                     Contains("none.pt: no such TorchScript FVD network file"));
 }
