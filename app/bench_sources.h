@@ -4,6 +4,7 @@
 // dataset d > 0 lacks one modality, as real datasets do.
 
 #include "framework/config.h"
+#include "framework/runtime.h"
 #include "framework/sample_stream.h"
 #include "framework/token_store.h"
 
@@ -13,10 +14,6 @@
 
 namespace egom2p::app {
 
-/// Seconds from t0 to now (steady clock): the timings every bench prints.
-inline double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 /// The modalities the benches use, with their layouts under the config.
 std::vector<TokenModalityInfo> bench_modalities(const Config& config);

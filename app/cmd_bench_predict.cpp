@@ -27,7 +27,6 @@ namespace egom2p::app {
 namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-double seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 struct BenchPredictOptions {
   ConfigOptions config;
@@ -93,15 +92,15 @@ void run_bench_predict(const GlobalOptions& global, const BenchPredictOptions& o
           for (const auto& [m, s] : inputs)
             conditions[static_cast<size_t>(m)] =
                 pm.tokenizer(m).encode(s.values.unsqueeze(0).to(rc.device), s.valid.unsqueeze(0).to(rc.device)).cpu()[0];
-          const double tok = seconds(t0);
+          const double tok = seconds_since(t0);
           models::GenerationOptions g;
           g.steps = steps, g.cfg = cfg;
           const auto t1 = Clock::now();
           const at::Tensor codes = generator.generate({conditions}, target, g);
-          const double model = seconds(t1);
+          const double model = seconds_since(t1);
           const auto t2 = Clock::now();
           const at::Tensor out = pm.tokenizer(target).decode(codes.to(rc.device)).cpu();
-          const double detok = seconds(t2);
+          const double detok = seconds_since(t2);
           if (r == 0) continue;
           best_tok = std::min(best_tok, tok), best_model = std::min(best_model, model);
           best_detok = std::min(best_detok, detok), best_total = std::min(best_total, tok + model + detok);

@@ -104,22 +104,11 @@ void run_metrics_clips(const GlobalOptions& global, const MetricsClipOptions& o)
     names.push_back(name);
   }
   EGOM2P_CHECK(!g.empty(), DataError, "{} and {}: no clip ids in common", o.gt, o.pred);
-  auto stack = [](const std::vector<ClipSignal>& s) {
-    std::vector<at::Tensor> v, m, r;
-    for (const auto& x : s) {
-      v.push_back(x.values);
-      m.push_back(x.valid);
-      if (x.range.defined()) r.push_back(x.range);
-    }
-    ClipSignal out{at::stack(v), at::stack(m)};
-    if (r.size() == s.size()) out.range = at::stack(r);
-    return out;
-  };
-  const ClipSignal gs = stack(g), ps = stack(p);
+  const ClipSignal gs = stack_signals(g), ps = stack_signals(p);
   fmt::print("metrics {}: {} clip(s)\n", o.modality, names.size());
   for (size_t i = 0; i < names.size() && names.size() > 1; ++i) {
     std::string line;
-    for (const auto& [k, v] : modality.metrics(stack({p[i]}), stack({g[i]}))) line += fmt::format("  {} {:.6g}", k, v);
+    for (const auto& [k, v] : modality.metrics(stack_signals({p[i]}), stack_signals({g[i]}))) line += fmt::format("  {} {:.6g}", k, v);
     fmt::print("  {}:{}\n", names[i], line);
   }
   std::map<std::string, double> mean = modality.metrics(ps, gs);

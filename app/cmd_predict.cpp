@@ -30,7 +30,6 @@ namespace egom2p::app {
 namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-double seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 struct PredictOptions {
   ConfigOptions config;  // runtime settings (threads, device); the model's own config is the run's
@@ -84,15 +83,15 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
         pm.tokenizer(m).encode(s.values.unsqueeze(0).to(rc.device), s.valid.unsqueeze(0).to(rc.device)).cpu()[0];
     inputs.emplace_back(m, std::move(s));
   }
-  const double t_tokenize = seconds(t0);
+  const double t_tokenize = seconds_since(t0);
   o.generation.steps = o.steps > 0 ? o.steps : tm.kind() == ModalityKind::kSequence ? 1 : 6;
   models::Generator generator(pm.model);
   const auto t1 = Clock::now();
   const at::Tensor codes = generator.generate({conditions}, target, o.generation);
-  const double t_generate = seconds(t1);
+  const double t_generate = seconds_since(t1);
   const auto t2 = Clock::now();
   const at::Tensor values = pm.tokenizer(target).decode(codes.to(rc.device)).to(at::kFloat).cpu()[0];
-  const double t_detokenize = seconds(t2);
+  const double t_detokenize = seconds_since(t2);
   // All of a prediction is valid: per frame for streams, per pixel for video (as depth reads).
   const at::Tensor valid = tm.kind() == ModalityKind::kSequence
                                ? at::ones({values.size(0)}, at::kBool)

@@ -31,7 +31,6 @@ namespace egom2p::app {
 namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-double seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 struct ReconstructOptions {
   ConfigOptions config;
@@ -88,7 +87,7 @@ void run_reconstruct(const GlobalOptions& global, const ReconstructOptions& o) {
       const at::Tensor values = pm->tokenizer(m).decode(codes.to(rc.device)).to(at::kFloat).cpu()[0];
       (name == "depth" ? depth : cam) = ClipSignal{values, at::ones({values.size(0)}, at::kBool)};
     }
-    t_predict = seconds(t0);
+    t_predict = seconds_since(t0);
   }
   const auto t1 = Clock::now();
   if (o.cam == "given") cam = cam_mod->read(clip);
@@ -132,7 +131,7 @@ void run_reconstruct(const GlobalOptions& global, const ReconstructOptions& o) {
     fused.insert(fused.end(), points.begin(), points.end());
   }
   data::write_ply((fs::path(o.out) / "fused.ply").string(), fused);
-  const double t_points = seconds(t1);
+  const double t_points = seconds_since(t1);
   fmt::print("reconstruct: {} ({} depth, {} camera, metric by {}): {} frames, {} points fused\n", o.input, o.depth, o.cam,
              o.depth == "given" ? "the clip" : o.metric, ds.num_frames, fused.size());
   fmt::print("reconstruct: prediction {:.3f} s, points {:.3f} s: {:.3f} s for the 2 s clip\n", t_predict, t_points,

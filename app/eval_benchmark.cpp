@@ -6,6 +6,7 @@
 #include "framework/error.h"
 #include "framework/log.h"
 #include "framework/modality.h"
+#include "framework/runtime.h"
 #include "framework/text_util.h"
 #include "framework/tokenizer.h"
 #include "modalities/rgb/feature_metrics.h"
@@ -63,7 +64,6 @@ EvalTask parse_eval_task(const std::string& spec) {
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 struct ClipRef {
   std::string dataset, id;
@@ -97,24 +97,6 @@ std::vector<ClipRef> pick_clips(const ClipStore& store, const std::string& split
     for (int64_t i = 0; i < quota[d]; ++i)
       out.push_back({candidates[d].first, candidates[d].second[static_cast<size_t>(i * n / quota[d])]});
   }
-  return out;
-}
-
-ClipSignal stack(const std::vector<ClipSignal>& s) {
-  std::vector<at::Tensor> v, m, r;
-  for (const auto& x : s) {
-    v.push_back(x.values);
-    m.push_back(x.valid);
-    if (x.range.defined()) r.push_back(x.range);
-  }
-  ClipSignal out{at::stack(v), at::stack(m)};
-  if (r.size() == s.size() && !r.empty()) out.range = at::stack(r);
-  return out;
-}
-
-ClipSignal rows(const ClipSignal& s, int64_t start, int64_t n) {
-  ClipSignal out{s.values.narrow(0, start, n), s.valid.narrow(0, start, n)};
-  if (s.range.defined()) out.range = s.range.narrow(0, start, n);
   return out;
 }
 
@@ -163,9 +145,9 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       gt_list.push_back(tm.read(clip));
       for (size_t k = 0; k < conds.size(); ++k) cond_list[k].push_back(pm.modality(conds[k]).read(clip));
     }
-    const ClipSignal gt = stack(gt_list);
+    const ClipSignal gt = stack_signals(gt_list);
     std::vector<ClipSignal> cond_signals;
-    for (const auto& l : cond_list) cond_signals.push_back(stack(l));
+    for (const auto& l : cond_list) cond_signals.push_back(stack_signals(l));
     log::info("eval {}: {} clips of {}/{}", spec, r.clips, clips_root, c.split);
 
     const int64_t default_steps = tm.kind() == ModalityKind::kSequence ? 1 : 6;
@@ -191,7 +173,7 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
                                                    models::ClipTokens(static_cast<size_t>(pm.num_modalities())));
         if (conditioned)
           for (size_t k = 0; k < conds.size(); ++k) {
-            const ClipSignal s = rows(cond_signals[k], start, n);
+            const ClipSignal s = slice_signals(cond_signals[k], start, n);
             const at::Tensor tokens = pm.tokenizer(conds[k]).encode(s.values.to(device), s.valid.to(device)).cpu();
             for (int64_t i = 0; i < n; ++i) conditions[static_cast<size_t>(i)][static_cast<size_t>(conds[k])] = tokens[i];
           }
@@ -199,7 +181,7 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
         const at::Tensor codes = generator.generate(conditions, target, o);
         out.push_back(pm.tokenizer(target).decode(codes.to(device)).to(at::kFloat).cpu());
       }
-      const double dt = seconds(t0);
+      const double dt = seconds_since(t0);
       return std::make_pair(ClipSignal{at::cat(out), gt.valid, gt.range}, dt / static_cast<double>(r.clips));
     };
     for (const auto& [steps, cfg] : settings) {
@@ -220,13 +202,13 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       const auto t0 = Clock::now();
       std::vector<at::Tensor> out;
       for (int64_t start = 0; start < r.clips; start += c.batch) {
-        const ClipSignal s = rows(gt, start, std::min(c.batch, r.clips - start));
+        const ClipSignal s = slice_signals(gt, start, std::min(c.batch, r.clips - start));
         out.push_back(pm.tokenizer(target)
                           .decode(pm.tokenizer(target).encode(s.values.to(device), s.valid.to(device)))
                           .to(at::kFloat)
                           .cpu());
       }
-      const double dt = seconds(t0) / static_cast<double>(r.clips);
+      const double dt = seconds_since(t0) / static_cast<double>(r.clips);
       r.rows.push_back({"tokenizer (ground-truth tokens, the ceiling)", score({at::cat(out), gt.valid, gt.range}, gt), dt});
     }
     results.push_back(std::move(r));

@@ -2,6 +2,7 @@ egom2p_add_library(NAME framework
   SRCS
     atomic_write.cpp
     clip_dataset.cpp
+    clip_signal.cpp
     clip_store.cpp
     config.cpp
     config_node.cpp

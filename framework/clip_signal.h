@@ -3,6 +3,9 @@
 
 #include <ATen/core/Tensor.h>
 
+#include <cstdint>
+#include <vector>
+
 namespace egom2p {
 
 /// values: float [frames, channels(, H, W)] in the modality's standardized units
@@ -16,5 +19,10 @@ struct ClipSignal {
   /// inv_min, inv_max in 1/m), so metrics can return to physical units. Undefined otherwise.
   at::Tensor range{};
 };
+
+/// The signals of N clips as one [N, ...] signal (range stacked when every clip has one).
+ClipSignal stack_signals(const std::vector<ClipSignal>& clips);
+/// Clips [start, start + n) of a stacked signal.
+ClipSignal slice_signals(const ClipSignal& clips, int64_t start, int64_t n);
 
 }  // namespace egom2p

@@ -3,10 +3,16 @@
 
 #include <c10/core/Device.h>
 
+#include <chrono>
 #include <cstdint>
 #include <string>
 
 namespace egom2p {
+
+/// Seconds from t0 to now on the steady clock: the timings benches and commands print.
+inline double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
 
 struct RuntimeConfig;
 

@@ -6,6 +6,7 @@
 #include "framework/log.h"
 #include "framework/module_io.h"
 #include "framework/progress_bar.h"
+#include "framework/runtime.h"
 #include "framework/tensorboard.h"
 
 #include <ATen/CPUGeneratorImpl.h>
@@ -203,12 +204,6 @@ std::optional<int64_t> Trainer::resume() {
   return step;
 }
 
-namespace {
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::max(1e-9, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-}
-}  // namespace
-
 TrainResult Trainer::fit(const TrainStepFn& step_fn, const ValidateFn& validate, bool progress) {
   install_stop_handlers();
   Impl& m = *impl_;
@@ -295,7 +290,7 @@ TrainResult Trainer::fit(const TrainStepFn& step_fn, const ValidateFn& validate,
     if (step_ % c.log_every == 0 || step_ == c.steps) write_log(terms, lr);
     if (bar) {
       std::string postfix = fmt::format("loss {:.4g}", terms["loss"]);
-      if (result.tokens > 0) postfix += fmt::format(" {:.0f} tok/s", result.tokens / seconds_since(t0));
+      if (result.tokens > 0) postfix += fmt::format(" {:.0f} tok/s", result.tokens / std::max(1e-9, seconds_since(t0)));
       bar->advance(1, postfix);
     }
     if (validate && c.val_every > 0 && step_ % c.val_every == 0 && step_ < c.steps) {
