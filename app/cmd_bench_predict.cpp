@@ -90,8 +90,7 @@ void run_bench_predict(const GlobalOptions& global, const BenchPredictOptions& o
           const auto t0 = Clock::now();
           models::ClipTokens conditions(static_cast<size_t>(pm.num_modalities()));
           for (const auto& [m, s] : inputs)
-            conditions[static_cast<size_t>(m)] =
-                pm.tokenizer(m).encode(s.values.unsqueeze(0).to(rc.device), s.valid.unsqueeze(0).to(rc.device)).cpu()[0];
+            conditions[static_cast<size_t>(m)] = pm.encode_clip(m, s);
           const double tok = seconds_since(t0);
           models::GenerationOptions g;
           g.steps = steps, g.cfg = cfg;

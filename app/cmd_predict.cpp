@@ -79,8 +79,7 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
     } else {
       s = mod.read_footage(o.input, {});
     }
-    conditions[static_cast<size_t>(m)] =
-        pm.tokenizer(m).encode(s.values.unsqueeze(0).to(rc.device), s.valid.unsqueeze(0).to(rc.device)).cpu()[0];
+    conditions[static_cast<size_t>(m)] = pm.encode_clip(m, s);
     inputs.emplace_back(m, std::move(s));
   }
   const double t_tokenize = seconds_since(t0);

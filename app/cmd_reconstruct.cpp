@@ -53,7 +53,6 @@ void run_reconstruct(const GlobalOptions& global, const ReconstructOptions& o) {
                "--metric fit)", o.input);
   EGOM2P_CHECK(o.cam == "predict" || clip.has("cam"), DataError, "{}: the clip has no cam (--cam given)", o.input);
   const Config& mods = runtime_config;  // the modality formats, when nothing is predicted
-  const auto t0 = Clock::now();
   torch::NoGradGuard no_grad;
 
   std::optional<PretrainedModel> pm;
@@ -72,11 +71,11 @@ void run_reconstruct(const GlobalOptions& global, const ReconstructOptions& o) {
     depth_mod = &pm->modality(pm->modality_index("depth"));
     cam_mod = &pm->modality(pm->modality_index("cam"));
     rgb_mod = &pm->modality(pm->modality_index("rgb"));
+    const auto t0 = Clock::now();  // loading the model and tokenizers is not counted
     const int64_t rgb_m = pm->modality_index("rgb");
     const ClipSignal rgb = rgb_mod->read(clip);
     models::ClipTokens conditions(static_cast<size_t>(pm->num_modalities()));
-    conditions[static_cast<size_t>(rgb_m)] =
-        pm->tokenizer(rgb_m).encode(rgb.values.unsqueeze(0).to(rc.device), rgb.valid.unsqueeze(0).to(rc.device)).cpu()[0];
+    conditions[static_cast<size_t>(rgb_m)] = pm->encode_clip(rgb_m, rgb);
     models::Generator generator(pm->model);
     for (const std::string& name : predicted) {
       const int64_t m = pm->modality_index(name);
@@ -134,7 +133,8 @@ void run_reconstruct(const GlobalOptions& global, const ReconstructOptions& o) {
   const double t_points = seconds_since(t1);
   fmt::print("reconstruct: {} ({} depth, {} camera, metric by {}): {} frames, {} points fused\n", o.input, o.depth, o.cam,
              o.depth == "given" ? "the clip" : o.metric, ds.num_frames, fused.size());
-  fmt::print("reconstruct: prediction {:.3f} s, points {:.3f} s: {:.3f} s for the 2 s clip\n", t_predict, t_points,
+  fmt::print("reconstruct: prediction {:.3f} s (rgb tokenization + model + detokenization), points {:.3f} s: {:.3f} s "
+             "for the 2 s clip\n", t_predict, t_points,
              t_predict + t_points);
   fmt::print("reconstruct: PLY files in {} (fused.ply, frame_NN.ply)\n", o.out);
 }

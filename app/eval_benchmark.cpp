@@ -174,7 +174,7 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
         if (conditioned)
           for (size_t k = 0; k < conds.size(); ++k) {
             const ClipSignal s = slice_signals(cond_signals[k], start, n);
-            const at::Tensor tokens = pm.tokenizer(conds[k]).encode(s.values.to(device), s.valid.to(device)).cpu();
+            const at::Tensor tokens = pm.encode_clips(conds[k], s);
             for (int64_t i = 0; i < n; ++i) conditions[static_cast<size_t>(i)][static_cast<size_t>(conds[k])] = tokens[i];
           }
         o.seed = static_cast<uint64_t>(start);
@@ -204,7 +204,7 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       for (int64_t start = 0; start < r.clips; start += c.batch) {
         const ClipSignal s = slice_signals(gt, start, std::min(c.batch, r.clips - start));
         out.push_back(pm.tokenizer(target)
-                          .decode(pm.tokenizer(target).encode(s.values.to(device), s.valid.to(device)))
+                          .decode(pm.encode_clips(target, s).to(device))
                           .to(at::kFloat)
                           .cpu());
       }

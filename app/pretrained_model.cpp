@@ -1,6 +1,7 @@
 #include "app/pretrained_model.h"
 
 #include "app/pretrain_setup.h"
+#include "framework/clip_signal.h"
 #include "framework/error.h"
 #include "framework/modality.h"
 #include "framework/module_io.h"
@@ -29,6 +30,15 @@ Tokenizer& PretrainedModel::tokenizer(int64_t m) const {
   EGOM2P_CHECK(static_cast<size_t>(m) < tokenizers.size() && tokenizers[static_cast<size_t>(m)].tokenizer,
                UsageError, "{}: tokenizers not loaded", run);
   return *tokenizers[static_cast<size_t>(m)].tokenizer;
+}
+
+at::Tensor PretrainedModel::encode_clips(int64_t m, const ClipSignal& clips) const {
+  const c10::Device device = model->parameters().front().device();
+  return tokenizer(m).encode(clips.values.to(device), clips.valid.to(device)).cpu();
+}
+
+at::Tensor PretrainedModel::encode_clip(int64_t m, const ClipSignal& signal) const {
+  return encode_clips(m, ClipSignal{signal.values.unsqueeze(0), signal.valid.unsqueeze(0)})[0];
 }
 
 std::string tokenizer_entry(const TokenModalityInfo& info) {

@@ -12,6 +12,10 @@
 #include <string>
 #include <vector>
 
+namespace egom2p {
+struct ClipSignal;  // framework/clip_signal.h
+}
+
 namespace egom2p::app {
 
 struct PretrainedModel {
@@ -28,6 +32,10 @@ struct PretrainedModel {
   const Modality& modality(int64_t m) const;
   /// The tokenizer of modality m (UsageError when load_pretrained was not asked for it).
   Tokenizer& tokenizer(int64_t m) const;
+  /// Codes of one clip's signal ([num_tokens] int64 on the CPU) or of a stacked batch of clips
+  /// ([N, num_tokens]), encoded on the model's device.
+  at::Tensor encode_clip(int64_t m, const ClipSignal& signal) const;
+  at::Tensor encode_clips(int64_t m, const ClipSignal& clips) const;
 };
 
 /// `run` is a run folder or its model.pt; the tokenizers of the modalities named in `tokenizers`
