@@ -48,9 +48,10 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
   const bool is_clip = fs::is_directory(o.input) && fs::exists(fs::path(o.input) / "meta.yaml");
   std::optional<Clip> clip;
   if (is_clip) clip = Clip::open(o.input);
-  if (o.conditions.empty()) {
-    if (!is_clip) o.conditions = {o.footage_modality};
-  }
+  if (o.conditions.empty() && !is_clip) o.conditions = {o.footage_modality};
+  for (const std::string& name : o.conditions)
+    EGOM2P_CHECK(name != o.target, UsageError, "{} is both a condition and the target (--conditions, --footage-modality)",
+                 name);
   // The model's modalities decide what can condition; a clip offers what it has.
   PretrainedModel pm = load_pretrained(o.checkpoint, rc.device, {});
   const int64_t target = pm.modality_index(o.target);
@@ -69,7 +70,6 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
   models::ClipTokens conditions(static_cast<size_t>(pm.num_modalities()));
   std::vector<std::pair<int64_t, ClipSignal>> inputs;
   for (const std::string& name : o.conditions) {
-    EGOM2P_CHECK(name != o.target, UsageError, "--conditions: {} is also the target", name);
     const int64_t m = pm.modality_index(name);
     const Modality& mod = pm.modality(m);
     ClipSignal s;
@@ -96,7 +96,6 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
                                ? at::ones({values.size(0)}, at::kBool)
                                : at::ones({values.size(0), 1, values.size(2), values.size(3)}, at::kBool);
   ClipSignal prediction{values, valid};
-  if (is_clip && clip->has(o.target)) prediction.range = tm.read(*clip).range;  // the clip's own normalization
 
   const std::string stem = is_clip ? clip->meta().clip_id : fs::path(o.input).stem().string();
   const fs::path out = o.out.empty() ? fs::path("predictions") / (stem + "-" + o.target) : fs::path(o.out);

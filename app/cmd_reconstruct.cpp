@@ -71,9 +71,11 @@ void run_reconstruct(const GlobalOptions& global, const ReconstructOptions& o) {
     depth_mod = &pm->modality(pm->modality_index("depth"));
     cam_mod = &pm->modality(pm->modality_index("cam"));
     rgb_mod = &pm->modality(pm->modality_index("rgb"));
+  }
+  const ClipSignal rgb = rgb_mod->read(clip);  // the condition and the points' colours
+  if (pm) {
     const auto t0 = Clock::now();  // loading the model and tokenizers is not counted
     const int64_t rgb_m = pm->modality_index("rgb");
-    const ClipSignal rgb = rgb_mod->read(clip);
     models::ClipTokens conditions(static_cast<size_t>(pm->num_modalities()));
     conditions[static_cast<size_t>(rgb_m)] = pm->encode_clip(rgb_m, rgb);
     models::Generator generator(pm->model);
@@ -84,7 +86,10 @@ void run_reconstruct(const GlobalOptions& global, const ReconstructOptions& o) {
       g.cfg = o.cfg;
       const at::Tensor codes = generator.generate({conditions}, m, g);
       const at::Tensor values = pm->tokenizer(m).decode(codes.to(rc.device)).to(at::kFloat).cpu()[0];
-      (name == "depth" ? depth : cam) = ClipSignal{values, at::ones({values.size(0)}, at::kBool)};
+      // All of a prediction is valid: per pixel for depth, per frame for the camera.
+      (name == "depth" ? depth : cam) =
+          ClipSignal{values, name == "depth" ? at::ones({values.size(0), 1, values.size(2), values.size(3)}, at::kBool)
+                                             : at::ones({values.size(0)}, at::kBool)};
     }
     t_predict = seconds_since(t0);
   }
@@ -98,8 +103,7 @@ void run_reconstruct(const GlobalOptions& global, const ReconstructOptions& o) {
   // Metric depth per pixel: the clip's normalization, or one scale and shift fitted in disparity.
   auto inverse = [](const at::Tensor& normalized, double lo, double hi) { return (normalized + 1) * 0.5 * (hi - lo) + lo; };
   at::Tensor inv;
-  at::Tensor valid = depth.valid.defined() && depth.valid.dim() == depth.values.dim() ? depth.valid.to(at::kBool)
-                                                                                      : at::ones_like(depth.values, at::kBool);
+  const at::Tensor valid = depth.valid.to(at::kBool).expand_as(depth.values);
   if (o.depth == "given" || o.metric == "clip") {
     EGOM2P_CHECK(clip.meta().depth.has_value(), DataError,
                  "{}: the clip has no depth normalization; use --metric fit with a depth", o.input);
@@ -113,7 +117,6 @@ void run_reconstruct(const GlobalOptions& global, const ReconstructOptions& o) {
   }
   const at::Tensor metres = at::where(valid.logical_and(inv.gt(1e-3)), inv.clamp_min(1e-3).reciprocal(), at::zeros_like(inv)).to(at::kFloat);
 
-  const ClipSignal rgb = rgb_mod->read(clip);
   const at::Tensor cam_values = cam.values.to(at::kDouble).contiguous();
   fs::create_directories(o.out);
   std::vector<data::ColouredPoint> fused;

@@ -150,19 +150,24 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
     for (const auto& l : cond_list) cond_signals.push_back(stack_signals(l));
     log::info("eval {}: {} clips of {}/{}", spec, r.clips, clips_root, c.split);
 
-    const int64_t default_steps = tm.kind() == ModalityKind::kSequence ? 1 : 6;
-    std::vector<std::pair<int64_t, double>> settings{{c.steps > 0 ? c.steps : default_steps, c.cfg}};
-    for (int64_t s : c.sweep_steps)
-      for (double w : c.sweep_cfg.empty() ? std::vector<double>{c.cfg} : c.sweep_cfg)
-        if (std::find(settings.begin(), settings.end(), std::make_pair(s, w)) == settings.end()) settings.emplace_back(s, w);
-    if (c.sweep_steps.empty())
-      for (double w : c.sweep_cfg)
-        if (w != c.cfg) settings.emplace_back(settings.front().first, w);
+    // Decoding settings: the configured one, then the sweep's; steps capped at the target's
+    // token count, so that two settings that decode alike are one row.
+    const int64_t num_target_tokens = pm.model->modalities()[static_cast<size_t>(target)].posemb.size(0);
+    std::vector<std::pair<int64_t, double>> settings;
+    auto add_setting = [&](int64_t steps, double cfg) {
+      const auto s = std::make_pair(std::min(steps, num_target_tokens), cfg);
+      if (std::find(settings.begin(), settings.end(), s) == settings.end()) settings.push_back(s);
+    };
+    add_setting(c.steps > 0 ? c.steps : tm.kind() == ModalityKind::kSequence ? 1 : 6, c.cfg);
+    const std::vector<int64_t> sweep_steps = c.sweep_steps.empty() ? std::vector<int64_t>{settings.front().first} : c.sweep_steps;
+    const std::vector<double> sweep_cfg = c.sweep_cfg.empty() ? std::vector<double>{c.cfg} : c.sweep_cfg;
+    for (const int64_t steps : sweep_steps)
+      for (const double cfg : sweep_cfg) add_setting(steps, cfg);
 
     // Decodes the target for every clip batch: conditioned (or not) on the tokenized conditions.
     auto predict = [&](int64_t steps, double cfg, bool conditioned) {
       models::GenerationOptions o;
-      o.steps = std::min<int64_t>(steps, pm.model->modalities()[static_cast<size_t>(target)].posemb.size(0));
+      o.steps = steps;
       o.schedule = c.schedule, o.cfg = conditioned ? cfg : 1.0, o.temperature = c.temperature, o.top_p = c.top_p;
       o.top_k = c.top_k;
       std::vector<at::Tensor> out;
@@ -186,8 +191,7 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
     };
     for (const auto& [steps, cfg] : settings) {
       const auto [pred, dt] = predict(steps, cfg, true);
-      r.rows.push_back({method_name(std::min<int64_t>(steps, pm.model->modalities()[static_cast<size_t>(target)].posemb.size(0)), cfg),
-                        score(pred, gt), dt});
+      r.rows.push_back({method_name(steps, cfg), score(pred, gt), dt});
     }
     if (c.unconditional) {
       const auto [pred, dt] = predict(settings.front().first, 1.0, false);

@@ -279,6 +279,19 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli("metrics gaze --gt " + one.string() + " --pred " + pred_clip.string());
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains(pred_clip.string() + ": the clip has no gaze"));
+  r = egom2p_cli("predict --checkpoint " + pt + " --input " + (one / clip_id).string() + " --target depth --conditions depth");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("depth is both a condition and the target"));
+  r = egom2p_cli("predict --checkpoint " + pt + " --input " + (dir / "nowhere.mp4").string() + " --target depth");
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains("nowhere.mp4: no such clip folder or footage"));
+  r = egom2p_cli("metrics depth --gt " + (dir / "no_images").string() + " --pred " + pred_clip.string());
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains("no_images: neither a clip folder (meta.yaml) nor a folder of clip folders"));
+  r = egom2p_cli("metrics video --gt " + (one / clip_id).string() + " --pred " + (one / clip_id).string() +
+                 " --fvd-network " + (dir / "i3d.pt").string());
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains("FVD compares sets of clips"));
   r = egom2p_cli("predict --checkpoint " + pt + " --input " + (one / clip_id).string() + " --target cam");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("the model has no modality 'cam'"));
@@ -301,6 +314,12 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->gaze]'");
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains("the gaze tokenizer is crc32c:") && Contains("but the token database " + db));
+  r = egom2p_cli(eval + " --set eval.clips=" + (dir / "nowhere").string() + " --set 'eval.tasks=[rgb->depth]'");
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains("nowhere: no clip store (eval.clips"));
+  r = egom2p_cli(eval + " --set eval.split=test --set 'eval.tasks=[rgb->depth]'");
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains("no clips of split 'test' have rgb, depth (eval task rgb->depth)"));
   r = egom2p_cli(eval + " --set eval.tasks=[rgb-cam]");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("eval task 'rgb-cam': expected conditions->target"));
