@@ -18,6 +18,7 @@ add_executable(egom2p
   cmd_tokenize.cpp
   cmd_tokenizer.cpp
   cmd_train.cpp
+  local_launcher.cpp
   pretrain_setup.cpp
   pretrained_model.cpp
   tokenizer_setup.cpp)

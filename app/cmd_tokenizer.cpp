@@ -2,11 +2,14 @@
 // tokenizer on the clips of a clip store, and reports its quantization error (the paper's
 // table: camera ATE / RTE / RRE, gaze MSE) with codebook usage.
 #include "app/cli_common.h"
+#include "app/local_launcher.h"
 #include "app/tokenizer_setup.h"
 
 #include "framework/clip_dataset.h"
 #include "framework/atomic_write.h"
+#include "framework/collectives.h"
 #include "framework/config.h"
+#include "framework/distributed.h"
 #include "framework/error.h"
 #include "framework/log.h"
 #include "framework/module_io.h"
@@ -32,8 +35,8 @@ struct Setup {
   std::shared_ptr<Tokenizer> tokenizer;
 };
 
-Setup setup(const ConfigOptions& o) {
-  Setup s{load_config(o.file, o.overrides), {}, nullptr, nullptr};
+Setup setup(Config config) {
+  Setup s{std::move(config), {}, nullptr, nullptr};
   s.rc = init_runtime(s.config.runtime, s.config.seed, s.config.out);
   const auto& data = s.config.section<TokenizerDataConfig>("tokenizer");
   s.modality = &s.config.modality(data.modality);
@@ -71,11 +74,19 @@ std::string format_metrics(const std::map<std::string, double>& m) {
 struct TrainOptions {
   ConfigOptions config;
   bool resume = false;
+  int64_t nproc = 1;
 };
 
 void run_train(const GlobalOptions& global, const TrainOptions& o) {
   apply_global_options(global);
-  Setup s = setup(o.config);
+  Config config = load_config(o.config.file, o.config.overrides);
+  const auto& dc = config.section<DistributedConfig>("distributed");
+  if (should_launch_ranks(o.nproc)) return run_local_ranks(o.nproc, dc);
+  Setup s = setup(std::move(config));
+  init_distributed(dc, launch_env(), s.rc.device);  // before the first collective (the trainer's broadcast)
+  Collectives& dist = collectives();
+  const bool main = dist.is_main();
+  const int64_t world = dist.world_size();
   const auto& data = s.config.section<TokenizerDataConfig>("tokenizer");
   // Before any clip is read: a pretrained TorchScript pair has nothing to train.
   EGOM2P_CHECK(!s.tokenizer->parameters().empty(), UsageError,
@@ -87,28 +98,35 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
   try {
     val = load_clip_tensors(data.clips, *s.modality, data.datasets, data.val_split);
   } catch (const DataError& e) {
-    log::warn("{}; validating on the training clips", e.what());
+    if (main) log::warn("{}; validating on the training clips", e.what());
     val = clips;
   }
   // Beside the weights, so `egom2p tokenize` can rebuild this tokenizer from the folder alone.
-  fs::create_directories(s.config.out);
-  write_file_atomic(fs::path(s.config.out) / kTokenizerConfigFile, s.config.dump());
-  fmt::print("tokenizer train: {} on {} clips ({} val), {} tokens x {} codes, {} parameters\n", data.modality,
+  const int64_t micro = train.batch_size / train.accumulation;
+  EGOM2P_CHECK(micro % world == 0, UsageError,
+               "train.batch_size: {} samples per micro-batch (batch_size / accumulation) do not split over {} ranks",
+               micro, world);
+  if (main) {
+    fs::create_directories(s.config.out);
+    write_file_atomic(fs::path(s.config.out) / kTokenizerConfigFile, s.config.dump());
+  }
+  if (main)
+    fmt::print("tokenizer train: {} on {} clips ({} val), {} tokens x {} codes, {} parameters\n", data.modality,
              clips.size(), val.size(), s.modality->layout().grid_string(), s.tokenizer->codebook_size(),
              count_parameters(*s.tokenizer));
   s.tokenizer->fit_normalization(clips.signal.values, clips.signal.valid);
-  Trainer trainer(train, *s.tokenizer, s.config.out);
+  Trainer trainer(train, *s.tokenizer, s.config.out, GradientSync{dc.bucket_mb, dc.overlap});
   if (o.resume) {
     const auto from = trainer.resume();
-    fmt::print("tokenizer train: {}\n", from ? fmt::format("resumed at step {}", *from) : "no checkpoint, starting fresh");
+    if (main) fmt::print("tokenizer train: {}\n", from ? fmt::format("resumed at step {}", *from) : "no checkpoint, starting fresh");
   }
-  const int64_t micro = train.batch_size / train.accumulation;
   const uint64_t seed = static_cast<uint64_t>(s.config.seed);
   auto tok = s.tokenizer;
   const TrainResult r = trainer.fit(
       [&](int64_t step, int64_t m) {
         auto gen = at::detail::createCPUGenerator(seed * 1000003u + static_cast<uint64_t>(step * train.accumulation + m));
-        const at::Tensor idx = at::randint(clips.size(), {micro}, gen, at::kLong);
+        // The micro-batch of the global batch; rank r of W takes its samples r, r + W, ...
+        const at::Tensor idx = at::randint(clips.size(), {micro}, gen, at::kLong).slice(0, dist.rank(), micro, world);
         const TokenizerLoss l = tok->loss(clips.signal.values.index_select(0, idx), clips.signal.valid.index_select(0, idx));
         LossTerms terms{{"loss", l.total}, {"reconstruction", l.reconstruction}};
         if (l.commitment.defined()) terms["commitment"] = l.commitment;  // FSQ has none
@@ -116,10 +134,11 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
         return terms;
       },
       [&](int64_t step) {
-        auto m = evaluate(*s.modality, *tok, val);
-        fmt::print("tokenizer train: step {}: {}\n", step, format_metrics(m));
+        auto m = evaluate(*s.modality, *tok, val);  // every rank the same (no collective)
+        if (main) fmt::print("tokenizer train: step {}: {}\n", step, format_metrics(m));
         return m;
       });
+  if (!main) return;
   const fs::path final_path = fs::path(s.config.out) / kTokenizerWeightsFile;
   save_module(*tok, final_path.string());
   fmt::print("tokenizer train: {} steps in {:.1f} s{}; val {}\n", r.steps_done, r.seconds,
@@ -136,7 +155,7 @@ struct EvalOptions {
 
 void run_eval(const GlobalOptions& global, const EvalOptions& o) {
   apply_global_options(global);
-  Setup s = setup(o.config);
+  Setup s = setup(load_config(o.config.file, o.config.overrides));
   const auto& data = s.config.section<TokenizerDataConfig>("tokenizer");
   const std::string path = o.checkpoint.empty() ? (fs::path(s.config.out) / kTokenizerWeightsFile).string() : o.checkpoint;
   const bool pretrained = s.tokenizer->parameters().empty();  // a TorchScript pair brings its own weights
@@ -171,6 +190,7 @@ void add_cmd_tokenizer(CLI::App& app, GlobalOptions& global) {
   add_config_options(*train, t->config, false);
   train->get_option("--config")->required();
   train->add_flag("--resume", t->resume, "continue from the newest checkpoint in `out`");
+  add_nproc_option(*train, t->nproc);
   train->callback([&global, t] { run_train(global, *t); });
   auto e = std::make_shared<EvalOptions>();
   CLI::App* eval = cmd->add_subcommand("eval", "quantization error and codebook usage of a trained tokenizer");

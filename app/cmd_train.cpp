@@ -2,10 +2,13 @@
 // multimodal masked pretraining of EgoM2P on a token database (DESIGN 7-9), or post-training
 // initialised from another run's weights.
 #include "app/cli_common.h"
+#include "app/local_launcher.h"
 #include "app/pretrain_setup.h"
 
 #include "framework/atomic_write.h"
+#include "framework/collectives.h"
 #include "framework/dirichlet_sampler.h"
+#include "framework/distributed.h"
 #include "framework/error.h"
 #include "framework/log.h"
 #include "framework/module_io.h"
@@ -56,12 +59,19 @@ struct TrainOptions {
   ConfigOptions config;
   bool resume = false;
   std::string init;
+  int64_t nproc = 1;
 };
 
 void run_train(const GlobalOptions& global, const TrainOptions& o) {
   apply_global_options(global);
   Config config = load_config(o.config.file, o.config.overrides);
+  const auto& dc = config.section<DistributedConfig>("distributed");
+  if (should_launch_ranks(o.nproc)) return run_local_ranks(o.nproc, dc);
   const RunContext rc = init_runtime(config.runtime, config.seed, config.out);
+  init_distributed(dc, launch_env(), rc.device);
+  Collectives& dist = collectives();
+  const bool main = dist.is_main();
+  const int64_t world = dist.world_size();
   const auto& pre = config.section<PretrainConfig>("pretrain");
   auto& train = config.section<TrainConfig>("train");
   const auto& sc = config.section<SamplerConfig>("sampler");
@@ -80,7 +90,7 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
                pre.train_split);
   TokenDatabase val_db(pre.tokens, pre.val_split);
   const bool has_val = any_clips(val_db);
-  if (!has_val) log::warn("{}: no clips in split '{}'; validating on '{}'", pre.tokens, pre.val_split, pre.train_split);
+  if (!has_val && main) log::warn("{}: no clips in split '{}'; validating on '{}'", pre.tokens, pre.val_split, pre.train_split);
   const TokenDatabase& val_source = has_val ? val_db : db;
   models::EgoM2P model = build_model(config, db);
   EGOM2P_CHECK(rc.device.is_cpu() || pre.precision == "fp32", UsageError,
@@ -94,33 +104,42 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
   for (const auto& m : model->modalities()) vocab.push_back(m.vocab_size);
   models::EgoM2PConfig untied = model->config();
   untied.tie_heads = !untied.tie_heads;
-  fmt::print("train: EgoM2P D {}, {} + {} layers, {} heads, {} MLP: {} parameters ({} with {} heads)\n",
+  if (main)
+    fmt::print("train: EgoM2P D {}, {} + {} layers, {} heads, {} MLP: {} parameters ({} with {} heads)\n",
              model->config().dim, model->config().encoder_layers, model->config().decoder_layers, model->config().heads,
              model->config().mlp, count_parameters(*model), models::egom2p_parameter_formula(untied, vocab),
              untied.tie_heads ? "tied" : "untied");
   std::string sizes;
   for (size_t d = 0; d < db.dataset_sizes().size(); ++d)
     sizes += fmt::format("{}{} {}", d ? ", " : "", db.manifest().datasets[d].name, db.dataset_sizes()[d]);
-  fmt::print("train: {} ({}), {} steps x {} samples x {} tokens ({:.3g} tokens), {}\n", pre.tokens, sizes, train.steps,
-             train.batch_size, sc.input_budget + sc.target_budget, static_cast<double>(train.steps * per_step),
-             pre.precision);
-  const auto baselines = unigram_baselines(db, val_source);
+  const int64_t micro = train.batch_size / train.accumulation;
+  EGOM2P_CHECK(micro % world == 0, UsageError,
+               "train.batch_size: {} samples per micro-batch (batch_size / accumulation) do not split over {} ranks",
+               micro, world);
+  if (main)
+    fmt::print("train: {} ({}), {} steps x {} samples x {} tokens ({:.3g} tokens), {}{}\n", pre.tokens, sizes,
+               train.steps, train.batch_size, sc.input_budget + sc.target_budget,
+               static_cast<double>(train.steps * per_step), pre.precision,
+               world > 1 ? fmt::format(", {} ranks x {} samples per micro-batch", world, micro / world) : "");
+  const auto baselines = main ? unigram_baselines(db, val_source) : std::map<std::string, double>{};
 
-  fs::create_directories(config.out);
-  write_file_atomic(fs::path(config.out) / "config.yaml", config.dump());
-  Trainer trainer(train, *model, config.out);
+  if (main) {
+    fs::create_directories(config.out);
+    write_file_atomic(fs::path(config.out) / "config.yaml", config.dump());
+  }
+  Trainer trainer(train, *model, config.out, GradientSync{dc.bucket_mb, dc.overlap});
   if (o.resume) {
     const auto from = trainer.resume();
-    fmt::print("train: {}\n", from ? fmt::format("resumed at step {}", *from) : "no checkpoint, starting fresh");
+    if (main) fmt::print("train: {}\n", from ? fmt::format("resumed at step {}", *from) : "no checkpoint, starting fresh");
   }
   if (!o.init.empty() && trainer.step() == 0) {  // post-training: weights only, a fresh schedule
     const fs::path p = fs::is_directory(o.init) ? fs::path(o.init) / "model.pt" : fs::path(o.init);
     load_module(*model, p.string());
-    fmt::print("train: initialised from {}\n", p.string());
+    if (main) fmt::print("train: initialised from {}\n", p.string());
   }
-  const int64_t micro = train.batch_size / train.accumulation;
   const int64_t first_step = trainer.step();
-  BatchLoader loader(stream, micro, 0, 1, trainer.step() * train.accumulation);
+  // Rank r of W takes samples r, r + W, ... of each micro-batch (DESIGN 7 item 7).
+  BatchLoader loader(stream, micro / world, dist.rank(), world, trainer.step() * train.accumulation);
   const auto to_device = [&](TokenBatch b) {
     for (at::Tensor* t : {&b.input_tokens, &b.input_modality, &b.input_position, &b.input_mask, &b.target_tokens,
                           &b.target_modality, &b.target_position, &b.target_mask})
@@ -133,6 +152,7 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
         AutocastGuard autocast(bf16);
         const models::EgoM2POutput out = model->forward(batch);
         LossTerms terms{{"loss", out.loss}};
+        // Every modality with targets somewhere in the global batch has a term on every rank.
         for (const auto& [name, ce] : out.per_modality) terms["loss_" + name] = ce.detach();
         // Real (unpadded) input + target tokens, for the progress bar's tokens/s.
         terms[kTokensTerm] = batch.input_mask.sum() + batch.target_mask.sum();
@@ -141,16 +161,28 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
       [&](int64_t step) {
         torch::NoGradGuard no_grad;
         model->eval();
-        std::map<std::string, double> sum, count;
-        for (int64_t i = 0; i < pre.val_batches; ++i) {
+        // The ranks share the validation batches and add up their per-modality means.
+        const auto& specs = model->modalities();
+        const auto nm = static_cast<int64_t>(specs.size());
+        std::vector<at::Tensor> totals{at::zeros({2, nm}, at::kDouble)};  // [sum; count] per modality
+        for (int64_t i = dist.rank(); i < pre.val_batches; i += world) {
           const TokenBatch batch = to_device(val_stream.batch(i, micro));
           AutocastGuard autocast(bf16);
           const auto out = model->forward(batch);
-          for (const auto& [name, ce] : out.per_modality) {
-            sum[name] += ce.item<double>();
-            count[name] += 1;
+          for (int64_t k = 0; k < nm; ++k) {
+            auto it = out.per_modality.find(specs[static_cast<size_t>(k)].name);
+            if (it == out.per_modality.end()) continue;
+            totals[0][0][k] += it->second.item<double>();
+            totals[0][1][k] += 1;
           }
         }
+        dist.all_reduce_sum(totals);
+        std::map<std::string, double> sum, count;
+        for (int64_t k = 0; k < nm; ++k)
+          if (totals[0][1][k].item<double>() > 0) {
+            sum[specs[static_cast<size_t>(k)].name] = totals[0][0][k].item<double>();
+            count[specs[static_cast<size_t>(k)].name] = totals[0][1][k].item<double>();
+          }
         std::map<std::string, double> m;
         std::string line;
         for (const auto& [name, s] : sum) {
@@ -158,9 +190,10 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
           line += fmt::format("{}{} {:.4f} (unigram {:.4f})", line.empty() ? "" : ", ", name, m["val_loss_" + name],
                               baselines.count(name) ? baselines.at(name) : NAN);
         }
-        fmt::print("train: step {}: val {}\n", step, line);
+        if (main) fmt::print("train: step {}: val {}\n", step, line);
         return m;
       });
+  if (!main) return;
   const fs::path final_path = fs::path(config.out) / "model.pt";
   save_module(*model, final_path.string());
   fmt::print("train: {} steps ({} this run) in {:.1f} s ({:.0f} tokens/s without padding, {:.0f} with){}\n",
@@ -179,6 +212,7 @@ void add_cmd_train(CLI::App& app, GlobalOptions& global) {
   cmd->get_option("--config")->required();
   cmd->add_flag("--resume", o->resume, "continue from the newest checkpoint in `out`");
   cmd->add_option("--init", o->init, "initialise the weights from a run folder's model.pt or a checkpoint (post-training)");
+  add_nproc_option(*cmd, o->nproc);
   cmd->callback([&global, o] { run_train(global, *o); });
 }
 

@@ -1,18 +1,24 @@
+# c10d's Gloo process group (framework/distributed.cpp) inlines some of Gloo's own code.
+find_library(EGOM2P_GLOO_LIB gloo REQUIRED)
+
 egom2p_add_library(NAME framework
   SRCS
     atomic_write.cpp
     clip_dataset.cpp
     clip_signal.cpp
     clip_store.cpp
+    collectives.cpp
     config.cpp
     config_node.cpp
     config_reader.cpp
     config_visitor.cpp
     config_writer.cpp
     crc32c.cpp
+    distributed.cpp
     dirichlet_sampler.cpp
     error.cpp
     geometry.cpp
+    gradient_reducer.cpp
     interfaces.cpp
     log.cpp
     mapped_file.cpp
@@ -34,4 +40,4 @@ egom2p_add_library(NAME framework
     token_store.cpp
     trainer.cpp
   LINK torch fmt::fmt Eigen3::Eigen
-  PRIVATE_LINK yaml-cpp ${CMAKE_DL_LIBS})
+  PRIVATE_LINK yaml-cpp ${EGOM2P_GLOO_LIB} ${CMAKE_DL_LIBS})

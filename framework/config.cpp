@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 template class Registry<ConfigSection>;
 
 void RuntimeConfig::visit(ConfigVisitor& v) {
-  v.key("threads", threads, "intra-op threads; 0 = all cores").at_least(0);
+  v.key("threads", threads, "intra-op threads; 0 = all cores (divided by LOCAL_WORLD_SIZE, the ranks on this machine)").at_least(0);
   v.key("device", device, "torch device: cpu, cuda, cuda:N").non_empty();
   if (v.reading()) {
     try {

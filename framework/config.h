@@ -16,7 +16,7 @@ namespace egom2p {
 
 /// `runtime:` — how the process uses the machine (DESIGN 12).
 struct RuntimeConfig {
-  int64_t threads = 0;         // intra-op threads; 0 = all cores
+  int64_t threads = 0;         // intra-op threads; 0 = all cores / LOCAL_WORLD_SIZE
   std::string device = "cpu";  // torch device string: cpu, cuda, cuda:1
   bool tune_allocator = true;  // glibc malloc: no mmap for big blocks, no trimming
   void visit(ConfigVisitor& v);

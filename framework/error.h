@@ -60,6 +60,13 @@ class IoError : public Error {
   using Error::Error;
 };
 
+/// A collective of a multi-process run failed: another rank died, hung past the timeout or
+/// disagrees (exit 1).
+class DistributedError : public Error {
+ public:
+  using Error::Error;
+};
+
 }  // namespace egom2p
 
 /// Throws `type` with a fmt-formatted message when `cond` is false (user mistakes only;

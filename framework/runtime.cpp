@@ -4,6 +4,7 @@
 #include "framework/error.h"
 #include "framework/log.h"
 
+#include <ATen/CPUGeneratorImpl.h>
 #include <ATen/Context.h>
 #include <ATen/Parallel.h>
 #include <link.h>
@@ -15,6 +16,7 @@
 #include <fstream>
 #include <filesystem>
 #include <cstring>
+#include <mutex>
 #include <thread>
 
 namespace egom2p {
@@ -54,10 +56,19 @@ RunContext init_runtime(const RuntimeConfig& runtime, int64_t seed, const std::s
   RunContext ctx;
   ctx.seed = seed;
   ctx.out = out;
+  // All cores by default, shared among the ranks a launcher started on this machine (torchrun
+  // and `--nproc` set LOCAL_WORLD_SIZE), so that N local ranks do not oversubscribe the cores.
+  int64_t local_ranks = 1;
+  if (const char* v = std::getenv("LOCAL_WORLD_SIZE")) local_ranks = std::max<int64_t>(1, std::atoll(v));
   ctx.num_threads = runtime.threads > 0
                         ? runtime.threads
-                        : std::max<int64_t>(1, std::thread::hardware_concurrency());
+                        : std::max<int64_t>(1, std::thread::hardware_concurrency() / local_ranks);
   at::set_num_threads(static_cast<int>(ctx.num_threads));
+  {  // `seed` drives every RNG of the run, LibTorch's default generator (weight init) included
+    at::Generator generator = at::detail::getDefaultCPUGenerator();
+    std::lock_guard<std::mutex> lock(generator.mutex());
+    generator.set_current_seed(static_cast<uint64_t>(seed));
+  }
   ctx.device = c10::Device(runtime.device);
   if (ctx.device.is_cuda() && !at::hasCUDA())
     throw UsageError(fmt::format("runtime.device is '{}' but this LibTorch build has no CUDA",

@@ -1,8 +1,10 @@
 #include "framework/trainer.h"
 
 #include "framework/atomic_write.h"
+#include "framework/collectives.h"
 #include "framework/config.h"
 #include "framework/error.h"
+#include "framework/gradient_reducer.h"
 #include "framework/log.h"
 #include "framework/module_io.h"
 #include "framework/progress_bar.h"
@@ -86,17 +88,42 @@ std::vector<torch::optim::OptimizerParamGroup> parameter_groups(const torch::nn:
   return groups;
 }
 
+namespace {
+/// Averages a step's logged terms over the ranks, sums their token counts, and tells whether any
+/// rank was asked to stop (so all stop at the same step). The ranks must log the same names.
+bool reduce_terms(Collectives& dist, std::map<std::string, double>& terms, double& tokens, bool stop) {
+  std::string names;
+  for (const auto& [k, v] : terms) names += k + ",";
+  const double id = static_cast<double>(std::hash<std::string>{}(names) % 1000003);
+  std::vector<at::Tensor> check{at::tensor({id, -id}, at::kDouble)};
+  dist.all_reduce_max(check);
+  EGOM2P_CHECK(check[0][0].item<double>() == id && check[0][1].item<double>() == -id, DistributedError,
+               "rank {}: the ranks' train steps return different loss terms (this rank: {})", dist.rank(), names);
+  std::vector<double> values;
+  for (const auto& [k, v] : terms) values.push_back(v);
+  values.push_back(tokens);
+  values.push_back(stop ? 1.0 : 0.0);
+  std::vector<at::Tensor> sum{at::tensor(values, at::kDouble)};
+  dist.all_reduce_sum(sum);
+  const auto* total = sum[0].data_ptr<double>();
+  size_t i = 0;
+  for (auto& [k, v] : terms) v = total[i++] / static_cast<double>(dist.world_size());
+  tokens = total[i++];
+  return total[i] > 0;
+}
+}  // namespace
+
 struct Trainer::Impl {
   TrainConfig config;
   torch::nn::Module& model;
   fs::path run_dir;
-  std::shared_ptr<TrainerHooks> hooks;
+  GradientSync sync;
   std::unique_ptr<torch::optim::AdamW> optimizer;
   WarmupCosine schedule;
   std::vector<std::string> log_columns;
 
-  Impl(TrainConfig c, torch::nn::Module& m, std::string dir, std::shared_ptr<TrainerHooks> h)
-      : config(std::move(c)), model(m), run_dir(std::move(dir)), hooks(h ? std::move(h) : std::make_shared<TrainerHooks>()) {
+  Impl(TrainConfig c, torch::nn::Module& m, std::string dir, GradientSync s)
+      : config(std::move(c)), model(m), run_dir(std::move(dir)), sync(s) {
     optimizer = std::make_unique<torch::optim::AdamW>(parameter_groups(model, config.weight_decay),
                                                       torch::optim::AdamWOptions(config.peak_lr())
                                                           .betas({config.beta1, config.beta2})
@@ -112,8 +139,8 @@ struct Trainer::Impl {
   fs::path log_path() const { return run_dir / "train_log.csv"; }
 };
 
-Trainer::Trainer(TrainConfig config, torch::nn::Module& model, std::string run_dir, std::shared_ptr<TrainerHooks> hooks)
-    : impl_(std::make_unique<Impl>(std::move(config), model, std::move(run_dir), std::move(hooks))) {}
+Trainer::Trainer(TrainConfig config, torch::nn::Module& model, std::string run_dir, GradientSync sync)
+    : impl_(std::make_unique<Impl>(std::move(config), model, std::move(run_dir), sync)) {}
 
 Trainer::~Trainer() = default;
 
@@ -130,7 +157,7 @@ std::vector<std::string> Trainer::checkpoints() const {
 }
 
 void Trainer::save_checkpoint() {
-  if (!impl_->hooks->is_main()) return;
+  if (!collectives().is_main()) return;
   const fs::path dir = impl_->checkpoint_root() / fmt::format("step_{:010d}", step_);
   fs::create_directories(dir.parent_path());
   AtomicDir tmp(dir);
@@ -190,7 +217,7 @@ std::optional<int64_t> Trainer::resume() {
   }
   step_ = step;
   // Log rows written after this checkpoint belong to the lost part of the run.
-  if (impl_->hooks->is_main() && fs::exists(impl_->log_path())) {
+  if (collectives().is_main() && fs::exists(impl_->log_path())) {
     std::ifstream in(impl_->log_path());
     std::string line, kept;
     bool header = true;
@@ -213,25 +240,37 @@ TrainResult Trainer::fit(const TrainStepFn& step_fn, const ValidateFn& validate,
   std::vector<at::Tensor> params;
   for (const auto& g : m.optimizer->param_groups())
     for (const auto& p : g.params()) params.push_back(p);
+  Collectives& dist = collectives();
+  const bool main = dist.is_main();
+  std::unique_ptr<GradientReducer> reducer;
+  if (dist.distributed()) {
+    // Every rank starts from rank 0's weights and buffers (a codebook, normalization statistics).
+    torch::NoGradGuard no_grad;
+    std::vector<at::Tensor> state;
+    for (const auto& p : m.model.parameters()) state.push_back(p);
+    for (const auto& b : m.model.buffers()) state.push_back(b);
+    dist.broadcast(state, 0);
+    reducer = std::make_unique<GradientReducer>(m.model.parameters(), m.sync.bucket_mb, m.sync.overlap);
+  }
   std::unique_ptr<ProgressBar> bar;
-  if (progress && m.hooks->is_main()) {
+  if (progress && main) {
     ProgressBarOptions o;
     o.label = "train";
     o.unit = "steps";
     bar = std::make_unique<ProgressBar>(std::max<int64_t>(0, c.steps - step_), o);
   }
-  if (m.hooks->is_main()) fs::create_directories(m.run_dir);
+  if (main) fs::create_directories(m.run_dir);
   std::ofstream csv;
   std::vector<std::string> columns;  // of the CSV, fixed by its header
   std::unique_ptr<TensorBoardWriter> tb;
-  if (c.tensorboard && m.hooks->is_main()) tb = std::make_unique<TensorBoardWriter>((m.run_dir / "tensorboard").string());
+  if (c.tensorboard && main) tb = std::make_unique<TensorBoardWriter>((m.run_dir / "tensorboard").string());
   auto write_val = [&](const std::map<std::string, double>& metrics) {
     if (!tb) return;
     for (const auto& [k, v] : metrics) tb->scalar("val/" + k, static_cast<float>(v), step_);
     tb->flush();
   };
   auto write_log = [&](const std::map<std::string, double>& terms, double lr) {
-    if (!m.hooks->is_main()) return;
+    if (!main) return;
     if (tb) {
       tb->scalar("lr", static_cast<float>(lr), step_);
       for (const auto& [k, v] : terms) tb->scalar("train/" + k, static_cast<float>(v), step_);
@@ -271,18 +310,25 @@ TrainResult Trainer::fit(const TrainStepFn& step_fn, const ValidateFn& validate,
     for (auto& g : m.optimizer->param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
     m.optimizer->zero_grad();
     std::map<std::string, double> terms;
+    double tokens = 0;
     for (int64_t micro = 0; micro < c.accumulation; ++micro) {
       const LossTerms loss = step_fn(step_, micro);
       auto it = loss.find("loss");
       EGOM2P_CHECK(it != loss.end(), UsageError, "train step returned no \"loss\" term");
+      if (reducer) reducer->begin_backward(micro + 1 == c.accumulation);
       (it->second / static_cast<double>(c.accumulation)).backward();
       for (const auto& [k, v] : loss) {
-        if (k == kTokensTerm) result.tokens += v.detach().item<double>();  // a count, not a loss
+        if (k == kTokensTerm) tokens += v.detach().item<double>();  // a count, not a loss
         else terms[k] += v.detach().item<double>() / static_cast<double>(c.accumulation);
       }
     }
+    bool stop = stop_requested();
+    if (reducer) {
+      reducer->finish();
+      stop = reduce_terms(dist, terms, tokens, stop);
+    }
+    result.tokens += tokens;
     EGOM2P_CHECK(std::isfinite(terms["loss"]), DataError, "training diverged at step {}: loss {}", step_, terms["loss"]);
-    m.hooks->all_reduce_gradients(params);
     if (c.clip_grad > 0) terms["grad_norm"] = torch::nn::utils::clip_grad_norm_(params, c.clip_grad);
     m.optimizer->step();
     ++step_;
@@ -299,7 +345,7 @@ TrainResult Trainer::fit(const TrainStepFn& step_fn, const ValidateFn& validate,
       m.model.train();
     }
     if (step_ % c.checkpoint_every == 0 && step_ < c.steps) save_checkpoint();
-    if (stop_requested()) {
+    if (stop) {
       result.interrupted = true;
       break;
     }

@@ -3,7 +3,10 @@
 // parameter groups (no weight decay on biases, norms and embeddings), warmup + cosine schedule,
 // gradient accumulation and clipping, periodic validation, atomic checkpoints (keep the last K,
 // exact resume), a CSV log, a progress bar, and a clean stop on SIGINT / SIGTERM with a final
-// checkpoint. Data parallelism plugs in through TrainerHooks (gradient all-reduce, rank).
+// checkpoint. Data parallel when collectives() spans several ranks (framework/distributed.h):
+// rank 0's weights are broadcast at the start, gradients are averaged in buckets
+// (framework/gradient_reducer.h), logged terms are averaged over the ranks, a stop signal seen by
+// one rank stops all of them at the same step, and only rank 0 writes logs and checkpoints.
 
 #include "framework/config_visitor.h"
 #include "framework/lr_schedule.h"
@@ -41,23 +44,21 @@ struct TrainConfig {
   double peak_lr() const { return base_lr * static_cast<double>(batch_size) / 256.0; }
 };
 
-/// What a data-parallel runtime provides; the defaults are a single process.
-class TrainerHooks {
- public:
-  virtual ~TrainerHooks() = default;
-  virtual int64_t rank() const { return 0; }
-  virtual int64_t world_size() const { return 1; }
-  /// Averages gradients across ranks before clipping (no-op for one process).
-  virtual void all_reduce_gradients(const std::vector<at::Tensor>& /*parameters*/) {}
-  bool is_main() const { return rank() == 0; }
+/// How gradients are averaged when collectives() spans several ranks (the `distributed:` keys).
+struct GradientSync {
+  double bucket_mb = 25;
+  bool overlap = true;
 };
 
 /// Loss terms of one micro-batch: "loss" is minimized, the others are logged, except
 /// kTokensTerm: the tokens the micro-batch processed, summed into the progress bar's tokens/s.
+/// In a data-parallel run every rank must return the same names (a term a rank lacks: 0), and
+/// each term is averaged over the ranks, so a rank returns its share scaled to the global batch
+/// (see data_parallel_count in framework/collectives.h).
 using LossTerms = std::map<std::string, at::Tensor>;
 inline constexpr const char* kTokensTerm = "tokens";
 /// Builds micro-batch `micro` of step `step` and returns its loss terms. Must depend only on
-/// (step, micro) and the model, so that a resumed run sees the same batches.
+/// (step, micro), the rank and the model, so that a resumed run sees the same batches.
 using TrainStepFn = std::function<LossTerms(int64_t step, int64_t micro)>;
 /// Validation metrics (name -> value), called every val_every steps and at the end.
 using ValidateFn = std::function<std::map<std::string, double>(int64_t step)>;
@@ -85,10 +86,8 @@ std::vector<torch::optim::OptimizerParamGroup> parameter_groups(const torch::nn:
 
 class Trainer {
  public:
-  /// `run_dir` holds checkpoints/ and train_log.csv; `extra_state` (e.g. a config dump) is
-  /// saved next to every checkpoint.
-  Trainer(TrainConfig config, torch::nn::Module& model, std::string run_dir,
-          std::shared_ptr<TrainerHooks> hooks = nullptr);
+  /// `run_dir` holds checkpoints/ and train_log.csv.
+  Trainer(TrainConfig config, torch::nn::Module& model, std::string run_dir, GradientSync sync = {});
   ~Trainer();
 
   /// Resumes from the newest complete checkpoint of run_dir (model, optimizer, step, RNG);

@@ -1,5 +1,6 @@
 #include "models/cosine_quantizer.h"
 
+#include "framework/collectives.h"
 #include "framework/error.h"
 
 #include <torch/torch.h>
@@ -35,23 +36,31 @@ at::Tensor CosineQuantizerImpl::lookup(const at::Tensor& indices) const {
 void CosineQuantizerImpl::ema_update(const at::Tensor& flat, const at::Tensor& idx) {
   const double d = options_.decay;
   const at::Tensor onehot = torch::one_hot(idx, options_.codebook_size).to(flat.scalar_type());  // [N, K]
-  const at::Tensor bins = onehot.sum(0);                                                       // n_k
+  // n_k and the sum of the latents assigned to k, over the global batch (every rank's share).
+  std::vector<at::Tensor> stats{onehot.sum(0), onehot.t().matmul(flat)};
+  collectives().all_reduce_sum(stats);
+  const at::Tensor& bins = stats[0];
   cluster_size_.mul_(d).add_(bins, 1 - d);
   const at::Tensor used = bins > 0;
   // m_k = l2n(sum of z assigned to k / n_k); E_k <- d E_k + (1 - d) m_k for used codes only.
-  const at::Tensor mean = onehot.t().matmul(flat) / bins.clamp_min(1).unsqueeze(1);
+  const at::Tensor mean = stats[1] / bins.clamp_min(1).unsqueeze(1);
   const at::Tensor target = l2n(mean);
   const at::Tensor updated = embed_ * d + target * (1 - d);
   embed_.copy_(torch::where(used.unsqueeze(1), updated, embed_));
 }
 
-int64_t CosineQuantizerImpl::replace_dead(const at::Tensor& flat) {
+int64_t CosineQuantizerImpl::replace_dead(const at::Tensor& flat, int64_t batch) {
+  // cluster_size_ is the same on every rank (its update is all-reduced), so all ranks agree on n.
   const at::Tensor dead = cluster_size_ < options_.dead_threshold;
   const int64_t n = dead.sum().item<int64_t>();
   if (n == 0 || flat.size(0) == 0) return 0;
-  const at::Tensor pick = torch::randint(flat.size(0), {n}, torch::TensorOptions().dtype(torch::kLong).device(flat.device()));
+  // Candidates: the latents of the global batch in its own order, so that W ranks pick exactly
+  // what one process with the whole batch picks; rank 0 draws and the others take its draw.
+  const at::Tensor pool = gather_global_batch(flat.view({batch, -1, options_.dim})).view({-1, options_.dim});
+  std::vector<at::Tensor> pick{torch::randint(pool.size(0), {n}, torch::TensorOptions().dtype(torch::kLong).device(flat.device()))};
+  collectives().broadcast(pick, 0);
   const at::Tensor which = dead.nonzero().squeeze(1);
-  embed_.index_copy_(0, which, flat.index_select(0, pick));
+  embed_.index_copy_(0, which, pool.index_select(0, pick[0]));
   cluster_size_.index_fill_(0, which, options_.dead_threshold);
   return n;
 }
@@ -68,7 +77,7 @@ QuantizerOutput CosineQuantizerImpl::forward(const at::Tensor& z) {
     q = lookup(idx).reshape(z.sizes()).to(z.scalar_type());  // the codes before this step's update
     if (is_training()) {
       ema_update(flat, idx);
-      out.codes_replaced = replace_dead(flat);  // takes effect from the next batch
+      out.codes_replaced = replace_dead(flat, z.dim() > 1 ? z.size(0) : 1);  // takes effect from the next batch
     }
     const at::Tensor counts = torch::bincount(idx, {}, options_.codebook_size).to(torch::kDouble);
     const at::Tensor p = counts / counts.sum();

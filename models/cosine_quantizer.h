@@ -32,7 +32,9 @@ class CosineQuantizerImpl : public torch::nn::Module {
  public:
   explicit CosineQuantizerImpl(const CosineQuantizerOptions& options = {});
 
-  /// z: [..., dim]. In training mode, updates the codebook (EMA) and replaces dead codes.
+  /// z: [..., dim], the sample first. In training mode, updates the codebook (EMA) and replaces
+  /// dead codes; in a data-parallel run (collectives()) both use the global batch, so that W ranks
+  /// update the codebook exactly as one process with all their samples would.
   QuantizerOutput forward(const at::Tensor& z);
   /// The l2-normalized codes of `indices` ([...] -> [..., dim]).
   at::Tensor lookup(const at::Tensor& indices) const;
@@ -48,8 +50,9 @@ class CosineQuantizerImpl : public torch::nn::Module {
  private:
   /// One EMA step from the latents `flat` (already l2-normalized) assigned to `idx`.
   void ema_update(const at::Tensor& flat, const at::Tensor& idx);
-  /// Dead codes <- random latents of the batch; returns how many.
-  int64_t replace_dead(const at::Tensor& flat);
+  /// Dead codes <- random latents of the (global) batch; `flat` holds `batch` samples' latents,
+  /// sample-major. Returns how many.
+  int64_t replace_dead(const at::Tensor& flat, int64_t batch);
 
   CosineQuantizerOptions options_;
   at::Tensor embed_;         // buffer [K, dim]

@@ -1,5 +1,7 @@
 #include "models/egom2p_model.h"
 
+#include "framework/collectives.h"
+
 #include "framework/config.h"
 #include "framework/sample_stream.h"
 
@@ -138,16 +140,26 @@ EgoM2POutput EgoM2PImpl::forward(const TokenBatch& batch) {
   const at::Tensor flat = y.reshape({-1, config_.dim});
   const at::Tensor flat_mod = tm.reshape({-1}), flat_valid = valid.reshape({-1});
   const at::Tensor flat_tokens = batch.target_tokens.reshape({-1});
+  const auto num_modalities = static_cast<int64_t>(modalities_.size());
+  // Target tokens per modality; while training, over the global batch of a data-parallel run
+  // (this rank's share of it, data_parallel_count), so that the ranks' losses add up to the
+  // global batch's loss exactly: per-modality CE = its summed CE / its token count.
+  at::Tensor count = at::bincount(flat_mod.masked_select(flat_valid), {}, num_modalities).to(at::kDouble);
+  if (is_training()) count = data_parallel_count(count);
+  const std::vector<double> n(count.data_ptr<double>(), count.data_ptr<double>() + num_modalities);
   std::vector<at::Tensor> losses;
   for (size_t m = 0; m < modalities_.size(); ++m) {
     const at::Tensor idx = (flat_mod.eq(static_cast<int64_t>(m)) & flat_valid).nonzero().squeeze(1);
     if (idx.numel() == 0) {
       out.logits.push_back(at::empty({0, modalities_[m].vocab_size}));
+      // Targets on other ranks only: this rank's share of the modality's loss is 0 (with a graph).
+      if (n[m] > 0) losses.push_back(out.per_modality[modalities_[m].name] = y.sum() * 0.0);
       continue;
     }
     const at::Tensor h = flat.index_select(0, idx);
     const at::Tensor logits = config_.tie_heads ? at::linear(h, token_embedding_[m]->weight) : head_[m](h);
-    const at::Tensor ce = at::cross_entropy_loss(logits.to(at::kFloat), flat_tokens.index_select(0, idx));
+    const at::Tensor ce = at::cross_entropy_loss(logits.to(at::kFloat), flat_tokens.index_select(0, idx), {},
+                                                 at::Reduction::Sum) / n[m];
     out.per_modality[modalities_[m].name] = ce;
     out.logits.push_back(logits);
     losses.push_back(ce);

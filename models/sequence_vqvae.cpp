@@ -1,5 +1,6 @@
 #include "models/sequence_vqvae.h"
 
+#include "framework/collectives.h"
 #include "framework/error.h"
 #include "models/sincos_posemb.h"
 
@@ -28,20 +29,24 @@ at::Tensor TransformerBlockImpl::forward(const at::Tensor& x) {
   return y + fc2_(F::gelu(fc1_(norm2_(y))));
 }
 
-at::Tensor masked_mse(const at::Tensor& prediction, const at::Tensor& target, const at::Tensor& mask) {
+at::Tensor masked_mse(const at::Tensor& prediction, const at::Tensor& target, const at::Tensor& mask,
+                      bool global_batch) {
+  // Equal shards: the mean over each rank's equally many elements averages to the global mean.
   if (!mask.defined()) return F::mse_loss(prediction, target);
   const at::Tensor m = mask.to(prediction.scalar_type()).unsqueeze(-1).expand_as(prediction);
   const at::Tensor diff = torch::where(m > 0, prediction - target, torch::zeros_like(prediction));  // NaN-safe
-  return (diff * diff).sum() / m.sum().clamp_min(1);
+  const at::Tensor count = m.sum();
+  return (diff * diff).sum() / (global_batch ? data_parallel_count(count) : count).clamp_min(1);
 }
 
-at::Tensor masked_velocity_mse(const at::Tensor& prediction, const at::Tensor& target, const at::Tensor& mask) {
+at::Tensor masked_velocity_mse(const at::Tensor& prediction, const at::Tensor& target, const at::Tensor& mask,
+                               bool global_batch) {
   const int64_t n = prediction.size(1);
   const at::Tensor dp = prediction.narrow(1, 1, n - 1) - prediction.narrow(1, 0, n - 1);
   const at::Tensor dt = target.narrow(1, 1, n - 1) - target.narrow(1, 0, n - 1);
   if (!mask.defined()) return F::mse_loss(dp, dt);
   const at::Tensor m = mask.to(torch::kBool);
-  return masked_mse(dp, dt, m.narrow(1, 1, n - 1).logical_and(m.narrow(1, 0, n - 1)));
+  return masked_mse(dp, dt, m.narrow(1, 1, n - 1).logical_and(m.narrow(1, 0, n - 1)), global_batch);
 }
 
 SequenceVqVae::SequenceVqVae(const SequenceVqVaeOptions& o) : options_(o) {
@@ -146,11 +151,12 @@ TokenizerLoss SequenceVqVae::loss(const at::Tensor& x, const at::Tensor& mask) {
   const Forward f = forward(x, mask);
   const at::Tensor target = standardize(x);
   const at::Tensor loss_mask = options_.masked_loss ? mask : at::Tensor();
-  const at::Tensor rec = masked_mse(f.reconstruction, target, loss_mask);
+  const bool global = is_training();  // a training step of a possibly data-parallel run
+  const at::Tensor rec = masked_mse(f.reconstruction, target, loss_mask, global);
   TokenizerLoss l;
   l.total = rec + f.quantizer.commitment;
   if (options_.config.velocity_weight > 0) {
-    const at::Tensor vel = masked_velocity_mse(f.reconstruction, target, loss_mask);
+    const at::Tensor vel = masked_velocity_mse(f.reconstruction, target, loss_mask, global);
     l.total = l.total + options_.config.velocity_weight * vel;
     l.stats["velocity"] = vel.item<double>();
   }

@@ -81,10 +81,14 @@ class SequenceVqVae final : public Tokenizer {
 };
 
 /// Masked MSE: sum m (y - y^)^2 / sum m (m broadcast over channels); plain MSE without a mask.
-at::Tensor masked_mse(const at::Tensor& prediction, const at::Tensor& target, const at::Tensor& mask);
+/// `global_batch`: normalize by the valid count of the whole data-parallel batch (this rank's
+/// share of it, data_parallel_count), so that the ranks' gradients average to the global loss's.
+at::Tensor masked_mse(const at::Tensor& prediction, const at::Tensor& target, const at::Tensor& mask,
+                      bool global_batch = false);
 
 /// Masked MSE of the frame-to-frame differences (y[t+1] - y[t]); a pair counts when both of its
 /// frames are valid.
-at::Tensor masked_velocity_mse(const at::Tensor& prediction, const at::Tensor& target, const at::Tensor& mask);
+at::Tensor masked_velocity_mse(const at::Tensor& prediction, const at::Tensor& target, const at::Tensor& mask,
+                               bool global_batch = false);
 
 }  // namespace egom2p::models

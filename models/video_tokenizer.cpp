@@ -1,5 +1,6 @@
 #include "models/video_tokenizer.h"
 
+#include "framework/collectives.h"
 #include "framework/error.h"
 #include "models/haar_patcher.h"
 #include "models/ssim.h"
@@ -141,7 +142,9 @@ TokenizerLoss VideoTokenizer::loss(const at::Tensor& x, const at::Tensor& mask) 
   const at::Tensor valid = mask.defined() ? video_mask(mask, x) : at::Tensor();
   const at::Tensor target = valid.defined() ? torch::where(valid, x, torch::zeros_like(x)) : x;
   const at::Tensor rec = valid.defined() ? torch::where(valid, f.reconstruction, target) : f.reconstruction;
-  const double count = valid.defined() ? std::max<double>(1.0, valid.sum().item<double>()) : static_cast<double>(x.numel());
+  // While training, the valid count of the whole data-parallel batch (this rank's share of it).
+  const auto valid_count = [&] { return is_training() ? data_parallel_count(valid.sum()) : valid.sum(); };
+  const double count = valid.defined() ? std::max<double>(1.0, valid_count().item<double>()) : static_cast<double>(x.numel());
   const at::Tensor l1 = (rec - target).abs().sum() / count;
   at::Tensor total = c.l1_weight * l1;
   TokenizerLoss l;

@@ -11,10 +11,14 @@ set(EGOM2P_TEST_ENV "OMP_WAIT_POLICY=PASSIVE")
 # egom2p_add_test(NAME framework SRCS ... LINK ... [SLOW]): one Catch2 executable test_<NAME>.
 # Fast ones are discovered case by case; SLOW ones are one ctest entry labelled `slow`.
 function(egom2p_add_test)
-  cmake_parse_arguments(ARG "SLOW;TORCH_PCH" "NAME" "SRCS;LINK" ${ARGN})
+  cmake_parse_arguments(ARG "SLOW;TORCH_PCH;OWN_MAIN" "NAME" "SRCS;LINK" ${ARGN})
   set(target test_${ARG_NAME})
   add_executable(${target} ${ARG_SRCS})
-  target_link_libraries(${target} PRIVATE egom2p_catch_main ${ARG_LINK})
+  if(ARG_OWN_MAIN)  # the sources define main (Catch2's session plus something else)
+    target_link_libraries(${target} PRIVATE Catch2::Catch2 ${ARG_LINK})
+  else()
+    target_link_libraries(${target} PRIVATE egom2p_catch_main ${ARG_LINK})
+  endif()
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${target} PRIVATE
     EGOM2P_REALDATA_DIR="${EGOM2P_REALDATA_DIR}"
@@ -56,6 +60,12 @@ egom2p_add_test(NAME models
 # Training runs (label slow; budget: 110 s on 2 cores).
 egom2p_add_test(NAME training SLOW
   SRCS models/vqvae_training_test.cpp models/video_tokenizer_training_test.cpp models/egom2p_training_test.cpp
+  LINK egom2p_models)
+
+# Data parallelism on c10d / Gloo over loopback: ranks are the test executable run again
+# (label slow; budget: 60 s on 2 cores).
+egom2p_add_test(NAME distributed SLOW OWN_MAIN
+  SRCS distributed/distributed_main.cpp distributed/worker.cpp distributed/distributed_test.cpp
   LINK egom2p_models)
 
 egom2p_add_test(NAME data

@@ -1,0 +1,150 @@
+// Slow (label `slow`, budget ~60 s on 2 cores): data-parallel training on c10d / Gloo over
+// loopback. Ranks are this executable run again as workers (tests/distributed/worker.h).
+#include "framework/module_io.h"
+#include "tests/distributed/worker.h"
+#include "tests/test_support.h"
+
+#include <torch/torch.h>
+
+#include <csignal>
+#include <filesystem>
+#include <map>
+
+using namespace egom2p;
+namespace fs = std::filesystem;
+
+namespace {
+
+using Env = std::map<std::string, std::string>;
+
+/// Runs `scenario` as one process, or as `world` ranks on loopback; returns each rank's exit code.
+std::vector<int> run_ranks(const std::string& scenario, int world, const fs::path& out, Env extra = {},
+                           const std::map<int, Env>& per_rank = {}, double timeout_s = 120) {
+  fs::create_directories(out);
+  const int port = test::free_loopback_port();
+  std::vector<int> pids;
+  for (int r = 0; r < world; ++r) {
+    Env env = extra;
+    env["EGOM2P_DIST_WORKER"] = scenario;
+    env["EGOM2P_DIST_OUT"] = out.string();
+    if (world > 1) {
+      env["RANK"] = std::to_string(r);
+      env["WORLD_SIZE"] = std::to_string(world);
+      env["MASTER_ADDR"] = "127.0.0.1";
+      env["MASTER_PORT"] = std::to_string(port);
+    }
+    if (per_rank.count(r))
+      for (const auto& [k, v] : per_rank.at(r)) env[k] = v;
+    pids.push_back(test::spawn_worker(env, (out / ("rank" + std::to_string(r) + ".log")).string()));
+  }
+  std::vector<int> codes;
+  for (int pid : pids) codes.push_back(test::wait_worker(pid, timeout_s));
+  return codes;
+}
+
+std::string log_of(const fs::path& out, int rank) { return test::read_text(out / ("rank" + std::to_string(rank) + ".log")); }
+
+/// Largest difference between two lists of tensors the workers saved (save_flat).
+double max_difference(const fs::path& a, const fs::path& b) {
+  std::vector<at::Tensor> ta, tb;
+  torch::load(ta, a.string());
+  torch::load(tb, b.string());
+  REQUIRE(!ta.empty());
+  REQUIRE(ta.size() == tb.size());
+  double worst = 0;
+  for (size_t i = 0; i < ta.size(); ++i) {
+    REQUIRE(ta[i].sizes() == tb[i].sizes());
+    worst = std::max(worst, (ta[i].to(at::kDouble) - tb[i].to(at::kDouble)).abs().max().item<double>());
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("Distributed: 2 ranks x batch B train EgoM2P to the weights of 1 process x 2B", "[slow][distributed]") {
+  test::TempDir dir;
+  const Env env{{"EGOM2P_DIST_STEPS", "6"}, {"EGOM2P_DIST_BATCH", "8"}};
+  REQUIRE(run_ranks("egom2p", 1, dir / "one", env) == std::vector<int>{0});
+  const auto codes = run_ranks("egom2p", 2, dir / "two", env);
+  INFO(log_of(dir / "two", 0) << log_of(dir / "two", 1));
+  REQUIRE(codes == std::vector<int>{0, 0});
+  // Training moved the weights; the two runs moved them alike (fp32: only summation order differs).
+  CHECK(max_difference(dir / "one" / "final.pt", dir / "two" / "final.pt") < 2e-5);
+  CHECK(max_difference(dir / "one" / "final.pt", dir / "one" / "initial.pt") > 1e-3);
+  // Only rank 0 wrote: one log, checkpoints of one run.
+  CHECK(fs::exists(dir / "two" / "train_log.csv"));
+  CHECK(test::read_text(dir / "one" / "train_log.csv").substr(0, 40) ==
+        test::read_text(dir / "two" / "train_log.csv").substr(0, 40));
+}
+
+TEST_CASE("Distributed: a VQ-VAE tokenizer (EMA codebook, dead-code replacement) trains alike on 2 ranks",
+          "[slow][distributed]") {
+  test::TempDir dir;
+  const Env env{{"EGOM2P_DIST_STEPS", "5"}, {"EGOM2P_DIST_BATCH", "8"}};
+  REQUIRE(run_ranks("vqvae", 1, dir / "one", env) == std::vector<int>{0});
+  const auto codes = run_ranks("vqvae", 2, dir / "two", env);
+  INFO(log_of(dir / "two", 0) << log_of(dir / "two", 1));
+  REQUIRE(codes == std::vector<int>{0, 0});
+  // The codebook (quantizer.embed) and its EMA usage are buffers: compared too.
+  CHECK(max_difference(dir / "one" / "final.pt", dir / "two" / "final.pt") < 1e-4);
+  CHECK(max_difference(dir / "one" / "final.pt", dir / "one" / "initial.pt") > 1e-2);
+  // Every code was dead at the start and was re-seeded from the (gathered) batch.
+  const std::string log = test::read_text(dir / "two" / "train_log.csv");
+  CHECK(log.find("codes_replaced") != std::string::npos);
+}
+
+TEST_CASE("Distributed: a rank that dies or hangs stops the other with an error; a restart resumes",
+          "[slow][distributed]") {
+  test::TempDir dir;
+  const Env env{{"EGOM2P_DIST_STEPS", "40"}, {"EGOM2P_DIST_BATCH", "8"}, {"EGOM2P_DIST_TIMEOUT_S", "4"}};
+  SECTION("killed") {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto codes = run_ranks("egom2p", 2, dir / "run", env,
+                                 {{1, {{"EGOM2P_DIST_FAULT", "die"}, {"EGOM2P_DIST_FAULT_STEP", "5"}}}}, 60);
+    const std::string log0 = log_of(dir / "run", 0);
+    INFO(log0);
+    CHECK(codes[1] == 128 + SIGKILL);
+    CHECK(codes[0] == 1);
+    CHECK(log0.find("rank 0 of 2") != std::string::npos);
+    CHECK(log0.find("failed") != std::string::npos);
+    CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 30);
+  }
+  SECTION("hung") {
+    const int port = test::free_loopback_port();
+    Env common = env;
+    common["EGOM2P_DIST_WORKER"] = "egom2p";
+    common["EGOM2P_DIST_OUT"] = (dir / "run").string();
+    common["WORLD_SIZE"] = "2";
+    common["MASTER_ADDR"] = "127.0.0.1";
+    common["MASTER_PORT"] = std::to_string(port);
+    fs::create_directories(dir / "run");
+    Env r0 = common, r1 = common;
+    r0["RANK"] = "0";
+    r1["RANK"] = "1";
+    r1["EGOM2P_DIST_FAULT"] = "hang";
+    r1["EGOM2P_DIST_FAULT_STEP"] = "5";
+    const int p0 = test::spawn_worker(r0, (dir / "run" / "rank0.log").string());
+    const int p1 = test::spawn_worker(r1, (dir / "run" / "rank1.log").string());
+    const int code0 = test::wait_worker(p0, 60);
+    ::kill(p1, SIGKILL);
+    test::wait_worker(p1, 10);
+    const std::string log0 = log_of(dir / "run", 0);
+    INFO(log0);
+    CHECK(code0 == 1);
+    CHECK(log0.find("timeout") != std::string::npos);
+  }
+  // The last checkpoint (step 4: written every 2 steps, the fault came at step 5) is whole...
+  const fs::path last = dir / "run" / "checkpoints" / "step_0000000004";
+  REQUIRE(fs::exists(last / "state.txt"));
+  CHECK(!fs::exists(dir / "run" / "checkpoints" / "step_0000000006"));
+  // ... and one process continues from it.
+  Env resume = env;
+  resume["EGOM2P_DIST_STEPS"] = "8";
+  resume["EGOM2P_DIST_RESUME"] = "1";
+  const auto codes = run_ranks("egom2p", 1, dir / "run", resume);
+  const std::string log = log_of(dir / "run", 0);
+  INFO(log);
+  CHECK(codes == std::vector<int>{0});
+  CHECK(log.find("resumed at step 4") != std::string::npos);
+  CHECK(log.find("8 steps") != std::string::npos);
+}
