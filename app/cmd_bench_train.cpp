@@ -1,12 +1,17 @@
 // `egom2p bench train --config configs/pretrain/<name>.yaml`: EgoM2P training steps on random
 // tokens in fp32 and bf16 autocast: step time, tokens/s, and model FLOP/s as a fraction of this
 // machine's matmul peak measured in the same run; and the sampler's rate against what the
-// trainer consumes.
+// trainer consumes. With --nproc N: the same steps on 1 process and on N data-parallel processes
+// (1 thread each, batch per process), and the scaling efficiency.
 #include "app/bench_sources.h"
 #include "app/cli_common.h"
+#include "app/local_launcher.h"
 #include "app/pretrain_setup.h"
 
+#include "framework/collectives.h"
 #include "framework/dirichlet_sampler.h"
+#include "framework/distributed.h"
+#include "framework/gradient_reducer.h"
 #include "framework/module_io.h"
 #include "framework/runtime.h"
 #include "framework/trainer.h"
@@ -14,7 +19,12 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
+#include <unistd.h>
+
 #include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 
 namespace egom2p::app {
 namespace {
@@ -31,9 +41,44 @@ double matmul_gflops(at::ScalarType dtype, int64_t n = 2048) {
 
 struct BenchTrainOptions {
   ConfigOptions config;
-  int64_t steps = 5, warmup = 3, batch = 0;
+  int64_t steps = 5, warmup = 3, batch = 0, nproc = 1;
   std::string precision = "both";
 };
+
+/// Where the ranks of `bench train --nproc` leave rank 0's numbers for the launching process.
+constexpr const char* kResultVariable = "EGOM2P_BENCH_TRAIN_RESULT";
+
+struct Timing {
+  double seconds = 0, flops = 0, tokens = 0;  // over the timed steps (tokens: all ranks)
+};
+
+/// Training steps on `batches` (the first `warmup` untimed); data parallel when `reducer` is set.
+Timing time_steps(models::EgoM2P& model, torch::optim::AdamW& optimizer, const std::vector<TokenBatch>& batches,
+                  int64_t warmup, bool bf16, GradientReducer* reducer, const std::vector<int64_t>& vocab,
+                  int64_t n_in, int64_t n_tgt) {
+  Timing t;
+  for (size_t s = 0; s < batches.size(); ++s) {
+    const TokenBatch& b = batches[s];
+    const auto t0 = std::chrono::steady_clock::now();
+    optimizer.zero_grad();
+    {
+      AutocastGuard autocast(bf16);
+      if (reducer) reducer->begin_backward(true);
+      model->forward(b).loss.backward();
+    }
+    if (reducer) reducer->finish();
+    torch::nn::utils::clip_grad_norm_(model->parameters(), 1.0);
+    optimizer.step();
+    if (static_cast<int64_t>(s) < warmup) continue;
+    t.seconds += seconds_since(t0);
+    std::vector<int64_t> targets;
+    for (int64_t m = 0; m < static_cast<int64_t>(vocab.size()); ++m)
+      targets.push_back((b.target_modality.eq(m) & b.target_mask).sum().item<int64_t>());
+    t.flops += models::egom2p_training_flops(model->config(), vocab, b.input_mask.size(0), n_in, n_tgt, targets);
+    t.tokens += static_cast<double>(b.input_mask.sum().item<int64_t>() + b.target_mask.sum().item<int64_t>());
+  }
+  return t;
+}
 
 void run_train_bench(const GlobalOptions& global, const BenchTrainOptions& o) {
   apply_global_options(global);
@@ -65,35 +110,89 @@ void run_train_bench(const GlobalOptions& global, const BenchTrainOptions& o) {
     if (o.precision != "both" && o.precision != precision) continue;
     const bool bf16 = precision == "bf16";
     const double peak = matmul_gflops(bf16 ? at::kBFloat16 : at::kFloat);
-    double seconds = 0, flops = 0, tokens = 0;
-    for (int64_t s = 0; s < o.warmup + o.steps; ++s) {
-      const TokenBatch& b = batches[static_cast<size_t>(s)];
-      t0 = std::chrono::steady_clock::now();
-      optimizer.zero_grad();
-      {
-        AutocastGuard autocast(bf16);
-        model->forward(b).loss.backward();
-      }
-      torch::nn::utils::clip_grad_norm_(model->parameters(), 1.0);
-      optimizer.step();
-      if (s < o.warmup) continue;
-      seconds += seconds_since(t0);
-      std::vector<int64_t> targets;
-      for (int64_t m = 0; m < static_cast<int64_t>(vocab.size()); ++m)
-        targets.push_back((b.target_modality.eq(m) & b.target_mask).sum().item<int64_t>());
-      flops += models::egom2p_training_flops(model->config(), vocab, batch, sc.input_budget, sc.target_budget, targets);
-      tokens += static_cast<double>(b.input_mask.sum().item<int64_t>() + b.target_mask.sum().item<int64_t>());
-    }
-    const double step_s = seconds / static_cast<double>(o.steps);
-    const double gflops = flops / seconds / 1e9;
+    const Timing t = time_steps(model, optimizer, batches, o.warmup, bf16, nullptr, vocab, sc.input_budget, sc.target_budget);
+    const double step_s = t.seconds / static_cast<double>(o.steps);
+    const double gflops = t.flops / t.seconds / 1e9;
     fmt::print("bench train: {}: {:.3f} s/step, {:.0f} tokens/s, {:.1f} model GFLOP/s = {:.1f} % of the {} matmul "
                "peak ({:.1f} GFLOP/s, 2048^3 measured now)\n",
-               precision, step_s, tokens / seconds, gflops, 100.0 * gflops / peak, precision, peak);
+               precision, step_s, t.tokens / t.seconds, gflops, 100.0 * gflops / peak, precision, peak);
     fmt::print("bench train: {}: the trainer consumes {:.1f} samples/s; the sampler makes {:.0f} samples/s on one "
                "thread ({:.0f}x)\n",
                precision, static_cast<double>(batch) / step_s, sample_rate,
                sample_rate / (static_cast<double>(batch) / step_s));
   }
+}
+
+/// `bench train --nproc N`: 1 process, then N data-parallel ranks (this command started again),
+/// each with 1 thread and `batch` samples per step; prints tokens/s of both and the efficiency.
+void run_scaling_bench(const GlobalOptions& global, const BenchTrainOptions& o) {
+  apply_global_options(global);
+  Config config = load_config(o.config.file, o.config.overrides);
+  const auto& dc = config.section<DistributedConfig>("distributed");
+  const bool launcher = should_launch_ranks(o.nproc);
+  const RunContext rc = init_runtime(config.runtime, config.seed, config.out);
+  set_threads(1);  // one thread per process: the scaling of processes, not of threads
+  if (!launcher) init_distributed(dc, launch_env(), rc.device);
+  Collectives& dist = collectives();
+  const auto mods = bench_modalities(config);
+  const RandomTokenSource source(mods, 100);
+  const auto& sc = config.section<SamplerConfig>("sampler");
+  const DirichletSampler sampler(sc);
+  const SampleStream stream(source, sampler, static_cast<uint64_t>(config.seed));
+  const int64_t batch = o.batch > 0 ? o.batch : config.section<TrainConfig>("train").batch_size;
+  models::EgoM2P model = build_model(config, mods);
+  std::vector<int64_t> vocab;
+  for (const auto& m : model->modalities()) vocab.push_back(m.vocab_size);
+  std::vector<TokenBatch> batches;
+  for (int64_t s = 0; s < o.warmup + o.steps; ++s) batches.push_back(stream.batch(s, batch, dist.rank(), dist.world_size()));
+  std::unique_ptr<GradientReducer> reducer;
+  if (dist.distributed()) {
+    std::vector<at::Tensor> state;
+    for (const auto& p : model->parameters()) state.push_back(p);
+    dist.broadcast(state, 0);
+    reducer = std::make_unique<GradientReducer>(model->parameters(), dc.bucket_mb, dc.overlap);
+  }
+  torch::optim::AdamW optimizer(parameter_groups(*model, 0.05), torch::optim::AdamWOptions(1e-4).betas({0.9, 0.99}));
+  model->train();
+  std::map<std::string, double> rates;  // precision -> tokens/s
+  for (const std::string precision : {"fp32", "bf16"}) {
+    if (o.precision != "both" && o.precision != precision) continue;
+    Timing t = time_steps(model, optimizer, batches, o.warmup, precision == "bf16", reducer.get(), vocab,
+                          sc.input_budget, sc.target_budget);
+    if (dist.distributed()) {  // all ranks' tokens over the slowest rank's time
+      std::vector<at::Tensor> tokens{at::tensor({t.tokens}, at::kDouble)}, seconds{at::tensor({t.seconds}, at::kDouble)};
+      dist.all_reduce_sum(tokens);
+      dist.all_reduce_max(seconds);
+      t.tokens = tokens[0].item<double>();
+      t.seconds = seconds[0].item<double>();
+    }
+    rates[precision] = t.tokens / t.seconds;
+    if (dist.is_main())
+      fmt::print("bench train: {}: {} process{} x 1 thread x {} samples: {:.3f} s/step, {:.0f} tokens/s\n", precision,
+                 dist.world_size(), dist.world_size() > 1 ? "es" : "", batch, t.seconds / static_cast<double>(o.steps),
+                 rates[precision]);
+  }
+  if (!launcher) {  // a rank: rank 0 reports to the launching process
+    const char* result = std::getenv(kResultVariable);
+    if (dist.is_main() && result) {
+      std::ofstream out(result);
+      for (const auto& [p, r] : rates) out << p << " " << r << "\n";
+    }
+    return;
+  }
+  const std::filesystem::path result = std::filesystem::temp_directory_path() /
+                                       fmt::format("egom2p-bench-train-{}.txt", static_cast<long long>(::getpid()));
+  run_local_ranks(o.nproc, dc, {{kResultVariable, result.string()}});
+  std::ifstream in(result);
+  std::string precision;
+  double rate = 0;
+  while (in >> precision >> rate)
+    fmt::print("bench train: {}: {} processes: {:.0f} tokens/s vs {:.0f} on 1 process: speed-up {:.2f}x, scaling "
+               "efficiency {:.0f} %\n",
+               precision, o.nproc, rate, rates[precision], rate / rates[precision],
+               100.0 * rate / (static_cast<double>(o.nproc) * rates[precision]));
+  std::error_code ec;
+  std::filesystem::remove(result, ec);
 }
 
 }  // namespace
@@ -109,7 +208,14 @@ void add_bench_train(CLI::App& bench, GlobalOptions& global) {
   cmd->add_option("--precision", o->precision, "fp32, bf16 or both")
       ->check(CLI::IsMember({"fp32", "bf16", "both"}))
       ->capture_default_str();
-  cmd->callback([&global, o] { run_train_bench(global, *o); });
+  cmd->add_option("--nproc", o->nproc,
+                  "also run N data-parallel processes (1 thread each, --batch samples each) and report the scaling")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->callback([&global, o] {
+    if (o->nproc > 1 || launch_env().world_size > 1) run_scaling_bench(global, *o);  // the launcher or a rank
+    else run_train_bench(global, *o);
+  });
 }
 
 }  // namespace egom2p::app

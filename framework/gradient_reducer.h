@@ -5,8 +5,10 @@
 // still computing the earlier layers: a hook on each parameter copies its finished gradient into
 // the bucket, and a bucket whose parameters are all in is started at once. Buckets are always
 // started in the same order on every rank (a collective is matched by its position in the
-// sequence); a parameter that received no gradient this step (a head without targets on this
-// rank) contributes zeros once backward is over.
+// sequence), so a parameter that gets no gradient this step (a head without targets on this
+// rank) holds its bucket, and the ones after it, until backward is over; it then contributes
+// zeros, or nothing when no rank has a gradient for it (AdamW then skips it, as it would in one
+// process).
 
 #include "framework/collectives.h"
 

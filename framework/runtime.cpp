@@ -7,6 +7,7 @@
 #include <ATen/CPUGeneratorImpl.h>
 #include <ATen/Context.h>
 #include <ATen/Parallel.h>
+#include <dlfcn.h>
 #include <link.h>
 #include <malloc.h>
 #include <unistd.h>
@@ -51,6 +52,16 @@ void reexec_with_omp_wait_policy(char** argv) {
   log::warn("runtime: could not re-exec with OMP_WAIT_POLICY=PASSIVE: {}", std::strerror(errno));
 }
 
+void set_threads(int64_t threads) {
+  at::set_num_threads(static_cast<int>(threads));
+  // The pthreads OpenBLAS that Debian's LibTorch loads for fp32 matmuls keeps its own pool (all
+  // cores) that at::set_num_threads does not reach: without this, 2 ranks of 1 thread each still
+  // run 2 BLAS threads each.
+  using SetThreads = void (*)(int);
+  if (auto fn = reinterpret_cast<SetThreads>(::dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
+    fn(static_cast<int>(threads));
+}
+
 RunContext init_runtime(const RuntimeConfig& runtime, int64_t seed, const std::string& out) {
   if (runtime.tune_allocator) tune_allocator();  // before the run's first tensor
   RunContext ctx;
@@ -63,7 +74,7 @@ RunContext init_runtime(const RuntimeConfig& runtime, int64_t seed, const std::s
   ctx.num_threads = runtime.threads > 0
                         ? runtime.threads
                         : std::max<int64_t>(1, std::thread::hardware_concurrency() / local_ranks);
-  at::set_num_threads(static_cast<int>(ctx.num_threads));
+  set_threads(ctx.num_threads);
   {  // `seed` drives every RNG of the run, LibTorch's default generator (weight init) included
     at::Generator generator = at::detail::getDefaultCPUGenerator();
     std::lock_guard<std::mutex> lock(generator.mutex());

@@ -34,6 +34,9 @@ struct RunContext {
   std::string out;
 };
 
+/// Intra-op threads of LibTorch and of the BLAS it loaded (OpenBLAS keeps a pool of its own).
+void set_threads(int64_t threads);
+
 /// Applies the allocator settings, threads (0 = all cores), and checks the device is usable.
 /// Commands call it after reading their config, before their first tensor.
 RunContext init_runtime(const RuntimeConfig& runtime, int64_t seed, const std::string& out);

@@ -309,7 +309,7 @@ TrainResult Trainer::fit(const TrainStepFn& step_fn, const ValidateFn& validate,
     const double lr = m.schedule(step_);
     for (auto& g : m.optimizer->param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
     m.optimizer->zero_grad();
-    std::map<std::string, double> terms;
+    std::map<std::string, double> terms, reported;
     double tokens = 0;
     for (int64_t micro = 0; micro < c.accumulation; ++micro) {
       const LossTerms loss = step_fn(step_, micro);
@@ -318,10 +318,17 @@ TrainResult Trainer::fit(const TrainStepFn& step_fn, const ValidateFn& validate,
       if (reducer) reducer->begin_backward(micro + 1 == c.accumulation);
       (it->second / static_cast<double>(c.accumulation)).backward();
       for (const auto& [k, v] : loss) {
-        if (k == kTokensTerm) tokens += v.detach().item<double>();  // a count, not a loss
-        else terms[k] += v.detach().item<double>() / static_cast<double>(c.accumulation);
+        if (k == kTokensTerm) {
+          tokens += v.detach().item<double>();  // a count, not a loss
+        } else {
+          terms[k] += v.detach().item<double>();
+          reported[k] += 1;
+        }
       }
     }
+    // The mean over the micro-batches that report a term (a modality without targets in one
+    // micro-batch does not pull its loss towards 0).
+    for (auto& [k, v] : terms) v /= reported[k];
     bool stop = stop_requested();
     if (reducer) {
       reducer->finish();

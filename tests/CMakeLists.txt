@@ -38,6 +38,7 @@ egom2p_add_test(NAME framework
     framework/atomic_write_test.cpp
     framework/clip_store_test.cpp
     framework/config_test.cpp
+    framework/distributed_unit_test.cpp
     framework/geometry_test.cpp
     framework/log_test.cpp
     framework/progress_bar_test.cpp

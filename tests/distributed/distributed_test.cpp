@@ -148,3 +148,83 @@ TEST_CASE("Distributed: a rank that dies or hangs stops the other with an error;
   CHECK(log.find("resumed at step 4") != std::string::npos);
   CHECK(log.find("8 steps") != std::string::npos);
 }
+
+namespace {
+
+/// Every tensor of a LibTorch module archive, by its dotted path (submodules are sub-archives).
+void flatten(torch::serialize::InputArchive& archive, const std::string& prefix, std::map<std::string, at::Tensor>& out) {
+  for (const std::string& key : archive.keys()) {
+    at::Tensor t;
+    if (archive.try_read(key, t)) {
+      out[prefix + key] = t;
+      continue;
+    }
+    torch::serialize::InputArchive sub;
+    if (archive.try_read(key, sub)) flatten(sub, prefix + key + ".", out);
+  }
+}
+
+double max_module_difference(const fs::path& a, const fs::path& b) {
+  std::map<std::string, at::Tensor> ta, tb;
+  torch::serialize::InputArchive ia, ib;
+  ia.load_from(a.string());
+  ib.load_from(b.string());
+  flatten(ia, "", ta);
+  flatten(ib, "", tb);
+  REQUIRE(ta.size() > 10);
+  REQUIRE(ta.size() == tb.size());
+  double worst = 0;
+  for (const auto& [k, t] : ta) {
+    REQUIRE(tb.count(k));
+    worst = std::max(worst, (t.to(at::kDouble) - tb.at(k).to(at::kDouble)).abs().max().item<double>());
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("CLI: egom2p train --nproc 2 trains the weights of --nproc 1, and a bad rank environment is refused",
+          "[slow][distributed][cli]") {
+  test::TempDir dir;
+  const std::string bin = EGOM2P_BINARY;
+  const auto db = test::run_command(bin + " bench tokendb --out " + (dir / "db").string() + " --tokens 2e5 --keep");
+  REQUIRE(db.exit_code == 0);
+  auto train = [&](const std::string& out, const std::string& extra) {
+    return test::run_command(
+        bin + " train --config " + EGOM2P_SOURCE_DIR "/configs/pretrain/tiny.yaml --set pretrain.tokens=" +
+        (dir / "db").string() + " --set out=" + (dir / out).string() +
+        " --set train.steps=4 --set train.batch_size=4 --set train.accumulation=2 --set runtime.threads=1"
+        " --set model.dim=48 --set model.encoder_layers=1 --set model.decoder_layers=1 --set pretrain.precision=fp32"
+        " --set pretrain.val_batches=2 --set pretrain.total_tokens=0 --set pretrain.warmup_tokens=0"
+        " --set train.warmup_steps=1 --set train.tensorboard=false " + extra);
+  };
+  const auto one = train("one", "--nproc 1");
+  INFO(one.output);
+  REQUIRE(one.exit_code == 0);
+  const auto two = train("two", "--nproc 2");
+  INFO(two.output);
+  REQUIRE(two.exit_code == 0);
+  CHECK(two.output.find("2 ranks x 1 samples per micro-batch") != std::string::npos);
+  CHECK(max_module_difference(dir / "one" / "model.pt", dir / "two" / "model.pt") < 2e-5);
+  // Rank 0 alone reports: one validation line, one summary.
+  auto count = [](const std::string& text, const std::string& what) {
+    size_t n = 0;
+    for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    return n;
+  };
+  CHECK(count(two.output, "train: step 4: val") == 1);
+  CHECK(count(two.output, "weights in") == 1);
+
+  SECTION("a batch that does not split over the ranks") {
+    const auto odd = train("odd", "--nproc 2 --set train.batch_size=6 --set train.accumulation=2");
+    CHECK(odd.exit_code != 0);
+    CHECK(odd.output.find("do not split over 2 ranks") != std::string::npos);
+  }
+  SECTION("WORLD_SIZE without a master") {
+    const auto bad = test::run_command("env WORLD_SIZE=2 RANK=0 " + bin + " train --config " EGOM2P_SOURCE_DIR
+                                       "/configs/pretrain/tiny.yaml --set pretrain.tokens=" + (dir / "db").string() +
+                                       " --set out=" + (dir / "bad").string());
+    CHECK(bad.exit_code == 2);
+    CHECK(bad.output.find("needs MASTER_ADDR and MASTER_PORT") != std::string::npos);
+  }
+}

@@ -152,7 +152,7 @@ void run_vqvae() {
 
 int run_distributed_worker(const std::string& scenario) {
   try {
-    at::set_num_threads(1);
+    set_threads(1);
     DistributedConfig dc;
     dc.timeout_s = static_cast<double>(env_int("EGOM2P_DIST_TIMEOUT_S", 30));
     init_distributed(dc, launch_env(), c10::kCPU);
