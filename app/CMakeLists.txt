@@ -8,6 +8,8 @@ add_executable(egom2p
   bench_sources.cpp
   cmd_config.cpp
   cmd_curate.cpp
+  cmd_demo.cpp
+  demo_report.cpp
   cmd_eval.cpp
   eval_benchmark.cpp
   cmd_metrics.cpp

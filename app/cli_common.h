@@ -45,5 +45,6 @@ void add_cmd_train(CLI::App& app, GlobalOptions& global);
 void add_cmd_eval(CLI::App& app, GlobalOptions& global);
 void add_cmd_predict(CLI::App& app, GlobalOptions& global);
 void add_cmd_reconstruct(CLI::App& app, GlobalOptions& global);
+void add_cmd_demo(CLI::App& app, GlobalOptions& global);
 
 }  // namespace egom2p::app

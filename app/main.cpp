@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   egom2p::app::add_cmd_predict(app, global);
   egom2p::app::add_cmd_reconstruct(app, global);
   egom2p::app::add_cmd_metrics(app, global);
+  egom2p::app::add_cmd_demo(app, global);
   egom2p::app::add_cmd_bench(app, global);
 
   try {

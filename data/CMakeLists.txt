@@ -19,6 +19,7 @@ egom2p_add_library(NAME data
     frame_source.cpp
     libav_util.cpp
     reconstruction.cpp
+    report_plots.cpp
     signal_images.cpp
     standardize.cpp
     synth/kinect_noise.cpp

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
 
 namespace egom2p::data {
 
@@ -54,6 +55,32 @@ void write_ply(const std::string& path, const std::vector<ColouredPoint>& points
     p += 15;
   }
   write_file_atomic(path, data);
+}
+
+std::vector<ColouredPoint> read_ply(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  EGOM2P_CHECK(in, IoError, "{}: cannot open the point cloud", path);
+  std::string line, header;
+  int64_t vertices = -1;
+  while (std::getline(in, line) && line != "end_header") {
+    header += line + "\n";
+    if (line.rfind("element vertex ", 0) == 0) vertices = std::stoll(line.substr(15));
+  }
+  EGOM2P_CHECK(line == "end_header" && vertices >= 0 && header.rfind("ply\n", 0) == 0 &&
+                   header.find("format binary_little_endian 1.0") != std::string::npos &&
+                   header.find("property float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty "
+                               "uchar green\nproperty uchar blue\n") != std::string::npos,
+               DataError, "{}: not a binary PLY of x y z float + red green blue uchar vertices (as reconstruct writes)",
+               path);
+  std::vector<ColouredPoint> points(static_cast<size_t>(vertices));
+  std::vector<char> buf(15);
+  for (auto& q : points) {
+    in.read(buf.data(), 15);
+    EGOM2P_CHECK(in.gcount() == 15, DataError, "{}: ends before its {} vertices", path, vertices);
+    std::memcpy(&q.x, buf.data(), 4), std::memcpy(&q.y, buf.data() + 4, 4), std::memcpy(&q.z, buf.data() + 8, 4);
+    q.r = static_cast<uint8_t>(buf[12]), q.g = static_cast<uint8_t>(buf[13]), q.b = static_cast<uint8_t>(buf[14]);
+  }
+  return points;
 }
 
 }  // namespace egom2p::data

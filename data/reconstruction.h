@@ -28,5 +28,8 @@ std::vector<ColouredPoint> backproject(const cv::Mat& depth_m, const cv::Mat& rg
 
 /// Binary little-endian PLY (x y z float, red green blue uchar), written atomically.
 void write_ply(const std::string& path, const std::vector<ColouredPoint>& points);
+/// Reads what write_ply writes (binary little-endian x y z float, red green blue uchar);
+/// DataError naming the file for any other layout or a short file.
+std::vector<ColouredPoint> read_ply(const std::string& path);
 
 }  // namespace egom2p::data

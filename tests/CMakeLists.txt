@@ -90,6 +90,10 @@ egom2p_add_test(NAME cli
   LINK egom2p_framework egom2p_data)
 add_dependencies(test_cli egom2p)
 
+# `egom2p demo` end to end at a minimal size (label slow; budget: 90 s on 2 cores).
+egom2p_add_test(NAME demo SLOW SRCS app/demo_test.cpp LINK egom2p_framework)
+add_dependencies(test_demo egom2p)
+
 # Include directions (DESIGN 2): the real tree must pass, and a planted violation must fail,
 # so the checker itself is tested.
 add_test(NAME layout/check_includes

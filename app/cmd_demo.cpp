@@ -1,0 +1,268 @@
+// `egom2p demo [--config configs/demo.yaml] [--quick]`: the whole EgoM2P pipeline on the
+// embedded synthetic data — synth -> curate -> the four tokenizers -> tokenize -> pretraining ->
+// the benchmark tasks -> predictions and a 4D reconstruction of one clip -> report.md / .html.
+// Each stage is this executable run with the stage's command line (so it is exactly what a user
+// would type), its output in <out>/logs/<stage>.log; a stage that finished in an earlier run is
+// reused, so re-running is cheap (delete <out>/.demo/<stage>.done to redo one).
+#include "app/cli_common.h"
+#include "app/demo_report.h"
+
+#include "framework/atomic_write.h"
+#include "framework/config.h"
+#include "framework/error.h"
+#include "framework/runtime.h"
+
+#include <fmt/format.h>
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+namespace egom2p::app {
+namespace {
+namespace fs = std::filesystem;
+
+/// `demo:` — the stages' configs (relative to this file's folder) and budgets.
+struct DemoConfig {
+  std::string synth = "synth/default.yaml";
+  std::string curate = "curate/synth.yaml";
+  std::vector<std::string> tokenizers{"tokenizers/cam_tiny.yaml", "tokenizers/gaze_tiny.yaml",
+                                      "tokenizers/rgb_tiny.yaml", "tokenizers/depth_tiny.yaml"};
+  std::vector<int64_t> tokenizer_steps{900, 900, 120, 120};
+  std::string tokenize = "tokenize/synth.yaml";
+  std::string pretrain = "pretrain/tiny.yaml";
+  int64_t pretrain_steps = 300;
+  int64_t pretrain_batch = 32;
+  std::string eval = "eval/synth.yaml";
+  int64_t eval_clips = 32;
+  double quick = 0.25;                  // --quick: every step budget times this
+  std::vector<std::string> synth_set;   // --set overrides of the synth stage
+  std::vector<std::string> quick_synth_set;  // ... and with --quick (smaller data)
+  std::vector<std::string> stage_set;   // --set overrides of every stage (e.g. runtime.threads=2)
+  void visit(ConfigVisitor& v) {
+    v.key("synth", synth, "synth config (relative to the demo config's folder)");
+    v.key("curate", curate, "curate config of the synthetic recordings");
+    v.key("tokenizers", tokenizers, "tokenizer configs: cam, gaze, rgb, depth").non_empty();
+    v.key("tokenizer_steps", tokenizer_steps, "training steps of each tokenizer (same order)").non_empty();
+    v.key("tokenize", tokenize, "tokenize config");
+    v.key("pretrain", pretrain, "pretraining config");
+    v.key("pretrain_steps", pretrain_steps, "pretraining steps").positive();
+    v.key("pretrain_batch", pretrain_batch, "pretraining samples per step").positive();
+    v.key("eval", eval, "benchmark config");
+    v.key("eval_clips", eval_clips, "validation clips per task").positive();
+    v.key("quick", quick, "--quick multiplies every step budget by this").in_range(0.001, 1);
+    v.key("synth_set", synth_set, "overrides of the synth stage (key=value)");
+    v.key("quick_synth_set", quick_synth_set, "overrides of the synth stage with --quick");
+    v.key("stage_set", stage_set, "overrides given to every stage (key=value)");
+    if (v.reading() && tokenizer_steps.size() != tokenizers.size())
+      v.fail("tokenizer_steps", fmt::format("{} step budgets for {} tokenizers", tokenizer_steps.size(), tokenizers.size()));
+  }
+};
+EGOM2P_REGISTER_CONFIG_SECTION(DemoConfig, "demo", "the stages of egom2p demo");
+
+const std::vector<std::string> kModalities{"cam", "gaze", "rgb", "depth"};
+
+struct Stage {
+  std::string name, what;
+  std::vector<std::string> args;  // of this executable
+};
+
+/// Runs this executable with `args`, output to `log`; shows one updating progress line.
+int run_stage(const std::vector<std::string>& args, const fs::path& log, const std::string& label) {
+  std::fflush(stdout);
+  const pid_t pid = ::fork();
+  EGOM2P_CHECK(pid >= 0, IoError, "fork failed starting the demo stage {}", label);
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) ::dup2(fd, 1), ::dup2(fd, 2);
+    std::vector<char*> argv{const_cast<char*>("egom2p")};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv("/proc/self/exe", argv.data());
+    ::_exit(127);
+  }
+  const bool tty = ::isatty(1);
+  const auto t0 = std::chrono::steady_clock::now();
+  int status = 0;
+  while (::waitpid(pid, &status, WNOHANG) != pid) {
+    if (tty) {
+      std::printf("\r%s %.0f s", label.c_str(), seconds_since(t0));
+      std::fflush(stdout);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(tty ? 500 : 50));
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::string last_lines(const fs::path& file, size_t n) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  std::string line;
+  while (std::getline(in, line)) lines.push_back(line);
+  std::string out;
+  for (size_t i = lines.size() > n ? lines.size() - n : 0; i < lines.size(); ++i) out += "  " + lines[i] + "\n";
+  return out;
+}
+
+/// A validation clip with every modality (the first of synth_full's val split).
+std::string pick_clip(const fs::path& clips) {
+  const fs::path val = clips / "synth_full" / "val";
+  std::vector<std::string> ids;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(val, ec))
+    if (fs::exists(e.path() / "meta.yaml") && fs::exists(e.path() / "gaze.csv")) ids.push_back(e.path().string());
+  EGOM2P_CHECK(!ids.empty(), DataError, "{}: no validation clip with gaze to predict on", val.string());
+  std::sort(ids.begin(), ids.end());
+  return ids.front();
+}
+
+struct DemoOptions {
+  ConfigOptions config;
+  bool quick = false;
+  std::string out;
+};
+
+void run_demo(const GlobalOptions& global, const DemoOptions& o) {
+  apply_global_options(global);
+  const std::string file = o.config.file.empty() ? "configs/demo.yaml" : o.config.file;
+  Config config = load_config(file, o.config.overrides);
+  const auto& d = config.section<DemoConfig>("demo");
+  const fs::path out = fs::absolute(o.out.empty() ? config.out : o.out);
+  const fs::path here = fs::absolute(file).parent_path();
+  auto cfg = [&](const std::string& p) { return fs::path(p).is_absolute() ? p : (here / p).lexically_normal().string(); };
+  EGOM2P_CHECK(d.tokenizers.size() == kModalities.size(), UsageError,
+               "{}: demo.tokenizers: expected the {} tokenizers cam, gaze, rgb, depth", file, kModalities.size());
+  auto steps = [&](int64_t n) {
+    return std::max<int64_t>(1, o.quick ? static_cast<int64_t>(static_cast<double>(n) * d.quick) : n);
+  };
+  auto with_common = [&](std::vector<std::string> args) {
+    for (const auto& s : d.stage_set) args.insert(args.end(), {"--set", s});
+    return args;
+  };
+  const fs::path clips = out / "clips";
+  std::vector<Stage> stages;
+  {
+    std::vector<std::string> a{"synth", "--config", cfg(d.synth), "--out", (out / "synth").string()};
+    for (const auto& s : d.synth_set) a.insert(a.end(), {"--set", s});
+    if (o.quick)
+      for (const auto& s : d.quick_synth_set) a.insert(a.end(), {"--set", s});
+    stages.push_back({"synth", "synthetic egocentric recordings", with_common(a)});
+  }
+  stages.push_back({"curate", "2 s standardized clips", with_common({"curate", "--config", cfg(d.curate), "--set",
+                                                                      "curate.input=" + (out / "synth").string(),
+                                                                      "--set", "out=" + clips.string()})});
+  for (size_t m = 0; m < kModalities.size(); ++m) {
+    const int64_t n = steps(d.tokenizer_steps[m]);
+    const std::string tok_out = (out / "tokenizers" / kModalities[m]).string();
+    stages.push_back({"tokenizer_" + kModalities[m], fmt::format("{} tokenizer, {} steps", kModalities[m], n),
+                      with_common({"tokenizer", "train", "--config", cfg(d.tokenizers[m]), "--set",
+                                   "tokenizer.clips=" + clips.string(), "--set", "out=" + tok_out, "--set",
+                                   fmt::format("train.steps={}", n), "--set",
+                                   fmt::format("train.warmup_steps={}", std::max<int64_t>(1, n / 10)), "--set",
+                                   "train.val_every=0", "--set",
+                                   fmt::format("train.checkpoint_every={}", std::max<int64_t>(1, n / 2))})});
+    stages.push_back({"tokenizer_eval_" + kModalities[m], kModalities[m] + " quantization error (val)",
+                      with_common({"tokenizer", "eval", "--config", cfg(d.tokenizers[m]), "--set", "out=" + tok_out,
+                                   "--data", clips.string(), "--split", "val"})});
+  }
+  stages.push_back({"tokenize", "the token database",
+                    with_common({"tokenize", "--config", cfg(d.tokenize), "--set", "tokenize.clips=" + clips.string(),
+                                 "--set", "out=" + (out / "tokens").string(), "--set",
+                                 fmt::format("tokenize.tokenizers=[{0}/rgb,{0}/depth,{0}/gaze,{0}/cam]",
+                                             (out / "tokenizers").string())})});
+  const int64_t pn = steps(d.pretrain_steps);
+  const std::string run = (out / "pretrain").string();
+  stages.push_back({"pretrain", fmt::format("EgoM2P pretraining, {} steps x {} samples", pn, d.pretrain_batch),
+                    with_common({"train", "--config", cfg(d.pretrain), "--set", "pretrain.tokens=" + (out / "tokens").string(),
+                                 "--set", "out=" + run, "--set", fmt::format("train.steps={}", pn), "--set",
+                                 fmt::format("train.batch_size={}", d.pretrain_batch), "--set", "pretrain.total_tokens=0",
+                                 "--set", "pretrain.warmup_tokens=0", "--set",
+                                 fmt::format("train.warmup_steps={}", std::max<int64_t>(1, pn / 10)), "--set",
+                                 "train.val_every=0", "--set",
+                                 fmt::format("train.checkpoint_every={}", std::max<int64_t>(1, pn / 4))})});
+  stages.push_back({"eval", "rgb->cam, rgb->gaze, rgb->depth, depth->rgb vs the baselines",
+                    with_common({"eval", "--config", cfg(d.eval), "--set", "eval.checkpoint=" + run, "--set",
+                                 "eval.clips=" + clips.string(), "--set", fmt::format("eval.max_clips={}", d.eval_clips),
+                                 "--set", "eval.out=" + (out / "eval").string()})});
+  const size_t predict_at = stages.size();  // the clip is known once curate has run
+  for (const auto& [c, t] : std::vector<std::pair<std::string, std::string>>{
+           {"rgb", "cam"}, {"rgb", "gaze"}, {"rgb", "depth"}, {"depth", "rgb"}})
+    stages.push_back({"predict_" + c + "-" + t, c + " -> " + t + " on one clip",
+                      {"predict", "--checkpoint", run, "--target", t, "--conditions", c, "--out",
+                       (out / "predict" / (c + "-" + t)).string()}});
+  stages.push_back({"reconstruct", "4D reconstruction of that clip",
+                    {"reconstruct", "--checkpoint", run, "--out", (out / "reconstruct").string()}});
+
+  fs::create_directories(out / "logs");
+  fs::create_directories(out / ".demo");
+  fmt::print("demo: {} stages into {}{}\n", stages.size() + 1, out.string(), o.quick ? " (--quick)" : "");
+  DemoRun report;
+  report.out = out.string();
+  report.settings = config.dump();
+  report.modalities = kModalities;
+  const auto t_all = std::chrono::steady_clock::now();
+  for (size_t i = 0; i < stages.size(); ++i) {
+    Stage& s = stages[i];
+    if (i == predict_at) report.clip = pick_clip(clips);
+    if (i >= predict_at) {  // predict / reconstruct take the clip
+      s.args.insert(s.args.begin() + 1, {"--input", report.clip});
+      s.args = with_common(s.args);
+    }
+    const fs::path done = out / ".demo" / (s.name + ".done");
+    const std::string label = fmt::format("[{:>2}/{}] {:<22}", i + 1, stages.size() + 1, s.name);
+    if (fs::exists(done)) {
+      std::ifstream in(done);
+      double seconds = 0;
+      in >> seconds;
+      report.stages.push_back({s.name, s.what, true, seconds});
+      fmt::print("{} reused ({:.1f} s in an earlier run)\n", label, seconds);
+      continue;
+    }
+    const fs::path log = out / "logs" / (s.name + ".log");
+    const auto t0 = std::chrono::steady_clock::now();
+    const int code = run_stage(s.args, log, label);
+    const double seconds = seconds_since(t0);
+    if (::isatty(1)) std::printf("\r");
+    if (code != 0) {
+      std::string line = "egom2p";
+      for (const auto& a : s.args) line += " " + a;
+      throw DataError(fmt::format("demo stage '{}' failed (exit {}) after {:.1f} s; its log {} ends with:\n{}"
+                                  "the command was: {}",
+                                  s.name, code, seconds, log.string(), last_lines(log, 8), line));
+    }
+    write_file_atomic(done, fmt::format("{:.3f}\n", seconds));
+    report.stages.push_back({s.name, s.what, false, seconds});
+    fmt::print("{} done in {:.1f} s: {}\n", label, seconds, s.what);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  report.stages.push_back({"report", "report.md / report.html with the pictures", false, 0});
+  report.stages.back().seconds = 0;
+  const std::string md = write_demo_report(report);
+  report.stages.back().seconds = seconds_since(t0);
+  write_demo_report(report);  // again, with the report's own time in its table
+  fmt::print("[{:>2}/{}] {:<22} done in {:.1f} s\n", stages.size() + 1, stages.size() + 1, "report",
+             report.stages.back().seconds);
+  fmt::print("demo: finished in {:.1f} s (this run); report: {} and {}\n", seconds_since(t_all), md,
+             (out / "report.html").string());
+}
+
+}  // namespace
+
+void add_cmd_demo(CLI::App& app, GlobalOptions& global) {
+  auto o = std::make_shared<DemoOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "demo", "the whole pipeline on the synthetic data: synth, curate, tokenizers, tokenize, pretraining, "
+              "evaluation, reconstruction, report");
+  add_config_options(*cmd, o->config, false);
+  cmd->add_flag("--quick", o->quick, "a shorter budget (demo.quick times every step budget, smaller data)");
+  cmd->add_option("--out", o->out, "demo folder (default: the config's out)");
+  cmd->callback([&global, o] { run_demo(global, *o); });
+}
+
+}  // namespace egom2p::app

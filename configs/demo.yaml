@@ -1,0 +1,19 @@
+# `egom2p demo`: the whole pipeline on the embedded synthetic data (README quick start).
+#   egom2p demo                 # ~30 min on 2 cores
+#   egom2p demo --quick         # ~10 min: a quarter of every step budget, fewer recordings
+# Config paths are relative to this file's folder. Stages already done are reused.
+base: default.yaml
+out: runs/demo
+demo:
+  synth: synth/default.yaml
+  curate: curate/synth.yaml
+  tokenizers: [tokenizers/cam_tiny.yaml, tokenizers/gaze_tiny.yaml, tokenizers/rgb_tiny.yaml, tokenizers/depth_tiny.yaml]
+  tokenizer_steps: [900, 900, 120, 120]   # ~2.5 min each on 2 cores
+  tokenize: tokenize/synth.yaml
+  pretrain: pretrain/tiny.yaml
+  pretrain_steps: 300                     # x 32 samples: ~11 min
+  pretrain_batch: 32
+  eval: eval/synth.yaml
+  eval_clips: 32
+  quick: 0.25
+  quick_synth_set: [synth.full.recordings=8, synth.nogaze.recordings=3, synth.nodepth.recordings=3, synth.noisy.recordings=2]
