@@ -52,6 +52,29 @@ struct Timing {
   double seconds = 0, flops = 0, tokens = 0;  // over the timed steps (tokens: all ranks)
 };
 
+/// What both benches train: random tokens of every modality through the config's sampler, and
+/// the model of the config.
+struct BenchModel {
+  BenchModel(const Config& config, int64_t batch_option)
+      : mods(bench_modalities(config)),
+        source(mods, 100),
+        sc(config.section<SamplerConfig>("sampler")),
+        sampler(sc),
+        stream(source, sampler, static_cast<uint64_t>(config.seed)),
+        batch(batch_option > 0 ? batch_option : config.section<TrainConfig>("train").batch_size),
+        model(build_model(config, mods)) {
+    for (const auto& m : model->modalities()) vocab.push_back(m.vocab_size);
+  }
+  std::vector<TokenModalityInfo> mods;
+  RandomTokenSource source;
+  SamplerConfig sc;
+  DirichletSampler sampler;
+  SampleStream stream;  // of source and sampler above
+  int64_t batch;
+  models::EgoM2P model;
+  std::vector<int64_t> vocab;
+};
+
 /// Training steps on `batches` (the first `warmup` untimed); data parallel when `reducer` is set.
 Timing time_steps(models::EgoM2P& model, torch::optim::AdamW& optimizer, const std::vector<TokenBatch>& batches,
                   int64_t warmup, bool bf16, GradientReducer* reducer, const std::vector<int64_t>& vocab,
@@ -85,15 +108,12 @@ void run_train_bench(const GlobalOptions& global, const BenchTrainOptions& o) {
   Config config = load_config(o.config.file, o.config.overrides);
   init_runtime(config.runtime, config.seed, config.out);
   fmt::print("bench train: {}\n", describe_runtime());
-  const auto mods = bench_modalities(config);
-  const RandomTokenSource source(mods, 100);
-  const auto& sc = config.section<SamplerConfig>("sampler");
-  const DirichletSampler sampler(sc);
-  const SampleStream stream(source, sampler, static_cast<uint64_t>(config.seed));
-  const int64_t batch = o.batch > 0 ? o.batch : config.section<TrainConfig>("train").batch_size;
-  models::EgoM2P model = build_model(config, mods);
-  std::vector<int64_t> vocab;
-  for (const auto& m : model->modalities()) vocab.push_back(m.vocab_size);
+  BenchModel bench(config, o.batch);
+  const auto& sc = bench.sc;
+  const auto& stream = bench.stream;
+  const int64_t batch = bench.batch;
+  models::EgoM2P& model = bench.model;
+  const std::vector<int64_t>& vocab = bench.vocab;
   fmt::print("bench train: EgoM2P D {}, {} + {} layers: {} parameters; batch {} x ({} + {}) tokens\n",
              model->config().dim, model->config().encoder_layers, model->config().decoder_layers,
              count_parameters(*model), batch, sc.input_budget, sc.target_budget);
@@ -134,15 +154,12 @@ void run_scaling_bench(const GlobalOptions& global, const BenchTrainOptions& o) 
   set_threads(1);  // one thread per process: the scaling of processes, not of threads
   if (!launcher) init_distributed(dc, launch_env(), rc.device);
   Collectives& dist = collectives();
-  const auto mods = bench_modalities(config);
-  const RandomTokenSource source(mods, 100);
-  const auto& sc = config.section<SamplerConfig>("sampler");
-  const DirichletSampler sampler(sc);
-  const SampleStream stream(source, sampler, static_cast<uint64_t>(config.seed));
-  const int64_t batch = o.batch > 0 ? o.batch : config.section<TrainConfig>("train").batch_size;
-  models::EgoM2P model = build_model(config, mods);
-  std::vector<int64_t> vocab;
-  for (const auto& m : model->modalities()) vocab.push_back(m.vocab_size);
+  BenchModel bench(config, o.batch);
+  const auto& sc = bench.sc;
+  const auto& stream = bench.stream;
+  const int64_t batch = bench.batch;
+  models::EgoM2P& model = bench.model;
+  const std::vector<int64_t>& vocab = bench.vocab;
   std::vector<TokenBatch> batches;
   for (int64_t s = 0; s < o.warmup + o.steps; ++s) batches.push_back(stream.batch(s, batch, dist.rank(), dist.world_size()));
   std::unique_ptr<GradientReducer> reducer;

@@ -8,7 +8,9 @@
 
 #include <csignal>
 #include <filesystem>
+#include <algorithm>
 #include <map>
+#include <sstream>
 
 using namespace egom2p;
 namespace fs = std::filesystem;
@@ -42,6 +44,14 @@ std::vector<int> run_ranks(const std::string& scenario, int world, const fs::pat
   return codes;
 }
 
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream cells(line);
+  std::string cell;
+  while (std::getline(cells, cell, ',')) out.push_back(cell);
+  return out;
+}
+
 std::string log_of(const fs::path& out, int rank) { return test::read_text(out / ("rank" + std::to_string(rank) + ".log")); }
 
 /// Largest difference between two lists of tensors the workers saved (save_flat).
@@ -71,10 +81,9 @@ TEST_CASE("Distributed: 2 ranks x batch B train EgoM2P to the weights of 1 proce
   // Training moved the weights; the two runs moved them alike (fp32: only summation order differs).
   CHECK(max_difference(dir / "one" / "final.pt", dir / "two" / "final.pt") < 2e-5);
   CHECK(max_difference(dir / "one" / "final.pt", dir / "one" / "initial.pt") > 1e-3);
-  // Only rank 0 wrote: one log, checkpoints of one run.
-  CHECK(fs::exists(dir / "two" / "train_log.csv"));
-  CHECK(test::read_text(dir / "one" / "train_log.csv").substr(0, 40) ==
-        test::read_text(dir / "two" / "train_log.csv").substr(0, 40));
+  // The log (rank 0's, with the terms averaged over the ranks) starts as one process's does.
+  CHECK(test::read_text(dir / "one" / "train_log.csv").substr(0, 60) ==
+        test::read_text(dir / "two" / "train_log.csv").substr(0, 60));
 }
 
 TEST_CASE("Distributed: a VQ-VAE tokenizer (EMA codebook, dead-code replacement) trains alike on 2 ranks",
@@ -88,9 +97,21 @@ TEST_CASE("Distributed: a VQ-VAE tokenizer (EMA codebook, dead-code replacement)
   // The codebook (quantizer.embed) and its EMA usage are buffers: compared too.
   CHECK(max_difference(dir / "one" / "final.pt", dir / "two" / "final.pt") < 1e-4);
   CHECK(max_difference(dir / "one" / "final.pt", dir / "one" / "initial.pt") > 1e-2);
-  // Every code was dead at the start and was re-seeded from the (gathered) batch.
-  const std::string log = test::read_text(dir / "two" / "train_log.csv");
-  CHECK(log.find("codes_replaced") != std::string::npos);
+  // Every code was dead at the start and re-seeded from the (gathered) batch: as many codes were
+  // replaced in the first step (the mean over its 2 micro-batches) as in one process.
+  auto first_replaced = [&](const fs::path& run) {
+    std::istringstream log(test::read_text(run / "train_log.csv"));
+    std::string header, first;
+    std::getline(log, header);
+    std::getline(log, first);
+    const auto names = split(header), values = split(first);
+    const auto at = std::find(names.begin(), names.end(), "codes_replaced");
+    REQUIRE(at != names.end());
+    REQUIRE(static_cast<size_t>(at - names.begin()) < values.size());
+    return std::stod(values[static_cast<size_t>(at - names.begin())]);
+  };
+  CHECK(first_replaced(dir / "two") >= 8);  // all 16 in the first micro-batch
+  CHECK(first_replaced(dir / "two") == first_replaced(dir / "one"));
 }
 
 TEST_CASE("Distributed: a rank that dies or hangs stops the other with an error; a restart resumes",

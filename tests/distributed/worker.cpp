@@ -10,6 +10,7 @@
 #include "framework/trainer.h"
 #include "models/egom2p_model.h"
 #include "models/sincos_posemb.h"
+#include "tests/models/pattern_source.h"
 #include "tests/models/vqvae_fixtures.h"
 
 #include <ATen/CPUGeneratorImpl.h>
@@ -36,20 +37,6 @@ std::string env_or(const char* name, const std::string& fallback) {
   return v && *v ? v : fallback;
 }
 int64_t env_int(const char* name, int64_t fallback) { return std::stoll(env_or(name, std::to_string(fallback))); }
-
-/// Two modalities of structured tokens ("seq" repeats what "vid" says), one dataset without "seq":
-/// every rank sees modalities without targets now and then.
-class PatternSource final : public TokenSource {
- public:
-  int64_t num_modalities() const override { return 2; }
-  std::vector<int64_t> dataset_sizes() const override { return {40, 20}; }
-  std::vector<at::Tensor> tokens(int64_t dataset, int64_t clip) const override {
-    const int64_t s = clip * 7 + dataset * 3;
-    std::vector<at::Tensor> t{(at::arange(8, at::kLong) * (1 + s % 3) + s) % 16, (at::arange(6, at::kLong) + s) % 16};
-    if (dataset == 1) t[1] = at::Tensor();
-    return t;
-  }
-};
 
 void maybe_fault(int64_t step) {
   const std::string fault = env_or("EGOM2P_DIST_FAULT", "");

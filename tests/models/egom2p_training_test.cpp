@@ -6,6 +6,7 @@
 #include "framework/trainer.h"
 #include "models/egom2p_model.h"
 #include "models/sincos_posemb.h"
+#include "tests/models/pattern_source.h"
 #include "tests/test_support.h"
 
 #include <torch/torch.h>
@@ -15,20 +16,7 @@ using namespace egom2p::models;
 
 namespace {
 
-// Two modalities of structured tokens: "vid" codes follow the clip's seed, "seq" repeats them, so
-// inputs predict targets (an untrained model cannot).
-class PatternSource final : public TokenSource {
- public:
-  int64_t num_modalities() const override { return 2; }
-  std::vector<int64_t> dataset_sizes() const override { return {40, 20}; }
-  std::vector<at::Tensor> tokens(int64_t dataset, int64_t clip) const override {
-    const int64_t s = clip * 7 + dataset * 3;
-    std::vector<at::Tensor> t{(at::arange(8, at::kLong) * (1 + s % 3) + s) % 16,
-                              (at::arange(6, at::kLong) + s) % 16};
-    if (dataset == 1) t[1] = at::Tensor();  // a dataset without "seq"
-    return t;
-  }
-};
+using test::PatternSource;
 
 EgoM2P model(int64_t seed) {
   torch::manual_seed(static_cast<uint64_t>(seed));
