@@ -162,13 +162,7 @@ void run_scaling_bench(const GlobalOptions& global, const BenchTrainOptions& o) 
   const std::vector<int64_t>& vocab = bench.vocab;
   std::vector<TokenBatch> batches;
   for (int64_t s = 0; s < o.warmup + o.steps; ++s) batches.push_back(stream.batch(s, batch, dist.rank(), dist.world_size()));
-  std::unique_ptr<GradientReducer> reducer;
-  if (dist.distributed()) {
-    std::vector<at::Tensor> state;
-    for (const auto& p : model->parameters()) state.push_back(p);
-    dist.broadcast(state, 0);
-    reducer = std::make_unique<GradientReducer>(model->parameters(), dc.bucket_mb, dc.overlap);
-  }
+  const std::unique_ptr<GradientReducer> reducer = join_data_parallel(*model, GradientSync{dc.bucket_mb, dc.overlap});
   torch::optim::AdamW optimizer(parameter_groups(*model, 0.05), torch::optim::AdamWOptions(1e-4).betas({0.9, 0.99}));
   model->train();
   std::map<std::string, double> rates;  // precision -> tokens/s

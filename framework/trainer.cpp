@@ -113,6 +113,17 @@ bool reduce_terms(Collectives& dist, std::map<std::string, double>& terms, doubl
 }
 }  // namespace
 
+std::unique_ptr<GradientReducer> join_data_parallel(torch::nn::Module& model, const GradientSync& sync) {
+  Collectives& dist = collectives();
+  if (!dist.distributed()) return nullptr;
+  torch::NoGradGuard no_grad;
+  std::vector<at::Tensor> state;
+  for (const auto& p : model.parameters()) state.push_back(p);
+  for (const auto& b : model.buffers()) state.push_back(b);
+  dist.broadcast(state, 0);
+  return std::make_unique<GradientReducer>(model.parameters(), sync.bucket_mb, sync.overlap);
+}
+
 struct Trainer::Impl {
   TrainConfig config;
   torch::nn::Module& model;
@@ -242,16 +253,7 @@ TrainResult Trainer::fit(const TrainStepFn& step_fn, const ValidateFn& validate,
     for (const auto& p : g.params()) params.push_back(p);
   Collectives& dist = collectives();
   const bool main = dist.is_main();
-  std::unique_ptr<GradientReducer> reducer;
-  if (dist.distributed()) {
-    // Every rank starts from rank 0's weights and buffers (a codebook, normalization statistics).
-    torch::NoGradGuard no_grad;
-    std::vector<at::Tensor> state;
-    for (const auto& p : m.model.parameters()) state.push_back(p);
-    for (const auto& b : m.model.buffers()) state.push_back(b);
-    dist.broadcast(state, 0);
-    reducer = std::make_unique<GradientReducer>(m.model.parameters(), m.sync.bucket_mb, m.sync.overlap);
-  }
+  const std::unique_ptr<GradientReducer> reducer = join_data_parallel(m.model, m.sync);
   std::unique_ptr<ProgressBar> bar;
   if (progress && main) {
     ProgressBarOptions o;

@@ -50,6 +50,13 @@ struct GradientSync {
   bool overlap = true;
 };
 
+class GradientReducer;  // framework/gradient_reducer.h
+
+/// The start of a data-parallel run when collectives() spans several ranks: rank 0's parameters
+/// and buffers (codebooks, normalization statistics) are broadcast, and the reducer that will
+/// average the gradients is returned. Null in a single process.
+std::unique_ptr<GradientReducer> join_data_parallel(torch::nn::Module& model, const GradientSync& sync);
+
 /// Loss terms of one micro-batch: "loss" is minimized, the others are logged, except
 /// kTokensTerm: the tokens the micro-batch processed, summed into the progress bar's tokens/s.
 /// In a data-parallel run every rank must return the same names (a term a rank lacks: 0), and

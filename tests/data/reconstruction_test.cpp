@@ -1,4 +1,6 @@
 #include "data/reconstruction.h"
+#include "data/report_plots.h"
+#include "framework/error.h"
 #include "tests/test_support.h"
 
 #include <Eigen/Geometry>
@@ -92,4 +94,45 @@ TEST_CASE("reconstruction: stride, colours, invalid depth, and the PLY file", "[
   REQUIRE(bytes.find(header_end) != std::string::npos);
   CHECK(bytes.find("element vertex 15\n") != std::string::npos);
   CHECK(bytes.size() == bytes.find(header_end) + header_end.size() + 15 * 15);
+}
+
+TEST_CASE("reconstruction: read_ply gives back what write_ply wrote and names a bad file", "[unit][reconstruct]") {
+  test::TempDir dir;
+  const std::vector<data::ColouredPoint> points{{1.5f, -2.f, 3.25f, 10, 20, 30}, {0.f, 0.f, 1.f, 255, 0, 7}};
+  data::write_ply((dir / "a.ply").string(), points);
+  const auto back = data::read_ply((dir / "a.ply").string());
+  REQUIRE(back.size() == 2);
+  CHECK(back[0].x == 1.5f);
+  CHECK(back[0].z == 3.25f);
+  CHECK(back[1].r == 255);
+  CHECK(back[1].b == 7);
+  auto error_of = [](const std::string& path) {
+    try {
+      data::read_ply(path);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  test::write_text(dir / "ascii.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n1\n");
+  CHECK_THAT(error_of((dir / "ascii.ply").string()), Catch::Contains("ascii.ply: not a binary PLY"));
+  const std::string whole = test::read_text(dir / "a.ply");
+  test::write_text(dir / "short.ply", whole.substr(0, whole.size() - 4));
+  CHECK_THAT(error_of((dir / "short.ply").string()), Catch::Contains("short.ply: ends before its 2 vertices"));
+  CHECK_THAT(error_of((dir / "none.ply").string()), Catch::Contains("none.ply: cannot open"));
+}
+
+TEST_CASE("report plots: a chart of its series, a named error without points", "[unit][reconstruct]") {
+  data::PlotOptions o;
+  o.title = "losses";
+  const cv::Mat img = data::line_plot({{"a", {0, 1, 2}, {3, 2, 1}, data::plot_colour(0)}}, o);
+  CHECK(img.cols == o.width);
+  CHECK(img.rows == o.height);
+  CHECK(cv::countNonZero(img.reshape(1) != 255) > 100);  // axes, labels and the line are drawn
+  try {
+    data::line_plot({{"a", {0, 1}, {NAN, NAN}, data::plot_colour(0)}}, o);
+    FAIL("no error for a plot without finite points");
+  } catch (const DataError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("plot 'losses': no finite points"));
+  }
 }
