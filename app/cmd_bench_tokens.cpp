@@ -148,12 +148,18 @@ void run_sampler(const GlobalOptions& global, const BenchSamplerOptions& o) {
   Config config = load_config(o.config.file, o.config.overrides);
   init_runtime(config.runtime, config.seed, config.out);
   const SamplerConfig& sc = config.section<SamplerConfig>("sampler");
-  const DirichletSampler sampler(sc);
   std::unique_ptr<TokenSource> source;
-  if (o.db.empty())
-    source = std::make_unique<RandomTokenSource>(bench_modalities(config), 500);
-  else
-    source = std::make_unique<TokenDatabase>(o.db, "train");
+  std::vector<std::string> names;
+  if (o.db.empty()) {
+    const std::vector<TokenModalityInfo> mods = bench_modalities(config);
+    names = modality_names(mods);
+    source = std::make_unique<RandomTokenSource>(mods, 500);
+  } else {
+    auto db = std::make_unique<TokenDatabase>(o.db, "train");
+    names = db->manifest().modality_names();
+    source = std::move(db);
+  }
+  const DirichletSampler sampler(sc, names);
   const SampleStream stream(*source, sampler, static_cast<uint64_t>(config.seed));
   fmt::print("bench sampler: {} modalities from {}, budgets {} / {}, batch {}\n", source->num_modalities(),
              o.db.empty() ? "random tokens in memory" : o.db, sc.input_budget, sc.target_budget, o.batch);

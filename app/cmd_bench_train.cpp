@@ -59,7 +59,7 @@ struct BenchModel {
       : mods(bench_modalities(config)),
         source(mods, 100),
         sc(config.section<SamplerConfig>("sampler")),
-        sampler(sc),
+        sampler(sc, modality_names(mods)),
         stream(source, sampler, static_cast<uint64_t>(config.seed)),
         batch(batch_option > 0 ? batch_option : config.section<TrainConfig>("train").batch_size),
         model(build_model(config, mods)) {

@@ -96,7 +96,7 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
   EGOM2P_CHECK(rc.device.is_cpu() || pre.precision == "fp32", UsageError,
                "pretrain.precision bf16 is CPU autocast here; use fp32 on {}", rc.device.str());
   model->to(rc.device);
-  const DirichletSampler sampler(sc);
+  const DirichletSampler sampler(sc, db.manifest().modality_names());
   const SampleStream stream(db, sampler, static_cast<uint64_t>(config.seed));
   const SampleStream val_stream(val_source, sampler, static_cast<uint64_t>(config.seed) + 1);
   const bool bf16 = pre.precision == "bf16";

@@ -2,6 +2,9 @@
 
 #include "framework/config.h"
 #include "framework/error.h"
+#include "framework/text_util.h"
+
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -16,19 +19,78 @@ void SamplerConfig::visit(ConfigVisitor& v) {
   v.key("alpha_weights", alpha_weights, "probability of each concentration; empty = uniform").at_least(0);
   v.key("dataset_weighting", dataset_weighting, "how a sample's dataset is drawn: by size, uniform, or by log size")
       .one_of({"size", "uniform", "log_size"});
+  v.key("tasks", tasks,
+        "extra mixture components 'in+...->target+...' ('*' = every modality; ',' also separates), e.g. rgb->* (4M's rgb2all)");
+  v.key("task_weights", task_weights, "probability weight of each task, on the scale of alpha_weights; empty = 1 each")
+      .at_least(0);
   if (v.reading() && !alpha_weights.empty() && alpha_weights.size() != alphas.size())
     v.fail("alpha_weights", fmt::format("{} weights for {} alphas", alpha_weights.size(), alphas.size()));
+  if (v.reading() && !task_weights.empty() && task_weights.size() != tasks.size())
+    v.fail("task_weights", fmt::format("{} weights for {} tasks", task_weights.size(), tasks.size()));
+  if (v.reading())
+    for (const std::string& t : tasks) {
+      const size_t arrow = t.find("->");
+      if (arrow == std::string::npos || arrow == 0 || arrow + 2 >= t.size())
+        v.fail("tasks", fmt::format("'{}' is not 'inputs->targets' (e.g. rgb->cam+gaze or rgb->*)", t));
+    }
 }
 
 EGOM2P_REGISTER_CONFIG_SECTION(SamplerConfig, "sampler", "multimodal token sampling of pretraining (DESIGN 7)");
 
-DirichletSampler::DirichletSampler(const SamplerConfig& config) : config_(config) {
+namespace {
+
+std::vector<bool> parse_modality_list(const std::string& list, const std::string& spec,
+                                      const std::vector<std::string>& names) {
+  std::vector<bool> on(names.size(), false);
+  size_t start = 0;
+  while (start <= list.size()) {
+    const size_t comma = std::min(list.find_first_of(",+", start), list.size());
+    const std::string name = trim(list.substr(start, comma - start));
+    if (name == "*") {
+      on.assign(names.size(), true);
+    } else {
+      const auto it = std::find(names.begin(), names.end(), name);
+      EGOM2P_CHECK(it != names.end(), UsageError, "sampler.tasks: '{}' names '{}', not one of the modalities {}", spec,
+                   name, fmt::join(names, ", "));
+      on[static_cast<size_t>(it - names.begin())] = true;
+    }
+    start = comma + 1;
+  }
+  return on;
+}
+
+}  // namespace
+
+SamplerTask parse_sampler_task(const std::string& spec, const std::vector<std::string>& modality_names) {
+  const size_t arrow = spec.find("->");
+  EGOM2P_CHECK(arrow != std::string::npos, UsageError,
+               "sampler.tasks: '{}' is not 'inputs->targets' (e.g. rgb->cam+gaze or rgb->*)", spec);
+  SamplerTask t;
+  t.spec = spec;
+  t.input = parse_modality_list(spec.substr(0, arrow), spec, modality_names);
+  t.target = parse_modality_list(spec.substr(arrow + 2), spec, modality_names);
+  return t;
+}
+
+DirichletSampler::DirichletSampler(const SamplerConfig& config, const std::vector<std::string>& modality_names)
+    : config_(config) {
   EGOM2P_CHECK(!config_.alphas.empty(), UsageError, "sampler.alphas: empty");
-  std::vector<double> w = config_.alpha_weights.empty() ? std::vector<double>(config_.alphas.size(), 1.0)
-                                                        : config_.alpha_weights;
-  EGOM2P_CHECK(w.size() == config_.alphas.size() && std::accumulate(w.begin(), w.end(), 0.0) > 0, UsageError,
-               "sampler.alpha_weights: one non-negative weight per alpha, not all zero");
-  pick_alpha_ = std::discrete_distribution<size_t>(w.begin(), w.end());
+  alpha_weights_ = config_.alpha_weights.empty() ? std::vector<double>(config_.alphas.size(), 1.0)
+                                                 : config_.alpha_weights;
+  task_weights_ = config_.task_weights.empty() ? std::vector<double>(config_.tasks.size(), 1.0)
+                                               : config_.task_weights;
+  EGOM2P_CHECK(task_weights_.size() == config_.tasks.size(), UsageError,
+               "sampler.task_weights: {} weights for {} tasks", task_weights_.size(), config_.tasks.size());
+  const double alpha_total = std::accumulate(alpha_weights_.begin(), alpha_weights_.end(), 0.0);
+  const double task_total = std::accumulate(task_weights_.begin(), task_weights_.end(), 0.0);
+  EGOM2P_CHECK(alpha_weights_.size() == config_.alphas.size() && alpha_total + task_total > 0, UsageError,
+               "sampler.alpha_weights: one non-negative weight per alpha, not all zero unless a task has weight");
+  // A tasks-only mixture still draws each task's alpha from `alphas`: uniformly when unweighted.
+  const std::vector<double> alpha_pick = alpha_total > 0 ? alpha_weights_ : std::vector<double>(config_.alphas.size(), 1.0);
+  pick_alpha_ = std::discrete_distribution<size_t>(alpha_pick.begin(), alpha_pick.end());
+  EGOM2P_CHECK(config_.tasks.empty() || !modality_names.empty(), UsageError,
+               "sampler.tasks needs the modality names (a sampler built without them)");
+  for (const std::string& spec : config_.tasks) tasks_.push_back(parse_sampler_task(spec, modality_names));
 }
 
 std::vector<double> DirichletSampler::dirichlet(double alpha, int64_t k, std::mt19937_64& rng) {
@@ -71,11 +133,36 @@ Budget DirichletSampler::split(int64_t budget, double alpha, const std::vector<i
 
 std::pair<Budget, Budget> DirichletSampler::budgets(const std::vector<int64_t>& num_tokens, std::mt19937_64& rng) const {
   std::discrete_distribution<size_t> pick = pick_alpha_;  // operator() is non-const: a copy per draw
+  const SamplerTask* task = nullptr;
+  if (!tasks_.empty()) {
+    // The component: a symmetric concentration or a task this sample can serve.
+    std::vector<double> w = alpha_weights_;
+    for (size_t k = 0; k < tasks_.size(); ++k) {
+      bool has_input = false, has_target = false;
+      for (size_t m = 0; m < num_tokens.size() && m < tasks_[k].input.size(); ++m) {
+        has_input = has_input || (tasks_[k].input[m] && num_tokens[m] > 0);
+        has_target = has_target || (tasks_[k].target[m] && num_tokens[m] > 0);
+      }
+      w.push_back(has_input && has_target ? task_weights_[k] : 0.0);
+    }
+    EGOM2P_CHECK(std::accumulate(w.begin(), w.end(), 0.0) > 0, DataError,
+                 "sampler: no mixture component fits a sample with modalities [{}]: alpha_weights are all zero "
+                 "and no task has one of its inputs and one of its targets there",
+                 fmt::join(num_tokens, ", "));
+    const size_t c = std::discrete_distribution<size_t>(w.begin(), w.end())(rng);
+    if (c >= alpha_weights_.size()) task = &tasks_[c - alpha_weights_.size()];
+  }
   const double alpha = config_.alphas[pick(rng)];
-  const Budget input = split(config_.input_budget, alpha, num_tokens, rng);
+  auto allowed = [&](std::vector<int64_t> room, const std::vector<bool>* on) {
+    if (on != nullptr)
+      for (size_t m = 0; m < room.size(); ++m)
+        if (m >= on->size() || !(*on)[m]) room[m] = 0;
+    return room;
+  };
+  const Budget input = split(config_.input_budget, alpha, allowed(num_tokens, task ? &task->input : nullptr), rng);
   std::vector<int64_t> left(num_tokens.size());
   for (size_t m = 0; m < left.size(); ++m) left[m] = num_tokens[m] - input[m];
-  Budget target = split(config_.target_budget, alpha, left, rng);
+  Budget target = split(config_.target_budget, alpha, allowed(left, task ? &task->target : nullptr), rng);
   // A modality with every token given to the input keeps no target; one without any input
   // still can be a target (the model predicts it from the others).
   for (size_t m = 0; m < target.size(); ++m)

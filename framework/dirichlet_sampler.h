@@ -4,6 +4,8 @@
 // token budgets split across modalities by Dirichlet draws (floor, remainder by the argmax of
 // further draws, clamped to each modality's count); one random permutation per modality whose
 // first positions are input and the next ones targets, so the two never overlap.
+// Besides the symmetric concentrations over every modality, the mixture may hold tasks (4M's
+// "rgb2all" mixtures): components whose inputs and targets are restricted to named modalities.
 
 #include "framework/config_visitor.h"
 #include "framework/sampler.h"
@@ -21,19 +23,36 @@ struct SamplerConfig {
   std::vector<double> alphas{0.01, 0.1, 1.0, 10.0};  // symmetric concentrations of the mixture
   std::vector<double> alpha_weights;                  // their probabilities; empty = uniform
   std::string dataset_weighting = "size";            // size | uniform | log_size
+  // Extra mixture components "in+...->target+..." ("*" = every modality; "," also separates, but
+  // needs quotes inside a YAML list); a task's alpha is drawn
+  // from `alphas`. Weights are on the scale of alpha_weights (which default to 1 each).
+  std::vector<std::string> tasks;
+  std::vector<double> task_weights;  // empty = 1 each
   void visit(ConfigVisitor& v);
 };
+
+/// One component of the mixture: which modalities may be input and which may be targets.
+struct SamplerTask {
+  std::vector<bool> input, target;  // per modality
+  std::string spec;                 // as written, for messages
+};
+
+/// Parses "rgb+depth->cam+gaze" against the modality names ("*" = all of them). UsageError naming
+/// the spec and the known names on a mistake.
+SamplerTask parse_sampler_task(const std::string& spec, const std::vector<std::string>& modality_names);
 
 /// Tokens per modality of one split; sums to at most the budget, each entry at most its count.
 using Budget = std::vector<int64_t>;
 
 class DirichletSampler final : public Sampler {
  public:
-  explicit DirichletSampler(const SamplerConfig& config);
+  /// `modality_names` (the token database's order) are needed only when config.tasks is set.
+  explicit DirichletSampler(const SamplerConfig& config, const std::vector<std::string>& modality_names = {});
 
   std::vector<ModalitySelection> sample(const std::vector<int64_t>& num_tokens, std::mt19937_64& rng) const override;
 
-  /// The two budgets alone (steps 2-3 of DESIGN 7): {input, target} per modality.
+  /// The two budgets alone (steps 2-3 of DESIGN 7): {input, target} per modality. A task
+  /// component is drawn only for a sample that has one of its inputs and one of its targets.
   std::pair<Budget, Budget> budgets(const std::vector<int64_t>& num_tokens, std::mt19937_64& rng) const;
 
   /// A draw of a symmetric Dirichlet(alpha) over `k` entries, computed in log space so that small
@@ -49,6 +68,8 @@ class DirichletSampler final : public Sampler {
 
   SamplerConfig config_;
   std::discrete_distribution<size_t> pick_alpha_;
+  std::vector<SamplerTask> tasks_;
+  std::vector<double> alpha_weights_, task_weights_;  // as configured (defaults filled in)
 };
 
 /// The probability of drawing each dataset (DESIGN 7 item 1) from their sizes: proportional to

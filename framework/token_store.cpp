@@ -73,6 +73,14 @@ int64_t TokenManifest::modality_index(const std::string& name) const {
   return -1;
 }
 
+std::vector<std::string> modality_names(const std::vector<TokenModalityInfo>& mods) {
+  std::vector<std::string> names;
+  for (const TokenModalityInfo& m : mods) names.push_back(m.name);
+  return names;
+}
+
+std::vector<std::string> TokenManifest::modality_names() const { return egom2p::modality_names(modalities); }
+
 std::string manifest_path(const std::string& db) { return (fs::path(db) / "manifest.yaml").string(); }
 
 std::string token_index_path(const std::string& db, const std::string& dataset, const std::string& split,

@@ -38,6 +38,9 @@ struct TokenModalityInfo {
   std::string tokenizer_id;  // "crc32c:<hex>" of those files and the tokenizer's config
 };
 
+/// The names of `mods`, in their order.
+std::vector<std::string> modality_names(const std::vector<TokenModalityInfo>& mods);
+
 struct TokenSplitInfo {
   std::string name;
   int64_t clips = 0;
@@ -60,6 +63,8 @@ struct TokenManifest {
   std::vector<TokenDatasetInfo> datasets;
   /// Index of a modality in `modalities`, -1 when absent.
   int64_t modality_index(const std::string& name) const;
+  /// The modalities' names in manifest order (the order of every per-modality vector).
+  std::vector<std::string> modality_names() const;
 };
 
 /// `<db>/manifest.yaml`; DataError naming the file and key on a malformed or other-version one.

@@ -1,5 +1,7 @@
 // Statistical tests of the multimodal sampler (DESIGN 7). Fixed seeds; each tolerance is a few
 // standard errors of the estimate it bounds, stated where it is used.
+#include "framework/config_node.h"
+#include "framework/config_reader.h"
 #include "framework/dirichlet_sampler.h"
 #include "framework/error.h"
 #include "framework/sample_stream.h"
@@ -118,6 +120,90 @@ TEST_CASE("sampler: missing modalities are never selected, inputs and targets ne
     CHECK(n_tgt <= 48);
   }
   CHECK_THROWS_WITH(s.sample({-1, 3}, rng), Contains("negative"));
+}
+
+TEST_CASE("sampler: a task restricts the inputs and the targets to its modalities", "[unit][sampler]") {
+  const std::vector<std::string> names{"rgb", "depth", "gaze", "cam"};
+  SamplerConfig c = config(200, 100, {0.1, 1.0});
+  c.alpha_weights = {0, 0};  // tasks only
+  c.tasks = {"rgb -> gaze+ cam"};
+  const DirichletSampler s(c, names);
+  std::mt19937_64 rng(5);
+  int gaze_targets = 0, cam_targets = 0;
+  for (int i = 0; i < 400; ++i) {
+    const auto [in, tgt] = s.budgets({1000, 1000, 1000, 1000}, rng);
+    CHECK(in == Budget{200, 0, 0, 0});  // every input token from rgb
+    CHECK(tgt[0] == 0);
+    CHECK(tgt[1] == 0);
+    CHECK(tgt[2] + tgt[3] == 100);
+    gaze_targets += tgt[2] > 0;
+    cam_targets += tgt[3] > 0;
+  }
+  // Both targets are drawn: at alpha 0.1 over 2 entries each gets a share > 0 in most draws.
+  CHECK(gaze_targets > 100);
+  CHECK(cam_targets > 100);
+
+  // '*' names every modality: inputs from all of them.
+  c.tasks = {"*->depth, depth"};  // "," separates too
+  const DirichletSampler all(c, names);
+  std::vector<int64_t> used(4, 0);
+  for (int i = 0; i < 200; ++i) {
+    const auto [in, tgt] = all.budgets({1000, 1000, 1000, 1000}, rng);
+    for (size_t m = 0; m < 4; ++m) used[m] += in[m] > 0;
+    CHECK(tgt == Budget{0, 100, 0, 0});
+  }
+  for (size_t m = 0; m < 4; ++m) CHECK(used[m] > 50);
+}
+
+TEST_CASE("sampler: tasks mix with the symmetric concentrations by weight, only where they fit", "[unit][sampler]") {
+  const std::vector<std::string> names{"rgb", "depth", "gaze", "cam"};
+  SamplerConfig c = config(200, 100, {1.0});
+  c.tasks = {"rgb->gaze"};
+  c.task_weights = {3};  // against alpha_weights 1 (the default): 3 / 4 of the samples
+  const DirichletSampler s(c, names);
+  std::mt19937_64 rng(11);
+  const int n = 4000;
+  int task_shaped = 0;
+  for (int i = 0; i < n; ++i) {
+    const auto [in, tgt] = s.budgets({1000, 1000, 1000, 1000}, rng);
+    // A Dir(1,1,1,1) input share of 200 leaves depth empty with probability ~ 1/200: rare.
+    task_shaped += in[1] == 0 && in[2] == 0 && in[3] == 0 && tgt == Budget{0, 0, 100, 0};
+  }
+  // Binomial(4000, 0.75): standard error 0.0068; 4 of them, plus the rare symmetric look-alike.
+  CHECK(static_cast<double>(task_shaped) / n == Approx(0.75).margin(0.03));
+
+  // A clip without gaze cannot serve the task: only symmetric draws, which give depth input.
+  int depth_input = 0;
+  for (int i = 0; i < 200; ++i) depth_input += s.budgets({1000, 1000, 0, 1000}, rng).first[1] > 0;
+  CHECK(depth_input > 190);
+
+  // Tasks only and a clip none fits: an error naming the clip's counts.
+  c.alpha_weights = {0};
+  const DirichletSampler tasks_only(c, names);
+  CHECK_THROWS_WITH(tasks_only.budgets({1000, 1000, 0, 1000}, rng), Contains("no mixture component fits"));
+}
+
+TEST_CASE("sampler: task mistakes are named", "[unit][sampler]") {
+  const std::vector<std::string> names{"rgb", "cam"};
+  SamplerConfig c = config(8, 8);
+  c.tasks = {"rgb->gaze"};
+  CHECK_THROWS_WITH(DirichletSampler(c, names), Contains("'gaze'") && Contains("rgb, cam"));
+  c.tasks = {"rgb cam"};
+  CHECK_THROWS_WITH(DirichletSampler(c, names), Contains("not 'inputs->targets'"));
+  c.tasks = {"rgb->cam"};
+  CHECK_THROWS_WITH(DirichletSampler(c), Contains("modality names"));
+  c.task_weights = {1, 2};
+  CHECK_THROWS_WITH(DirichletSampler(c, names), Contains("2 weights for 1 tasks"));
+  // In a config file, a spec without an arrow and a weight count are named at their key.
+  SamplerConfig read;
+  CHECK_THROWS_WITH(ConfigReader::read(parse_config_text("tasks: [rgb]\n", "s.yaml"), read),
+                    Contains("s.yaml") && Contains("tasks") && Contains("'rgb' is not 'inputs->targets'"));
+  CHECK_THROWS_WITH(ConfigReader::read(parse_config_text("tasks: [rgb->cam]\ntask_weights: [1, 1]\n", "s.yaml"), read),
+                    Contains("task_weights") && Contains("2 weights for 1 tasks"));
+  c.task_weights = {};
+  c.alpha_weights = {0, 0, 0, 0};
+  c.tasks = {};
+  CHECK_THROWS_WITH(DirichletSampler(c), Contains("not all zero"));
 }
 
 TEST_CASE("sampler: Dirichlet draws with small concentrations stay finite and sum to 1", "[unit][sampler]") {
