@@ -8,7 +8,7 @@ demo:
   synth: synth/default.yaml
   curate: curate/synth.yaml
   tokenizers: [tokenizers/cam_tiny.yaml, tokenizers/gaze_tiny.yaml, tokenizers/rgb_tiny.yaml, tokenizers/depth_tiny.yaml]
-  tokenizer_steps: [900, 900, 120, 120]   # ~2.5 min each on 2 cores
+  tokenizer_steps: [700, 700, 110, 110]   # ~2.2 min each on 2 cores: 10 min with their evals
   tokenize: tokenize/synth.yaml
   pretrain: pretrain/tiny.yaml
   pretrain_steps: 300                     # x 32 samples: ~11 min

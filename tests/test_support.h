@@ -1,6 +1,10 @@
 #pragma once
 // Helpers shared by the tests: temp folders, the real-data folder, running the CLI.
 
+// c10's logging header (glog's, in this LibTorch build) defines CHECK as a fatal assertion; read
+// before Catch, Catch's CHECK replaces it for good (its include guard keeps a later
+// <torch/torch.h> from defining it again), so a test's CHECKs are always Catch's.
+#include <c10/util/Logging.h>
 #include <catch2/catch.hpp>
 
 #include <cstdio>

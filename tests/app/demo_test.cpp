@@ -67,6 +67,11 @@ TEST_CASE("demo: a failing stage names itself, its log and its command; a bad ke
   const auto bad_key = run_command(demo(dir / "a", " --set 'demo.tokenizer_steps=[3,3]'"));
   CHECK(bad_key.exit_code == 2);
   CHECK(bad_key.output.find("demo.tokenizer_steps") != std::string::npos);
+  const auto three = run_command(demo(dir / "a", " --set 'demo.tokenizer_steps=[3,3,2]'"
+                                                 " --set 'demo.tokenizers=[tokenizers/cam_tiny.yaml,"
+                                                 "tokenizers/gaze_tiny.yaml,tokenizers/rgb_tiny.yaml]'"));
+  CHECK(three.exit_code == 2);
+  CHECK(three.output.find("demo.tokenizers: expected the 4 tokenizers cam, gaze, rgb, depth") != std::string::npos);
   // A synth config that does not exist: the first stage fails.
   const auto failing = run_command(demo(dir / "b", " --set demo.synth=no/such.yaml"));
   INFO(failing.output);

@@ -9,6 +9,7 @@
 #include <csignal>
 #include <filesystem>
 #include <algorithm>
+#include <chrono>
 #include <map>
 #include <sstream>
 
@@ -204,6 +205,19 @@ double max_module_difference(const fs::path& a, const fs::path& b) {
 
 }  // namespace
 
+TEST_CASE("Distributed: ranks whose steps log different terms stop with an error naming them", "[slow][distributed]") {
+  test::TempDir dir;
+  const Env env{{"EGOM2P_DIST_STEPS", "4"}, {"EGOM2P_DIST_BATCH", "8"}, {"EGOM2P_DIST_TIMEOUT_S", "10"}};
+  const auto codes = run_ranks("egom2p", 2, dir / "run", env, {{1, {{"EGOM2P_DIST_EXTRA_TERM", "1"}}}}, 60);
+  const std::string log1 = log_of(dir / "run", 1);
+  INFO(log1);
+  CHECK(codes[0] == 1);
+  CHECK(codes[1] == 1);
+  CHECK(log1.find("return different loss terms") != std::string::npos);
+  CHECK(log1.find("extra") != std::string::npos);
+  CHECK_FALSE(fs::exists(dir / "run" / "model.pt"));
+}
+
 TEST_CASE("CLI: egom2p train --nproc 2 trains the weights of --nproc 1, and a bad rank environment is refused",
           "[slow][distributed][cli]") {
   test::TempDir dir;
@@ -247,5 +261,18 @@ TEST_CASE("CLI: egom2p train --nproc 2 trains the weights of --nproc 1, and a ba
                                        " --set out=" + (dir / "bad").string());
     CHECK(bad.exit_code == 2);
     CHECK(bad.output.find("needs MASTER_ADDR and MASTER_PORT") != std::string::npos);
+  }
+  SECTION("a rank alone at the rendezvous gives up after distributed.timeout_s") {
+    const auto start = std::chrono::steady_clock::now();
+    const auto alone = test::run_command(
+        "env WORLD_SIZE=2 RANK=0 MASTER_ADDR=127.0.0.1 MASTER_PORT=" + std::to_string(test::free_loopback_port()) +
+        " " + bin + " train --config " EGOM2P_SOURCE_DIR "/configs/pretrain/tiny.yaml --set pretrain.tokens=" +
+        (dir / "db").string() + " --set out=" + (dir / "alone").string() + " --set distributed.timeout_s=2");
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    CHECK(alone.exit_code == 1);
+    CHECK(alone.output.find("rank 0 of 2: cannot join the rendezvous") != std::string::npos);
+    CHECK(alone.output.find("within 2 s") != std::string::npos);
+    CHECK(seconds < 60);
+    CHECK_FALSE(fs::exists(dir / "alone" / "model.pt"));
   }
 }

@@ -104,12 +104,14 @@ void run_egom2p() {
   const SampleStream stream(source, sampler, 1);
   const TrainConfig t = train_config();
   const int64_t world = collectives().world_size(), micro = t.batch_size / t.accumulation;
+  const bool extra_term = env_or("EGOM2P_DIST_EXTRA_TERM", "") == "1";
   train(*model, [&](int64_t step, int64_t m) {
     maybe_fault(step);
     const TokenBatch batch = stream.batch(step * t.accumulation + m, micro / world, collectives().rank(), world);
     const models::EgoM2POutput out = model->forward(batch);
     LossTerms terms{{"loss", out.loss}};
     for (const auto& [name, ce] : out.per_modality) terms["loss_" + name] = ce.detach();
+    if (extra_term) terms["extra"] = at::scalar_tensor(1.0);  // a term the other ranks lack
     return terms;
   });
 }
