@@ -164,6 +164,17 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
     for (const int64_t steps : sweep_steps)
       for (const double cfg : sweep_cfg) add_setting(steps, cfg);
 
+    // The tokenized conditions of clips [start, start + n) (none when not `conditioned`).
+    auto condition_tokens = [&](int64_t start, int64_t n, bool conditioned) {
+      std::vector<models::ClipTokens> conditions(static_cast<size_t>(n),
+                                                 models::ClipTokens(static_cast<size_t>(pm.num_modalities())));
+      if (conditioned)
+        for (size_t k = 0; k < conds.size(); ++k) {
+          const at::Tensor tokens = pm.encode_clips(conds[k], slice_signals(cond_signals[k], start, n));
+          for (int64_t i = 0; i < n; ++i) conditions[static_cast<size_t>(i)][static_cast<size_t>(conds[k])] = tokens[i];
+        }
+      return conditions;
+    };
     // Decodes the target for every clip batch: conditioned (or not) on the tokenized conditions.
     auto predict = [&](int64_t steps, double cfg, bool conditioned) {
       models::GenerationOptions o;
@@ -174,14 +185,7 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       const auto t0 = Clock::now();
       for (int64_t start = 0; start < r.clips; start += c.batch) {
         const int64_t n = std::min(c.batch, r.clips - start);
-        std::vector<models::ClipTokens> conditions(static_cast<size_t>(n),
-                                                   models::ClipTokens(static_cast<size_t>(pm.num_modalities())));
-        if (conditioned)
-          for (size_t k = 0; k < conds.size(); ++k) {
-            const ClipSignal s = slice_signals(cond_signals[k], start, n);
-            const at::Tensor tokens = pm.encode_clips(conds[k], s);
-            for (int64_t i = 0; i < n; ++i) conditions[static_cast<size_t>(i)][static_cast<size_t>(conds[k])] = tokens[i];
-          }
+        const std::vector<models::ClipTokens> conditions = condition_tokens(start, n, conditioned);
         o.seed = static_cast<uint64_t>(start);
         const at::Tensor codes = generator.generate(conditions, target, o);
         out.push_back(pm.tokenizer(target).decode(codes.to(device)).to(at::kFloat).cpu());
@@ -189,13 +193,27 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       const double dt = seconds_since(t0);
       return std::make_pair(ClipSignal{at::cat(out), gt.valid, gt.range}, dt / static_cast<double>(r.clips));
     };
+    // Teacher-forced cross-entropy of the ground-truth tokens, with and without the conditions:
+    // whether the model reads its conditions at all, whatever the decoding does.
+    auto target_ce = [&](bool conditioned) {
+      double sum = 0;
+      for (int64_t start = 0; start < r.clips; start += c.batch) {
+        const int64_t n = std::min(c.batch, r.clips - start);
+        const at::Tensor truth = pm.encode_clips(target, slice_signals(gt, start, n)).cpu();
+        sum += generator.target_cross_entropy(condition_tokens(start, n, conditioned), target, truth, !conditioned) *
+               static_cast<double>(n);
+      }
+      return sum / static_cast<double>(r.clips);
+    };
     for (const auto& [steps, cfg] : settings) {
       const auto [pred, dt] = predict(steps, cfg, true);
       r.rows.push_back({method_name(steps, cfg), score(pred, gt), dt});
+      if (r.rows.size() == 1) r.rows.back().metrics["target_ce"] = target_ce(true);
     }
     if (c.unconditional) {
       const auto [pred, dt] = predict(settings.front().first, 1.0, false);
       r.rows.push_back({"EgoM2P unconditional", score(pred, gt), dt});
+      r.rows.back().metrics["target_ce"] = target_ce(false);
     }
     for (const auto& [name, pred] : tm.baselines(gt)) {
       ClipSignal p = pred;

@@ -92,6 +92,20 @@ TokenBatch Generator::step_batch(const std::vector<ClipTokens>& conditions, int6
   return collate(samples, in_budget, tgt_budget, num_mod);
 }
 
+double Generator::target_cross_entropy(const std::vector<ClipTokens>& conditions, int64_t target,
+                                       const at::Tensor& truth, bool unconditional) {
+  torch::NoGradGuard no_grad;
+  model_->eval();
+  const int64_t clips = static_cast<int64_t>(conditions.size()), n = truth.size(1);
+  TORCH_CHECK(truth.dim() == 2 && truth.size(0) == clips, "target_cross_entropy: truth is ", truth.sizes(), " for ",
+              clips, " clips");
+  std::vector<int64_t> all(static_cast<size_t>(n));
+  std::iota(all.begin(), all.end(), 0);
+  const std::vector<std::vector<int64_t>> none(static_cast<size_t>(clips)), every(static_cast<size_t>(clips), all);
+  const auto out = model_->forward(step_batch(conditions, target, truth.to(at::kLong), none, every, unconditional));
+  return out.loss.item<double>();
+}
+
 at::Tensor Generator::generate(const std::vector<ClipTokens>& conditions, int64_t target,
                                const GenerationOptions& options) {
   torch::NoGradGuard no_grad;

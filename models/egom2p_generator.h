@@ -53,6 +53,12 @@ class Generator {
   /// -> [clips, n_target] int64 codes. Same seed, same result.
   at::Tensor generate(const std::vector<ClipTokens>& conditions, int64_t target, const GenerationOptions& options);
 
+  /// Mean cross-entropy (nats per token) of the ground-truth `truth` [clips, n] of `target`, all
+  /// positions predicted at once from the conditions (none when `unconditional`): how much the
+  /// model's prediction gains from its conditions, free of decoding settings.
+  double target_cross_entropy(const std::vector<ClipTokens>& conditions, int64_t target, const at::Tensor& truth,
+                              bool unconditional);
+
   /// The batch of one step: per clip, the conditioning tokens (none when `unconditional`) and the
   /// target's decoded positions as inputs, `chosen` positions as targets.
   TokenBatch step_batch(const std::vector<ClipTokens>& conditions, int64_t target, const at::Tensor& tokens,

@@ -2,6 +2,8 @@
 #include "tests/data/recording_fixture.h"
 #include "tests/test_support.h"
 
+#include <regex>
+
 using egom2p::test::run_command;
 using Catch::Matchers::Contains;
 namespace fs = std::filesystem;
@@ -345,7 +347,14 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   REQUIRE(run_command("bash " + (dir / "kill.sh").string()).exit_code == 0);
   r = egom2p_cli(train + " --set out=" + killed + " --set train.steps=30 --resume");
   CHECK(r.exit_code == 0);
-  CHECK_THAT(r.output, Contains("resumed at step ") && Contains("30 steps (26 this run) in"));
+  // The kill lands at step 4's checkpoint or a little later (a poll every 50 ms, ~40 steps/s):
+  // the run resumes at its last whole checkpoint and does the rest.
+  std::smatch resumed;
+  REQUIRE(std::regex_search(r.output, resumed, std::regex("resumed at step (\\d+)")));
+  const int at_step = std::stoi(resumed[1].str());
+  CHECK(at_step >= 4);
+  CHECK(at_step % 2 == 0);  // checkpoint_every 2
+  CHECK_THAT(r.output, Contains("30 steps (" + std::to_string(30 - at_step) + " this run) in"));
   // Wrong before the first step: a config error (exit 2), a database of another layout (exit 1).
   r = egom2p_cli(train + " --set out=" + pt + " --set model.heads=5");
   CHECK(r.exit_code == 2);

@@ -104,3 +104,27 @@ TEST_CASE("generator: every position decoded once; the unconditional pass sees n
   CHECK(g.last_steps().size() == 1);  // s = 1: all targets in one step
   CHECK(g.last_steps()[0][0].size() == 5);
 }
+
+TEST_CASE("generator: the target cross-entropy is the teacher-forced CE of every position; unconditioned it "
+          "ignores the conditions", "[unit][generator]") {
+  EgoM2P model = small_model();
+  Generator g(model);
+  const auto cond = conditions();
+  const at::Tensor truth = at::tensor({0, 3, 6, 2, 5, 1, 1, 4, 0, 6}, at::kLong).view({2, 5});
+  // By hand: one forward of the batch with every "seq" position a target, -mean log p(truth).
+  std::vector<int64_t> all{0, 1, 2, 3, 4};
+  const TokenBatch b = g.step_batch(cond, 1, truth, {{}, {}}, {all, all}, false);
+  torch::NoGradGuard no_grad;
+  model->eval();
+  const at::Tensor logits = model->forward(b).logits[1].to(at::kDouble);  // [10, 7], batch-major
+  const double by_hand = -at::log_softmax(logits, 1).gather(1, truth.view({10, 1})).mean().item<double>();
+  CHECK(g.target_cross_entropy(cond, 1, truth, false) == Approx(by_hand).epsilon(1e-5));
+
+  auto other = cond;
+  other[0][0] = (other[0][0] + 5) % 11;
+  // Unconditioned, the batch is the same whatever the conditions: the same number exactly. A
+  // random small model reacts to its conditions only slightly (here ~1e-5 nats), but it does.
+  CHECK(g.target_cross_entropy(other, 1, truth, true) == g.target_cross_entropy(cond, 1, truth, true));
+  CHECK(std::abs(g.target_cross_entropy(other, 1, truth, false) - g.target_cross_entropy(cond, 1, truth, false)) > 1e-8);
+  CHECK_THROWS(g.target_cross_entropy(cond, 1, truth.view({1, 10}), false));
+}
