@@ -164,16 +164,36 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
     for (const int64_t steps : sweep_steps)
       for (const double cfg : sweep_cfg) add_setting(steps, cfg);
 
-    // The tokenized conditions of clips [start, start + n) (none when not `conditioned`).
-    auto condition_tokens = [&](int64_t start, int64_t n, bool conditioned) {
-      std::vector<models::ClipTokens> conditions(static_cast<size_t>(n),
-                                                 models::ClipTokens(static_cast<size_t>(pm.num_modalities())));
-      if (conditioned)
-        for (size_t k = 0; k < conds.size(); ++k) {
-          const at::Tensor tokens = pm.encode_clips(conds[k], slice_signals(cond_signals[k], start, n));
-          for (int64_t i = 0; i < n; ++i) conditions[static_cast<size_t>(i)][static_cast<size_t>(conds[k])] = tokens[i];
-        }
-      return conditions;
+    // Every clip batch is tokenized once: its conditions and the target's ground truth, shared by
+    // every decoding setting, target_ce and the ceiling. A model row's time still includes the
+    // conditions' tokenization (what a user pays per clip), a ceiling row's the ground truth's.
+    struct ClipBatch {
+      int64_t start = 0, n = 0;
+      std::vector<models::ClipTokens> conditions;  // the conditions' tokens, per clip
+      std::vector<models::ClipTokens> none;        // no tokens, per clip (the unconditional pass)
+      at::Tensor truth;                            // [n, tokens] the target's ground-truth tokens
+    };
+    std::vector<ClipBatch> batches;
+    double condition_s = 0, truth_s = 0;
+    for (int64_t start = 0; start < r.clips; start += c.batch) {
+      ClipBatch b;
+      b.start = start, b.n = std::min(c.batch, r.clips - start);
+      b.none.assign(static_cast<size_t>(b.n), models::ClipTokens(static_cast<size_t>(pm.num_modalities())));
+      b.conditions = b.none;
+      auto t0 = Clock::now();
+      for (size_t k = 0; k < conds.size(); ++k) {
+        const at::Tensor tokens = pm.encode_clips(conds[k], slice_signals(cond_signals[k], start, b.n));
+        for (int64_t i = 0; i < b.n; ++i) b.conditions[static_cast<size_t>(i)][static_cast<size_t>(conds[k])] = tokens[i];
+      }
+      condition_s += seconds_since(t0);
+      t0 = Clock::now();
+      b.truth = pm.encode_clips(target, slice_signals(gt, start, b.n));
+      truth_s += seconds_since(t0);
+      batches.push_back(std::move(b));
+    }
+    const double per_clip = 1.0 / static_cast<double>(r.clips);
+    auto conditions_of = [](const ClipBatch& b, bool conditioned) -> const std::vector<models::ClipTokens>& {
+      return conditioned ? b.conditions : b.none;
     };
     // Decodes the target for every clip batch: conditioned (or not) on the tokenized conditions.
     auto predict = [&](int64_t steps, double cfg, bool conditioned) {
@@ -183,27 +203,22 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       o.top_k = c.top_k;
       std::vector<at::Tensor> out;
       const auto t0 = Clock::now();
-      for (int64_t start = 0; start < r.clips; start += c.batch) {
-        const int64_t n = std::min(c.batch, r.clips - start);
-        const std::vector<models::ClipTokens> conditions = condition_tokens(start, n, conditioned);
-        o.seed = static_cast<uint64_t>(start);
-        const at::Tensor codes = generator.generate(conditions, target, o);
+      for (const ClipBatch& b : batches) {
+        o.seed = static_cast<uint64_t>(b.start);
+        const at::Tensor codes = generator.generate(conditions_of(b, conditioned), target, o);
         out.push_back(pm.tokenizer(target).decode(codes.to(device)).to(at::kFloat).cpu());
       }
-      const double dt = seconds_since(t0);
-      return std::make_pair(ClipSignal{at::cat(out), gt.valid, gt.range}, dt / static_cast<double>(r.clips));
+      const double dt = seconds_since(t0) + (conditioned ? condition_s : 0.0);
+      return std::make_pair(ClipSignal{at::cat(out), gt.valid, gt.range}, dt * per_clip);
     };
     // Teacher-forced cross-entropy of the ground-truth tokens, with and without the conditions:
     // whether the model reads its conditions at all, whatever the decoding does.
     auto target_ce = [&](bool conditioned) {
       double sum = 0;
-      for (int64_t start = 0; start < r.clips; start += c.batch) {
-        const int64_t n = std::min(c.batch, r.clips - start);
-        const at::Tensor truth = pm.encode_clips(target, slice_signals(gt, start, n)).cpu();
-        sum += generator.target_cross_entropy(condition_tokens(start, n, conditioned), target, truth, !conditioned) *
-               static_cast<double>(n);
-      }
-      return sum / static_cast<double>(r.clips);
+      for (const ClipBatch& b : batches)
+        sum += generator.target_cross_entropy(conditions_of(b, conditioned), target, b.truth.cpu(), !conditioned) *
+               static_cast<double>(b.n);
+      return sum * per_clip;
     };
     for (const auto& [steps, cfg] : settings) {
       const auto [pred, dt] = predict(steps, cfg, true);
@@ -223,14 +238,9 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
     if (c.tokenizer_reference) {
       const auto t0 = Clock::now();
       std::vector<at::Tensor> out;
-      for (int64_t start = 0; start < r.clips; start += c.batch) {
-        const ClipSignal s = slice_signals(gt, start, std::min(c.batch, r.clips - start));
-        out.push_back(pm.tokenizer(target)
-                          .decode(pm.encode_clips(target, s).to(device))
-                          .to(at::kFloat)
-                          .cpu());
-      }
-      const double dt = seconds_since(t0) / static_cast<double>(r.clips);
+      for (const ClipBatch& b : batches)
+        out.push_back(pm.tokenizer(target).decode(b.truth.to(device)).to(at::kFloat).cpu());
+      const double dt = (seconds_since(t0) + truth_s) * per_clip;
       r.rows.push_back({"tokenizer (ground-truth tokens, the ceiling)", score({at::cat(out), gt.valid, gt.range}, gt), dt});
     }
     results.push_back(std::move(r));
