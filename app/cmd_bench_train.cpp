@@ -65,6 +65,14 @@ struct BenchModel {
         model(build_model(config, mods)) {
     for (const auto& m : model->modalities()) vocab.push_back(m.vocab_size);
   }
+  /// `count` sampled batches of `batch` samples (this rank's share of each when data parallel).
+  std::vector<TokenBatch> make_batches(int64_t count, int64_t rank = 0, int64_t world = 1) const {
+    std::vector<TokenBatch> batches;
+    for (int64_t s = 0; s < count; ++s) batches.push_back(stream.batch(s, batch, rank, world));
+    return batches;
+  }
+  Timing time_steps(torch::optim::AdamW& optimizer, const std::vector<TokenBatch>& batches, int64_t warmup, bool bf16,
+                    GradientReducer* reducer);
   std::vector<TokenModalityInfo> mods;
   RandomTokenSource source;
   SamplerConfig sc;
@@ -76,9 +84,8 @@ struct BenchModel {
 };
 
 /// Training steps on `batches` (the first `warmup` untimed); data parallel when `reducer` is set.
-Timing time_steps(models::EgoM2P& model, torch::optim::AdamW& optimizer, const std::vector<TokenBatch>& batches,
-                  int64_t warmup, bool bf16, GradientReducer* reducer, const std::vector<int64_t>& vocab,
-                  int64_t n_in, int64_t n_tgt) {
+Timing BenchModel::time_steps(torch::optim::AdamW& optimizer, const std::vector<TokenBatch>& batches, int64_t warmup,
+                              bool bf16, GradientReducer* reducer) {
   Timing t;
   for (size_t s = 0; s < batches.size(); ++s) {
     const TokenBatch& b = batches[s];
@@ -97,7 +104,8 @@ Timing time_steps(models::EgoM2P& model, torch::optim::AdamW& optimizer, const s
     std::vector<int64_t> targets;
     for (int64_t m = 0; m < static_cast<int64_t>(vocab.size()); ++m)
       targets.push_back((b.target_modality.eq(m) & b.target_mask).sum().item<int64_t>());
-    t.flops += models::egom2p_training_flops(model->config(), vocab, b.input_mask.size(0), n_in, n_tgt, targets);
+    t.flops += models::egom2p_training_flops(model->config(), vocab, b.input_mask.size(0), sc.input_budget,
+                                             sc.target_budget, targets);
     t.tokens += static_cast<double>(b.input_mask.sum().item<int64_t>() + b.target_mask.sum().item<int64_t>());
   }
   return t;
@@ -109,19 +117,15 @@ void run_train_bench(const GlobalOptions& global, const BenchTrainOptions& o) {
   init_runtime(config.runtime, config.seed, config.out);
   fmt::print("bench train: {}\n", describe_runtime());
   BenchModel bench(config, o.batch);
-  const auto& sc = bench.sc;
-  const auto& stream = bench.stream;
-  const int64_t batch = bench.batch;
   models::EgoM2P& model = bench.model;
-  const std::vector<int64_t>& vocab = bench.vocab;
+  const int64_t batch = bench.batch;
   fmt::print("bench train: EgoM2P D {}, {} + {} layers: {} parameters; batch {} x ({} + {}) tokens\n",
              model->config().dim, model->config().encoder_layers, model->config().decoder_layers,
-             count_parameters(*model), batch, sc.input_budget, sc.target_budget);
+             count_parameters(*model), batch, bench.sc.input_budget, bench.sc.target_budget);
 
   // The sampler alone, on this thread.
   auto t0 = std::chrono::steady_clock::now();
-  std::vector<TokenBatch> batches;
-  for (int64_t s = 0; s < o.warmup + o.steps; ++s) batches.push_back(stream.batch(s, batch));
+  const std::vector<TokenBatch> batches = bench.make_batches(o.warmup + o.steps);
   const double sample_rate = static_cast<double>(batches.size() * batch) / seconds_since(t0);
 
   torch::optim::AdamW optimizer(parameter_groups(*model, 0.05), torch::optim::AdamWOptions(1e-4).betas({0.9, 0.99}));
@@ -130,7 +134,7 @@ void run_train_bench(const GlobalOptions& global, const BenchTrainOptions& o) {
     if (o.precision != "both" && o.precision != precision) continue;
     const bool bf16 = precision == "bf16";
     const double peak = matmul_gflops(bf16 ? at::kBFloat16 : at::kFloat);
-    const Timing t = time_steps(model, optimizer, batches, o.warmup, bf16, nullptr, vocab, sc.input_budget, sc.target_budget);
+    const Timing t = bench.time_steps(optimizer, batches, o.warmup, bf16, nullptr);
     const double step_s = t.seconds / static_cast<double>(o.steps);
     const double gflops = t.flops / t.seconds / 1e9;
     fmt::print("bench train: {}: {:.3f} s/step, {:.0f} tokens/s, {:.1f} model GFLOP/s = {:.1f} % of the {} matmul "
@@ -155,21 +159,16 @@ void run_scaling_bench(const GlobalOptions& global, const BenchTrainOptions& o) 
   if (!launcher) init_distributed(dc, launch_env(), rc.device);
   Collectives& dist = collectives();
   BenchModel bench(config, o.batch);
-  const auto& sc = bench.sc;
-  const auto& stream = bench.stream;
-  const int64_t batch = bench.batch;
   models::EgoM2P& model = bench.model;
-  const std::vector<int64_t>& vocab = bench.vocab;
-  std::vector<TokenBatch> batches;
-  for (int64_t s = 0; s < o.warmup + o.steps; ++s) batches.push_back(stream.batch(s, batch, dist.rank(), dist.world_size()));
+  const int64_t batch = bench.batch;
+  const std::vector<TokenBatch> batches = bench.make_batches(o.warmup + o.steps, dist.rank(), dist.world_size());
   const std::unique_ptr<GradientReducer> reducer = join_data_parallel(*model, GradientSync{dc.bucket_mb, dc.overlap});
   torch::optim::AdamW optimizer(parameter_groups(*model, 0.05), torch::optim::AdamWOptions(1e-4).betas({0.9, 0.99}));
   model->train();
   std::map<std::string, double> rates;  // precision -> tokens/s
   for (const std::string precision : {"fp32", "bf16"}) {
     if (o.precision != "both" && o.precision != precision) continue;
-    Timing t = time_steps(model, optimizer, batches, o.warmup, precision == "bf16", reducer.get(), vocab,
-                          sc.input_budget, sc.target_budget);
+    Timing t = bench.time_steps(optimizer, batches, o.warmup, precision == "bf16", reducer.get());
     if (dist.distributed()) {  // all ranks' tokens over the slowest rank's time
       std::vector<at::Tensor> tokens{at::tensor({t.tokens}, at::kDouble)}, seconds{at::tensor({t.seconds}, at::kDouble)};
       dist.all_reduce_sum(tokens);

@@ -14,6 +14,7 @@
 #include "framework/module_io.h"
 #include "framework/runtime.h"
 #include "framework/sample_stream.h"
+#include "framework/token_baselines.h"
 #include "framework/trainer.h"
 
 #include <fmt/format.h>
@@ -25,35 +26,6 @@
 namespace egom2p::app {
 namespace {
 namespace fs = std::filesystem;
-
-/// Per modality: the cross-entropy of predicting each code by its frequency in the training
-/// split (add-one smoothed) on the validation split's tokens: the loss a model that ignores its
-/// inputs reaches. The trained model must beat it. At most kBaselineClips clips per dataset are
-/// counted (evenly spaced), so a paper-scale database is not read in full for it.
-constexpr int64_t kBaselineClips = 4096;
-std::map<std::string, double> unigram_baselines(const TokenDatabase& train, const TokenDatabase& val) {
-  const auto& mods = train.manifest().modalities;
-  auto histogram = [&](const TokenDatabase& db) {
-    std::vector<at::Tensor> h;
-    for (const auto& m : mods) h.push_back(at::zeros({m.layout.codebook_size}, at::kDouble));
-    const auto sizes = db.dataset_sizes();
-    for (size_t d = 0; d < sizes.size(); ++d)
-      for (int64_t i = 0, n = std::min(sizes[d], kBaselineClips); i < n; ++i) {
-        const auto t = db.tokens(static_cast<int64_t>(d), i * sizes[d] / n);
-        for (size_t m = 0; m < mods.size(); ++m)
-          if (t[m].defined()) h[m] += at::bincount(t[m], {}, mods[m].layout.codebook_size).to(at::kDouble);
-      }
-    return h;
-  };
-  const auto ht = histogram(train), hv = histogram(val);
-  std::map<std::string, double> out;
-  for (size_t m = 0; m < mods.size(); ++m) {
-    const at::Tensor p = (ht[m] + 1.0) / (ht[m].sum() + static_cast<double>(mods[m].layout.codebook_size));
-    const double n = hv[m].sum().item<double>();
-    if (n > 0) out[mods[m].name] = -(hv[m] * p.log()).sum().item<double>() / n;
-  }
-  return out;
-}
 
 struct TrainOptions {
   ConfigOptions config;
@@ -121,7 +93,13 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
                train.steps, train.batch_size, sc.input_budget + sc.target_budget,
                static_cast<double>(train.steps * per_step), pre.precision,
                world > 1 ? fmt::format(", {} ranks x {} samples per micro-batch", world, micro / world) : "");
-  const auto baselines = main ? unigram_baselines(db, val_source) : std::map<std::string, double>{};
+  std::map<std::string, TokenBaseline> baselines;
+  if (main) {
+    std::vector<TokenLayout> layouts;
+    for (const auto& m : db.manifest().modalities) layouts.push_back(m.layout);
+    const std::vector<TokenBaseline> b = token_baselines(db, val_source, layouts);
+    for (size_t m = 0; m < layouts.size(); ++m) baselines[db.manifest().modalities[m].name] = b[m];
+  }
 
   if (main) {
     fs::create_directories(config.out);
@@ -187,8 +165,9 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
         std::string line;
         for (const auto& [name, s] : sum) {
           m["val_loss_" + name] = s / count[name];
-          line += fmt::format("{}{} {:.4f} (unigram {:.4f})", line.empty() ? "" : ", ", name, m["val_loss_" + name],
-                              baselines.count(name) ? baselines.at(name) : NAN);
+          const TokenBaseline b = baselines.count(name) ? baselines.at(name) : TokenBaseline{};
+          line += fmt::format("{}{} {:.4f} (unigram {:.4f}, per position {:.4f})", line.empty() ? "" : ", ", name,
+                              m["val_loss_" + name], b.unigram, b.per_position);
         }
         if (main) fmt::print("train: step {}: val {}\n", step, line);
         return m;

@@ -37,6 +37,7 @@ egom2p_add_library(NAME framework
     tensorboard.cpp
     text_util.cpp
     tokenize_run.cpp
+    token_baselines.cpp
     token_store.cpp
     trainer.cpp
   LINK torch fmt::fmt Eigen3::Eigen

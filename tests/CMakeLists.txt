@@ -49,6 +49,7 @@ egom2p_add_test(NAME framework
     framework/tensorboard_test.cpp
     framework/text_util_test.cpp
     framework/token_store_test.cpp
+    framework/token_baselines_test.cpp
     framework/trainer_test.cpp
   LINK egom2p_framework)
 

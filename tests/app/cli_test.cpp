@@ -115,3 +115,32 @@ TEST_CASE("CLI: every shipped config under configs/ is valid", "[app][cli]") {
   }
   CHECK(checked >= 2);
 }
+
+TEST_CASE("CLI: bench train prints fp32 and bf16 speeds against the matmul peak, and the sampler's rate",
+          "[app][cli][bench]") {
+  const std::string small = "bench train --config " + std::string(EGOM2P_SOURCE_DIR) +
+                            "/configs/pretrain/tiny.yaml --steps 2 --warmup 1 --batch 2 --set model.dim=48"
+                            " --set model.heads=2 --set model.encoder_layers=1 --set model.decoder_layers=1"
+                            " --set sampler.input_budget=24 --set sampler.target_budget=16";
+  auto r = egom2p_cli(small);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Catch::Contains("EgoM2P D 48, 1 + 1 layers"));
+  CHECK_THAT(r.output, Catch::Contains("batch 2 x (24 + 16) tokens"));
+  for (const char* p : {"fp32", "bf16"}) {
+    CHECK_THAT(r.output, Catch::Matches(fmt::format(R"([\s\S]*{}: [0-9.]+ s/step, [0-9]+ tokens/s, [0-9.]+ model GFLOP/s = [0-9.]+ % of the {} matmul peak[\s\S]*)", p, p)));
+    CHECK_THAT(r.output, Catch::Contains(fmt::format("{}: the trainer consumes", p)));
+  }
+  r = egom2p_cli(small + " --precision fp32");
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, !Catch::Contains("bf16: "));
+  CHECK(egom2p_cli(small + " --precision fp16").exit_code == 2);
+  // Data parallel: 1 process, then 2 ranks of 1 thread each, and their ratio.
+  r = egom2p_cli(small + " --precision fp32 --nproc 2");
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Catch::Contains("fp32: 1 process x 1 thread x 2 samples") &&
+                           Catch::Contains("fp32: 2 processes x 1 thread x 2 samples"));
+  CHECK_THAT(r.output, Catch::Matches(R"([\s\S]*fp32: 2 processes: [0-9]+ tokens/s vs [0-9]+ on 1 process: speed-up [0-9.]+x, scaling efficiency [0-9]+ %[\s\S]*)"));
+  r = egom2p_cli(small + " --set sampler.input_budget=0");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("input_budget"));
+}
