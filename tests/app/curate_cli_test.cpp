@@ -2,7 +2,9 @@
 #include "tests/data/recording_fixture.h"
 #include "tests/test_support.h"
 
+#include <functional>
 #include <regex>
+#include <sstream>
 
 using egom2p::test::run_command;
 using Catch::Matchers::Contains;
@@ -306,6 +308,29 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli("reconstruct --input " + (one / clip_id).string() + " --out " + rec);
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("--checkpoint is needed to predict depth or cam"));
+  // A clip without what the reconstruction needs: meta.yaml without that line; each is named.
+  auto clip_without = [&](const std::string& meta_line) {
+    const fs::path copy = dir / ("without_" + std::to_string(std::hash<std::string>{}(meta_line))) / clip_id;
+    fs::create_directories(copy.parent_path());
+    fs::copy(one / clip_id, copy, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+    std::istringstream meta(egom2p::test::read_text(copy / "meta.yaml"));
+    std::string kept, line;
+    while (std::getline(meta, line))
+      if (line.rfind(meta_line, 0) != 0) kept += line + "\n";
+    std::ofstream(copy / "meta.yaml") << kept;
+    return copy.string();
+  };
+  for (const auto& [meta_line, error] : std::vector<std::pair<std::string, std::string>>{
+           {"intrinsics:", "the clip has no intrinsics"},
+           {"  rgb:", "the clip has no rgb to reconstruct from"},
+           {"  depth:", "the clip has no depth (needed by --depth given / --metric fit)"},
+           {"  cam:", "the clip has no cam (--cam given)"}}) {
+    INFO(meta_line);
+    const std::string input = clip_without(meta_line);
+    r = egom2p_cli("reconstruct --input " + input + " --out " + rec + " --depth given --cam given");
+    CHECK(r.exit_code == 1);
+    CHECK_THAT(r.output, Contains(input + ": " + error));
+  }
   r = egom2p_cli("reconstruct --checkpoint " + pt + " --input " + (one / clip_id).string() + " --out " + rec);
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("the model has no modality 'cam'"));

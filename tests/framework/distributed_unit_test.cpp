@@ -138,3 +138,21 @@ TEST_CASE("The gradient reducer averages accumulated gradients, sent from hooks 
   }
   set_collectives(nullptr);
 }
+
+TEST_CASE("The gradient reducer refuses a bad bucket size, no trainable parameter, mixed dtypes", "[unit][distributed]") {
+  auto error = [](std::vector<at::Tensor> params, double bucket_mb) -> std::string {
+    try {
+      GradientReducer reducer(std::move(params), bucket_mb, true);
+    } catch (const UsageError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const at::Tensor w = torch::zeros({3}, torch::requires_grad());
+  CHECK_THAT(error({w}, 0), Catch::Contains("distributed.bucket_mb must be positive, got 0"));
+  CHECK_THAT(error({torch::zeros({3})}, 25), Catch::Contains("the model has no trainable parameters"));
+  const at::Tensor d = torch::zeros({3}, torch::dtype(torch::kDouble).requires_grad(true));
+  CHECK_THAT(error({w, d}, 25), Catch::Contains("parameters of several dtypes or devices") &&
+                                    Catch::Contains("Double") && Catch::Contains("Float"));
+  CHECK(error({w, torch::zeros({2}, torch::requires_grad())}, 25).empty());
+}
