@@ -37,7 +37,7 @@ struct DemoConfig {
   std::vector<int64_t> tokenizer_steps{700, 700, 110, 110};
   std::string tokenize = "tokenize/synth.yaml";
   std::string pretrain = "pretrain/tiny.yaml";
-  int64_t pretrain_steps = 300;
+  int64_t pretrain_steps = 700;
   int64_t pretrain_batch = 32;
   std::string eval = "eval/synth.yaml";
   int64_t eval_clips = 32;

@@ -11,7 +11,7 @@ demo:
   tokenizer_steps: [700, 700, 110, 110]   # ~2.2 min each on 2 cores: 10 min with their evals
   tokenize: tokenize/synth.yaml
   pretrain: pretrain/tiny.yaml
-  pretrain_steps: 300                     # x 32 samples: ~11 min
+  pretrain_steps: 700                     # x 32 samples of 128 + 128 tokens: ~10.5 min
   pretrain_batch: 32
   eval: eval/synth.yaml
   eval_clips: 32

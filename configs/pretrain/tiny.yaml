@@ -1,5 +1,10 @@
 # EgoM2P pretraining, CPU size (profile tiny, DESIGN 1.1): D 256, 4 + 4 layers, 4 heads,
-# budgets 256 / 256 tokens, bf16 autocast. On the token database of configs/tokenize/synth.yaml.
+# budgets 128 / 128 tokens, bf16 autocast. On the token database of configs/tokenize/synth.yaml.
+# Two settings differ from the paper's, for a 10-minute CPU budget (docs/pretraining.md, "Where
+# the tiny model stands"): token embeddings N(0, 1) with untied heads (at N(0, 0.02) the fixed
+# positions swamp the token content, and in 300 steps the model does not learn to read its inputs:
+# cam->cam 4.84 -> 1.29 nats), and budgets of 128 (twice the steps, and a 30-token modality is
+# often split between input and target, so its own tokens are learned as context).
 #   egom2p train --config configs/pretrain/tiny.yaml [--resume]
 base: ../default.yaml
 out: runs/pretrain/tiny
@@ -9,10 +14,11 @@ model:
   decoder_layers: 4
   heads: 4
   mlp: swiglu
-  tie_heads: true
+  tie_heads: false
+  token_embedding_std: 1.0
 sampler:
-  input_budget: 256
-  target_budget: 256
+  input_budget: 128
+  target_budget: 128
   alphas: [0.01, 0.1, 1.0, 10.0]
   dataset_weighting: size
 pretrain:
@@ -20,14 +26,14 @@ pretrain:
   precision: bf16
   val_batches: 8
 train:
-  steps: 400             # ~1.5 s per step on 2 cores: ~10 min
+  steps: 700             # ~0.85 s per step on 2 cores: ~10 min
   batch_size: 32
   base_lr: 0.004          # lr = base_lr * 32 / 256 = 5e-4
-  warmup_steps: 30
+  warmup_steps: 60
   beta1: 0.9
   beta2: 0.99
   weight_decay: 0.05
   clip_grad: 1.0
   log_every: 10
-  val_every: 200
+  val_every: 350
   checkpoint_every: 100

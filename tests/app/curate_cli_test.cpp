@@ -238,7 +238,7 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli(train + " --set out=" + pt + " --set train.steps=4");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
-  CHECK_THAT(r.output, Contains("parameters (") && Contains("with untied heads)") && Contains("(unigram ") &&
+  CHECK_THAT(r.output, Contains("parameters (") && Contains("with tied heads)") && Contains("(unigram ") &&
                            Contains("4 steps (4 this run) in") && Contains(" tok/s"));
   CHECK(fs::exists(dir / "pt" / "model.pt"));
   CHECK_THAT(egom2p::test::read_text(dir / "pt" / "train_log.csv"), Contains("loss_rgb") && Contains("loss_gaze"));
