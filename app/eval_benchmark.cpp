@@ -1,5 +1,7 @@
 #include "app/eval_benchmark.h"
 
+#include "app/pretrain_setup.h"
+
 #include "framework/clip_signal.h"
 #include "framework/clip_store.h"
 #include "framework/config.h"
@@ -35,6 +37,13 @@ void EvalConfig::visit(ConfigVisitor& v) {
   v.key("temperature", temperature, "sampling temperature (0 = argmax)").at_least(0);
   v.key("top_p", top_p, "nucleus sampling mass (1 = off)").positive();
   v.key("top_k", top_k, "keep the k most likely codes (0 = off)").at_least(0);
+  v.key("sequence_samples", sequence_samples,
+        "decodes per clip of a sequence target (gaze, cam), scored by their mean: the estimate squared errors "
+        "reward; 1 = a single decode").positive();
+  v.key("video_samples", video_samples, "likewise for a video target (rgb, depth)").positive();
+  v.key("precision", precision,
+        "the model's matmuls while decoding: bf16 (autocast, as pretraining runs them) | fp32; tokenizers run fp32")
+      .one_of({"bf16", "fp32"});
   v.key("unconditional", unconditional, "report the unconditional model (conditioning masked out)");
   v.key("tokenizer_reference", tokenizer_reference, "report the tokenizer's reconstruction of the ground truth");
   v.key("sweep_steps", sweep_steps, "extra model rows: decoding steps (with each sweep_cfg)").positive();
@@ -100,7 +109,10 @@ std::vector<ClipRef> pick_clips(const ClipStore& store, const std::string& split
   return out;
 }
 
-std::string method_name(int64_t steps, double cfg) { return fmt::format("EgoM2P (steps {}, cfg {:g})", steps, cfg); }
+std::string method_name(int64_t steps, double cfg, int64_t samples) {
+  return samples > 1 ? fmt::format("EgoM2P (steps {}, cfg {:g}, mean of {})", steps, cfg, samples)
+                     : fmt::format("EgoM2P (steps {}, cfg {:g})", steps, cfg);
+}
 }  // namespace
 
 std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedModel& pm) {
@@ -136,6 +148,13 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
         if (lpips_net) m["lpips"] = rgb::lpips(*lpips_net, pred.values, gt.values);
       }
       return m;
+    };
+    // The modality's metrics clip by clip, for the paired comparison between rows.
+    const auto score_clips = [&](const ClipSignal& pred, const ClipSignal& gt) {
+      std::map<std::string, std::vector<double>> per_clip;
+      for (int64_t i = 0; i < pred.values.size(0); ++i)
+        for (const auto& [k, v] : tm.metrics(slice_signals(pred, i, 1), slice_signals(gt, i, 1))) per_clip[k].push_back(v);
+      return per_clip;
     };
     // Ground truth and conditions, read once.
     std::vector<ClipSignal> gt_list;
@@ -195,7 +214,10 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
     auto conditions_of = [](const ClipBatch& b, bool conditioned) -> const std::vector<models::ClipTokens>& {
       return conditioned ? b.conditions : b.none;
     };
-    // Decodes the target for every clip batch: conditioned (or not) on the tokenized conditions.
+    // Decodes the target for every clip batch: conditioned (or not) on the tokenized conditions,
+    // `samples` draws per clip, scored by their mean.
+    const bool bf16 = c.precision == "bf16";
+    const int64_t samples = tm.kind() == ModalityKind::kSequence ? c.sequence_samples : c.video_samples;
     auto predict = [&](int64_t steps, double cfg, bool conditioned) {
       models::GenerationOptions o;
       o.steps = steps;
@@ -205,8 +227,13 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       const auto t0 = Clock::now();
       for (const ClipBatch& b : batches) {
         o.seed = static_cast<uint64_t>(b.start);
-        const at::Tensor codes = generator.generate(conditions_of(b, conditioned), target, o);
-        out.push_back(pm.tokenizer(target).decode(codes.to(device)).to(at::kFloat).cpu());
+        at::Tensor codes;
+        {
+          AutocastGuard autocast(bf16);
+          codes = generator.generate_samples(conditions_of(b, conditioned), target, o, samples);
+        }
+        const at::Tensor decoded = pm.tokenizer(target).decode(codes.flatten(0, 1).to(device)).to(at::kFloat).cpu();
+        out.push_back(decoded.unflatten(0, {samples, b.n}).mean(0));
       }
       const double dt = seconds_since(t0) + (conditioned ? condition_s : 0.0);
       return std::make_pair(ClipSignal{at::cat(out), gt.valid, gt.range}, dt * per_clip);
@@ -214,6 +241,7 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
     // Teacher-forced cross-entropy of the ground-truth tokens, with and without the conditions:
     // whether the model reads its conditions at all, whatever the decoding does.
     auto target_ce = [&](bool conditioned) {
+      AutocastGuard autocast(bf16);
       double sum = 0;
       for (const ClipBatch& b : batches)
         sum += generator.target_cross_entropy(conditions_of(b, conditioned), target, b.truth.cpu(), !conditioned) *
@@ -222,18 +250,19 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
     };
     for (const auto& [steps, cfg] : settings) {
       const auto [pred, dt] = predict(steps, cfg, true);
-      r.rows.push_back({method_name(steps, cfg), score(pred, gt), dt});
+      r.rows.push_back({method_name(steps, cfg, samples), score(pred, gt), dt, score_clips(pred, gt)});
       if (r.rows.size() == 1) r.rows.back().metrics["target_ce"] = target_ce(true);
     }
     if (c.unconditional) {
       const auto [pred, dt] = predict(settings.front().first, 1.0, false);
-      r.rows.push_back({"EgoM2P unconditional", score(pred, gt), dt});
+      r.rows.push_back({samples > 1 ? fmt::format("EgoM2P unconditional (mean of {})", samples) : "EgoM2P unconditional",
+                        score(pred, gt), dt, score_clips(pred, gt)});
       r.rows.back().metrics["target_ce"] = target_ce(false);
     }
     for (const auto& [name, pred] : tm.baselines(gt)) {
       ClipSignal p = pred;
       if (!p.range.defined()) p.range = gt.range;
-      r.rows.push_back({name, score(p, gt), -1});
+      r.rows.push_back({name, score(p, gt), -1, score_clips(p, gt)});
     }
     if (c.tokenizer_reference) {
       const auto t0 = Clock::now();
@@ -241,11 +270,25 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       for (const ClipBatch& b : batches)
         out.push_back(pm.tokenizer(target).decode(b.truth.to(device)).to(at::kFloat).cpu());
       const double dt = (seconds_since(t0) + truth_s) * per_clip;
-      r.rows.push_back({"tokenizer (ground-truth tokens, the ceiling)", score({at::cat(out), gt.valid, gt.range}, gt), dt});
+      const ClipSignal pred{at::cat(out), gt.valid, gt.range};
+      r.rows.push_back({"tokenizer (ground-truth tokens, the ceiling)", score(pred, gt), dt, score_clips(pred, gt)});
     }
     results.push_back(std::move(r));
   }
   return results;
+}
+
+std::map<std::string, std::map<std::string, PairedDifference>> paired_against_first(const EvalTaskResult& r) {
+  std::map<std::string, std::map<std::string, PairedDifference>> out;
+  if (r.rows.empty()) return out;
+  const auto& first = r.rows.front().per_clip;
+  for (size_t i = 1; i < r.rows.size(); ++i)
+    for (const auto& [k, values] : r.rows[i].per_clip) {
+      const auto it = first.find(k);
+      if (it != first.end() && it->second.size() == values.size() && !values.empty())
+        out[r.rows[i].method][k] = paired_difference(it->second, values);
+    }
+  return out;
 }
 
 namespace {
@@ -291,6 +334,33 @@ std::string format_eval_tables(const std::vector<EvalTaskResult>& results) {
       out += row.seconds_per_clip < 0 ? " - |\n" : fmt::format(" {:.3f} |\n", row.seconds_per_clip);
     }
     out += "\n";
+    // Whether the differences to the first row are more than the spread between clips.
+    const auto paired = paired_against_first(r);
+    if (paired.empty()) continue;
+    std::vector<std::string> keys;
+    for (const auto& k : cols)
+      for (const auto& [method, diffs] : paired)
+        if (diffs.count(k) && std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
+    out += fmt::format("Paired with {} on the same clips: the mean of (row - it) per clip, +- a 95 % interval; "
+                       "`*` where the interval excludes 0.\n\n| method |",
+                       r.rows.front().method);
+    for (const auto& k : keys) out += " " + k + " |";
+    out += "\n|---|";
+    for (size_t i = 0; i < keys.size(); ++i) out += "---:|";
+    out += "\n";
+    for (const auto& row : r.rows) {
+      const auto it = paired.find(row.method);
+      if (it == paired.end()) continue;
+      out += "| " + row.method + " |";
+      for (const auto& k : keys) {
+        const auto d = it->second.find(k);
+        out += d == it->second.end() ? " - |"
+                                     : fmt::format(" {:+.4g} +- {:.2g}{} |", d->second.mean, d->second.half_width,
+                                                   d->second.significant() ? " *" : "");
+      }
+      out += "\n";
+    }
+    out += "\n";
   }
   return out;
 }
@@ -298,11 +368,14 @@ std::string format_eval_tables(const std::vector<EvalTaskResult>& results) {
 std::string eval_results_json(const std::vector<EvalTaskResult>& results, const EvalConfig& c) {
   std::string out = fmt::format(
       "{{\n  \"checkpoint\": {},\n  \"split\": {},\n  \"decoding\": {{\"steps\": {}, \"schedule\": {}, \"cfg\": {}, "
-      "\"temperature\": {}, \"top_p\": {}, \"top_k\": {}}},\n  \"tasks\": [",
+      "\"temperature\": {}, \"top_p\": {}, \"top_k\": {}, "
+      "\"sequence_samples\": {}, \"video_samples\": {}, \"precision\": {}}},\n  \"tasks\": [",
       json_string(c.checkpoint), json_string(c.split), c.steps, json_string(c.schedule), json_number(c.cfg),
-      json_number(c.temperature), json_number(c.top_p), c.top_k);
+      json_number(c.temperature), json_number(c.top_p), c.top_k, c.sequence_samples, c.video_samples,
+      json_string(c.precision));
   for (size_t t = 0; t < results.size(); ++t) {
     const auto& r = results[t];
+    const auto paired = paired_against_first(r);
     out += fmt::format("{}\n    {{\"task\": {}, \"clips\": {}, \"rows\": [", t ? "," : "", json_string(r.task.name), r.clips);
     for (size_t i = 0; i < r.rows.size(); ++i) {
       const auto& row = r.rows[i];
@@ -313,7 +386,18 @@ std::string eval_results_json(const std::vector<EvalTaskResult>& results, const 
         out += fmt::format("{}{}: {}", first ? "" : ", ", json_string(k), json_number(v));
         first = false;
       }
-      out += "}}";
+      out += "}";
+      if (const auto p = paired.find(row.method); p != paired.end()) {
+        out += ", \"minus_first\": {";
+        first = true;
+        for (const auto& [k, d] : p->second) {
+          out += fmt::format("{}{}: {{\"mean\": {}, \"ci95\": {}}}", first ? "" : ", ", json_string(k),
+                             json_number(d.mean), json_number(d.half_width));
+          first = false;
+        }
+        out += "}";
+      }
+      out += "}";
     }
     out += "\n    ]}";
   }
@@ -323,13 +407,19 @@ std::string eval_results_json(const std::vector<EvalTaskResult>& results, const 
 std::string eval_results_csv(const std::vector<EvalTaskResult>& results) {
   std::string out = "task,clips,method,metric,value\n";
   auto cell = [](const std::string& s) { return s.find(',') == std::string::npos ? s : "\"" + s + "\""; };
-  for (const auto& r : results)
+  for (const auto& r : results) {
+    const auto paired = paired_against_first(r);
     for (const auto& row : r.rows) {
       for (const auto& [k, v] : row.metrics)
         out += fmt::format("{},{},{},{},{:.6g}\n", r.task.name, r.clips, cell(row.method), k, v);
+      if (const auto p = paired.find(row.method); p != paired.end())
+        for (const auto& [k, d] : p->second)
+          out += fmt::format("{0},{1},{2},{3}_minus_first,{4:.6g}\n{0},{1},{2},{3}_minus_first_ci95,{5:.6g}\n", r.task.name,
+                             r.clips, cell(row.method), k, d.mean, d.half_width);
       if (row.seconds_per_clip >= 0)
         out += fmt::format("{},{},{},seconds_per_clip,{:.6g}\n", r.task.name, r.clips, cell(row.method), row.seconds_per_clip);
     }
+  }
   return out;
 }
 

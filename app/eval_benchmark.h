@@ -7,6 +7,7 @@
 
 #include "app/pretrained_model.h"
 #include "framework/config_visitor.h"
+#include "framework/paired_difference.h"
 #include "models/egom2p_generator.h"
 
 #include <map>
@@ -29,6 +30,9 @@ struct EvalConfig {
   double temperature = 0.01;
   double top_p = 0.8;
   int64_t top_k = 0;
+  int64_t sequence_samples = 1;  // decodes averaged per clip for gaze / cam targets (model rows)
+  int64_t video_samples = 1;     // ... and for video targets
+  std::string precision = "bf16";  // the model's matmuls while decoding: bf16 (autocast) | fp32
   bool unconditional = true;        // report the unconditional model
   bool tokenizer_reference = true;  // report the tokenizer's reconstruction of the ground truth
   std::vector<int64_t> sweep_steps;  // extra model rows: these step counts ...
@@ -48,16 +52,22 @@ struct EvalTask {
 EvalTask parse_eval_task(const std::string& spec);  // UsageError naming the spec
 
 struct EvalRow {
-  std::string method;                  // "EgoM2P (steps 1, cfg 2)", "static camera", ...
+  std::string method;                  // "EgoM2P (steps 1, cfg 2, mean of 16)", "static camera", ...
   std::map<std::string, double> metrics;
   double seconds_per_clip = -1;        // tokenize + decode + detokenize; < 0: not timed
+  std::map<std::string, std::vector<double>> per_clip;  // the modality's metrics clip by clip
 };
+
 
 struct EvalTaskResult {
   EvalTask task;
   int64_t clips = 0;
   std::vector<EvalRow> rows;
 };
+
+/// Each row's per-clip metrics against the first row's (the configured EgoM2P decoding), pair by
+/// pair: row - first, with a 95 % interval. Rows or metrics without per-clip values are left out.
+std::map<std::string, std::map<std::string, PairedDifference>> paired_against_first(const EvalTaskResult& result);
 
 /// Runs every task; progress on stderr.
 std::vector<EvalTaskResult> run_benchmark(const EvalConfig& config, const PretrainedModel& model);

@@ -38,6 +38,7 @@ egom2p_add_library(NAME framework
     text_util.cpp
     tokenize_run.cpp
     token_baselines.cpp
+    paired_difference.cpp
     token_store.cpp
     trainer.cpp
   LINK torch fmt::fmt Eigen3::Eigen

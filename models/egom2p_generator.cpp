@@ -167,4 +167,14 @@ at::Tensor Generator::generate(const std::vector<ClipTokens>& conditions, int64_
   return tokens;
 }
 
+at::Tensor Generator::generate_samples(const std::vector<ClipTokens>& conditions, int64_t target,
+                                       const GenerationOptions& options, int64_t samples) {
+  EGOM2P_CHECK(samples >= 1, UsageError, "decoding samples {}: must be at least 1", samples);
+  std::vector<ClipTokens> repeated;
+  repeated.reserve(conditions.size() * static_cast<size_t>(samples));
+  for (int64_t s = 0; s < samples; ++s) repeated.insert(repeated.end(), conditions.begin(), conditions.end());
+  const at::Tensor codes = generate(repeated, target, options);
+  return codes.view({samples, static_cast<int64_t>(conditions.size()), codes.size(1)});
+}
+
 }  // namespace egom2p::models

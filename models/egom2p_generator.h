@@ -53,6 +53,13 @@ class Generator {
   /// -> [clips, n_target] int64 codes. Same seed, same result.
   at::Tensor generate(const std::vector<ClipTokens>& conditions, int64_t target, const GenerationOptions& options);
 
+  /// `samples` independent decodes of every clip, in one batch: -> [samples, clips, n_target].
+  /// Each draw has its own random order and sampling noise; samples = 1 equals generate(). Their
+  /// decoded signals' mean is the estimate a squared-error metric rewards (the posterior mean),
+  /// where a single low-temperature decode picks one mode.
+  at::Tensor generate_samples(const std::vector<ClipTokens>& conditions, int64_t target,
+                              const GenerationOptions& options, int64_t samples);
+
   /// Mean cross-entropy (nats per token) of the ground-truth `truth` [clips, n] of `target`, all
   /// positions predicted at once from the conditions (none when `unconditional`): how much the
   /// model's prediction gains from its conditions, free of decoding settings.

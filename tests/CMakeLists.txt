@@ -41,6 +41,7 @@ egom2p_add_test(NAME framework
     framework/distributed_unit_test.cpp
     framework/geometry_test.cpp
     framework/log_test.cpp
+    framework/paired_difference_test.cpp
     framework/progress_bar_test.cpp
     framework/registry_test.cpp
     framework/runtime_test.cpp

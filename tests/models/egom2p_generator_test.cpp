@@ -128,3 +128,26 @@ TEST_CASE("generator: the target cross-entropy is the teacher-forced CE of every
   CHECK(std::abs(g.target_cross_entropy(other, 1, truth, false) - g.target_cross_entropy(cond, 1, truth, false)) > 1e-8);
   CHECK_THROWS(g.target_cross_entropy(cond, 1, truth.view({1, 10}), false));
 }
+
+TEST_CASE("generator: samples are independent decodes of each clip, one of them equals generate()", "[unit][generator]") {
+  Generator g(small_model());
+  const auto cond = conditions();
+  GenerationOptions o;
+  o.steps = 2;
+  o.temperature = 1.0;
+  o.top_p = 1.0;
+  o.seed = 3;
+  const at::Tensor one = g.generate_samples(cond, 1, o, 1);
+  REQUIRE(one.sizes() == at::IntArrayRef({1, 2, 5}));
+  CHECK(at::equal(one[0], g.generate(cond, 1, o)));
+  const at::Tensor many = g.generate_samples(cond, 1, o, 6);
+  REQUIRE(many.sizes() == at::IntArrayRef({6, 2, 5}));
+  CHECK(at::equal(many, g.generate_samples(cond, 1, o, 6)));  // seeded
+  // At temperature 1 over 7 codes, six draws of 5 tokens are not all the same sequence.
+  bool differ = false;
+  for (int64_t s = 1; s < 6; ++s) differ = differ || !at::equal(many[s][0], many[0][0]);
+  CHECK(differ);
+  // Each draw is a real decode of its clip: every code is in range.
+  CHECK(((many >= 0) & (many < 7)).all().item<bool>());
+  CHECK_THROWS_AS(g.generate_samples(cond, 1, o, 0), UsageError);
+}
