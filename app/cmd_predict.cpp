@@ -5,6 +5,7 @@
 // frames + colour mp4, rgb mp4), the prediction as a clip folder (for `egom2p metrics`), and a
 // visualization (the target over / beside the conditioning video).
 #include "app/cli_common.h"
+#include "app/pretrain_setup.h"
 #include "app/pretrained_model.h"
 
 #include "data/video_io.h"
@@ -38,6 +39,10 @@ struct PredictOptions {
   std::string footage_modality = "rgb";
   models::GenerationOptions generation;
   int64_t steps = 0;  // 0: 1 for sequences, 6 for video
+  std::vector<std::string> via;  // decoded on the way to the target, in order
+  int64_t samples = 1;           // > 1: the mean of that many draws
+  double sample_temperature = 1.0;
+  bool bf16 = true;              // the model's matmuls under bf16 autocast
 };
 
 void run_predict(const GlobalOptions& global, PredictOptions o) {
@@ -52,6 +57,9 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
   for (const std::string& name : o.conditions)
     EGOM2P_CHECK(name != o.target, UsageError, "{} is both a condition and the target (--conditions, --footage-modality)",
                  name);
+  for (const std::string& name : o.via)
+    EGOM2P_CHECK(name != o.target && std::find(o.conditions.begin(), o.conditions.end(), name) == o.conditions.end(),
+                 UsageError, "--via {}: a modality on the way is neither a condition nor the target", name);
   // The model's modalities decide what can condition; a clip offers what it has.
   PretrainedModel pm = load_pretrained(o.checkpoint, rc.device, {});
   const int64_t target = pm.modality_index(o.target);
@@ -83,13 +91,28 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
     inputs.emplace_back(m, std::move(s));
   }
   const double t_tokenize = seconds_since(t0);
-  o.generation.steps = o.steps > 0 ? o.steps : tm.kind() == ModalityKind::kSequence ? 1 : 6;
+  const auto default_steps = [&](const Modality& m) { return o.steps > 0 ? o.steps : m.kind() == ModalityKind::kSequence ? 1 : 6; };
+  o.generation.steps = default_steps(tm);
+  if (o.samples > 1) o.generation.temperature = o.sample_temperature, o.generation.top_p = 1.0, o.generation.top_k = 0;
+  std::vector<models::ChainStep> via;
+  for (const std::string& name : o.via) {
+    const int64_t m = pm.modality_index(name);
+    models::ChainStep step{m, o.generation};
+    step.options.steps = std::min(default_steps(pm.modality(m)), pm.model->modalities()[static_cast<size_t>(m)].posemb.size(0));
+    step.options.seed = o.generation.seed + 7919 * (via.size() + 1);
+    via.push_back(step);
+  }
   models::Generator generator(pm.model);
   const auto t1 = Clock::now();
-  const at::Tensor codes = generator.generate({conditions}, target, o.generation);
+  at::Tensor codes;
+  {
+    AutocastGuard autocast(o.bf16);
+    codes = generator.generate_samples({conditions}, target, o.generation, o.samples, via).flatten(0, 1);
+  }
   const double t_generate = seconds_since(t1);
   const auto t2 = Clock::now();
-  const at::Tensor values = pm.tokenizer(target).decode(codes.to(rc.device)).to(at::kFloat).cpu()[0];
+  // The mean of the draws' decoded signals (one draw: itself).
+  const at::Tensor values = pm.tokenizer(target).decode(codes.to(rc.device)).to(at::kFloat).cpu().mean(0);
   const double t_detokenize = seconds_since(t2);
   // All of a prediction is valid: per frame for streams, per pixel for video (as depth reads).
   const at::Tensor valid = tm.kind() == ModalityKind::kSequence
@@ -139,9 +162,10 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
     data::write_video((out / "visualization.mp4").string(), frames, v);
     written.push_back((out / "visualization.mp4").string());
   }
-  fmt::print("predict: {} from {} of {} ({} token{}, {} step{}, cfg {:g})\n", o.target, join(o.conditions, " + "),
+  fmt::print("predict: {} from {} of {} ({} token{}, {} step{}, cfg {:g}{}{})\n", o.target, join(o.conditions, " + "),
              o.input, codes.size(1), codes.size(1) == 1 ? "" : "s", o.generation.steps, o.generation.steps == 1 ? "" : "s",
-             o.generation.cfg);
+             o.generation.cfg, o.via.empty() ? "" : ", via " + join(o.via, " -> "),
+             o.samples > 1 ? fmt::format(", mean of {} draws", o.samples) : "");
   fmt::print("predict: tokenize {:.3f} s, model {:.3f} s, detokenize {:.3f} s: {:.3f} s in all\n", t_tokenize, t_generate,
              t_detokenize, t_tokenize + t_generate + t_detokenize);
   for (const auto& w : written) fmt::print("predict: wrote {}\n", w);
@@ -167,6 +191,13 @@ void add_cmd_predict(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--schedule", o->generation.schedule, "tokens per step: linear | cosine")
       ->check(CLI::IsMember({"linear", "cosine"}));
   cmd->add_option("--seed", o->generation.seed, "sampling seed");
+  cmd->add_option("--via", o->via, "modalities decoded first, in order, each joining the conditions (e.g. cam)")
+      ->delimiter(',');
+  cmd->add_option("--samples", o->samples, "the mean of this many draws (the estimate squared errors reward)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--sample-temperature", o->sample_temperature, "temperature of those draws (no top-p / top-k)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("!--fp32", o->bf16, "run the model in fp32 (default: bf16 autocast, as pretraining)");
   cmd->callback([&global, o] { run_predict(global, *o); });
 }
 

@@ -80,6 +80,10 @@ void run_tokenize(const ConfigOptions& o) {
     tokens += fmt::format("{}{} {}", k ? ", " : "", bindings[k].info.name, s.tokens[k]);
   fmt::print("tokenize: {} clips in {:.1f} s ({} chunks written, {} already complete); tokens: {}\n", s.clips,
              s.seconds, s.chunks_written, s.chunks_existing, tokens);
+  std::string split;
+  for (size_t k = 0; k < bindings.size(); ++k)
+    split += fmt::format("{}{} {:.1f} + {:.1f}", k ? ", " : "", bindings[k].info.name, s.read_seconds[k], s.encode_seconds[k]);
+  fmt::print("tokenize: seconds reading clips + encoding, per modality: {}\n", split);
   fmt::print("tokenize: database in {}\n", config.out);
 }
 

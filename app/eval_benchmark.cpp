@@ -41,6 +41,10 @@ void EvalConfig::visit(ConfigVisitor& v) {
         "decodes per clip of a sequence target (gaze, cam), scored by their mean: the estimate squared errors "
         "reward; 1 = a single decode").positive();
   v.key("video_samples", video_samples, "likewise for a video target (rgb, depth)").positive();
+  v.key("sample_temperature", sample_temperature,
+        "temperature of the draws averaged when *_samples > 1, without top-p / top-k: a mean over the model's "
+        "distribution needs its tails (a single decode uses temperature, top_p, top_k)")
+      .positive();
   v.key("precision", precision,
         "the model's matmuls while decoding: bf16 (autocast, as pretraining runs them) | fp32; tokenizers run fp32")
       .one_of({"bf16", "fp32"});
@@ -57,17 +61,34 @@ void EvalConfig::visit(ConfigVisitor& v) {
 EGOM2P_REGISTER_CONFIG_SECTION(EvalConfig, "eval", "benchmark evaluation of a pretrained model (DESIGN 11)");
 
 EvalTask parse_eval_task(const std::string& spec) {
-  const size_t arrow = spec.find("->");
-  EGOM2P_CHECK(arrow != std::string::npos && arrow > 0 && arrow + 2 < spec.size(), UsageError,
-               "eval task '{}': expected conditions->target, e.g. rgb->cam", spec);
+  std::vector<std::string> parts;
+  for (size_t from = 0;;) {
+    const size_t arrow = spec.find("->", from);
+    parts.push_back(trim(spec.substr(from, arrow == std::string::npos ? std::string::npos : arrow - from)));
+    if (arrow == std::string::npos) break;
+    from = arrow + 2;
+  }
+  EGOM2P_CHECK(parts.size() >= 2 && std::none_of(parts.begin(), parts.end(), [](const std::string& p) { return p.empty(); }),
+               UsageError, "eval task '{}': expected conditions->target (e.g. rgb->cam) or conditions->via->target "
+               "(e.g. rgb->cam->gaze)", spec);
   EvalTask t;
   t.name = spec;
-  t.target = trim(spec.substr(arrow + 2));
-  for (const std::string& c : split_string(spec.substr(0, arrow), ','))
+  t.target = parts.back();
+  for (const std::string& c : split_string(parts.front(), ','))
     if (!trim(c).empty()) t.conditions.push_back(trim(c));
   EGOM2P_CHECK(!t.conditions.empty(), UsageError, "eval task '{}': no conditioning modality", spec);
-  for (const auto& c : t.conditions)
+  t.via.assign(parts.begin() + 1, parts.end() - 1);
+  std::vector<std::string> seen = t.conditions;
+  for (const auto& v : t.via) {
+    EGOM2P_CHECK(v.find(',') == std::string::npos, UsageError,
+                 "eval task '{}': '{}': one modality per step between the arrows", spec, v);
+    seen.push_back(v);
+  }
+  for (const auto& c : seen)
     EGOM2P_CHECK(c != t.target, UsageError, "eval task '{}': {} is both a condition and the target", spec, c);
+  for (size_t i = 0; i < seen.size(); ++i)
+    for (size_t j = i + 1; j < seen.size(); ++j)
+      EGOM2P_CHECK(seen[i] != seen[j], UsageError, "eval task '{}': {} appears twice", spec, seen[i]);
   return t;
 }
 
@@ -177,7 +198,10 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       const auto s = std::make_pair(std::min(steps, num_target_tokens), cfg);
       if (std::find(settings.begin(), settings.end(), s) == settings.end()) settings.push_back(s);
     };
-    add_setting(c.steps > 0 ? c.steps : tm.kind() == ModalityKind::kSequence ? 1 : 6, c.cfg);
+    const auto default_steps = [&](const Modality& m) {
+      return c.steps > 0 ? c.steps : m.kind() == ModalityKind::kSequence ? 1 : 6;
+    };
+    add_setting(default_steps(tm), c.cfg);
     const std::vector<int64_t> sweep_steps = c.sweep_steps.empty() ? std::vector<int64_t>{settings.front().first} : c.sweep_steps;
     const std::vector<double> sweep_cfg = c.sweep_cfg.empty() ? std::vector<double>{c.cfg} : c.sweep_cfg;
     for (const int64_t steps : sweep_steps)
@@ -223,14 +247,25 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       o.steps = steps;
       o.schedule = c.schedule, o.cfg = conditioned ? cfg : 1.0, o.temperature = c.temperature, o.top_p = c.top_p;
       o.top_k = c.top_k;
+      if (samples > 1) o.temperature = c.sample_temperature, o.top_p = 1.0, o.top_k = 0;
+      // The modalities decoded on the way: each at its own default steps, the row's guidance.
+      std::vector<models::ChainStep> via;
+      for (const std::string& name : r.task.via) {
+        const int64_t m = pm.modality_index(name);
+        models::ChainStep step{m, o};
+        const int64_t n = pm.model->modalities()[static_cast<size_t>(m)].posemb.size(0);
+        step.options.steps = std::min(default_steps(pm.modality(m)), n);
+        via.push_back(step);
+      }
       std::vector<at::Tensor> out;
       const auto t0 = Clock::now();
       for (const ClipBatch& b : batches) {
         o.seed = static_cast<uint64_t>(b.start);
+        for (size_t i = 0; i < via.size(); ++i) via[i].options.seed = o.seed + 7919 * (i + 1);
         at::Tensor codes;
         {
           AutocastGuard autocast(bf16);
-          codes = generator.generate_samples(conditions_of(b, conditioned), target, o, samples);
+          codes = generator.generate_samples(conditions_of(b, conditioned), target, o, samples, via);
         }
         const at::Tensor decoded = pm.tokenizer(target).decode(codes.flatten(0, 1).to(device)).to(at::kFloat).cpu();
         out.push_back(decoded.unflatten(0, {samples, b.n}).mean(0));
@@ -369,10 +404,10 @@ std::string eval_results_json(const std::vector<EvalTaskResult>& results, const 
   std::string out = fmt::format(
       "{{\n  \"checkpoint\": {},\n  \"split\": {},\n  \"decoding\": {{\"steps\": {}, \"schedule\": {}, \"cfg\": {}, "
       "\"temperature\": {}, \"top_p\": {}, \"top_k\": {}, "
-      "\"sequence_samples\": {}, \"video_samples\": {}, \"precision\": {}}},\n  \"tasks\": [",
+      "\"sequence_samples\": {}, \"video_samples\": {}, \"sample_temperature\": {}, \"precision\": {}}},\n  \"tasks\": [",
       json_string(c.checkpoint), json_string(c.split), c.steps, json_string(c.schedule), json_number(c.cfg),
       json_number(c.temperature), json_number(c.top_p), c.top_k, c.sequence_samples, c.video_samples,
-      json_string(c.precision));
+      json_number(c.sample_temperature), json_string(c.precision));
   for (size_t t = 0; t < results.size(); ++t) {
     const auto& r = results[t];
     const auto paired = paired_against_first(r);

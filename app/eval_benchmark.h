@@ -32,6 +32,7 @@ struct EvalConfig {
   int64_t top_k = 0;
   int64_t sequence_samples = 1;  // decodes averaged per clip for gaze / cam targets (model rows)
   int64_t video_samples = 1;     // ... and for video targets
+  double sample_temperature = 1.0;  // the averaged draws' temperature (no top-p / top-k)
   std::string precision = "bf16";  // the model's matmuls while decoding: bf16 (autocast) | fp32
   bool unconditional = true;        // report the unconditional model
   bool tokenizer_reference = true;  // report the tokenizer's reconstruction of the ground truth
@@ -43,10 +44,12 @@ struct EvalConfig {
   void visit(ConfigVisitor& v);
 };
 
-/// One task as parsed: "rgb,depth->cam".
+/// One task as parsed: "rgb,depth->cam", or "rgb->cam->gaze" (from rgb, decode cam, then gaze
+/// given rgb and the decoded cam; scored on gaze, the last).
 struct EvalTask {
   std::string name;
   std::vector<std::string> conditions;
+  std::vector<std::string> via;  // decoded on the way, in order; never read from the clip
   std::string target;
 };
 EvalTask parse_eval_task(const std::string& spec);  // UsageError naming the spec

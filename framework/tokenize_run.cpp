@@ -19,7 +19,9 @@ namespace {
 
 /// The tokens of the given clips through one binding: [n, num_tokens] uint16 codes, row-major.
 std::vector<uint16_t> encode_clips(const TokenizerBinding& b, const std::vector<const Clip*>& clips,
-                                   const TokenizeOptions& options) {
+                                   const TokenizeOptions& options, double& read_s, double& encode_s) {
+  using Clock = std::chrono::steady_clock;
+  const auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
   torch::NoGradGuard no_grad;
   const int64_t n_tok = b.info.layout.num_tokens();
   const int64_t codes = b.info.layout.codebook_size;
@@ -31,7 +33,10 @@ std::vector<uint16_t> encode_clips(const TokenizerBinding& b, const std::vector<
   for (size_t first = 0; first < clips.size(); first += batch) {
     const size_t n = std::min(batch, clips.size() - first);
     std::vector<ClipSignal> signals(n);
+    auto t0 = Clock::now();
     parallel_for(n, options.workers, [&](size_t i) { signals[i] = b.modality->read(*clips[first + i]); });
+    read_s += since(t0);
+    t0 = Clock::now();
     std::vector<at::Tensor> values, valid;
     for (const auto& s : signals) {
       values.push_back(s.values);
@@ -46,6 +51,7 @@ std::vector<uint16_t> encode_clips(const TokenizerBinding& b, const std::vector<
                 "], outside its codebook of ", codes);
     const int64_t* p = tokens.data_ptr<int64_t>();
     for (int64_t i = 0; i < tokens.numel(); ++i) out.push_back(static_cast<uint16_t>(p[i]));
+    encode_s += since(t0);
   }
   return out;
 }
@@ -89,6 +95,8 @@ TokenizeSummary tokenize_clip_store(const std::string& clip_root, const std::str
   if (options.progress) bar = std::make_unique<ProgressBar>(total, bar_options);
   TokenizeSummary summary;
   summary.tokens.assign(bindings.size(), 0);
+  summary.read_seconds.assign(bindings.size(), 0.0);
+  summary.encode_seconds.assign(bindings.size(), 0.0);
   const auto chunk_size = static_cast<size_t>(options.shard_clips);
   for (const Work& w : work) {
     int64_t chunk = 0;
@@ -111,7 +119,7 @@ TokenizeSummary tokenize_clip_store(const std::string& clip_root, const std::str
               index.rows[c][m] = static_cast<int32_t>(having.size());
               having.push_back(&clips[c]);
             }
-          tokens[m] = encode_clips(bindings[m], having, options);
+          tokens[m] = encode_clips(bindings[m], having, options, summary.read_seconds[m], summary.encode_seconds[m]);
         }
         writer.write_chunk(w.dataset, w.split, chunk, index, tokens);
         ++summary.chunks_written;

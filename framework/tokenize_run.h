@@ -33,6 +33,7 @@ struct TokenizeOptions {
 struct TokenizeSummary {
   int64_t clips = 0, chunks_written = 0, chunks_existing = 0;
   std::vector<int64_t> tokens;  // per binding
+  std::vector<double> read_seconds, encode_seconds;  // per binding: reading clips, the tokenizer
   double seconds = 0;
 };
 

@@ -108,12 +108,28 @@ double Generator::target_cross_entropy(const std::vector<ClipTokens>& conditions
 
 at::Tensor Generator::generate(const std::vector<ClipTokens>& conditions, int64_t target,
                                const GenerationOptions& options) {
+  return decode(conditions, target, options, 1);
+}
+
+std::vector<ClipTokens> Generator::repeated(const std::vector<ClipTokens>& conditions, int64_t times) {
+  std::vector<ClipTokens> out;
+  out.reserve(conditions.size() * static_cast<size_t>(times));
+  for (int64_t s = 0; s < times; ++s) out.insert(out.end(), conditions.begin(), conditions.end());
+  return out;
+}
+
+at::Tensor Generator::decode(const std::vector<ClipTokens>& conditions, int64_t target, const GenerationOptions& options,
+                             int64_t draws) {
+  EGOM2P_CHECK(draws >= 1, UsageError, "decoding samples {}: must be at least 1", draws);
+  // Over several steps each draw sees its own decoded tokens: decode the repeated clips. In one
+  // step every draw of a clip runs the same forward pass: run it once, sample `draws` times.
+  if (draws > 1 && options.steps > 1) return decode(repeated(conditions, draws), target, options, 1);
   torch::NoGradGuard no_grad;
   model_->eval();
   const auto& spec = model_->modalities().at(static_cast<size_t>(target));
   const int64_t n = spec.posemb.size(0), clips = static_cast<int64_t>(conditions.size());
   const std::vector<int64_t> per_step = decoding_schedule(n, options.steps, options.schedule);
-  at::Tensor tokens = at::zeros({clips, n}, at::kLong);
+  at::Tensor tokens = at::zeros({draws * clips, n}, at::kLong);
   std::mt19937_64 order_rng(options.seed);
   at::Generator gen = at::detail::createCPUGenerator(options.seed ^ 0x5DEECE66Dull);
   // ROAR: one random order of the positions per clip, decoded front to back.
@@ -155,25 +171,41 @@ at::Tensor Generator::generate(const std::vector<ClipTokens>& conditions, int64_
                          ? options.temperature * (1.0 - static_cast<double>(k) / static_cast<double>(options.steps))
                          : options.temperature;
     logits = top_p_filter(top_k_filter(logits.reshape({clips * take, -1}), options.top_k), options.top_p);
-    const at::Tensor codes = sample_codes(logits, t, gen).view({clips, take});
-    for (int64_t c = 0; c < clips; ++c)
+    if (draws > 1) logits = logits.repeat({draws, 1});  // draw s of clip c is row s * clips + c
+    const at::Tensor codes = sample_codes(logits, t, gen).view({draws * clips, take});
+    for (int64_t row = 0; row < draws * clips; ++row) {
+      const auto c = static_cast<size_t>(row % clips);
       for (int64_t j = 0; j < take; ++j) {
-        const int64_t p = chosen[static_cast<size_t>(c)][static_cast<size_t>(j)];
-        tokens[c][p] = codes[c][j];
-        decoded[static_cast<size_t>(c)].push_back(p);
+        const int64_t p = chosen[c][static_cast<size_t>(j)];
+        tokens[row][p] = codes[row][j];
+        if (row < clips) decoded[c].push_back(p);
       }
+    }
     done += take;
   }
   return tokens;
 }
 
+at::Tensor Generator::chain(std::vector<ClipTokens> conditions, const std::vector<ChainStep>& via, int64_t target,
+                            const GenerationOptions& options, int64_t draws) {
+  for (const ChainStep& step : via) {
+    EGOM2P_CHECK(step.modality != target, UsageError, "chained generation: the target is also a step on the way");
+    const at::Tensor codes = decode(conditions, step.modality, step.options, draws);
+    if (draws > 1) conditions = repeated(conditions, draws), draws = 1;  // from here on, each draw its own clip
+    for (size_t c = 0; c < conditions.size(); ++c) conditions[c][static_cast<size_t>(step.modality)] = codes[static_cast<int64_t>(c)];
+  }
+  return decode(conditions, target, options, draws);
+}
+
+at::Tensor Generator::generate_via(std::vector<ClipTokens> conditions, const std::vector<ChainStep>& via,
+                                   int64_t target, const GenerationOptions& options) {
+  return chain(std::move(conditions), via, target, options, 1);
+}
+
 at::Tensor Generator::generate_samples(const std::vector<ClipTokens>& conditions, int64_t target,
-                                       const GenerationOptions& options, int64_t samples) {
-  EGOM2P_CHECK(samples >= 1, UsageError, "decoding samples {}: must be at least 1", samples);
-  std::vector<ClipTokens> repeated;
-  repeated.reserve(conditions.size() * static_cast<size_t>(samples));
-  for (int64_t s = 0; s < samples; ++s) repeated.insert(repeated.end(), conditions.begin(), conditions.end());
-  const at::Tensor codes = generate(repeated, target, options);
+                                       const GenerationOptions& options, int64_t samples,
+                                       const std::vector<ChainStep>& via) {
+  const at::Tensor codes = chain(conditions, via, target, options, samples);
   return codes.view({samples, static_cast<int64_t>(conditions.size()), codes.size(1)});
 }
 

@@ -45,6 +45,12 @@ at::Tensor sample_codes(const at::Tensor& logits, double temperature, at::Genera
 /// Per clip: per modality its tokens (undefined = absent / not conditioning).
 using ClipTokens = std::vector<at::Tensor>;
 
+/// A modality decoded on the way to the target, and how.
+struct ChainStep {
+  int64_t modality = 0;
+  GenerationOptions options;
+};
+
 class Generator {
  public:
   explicit Generator(EgoM2P model) : model_(std::move(model)) {}
@@ -54,11 +60,18 @@ class Generator {
   at::Tensor generate(const std::vector<ClipTokens>& conditions, int64_t target, const GenerationOptions& options);
 
   /// `samples` independent decodes of every clip, in one batch: -> [samples, clips, n_target].
-  /// Each draw has its own random order and sampling noise; samples = 1 equals generate(). Their
+  /// Each draw has its own random order and sampling noise (and its own chain through `via`);
+  /// samples = 1 equals generate_via(). Their
   /// decoded signals' mean is the estimate a squared-error metric rewards (the posterior mean),
   /// where a single low-temperature decode picks one mode.
   at::Tensor generate_samples(const std::vector<ClipTokens>& conditions, int64_t target,
-                              const GenerationOptions& options, int64_t samples);
+                              const GenerationOptions& options, int64_t samples, const std::vector<ChainStep>& via = {});
+
+  /// Chained generation (4M): decodes each modality of `via` in order, each finished one joining
+  /// the conditions of the next, then `target`; -> the target's codes [clips, n_target]. With
+  /// guidance, the unconditional passes mask the decoded modalities too (they are conditions).
+  at::Tensor generate_via(std::vector<ClipTokens> conditions, const std::vector<ChainStep>& via, int64_t target,
+                          const GenerationOptions& options);
 
   /// Mean cross-entropy (nats per token) of the ground-truth `truth` [clips, n] of `target`, all
   /// positions predicted at once from the conditions (none when `unconditional`): how much the
@@ -76,6 +89,13 @@ class Generator {
   const std::vector<std::vector<std::vector<int64_t>>>& last_steps() const { return last_steps_; }
 
  private:
+  /// `draws` decodes of every clip: -> [draws * clips, n], draw s of clip c in row s * clips + c.
+  at::Tensor decode(const std::vector<ClipTokens>& conditions, int64_t target, const GenerationOptions& options,
+                    int64_t draws);
+  at::Tensor chain(std::vector<ClipTokens> conditions, const std::vector<ChainStep>& via, int64_t target,
+                   const GenerationOptions& options, int64_t draws);
+  static std::vector<ClipTokens> repeated(const std::vector<ClipTokens>& conditions, int64_t times);
+
   EgoM2P model_;
   std::vector<std::vector<std::vector<int64_t>>> last_steps_;
 };

@@ -259,6 +259,29 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   CHECK_THAT(json, Contains("\"task\": \"depth->rgb\"") && Contains("\"psnr\": "));
   CHECK_THAT(egom2p::test::read_text(dir / "pt" / "eval-train" / "eval.csv"),
              Contains("task,clips,method,metric,value\nrgb->depth,2,\"EgoM2P (steps 6, cfg 2)\",abs_rel,"));
+  // Chained decoding (gaze on the way: its tokens need no tokenizer) and the mean of 2 draws; the
+  // paired comparison with the first row follows each table, in the CSV too.
+  r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->gaze->depth]' --set eval.video_samples=2 --set eval.out=" +
+                 (dir / "eval_via").string());
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("### rgb->gaze->depth (2 clips)") && Contains("| EgoM2P (steps 6, cfg 2, mean of 2) |") &&
+                           Contains("| EgoM2P unconditional (mean of 2) |") &&
+                           Contains("Paired with EgoM2P (steps 6, cfg 2, mean of 2) on the same clips"));
+  CHECK_THAT(egom2p::test::read_text(dir / "eval_via" / "eval.csv"), Contains(",abs_rel_minus_first,") &&
+                                                                        Contains(",abs_rel_minus_first_ci95,"));
+  CHECK_THAT(egom2p::test::read_text(dir / "eval_via" / "eval.json"),
+             Contains("\"video_samples\": 2") && Contains("\"minus_first\": {\"abs_rel\": {\"mean\": "));
+  for (const auto& [task, error] : std::vector<std::pair<std::string, std::string>>{
+           {"rgb->depth->depth", "depth is both a condition and the target"},
+           {"rgb->rgb->depth", "rgb appears twice"},
+           {"rgb->->depth", "expected conditions->target"},
+           {"rgb->gaze,cam->depth", "one modality per step between the arrows"}}) {
+    r = egom2p_cli(eval + " --set 'eval.tasks=[\"" + task + "\"]'");
+    INFO(task << "\n" << r.output);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.output, Contains(error));
+  }
   // One clip through predict: the target's files, the prediction as a clip, a visualization,
   // and the clip-folder metrics on it against the ground truth.
   const fs::path one = fs::path(dir / "clips" / "synth_full" / "train");
@@ -272,6 +295,15 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
                            Contains("tokenize ") && Contains(" s in all"));
   for (const char* file : {"depth/000000.png", "depth/000015.png", "depth_colour.mp4", "visualization.mp4"})
     CHECK(fs::exists(fs::path(pred) / file));
+  r = egom2p_cli("predict --checkpoint " + pt + " --input " + (one / clip_id).string() + " --target depth --out " +
+                 (dir / "pred_via").string() + " --conditions rgb --steps 2 --via gaze --samples 2");
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("(320 tokens, 2 steps, cfg 2, via gaze, mean of 2 draws)"));
+  CHECK(fs::exists(dir / "pred_via" / "depth" / "000015.png"));
+  r = egom2p_cli("predict --checkpoint " + pt + " --input " + (one / clip_id).string() + " --target depth --conditions rgb --via rgb");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("--via rgb: a modality on the way is neither a condition nor the target"));
   const fs::path pred_clip = fs::path(pred) / "clips" / "synth_full" / "train" / clip_id;
   CHECK(fs::exists(pred_clip / "meta.yaml"));
   r = egom2p_cli("metrics depth --gt " + (one / clip_id).string() + " --pred " + pred_clip.string());

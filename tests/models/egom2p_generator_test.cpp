@@ -150,4 +150,49 @@ TEST_CASE("generator: samples are independent decodes of each clip, one of them 
   // Each draw is a real decode of its clip: every code is in range.
   CHECK(((many >= 0) & (many < 7)).all().item<bool>());
   CHECK_THROWS_AS(g.generate_samples(cond, 1, o, 0), UsageError);
+  // One step shares a forward pass between a clip's draws: at temperature 0 every draw is the
+  // argmax, which is generate()'s; at temperature 1 they are draws (not copies), and seeded.
+  o.steps = 1;
+  o.temperature = 0.0;
+  const at::Tensor argmax = g.generate_samples(cond, 1, o, 4);
+  for (int64_t s = 0; s < 4; ++s) CHECK(at::equal(argmax[s], g.generate(cond, 1, o)));
+  o.temperature = 1.0;
+  const at::Tensor one_step = g.generate_samples(cond, 1, o, 8);
+  CHECK(at::equal(one_step, g.generate_samples(cond, 1, o, 8)));
+  bool spread = false;
+  for (int64_t s = 1; s < 8; ++s) spread = spread || !at::equal(one_step[s][1], one_step[0][1]);
+  CHECK(spread);
+}
+
+TEST_CASE("generator: chained generation decodes each step in order, each joining the next's conditions",
+          "[unit][generator]") {
+  torch::manual_seed(5);
+  EgoM2PConfig c;
+  c.dim = 24;
+  c.encoder_layers = c.decoder_layers = 1;
+  c.heads = 2;
+  Generator g(EgoM2P(c, std::vector<ModalitySpec>{{"vid", 11, sincos_3d(2, 2, 2, 24)},
+                                                   {"a", 7, sincos_1d(5, 24)},
+                                                   {"b", 9, sincos_1d(4, 24)}}));
+  std::vector<ClipTokens> cond{{at::arange(8, at::kLong) % 11, at::Tensor(), at::Tensor()},
+                               {(at::arange(8, at::kLong) * 3) % 11, at::Tensor(), at::Tensor()}};
+  GenerationOptions o;
+  o.steps = 2;
+  o.temperature = 1.0;
+  o.top_p = 1.0;
+  ChainStep via{1, o};
+  via.options.seed = 11;
+  // By hand: decode "a", put it beside the conditions, decode "b".
+  const at::Tensor a = g.generate(cond, 1, via.options);
+  auto with_a = cond;
+  for (size_t k = 0; k < 2; ++k) with_a[k][1] = a[static_cast<int64_t>(k)];
+  const at::Tensor by_hand = g.generate(with_a, 2, o);
+  const at::Tensor chained = g.generate_via(cond, {via}, 2, o);
+  REQUIRE(chained.sizes() == at::IntArrayRef({2, 4}));
+  CHECK(at::equal(chained, by_hand));
+  // The last step saw "a": its first batch holds a's 5 tokens per clip as inputs.
+  const TokenBatch first = g.step_batch(with_a, 2, at::zeros({2, 4}, at::kLong), {{}, {}}, {{0}, {0}}, false);
+  CHECK((first.input_modality.eq(1) & first.input_mask).sum().item<int64_t>() == 10);
+  CHECK(at::equal(g.generate_samples(cond, 2, o, 1, {via})[0], by_hand));
+  CHECK_THROWS_AS(g.generate_via(cond, {ChainStep{2, o}}, 2, o), UsageError);
 }
