@@ -41,6 +41,7 @@ struct DemoConfig {
   int64_t pretrain_batch = 32;
   std::string eval = "eval/synth.yaml";
   int64_t eval_clips = 32;
+  int64_t tokenizer_eval_clips = 160;
   double quick = 0.25;                  // --quick: every step budget times this
   std::vector<std::string> synth_set;   // --set overrides of the synth stage
   std::vector<std::string> quick_synth_set;  // ... and with --quick (smaller data)
@@ -56,6 +57,8 @@ struct DemoConfig {
     v.key("pretrain_batch", pretrain_batch, "pretraining samples per step").positive();
     v.key("eval", eval, "benchmark config");
     v.key("eval_clips", eval_clips, "validation clips per task").positive();
+    v.key("tokenizer_eval_clips", tokenizer_eval_clips, "validation clips of each tokenizer's quantization error")
+        .positive();
     v.key("quick", quick, "--quick multiplies every step budget by this").in_range(0.001, 1);
     v.key("synth_set", synth_set, "overrides of the synth stage (key=value)");
     v.key("quick_synth_set", quick_synth_set, "overrides of the synth stage with --quick");
@@ -169,7 +172,8 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
                                    fmt::format("train.checkpoint_every={}", std::max<int64_t>(1, n / 2))})});
     stages.push_back({"tokenizer_eval_" + kModalities[m], kModalities[m] + " quantization error (val)",
                       with_common({"tokenizer", "eval", "--config", cfg(d.tokenizers[m]), "--set", "out=" + tok_out,
-                                   "--data", clips.string(), "--split", "val"})});
+                                   "--data", clips.string(), "--split", "val", "--max-clips",
+                                   std::to_string(d.tokenizer_eval_clips)})});
   }
   stages.push_back({"tokenize", "the token database",
                     with_common({"tokenize", "--config", cfg(d.tokenize), "--set", "tokenize.clips=" + clips.string(),

@@ -149,6 +149,7 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
 struct EvalOptions {
   ConfigOptions config;
   std::string checkpoint, clips, split;
+  int64_t max_clips = 0;  // 0: all
   std::vector<std::string> footage;
   FootageOptions footage_options;
 };
@@ -174,7 +175,8 @@ void run_eval(const GlobalOptions& global, const EvalOptions& o) {
     return;
   }
   const std::string split = o.split.empty() ? data.val_split : o.split;
-  const ClipTensors clips = load_clip_tensors(o.clips.empty() ? data.clips : o.clips, *s.modality, data.datasets, split);
+  const ClipTensors clips =
+      load_clip_tensors(o.clips.empty() ? data.clips : o.clips, *s.modality, data.datasets, split, o.max_clips);
   const auto m = evaluate(*s.modality, *s.tokenizer, clips);
   fmt::print("tokenizer eval: {} on {} clips of '{}'\n", data.modality, clips.size(), split);
   for (const auto& [k, v] : m) fmt::print("{:>12}  {:.6g}\n", k, v);
@@ -199,6 +201,8 @@ void add_cmd_tokenizer(CLI::App& app, GlobalOptions& global) {
   eval->add_option("--checkpoint", e->checkpoint, "tokenizer weights (default: <out>/tokenizer.pt)");
   eval->add_option("--data", e->clips, "clip store root (default: tokenizer.clips)");
   eval->add_option("--split", e->split, "split to evaluate (default: tokenizer.val_split)");
+  eval->add_option("--max-clips", e->max_clips, "evaluate this many clips, evenly spaced over the split (default: all)")
+      ->check(CLI::PositiveNumber);
   eval->add_option("--footage", e->footage,
                    "real footage instead of a split: a video file, an image folder or one image (repeatable); "
                    "centre-cropped and resized to the profile, one clip each");

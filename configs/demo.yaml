@@ -15,5 +15,6 @@ demo:
   pretrain_batch: 32
   eval: eval/synth.yaml
   eval_clips: 32
+  tokenizer_eval_clips: 160                # of ~470 validation clips: the rgb / depth evals took 48 s of the 10 min
   quick: 0.25
   quick_synth_set: [synth.full.recordings=8, synth.nogaze.recordings=3, synth.nodepth.recordings=3, synth.noisy.recordings=2]

@@ -5,26 +5,31 @@
 #include "framework/modality.h"
 
 #include <ATen/ATen.h>
+#include <algorithm>
 #include <fmt/ranges.h>
 
 namespace egom2p {
 
 ClipTensors load_clip_tensors(const std::string& root, const Modality& modality, const std::vector<std::string>& datasets,
-                              const std::string& split) {
+                              const std::string& split, int64_t max_clips) {
   const ClipStore store(root);
   const std::vector<std::string> names = datasets.empty() ? store.datasets() : datasets;
+  std::vector<std::pair<std::string, std::string>> having;  // dataset, clip id
+  for (const std::string& dataset : names)
+    for (const std::string& id : store.clip_ids(dataset, split))
+      if (store.open(dataset, split, id).has(modality.name())) having.emplace_back(dataset, id);
+  const auto n = static_cast<int64_t>(having.size());
+  const int64_t keep = max_clips > 0 ? std::min(max_clips, n) : n;
   std::vector<at::Tensor> values, valid, range;
   ClipTensors out;
-  for (const std::string& dataset : names)
-    for (const std::string& id : store.clip_ids(dataset, split)) {
-      const Clip clip = store.open(dataset, split, id);
-      if (!clip.has(modality.name())) continue;
-      ClipSignal s = modality.read(clip);
-      values.push_back(s.values);
-      valid.push_back(s.valid);
-      if (s.range.defined()) range.push_back(s.range);
-      out.ids.push_back(dataset + "/" + split + "/" + id);
-    }
+  for (int64_t i = 0; i < keep; ++i) {
+    const auto& [dataset, id] = having[static_cast<size_t>(i * n / keep)];
+    ClipSignal s = modality.read(store.open(dataset, split, id));
+    values.push_back(s.values);
+    valid.push_back(s.valid);
+    if (s.range.defined()) range.push_back(s.range);
+    out.ids.push_back(dataset + "/" + split + "/" + id);
+  }
   EGOM2P_CHECK(!values.empty(), DataError, "{}: no '{}' clips in split '{}' (datasets: {})", root, modality.name(),
                split, names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", ")));
   out.signal.values = at::stack(values);

@@ -18,8 +18,9 @@ struct ClipTensors {
 };
 
 /// Clips of `split` in the given datasets (empty: every dataset of the store) that have the
-/// modality. DataError naming the root when there are none.
+/// modality; `max_clips` > 0 keeps that many, evenly spaced over them. DataError naming the root
+/// when there are none.
 ClipTensors load_clip_tensors(const std::string& root, const Modality& modality, const std::vector<std::string>& datasets,
-                              const std::string& split);
+                              const std::string& split, int64_t max_clips = 0);
 
 }  // namespace egom2p

@@ -144,6 +144,9 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli("tokenizer eval " + args);
   CHECK(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("tokenizer eval: gaze on 3 clips of 'val'") && Contains("codes_used"));
+  r = egom2p_cli("tokenizer eval " + args + " --max-clips 2");
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("tokenizer eval: gaze on 2 clips of 'val'"));
   // Weights of another tokenizer, and no weights at all, are refused with the file named.
   r = egom2p_cli("tokenizer eval " + args + " --set tokenizer.modality=cam");
   CHECK(r.exit_code == 1);
