@@ -61,9 +61,9 @@ class Generator {
 
   /// `samples` independent decodes of every clip, in one batch: -> [samples, clips, n_target].
   /// Each draw has its own random order and sampling noise (and its own chain through `via`);
-  /// samples = 1 equals generate_via(). Their
-  /// decoded signals' mean is the estimate a squared-error metric rewards (the posterior mean),
-  /// where a single low-temperature decode picks one mode.
+  /// in a one-step decode the draws of a clip share one forward pass. samples = 1 equals
+  /// generate_via(). The mean of the draws' decoded signals estimates the posterior mean, which
+  /// squared errors reward; a single low-temperature decode picks a mode instead.
   at::Tensor generate_samples(const std::vector<ClipTokens>& conditions, int64_t target,
                               const GenerationOptions& options, int64_t samples, const std::vector<ChainStep>& via = {});
 
