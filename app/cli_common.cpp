@@ -5,6 +5,34 @@
 
 namespace egom2p::app {
 
+namespace {
+CLI::Validator number_check(bool (*ok)(double), const char* wanted, const char* name) {
+  return CLI::Validator(
+      [ok, wanted](std::string& text) -> std::string {
+        size_t used = 0;
+        double v = 0;
+        try {
+          v = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != text.size()) return "expected a number " + std::string(wanted) + ", got '" + text + "'";
+        return ok(v) ? std::string() : "must be " + std::string(wanted) + ", got " + text;
+      },
+      name);
+}
+}  // namespace
+
+const CLI::Validator& positive_number() {
+  static const CLI::Validator check = number_check([](double v) { return v > 0; }, "> 0", "POSITIVE");
+  return check;
+}
+
+const CLI::Validator& non_negative_number() {
+  static const CLI::Validator check = number_check([](double v) { return v >= 0; }, ">= 0", "NONNEGATIVE");
+  return check;
+}
+
 void add_global_options(CLI::App& app, GlobalOptions& options) {
   app.add_option("--plugin", options.plugins, "load a plugin shared object (repeatable)")
       ->type_name("FILE");

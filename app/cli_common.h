@@ -8,6 +8,12 @@
 
 namespace egom2p::app {
 
+/// Option checks whose message says what was wanted: CLI11's PositiveNumber and
+/// NonNegativeNumber print their range up to DBL_MAX ("not in range 0.000000 to 1797...").
+/// "--samples: must be > 0, got 0".
+const CLI::Validator& positive_number();
+const CLI::Validator& non_negative_number();
+
 struct GlobalOptions {
   std::vector<std::string> plugins;  // --plugin FILE (repeatable)
   bool debug = false;                // --debug: backtraces, debug logs

@@ -169,9 +169,9 @@ void add_cmd_bench(CLI::App& app, GlobalOptions& global) {
   CLI::App* runtime = bench->add_subcommand(
       "runtime", "an MLP training step in fp32 and bf16 under the config's runtime settings");
   add_config_options(*runtime, o->config, /*file_required=*/false);
-  runtime->add_option("--tokens", o->bench.num_tokens, "rows per step")->check(CLI::PositiveNumber);
-  runtime->add_option("--dim", o->bench.dim, "model width")->check(CLI::PositiveNumber);
-  runtime->add_option("--steps", o->bench.num_steps, "timed steps")->check(CLI::PositiveNumber);
+  runtime->add_option("--tokens", o->bench.num_tokens, "rows per step")->check(positive_number());
+  runtime->add_option("--dim", o->bench.dim, "model width")->check(positive_number());
+  runtime->add_option("--steps", o->bench.num_steps, "timed steps")->check(positive_number());
   runtime->callback([&global, o] { run_runtime(global, *o); });
 
   auto c = std::make_shared<BenchCurateOptions>();
@@ -179,8 +179,8 @@ void add_cmd_bench(CLI::App& app, GlobalOptions& global) {
       "curate", "frames/s of decode + resize + encode into clips, against the ffmpeg CLI on the same input");
   add_config_options(*curate, c->config, /*file_required=*/false);
   curate->add_option("--input", c->bench.input, "video file (default: a generated 640x480 30 FPS video)");
-  curate->add_option("--seconds", c->bench.seconds, "length of the generated video")->check(CLI::PositiveNumber);
-  curate->add_option("--threads", c->bench.threads, "codec threads, both sides")->check(CLI::PositiveNumber);
+  curate->add_option("--seconds", c->bench.seconds, "length of the generated video")->check(positive_number());
+  curate->add_option("--threads", c->bench.threads, "codec threads, both sides")->check(positive_number());
   curate->add_option("--crf", c->bench.crf, "H.264 quality, both sides")->check(CLI::Range(0, 51));
   curate->add_option("--preset", c->bench.preset, "x264 preset, both sides");
   curate->add_option("--ffmpeg", c->bench.ffmpeg, "the ffmpeg executable");
@@ -189,7 +189,7 @@ void add_cmd_bench(CLI::App& app, GlobalOptions& global) {
   auto y = std::make_shared<BenchSynthOptions>();
   CLI::App* synth = bench->add_subcommand("synth", "recordings/s and frames/s of the synthetic generator");
   add_config_options(*synth, y->config, /*file_required=*/false);
-  synth->add_option("--recordings", y->recordings, "recordings to generate")->check(CLI::PositiveNumber);
+  synth->add_option("--recordings", y->recordings, "recordings to generate")->check(positive_number());
   synth->add_option("--seconds", y->seconds, "seconds per recording")->check(CLI::Range(2.0, 600.0));
   synth->callback([&global, y] { run_synth(global, *y); });
 
@@ -197,8 +197,8 @@ void add_cmd_bench(CLI::App& app, GlobalOptions& global) {
   CLI::App* tokenizer = bench->add_subcommand("tokenizer", "encode and decode clips/s of a stream tokenizer");
   add_config_options(*tokenizer, k->config, /*file_required=*/false);
   tokenizer->add_option("--modality", k->modality, "cam, gaze, or a plugin's stream modality");
-  tokenizer->add_option("--batch", k->batch, "clips per call (default 256 stream clips, 4 video clips)")->check(CLI::PositiveNumber);
-  tokenizer->add_option("--repeats", k->repeats, "timed calls")->check(CLI::PositiveNumber);
+  tokenizer->add_option("--batch", k->batch, "clips per call (default 256 stream clips, 4 video clips)")->check(positive_number());
+  tokenizer->add_option("--repeats", k->repeats, "timed calls")->check(positive_number());
   tokenizer->callback([&global, k] { run_tokenizer(global, *k); });
 
   add_bench_tokens(*bench, global);

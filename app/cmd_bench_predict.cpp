@@ -125,7 +125,7 @@ void add_bench_predict(CLI::App& bench, GlobalOptions& global) {
   cmd->add_option("--clips", o->clips, "clip store (default: the token database's source)");
   cmd->add_option("--split", o->split, "clip-store split");
   cmd->add_option("--tasks", o->tasks, "conditions->target tasks")->delimiter(',');
-  cmd->add_option("--repeats", o->repeats, "timed calls per setting (after one warm-up)")->check(CLI::PositiveNumber);
+  cmd->add_option("--repeats", o->repeats, "timed calls per setting (after one warm-up)")->check(positive_number());
   cmd->callback([&global, o] { run_bench_predict(global, *o); });
 }
 

@@ -188,8 +188,8 @@ void add_bench_tokens(CLI::App& bench, GlobalOptions& global) {
   tokendb->add_option("--out", d->out, "where the database is written (removed afterwards unless --keep)")
       ->capture_default_str();
   tokendb->add_option("--tokens", d->tokens, "at least this many tokens (1e8, 100M)")->capture_default_str();
-  tokendb->add_option("--samples", d->samples, "random clips read")->check(CLI::PositiveNumber)->capture_default_str();
-  tokendb->add_option("--shard-clips", d->shard_clips, "clips per shard")->check(CLI::PositiveNumber)->capture_default_str();
+  tokendb->add_option("--samples", d->samples, "random clips read")->check(positive_number())->capture_default_str();
+  tokendb->add_option("--shard-clips", d->shard_clips, "clips per shard")->check(positive_number())->capture_default_str();
   tokendb->add_flag("--keep", d->keep, "keep the database");
   tokendb->callback([&global, d] { run_tokendb(global, *d); });
 
@@ -197,8 +197,8 @@ void add_bench_tokens(CLI::App& bench, GlobalOptions& global) {
   CLI::App* sampler = bench.add_subcommand("sampler", "samples/s of token sampling + collation into batches");
   add_config_options(*sampler, s->config, /*file_required=*/false);
   sampler->add_option("--db", s->db, "a token database (its train split); default: random tokens in memory");
-  sampler->add_option("--batch", s->batch, "samples per batch")->check(CLI::PositiveNumber)->capture_default_str();
-  sampler->add_option("--batches", s->batches, "timed batches")->check(CLI::PositiveNumber)->capture_default_str();
+  sampler->add_option("--batch", s->batch, "samples per batch")->check(positive_number())->capture_default_str();
+  sampler->add_option("--batches", s->batches, "timed batches")->check(positive_number())->capture_default_str();
   sampler->callback([&global, s] { run_sampler(global, *s); });
 }
 

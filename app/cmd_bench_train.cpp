@@ -212,15 +212,15 @@ void add_bench_train(CLI::App& bench, GlobalOptions& global) {
   CLI::App* cmd = bench.add_subcommand(
       "train", "EgoM2P training steps (fp32 and bf16): tokens/s and model FLOP/s against the matmul peak");
   add_config_options(*cmd, o->config, /*file_required=*/false);
-  cmd->add_option("--steps", o->steps, "timed steps")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("--warmup", o->warmup, "untimed steps first")->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd->add_option("--batch", o->batch, "samples per step (default: train.batch_size)")->check(CLI::PositiveNumber);
+  cmd->add_option("--steps", o->steps, "timed steps")->check(positive_number())->capture_default_str();
+  cmd->add_option("--warmup", o->warmup, "untimed steps first")->check(non_negative_number())->capture_default_str();
+  cmd->add_option("--batch", o->batch, "samples per step (default: train.batch_size)")->check(positive_number());
   cmd->add_option("--precision", o->precision, "fp32, bf16 or both")
       ->check(CLI::IsMember({"fp32", "bf16", "both"}))
       ->capture_default_str();
   cmd->add_option("--nproc", o->nproc,
                   "also run N data-parallel processes (1 thread each, --batch samples each) and report the scaling")
-      ->check(CLI::PositiveNumber)
+      ->check(positive_number())
       ->capture_default_str();
   cmd->callback([&global, o] {
     if (o->nproc > 1 || launch_env().world_size > 1) run_scaling_bench(global, *o);  // the launcher or a rank

@@ -132,8 +132,8 @@ void add_cmd_metrics(CLI::App& app, GlobalOptions& global) {
   cam_cmd->add_option("--gt", o->gt, "ground-truth trajectory, `t tx ty tz qx qy qz qw`")->required();
   cam_cmd->add_option("--est", o->est, "estimated trajectory, same format")->required();
   cam_cmd->add_option("--align", o->align, "sim3 (scale too), se3, or none")->check(CLI::IsMember({"sim3", "se3", "none"}));
-  cam_cmd->add_option("--max-dt", o->max_dt, "largest timestamp difference of an associated pair, s")->check(CLI::PositiveNumber);
-  cam_cmd->add_option("--delta", o->delta, "frames between the poses of an RPE pair")->check(CLI::PositiveNumber);
+  cam_cmd->add_option("--max-dt", o->max_dt, "largest timestamp difference of an associated pair, s")->check(positive_number());
+  cam_cmd->add_option("--delta", o->delta, "frames between the poses of an RPE pair")->check(positive_number());
   cam_cmd->callback([&global, o] { run_metrics_cam(global, *o); });
 
   // The clip-folder metrics: `video` is the rgb modality (PSNR, SSIM).

@@ -91,17 +91,9 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
     inputs.emplace_back(m, std::move(s));
   }
   const double t_tokenize = seconds_since(t0);
-  const auto default_steps = [&](const Modality& m) { return o.steps > 0 ? o.steps : m.kind() == ModalityKind::kSequence ? 1 : 6; };
-  o.generation.steps = default_steps(tm);
-  if (o.samples > 1) o.generation.temperature = o.sample_temperature, o.generation.top_p = 1.0, o.generation.top_k = 0;
-  std::vector<models::ChainStep> via;
-  for (const std::string& name : o.via) {
-    const int64_t m = pm.modality_index(name);
-    models::ChainStep step{m, o.generation};
-    step.options.steps = std::min(default_steps(pm.modality(m)), pm.model->modalities()[static_cast<size_t>(m)].posemb.size(0));
-    step.options.seed = o.generation.seed + 7919 * (via.size() + 1);
-    via.push_back(step);
-  }
+  o.generation.steps = pm.decoding_steps(target, o.steps);
+  if (o.samples > 1) o.generation = models::averaged_draw_options(o.generation, o.sample_temperature);
+  const std::vector<models::ChainStep> via = pm.chain_steps(o.via, o.generation, o.steps);
   models::Generator generator(pm.model);
   const auto t1 = Clock::now();
   at::Tensor codes;
@@ -183,7 +175,7 @@ void add_cmd_predict(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--out", o->out, "output folder (default predictions/<clip>-<target>)");
   cmd->add_option("--conditions", o->conditions, "conditioning modalities (default: all others the clip has)")->delimiter(',');
   cmd->add_option("--footage-modality", o->footage_modality, "what loose footage is (rgb or depth)");
-  cmd->add_option("--steps", o->steps, "decoding steps (default 1 for gaze / cam, 6 for video)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--steps", o->steps, "decoding steps (default 1 for gaze / cam, 6 for video)")->check(non_negative_number());
   cmd->add_option("--cfg", o->generation.cfg, "classifier-free guidance w (1 = none)");
   cmd->add_option("--top-p", o->generation.top_p, "nucleus sampling mass (1 = off)");
   cmd->add_option("--top-k", o->generation.top_k, "keep the k most likely codes (0 = off)");
@@ -194,9 +186,9 @@ void add_cmd_predict(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--via", o->via, "modalities decoded first, in order, each joining the conditions (e.g. cam)")
       ->delimiter(',');
   cmd->add_option("--samples", o->samples, "the mean of this many draws (the estimate squared errors reward)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->add_option("--sample-temperature", o->sample_temperature, "temperature of those draws (no top-p / top-k)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->add_flag("!--fp32", o->bf16, "run the model in fp32 (default: bf16 autocast, as pretraining)");
   cmd->callback([&global, o] { run_predict(global, *o); });
 }

@@ -155,8 +155,8 @@ void add_cmd_reconstruct(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--cam", o->cam, "predict (from rgb) or given (the clip's)")->check(CLI::IsMember({"predict", "given"}));
   cmd->add_option("--metric", o->metric, "predicted depth made metric by the clip's normalization or a fit to its depth")
       ->check(CLI::IsMember({"clip", "fit"}));
-  cmd->add_option("--stride", o->stride, "every n-th pixel in each direction")->check(CLI::PositiveNumber);
-  cmd->add_option("--depth-steps", o->depth_steps, "decoding steps of the depth prediction")->check(CLI::PositiveNumber);
+  cmd->add_option("--stride", o->stride, "every n-th pixel in each direction")->check(positive_number());
+  cmd->add_option("--depth-steps", o->depth_steps, "decoding steps of the depth prediction")->check(positive_number());
   cmd->add_option("--cfg", o->cfg, "classifier-free guidance w of the predictions");
   cmd->callback([&global, o] {
     EGOM2P_CHECK(!o->checkpoint.empty() || (o->depth == "given" && o->cam == "given"), UsageError,

@@ -202,7 +202,7 @@ void add_cmd_tokenizer(CLI::App& app, GlobalOptions& global) {
   eval->add_option("--data", e->clips, "clip store root (default: tokenizer.clips)");
   eval->add_option("--split", e->split, "split to evaluate (default: tokenizer.val_split)");
   eval->add_option("--max-clips", e->max_clips, "evaluate this many clips, evenly spaced over the split (default: all)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   eval->add_option("--footage", e->footage,
                    "real footage instead of a split: a video file, an image folder or one image (repeatable); "
                    "centre-cropped and resized to the profile, one clip each");

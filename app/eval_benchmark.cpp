@@ -198,10 +198,7 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       const auto s = std::make_pair(std::min(steps, num_target_tokens), cfg);
       if (std::find(settings.begin(), settings.end(), s) == settings.end()) settings.push_back(s);
     };
-    const auto default_steps = [&](const Modality& m) {
-      return c.steps > 0 ? c.steps : m.kind() == ModalityKind::kSequence ? 1 : 6;
-    };
-    add_setting(default_steps(tm), c.cfg);
+    add_setting(pm.decoding_steps(target, c.steps), c.cfg);
     const std::vector<int64_t> sweep_steps = c.sweep_steps.empty() ? std::vector<int64_t>{settings.front().first} : c.sweep_steps;
     const std::vector<double> sweep_cfg = c.sweep_cfg.empty() ? std::vector<double>{c.cfg} : c.sweep_cfg;
     for (const int64_t steps : sweep_steps)
@@ -247,25 +244,16 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       o.steps = steps;
       o.schedule = c.schedule, o.cfg = conditioned ? cfg : 1.0, o.temperature = c.temperature, o.top_p = c.top_p;
       o.top_k = c.top_k;
-      if (samples > 1) o.temperature = c.sample_temperature, o.top_p = 1.0, o.top_k = 0;
-      // The modalities decoded on the way: each at its own default steps, the row's guidance.
-      std::vector<models::ChainStep> via;
-      for (const std::string& name : r.task.via) {
-        const int64_t m = pm.modality_index(name);
-        models::ChainStep step{m, o};
-        const int64_t n = pm.model->modalities()[static_cast<size_t>(m)].posemb.size(0);
-        step.options.steps = std::min(default_steps(pm.modality(m)), n);
-        via.push_back(step);
-      }
+      if (samples > 1) o = models::averaged_draw_options(o, c.sample_temperature);
       std::vector<at::Tensor> out;
       const auto t0 = Clock::now();
       for (const ClipBatch& b : batches) {
         o.seed = static_cast<uint64_t>(b.start);
-        for (size_t i = 0; i < via.size(); ++i) via[i].options.seed = o.seed + 7919 * (i + 1);
         at::Tensor codes;
         {
           AutocastGuard autocast(bf16);
-          codes = generator.generate_samples(conditions_of(b, conditioned), target, o, samples, via);
+          codes = generator.generate_samples(conditions_of(b, conditioned), target, o, samples,
+                                             pm.chain_steps(r.task.via, o, c.steps));
         }
         const at::Tensor decoded = pm.tokenizer(target).decode(codes.flatten(0, 1).to(device)).to(at::kFloat).cpu();
         out.push_back(decoded.unflatten(0, {samples, b.n}).mean(0));

@@ -1,5 +1,7 @@
 #include "app/local_launcher.h"
 
+#include "app/cli_common.h"
+
 #include "framework/error.h"
 #include "framework/log.h"
 
@@ -86,7 +88,7 @@ void add_nproc_option(CLI::App& cmd, int64_t& nproc) {
   cmd.add_option("--nproc", nproc,
                  "start N processes on this machine as one data-parallel run (like torchrun --nproc-per-node; "
                  "the cores are shared among them)")
-      ->check(CLI::PositiveNumber)
+      ->check(positive_number())
       ->capture_default_str();
 }
 

@@ -9,10 +9,29 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <filesystem>
 
 namespace egom2p::app {
 namespace fs = std::filesystem;
+
+int64_t PretrainedModel::decoding_steps(int64_t m, int64_t requested) const {
+  return requested > 0 ? requested : modality(m).kind() == ModalityKind::kSequence ? 1 : 6;
+}
+
+std::vector<models::ChainStep> PretrainedModel::chain_steps(const std::vector<std::string>& via,
+                                                            const models::GenerationOptions& options,
+                                                            int64_t requested_steps) const {
+  std::vector<models::ChainStep> steps;
+  for (const std::string& name : via) {
+    const int64_t m = modality_index(name);
+    models::ChainStep step{m, options};
+    step.options.steps = std::min(decoding_steps(m, requested_steps), model->modalities()[static_cast<size_t>(m)].posemb.size(0));
+    step.options.seed = options.seed + 7919 * (steps.size() + 1);  // not the target's noise
+    steps.push_back(step);
+  }
+  return steps;
+}
 
 int64_t PretrainedModel::modality_index(const std::string& name) const {
   const int64_t m = manifest.modality_index(name);

@@ -6,6 +6,7 @@
 #include "app/tokenizer_setup.h"
 #include "framework/config.h"
 #include "framework/token_store.h"
+#include "models/egom2p_generator.h"
 #include "models/egom2p_model.h"
 
 #include <memory>
@@ -30,6 +31,14 @@ struct PretrainedModel {
   int64_t modality_index(const std::string& name) const;
   /// The modality plugin as the run configured it.
   const Modality& modality(int64_t m) const;
+  /// Decoding steps for modality m: `requested` when > 0, else 1 for a sequence and 6 for video
+  /// (Ego's evaluation).
+  int64_t decoding_steps(int64_t m, int64_t requested) const;
+  /// The chain through `via` (modality names, in order) for chained generation: each with
+  /// `options`' guidance and sampling, its decoding_steps (capped at its token count) and a seed of
+  /// its own derived from `options.seed`.
+  std::vector<models::ChainStep> chain_steps(const std::vector<std::string>& via, const models::GenerationOptions& options,
+                                             int64_t requested_steps) const;
   /// The tokenizer of modality m (UsageError when load_pretrained was not asked for it).
   Tokenizer& tokenizer(int64_t m) const;
   /// Codes of one clip's signal ([num_tokens] int64 on the CPU) or of a stacked batch of clips

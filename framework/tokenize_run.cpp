@@ -6,6 +6,7 @@
 #include "framework/modality.h"
 #include "framework/parallel.h"
 #include "framework/progress_bar.h"
+#include "framework/runtime.h"
 #include "framework/text_util.h"
 #include "framework/tokenizer.h"
 
@@ -20,8 +21,6 @@ namespace {
 /// The tokens of the given clips through one binding: [n, num_tokens] uint16 codes, row-major.
 std::vector<uint16_t> encode_clips(const TokenizerBinding& b, const std::vector<const Clip*>& clips,
                                    const TokenizeOptions& options, double& read_s, double& encode_s) {
-  using Clock = std::chrono::steady_clock;
-  const auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
   torch::NoGradGuard no_grad;
   const int64_t n_tok = b.info.layout.num_tokens();
   const int64_t codes = b.info.layout.codebook_size;
@@ -33,10 +32,10 @@ std::vector<uint16_t> encode_clips(const TokenizerBinding& b, const std::vector<
   for (size_t first = 0; first < clips.size(); first += batch) {
     const size_t n = std::min(batch, clips.size() - first);
     std::vector<ClipSignal> signals(n);
-    auto t0 = Clock::now();
+    auto t0 = std::chrono::steady_clock::now();
     parallel_for(n, options.workers, [&](size_t i) { signals[i] = b.modality->read(*clips[first + i]); });
-    read_s += since(t0);
-    t0 = Clock::now();
+    read_s += seconds_since(t0);
+    t0 = std::chrono::steady_clock::now();
     std::vector<at::Tensor> values, valid;
     for (const auto& s : signals) {
       values.push_back(s.values);
@@ -51,7 +50,7 @@ std::vector<uint16_t> encode_clips(const TokenizerBinding& b, const std::vector<
                 "], outside its codebook of ", codes);
     const int64_t* p = tokens.data_ptr<int64_t>();
     for (int64_t i = 0; i < tokens.numel(); ++i) out.push_back(static_cast<uint16_t>(p[i]));
-    encode_s += since(t0);
+    encode_s += seconds_since(t0);
   }
   return out;
 }

@@ -35,6 +35,11 @@ std::vector<int64_t> decoding_schedule(int64_t n, int64_t steps, const std::stri
   return per_step;
 }
 
+GenerationOptions averaged_draw_options(GenerationOptions options, double temperature) {
+  options.temperature = temperature, options.top_p = 1.0, options.top_k = 0;
+  return options;
+}
+
 at::Tensor guided_logits(const at::Tensor& conditional, const at::Tensor& unconditional, double w) {
   return unconditional + w * (conditional - unconditional);
 }

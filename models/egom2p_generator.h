@@ -42,6 +42,10 @@ at::Tensor top_k_filter(const at::Tensor& logits, int64_t k);
 /// One code per row: argmax at temperature 0, else a draw from softmax(logits / T).
 at::Tensor sample_codes(const at::Tensor& logits, double temperature, at::Generator& gen);
 
+/// The options of draws that are averaged (Generator::generate_samples): `temperature`, no top-p
+/// or top-k, since a mean over the model's distribution needs its tails.
+GenerationOptions averaged_draw_options(GenerationOptions options, double temperature);
+
 /// Per clip: per modality its tokens (undefined = absent / not conditioning).
 using ClipTokens = std::vector<at::Tensor>;
 

@@ -147,6 +147,12 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli("tokenizer eval " + args + " --max-clips 2");
   CHECK(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("tokenizer eval: gaze on 2 clips of 'val'"));
+  r = egom2p_cli("tokenizer eval " + args + " --max-clips 0");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("--max-clips: must be > 0, got 0"));
+  r = egom2p_cli("tokenizer eval " + args + " --max-clips two");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("--max-clips: expected a number > 0, got 'two'"));
   // Weights of another tokenizer, and no weights at all, are refused with the file named.
   r = egom2p_cli("tokenizer eval " + args + " --set tokenizer.modality=cam");
   CHECK(r.exit_code == 1);
@@ -285,6 +291,15 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
     CHECK(r.exit_code == 2);
     CHECK_THAT(r.output, Contains(error));
   }
+  for (const auto& [set, error] : std::vector<std::pair<std::string, std::string>>{
+           {"eval.sequence_samples=0", "eval.sequence_samples: must be > 0, got 0"},
+           {"eval.sample_temperature=0", "eval.sample_temperature: must be > 0, got 0"},
+           {"eval.precision=fp16", "eval.precision: must be one of bf16, fp32, got 'fp16'"}}) {
+    r = egom2p_cli(eval + " --set " + set);
+    INFO(set << "\n" << r.output);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.output, Contains(error));
+  }
   // One clip through predict: the target's files, the prediction as a clip, a visualization,
   // and the clip-folder metrics on it against the ground truth.
   const fs::path one = fs::path(dir / "clips" / "synth_full" / "train");
@@ -307,6 +322,9 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli("predict --checkpoint " + pt + " --input " + (one / clip_id).string() + " --target depth --conditions rgb --via rgb");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("--via rgb: a modality on the way is neither a condition nor the target"));
+  r = egom2p_cli("predict --checkpoint " + pt + " --input " + (one / clip_id).string() + " --target depth --samples 0");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("--samples: must be > 0, got 0"));
   const fs::path pred_clip = fs::path(pred) / "clips" / "synth_full" / "train" / clip_id;
   CHECK(fs::exists(pred_clip / "meta.yaml"));
   r = egom2p_cli("metrics depth --gt " + (one / clip_id).string() + " --pred " + pred_clip.string());
