@@ -147,12 +147,12 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli("tokenizer eval " + args + " --max-clips 2");
   CHECK(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("tokenizer eval: gaze on 2 clips of 'val'"));
-  r = egom2p_cli("tokenizer eval " + args + " --max-clips 0");
-  CHECK(r.exit_code == 2);
-  CHECK_THAT(r.output, Contains("--max-clips: must be > 0, got 0"));
-  r = egom2p_cli("tokenizer eval " + args + " --max-clips two");
-  CHECK(r.exit_code == 2);
-  CHECK_THAT(r.output, Contains("--max-clips: expected a number > 0, got 'two'"));
+  for (const auto& [value, error] : std::vector<std::pair<std::string, std::string>>{
+           {"0", "--max-clips: must be > 0, got 0"}, {"two", "--max-clips: expected a number > 0, got 'two'"}}) {
+    r = egom2p_cli("tokenizer eval " + args + " --max-clips " + value);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.output, Contains(error));
+  }
   // Weights of another tokenizer, and no weights at all, are refused with the file named.
   r = egom2p_cli("tokenizer eval " + args + " --set tokenizer.modality=cam");
   CHECK(r.exit_code == 1);
