@@ -7,6 +7,7 @@
 #include "app/cli_common.h"
 #include "app/local_launcher.h"
 #include "app/pretrain_setup.h"
+#include "framework/autocast_scope.h"
 
 #include "framework/collectives.h"
 #include "framework/dirichlet_sampler.h"
@@ -92,7 +93,7 @@ Timing BenchModel::time_steps(torch::optim::AdamW& optimizer, const std::vector<
     const auto t0 = std::chrono::steady_clock::now();
     optimizer.zero_grad();
     {
-      AutocastGuard autocast(bf16);
+      AutocastScope autocast(bf16);
       if (reducer) reducer->begin_backward(true);
       model->forward(b).loss.backward();
     }

@@ -6,6 +6,7 @@
 // visualization (the target over / beside the conditioning video).
 #include "app/cli_common.h"
 #include "app/pretrain_setup.h"
+#include "framework/autocast_scope.h"
 #include "app/pretrained_model.h"
 
 #include "data/video_io.h"
@@ -98,7 +99,7 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
   const auto t1 = Clock::now();
   at::Tensor codes;
   {
-    AutocastGuard autocast(o.bf16);
+    AutocastScope autocast(o.bf16);
     codes = generator.generate_samples({conditions}, target, o.generation, o.samples, via).flatten(0, 1);
   }
   const double t_generate = seconds_since(t1);

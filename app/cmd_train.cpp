@@ -4,6 +4,7 @@
 #include "app/cli_common.h"
 #include "app/local_launcher.h"
 #include "app/pretrain_setup.h"
+#include "framework/autocast_scope.h"
 
 #include "framework/atomic_write.h"
 #include "framework/collectives.h"
@@ -127,7 +128,7 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
   const TrainResult r = trainer.fit(
       [&](int64_t, int64_t) {
         const TokenBatch batch = to_device(loader.next());
-        AutocastGuard autocast(bf16);
+        AutocastScope autocast(bf16);
         const models::EgoM2POutput out = model->forward(batch);
         LossTerms terms{{"loss", out.loss}};
         // Every modality with targets somewhere in the global batch has a term on every rank.
@@ -145,7 +146,7 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
         std::vector<at::Tensor> totals{at::zeros({2, nm}, at::kDouble)};  // [sum; count] per modality
         for (int64_t i = dist.rank(); i < pre.val_batches; i += world) {
           const TokenBatch batch = to_device(val_stream.batch(i, micro));
-          AutocastGuard autocast(bf16);
+          AutocastScope autocast(bf16);
           const auto out = model->forward(batch);
           for (int64_t k = 0; k < nm; ++k) {
             auto it = out.per_modality.find(specs[static_cast<size_t>(k)].name);

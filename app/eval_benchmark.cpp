@@ -1,6 +1,7 @@
 #include "app/eval_benchmark.h"
 
 #include "app/pretrain_setup.h"
+#include "framework/autocast_scope.h"
 
 #include "framework/clip_signal.h"
 #include "framework/clip_store.h"
@@ -251,7 +252,7 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
         o.seed = static_cast<uint64_t>(b.start);
         at::Tensor codes;
         {
-          AutocastGuard autocast(bf16);
+          AutocastScope autocast(bf16);
           codes = generator.generate_samples(conditions_of(b, conditioned), target, o, samples,
                                              pm.chain_steps(r.task.via, o, c.steps));
         }
@@ -264,7 +265,7 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
     // Teacher-forced cross-entropy of the ground-truth tokens, with and without the conditions:
     // whether the model reads its conditions at all, whatever the decoding does.
     auto target_ce = [&](bool conditioned) {
-      AutocastGuard autocast(bf16);
+      AutocastScope autocast(bf16);
       double sum = 0;
       for (const ClipBatch& b : batches)
         sum += generator.target_cross_entropy(conditions_of(b, conditioned), target, b.truth.cpu(), !conditioned) *

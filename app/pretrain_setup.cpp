@@ -5,7 +5,6 @@
 #include "framework/modality.h"
 #include "framework/trainer.h"
 
-#include <ATen/autocast_mode.h>
 #include <torch/torch.h>
 
 namespace egom2p::app {
@@ -40,18 +39,6 @@ models::EgoM2P build_model(const Config& config, const std::vector<TokenModality
 int64_t tokens_per_step(const Config& config) {
   const auto& s = config.section<SamplerConfig>("sampler");
   return config.section<TrainConfig>("train").batch_size * (s.input_budget + s.target_budget);
-}
-
-AutocastGuard::AutocastGuard(bool enabled) : enabled_(enabled), previous_(at::autocast::is_cpu_enabled()) {
-  if (!enabled_) return;
-  at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
-  at::autocast::set_cpu_enabled(true);
-}
-
-AutocastGuard::~AutocastGuard() {
-  if (!enabled_) return;
-  at::autocast::set_cpu_enabled(previous_);
-  at::autocast::clear_cache();
 }
 
 }  // namespace egom2p::app

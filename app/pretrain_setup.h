@@ -1,6 +1,6 @@
 #pragma once
 // What `egom2p train` and `egom2p bench train` share: the `pretrain:` section, building the
-// EgoM2P model for a token database (refusing a database of other layouts), bf16 autocast.
+// EgoM2P model for a token database (refusing a database of other layouts).
 
 #include "framework/config.h"
 #include "framework/token_store.h"
@@ -31,17 +31,5 @@ models::EgoM2P build_model(const Config& config, const std::vector<TokenModality
 
 /// Tokens one optimizer step trains on: batch x (input + target budgets).
 int64_t tokens_per_step(const Config& config);
-
-/// bf16 CPU autocast while alive (no-op when disabled); matmuls in bf16, the rest as written.
-class AutocastGuard {
- public:
-  explicit AutocastGuard(bool enabled);
-  ~AutocastGuard();
-  AutocastGuard(const AutocastGuard&) = delete;
-  AutocastGuard& operator=(const AutocastGuard&) = delete;
-
- private:
-  bool enabled_, previous_;
-};
 
 }  // namespace egom2p::app

@@ -4,6 +4,7 @@ find_library(EGOM2P_GLOO_LIB gloo REQUIRED)
 egom2p_add_library(NAME framework
   SRCS
     atomic_write.cpp
+    autocast_scope.cpp
     clip_dataset.cpp
     clip_signal.cpp
     clip_store.cpp

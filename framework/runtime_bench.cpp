@@ -1,31 +1,13 @@
 #include "framework/runtime_bench.h"
 
+#include "framework/autocast_scope.h"
+
 #include <ATen/ATen.h>
-#include <ATen/autocast_mode.h>
 #include <torch/torch.h>
 
 #include <chrono>
 
 namespace egom2p {
-namespace {
-
-// Restores autocast state on scope exit, also when a step throws.
-class AutocastScope {
- public:
-  explicit AutocastScope(bool enabled) : previous_(at::autocast::is_cpu_enabled()) {
-    at::autocast::set_cpu_enabled(enabled);
-    at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
-  }
-  ~AutocastScope() {
-    at::autocast::set_cpu_enabled(previous_);
-    at::autocast::clear_cache();
-  }
-
- private:
-  bool previous_;
-};
-
-}  // namespace
 
 RuntimeBenchResult bench_mlp_step(const RuntimeBenchOptions& o) {
   torch::manual_seed(0);

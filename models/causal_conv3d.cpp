@@ -64,9 +64,11 @@ FrameNormImpl::FrameNormImpl(int64_t channels) {
 
 at::Tensor FrameNormImpl::forward(const at::Tensor& x) {
   // One mean and variance per frame: GroupNorm(1) of the frames as a channels-last batch (the
-  // native kernel; 10x faster fwd + bwd than composing it from elementwise ops).
+  // native kernel; 10x faster fwd + bwd than composing it from elementwise ops). In fp32 also
+  // under bf16 autocast, where the convolutions hand it bf16: norms stay fp32 (bf16 elementwise
+  // kernels are slow in this LibTorch, and group_norm refuses fp32 weights for bf16 input).
   const int64_t b = x.size(0), t = x.size(1), h = x.size(2), w = x.size(3), c = x.size(4);
-  const at::Tensor frames = x.reshape({b * t, h, w, c}).permute({0, 3, 1, 2});
+  const at::Tensor frames = x.to(at::kFloat).reshape({b * t, h, w, c}).permute({0, 3, 1, 2});
   return at::group_norm(frames, 1, weight_, bias_, 1e-6).permute({0, 2, 3, 1}).contiguous().view({b, t, h, w, c});
 }
 
@@ -130,7 +132,7 @@ at::Tensor VideoAttentionImpl::forward(const at::Tensor& x) {
     const at::Tensor future = torch::ones({t, t}, torch::kBool).triu(1);
     scores = scores.masked_fill(future, -std::numeric_limits<float>::infinity());
   }
-  at::Tensor out = torch::softmax(scores, -1).matmul(parts[2]);
+  at::Tensor out = torch::softmax(scores, -1, at::kFloat).matmul(parts[2]);  // softmax in fp32 under autocast too
   out = temporal_ ? out.view({b, h, w, t, c}).permute({0, 3, 1, 2, 4}) : out.view({b, t, h, w, c});
   return x + proj_(out);
 }

@@ -32,6 +32,9 @@ struct VideoTokenizerConfig {
   double gradient_weight = 0.0;   // L1 of the spatial image gradients
   std::string perceptual_network; // TorchScript feature network (optional): L2 of its features
   double perceptual_weight = 0.1;
+  // Encoding (tokenize, and eval / predict's conditions): "bf16" runs the encoder's convolutions
+  // and matmuls under bf16 autocast, ~2x faster here; FSQ rounds in fp32 either way.
+  std::string encode_precision = "fp32";
   // A pretrained TorchScript pair instead of the built-in network (inference only).
   std::string torchscript_encoder, torchscript_decoder;
 

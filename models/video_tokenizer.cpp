@@ -1,5 +1,6 @@
 #include "models/video_tokenizer.h"
 
+#include "framework/autocast_scope.h"
 #include "framework/collectives.h"
 #include "framework/error.h"
 #include "models/haar_patcher.h"
@@ -125,7 +126,13 @@ VideoTokenizer::Forward VideoTokenizer::forward(const at::Tensor& x, const at::T
 }
 
 at::Tensor VideoTokenizer::encode(const at::Tensor& x, const at::Tensor& mask) {
-  return fsq_->forward(latents(x, mask)).indices.flatten(1);
+  at::Tensor z;
+  {  // The tokenizer's own precision, whatever the caller's autocast state: the same clip gets
+     // the same tokens in tokenize, eval and predict.
+    AutocastScope autocast(options_.config.encode_precision == "bf16");
+    z = latents(x, mask);
+  }
+  return fsq_->forward(z.to(at::kFloat)).indices.flatten(1);
 }
 
 at::Tensor VideoTokenizer::decode(const at::Tensor& tokens) {

@@ -4,6 +4,16 @@
 #   egom2p tokenizer eval  --config configs/tokenizers/rgb_tiny.yaml
 base: ../default.yaml
 out: runs/tokenizers/rgb_tiny
+# Encoding under bf16 autocast: tokenize twice as fast on this CPU, 99 % of the tokens equal to
+# fp32's (depth_tiny.yaml inherits both sections). Written into the run's config.yaml, so
+# tokenize, eval and predict all encode the same way.
+modalities:
+  rgb:
+    tokenizer:
+      encode_precision: bf16
+  depth:
+    tokenizer:
+      encode_precision: bf16
 tokenizer:
   modality: rgb
   clips: runs/clips

@@ -1,7 +1,9 @@
+#include "framework/autocast_scope.h"
 #include "models/torchscript_tokenizer.h"
 #include "models/video_tokenizer.h"
 #include "tests/test_support.h"
 
+#include <ATen/autocast_mode.h>
 #include <torch/script.h>
 #include <torch/torch.h>
 
@@ -39,6 +41,33 @@ TEST_CASE("video tokenizer: token grid, code range and decoded shape (tiny profi
   x2.narrow(1, 1, 15).uniform_(-1, 1);
   const at::Tensor t2 = tok.encode(x2, {});
   CHECK(t2.view({2, 5, 64}).select(1, 0).equal(tokens.view({2, 5, 64}).select(1, 0)));
+}
+
+TEST_CASE("video tokenizer: encode_precision bf16 gives nearly the fp32 tokens; fp32 ignores the caller's autocast",
+          "[unit][video_tokenizer]") {
+  VideoTokenizerOptions o = tiny(3);
+  o.config.attention_resolutions = {8};  // the attention's softmax under autocast too
+  torch::manual_seed(3);
+  VideoTokenizer fp32(o);
+  o.config.encode_precision = "bf16";
+  torch::manual_seed(3);
+  VideoTokenizer bf16(o);  // the same weights
+  fp32.eval();
+  bf16.eval();
+  torch::NoGradGuard g;
+  const at::Tensor x = torch::rand({2, 16, 3, 64, 64}) * 2 - 1;
+  const at::Tensor a = fp32.encode(x, {});
+  {
+    AutocastScope caller(true);
+    CHECK(fp32.encode(x, {}).equal(a));  // the tokenizer's own precision, not the caller's
+    CHECK(at::autocast::is_cpu_enabled());
+  }
+  const at::Tensor b = bf16.encode(x, {});
+  CHECK_FALSE(at::autocast::is_cpu_enabled());  // restored after the bf16 encode
+  CHECK(b.sizes() == a.sizes());
+  const double agree = a.eq(b).to(at::kFloat).mean().item<double>();
+  INFO("tokens equal to fp32's: " << agree);
+  CHECK(agree > 0.9);
 }
 
 TEST_CASE("video tokenizer: depth replicated to 3 channels, invalid pixels excluded from the loss", "[unit][video_tokenizer]") {
