@@ -37,7 +37,13 @@ TrainedTokenizer load_trained_tokenizer(const std::string& entry, c10::Device de
   t.modality = &modality;
   t.tokenizer = modality.make_tokenizer();
   // The identity: the modality's settings (a TorchScript pair is named there) and the weights.
-  uint32_t crc = crc32c(ConfigWriter::write(modality));
+  // Only the keys that differ from the profile's defaults count, so a key added in a later
+  // version (at the default that keeps the old behaviour) or an edited doc leaves existing
+  // token databases valid.
+  std::unique_ptr<Modality> defaults = ModalityRegistry::global().create(name);
+  defaults->set_profile(parse_profile(t.config->profile));
+  uint32_t crc = crc32c(fmt::format("profile: {}\n{}", t.config->profile,
+                                    ConfigWriter::changed_keys(ConfigWriter::write(modality), ConfigWriter::write(*defaults))));
   if (!t.tokenizer->parameters().empty()) {
     const std::string weights = ((folder ? fs::path(entry) : fs::path(t.config->out)) / kTokenizerWeightsFile).string();
     EGOM2P_CHECK(fs::exists(weights), IoError, "{}: no tokenizer weights (from {}; train it first)", weights,

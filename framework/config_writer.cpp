@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <map>
+
 namespace egom2p {
 
 struct ConfigWriter::Impl {
@@ -91,6 +93,37 @@ bool ConfigWriter::enter(std::string_view name, std::string_view doc) {
 
 void ConfigWriter::leave() {
   impl_->out << YAML::EndMap;
+}
+
+namespace {
+
+// path -> the value's YAML text (scalars, and flow sequences as their elements joined).
+void flatten(const YAML::Node& node, const std::string& path, std::map<std::string, std::string>& out) {
+  if (node.IsMap()) {
+    for (const auto& kv : node) flatten(kv.second, path.empty() ? kv.first.Scalar() : path + "." + kv.first.Scalar(), out);
+  } else if (node.IsSequence()) {
+    std::string text = "[";
+    for (size_t i = 0; i < node.size(); ++i) text += (i ? ", " : "") + YAML::Dump(node[i]);
+    out[path] = text + "]";
+  } else {
+    out[path] = node.IsNull() ? "~" : node.Scalar();
+  }
+}
+
+}  // namespace
+
+std::string ConfigWriter::changed_keys(const std::string& yaml, const std::string& reference_yaml) {
+  std::map<std::string, std::string> now, reference;
+  flatten(YAML::Load(yaml), "", now);
+  flatten(YAML::Load(reference_yaml), "", reference);
+  std::string out;
+  for (const auto& [path, value] : now) {
+    const auto it = reference.find(path);
+    if (it == reference.end() || it->second != value) out += path + ": " + value + "\n";
+  }
+  for (const auto& [path, value] : reference)
+    if (!now.count(path)) out += path + ": (absent)\n";
+  return out;
 }
 
 std::string ConfigWriter::finish() {

@@ -41,6 +41,11 @@ class ConfigWriter final : public ConfigVisitor {
   /// Closes the root map and returns the YAML text.
   std::string finish();
 
+  /// The keys whose values differ between two dumps of the same struct, one `a.b.c: value`
+  /// line each, sorted; comments (the docs) play no part. An identity hashed from it survives
+  /// a new key added at the default that keeps the old behaviour, and an edited doc.
+  static std::string changed_keys(const std::string& yaml, const std::string& reference_yaml);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -216,6 +216,21 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli(tokenize);
   CHECK(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("0 chunks written, 2 already complete"));
+  // A tokenizer's identity is the settings that differ from the defaults: its config.yaml without
+  // the docs (or without a key at its default) is the same tokenizer; encoding in another
+  // precision is not.
+  const fs::path rgb_config = dir / "rgb" / "config.yaml";
+  const std::string rgb_yaml = egom2p::test::read_text(rgb_config);
+  REQUIRE_THAT(rgb_yaml, Contains("encode_precision: \"bf16\""));
+  egom2p::test::write_text(rgb_config, std::regex_replace(rgb_yaml, std::regex("  # .*"), ""));
+  r = egom2p_cli(tokenize);
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("0 chunks written, 2 already complete"));
+  egom2p::test::write_text(rgb_config, std::regex_replace(rgb_yaml, std::regex("encode_precision: \"bf16\""), "encode_precision: \"fp32\""));
+  r = egom2p_cli(tokenize);
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains(db + "/manifest.yaml: the database was made with other tokenizers: modality 0"));
+  egom2p::test::write_text(rgb_config, rgb_yaml);
   // Retrained gaze weights are another tokenizer: the database is not silently mixed.
   REQUIRE(egom2p_cli("tokenizer train " + args + " --set train.steps=16 --resume").exit_code == 0);
   r = egom2p_cli(tokenize);

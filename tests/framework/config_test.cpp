@@ -127,6 +127,21 @@ TEST_CASE("ConfigWriter: the dump reads back to the same values", "[framework][c
   CHECK(again.mode == toy.mode);
 }
 
+TEST_CASE("ConfigWriter::changed_keys: the keys that differ from a reference, docs ignored", "[framework][config]") {
+  Toy defaults;
+  const std::string reference = ConfigWriter::write(defaults);
+  CHECK(ConfigWriter::changed_keys(reference, reference).empty());
+  Toy toy = read_toy("lr: 3e-4\ninner:\n  weights: [1, 2.5]\n");
+  CHECK(ConfigWriter::changed_keys(ConfigWriter::write(toy), reference) ==
+        "inner.weights: [1.0, 2.5]\nlr: 0.0003\n");
+  // A doc edit changes the dump's text, not the keys; a key the reference lacks is listed.
+  std::string edited = reference;
+  edited.replace(edited.find("# learning rate"), 15, "# the step size");
+  CHECK(ConfigWriter::changed_keys(edited, reference).empty());
+  CHECK(ConfigWriter::changed_keys(reference + "extra: 1\n", reference) == "extra: 1\n");
+  CHECK(ConfigWriter::changed_keys(reference, reference + "extra: 1\n") == "extra: (absent)\n");
+}
+
 TEST_CASE("load_config_file: base layering merges maps and replaces scalars", "[framework][config]") {
   TempDir dir;
   write_text(dir / "common/base.yaml", "count: 1\nlr: 0.1\ninner:\n  n: 4\n  weights: [3]\n");
