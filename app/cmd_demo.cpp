@@ -34,7 +34,7 @@ struct DemoConfig {
   std::string curate = "curate/synth.yaml";
   std::vector<std::string> tokenizers{"tokenizers/cam_tiny.yaml", "tokenizers/gaze_tiny.yaml",
                                       "tokenizers/rgb_tiny.yaml", "tokenizers/depth_tiny.yaml"};
-  std::vector<int64_t> tokenizer_steps{700, 700, 110, 110};
+  std::vector<int64_t> tokenizer_steps{700, 700, 220, 220};
   std::string tokenize = "tokenize/synth.yaml";
   std::string pretrain = "pretrain/tiny.yaml";
   int64_t pretrain_steps = 700;
@@ -169,6 +169,7 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
                                    fmt::format("train.steps={}", n), "--set",
                                    fmt::format("train.warmup_steps={}", std::max<int64_t>(1, n / 10)), "--set",
                                    "train.val_every=0", "--set",
+                                   fmt::format("tokenizer.val_max_clips={}", d.tokenizer_eval_clips), "--set",
                                    fmt::format("train.checkpoint_every={}", std::max<int64_t>(1, n / 2))})});
     stages.push_back({"tokenizer_eval_" + kModalities[m], kModalities[m] + " quantization error (val)",
                       with_common({"tokenizer", "eval", "--config", cfg(d.tokenizers[m]), "--set", "out=" + tok_out,

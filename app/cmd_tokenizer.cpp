@@ -7,6 +7,7 @@
 
 #include "framework/clip_dataset.h"
 #include "framework/atomic_write.h"
+#include "framework/autocast_scope.h"
 #include "framework/collectives.h"
 #include "framework/config.h"
 #include "framework/distributed.h"
@@ -96,7 +97,7 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
   const ClipTensors clips = load_clip_tensors(data.clips, *s.modality, data.datasets, data.train_split);
   ClipTensors val;
   try {
-    val = load_clip_tensors(data.clips, *s.modality, data.datasets, data.val_split);
+    val = load_clip_tensors(data.clips, *s.modality, data.datasets, data.val_split, data.val_max_clips);
   } catch (const DataError& e) {
     if (main) log::warn("{}; validating on the training clips", e.what());
     val = clips;
@@ -122,11 +123,15 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
   }
   const uint64_t seed = static_cast<uint64_t>(s.config.seed);
   auto tok = s.tokenizer;
+  const bool bf16 = data.train_precision == "bf16";
+  EGOM2P_CHECK(!bf16 || s.rc.device.is_cpu(), UsageError, "tokenizer.train_precision bf16 is CPU autocast; use fp32 on {}",
+               s.rc.device.str());
   const TrainResult r = trainer.fit(
       [&](int64_t step, int64_t m) {
         auto gen = at::detail::createCPUGenerator(seed * 1000003u + static_cast<uint64_t>(step * train.accumulation + m));
         // The micro-batch of the global batch; rank r of W takes its samples r, r + W, ...
         const at::Tensor idx = at::randint(clips.size(), {micro}, gen, at::kLong).slice(0, dist.rank(), micro, world);
+        AutocastScope autocast(bf16);
         const TokenizerLoss l = tok->loss(clips.signal.values.index_select(0, idx), clips.signal.valid.index_select(0, idx));
         LossTerms terms{{"loss", l.total}, {"reconstruction", l.reconstruction}};
         if (l.commitment.defined()) terms["commitment"] = l.commitment;  // FSQ has none

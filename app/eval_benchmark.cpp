@@ -35,6 +35,17 @@ void EvalConfig::visit(ConfigVisitor& v) {
   v.key("steps", steps, "decoding steps; 0 = 1 for sequences, 6 for video").at_least(0);
   v.key("schedule", schedule, "tokens per step: linear | cosine").one_of({"linear", "cosine"});
   v.key("cfg", cfg, "classifier-free guidance w (1 = none)");
+  v.key("target_cfg", target_cfg,
+        "guidance per target modality instead of cfg, as modality=w (e.g. [cam=3.0]); a chained task's steps "
+        "on the way use the final target's");
+  if (v.reading())
+    for (const std::string& entry : target_cfg) {
+      const size_t eq = entry.find('=');
+      double w = 0;
+      const bool number = eq != std::string::npos && parse_number(trim(entry.substr(eq + 1)), w);
+      if (eq == std::string::npos || trim(entry.substr(0, eq)).empty() || !number)
+        v.fail("target_cfg", fmt::format("'{}': expected modality=w, e.g. cam=3.0", entry));
+    }
   v.key("temperature", temperature, "sampling temperature (0 = argmax)").at_least(0);
   v.key("top_p", top_p, "nucleus sampling mass (1 = off)").positive();
   v.key("top_k", top_k, "keep the k most likely codes (0 = off)").at_least(0);
@@ -47,7 +58,7 @@ void EvalConfig::visit(ConfigVisitor& v) {
         "distribution needs its tails (a single decode uses temperature, top_p, top_k)")
       .positive();
   v.key("precision", precision,
-        "the model's matmuls while decoding: bf16 (autocast, as pretraining runs them) | fp32; tokenizers run fp32")
+        "the model's matmuls while decoding: bf16 (autocast, as pretraining runs them) | fp32; tokenizers encode in their own encode_precision")
       .one_of({"bf16", "fp32"});
   v.key("unconditional", unconditional, "report the unconditional model (conditioning masked out)");
   v.key("tokenizer_reference", tokenizer_reference, "report the tokenizer's reconstruction of the ground truth");
@@ -60,6 +71,15 @@ void EvalConfig::visit(ConfigVisitor& v) {
         "TorchScript LPIPS network for rgb targets: two [B, 3, H, W] in [-1, 1] -> [B]; empty = none");
 }
 EGOM2P_REGISTER_CONFIG_SECTION(EvalConfig, "eval", "benchmark evaluation of a pretrained model (DESIGN 11)");
+
+double EvalConfig::cfg_for(const std::string& target) const {
+  double w = cfg;
+  for (const std::string& entry : target_cfg) {
+    const size_t eq = entry.find('=');
+    if (trim(entry.substr(0, eq)) == target) parse_number(trim(entry.substr(eq + 1)), w);
+  }
+  return w;
+}
 
 EvalTask parse_eval_task(const std::string& spec) {
   std::vector<std::string> parts;
@@ -199,9 +219,10 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       const auto s = std::make_pair(std::min(steps, num_target_tokens), cfg);
       if (std::find(settings.begin(), settings.end(), s) == settings.end()) settings.push_back(s);
     };
-    add_setting(pm.decoding_steps(target, c.steps), c.cfg);
+    const double target_cfg = c.cfg_for(r.task.target);
+    add_setting(pm.decoding_steps(target, c.steps), target_cfg);
     const std::vector<int64_t> sweep_steps = c.sweep_steps.empty() ? std::vector<int64_t>{settings.front().first} : c.sweep_steps;
-    const std::vector<double> sweep_cfg = c.sweep_cfg.empty() ? std::vector<double>{c.cfg} : c.sweep_cfg;
+    const std::vector<double> sweep_cfg = c.sweep_cfg.empty() ? std::vector<double>{target_cfg} : c.sweep_cfg;
     for (const int64_t steps : sweep_steps)
       for (const double cfg : sweep_cfg) add_setting(steps, cfg);
 

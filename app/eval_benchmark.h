@@ -27,6 +27,7 @@ struct EvalConfig {
   int64_t steps = 0;       // decoding steps; 0 = 1 for sequences, 6 for video (Ego's evaluation)
   std::string schedule = "linear";
   double cfg = 2.0;
+  std::vector<std::string> target_cfg;  // "cam=3": the guidance of one target modality instead of cfg
   double temperature = 0.01;
   double top_p = 0.8;
   int64_t top_k = 0;
@@ -38,6 +39,8 @@ struct EvalConfig {
   bool tokenizer_reference = true;  // report the tokenizer's reconstruction of the ground truth
   std::vector<int64_t> sweep_steps;  // extra model rows: these step counts ...
   std::vector<double> sweep_cfg;     // ... and guidance weights (all combinations)
+  /// The guidance of a target: its target_cfg entry, else cfg.
+  double cfg_for(const std::string& target) const;
   std::string out;                   // report folder; empty = <checkpoint>/eval-<split>
   std::string fvd_network;    // TorchScript video feature network (I3D) for FVD of rgb targets
   std::string lpips_network;  // TorchScript LPIPS network for rgb targets

@@ -21,6 +21,12 @@ void TokenizerDataConfig::visit(ConfigVisitor& v) {
   v.key("datasets", datasets, "datasets of the store to use; empty = all");
   v.key("train_split", train_split, "split trained on").non_empty();
   v.key("val_split", val_split, "split validated and evaluated on").non_empty();
+  v.key("train_precision", train_precision,
+        "fp32 | bf16: the training forward under CPU bf16 autocast (fp32 weights, norms, softmax, losses)")
+      .one_of({"fp32", "bf16"});
+  v.key("val_max_clips", val_max_clips,
+        "validation clips while training (evenly spaced over the split); 0 = all (tokenizer eval reports on its own)")
+      .at_least(0);
 }
 EGOM2P_REGISTER_CONFIG_SECTION(TokenizerDataConfig, "tokenizer", "data of egom2p tokenizer train / eval");
 

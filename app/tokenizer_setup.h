@@ -25,6 +25,8 @@ struct TokenizerDataConfig {
   std::vector<std::string> datasets;  // empty: all
   std::string train_split = "train";
   std::string val_split = "val";
+  std::string train_precision = "fp32";  // fp32 | bf16 (CPU autocast of the training forward)
+  int64_t val_max_clips = 0;              // validation clips while training, evenly spaced; 0 = all
   void visit(ConfigVisitor& v);
 };
 

@@ -8,13 +8,13 @@ demo:
   synth: synth/default.yaml
   curate: curate/synth.yaml
   tokenizers: [tokenizers/cam_tiny.yaml, tokenizers/gaze_tiny.yaml, tokenizers/rgb_tiny.yaml, tokenizers/depth_tiny.yaml]
-  tokenizer_steps: [700, 700, 110, 110]   # ~2.2 min each on 2 cores: 10 min with their evals
+  tokenizer_steps: [700, 700, 220, 220]   # ~2.2 min each on 2 cores (rgb / depth train in bf16): 10 min with their evals
   tokenize: tokenize/synth.yaml
   pretrain: pretrain/tiny.yaml
   pretrain_steps: 700                     # x 32 samples of 128 + 128 tokens: ~10.5 min
   pretrain_batch: 32
   eval: eval/synth.yaml
   eval_clips: 32
-  tokenizer_eval_clips: 160                # of ~470 validation clips: the rgb / depth evals took 48 s of the 10 min
+  tokenizer_eval_clips: 160                # of ~470 validation clips, for the evals and the end-of-training validation
   quick: 0.25
   quick_synth_set: [synth.full.recordings=8, synth.nogaze.recordings=3, synth.nodepth.recordings=3, synth.noisy.recordings=2]

@@ -1,5 +1,6 @@
 #include "models/ssim.h"
 
+#include "framework/autocast_scope.h"
 #include "framework/error.h"
 
 #include <ATen/ATen.h>
@@ -32,9 +33,13 @@ at::Tensor ssim(const at::Tensor& a, const at::Tensor& b, double data_range) {
   EGOM2P_CHECK(a.dim() == 4 && a.sizes() == b.sizes(), DataError, "ssim: expected two [N, C, H, W] images of one size");
   EGOM2P_CHECK(a.size(2) >= 11 && a.size(3) >= 11, DataError, "ssim: images must be at least 11x11, not {}x{}",
                a.size(3), a.size(2));
+  // fp32 always, also inside a bf16 autocast: the variances are differences of window means,
+  // which bf16 cancels to noise (a bf16 tokenizer training diverged to SSIM = inf).
+  AutocastScope fp32(false);
+  const at::ScalarType dtype = at::promote_types(at::promote_types(a.scalar_type(), b.scalar_type()), at::kFloat);
   const int64_t n = a.size(0), c = a.size(1);
-  const at::Tensor x = a.reshape({n * c, 1, a.size(2), a.size(3)});
-  const at::Tensor y = b.reshape({n * c, 1, b.size(2), b.size(3)});
+  const at::Tensor x = a.to(dtype).reshape({n * c, 1, a.size(2), a.size(3)});
+  const at::Tensor y = b.to(dtype).reshape({n * c, 1, b.size(2), b.size(3)});
   const at::Tensor taps = gaussian_taps(x.options());
   const at::Tensor ux = window_mean(x, taps), uy = window_mean(y, taps);
   const double cov_norm = 121.0 / 120.0;  // sample covariance over the 11 x 11 window

@@ -114,7 +114,8 @@ at::Tensor VideoTokenizer::latents(const at::Tensor& x, const at::Tensor& mask) 
 at::Tensor VideoTokenizer::reconstruct(const at::Tensor& codes) {
   const VideoTokenizerOptions& o = options_;
   at::Tensor h = decoder_->forward(dec_in_(post_quant_conv_(codes)));
-  h = haar_unpatch(from_channels_last_video(dec_out_(F::silu(dec_norm_(h)))), levels_);  // [B, net C, 4t - 3, H', W']
+  // fp32 from here (a no-op outside autocast): the losses and metrics compare it with the input.
+  h = haar_unpatch(from_channels_last_video(dec_out_(F::silu(dec_norm_(h))).to(at::kFloat)), levels_);  // [B, net C, 4t - 3, H', W']
   h = h.narrow(2, 0, o.frames).narrow(3, 0, o.height).narrow(4, 0, o.width);
   if (net_channels_ != o.channels) h = h.mean(1, /*keepdim=*/true);
   return h.permute({0, 2, 1, 3, 4});  // [B, T, C, H, W]

@@ -16,6 +16,7 @@ modalities:
       encode_precision: bf16
 tokenizer:
   modality: rgb
+  train_precision: bf16   # the training forward under bf16 autocast: 2.1x the steps/s of fp32 here
   clips: runs/clips
   datasets: [synth_full, synth_nogaze, synth_nodepth, synth_noisy]
 train:

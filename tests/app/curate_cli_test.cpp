@@ -169,6 +169,15 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli("tokenizer train " + rgb);
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("rgb on 3 clips (3 val), 5x8x8 tokens x 1000 codes") && Contains("psnr") && Contains("ssim"));
+  REQUIRE_THAT(egom2p::test::read_text(dir / "rgb" / "config.yaml"), Contains("train_precision: \"bf16\""));  // rgb_tiny's
+  for (const auto& [set, error] : std::vector<std::pair<std::string, std::string>>{
+           {"tokenizer.train_precision=fp16", "tokenizer.train_precision: must be one of fp32, bf16, got 'fp16'"},
+           {"modalities.rgb.tokenizer.encode_precision=half", "modalities.rgb.tokenizer.encode_precision: must be one of fp32, bf16, got 'half'"}}) {
+    r = egom2p_cli("tokenizer train " + rgb + " --set " + set);
+    INFO(set << "\n" << r.output);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.output, Contains(error));
+  }
   r = egom2p_cli("tokenizer eval " + rgb + " --footage " + egom2p::test::realdata("video/adl_P11_16frames_mjpeg.avi") +
                  " --footage " + egom2p::test::realdata("rgbd/open3d_single_pairs/TUM_color.png"));
   CHECK(r.exit_code == 0);
@@ -271,10 +280,12 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   // their baselines, the tables in three formats. (Gaze was retrained since: refused below.)
   const std::string eval = "eval --config " + root + "/configs/eval/synth.yaml --set eval.checkpoint=" + pt +
                            " --set eval.max_clips=2 --set eval.batch=2 --set eval.split=train";
-  r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->depth,depth->rgb]' --set eval.sweep_steps=[2] --set eval.sweep_cfg=[1.0]");
+  r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->depth,depth->rgb]' --set eval.sweep_steps=[2] --set eval.sweep_cfg=[1.0]"
+                        " --set 'eval.target_cfg=[depth=2.5]'");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
-  for (const char* row : {"### rgb->depth (2 clips)", "### depth->rgb (2 clips)", "| EgoM2P (steps 6, cfg 2) |",
+  for (const char* row : {"### rgb->depth (2 clips)", "### depth->rgb (2 clips)", "| EgoM2P (steps 6, cfg 2.5) |",
+                          "| EgoM2P (steps 6, cfg 2) |",
                           "| EgoM2P (steps 2, cfg 1) |", "| EgoM2P unconditional |", "| per-clip mean depth |",
                           "| mean frame |", "| tokenizer (ground-truth tokens, the ceiling) |", "abs_rel", "delta1",
                           "psnr", "ssim"})
@@ -282,7 +293,7 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   const std::string json = egom2p::test::read_text(dir / "pt" / "eval-train" / "eval.json");
   CHECK_THAT(json, Contains("\"task\": \"depth->rgb\"") && Contains("\"psnr\": "));
   CHECK_THAT(egom2p::test::read_text(dir / "pt" / "eval-train" / "eval.csv"),
-             Contains("task,clips,method,metric,value\nrgb->depth,2,\"EgoM2P (steps 6, cfg 2)\",abs_rel,"));
+             Contains("task,clips,method,metric,value\nrgb->depth,2,\"EgoM2P (steps 6, cfg 2.5)\",abs_rel,"));
   // Chained decoding (gaze on the way: its tokens need no tokenizer) and the mean of 2 draws; the
   // paired comparison with the first row follows each table, in the CSV too.
   r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->gaze->depth]' --set eval.video_samples=2 --set eval.out=" +
@@ -309,7 +320,9 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   for (const auto& [set, error] : std::vector<std::pair<std::string, std::string>>{
            {"eval.sequence_samples=0", "eval.sequence_samples: must be > 0, got 0"},
            {"eval.sample_temperature=0", "eval.sample_temperature: must be > 0, got 0"},
-           {"eval.precision=fp16", "eval.precision: must be one of bf16, fp32, got 'fp16'"}}) {
+           {"eval.precision=fp16", "eval.precision: must be one of bf16, fp32, got 'fp16'"},
+           {"'eval.target_cfg=[cam]'", "eval.target_cfg: 'cam': expected modality=w, e.g. cam=3.0"},
+           {"'eval.target_cfg=[cam=high]'", "eval.target_cfg: 'cam=high': expected modality=w"}}) {
     r = egom2p_cli(eval + " --set " + set);
     INFO(set << "\n" << r.output);
     CHECK(r.exit_code == 2);

@@ -1,3 +1,4 @@
+#include "framework/autocast_scope.h"
 #include "models/causal_conv3d.h"
 #include "models/haar_patcher.h"
 #include "models/ssim.h"
@@ -89,4 +90,16 @@ TEST_CASE("ssim: identical images give 1, a known value for a constant offset", 
   CHECK(ssim(flat, flat + c, 1.0).item<double>() == Approx((2 * u * (u + c) + c1) / (u * u + (u + c) * (u + c) + c1)));
   CHECK(ssim(a, a.flip(3), 1.0).max().item<double>() < 0.5);
   CHECK_THROWS_WITH(ssim(torch::zeros({1, 1, 8, 8}), torch::zeros({1, 1, 8, 8}), 1.0), Catch::Contains("at least 11x11"));
+}
+
+TEST_CASE("ssim: computed in fp32 inside a bf16 autocast, for bf16 images too", "[unit][ssim]") {
+  torch::manual_seed(4);
+  const at::Tensor a = torch::rand({2, 3, 32, 32}), b = (a + 0.05 * torch::randn({2, 3, 32, 32})).clamp(0, 1);
+  const at::Tensor reference = ssim(a, b, 1.0);
+  egom2p::AutocastScope bf16(true);
+  const at::Tensor s = ssim(a.to(at::kBFloat16), b.to(at::kBFloat16), 1.0);
+  CHECK(s.scalar_type() == at::kFloat);
+  // Only the images' own bf16 rounding remains (~0.4 %), not the cancellation of bf16 variances.
+  CHECK(s.sub(reference).abs().max().item<double>() < 0.01);
+  CHECK(ssim(a, a, 1.0).sub(1).abs().max().item<double>() < 1e-6);
 }
