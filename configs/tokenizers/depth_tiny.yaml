@@ -7,5 +7,5 @@ out: runs/tokenizers/depth_tiny
 tokenizer:
   modality: depth
 train:
-  steps: 1400           # 1 channel: cheaper than rgb (~0.86 s/step)
+  steps: 1400           # 1 channel: cheaper than rgb (~0.86 s/step in fp32, 0.43 in bf16)
   val_every: 700

@@ -16,11 +16,11 @@ modalities:
       encode_precision: bf16
 tokenizer:
   modality: rgb
-  train_precision: bf16   # the training forward under bf16 autocast: 2.1x the steps/s of fp32 here
+  train_precision: bf16   # the training forward under bf16 autocast: 1.8x the steps/s of fp32 here
   clips: runs/clips
   datasets: [synth_full, synth_nogaze, synth_nodepth, synth_noisy]
 train:
-  steps: 1000           # 19.5 min on 2 cores (1.17 s/step)
+  steps: 1000           # 19.5 min on 2 cores in fp32 (1.17 s/step); 0.72 s/step in bf16
   batch_size: 8
   base_lr: 0.032        # lr = base_lr * 8 / 256 = 1e-3
   warmup_steps: 50
