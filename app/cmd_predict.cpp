@@ -6,10 +6,10 @@
 // visualization (the target over / beside the conditioning video).
 #include "app/cli_common.h"
 #include "app/pretrain_setup.h"
-#include "framework/autocast_scope.h"
 #include "app/pretrained_model.h"
 
 #include "data/video_io.h"
+#include "framework/autocast_scope.h"
 #include "framework/clip_signal.h"
 #include "framework/clip_store.h"
 #include "framework/config.h"

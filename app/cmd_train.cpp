@@ -4,9 +4,9 @@
 #include "app/cli_common.h"
 #include "app/local_launcher.h"
 #include "app/pretrain_setup.h"
-#include "framework/autocast_scope.h"
 
 #include "framework/atomic_write.h"
+#include "framework/autocast_scope.h"
 #include "framework/collectives.h"
 #include "framework/dirichlet_sampler.h"
 #include "framework/distributed.h"

@@ -1,8 +1,8 @@
 #include "app/eval_benchmark.h"
 
 #include "app/pretrain_setup.h"
-#include "framework/autocast_scope.h"
 
+#include "framework/autocast_scope.h"
 #include "framework/clip_signal.h"
 #include "framework/clip_store.h"
 #include "framework/config.h"
@@ -25,6 +25,18 @@
 namespace egom2p::app {
 namespace fs = std::filesystem;
 
+namespace {
+
+// One `eval.target_cfg` entry, "modality=w"; false when it is not of that form.
+bool parse_target_cfg(const std::string& entry, std::string& name, double& w) {
+  const size_t eq = entry.find('=');
+  if (eq == std::string::npos) return false;
+  name = trim(entry.substr(0, eq));
+  return !name.empty() && parse_number(trim(entry.substr(eq + 1)), w);
+}
+
+}  // namespace
+
 void EvalConfig::visit(ConfigVisitor& v) {
   v.key("checkpoint", checkpoint, "pretraining run folder (egom2p train's out: config.yaml + model.pt)");
   v.key("clips", clips, "clip store to evaluate on; empty = the token database's source");
@@ -40,10 +52,9 @@ void EvalConfig::visit(ConfigVisitor& v) {
         "on the way use the final target's");
   if (v.reading())
     for (const std::string& entry : target_cfg) {
-      const size_t eq = entry.find('=');
+      std::string name;
       double w = 0;
-      const bool number = eq != std::string::npos && parse_number(trim(entry.substr(eq + 1)), w);
-      if (eq == std::string::npos || trim(entry.substr(0, eq)).empty() || !number)
+      if (!parse_target_cfg(entry, name, w))
         v.fail("target_cfg", fmt::format("'{}': expected modality=w, e.g. cam=3.0", entry));
     }
   v.key("temperature", temperature, "sampling temperature (0 = argmax)").at_least(0);
@@ -73,12 +84,12 @@ void EvalConfig::visit(ConfigVisitor& v) {
 EGOM2P_REGISTER_CONFIG_SECTION(EvalConfig, "eval", "benchmark evaluation of a pretrained model (DESIGN 11)");
 
 double EvalConfig::cfg_for(const std::string& target) const {
-  double w = cfg;
   for (const std::string& entry : target_cfg) {
-    const size_t eq = entry.find('=');
-    if (trim(entry.substr(0, eq)) == target) parse_number(trim(entry.substr(eq + 1)), w);
+    std::string name;
+    double w = 0;
+    if (parse_target_cfg(entry, name, w) && name == target) return w;
   }
-  return w;
+  return cfg;
 }
 
 EvalTask parse_eval_task(const std::string& spec) {

@@ -43,7 +43,7 @@ void VideoTokenizerConfig::visit(ConfigVisitor& v) {
   v.key("perceptual_weight", perceptual_weight, "weight of the perceptual feature loss").at_least(0);
   v.key("encode_precision", encode_precision,
         "fp32 | bf16: the encoder under bf16 autocast (tokens differ from fp32's where a latent sits on an "
-        "FSQ rounding boundary; every stage encodes through the same setting); training stays fp32")
+        "FSQ rounding boundary; every stage encodes through the same setting); training follows tokenizer.train_precision")
       .one_of({"fp32", "bf16"});
   v.key("torchscript_encoder", torchscript_encoder,
         "a pretrained TorchScript encoder ([B, C, T, H, W] -> indices [B, t, h, w], e.g. Cosmos' encoder.jit); "
