@@ -276,7 +276,10 @@ std::string write_demo_report(const DemoRun& run) {
                               o));
     md += "![trajectory](report/trajectory.png)\n\n";
     // Gaze over the clip's frames: x and y against time.
-    const auto gg = read_csv_columns(fs::path(run.clip) / "gaze.csv");
+    auto gg = read_csv_columns(fs::path(run.clip) / "gaze.csv");
+    if (gg.count("valid"))  // invalid samples (blinks, off-image) hold no gaze to draw
+      for (size_t i = 0; i < gg.at("valid").size(); ++i)
+        if (!(gg.at("valid")[i] > 0)) gg["x"][i] = gg["y"][i] = NAN;
     const fs::path pred_gaze = out / "predict" / "rgb-gaze" / "gaze.csv";
     const auto pg = read_csv_columns(pred_gaze);
     auto col = [](const std::map<std::string, std::vector<double>>& c, const std::string& k, const fs::path& file) {

@@ -87,13 +87,19 @@ cv::Mat line_plot(const std::vector<PlotSeries>& series, const PlotOptions& o) {
   cv::Mat clip = img(area);
   for (size_t k = 0; k < series.size(); ++k) {
     const auto& s = series[k];
-    std::vector<cv::Point> line;
-    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
-      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) line.push_back(px(s.x[i], s.y[i]) - area.tl());
-    if (line.empty()) continue;
-    cv::polylines(clip, line, false, s.colour, 2, cv::LINE_AA);
-    if (o.markers)
-      for (const auto& p : line) cv::circle(clip, p, 2, s.colour, cv::FILLED, cv::LINE_AA);
+    // A non-finite point is a gap: the line is drawn in pieces between gaps.
+    std::vector<std::vector<cv::Point>> pieces(1);
+    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) pieces.back().push_back(px(s.x[i], s.y[i]) - area.tl());
+      else if (!pieces.back().empty()) pieces.emplace_back();
+    }
+    if (pieces.front().empty()) continue;
+    for (const auto& line : pieces) {
+      if (line.empty()) continue;
+      cv::polylines(clip, line, false, s.colour, 2, cv::LINE_AA);
+      if (o.markers)
+        for (const auto& p : line) cv::circle(clip, p, 2, s.colour, cv::FILLED, cv::LINE_AA);
+    }
     const int ly = area.y + 14 + static_cast<int>(k) * 16;
     cv::line(img, {area.x + area.width - 150, ly - 4}, {area.x + area.width - 130, ly - 4}, s.colour, 3);
     cv::putText(img, s.name, {area.x + area.width - 124, ly}, font, 0.4, ink, 1, cv::LINE_AA);

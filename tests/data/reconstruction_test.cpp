@@ -135,4 +135,13 @@ TEST_CASE("report plots: a chart of its series, a named error without points", "
   } catch (const DataError& e) {
     CHECK_THAT(e.what(), Catch::Contains("plot 'losses': no finite points"));
   }
+  // A non-finite point is a gap, not a line from its neighbours across it (invalid gaze samples).
+  auto coloured = [&](double middle) {
+    const cv::Scalar c = data::plot_colour(1);
+    const cv::Mat img = data::line_plot({{"a", {0, 1, 2, 3, 4}, {0, 0, middle, 1, 1}, c}}, o);
+    cv::Mat hit;
+    cv::inRange(img, c, c, hit);
+    return cv::countNonZero(hit);
+  };
+  CHECK(coloured(NAN) < coloured(0.5) - 20);
 }
