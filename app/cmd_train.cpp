@@ -73,14 +73,17 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
   const SampleStream stream(db, sampler, static_cast<uint64_t>(config.seed));
   const SampleStream val_stream(val_source, sampler, static_cast<uint64_t>(config.seed) + 1);
   const bool bf16 = pre.precision == "bf16";
-  std::vector<int64_t> vocab;
-  for (const auto& m : model->modalities()) vocab.push_back(m.vocab_size);
+  std::vector<int64_t> vocab, code_dims;
+  for (const auto& m : model->modalities()) {
+    vocab.push_back(m.vocab_size);
+    code_dims.push_back(m.code_vectors.defined() ? m.code_vectors.size(1) : 0);
+  }
   models::EgoM2PConfig untied = model->config();
   untied.tie_heads = !untied.tie_heads;
   if (main)
     fmt::print("train: EgoM2P D {}, {} + {} layers, {} heads, {} MLP: {} parameters ({} with {} heads)\n",
              model->config().dim, model->config().encoder_layers, model->config().decoder_layers, model->config().heads,
-             model->config().mlp, count_parameters(*model), models::egom2p_parameter_formula(untied, vocab),
+             model->config().mlp, count_parameters(*model), models::egom2p_parameter_formula(untied, vocab, code_dims),
              untied.tie_heads ? "tied" : "untied");
   std::string sizes;
   for (size_t d = 0; d < db.dataset_sizes().size(); ++d)

@@ -1,8 +1,10 @@
 #include "app/pretrain_setup.h"
 
+#include "app/tokenizer_setup.h"
 #include "framework/dirichlet_sampler.h"
 #include "framework/error.h"
 #include "framework/modality.h"
+#include "framework/tokenizer.h"
 #include "framework/trainer.h"
 
 #include <torch/torch.h>
@@ -21,6 +23,16 @@ void PretrainConfig::visit(ConfigVisitor& v) {
 }
 EGOM2P_REGISTER_CONFIG_SECTION(PretrainConfig, "pretrain", "data and numerics of egom2p train");
 
+at::Tensor code_vectors_of(const Modality& modality, const TokenModalityInfo& info) {
+  if (info.tokenizer.empty()) return modality.make_tokenizer()->code_vectors();  // no database: untrained
+  const TrainedTokenizer t = load_trained_tokenizer(tokenizer_entry(info), c10::Device(c10::kCPU));
+  EGOM2P_CHECK(t.id == info.tokenizer_id, DataError,
+               "{}: the {} tokenizer is {} now, but its tokens were made with {}; its code vectors would not "
+               "match the tokens (re-tokenize, or restore that tokenizer)",
+               tokenizer_entry(info), info.name, t.id, info.tokenizer_id);
+  return t.tokenizer->code_vectors();
+}
+
 models::EgoM2P build_model(const Config& config, const TokenDatabase& db) {
   for (const TokenModalityInfo& info : db.manifest().modalities) db.require(info.name, config.modality(info.name).layout());
   return build_model(config, db.manifest().modalities);
@@ -31,7 +43,8 @@ models::EgoM2P build_model(const Config& config, const std::vector<TokenModality
   std::vector<models::ModalitySpec> specs;
   for (const TokenModalityInfo& info : modalities) {
     const Modality& m = config.modality(info.name);
-    specs.push_back({info.name, m.layout().codebook_size, m.posemb(mc.dim)});
+    specs.emplace_back(info.name, m.layout().codebook_size, m.posemb(mc.dim),
+                       mc.code_embeddings ? code_vectors_of(m, info) : at::Tensor());
   }
   return models::EgoM2P(mc, std::move(specs));
 }

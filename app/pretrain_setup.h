@@ -29,6 +29,11 @@ models::EgoM2P build_model(const Config& config, const TokenDatabase& db);
 /// The model for these modalities (names of registered plugins; their layouts as configured).
 models::EgoM2P build_model(const Config& config, const std::vector<TokenModalityInfo>& modalities);
 
+/// The code vectors of a modality's tokenizer (Tokenizer::code_vectors; undefined when it has
+/// none): the trained one a manifest entry names, which must still be the one that made the
+/// tokens (DataError otherwise), or an untrained one for an entry without a tokenizer.
+at::Tensor code_vectors_of(const Modality& modality, const TokenModalityInfo& info);
+
 /// Tokens one optimizer step trains on: batch x (input + target budgets).
 int64_t tokens_per_step(const Config& config);
 

@@ -60,11 +60,6 @@ at::Tensor PretrainedModel::encode_clip(int64_t m, const ClipSignal& signal) con
   return encode_clips(m, ClipSignal{signal.values.unsqueeze(0), signal.valid.unsqueeze(0)})[0];
 }
 
-std::string tokenizer_entry(const TokenModalityInfo& info) {
-  const fs::path p(info.tokenizer);
-  return p.filename() == kTokenizerWeightsFile ? p.parent_path().string() : p.string();
-}
-
 PretrainedModel load_pretrained(const std::string& run, c10::Device device, const std::vector<std::string>& tokenizers) {
   PretrainedModel out;
   fs::path dir(run);

@@ -55,7 +55,4 @@ PretrainedModel load_pretrained(const std::string& run, c10::Device device, cons
 /// Loads the tokenizers of these modalities into `model` (those loaded already are kept).
 void load_tokenizers(PretrainedModel& model, const std::vector<std::string>& names, c10::Device device);
 
-/// The tokenizer run folder or config file a manifest entry was made with (its weights' folder).
-std::string tokenizer_entry(const TokenModalityInfo& info);
-
 }  // namespace egom2p::app

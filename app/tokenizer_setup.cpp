@@ -66,4 +66,9 @@ TrainedTokenizer load_trained_tokenizer(const std::string& entry, c10::Device de
   return t;
 }
 
+std::string tokenizer_entry(const TokenModalityInfo& info) {
+  const fs::path p(info.tokenizer);
+  return p.filename() == kTokenizerWeightsFile ? p.parent_path().string() : p.string();
+}
+
 }  // namespace egom2p::app

@@ -4,6 +4,7 @@
 
 #include "framework/config.h"
 #include "framework/config_visitor.h"
+#include "framework/token_store.h"
 
 #include <c10/core/Device.h>
 
@@ -46,5 +47,8 @@ struct TrainedTokenizer {
 /// `entry` is a tokenizer run folder (`out` of tokenizer train: config.yaml + tokenizer.pt) or a
 /// tokenizer config file (weights in its `out`). Errors name the folder or file.
 TrainedTokenizer load_trained_tokenizer(const std::string& entry, c10::Device device);
+
+/// The tokenizer run folder or config file a manifest entry was made with (its weights' folder).
+std::string tokenizer_entry(const TokenModalityInfo& info);
 
 }  // namespace egom2p::app

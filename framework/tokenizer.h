@@ -35,6 +35,10 @@ class Tokenizer : public torch::nn::Module {
   /// Called once before training from scratch with all training signals [N, ...signal] (and
   /// validity): a tokenizer that standardizes its input fixes its statistics here. Default: none.
   virtual void fit_normalization(const at::Tensor& x, const at::Tensor& mask) {}
+  /// Each code's vector in the quantizer's space, what the decoder reads: [codebook_size(), d]
+  /// float on the CPU. Codes that are near here decode to similar signals, which a model that
+  /// predicts the codes can use (model.code_embeddings). Undefined (the default): no such space.
+  virtual at::Tensor code_vectors() { return {}; }
 };
 
 }  // namespace egom2p

@@ -19,6 +19,9 @@ void EgoM2PConfig::visit(ConfigVisitor& v) {
   v.key("bias", bias, "biases in attention and GELU-MLP linears");
   v.key("tie_heads", tie_heads, "output heads share their modality's token embedding (4M / EgoM2P default)");
   v.key("token_embedding_std", token_embedding_std, "std of the normal init of the token embeddings").positive();
+  v.key("code_embeddings", code_embeddings,
+        "each code's embedding adds a learned projection of its tokenizer vector (FSQ levels, VQ codebook), and the "
+        "head scores codes through it too: codes that decode alike start alike (the learned part starts at 0)");
   if (v.reading() && dim % heads != 0) v.fail("heads", fmt::format("dim {} is not a multiple of heads {}", dim, heads));
 }
 EGOM2P_REGISTER_CONFIG_SECTION(EgoM2PConfig, "model", "the EgoM2P encoder-decoder (DESIGN 8)");
@@ -32,8 +35,10 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
   for (const ModalitySpec& m : modalities_) {
     TORCH_CHECK(m.posemb.dim() == 2 && m.posemb.size(1) == d, "EgoM2P: ", m.name, " positions are ",
                 m.posemb.sizes(), ", expected [n, ", d, "]");
+    const bool codes = config.code_embeddings && m.code_vectors.defined();
     torch::nn::Embedding emb(m.vocab_size, d);
-    torch::nn::init::normal_(emb->weight, 0.0, config.token_embedding_std);
+    if (codes) torch::nn::init::zeros_(emb->weight);
+    else torch::nn::init::normal_(emb->weight, 0.0, config.token_embedding_std);
     token_embeddings_->push_back(emb);
     token_embedding_.push_back(emb);
     if (!config.tie_heads) {
@@ -41,6 +46,27 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
       torch::nn::init::xavier_uniform_(head->weight);
       heads_->push_back(head);
       head_.push_back(head);
+    }
+    code_vectors_.emplace_back();
+    code_in_.emplace_back(nullptr);
+    code_out_.emplace_back(nullptr);
+    if (codes) {
+      TORCH_CHECK(m.code_vectors.dim() == 2 && m.code_vectors.size(0) == m.vocab_size, "EgoM2P: ", m.name,
+                  " code vectors are ", m.code_vectors.sizes(), ", expected [", m.vocab_size, ", d]");
+      // Standardized per dimension, so a projection's init sets the scale whatever the quantizer's.
+      const at::Tensor v = m.code_vectors.to(at::kFloat);
+      const at::Tensor standardized = (v - v.mean(0)) / v.std(0).clamp_min(1e-6);
+      const int64_t dc = v.size(1);
+      code_vectors_.back() = register_buffer("code_vectors_" + m.name, standardized.contiguous());
+      code_in_.back() = register_module("code_in_" + m.name, torch::nn::Linear(torch::nn::LinearOptions(dc, d).bias(false)));
+      // Each embedding dimension starts with the std a learned embedding would have.
+      torch::nn::init::normal_(code_in_.back()->weight, 0.0, config.token_embedding_std / std::sqrt(static_cast<double>(dc)));
+      if (!config.tie_heads) {
+        code_out_.back() = register_module("code_out_" + m.name, torch::nn::Linear(torch::nn::LinearOptions(d, dc).bias(false)));
+        // Zero: the head starts as the plain one (a random projection onto unit-variance vectors
+        // gives logits of std ~7 at D 256, and the first steps blew up).
+        torch::nn::init::zeros_(code_out_.back()->weight);
+      }
     }
     modality_embedding_.push_back(
         register_parameter("modality_embedding_" + m.name, torch::randn({d}) * 0.02));
@@ -96,13 +122,25 @@ at::Tensor per_modality_rows(const at::Tensor& modality, int64_t num_modalities,
 }
 }  // namespace
 
+at::Tensor EgoM2PImpl::embedding_table(size_t m) {
+  const at::Tensor& w = token_embedding_[m]->weight;
+  return code_in_[m] ? w + code_in_[m](code_vectors_[m]) : w;
+}
+
+at::Tensor EgoM2PImpl::head_logits(size_t m, const at::Tensor& h) {
+  if (config_.tie_heads) return at::linear(h, embedding_table(m));
+  at::Tensor logits = head_[m](h);
+  if (code_out_[m]) logits = logits + at::linear(code_out_[m](h), code_vectors_[m]);
+  return logits;
+}
+
 at::Tensor EgoM2PImpl::embed(const at::Tensor& tokens, const at::Tensor& modality, const at::Tensor& position,
                              bool decoder) {
   const at::Tensor flat_tokens = tokens.reshape({-1}), flat_pos = position.reshape({-1});
   return per_modality_rows(modality, static_cast<int64_t>(modalities_.size()), config_.dim, [&](int64_t m, const at::Tensor& idx) {
     const at::Tensor pos = posemb_[m].index_select(0, flat_pos.index_select(0, idx)) + modality_embedding_[m];
     if (decoder) return mask_token_ + pos;
-    return token_embedding_[m](flat_tokens.index_select(0, idx)) + pos;
+    return embedding_table(static_cast<size_t>(m)).index_select(0, flat_tokens.index_select(0, idx)) + pos;
   });
 }
 
@@ -157,7 +195,7 @@ EgoM2POutput EgoM2PImpl::forward(const TokenBatch& batch) {
       continue;
     }
     const at::Tensor h = flat.index_select(0, idx);
-    const at::Tensor logits = config_.tie_heads ? at::linear(h, token_embedding_[m]->weight) : head_[m](h);
+    const at::Tensor logits = head_logits(m, h);
     const at::Tensor ce = at::cross_entropy_loss(logits.to(at::kFloat), flat_tokens.index_select(0, idx), {},
                                                  at::Reduction::Sum) / n[m];
     out.per_modality[modalities_[m].name] = ce;
@@ -184,13 +222,16 @@ double egom2p_training_flops(const EgoM2PConfig& c, const std::vector<int64_t>& 
   return 6.0 * macs;
 }
 
-int64_t egom2p_parameter_formula(const EgoM2PConfig& c, const std::vector<int64_t>& vocab_sizes) {
+int64_t egom2p_parameter_formula(const EgoM2PConfig& c, const std::vector<int64_t>& vocab_sizes,
+                                 const std::vector<int64_t>& code_dims) {
   const int64_t d = c.dim, h = FeedForwardImpl::hidden_size(d, c.mlp_ratio, c.mlp);
   const int64_t bias = c.bias ? 1 : 0;
   const int64_t attention = 4 * d * d + bias * 4 * d;
   const int64_t mlp = c.mlp == "swiglu" ? 3 * d * h : 2 * d * h + bias * (h + d);
   int64_t n = d;  // mask token
   for (int64_t v : vocab_sizes) n += v * d + d + (c.tie_heads ? 0 : v * d);
+  if (c.code_embeddings)
+    for (int64_t dc : code_dims) n += dc * d * (c.tie_heads ? 1 : 2);  // code_in (and code_out)
   n += c.encoder_layers * (2 * d + attention + mlp);
   n += c.decoder_layers * (4 * d + 2 * attention + mlp);
   n += 2 * d + d * d + bias * d;  // final norms, context projection

@@ -34,14 +34,20 @@ struct EgoM2PConfig {
   bool bias = false;           // attention / GELU-MLP biases
   bool tie_heads = true;       // heads share their modality's token embedding
   double token_embedding_std = 0.02;  // init of the token embeddings (DESIGN 8: N(0, 0.02))
+  bool code_embeddings = false;  // embeddings and heads also read each code's tokenizer vector
   void visit(ConfigVisitor& v);
 };
 
 /// What the model knows of one modality: its vocabulary and token positions.
 struct ModalitySpec {
+  ModalitySpec(std::string name, int64_t vocab_size, at::Tensor posemb, at::Tensor code_vectors = {})
+      : name(std::move(name)), vocab_size(vocab_size), posemb(std::move(posemb)), code_vectors(std::move(code_vectors)) {}
   std::string name;
   int64_t vocab_size = 0;
   at::Tensor posemb;  // [num_tokens, dim] fixed sin-cos positions (Modality::posemb)
+  /// [vocab_size, d] the tokenizer's vector of each code (Tokenizer::code_vectors), or undefined.
+  /// Read only with model.code_embeddings.
+  at::Tensor code_vectors;
 };
 
 struct EgoM2POutput {
@@ -70,12 +76,18 @@ class EgoM2PImpl : public torch::nn::Module, public DeclaresNoDecay {
   /// position of `modality` [B, N] (-1: padding, left zero).
   at::Tensor embed(const at::Tensor& tokens, const at::Tensor& modality, const at::Tensor& position, bool decoder);
   at::Tensor positional(const at::Tensor& modality, const at::Tensor& position);
+  /// [V_m, D]: the learned table, plus the projected code vectors with code_embeddings.
+  at::Tensor embedding_table(size_t m);
+  at::Tensor head_logits(size_t m, const at::Tensor& h);
 
   EgoM2PConfig config_;
   std::vector<ModalitySpec> modalities_;
   torch::nn::ModuleList token_embeddings_, heads_;
   std::vector<torch::nn::Embedding> token_embedding_;
   std::vector<torch::nn::Linear> head_;
+  // With code_embeddings, per modality that has code vectors (else undefined / null):
+  std::vector<at::Tensor> code_vectors_;          // buffers [V_m, d_m], standardized per dimension
+  std::vector<torch::nn::Linear> code_in_, code_out_;  // d_m -> D into the table; D -> d_m for the head
   std::vector<at::Tensor> modality_embedding_;  // [D] each
   std::vector<at::Tensor> posemb_;             // buffers [n_m, D]
   at::Tensor mask_token_;
@@ -94,6 +106,8 @@ double egom2p_training_flops(const EgoM2PConfig& config, const std::vector<int64
                              int64_t n_in, int64_t n_tgt, const std::vector<int64_t>& targets);
 
 /// The parameter count the architecture implies (DESIGN 8), for the tests and the printout.
-int64_t egom2p_parameter_formula(const EgoM2PConfig& config, const std::vector<int64_t>& vocab_sizes);
+/// `code_dims[m]` > 0: modality m has code vectors of that size (model.code_embeddings).
+int64_t egom2p_parameter_formula(const EgoM2PConfig& config, const std::vector<int64_t>& vocab_sizes,
+                                 const std::vector<int64_t>& code_dims = {});
 
 }  // namespace egom2p::models

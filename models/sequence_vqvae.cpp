@@ -147,6 +147,13 @@ at::Tensor SequenceVqVae::decode(const at::Tensor& tokens) {
   return reconstruct_standardized(quantizer_->lookup(tokens)) * std_ + mean_;
 }
 
+at::Tensor SequenceVqVae::code_vectors() {
+  torch::NoGradGuard no_grad;
+  return quantizer_->lookup(torch::arange(codebook_size(), torch::kLong).to(quantizer_->codebook().device()))
+      .to(torch::kFloat)
+      .cpu();
+}
+
 TokenizerLoss SequenceVqVae::loss(const at::Tensor& x, const at::Tensor& mask) {
   const Forward f = forward(x, mask);
   const at::Tensor target = standardize(x);

@@ -43,6 +43,7 @@ class SequenceVqVae final : public Tokenizer {
   at::Tensor encode(const at::Tensor& x, const at::Tensor& mask) override;
   at::Tensor decode(const at::Tensor& tokens) override;
   int64_t codebook_size() const override { return options_.config.codebook_size; }
+  at::Tensor code_vectors() override;  // the unit-norm codebook
   std::vector<int64_t> grid() const override { return {num_tokens_}; }
   TokenizerLoss loss(const at::Tensor& x, const at::Tensor& mask) override;
   /// Config `normalize`: the per-channel mean / std of the training signals (else identity).

@@ -143,6 +143,12 @@ at::Tensor VideoTokenizer::decode(const at::Tensor& tokens) {
   return reconstruct(codes);
 }
 
+at::Tensor VideoTokenizer::code_vectors() {
+  torch::NoGradGuard no_grad;
+  const c10::Device device = fsq_->buffers().front().device();
+  return fsq_->codes_of(torch::arange(fsq_->codebook_size(), torch::TensorOptions(torch::kLong).device(device))).cpu();
+}
+
 TokenizerLoss VideoTokenizer::loss(const at::Tensor& x, const at::Tensor& mask) {
   const VideoTokenizerConfig& c = options_.config;
   const Forward f = forward(x, mask);

@@ -42,6 +42,7 @@ class VideoTokenizer final : public Tokenizer {
   at::Tensor encode(const at::Tensor& x, const at::Tensor& mask) override;
   at::Tensor decode(const at::Tensor& tokens) override;
   int64_t codebook_size() const override { return fsq_->codebook_size(); }
+  at::Tensor code_vectors() override;  // the FSQ level coordinates in [-1, 1]
   std::vector<int64_t> grid() const override { return grid_; }
   TokenizerLoss loss(const at::Tensor& x, const at::Tensor& mask) override;
 

@@ -276,6 +276,26 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   CHECK(fs::exists(dir / "pt" / "model.pt"));
   CHECK_THAT(egom2p::test::read_text(dir / "pt" / "train_log.csv"), Contains("loss_rgb") && Contains("loss_gaze"));
   CHECK_FALSE(fs::is_empty(dir / "pt" / "tensorboard"));
+  // model.code_embeddings reads each tokenizer's code vectors: refused while the database's gaze
+  // tokens come from weights retrained since; on a database of the current tokenizers it trains,
+  // and the model loads again (its vectors from the same tokenizers) for predict.
+  r = egom2p_cli(train + " --set out=" + (dir / "pt_codes").string() + " --set train.steps=2 --set model.code_embeddings=true");
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains("the gaze tokenizer is") && Contains("its code vectors would not match the tokens"));
+  const std::string db_now = (dir / "tokens_now").string();
+  REQUIRE(egom2p_cli(std::regex_replace(tokenize, std::regex("out=" + db + " "), "out=" + db_now + " ")).exit_code == 0);
+  r = egom2p_cli(std::regex_replace(train, std::regex("tokens=" + db + " "), "tokens=" + db_now + " ") + " --set out=" +
+                 (dir / "pt_codes").string() + " --set train.steps=2 --set model.code_embeddings=true");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("2 steps (2 this run) in"));
+  const fs::path clips_train = dir / "clips" / "synth_full" / "train";
+  r = egom2p_cli("predict --checkpoint " + (dir / "pt_codes").string() + " --input " +
+                 fs::directory_iterator(clips_train)->path().string() + " --target gaze --conditions rgb --out " +
+                 (dir / "pred_codes").string());
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK(fs::exists(dir / "pred_codes" / "gaze.csv"));
   // Benchmark evaluation of that model on the clips it was tokenized from: the video tasks with
   // their baselines, the tables in three formats. (Gaze was retrained since: refused below.)
   const std::string eval = "eval --config " + root + "/configs/eval/synth.yaml --set eval.checkpoint=" + pt +

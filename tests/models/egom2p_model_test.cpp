@@ -184,3 +184,49 @@ TEST_CASE("EgoM2P: weight decay skips modality embeddings, mask token, norms; de
       CHECK_FALSE(exempt);  // token embeddings (tied heads), attention and MLP weights
   }
 }
+
+TEST_CASE("EgoM2P: code embeddings start from the tokenizer's code vectors, tied heads or not", "[unit][egom2p]") {
+  // "seq" codes 0 and 1 share a vector, code 2 is far from both: with code_embeddings their
+  // embeddings (and, with tied heads, their logits) start equal; the learned table starts at 0.
+  at::Tensor vectors = torch::randn({7, 3});
+  vectors[1] = vectors[0];
+  for (const bool tie : {true, false}) {
+    INFO("tie_heads " << tie);
+    EgoM2PConfig c = small_config();
+    c.code_embeddings = true;
+    c.tie_heads = tie;
+    c.token_embedding_std = 1.0;  // as the tiny config: at 0.02 the codes barely move the logits
+    torch::manual_seed(5);
+    EgoM2P model(c, std::vector<ModalitySpec>{{"vid", 11, sincos_3d(2, 2, 2, c.dim), {}},
+                                               {"seq", 7, sincos_1d(5, c.dim), vectors}});
+    // Only "seq" has vectors: one projection in (tied) or in and out (untied).
+    CHECK(count_parameters(*model) == egom2p_parameter_formula(c, {11, 7}, {0, 3}));
+    CHECK(count_parameters(*model) == egom2p_parameter_formula(small_config(), {11, 7}) +
+                                          (tie ? 0 : (11 + 7) * 24) + 3 * 24 * (tie ? 1 : 2));
+    model->eval();
+    torch::NoGradGuard no_grad;
+    TokenSample a = sample({0, 1}, {2, 3}, {0}, {1, 2});
+    TokenSample b = a;
+    a.tokens[1] = at::tensor({0, 0, 0, 0, 0}, at::kLong);
+    b.tokens[1] = at::tensor({1, 1, 1, 1, 1}, at::kLong);  // code 1: the same vector as 0
+    TokenSample far = a;
+    far.tokens[1] = at::tensor({2, 2, 2, 2, 2}, at::kLong);
+    auto seq_logits = [&](const TokenSample& s) { return model->forward(collate({s}, 3, 4, 2)).logits[1]; };
+    CHECK(same(seq_logits(a), seq_logits(b)));
+    CHECK_FALSE(same(seq_logits(a), seq_logits(far), 1e-3));
+    if (tie) {  // the logits of codes 0 and 1 are the same too: their rows of the table are
+      const at::Tensor l = seq_logits(a);
+      CHECK(same(l.select(1, 0), l.select(1, 1)));
+    }
+  }
+  // Without code_embeddings the vectors are ignored, and so is their count.
+  EgoM2PConfig plain = small_config();
+  EgoM2P ignored(plain, std::vector<ModalitySpec>{{"vid", 11, sincos_3d(2, 2, 2, plain.dim), {}},
+                                                   {"seq", 7, sincos_1d(5, plain.dim), vectors}});
+  CHECK(count_parameters(*ignored) == egom2p_parameter_formula(plain, {11, 7}, {0, 3}));
+  // A table of the wrong size is refused, naming the modality.
+  EgoM2PConfig c = small_config();
+  c.code_embeddings = true;
+  CHECK_THROWS_WITH(EgoM2P(c, std::vector<ModalitySpec>{{"seq", 7, sincos_1d(5, c.dim), torch::randn({6, 3})}}),
+                    Catch::Contains("seq code vectors"));
+}

@@ -33,6 +33,15 @@ TEST_CASE("sequence VQ-VAE: shapes, tokens in range, 60 samples -> 30 tokens", "
   CHECK(m.grid() == std::vector<int64_t>{30});
 }
 
+TEST_CASE("sequence VQ-VAE: code vectors are the unit-norm codes the quantizer assigns by", "[unit][vqvae]") {
+  SequenceVqVae m(tiny());
+  const at::Tensor v = m.code_vectors();
+  REQUIRE(v.sizes() == torch::IntArrayRef({64, m.quantizer()->options().dim}));
+  CHECK(at::allclose(v.norm(2, 1), torch::ones({64}), 0, 1e-5));
+  // A latent equal to code k's vector is assigned code k.
+  CHECK(m.quantizer()->assign(v * 3.0).equal(torch::arange(64, torch::kLong)));
+}
+
 TEST_CASE("masked MSE ignores invalid entries, NaN included", "[unit][vqvae]") {
   auto y = torch::zeros({1, 4, 2});
   auto p = torch::zeros({1, 4, 2});

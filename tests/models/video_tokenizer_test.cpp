@@ -43,6 +43,19 @@ TEST_CASE("video tokenizer: token grid, code range and decoded shape (tiny profi
   CHECK(t2.view({2, 5, 64}).select(1, 0).equal(tokens.view({2, 5, 64}).select(1, 0)));
 }
 
+TEST_CASE("video tokenizer: code vectors are the FSQ level coordinates of each code", "[unit][video_tokenizer]") {
+  VideoTokenizer tok(tiny(3));
+  const at::Tensor v = tok.code_vectors();
+  const std::vector<int64_t> levels = tok.options().config.fsq_levels;
+  REQUIRE(v.sizes() == at::IntArrayRef({1000, static_cast<int64_t>(levels.size())}));
+  CHECK(v.min().item<double>() >= -1.0);
+  CHECK(v.max().item<double>() <= 1.0);
+  // Every code its own point; along each dimension exactly its level count of values.
+  CHECK(std::get<0>(at::unique_dim(v, 0)).size(0) == 1000);
+  for (size_t d = 0; d < levels.size(); ++d)
+    CHECK(std::get<0>(at::_unique(v.select(1, static_cast<int64_t>(d)))).numel() == levels[d]);
+}
+
 TEST_CASE("video tokenizer: encode_precision bf16 gives nearly the fp32 tokens; fp32 ignores the caller's autocast",
           "[unit][video_tokenizer]") {
   VideoTokenizerOptions o = tiny(3);
