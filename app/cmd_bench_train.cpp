@@ -56,6 +56,11 @@ struct Timing {
 /// What both benches train: random tokens of every modality through the config's sampler, and
 /// the model of the config.
 struct BenchModel {
+  /// The entries without tokenizer files: model.code_embeddings then reads untrained tokenizers.
+  static std::vector<TokenModalityInfo> untrained(std::vector<TokenModalityInfo> mods) {
+    for (auto& m : mods) m.tokenizer.clear();
+    return mods;
+  }
   BenchModel(const Config& config, int64_t batch_option)
       : mods(bench_modalities(config)),
         source(mods, 100),
@@ -63,7 +68,7 @@ struct BenchModel {
         sampler(sc, modality_names(mods)),
         stream(source, sampler, static_cast<uint64_t>(config.seed)),
         batch(batch_option > 0 ? batch_option : config.section<TrainConfig>("train").batch_size),
-        model(build_model(config, mods)) {
+        model(build_model(config, untrained(mods))) {
     for (const auto& m : model->modalities()) vocab.push_back(m.vocab_size);
   }
   /// `count` sampled batches of `batch` samples (this rank's share of each when data parallel).

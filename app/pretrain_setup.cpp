@@ -24,7 +24,13 @@ void PretrainConfig::visit(ConfigVisitor& v) {
 EGOM2P_REGISTER_CONFIG_SECTION(PretrainConfig, "pretrain", "data and numerics of egom2p train");
 
 at::Tensor code_vectors_of(const Modality& modality, const TokenModalityInfo& info) {
-  if (info.tokenizer.empty()) return modality.make_tokenizer()->code_vectors();  // no database: untrained
+  if (info.tokenizer.empty()) {  // no database (bench train): an untrained tokenizer's vectors, if it has one
+    try {
+      return modality.make_tokenizer()->code_vectors();
+    } catch (const UsageError&) {  // a plugin without a tokenizer: its plain embedding
+      return {};
+    }
+  }
   const TrainedTokenizer t = load_trained_tokenizer(tokenizer_entry(info), c10::Device(c10::kCPU));
   EGOM2P_CHECK(t.id == info.tokenizer_id, DataError,
                "{}: the {} tokenizer is {} now, but its tokens were made with {}; its code vectors would not "

@@ -31,7 +31,8 @@ models::EgoM2P build_model(const Config& config, const std::vector<TokenModality
 
 /// The code vectors of a modality's tokenizer (Tokenizer::code_vectors; undefined when it has
 /// none): the trained one a manifest entry names, which must still be the one that made the
-/// tokens (DataError otherwise), or an untrained one for an entry without a tokenizer.
+/// tokens (DataError otherwise), or an untrained one for an entry without a tokenizer (undefined
+/// for a modality that has none).
 at::Tensor code_vectors_of(const Modality& modality, const TokenModalityInfo& info);
 
 /// Tokens one optimizer step trains on: batch x (input + target budgets).

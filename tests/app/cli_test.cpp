@@ -133,6 +133,17 @@ TEST_CASE("CLI: bench train prints fp32 and bf16 speeds against the matmul peak,
   r = egom2p_cli(small + " --precision fp32");
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.output, !Catch::Contains("bf16: "));
+  // Code embeddings without a database: untrained tokenizers' vectors, one projection in and
+  // one out per modality (D 48; rgb and depth FSQ 4-d, gaze and cam VQ 32-d; heads untied).
+  const auto parameters = [](const std::string& out) {
+    const size_t at = out.find(" parameters;");
+    REQUIRE(at != std::string::npos);
+    return std::stoll(out.substr(out.rfind(' ', at - 1) + 1, at));
+  };
+  const auto with_codes = egom2p_cli(small + " --precision fp32 --set model.code_embeddings=true");
+  INFO(with_codes.output);
+  REQUIRE(with_codes.exit_code == 0);
+  CHECK(parameters(with_codes.output) - parameters(r.output) == (4 + 4 + 32 + 32) * 48 * 2);
   CHECK(egom2p_cli(small + " --precision fp16").exit_code == 2);
   // Data parallel: 1 process, then 2 ranks of 1 thread each, and their ratio.
   r = egom2p_cli(small + " --precision fp32 --nproc 2");
