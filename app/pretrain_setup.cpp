@@ -31,12 +31,9 @@ at::Tensor code_vectors_of(const Modality& modality, const TokenModalityInfo& in
       return {};
     }
   }
-  const TrainedTokenizer t = load_trained_tokenizer(tokenizer_entry(info), c10::Device(c10::kCPU));
-  EGOM2P_CHECK(t.id == info.tokenizer_id, DataError,
-               "{}: the {} tokenizer is {} now, but its tokens were made with {}; its code vectors would not "
-               "match the tokens (re-tokenize, or restore that tokenizer)",
-               tokenizer_entry(info), info.name, t.id, info.tokenizer_id);
-  return t.tokenizer->code_vectors();
+  return load_manifest_tokenizer(info, c10::Device(c10::kCPU), "its tokens were made with",
+                                 "its code vectors would not match the tokens (re-tokenize, or restore that tokenizer)")
+      .tokenizer->code_vectors();
 }
 
 models::EgoM2P build_model(const Config& config, const TokenDatabase& db) {

@@ -88,12 +88,9 @@ void load_tokenizers(PretrainedModel& out, const std::vector<std::string>& names
     const int64_t m = out.modality_index(name);
     if (out.tokenizers[static_cast<size_t>(m)].tokenizer) continue;
     const TokenModalityInfo& info = out.manifest.modalities[static_cast<size_t>(m)];
-    TrainedTokenizer t = load_trained_tokenizer(tokenizer_entry(info), device);
-    EGOM2P_CHECK(t.id == info.tokenizer_id, DataError,
-                 "{}: the {} tokenizer is {} now, but the token database {} was made with {}; re-tokenize and "
-                 "retrain, or restore that tokenizer",
-                 tokenizer_entry(info), info.name, t.id, pre.tokens, info.tokenizer_id);
-    out.tokenizers[static_cast<size_t>(m)] = std::move(t);
+    out.tokenizers[static_cast<size_t>(m)] =
+        load_manifest_tokenizer(info, device, "the token database " + pre.tokens + " was made with",
+                                "re-tokenize and retrain, or restore that tokenizer");
   }
 }
 

@@ -71,4 +71,12 @@ std::string tokenizer_entry(const TokenModalityInfo& info) {
   return p.filename() == kTokenizerWeightsFile ? p.parent_path().string() : p.string();
 }
 
+TrainedTokenizer load_manifest_tokenizer(const TokenModalityInfo& info, c10::Device device, const std::string& made_with,
+                                         const std::string& remedy) {
+  TrainedTokenizer t = load_trained_tokenizer(tokenizer_entry(info), device);
+  EGOM2P_CHECK(t.id == info.tokenizer_id, DataError, "{}: the {} tokenizer is {} now, but {} {}; {}", tokenizer_entry(info),
+               info.name, t.id, made_with, info.tokenizer_id, remedy);
+  return t;
+}
+
 }  // namespace egom2p::app

@@ -51,4 +51,9 @@ TrainedTokenizer load_trained_tokenizer(const std::string& entry, c10::Device de
 /// The tokenizer run folder or config file a manifest entry was made with (its weights' folder).
 std::string tokenizer_entry(const TokenModalityInfo& info);
 
+/// The tokenizer a manifest entry names, which must still be the one that made its tokens: else a
+/// DataError "<entry>: the <name> tokenizer is <id> now, but <made_with> <old id>; <remedy>".
+TrainedTokenizer load_manifest_tokenizer(const TokenModalityInfo& info, c10::Device device, const std::string& made_with,
+                                         const std::string& remedy);
+
 }  // namespace egom2p::app
