@@ -11,6 +11,8 @@
 #include "framework/modality.h"
 #include "framework/runtime.h"
 #include "framework/text_util.h"
+#include "framework/token_baselines.h"
+#include "framework/token_store.h"
 #include "framework/tokenizer.h"
 #include "modalities/rgb/feature_metrics.h"
 
@@ -33,6 +35,23 @@ bool parse_target_cfg(const std::string& entry, std::string& name, double& w) {
   if (eq == std::string::npos) return false;
   name = trim(entry.substr(0, eq));
   return !name.empty() && parse_number(trim(entry.substr(eq + 1)), w);
+}
+
+constexpr const char* kPriorRow = "per-position code prior (training tokens)";
+
+// The code priors of the token database the model was trained on (its training split), or
+// none, with a warning, when that database cannot be read (e.g. only its manifest was kept).
+std::unique_ptr<const TokenPriors> training_token_priors(const PretrainedModel& pm) {
+  const auto& pre = pm.config->section<PretrainConfig>("pretrain");
+  std::vector<TokenLayout> layouts;
+  for (const TokenModalityInfo& info : pm.manifest.modalities) layouts.push_back(info.layout);
+  try {
+    const TokenDatabase db(pre.tokens, pre.train_split);
+    return std::make_unique<const TokenPriors>(db, layouts);
+  } catch (const Error& e) {
+    log::warn("eval: no per-position prior row: {}", e.what());
+    return nullptr;
+  }
 }
 
 }  // namespace
@@ -73,6 +92,9 @@ void EvalConfig::visit(ConfigVisitor& v) {
       .one_of({"bf16", "fp32"});
   v.key("unconditional", unconditional, "report the unconditional model (conditioning masked out)");
   v.key("tokenizer_reference", tokenizer_reference, "report the tokenizer's reconstruction of the ground truth");
+  v.key("token_prior", token_prior,
+        "report the target_ce of the per-position code prior of the model's training tokens: a model below it "
+        "reads its conditions; one below only the unconditional row may not");
   v.key("sweep_steps", sweep_steps, "extra model rows: decoding steps (with each sweep_cfg)").positive();
   v.key("sweep_cfg", sweep_cfg, "extra model rows: guidance weights (with each sweep_steps)");
   v.key("out", out, "report folder; empty = <checkpoint>/eval-<split>");
@@ -180,6 +202,7 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
   if (!c.lpips_network.empty()) lpips_net = std::make_unique<rgb::FeatureNetwork>(c.lpips_network, "LPIPS network");
   const c10::Device device = pm.model->parameters().front().device();
   models::Generator generator(pm.model);
+  const std::unique_ptr<const TokenPriors> priors = c.token_prior ? training_token_priors(pm) : nullptr;
   std::vector<EvalTaskResult> results;
   for (const std::string& spec : c.tasks) {
     EvalTaskResult r;
@@ -314,6 +337,12 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       r.rows.push_back({samples > 1 ? fmt::format("EgoM2P unconditional (mean of {})", samples) : "EgoM2P unconditional",
                         score(pred, gt), dt, score_clips(pred, gt)});
       r.rows.back().metrics["target_ce"] = target_ce(false);
+    }
+    if (priors) {
+      double sum = 0;
+      for (const ClipBatch& b : batches)
+        sum += priors->cross_entropy(static_cast<size_t>(target), b.truth.cpu()).per_position * static_cast<double>(b.n);
+      if (std::isfinite(sum)) r.rows.push_back({kPriorRow, {{"target_ce", sum * per_clip}}, -1, {}});
     }
     for (const auto& [name, pred] : tm.baselines(gt)) {
       ClipSignal p = pred;

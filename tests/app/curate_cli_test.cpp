@@ -307,19 +307,22 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   for (const char* row : {"### rgb->depth (2 clips)", "### depth->rgb (2 clips)", "| EgoM2P (steps 6, cfg 2.5) |",
                           "| EgoM2P (steps 6, cfg 2) |",
                           "| EgoM2P (steps 2, cfg 1) |", "| EgoM2P unconditional |", "| per-clip mean depth |",
-                          "| mean frame |", "| tokenizer (ground-truth tokens, the ceiling) |", "abs_rel", "delta1",
-                          "psnr", "ssim"})
+                          "| mean frame |", "| tokenizer (ground-truth tokens, the ceiling) |",
+                          "| per-position code prior (training tokens) | - | - |", "abs_rel", "delta1", "psnr", "ssim"})
     CHECK_THAT(r.output, Contains(row));
   const std::string json = egom2p::test::read_text(dir / "pt" / "eval-train" / "eval.json");
   CHECK_THAT(json, Contains("\"task\": \"depth->rgb\"") && Contains("\"psnr\": "));
+  CHECK_THAT(json, Contains("{\"method\": \"per-position code prior (training tokens)\", \"seconds_per_clip\": null, "
+                            "\"metrics\": {\"target_ce\": "));
   CHECK_THAT(egom2p::test::read_text(dir / "pt" / "eval-train" / "eval.csv"),
              Contains("task,clips,method,metric,value\nrgb->depth,2,\"EgoM2P (steps 6, cfg 2.5)\",abs_rel,"));
   // Chained decoding (gaze on the way: its tokens need no tokenizer) and the mean of 2 draws; the
-  // paired comparison with the first row follows each table, in the CSV too.
+  // paired comparison with the first row follows each table, in the CSV too. No prior row asked.
   r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->gaze->depth]' --set eval.video_samples=2 --set eval.out=" +
-                 (dir / "eval_via").string());
+                 (dir / "eval_via").string() + " --set eval.token_prior=false");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, !Contains("per-position code prior"));
   CHECK_THAT(r.output, Contains("### rgb->gaze->depth (2 clips)") && Contains("| EgoM2P (steps 6, cfg 2, mean of 2) |") &&
                            Contains("| EgoM2P unconditional (mean of 2) |") &&
                            Contains("Paired with EgoM2P (steps 6, cfg 2, mean of 2) on the same clips"));

@@ -55,3 +55,21 @@ TEST_CASE("token baselines: a code never seen at a position still gets its smoot
   const RowsSource mixed({{0, 0}, {2, 2}});
   CHECK(token_baselines(mixed, val, {{{2}, 3}, {{1}, 2}}, 1)[0].unigram == Approx(-std::log(1.0 / 5)).epsilon(1e-12));
 }
+
+TEST_CASE("token priors: score any tokens of a modality, one clip or a batch", "[unit][tokendb]") {
+  const RowsSource train({{0, 1}, {0, 2}});
+  const TokenPriors priors(train, {{{2}, 3}, {{4}, 5}});
+  // The hand-computed probabilities of the first test: p(0 at 0) = 23/35, p(1 at 1) = 13/35,
+  // p(2 at 1) = 13/35 (seen once there, like code 1); p(1 at 0) = (0 + 3 * 2/7) / 5 = 6/35.
+  const TokenBaseline one = priors.cross_entropy(0, at::tensor(std::vector<int64_t>{0, 1}, at::kLong));
+  CHECK(one.per_position == Approx(-(std::log(23.0 / 35) + std::log(13.0 / 35)) / 2).epsilon(1e-12));
+  const at::Tensor batch = at::tensor(std::vector<int64_t>{0, 2, 1, 1}, at::kLong).view({2, 2});
+  const TokenBaseline two = priors.cross_entropy(0, batch);
+  CHECK(two.per_position ==
+        Approx(-(std::log(23.0 / 35) + std::log(13.0 / 35) + std::log(6.0 / 35) + std::log(13.0 / 35)) / 4).epsilon(1e-12));
+  CHECK(two.unigram == Approx(-(std::log(3.0 / 7) + 3 * std::log(2.0 / 7)) / 4).epsilon(1e-12));
+  // No training tokens of modality 1: no prior. A clip of the wrong length is refused.
+  CHECK(std::isnan(priors.cross_entropy(1, at::zeros({4}, at::kLong)).per_position));
+  CHECK_THROWS_WITH(priors.cross_entropy(0, at::zeros({3}, at::kLong)),
+                    Catch::Contains("modality 0 has 2 tokens per clip, got tokens of shape [3]"));
+}
