@@ -41,13 +41,20 @@ models::EgoM2P build_model(const Config& config, const TokenDatabase& db) {
   return build_model(config, db.manifest().modalities);
 }
 
-models::EgoM2P build_model(const Config& config, const std::vector<TokenModalityInfo>& modalities) {
+models::EgoM2P build_model(const Config& config, const std::vector<TokenModalityInfo>& modalities,
+                           const std::vector<Tokenizer*>& loaded) {
   const auto& mc = config.section<models::EgoM2PConfig>("model");
   std::vector<models::ModalitySpec> specs;
-  for (const TokenModalityInfo& info : modalities) {
+  for (size_t i = 0; i < modalities.size(); ++i) {
+    const TokenModalityInfo& info = modalities[i];
     const Modality& m = config.modality(info.name);
-    specs.emplace_back(info.name, m.layout().codebook_size, m.posemb(mc.dim),
-                       mc.code_embeddings ? code_vectors_of(m, info) : at::Tensor());
+    at::Tensor vectors;
+    if (mc.code_embeddings) {
+      Tokenizer* tokenizer = i < loaded.size() ? loaded[i] : nullptr;
+      vectors = tokenizer ? tokenizer->code_vectors() : code_vectors_of(m, info);
+      if (vectors.defined()) vectors = vectors.cpu();
+    }
+    specs.emplace_back(info.name, m.layout().codebook_size, m.posemb(mc.dim), vectors);
   }
   return models::EgoM2P(mc, std::move(specs));
 }

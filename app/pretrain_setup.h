@@ -9,6 +9,10 @@
 #include <memory>
 #include <string>
 
+namespace egom2p {
+class Tokenizer;
+}
+
 namespace egom2p::app {
 
 /// `pretrain:` — data and numerics of multimodal masked pretraining.
@@ -27,7 +31,10 @@ struct PretrainConfig {
 /// when a modality's codebook or grid differs from the config's layout.
 models::EgoM2P build_model(const Config& config, const TokenDatabase& db);
 /// The model for these modalities (names of registered plugins; their layouts as configured).
-models::EgoM2P build_model(const Config& config, const std::vector<TokenModalityInfo>& modalities);
+/// With `model.code_embeddings`, a modality's code vectors come from `loaded[m]` where given (a
+/// tokenizer already loaded for it, checked against the manifest), else from code_vectors_of.
+models::EgoM2P build_model(const Config& config, const std::vector<TokenModalityInfo>& modalities,
+                           const std::vector<Tokenizer*>& loaded = {});
 
 /// The code vectors of a modality's tokenizer (Tokenizer::code_vectors; undefined when it has
 /// none): the trained one a manifest entry names, which must still be the one that made the

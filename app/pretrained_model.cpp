@@ -73,11 +73,20 @@ PretrainedModel load_pretrained(const std::string& run, c10::Device device, cons
   out.config = std::make_unique<Config>(load_config(config_file.string()));
   const auto& pre = out.config->section<PretrainConfig>("pretrain");
   out.manifest = read_token_manifest(manifest_path(pre.tokens));
-  out.model = build_model(*out.config, out.manifest.modalities);
+  out.tokenizers.resize(out.manifest.modalities.size());
+  std::vector<Tokenizer*> loaded;
+  if (out.config->section<models::EgoM2PConfig>("model").code_embeddings) {
+    // Every tokenizer's code vectors build the model: load them now, each once.
+    std::vector<std::string> all;
+    for (const TokenModalityInfo& info : out.manifest.modalities)
+      if (!info.tokenizer.empty()) all.push_back(info.name);
+    load_tokenizers(out, all, device);
+    for (const TrainedTokenizer& t : out.tokenizers) loaded.push_back(t.tokenizer.get());
+  }
+  out.model = build_model(*out.config, out.manifest.modalities, loaded);
   load_module(*out.model, weights.string());
   out.model->to(device);
   out.model->eval();
-  out.tokenizers.resize(out.manifest.modalities.size());
   load_tokenizers(out, tokenizers, device);
   return out;
 }
