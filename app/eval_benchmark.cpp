@@ -339,10 +339,10 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       r.rows.back().metrics["target_ce"] = target_ce(false);
     }
     if (priors) {
-      double sum = 0;
-      for (const ClipBatch& b : batches)
-        sum += priors->cross_entropy(static_cast<size_t>(target), b.truth.cpu()).per_position * static_cast<double>(b.n);
-      if (std::isfinite(sum)) r.rows.push_back({kPriorRow, {{"target_ce", sum * per_clip}}, -1, {}});
+      std::vector<at::Tensor> truth;
+      for (const ClipBatch& b : batches) truth.push_back(b.truth.cpu());
+      const double ce = priors->cross_entropy(static_cast<size_t>(target), at::cat(truth)).per_position;
+      if (std::isfinite(ce)) r.rows.push_back({kPriorRow, {{"target_ce", ce}}, -1, {}});
     }
     for (const auto& [name, pred] : tm.baselines(gt)) {
       ClipSignal p = pred;

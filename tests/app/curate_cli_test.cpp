@@ -330,6 +330,17 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
                                                                         Contains(",abs_rel_minus_first_ci95,"));
   CHECK_THAT(egom2p::test::read_text(dir / "eval_via" / "eval.json"),
              Contains("\"video_samples\": 2") && Contains("\"minus_first\": {\"abs_rel\": {\"mean\": "));
+  // Training tokens that cannot be read (an index file gone): the prior row is left out, with a
+  // warning that names the file; the rest of the evaluation runs.
+  const fs::path index = fs::path(db) / "synth_full" / "train" / "index-00000.bin";
+  REQUIRE(fs::exists(index));
+  fs::rename(index, index.string() + ".away");
+  r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->depth]' --set eval.out=" + (dir / "eval_noprior").string());
+  fs::rename(index.string() + ".away", index);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("eval: no per-position prior row: ") && Contains("index-00000.bin") &&
+                           Contains("| EgoM2P unconditional |") && !Contains("| per-position code prior"));
   for (const auto& [task, error] : std::vector<std::pair<std::string, std::string>>{
            {"rgb->depth->depth", "depth is both a condition and the target"},
            {"rgb->rgb->depth", "rgb appears twice"},
