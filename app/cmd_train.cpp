@@ -21,6 +21,7 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -146,7 +147,9 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
         // The ranks share the validation batches and add up their per-modality means.
         const auto& specs = model->modalities();
         const auto nm = static_cast<int64_t>(specs.size());
-        std::vector<at::Tensor> totals{at::zeros({2, nm}, at::kDouble)};  // [sum; count] per modality
+        // [sum; count; sum of squares] of the per-batch means, per modality: the mean and its
+        // standard error over batches (a handful of batches is a noisy estimate; it says how noisy).
+        std::vector<at::Tensor> totals{at::zeros({3, nm}, at::kDouble)};
         for (int64_t i = dist.rank(); i < pre.val_batches; i += world) {
           const TokenBatch batch = to_device(val_stream.batch(i, micro));
           AutocastScope autocast(bf16);
@@ -154,24 +157,25 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
           for (int64_t k = 0; k < nm; ++k) {
             auto it = out.per_modality.find(specs[static_cast<size_t>(k)].name);
             if (it == out.per_modality.end()) continue;
-            totals[0][0][k] += it->second.item<double>();
+            const double ce = it->second.item<double>();
+            totals[0][0][k] += ce;
             totals[0][1][k] += 1;
+            totals[0][2][k] += ce * ce;
           }
         }
         dist.all_reduce_sum(totals);
-        std::map<std::string, double> sum, count;
-        for (int64_t k = 0; k < nm; ++k)
-          if (totals[0][1][k].item<double>() > 0) {
-            sum[specs[static_cast<size_t>(k)].name] = totals[0][0][k].item<double>();
-            count[specs[static_cast<size_t>(k)].name] = totals[0][1][k].item<double>();
-          }
         std::map<std::string, double> m;
         std::string line;
-        for (const auto& [name, s] : sum) {
-          m["val_loss_" + name] = s / count[name];
+        for (int64_t k = 0; k < nm; ++k) {
+          const double n = totals[0][1][k].item<double>();
+          if (n <= 0) continue;
+          const std::string& name = specs[static_cast<size_t>(k)].name;
+          const double mean = totals[0][0][k].item<double>() / n;
+          const double var = n > 1 ? std::max(0.0, (totals[0][2][k].item<double>() - n * mean * mean) / (n - 1)) : 0.0;
+          m["val_loss_" + name] = mean;
           const TokenBaseline b = baselines.count(name) ? baselines.at(name) : TokenBaseline{};
-          line += fmt::format("{}{} {:.4f} (unigram {:.4f}, per position {:.4f})", line.empty() ? "" : ", ", name,
-                              m["val_loss_" + name], b.unigram, b.per_position);
+          line += fmt::format("{}{} {:.4f}{} (unigram {:.4f}, per position {:.4f})", line.empty() ? "" : ", ", name, mean,
+                              n > 1 ? fmt::format(" +- {:.3f}", std::sqrt(var / n)) : "", b.unigram, b.per_position);
         }
         if (main) fmt::print("train: step {}: val {}\n", step, line);
         return m;

@@ -266,13 +266,15 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   const std::string train = "train --config " + root + "/configs/pretrain/tiny.yaml --set pretrain.tokens=" + db +
                             " --set model.dim=48 --set model.encoder_layers=1 --set model.decoder_layers=1"
                             " --set sampler.input_budget=32 --set sampler.target_budget=32 --set train.batch_size=4"
-                            " --set train.log_every=1 --set train.val_every=0 --set pretrain.val_batches=1"
+                            " --set train.log_every=1 --set train.val_every=0 --set pretrain.val_batches=2"
                             " --set train.checkpoint_every=2 --set train.warmup_steps=1";
   r = egom2p_cli(train + " --set out=" + pt + " --set train.steps=4");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("parameters (") && Contains("with tied heads)") && Contains("(unigram ") &&
                            Contains("4 steps (4 this run) in") && Contains(" tok/s"));
+  // Validation over two batches gives each modality's mean and its standard error over them.
+  CHECK(std::regex_search(r.output, std::regex(R"(train: step 4: val \w+ \d+\.\d{4} \+- \d+\.\d{3} \(unigram )")));
   CHECK(fs::exists(dir / "pt" / "model.pt"));
   CHECK_THAT(egom2p::test::read_text(dir / "pt" / "train_log.csv"), Contains("loss_rgb") && Contains("loss_gaze"));
   CHECK_FALSE(fs::is_empty(dir / "pt" / "tensorboard"));
