@@ -3,9 +3,16 @@
 #include "framework/collectives.h"
 
 #include "framework/config.h"
+#include "framework/error.h"
 #include "framework/sample_stream.h"
 
 #include <torch/torch.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <numeric>
 
 namespace egom2p::models {
 
@@ -22,7 +29,28 @@ void EgoM2PConfig::visit(ConfigVisitor& v) {
   v.key("code_embeddings", code_embeddings,
         "each code's embedding adds a learned projection of its tokenizer vector (FSQ levels, VQ codebook), and the "
         "head scores codes through it too: codes that decode alike start alike (the learned part starts at 0)");
+  v.key("loss_weights", loss_weights,
+        "modality=w entries (e.g. [gaze=4]): a modality's weight in the loss's mean over modalities, default 1; the "
+        "mean gives every modality with targets an equal share of the gradient, whatever share of the samples "
+        "targets it");
   if (v.reading() && dim % heads != 0) v.fail("heads", fmt::format("dim {} is not a multiple of heads {}", dim, heads));
+  if (v.reading())
+    for (const std::string& entry : loss_weights) {
+      std::string name;
+      double w = 0;
+      if (!parse_loss_weight(entry, name, w))
+        v.fail("loss_weights", fmt::format("'{}': expected modality=w with w >= 0, e.g. gaze=4", entry));
+    }
+}
+
+bool parse_loss_weight(const std::string& entry, std::string& name, double& weight) {
+  const size_t eq = entry.find('=');
+  if (eq == std::string::npos || eq == 0) return false;
+  name = entry.substr(0, eq);
+  const std::string value = entry.substr(eq + 1);
+  char* end = nullptr;
+  weight = std::strtod(value.c_str(), &end);
+  return !value.empty() && end == value.c_str() + value.size() && std::isfinite(weight) && weight >= 0;
 }
 EGOM2P_REGISTER_CONFIG_SECTION(EgoM2PConfig, "model", "the EgoM2P encoder-decoder (DESIGN 8)");
 
@@ -30,6 +58,19 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
     : config_(config), modalities_(std::move(modalities)) {
   const int64_t d = config.dim;
   TORCH_CHECK(!modalities_.empty(), "EgoM2P: no modalities");
+  loss_weight_.assign(modalities_.size(), 1.0);
+  for (const std::string& entry : config.loss_weights) {
+    std::string name;
+    double w = 0;
+    EGOM2P_CHECK(parse_loss_weight(entry, name, w), UsageError, "model.loss_weights: '{}' is not modality=w (w >= 0)",
+                 entry);
+    const auto it = std::find_if(modalities_.begin(), modalities_.end(), [&](const ModalitySpec& m) { return m.name == name; });
+    std::string names;
+    for (const ModalitySpec& m : modalities_) names += (names.empty() ? "" : ", ") + m.name;
+    EGOM2P_CHECK(it != modalities_.end(), UsageError, "model.loss_weights: '{}' names no modality of the model ({})",
+                 entry, names);
+    loss_weight_[static_cast<size_t>(it - modalities_.begin())] = w;
+  }
   token_embeddings_ = register_module("token_embeddings", torch::nn::ModuleList());
   heads_ = register_module("heads", torch::nn::ModuleList());
   for (const ModalitySpec& m : modalities_) {
@@ -186,12 +227,16 @@ EgoM2POutput EgoM2PImpl::forward(const TokenBatch& batch) {
   if (is_training()) count = data_parallel_count(count);
   const std::vector<double> n(count.data_ptr<double>(), count.data_ptr<double>() + num_modalities);
   std::vector<at::Tensor> losses;
+  std::vector<double> weights;  // of `losses`
   for (size_t m = 0; m < modalities_.size(); ++m) {
     const at::Tensor idx = (flat_mod.eq(static_cast<int64_t>(m)) & flat_valid).nonzero().squeeze(1);
     if (idx.numel() == 0) {
       out.logits.push_back(at::empty({0, modalities_[m].vocab_size}));
       // Targets on other ranks only: this rank's share of the modality's loss is 0 (with a graph).
-      if (n[m] > 0) losses.push_back(out.per_modality[modalities_[m].name] = y.sum() * 0.0);
+      if (n[m] > 0) {
+        losses.push_back(out.per_modality[modalities_[m].name] = y.sum() * 0.0);
+        weights.push_back(loss_weight_[m]);
+      }
       continue;
     }
     const at::Tensor h = flat.index_select(0, idx);
@@ -201,9 +246,20 @@ EgoM2POutput EgoM2PImpl::forward(const TokenBatch& batch) {
     out.per_modality[modalities_[m].name] = ce;
     out.logits.push_back(logits);
     losses.push_back(ce);
+    weights.push_back(loss_weight_[m]);
   }
   // No targets at all (cannot happen with positive budgets): a zero that still has a graph.
-  out.loss = losses.empty() ? y.sum() * 0.0 : at::stack(losses).mean();
+  // The mean over them (DESIGN 8), weighted by model.loss_weights when those differ.
+  const double total = std::accumulate(weights.begin(), weights.end(), 0.0);
+  const bool equal = std::adjacent_find(weights.begin(), weights.end(), std::not_equal_to<>()) == weights.end();
+  if (losses.empty() || total <= 0) {
+    out.loss = y.sum() * 0.0;  // no targets (not with positive budgets), or only weight-0 ones: a zero with a graph
+  } else if (equal) {
+    out.loss = at::stack(losses).mean();
+  } else {
+    out.loss = at::zeros({}, losses.front().options());
+    for (size_t k = 0; k < losses.size(); ++k) out.loss = out.loss + losses[k] * (weights[k] / total);
+  }
   return out;
 }
 

@@ -35,8 +35,15 @@ struct EgoM2PConfig {
   bool tie_heads = true;       // heads share their modality's token embedding
   double token_embedding_std = 0.02;  // init of the token embeddings (DESIGN 8: N(0, 0.02))
   bool code_embeddings = false;  // embeddings and heads also read each code's tokenizer vector
+  // "gaze=4": that modality's weight in the loss's mean over modalities (default 1 each). The mean
+  // gives each modality with targets an equal share of the gradient however many samples target
+  // it, so a mixture that spends more samples on a task does not learn it faster; a weight does.
+  std::vector<std::string> loss_weights;
   void visit(ConfigVisitor& v);
 };
+
+/// "gaze=4" -> (gaze, 4); false unless it is name=w with a finite w >= 0.
+bool parse_loss_weight(const std::string& entry, std::string& name, double& weight);
 
 /// What the model knows of one modality: its vocabulary and token positions.
 struct ModalitySpec {
@@ -51,7 +58,7 @@ struct ModalitySpec {
 };
 
 struct EgoM2POutput {
-  at::Tensor loss;                         // scalar: mean over modalities with targets
+  at::Tensor loss;                         // scalar: mean over modalities with targets (loss_weights)
   std::map<std::string, at::Tensor> per_modality;  // cross-entropy of each modality with targets
   std::vector<at::Tensor> logits;          // per modality: [n_m, V_m] at its target positions (batch-major order)
 };
@@ -81,6 +88,7 @@ class EgoM2PImpl : public torch::nn::Module, public DeclaresNoDecay {
   at::Tensor head_logits(size_t m, const at::Tensor& h);
 
   EgoM2PConfig config_;
+  std::vector<double> loss_weight_;  // per modality, from config_.loss_weights
   std::vector<ModalitySpec> modalities_;
   torch::nn::ModuleList token_embeddings_, heads_;
   std::vector<torch::nn::Embedding> token_embedding_;

@@ -133,6 +133,29 @@ TEST_CASE("EgoM2P: the loss is the mean over modalities of each one's mean cross
   CHECK(out.loss.item<double>() == Approx(total).epsilon(1e-5));
 }
 
+TEST_CASE("EgoM2P: model.loss_weights weight each modality's mean cross-entropy in the loss", "[unit][egom2p]") {
+  torch::NoGradGuard no_grad;
+  const TokenBatch x = batch();
+  const auto plain = small_model()->forward(x);
+  const double vid = plain.per_modality.at("vid").item<double>(), seq = plain.per_modality.at("seq").item<double>();
+  EgoM2PConfig c = small_config();
+  c.loss_weights = {"seq=3"};
+  const auto weighted = small_model(c)->forward(x);  // the same weights (same seed): only the mean differs
+  CHECK(weighted.per_modality.at("seq").item<double>() == Approx(seq).epsilon(1e-6));
+  CHECK(weighted.loss.item<double>() == Approx((vid + 3 * seq) / 4).epsilon(1e-5));
+  c.loss_weights = {"vid=0"};  // a weight of 0 leaves the modality out of the loss (still reported)
+  CHECK(small_model(c)->forward(x).loss.item<double>() == Approx(seq).epsilon(1e-5));
+  c.loss_weights = {"vid=2", "seq=2"};  // equal weights: the plain mean
+  CHECK(small_model(c)->forward(x).loss.item<double>() == Approx(plain.loss.item<double>()).epsilon(1e-6));
+  c.loss_weights = {"gaze=2"};
+  CHECK_THROWS_WITH(small_model(c), Catch::Contains("'gaze=2' names no modality of the model (vid, seq)"));
+  std::string name;
+  double w = 0;
+  CHECK(parse_loss_weight("gaze=0.5", name, w));
+  CHECK((name == "gaze" && w == 0.5));
+  for (const char* bad : {"gaze", "=2", "gaze=", "gaze=-1", "gaze=2x", "gaze=nan"}) CHECK_FALSE(parse_loss_weight(bad, name, w));
+}
+
 TEST_CASE("EgoM2P: parameter counts follow the formula; heads tied or not", "[unit][egom2p]") {
   EgoM2PConfig c = small_config();
   EgoM2P tied = small_model(c);
