@@ -119,7 +119,9 @@ at::Tensor SequenceVqVae::latents(const at::Tensor& x, const at::Tensor& mask) {
   for (const auto& block : *encoder_) h = block->as<TransformerBlockImpl>()->forward(h);
   h = enc_norm_(h);
   h = h + enc_mlp2_(torch::tanh(enc_mlp1_(h)));  // residual tanh MLP
-  return to_code_(h);
+  // fp32 out of a bf16 autocast scope: the quantizer's assignment, EMA and commitment, and the
+  // reconstruction loss, stay in full precision.
+  return to_code_(h).to(torch::kFloat);
 }
 
 at::Tensor SequenceVqVae::reconstruct_standardized(const at::Tensor& codes) {
@@ -127,7 +129,7 @@ at::Tensor SequenceVqVae::reconstruct_standardized(const at::Tensor& codes) {
   for (const auto& block : *decoder_) h = block->as<TransformerBlockImpl>()->forward(h);
   h = dec_norm_(h);
   h = h + dec_mlp2_(torch::tanh(dec_mlp1_(h)));
-  return to_signal_(h).reshape({codes.size(0), options_.frames, options_.channels});
+  return to_signal_(h).to(torch::kFloat).reshape({codes.size(0), options_.frames, options_.channels});
 }
 
 SequenceVqVae::Forward SequenceVqVae::forward(const at::Tensor& x, const at::Tensor& mask) {

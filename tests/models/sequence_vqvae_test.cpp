@@ -1,3 +1,4 @@
+#include "framework/autocast_scope.h"
 #include "framework/error.h"
 #include "models/sequence_vqvae.h"
 #include "tests/models/vqvae_fixtures.h"
@@ -52,3 +53,18 @@ TEST_CASE("masked MSE ignores invalid entries, NaN included", "[unit][vqvae]") {
   CHECK(masked_mse(p, y, m).item<float>() == Approx(2.0 / 6));
 }
 
+
+TEST_CASE("sequence VQ-VAE under bf16 autocast: latents, quantizer and losses stay fp32", "[unit][vqvae]") {
+  // tokenizer.train_precision bf16 runs the forward under autocast. The quantizer's commitment
+  // and straight-through sum, and the reconstruction loss, computed on bf16 latents drove the
+  // gaze tokenizer's loss from 0.3 to 24 within 400 steps; in fp32 they train as fp32 does.
+  SequenceVqVae m(tiny());
+  m.train();
+  const auto x = trajectories(4, 3);
+  egom2p::AutocastScope bf16(true);
+  const auto f = m.forward(x, {});
+  CHECK(f.quantizer.quantized.scalar_type() == torch::kFloat);
+  CHECK(f.quantizer.commitment.scalar_type() == torch::kFloat);
+  CHECK(f.reconstruction.scalar_type() == torch::kFloat);
+  CHECK(m.loss(x, {}).total.scalar_type() == torch::kFloat);
+}
