@@ -29,14 +29,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// One `eval.target_cfg` entry, "modality=w"; false when it is not of that form.
-bool parse_target_cfg(const std::string& entry, std::string& name, double& w) {
-  const size_t eq = entry.find('=');
-  if (eq == std::string::npos) return false;
-  name = trim(entry.substr(0, eq));
-  return !name.empty() && parse_number(trim(entry.substr(eq + 1)), w);
-}
-
 constexpr const char* kPriorRow = "per-position code prior (training tokens)";
 
 // The code priors of the token database the model was trained on (its training split), or
@@ -73,7 +65,7 @@ void EvalConfig::visit(ConfigVisitor& v) {
     for (const std::string& entry : target_cfg) {
       std::string name;
       double w = 0;
-      if (!parse_target_cfg(entry, name, w))
+      if (!parse_named_number(entry, name, w))
         v.fail("target_cfg", fmt::format("'{}': expected modality=w, e.g. cam=3.0", entry));
     }
   v.key("temperature", temperature, "sampling temperature (0 = argmax)").at_least(0);
@@ -109,7 +101,7 @@ double EvalConfig::cfg_for(const std::string& target) const {
   for (const std::string& entry : target_cfg) {
     std::string name;
     double w = 0;
-    if (parse_target_cfg(entry, name, w) && name == target) return w;
+    if (parse_named_number(entry, name, w) && name == target) return w;
   }
   return cfg;
 }

@@ -77,4 +77,11 @@ bool parse_number(const std::string& cell, double& out) {
   return end == cell.c_str() + cell.size() && errno != ERANGE;
 }
 
+bool parse_named_number(const std::string& entry, std::string& name, double& value) {
+  const size_t eq = entry.find('=');
+  if (eq == std::string::npos) return false;
+  name = trim(entry.substr(0, eq));
+  return !name.empty() && parse_number(trim(entry.substr(eq + 1)), value);
+}
+
 }  // namespace egom2p

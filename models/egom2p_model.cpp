@@ -5,12 +5,12 @@
 #include "framework/config.h"
 #include "framework/error.h"
 #include "framework/sample_stream.h"
+#include "framework/text_util.h"
 
 #include <torch/torch.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <functional>
 #include <numeric>
 
@@ -44,13 +44,7 @@ void EgoM2PConfig::visit(ConfigVisitor& v) {
 }
 
 bool parse_loss_weight(const std::string& entry, std::string& name, double& weight) {
-  const size_t eq = entry.find('=');
-  if (eq == std::string::npos || eq == 0) return false;
-  name = entry.substr(0, eq);
-  const std::string value = entry.substr(eq + 1);
-  char* end = nullptr;
-  weight = std::strtod(value.c_str(), &end);
-  return !value.empty() && end == value.c_str() + value.size() && std::isfinite(weight) && weight >= 0;
+  return parse_named_number(entry, name, weight) && std::isfinite(weight) && weight >= 0;
 }
 EGOM2P_REGISTER_CONFIG_SECTION(EgoM2PConfig, "model", "the EgoM2P encoder-decoder (DESIGN 8)");
 

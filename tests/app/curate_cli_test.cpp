@@ -278,6 +278,17 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   CHECK(fs::exists(dir / "pt" / "model.pt"));
   CHECK_THAT(egom2p::test::read_text(dir / "pt" / "train_log.csv"), Contains("loss_rgb") && Contains("loss_gaze"));
   CHECK_FALSE(fs::is_empty(dir / "pt" / "tensorboard"));
+  // model.loss_weights: a malformed entry is refused when the config is read, an unknown name
+  // when the model knows its modalities; neither trains.
+  for (const auto& [set, error] : std::vector<std::pair<std::string, std::string>>{
+           {"'model.loss_weights=[gaze=-1]'", "model.loss_weights: 'gaze=-1': expected modality=w with w >= 0, e.g. gaze=4"},
+           {"'model.loss_weights=[eye=2]'", "model.loss_weights: 'eye=2' names no modality of the model"}}) {
+    r = egom2p_cli(train + " --set out=" + (dir / "pt_weights").string() + " --set train.steps=1 --set " + set);
+    INFO(set << "\n" << r.output);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.output, Contains(error));
+    CHECK_FALSE(fs::exists(dir / "pt_weights" / "model.pt"));
+  }
   // model.code_embeddings reads each tokenizer's code vectors: refused while the database's gaze
   // tokens come from weights retrained since; on a database of the current tokenizers it trains,
   // and the model loads again (its vectors from the same tokenizers) for predict.
