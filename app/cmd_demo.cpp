@@ -34,7 +34,7 @@ struct DemoConfig {
   std::string curate = "curate/synth.yaml";
   std::vector<std::string> tokenizers{"tokenizers/cam_tiny.yaml", "tokenizers/gaze_tiny.yaml",
                                       "tokenizers/rgb_tiny.yaml", "tokenizers/depth_tiny.yaml"};
-  std::vector<int64_t> tokenizer_steps{700, 700, 220, 220};
+  std::vector<int64_t> tokenizer_steps{1400, 1400, 220, 220};
   std::string tokenize = "tokenize/synth.yaml";
   std::string pretrain = "pretrain/tiny.yaml";
   int64_t pretrain_steps = 700;

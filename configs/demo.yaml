@@ -8,7 +8,7 @@ demo:
   synth: synth/default.yaml
   curate: curate/synth.yaml
   tokenizers: [tokenizers/cam_tiny.yaml, tokenizers/gaze_tiny.yaml, tokenizers/rgb_tiny.yaml, tokenizers/depth_tiny.yaml]
-  tokenizer_steps: [700, 700, 220, 220]   # ~2.2 min each on 2 cores (rgb / depth train in bf16): 10 min with their evals
+  tokenizer_steps: [1400, 1400, 220, 220] # ~2 min each on 2 cores (all four train in bf16): 10 min with their evals
   tokenize: tokenize/synth.yaml
   pretrain: pretrain/tiny.yaml
   pretrain_steps: 700                     # x 32 samples of 128 + 128 tokens: ~10.5 min

@@ -7,13 +7,14 @@ tokenizer:
   modality: cam
   clips: runs/clips     # egom2p curate --config configs/curate/synth.yaml (stride_s 0.5 gives 4x the clips)
   datasets: [synth_full, synth_nogaze, synth_nodepth, synth_noisy]   # synthetic only
+  train_precision: bf16   # the forward under bf16 autocast (quantizer and losses fp32): 2.4x the fp32 steps/s here
 modalities:
   cam:
     tokenizer:
       normalize: false       # per-channel standardization over-weights the near-constant rotation entries
       velocity_weight: 1.0   # frame-to-frame differences: jitter is what RTE / RRE see (RRE 2.5 -> 1.95 deg at 1000 steps)
 train:
-  steps: 5400           # ~14.5 min on 2 cores (6.2 steps/s)
+  steps: 12000          # ~13.5 min on 2 cores (15 steps/s in bf16; fp32 ran 5400 steps in 14.5 min)
   batch_size: 64
   base_lr: 0.004        # lr = base_lr * 64 / 256 = 1e-3
   warmup_steps: 200
@@ -22,5 +23,5 @@ train:
   weight_decay: 0.05
   clip_grad: 1.0
   log_every: 50
-  val_every: 1500
+  val_every: 3000
   checkpoint_every: 500
