@@ -14,7 +14,7 @@ modalities:
       normalize: false       # per-channel standardization over-weights the near-constant rotation entries
       velocity_weight: 1.0   # frame-to-frame differences: jitter is what RTE / RRE see (RRE 2.5 -> 1.95 deg at 1000 steps)
 train:
-  steps: 12000          # ~13.5 min on 2 cores (15 steps/s in bf16; fp32 ran 5400 steps in 14.5 min)
+  steps: 11000          # ~13.8 min on 2 cores (13.3 steps/s in bf16 with checkpoints; fp32 ran 5400 steps in 12.7 min)
   batch_size: 64
   base_lr: 0.004        # lr = base_lr * 64 / 256 = 1e-3
   warmup_steps: 200

@@ -10,4 +10,4 @@ modalities:
       normalize: true        # x, y standardized (val MSE 9.9e-4 -> 7.4e-4 at 600 steps)
       velocity_weight: 0.0   # saccades are jumps; the velocity term did not help (8.3e-4)
 train:
-  steps: 9600            # ~13.5 min on 2 cores (12 steps/s in bf16)
+  steps: 9600            # ~12.4 min on 2 cores (12.9 steps/s in bf16 with checkpoints)
