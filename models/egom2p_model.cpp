@@ -59,10 +59,13 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
     EGOM2P_CHECK(parse_loss_weight(entry, name, w), UsageError, "model.loss_weights: '{}' is not modality=w (w >= 0)",
                  entry);
     const auto it = std::find_if(modalities_.begin(), modalities_.end(), [&](const ModalitySpec& m) { return m.name == name; });
-    std::string names;
-    for (const ModalitySpec& m : modalities_) names += (names.empty() ? "" : ", ") + m.name;
+    const auto names = [&] {  // for the message only: built when the check fails
+      std::vector<std::string> all;
+      for (const ModalitySpec& m : modalities_) all.push_back(m.name);
+      return join(all, ", ");
+    };
     EGOM2P_CHECK(it != modalities_.end(), UsageError, "model.loss_weights: '{}' names no modality of the model ({})",
-                 entry, names);
+                 entry, names());
     loss_weight_[static_cast<size_t>(it - modalities_.begin())] = w;
   }
   token_embeddings_ = register_module("token_embeddings", torch::nn::ModuleList());

@@ -57,7 +57,7 @@ TEST_CASE("masked MSE ignores invalid entries, NaN included", "[unit][vqvae]") {
 TEST_CASE("sequence VQ-VAE under bf16 autocast: latents, quantizer and losses stay fp32", "[unit][vqvae]") {
   // tokenizer.train_precision bf16 runs the forward under autocast. The quantizer's commitment
   // and straight-through sum, and the reconstruction loss, computed on bf16 latents drove the
-  // gaze tokenizer's loss from 0.3 to 24 within 400 steps; in fp32 they train as fp32 does.
+  // gaze tokenizer's loss from 0.3 to 24 by step 416; in fp32 they train as fp32 does.
   SequenceVqVae m(tiny());
   m.train();
   const auto x = trajectories(4, 3);
