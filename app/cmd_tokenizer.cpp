@@ -131,6 +131,7 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
         auto gen = at::detail::createCPUGenerator(seed * 1000003u + static_cast<uint64_t>(step * train.accumulation + m));
         // The micro-batch of the global batch; rank r of W takes its samples r, r + W, ...
         const at::Tensor idx = at::randint(clips.size(), {micro}, gen, at::kLong).slice(0, dist.rank(), micro, world);
+        tok->set_training_progress(static_cast<double>(step) / static_cast<double>(train.steps));
         AutocastScope autocast(bf16);
         const TokenizerLoss l = tok->loss(clips.signal.values.index_select(0, idx), clips.signal.valid.index_select(0, idx));
         LossTerms terms{{"loss", l.total}, {"reconstruction", l.reconstruction}};

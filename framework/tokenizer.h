@@ -39,6 +39,11 @@ class Tokenizer : public torch::nn::Module {
   /// float on the CPU. Codes that are near here decode to similar signals, which a model that
   /// predicts the codes can use (model.code_embeddings). Undefined (the default): no such space.
   virtual at::Tensor code_vectors() { return {}; }
+  /// Called before each training step with the fraction of the run's steps done before it, for
+  /// behaviour that depends on the phase of training (the stream VQ-VAE freezes its codebook
+  /// near the end). A function of the step alone, so a resumed run behaves alike.
+  /// Default: none.
+  virtual void set_training_progress(double fraction_done) {}
 };
 
 }  // namespace egom2p

@@ -75,7 +75,7 @@ QuantizerOutput CosineQuantizerImpl::forward(const at::Tensor& z) {
     torch::NoGradGuard no_grad;
     idx = flat.matmul(l2n(embed_).t()).argmax(-1);
     q = lookup(idx).reshape(z.sizes()).to(z.scalar_type());  // the codes before this step's update
-    if (is_training()) {
+    if (is_training() && update_codebook_) {
       ema_update(flat, idx);
       out.codes_replaced = replace_dead(flat, z.dim() > 1 ? z.size(0) : 1);  // takes effect from the next batch
     }

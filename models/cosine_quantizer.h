@@ -32,8 +32,8 @@ class CosineQuantizerImpl : public torch::nn::Module {
  public:
   explicit CosineQuantizerImpl(const CosineQuantizerOptions& options = {});
 
-  /// z: [..., dim], the sample first. In training mode, updates the codebook (EMA) and replaces
-  /// dead codes; in a data-parallel run (collectives()) both use the global batch, so that W ranks
+  /// z: [..., dim], the sample first. In training mode (and unless set_update_codebook(false)),
+  /// updates the codebook (EMA) and replaces dead codes; in a data-parallel run (collectives()) both use the global batch, so that W ranks
   /// update the codebook exactly as one process with all their samples would.
   QuantizerOutput forward(const at::Tensor& z);
   /// The l2-normalized codes of `indices` ([...] -> [..., dim]).
@@ -46,6 +46,12 @@ class CosineQuantizerImpl : public torch::nn::Module {
   at::Tensor cluster_size() const { return cluster_size_; }  // [K] EMA usage
   /// Codes whose EMA usage is at least the dead threshold.
   double live_fraction() const;
+  /// Whether training steps update the codebook: the EMA and dead-code re-seeding (default on).
+  /// Off, the codebook is frozen and training fits the encoder and decoder to it. Off late in
+  /// training: a code that moves (or is re-seeded) when the learning rate is nearly 0 is one the
+  /// decoder has no steps left to follow.
+  void set_update_codebook(bool on) { update_codebook_ = on; }
+  bool updates_codebook() const { return update_codebook_; }
 
  private:
   /// One EMA step from the latents `flat` (already l2-normalized) assigned to `idx`.
@@ -57,6 +63,7 @@ class CosineQuantizerImpl : public torch::nn::Module {
   CosineQuantizerOptions options_;
   at::Tensor embed_;         // buffer [K, dim]
   at::Tensor cluster_size_;  // buffer [K]
+  bool update_codebook_ = true;
 };
 TORCH_MODULE(CosineQuantizer);
 

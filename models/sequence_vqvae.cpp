@@ -149,6 +149,10 @@ at::Tensor SequenceVqVae::decode(const at::Tensor& tokens) {
   return reconstruct_standardized(quantizer_->lookup(tokens)) * std_ + mean_;
 }
 
+void SequenceVqVae::set_training_progress(double fraction_done) {
+  quantizer_->set_update_codebook(fraction_done < options_.config.codebook_updates_until);
+}
+
 at::Tensor SequenceVqVae::code_vectors() {
   torch::NoGradGuard no_grad;
   return quantizer_->lookup(torch::arange(codebook_size(), torch::kLong).to(quantizer_->codebook().device()))

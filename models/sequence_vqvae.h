@@ -48,6 +48,8 @@ class SequenceVqVae final : public Tokenizer {
   TokenizerLoss loss(const at::Tensor& x, const at::Tensor& mask) override;
   /// Config `normalize`: the per-channel mean / std of the training signals (else identity).
   void fit_normalization(const at::Tensor& x, const at::Tensor& mask) override;
+  /// The codebook is updated only while fraction_done < config.codebook_updates_until.
+  void set_training_progress(double fraction_done) override;
 
   /// Reconstruction through the quantizer (what training sees).
   struct Forward {

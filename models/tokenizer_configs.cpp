@@ -112,6 +112,10 @@ void SequenceTokenizerConfig::visit(ConfigVisitor& v) {
         "weight of an extra MSE on frame-to-frame differences: penalizes jitter, which the "
         "relative errors (RTE, RRE) see; 0 = the plain reconstruction loss")
       .at_least(0);
+  v.key("codebook_updates_until", codebook_updates_until,
+        "fraction of the training steps that update the codebook (EMA, dead-code re-seeding); the "
+        "rest fit the encoder and decoder to the frozen codebook (1 = the whole run)")
+      .in_range(0.0, 1.0);
   if (v.reading() && dim % num_heads != 0)
     v.fail("num_heads", fmt::format("dim {} is not divisible by num_heads {}", dim, num_heads));
 }

@@ -70,6 +70,28 @@ TEST_CASE("cosine quantizer: a dead code is replaced by a latent of the batch", 
   CHECK(q->cluster_size()[2].item<double>() == Approx(0.5));  // reset to the threshold
 }
 
+TEST_CASE("cosine quantizer: a frozen codebook neither moves nor re-seeds, yet passes gradients", "[unit][quantizer]") {
+  auto q = hand_made(0.5);
+  {
+    torch::NoGradGuard g;
+    q->cluster_size()[2] = 0.4;  // dead after this step, were the codebook updated
+  }
+  q->train();
+  q->set_update_codebook(false);
+  const at::Tensor before = q->codebook().clone(), usage = q->cluster_size().clone();
+  const auto z = torch::tensor({{4.0f, 3.0f}, {0.0f, 7.0f}}).requires_grad_(true);
+  const QuantizerOutput out = q->forward(z);
+  CHECK(out.codes_replaced == 0);
+  CHECK(torch::equal(q->codebook(), before));
+  CHECK(torch::equal(q->cluster_size(), usage));
+  CHECK(out.indices.equal(torch::tensor({0, 1}, torch::kLong)));
+  out.quantized.sum().backward();
+  CHECK(torch::allclose(z.grad(), torch::ones_like(z)));  // straight-through as before
+  q->set_update_codebook(true);  // updated again: the EMA moves code 0, code 2 is re-seeded
+  CHECK(q->forward(torch::tensor({{4.0f, 3.0f}, {0.0f, 7.0f}})).codes_replaced == 1);
+  CHECK_FALSE(torch::equal(q->codebook()[0], before[0]));
+}
+
 TEST_CASE("cosine quantizer: straight-through gradient and commitment loss", "[unit][quantizer]") {
   auto q = hand_made();
   q->train();

@@ -43,6 +43,25 @@ TEST_CASE("sequence VQ-VAE: code vectors are the unit-norm codes the quantizer a
   CHECK(m.quantizer()->assign(v * 3.0).equal(torch::arange(64, torch::kLong)));
 }
 
+TEST_CASE("sequence VQ-VAE: the codebook is updated only before codebook_updates_until", "[unit][vqvae]") {
+  SequenceVqVaeOptions o = tiny();
+  o.config.codebook_updates_until = 0.9;
+  SequenceVqVae m(o);
+  m.train();
+  m.set_training_progress(0.0);
+  CHECK(m.quantizer()->updates_codebook());
+  m.set_training_progress(0.8999);
+  CHECK(m.quantizer()->updates_codebook());
+  m.set_training_progress(0.9);
+  CHECK_FALSE(m.quantizer()->updates_codebook());
+  // Every code starts dead (usage 0): a step in the last tenth re-seeds none and moves none.
+  const at::Tensor before = m.quantizer()->codebook().clone();
+  CHECK(m.loss(trajectories(4, 1), {}).stats.at("codes_replaced") == 0.0);
+  CHECK(torch::equal(m.quantizer()->codebook(), before));
+  m.set_training_progress(0.5);
+  CHECK(m.loss(trajectories(4, 1), {}).stats.at("codes_replaced") > 0.0);
+}
+
 TEST_CASE("masked MSE ignores invalid entries, NaN included", "[unit][vqvae]") {
   auto y = torch::zeros({1, 4, 2});
   auto p = torch::zeros({1, 4, 2});
