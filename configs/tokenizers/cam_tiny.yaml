@@ -13,10 +13,11 @@ modalities:
     tokenizer:
       normalize: false       # per-channel standardization over-weights the near-constant rotation entries
       velocity_weight: 1.0   # frame-to-frame differences: jitter is what RTE / RRE see (RRE 2.5 -> 1.95 deg at 1000 steps)
+      codebook_updates_until: 0.9  # the last tenth fits encoder and decoder to a frozen codebook (docs/tokenizers.md)
 train:
-  steps: 11000          # ~13.8 min on 2 cores (13.3 steps/s in bf16 with checkpoints; fp32 ran 5400 steps in 12.7 min)
+  steps: 9000           # ~13 min on 2 cores alone (11000 steps took 15.2 min: 11-12 steps/s in bf16 with checkpoints and validation)
   batch_size: 64
-  base_lr: 0.004        # lr = base_lr * 64 / 256 = 1e-3
+  base_lr: 0.016        # lr = base_lr * 64 / 256 = 4e-3 (ATE after 3000 steps: 0.038 at 1e-3, 0.034 at 2e-3, 0.032 at 4e-3, 0.037 at 8e-3)
   warmup_steps: 200
   beta1: 0.9
   beta2: 0.95
