@@ -33,8 +33,9 @@ class CosineQuantizerImpl : public torch::nn::Module {
   explicit CosineQuantizerImpl(const CosineQuantizerOptions& options = {});
 
   /// z: [..., dim], the sample first. In training mode (and unless set_update_codebook(false)),
-  /// updates the codebook (EMA) and replaces dead codes; in a data-parallel run (collectives()) both use the global batch, so that W ranks
-  /// update the codebook exactly as one process with all their samples would.
+  /// updates the codebook (EMA) and replaces dead codes; in a data-parallel run (collectives())
+  /// both use the global batch, so that W ranks update the codebook exactly as one process with
+  /// all their samples would.
   QuantizerOutput forward(const at::Tensor& z);
   /// The l2-normalized codes of `indices` ([...] -> [..., dim]).
   at::Tensor lookup(const at::Tensor& indices) const;

@@ -144,6 +144,9 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli("tokenizer eval " + args);
   CHECK(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("tokenizer eval: gaze on 3 clips of 'val'") && Contains("codes_used"));
+  r = egom2p_cli("tokenizer train " + args + " --set modalities.gaze.tokenizer.codebook_updates_until=1.5");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("modalities.gaze.tokenizer.codebook_updates_until: must be <= 1, got 1.5"));
   r = egom2p_cli("tokenizer eval " + args + " --max-clips 2");
   CHECK(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("tokenizer eval: gaze on 2 clips of 'val'"));
