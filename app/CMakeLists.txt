@@ -1,29 +1,37 @@
+# The commands whose sources include <torch/torch.h> (through models/) compile against the shared
+# precompiled header, ~10 s less per TU on 2 cores; the others would only pay ~6 s to load it.
+add_library(egom2p_app_torch OBJECT
+  cmd_bench.cpp
+  cmd_bench_train.cpp
+  cmd_bench_predict.cpp
+  cmd_eval.cpp
+  eval_benchmark.cpp
+  cmd_predict.cpp
+  cmd_reconstruct.cpp
+  cmd_tokenize.cpp
+  cmd_tokenizer.cpp
+  cmd_train.cpp
+  pretrain_setup.cpp
+  pretrained_model.cpp
+  tokenizer_setup.cpp)
+target_link_libraries(egom2p_app_torch PUBLIC egom2p_framework egom2p_models egom2p_data egom2p_modality_cam
+                      egom2p_modality_depth egom2p_modality_rgb CLI11::CLI11)
+egom2p_use_torch_pch(egom2p_app_torch)
+
 add_executable(egom2p
   main.cpp
   cli_common.cpp
-  cmd_bench.cpp
   cmd_bench_tokens.cpp
-  cmd_bench_train.cpp
-  cmd_bench_predict.cpp
   bench_sources.cpp
   cmd_config.cpp
   cmd_curate.cpp
   cmd_demo.cpp
   demo_report.cpp
-  cmd_eval.cpp
-  eval_benchmark.cpp
   cmd_metrics.cpp
   cmd_modalities.cpp
-  cmd_predict.cpp
-  cmd_reconstruct.cpp
   cmd_synth.cpp
-  cmd_tokenize.cpp
-  cmd_tokenizer.cpp
-  cmd_train.cpp
-  local_launcher.cpp
-  pretrain_setup.cpp
-  pretrained_model.cpp
-  tokenizer_setup.cpp)
-target_link_libraries(egom2p PRIVATE egom2p_framework egom2p_models egom2p_data egom2p_modality_cam egom2p_modality_depth egom2p_modality_rgb CLI11::CLI11)
+  local_launcher.cpp)
+target_link_libraries(egom2p PRIVATE egom2p_app_torch egom2p_framework egom2p_models egom2p_data egom2p_modality_cam
+                      egom2p_modality_depth egom2p_modality_rgb CLI11::CLI11)
 target_compile_definitions(egom2p PRIVATE EGOM2P_VERSION="${PROJECT_VERSION}")
 egom2p_link_builtin_modalities(egom2p)

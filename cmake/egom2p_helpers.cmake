@@ -29,6 +29,19 @@ function(egom2p_add_torch_pch)
   endif()
 endfunction()
 
+# Compiles `target` against the shared precompiled <torch/torch.h>. GCC uses a PCH only under the
+# -fpic / -fpie setting it was built with (-fPIC, as for the libraries), so an executable's objects
+# are compiled -fPIC too: they still link into a PIE, and without it GCC silently ignores the PCH
+# and parses the headers again (-Winvalid-pch says so).
+function(egom2p_use_torch_pch target)
+  target_precompile_headers(${target} REUSE_FROM egom2p_torch_pch)
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "EXECUTABLE")
+    set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE OFF)
+    target_compile_options(${target} PRIVATE -fPIC)
+  endif()
+endfunction()
+
 # egom2p_add_library(NAME framework SRCS a.cpp ... [LINK deps...] [TORCH_PCH])
 # A SHARED library egom2p_<NAME> with alias egom2p::<NAME>, includes from the repository root.
 function(egom2p_add_library)
@@ -43,7 +56,7 @@ function(egom2p_add_library)
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${ARG_NAME}
                         VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
   if(ARG_TORCH_PCH)
-    target_precompile_headers(${target} REUSE_FROM egom2p_torch_pch)
+    egom2p_use_torch_pch(${target})
   endif()
   set_property(GLOBAL APPEND PROPERTY EGOM2P_LIBRARIES ${target})
 endfunction()

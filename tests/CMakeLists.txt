@@ -9,7 +9,8 @@ target_link_libraries(egom2p_catch_main PUBLIC Catch2::Catch2)
 set(EGOM2P_TEST_ENV "OMP_WAIT_POLICY=PASSIVE")
 
 # egom2p_add_test(NAME framework SRCS ... LINK ... [SLOW]): one Catch2 executable test_<NAME>.
-# Fast ones are discovered case by case; SLOW ones are one ctest entry labelled `slow`.
+# Fast ones are discovered case by case; SLOW ones are one ctest entry labelled `slow`. TORCH_PCH
+# where most sources include <torch/torch.h>: a third off each such TU, ~3 s more on the others.
 function(egom2p_add_test)
   cmake_parse_arguments(ARG "SLOW;TORCH_PCH;OWN_MAIN" "NAME" "SRCS;LINK" ${ARGN})
   set(target test_${ARG_NAME})
@@ -20,6 +21,9 @@ function(egom2p_add_test)
     target_link_libraries(${target} PRIVATE egom2p_catch_main ${ARG_LINK})
   endif()
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
+  if(ARG_TORCH_PCH)  # most of the target's sources include <torch/torch.h>
+    egom2p_use_torch_pch(${target})
+  endif()
   target_compile_definitions(${target} PRIVATE
     EGOM2P_REALDATA_DIR="${EGOM2P_REALDATA_DIR}"
     EGOM2P_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -54,20 +58,20 @@ egom2p_add_test(NAME framework
     framework/trainer_test.cpp
   LINK egom2p_framework)
 
-egom2p_add_test(NAME models
+egom2p_add_test(NAME models TORCH_PCH
   SRCS models/sincos_posemb_test.cpp models/tokenizer_configs_test.cpp models/cosine_quantizer_test.cpp
        models/sequence_vqvae_test.cpp models/fsq_quantizer_test.cpp models/video_blocks_test.cpp
        models/video_tokenizer_test.cpp models/egom2p_model_test.cpp models/egom2p_generator_test.cpp
   LINK egom2p_models)
 
 # Training runs (label slow; budget: 110 s on 2 cores).
-egom2p_add_test(NAME training SLOW
+egom2p_add_test(NAME training SLOW TORCH_PCH
   SRCS models/vqvae_training_test.cpp models/video_tokenizer_training_test.cpp models/egom2p_training_test.cpp
   LINK egom2p_models)
 
 # Data parallelism on c10d / Gloo over loopback: ranks are the test executable run again
 # (label slow; budget: 60 s on 2 cores).
-egom2p_add_test(NAME distributed SLOW OWN_MAIN
+egom2p_add_test(NAME distributed SLOW OWN_MAIN TORCH_PCH
   SRCS distributed/distributed_main.cpp distributed/worker.cpp distributed/distributed_test.cpp
   LINK egom2p_models)
 
