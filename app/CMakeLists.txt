@@ -31,7 +31,6 @@ add_executable(egom2p
   cmd_modalities.cpp
   cmd_synth.cpp
   local_launcher.cpp)
-target_link_libraries(egom2p PRIVATE egom2p_app_torch egom2p_framework egom2p_models egom2p_data egom2p_modality_cam
-                      egom2p_modality_depth egom2p_modality_rgb CLI11::CLI11)
+target_link_libraries(egom2p PRIVATE egom2p_app_torch)  # and, through it, the libraries above
 target_compile_definitions(egom2p PRIVATE EGOM2P_VERSION="${PROJECT_VERSION}")
 egom2p_link_builtin_modalities(egom2p)

@@ -10,7 +10,7 @@ set(EGOM2P_TEST_ENV "OMP_WAIT_POLICY=PASSIVE")
 
 # egom2p_add_test(NAME framework SRCS ... LINK ... [SLOW]): one Catch2 executable test_<NAME>.
 # Fast ones are discovered case by case; SLOW ones are one ctest entry labelled `slow`. TORCH_PCH
-# where most sources include <torch/torch.h>: a third off each such TU, ~3 s more on the others.
+# where most sources include <torch/torch.h>: a third off each such TU, ~6 s more on the others.
 function(egom2p_add_test)
   cmake_parse_arguments(ARG "SLOW;TORCH_PCH;OWN_MAIN" "NAME" "SRCS;LINK" ${ARGN})
   set(target test_${ARG_NAME})
