@@ -43,6 +43,7 @@ struct PredictOptions {
   std::vector<std::string> via;  // decoded on the way to the target, in order
   int64_t samples = 1;           // > 1: the mean of that many draws
   double sample_temperature = 1.0;
+  int64_t via_samples = 1;       // decodes of the way per prediction, shared by the draws
   bool bf16 = true;              // the model's matmuls under bf16 autocast
 };
 
@@ -93,14 +94,19 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
   }
   const double t_tokenize = seconds_since(t0);
   o.generation.steps = pm.decoding_steps(target, o.steps);
+  EGOM2P_CHECK(o.samples % o.via_samples == 0, UsageError,
+               "--via-samples {} does not divide --samples {}: expected a divisor", o.via_samples, o.samples);
+  // One decode on the way is a single prediction's; several are draws, averaged over.
+  const models::GenerationOptions single = o.generation;
   if (o.samples > 1) o.generation = models::averaged_draw_options(o.generation, o.sample_temperature);
-  const std::vector<models::ChainStep> via = pm.chain_steps(o.via, o.generation, o.steps);
+  const std::vector<models::ChainStep> via =
+      pm.chain_steps(o.via, o.via_samples > 1 ? o.generation : single, o.steps);
   models::Generator generator(pm.model);
   const auto t1 = Clock::now();
   at::Tensor codes;
   {
     AutocastScope autocast(o.bf16);
-    codes = generator.generate_samples({conditions}, target, o.generation, o.samples, via).flatten(0, 1);
+    codes = generator.generate_samples({conditions}, target, o.generation, o.samples, via, o.via_samples).flatten(0, 1);
   }
   const double t_generate = seconds_since(t1);
   const auto t2 = Clock::now();
@@ -189,6 +195,10 @@ void add_cmd_predict(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--samples", o->samples, "the mean of this many draws (the estimate squared errors reward)")
       ->check(positive_number());
   cmd->add_option("--sample-temperature", o->sample_temperature, "temperature of those draws (no top-p / top-k)")
+      ->check(positive_number());
+  cmd->add_option("--via-samples", o->via_samples,
+                  "decodes of the --via modalities, each shared by --samples / this many draws (1: one decode at "
+                  "--temperature / --top-p; --samples: each draw its own chain)")
       ->check(positive_number());
   cmd->add_flag("!--fp32", o->bf16, "run the model in fp32 (default: bf16 autocast, as pretraining)");
   cmd->callback([&global, o] { run_predict(global, *o); });

@@ -79,6 +79,12 @@ void EvalConfig::visit(ConfigVisitor& v) {
         "temperature of the draws averaged when *_samples > 1, without top-p / top-k: a mean over the model's "
         "distribution needs its tails (a single decode uses temperature, top_p, top_k)")
       .positive();
+  v.key("via_samples", via_samples,
+        "decodes per clip of the modalities on the way of a chained task (rgb->depth->gaze), each shared by "
+        "*_samples / via_samples draws of the target; 1 = one decode as a single prediction makes (temperature, "
+        "top_p); *_samples = each draw its own chain, at sample_temperature (a video on the way: that many "
+        "multi-step decodes)")
+      .positive();
   v.key("precision", precision,
         "the model's matmuls while decoding: bf16 (autocast, as pretraining runs them) | fp32; tokenizers encode in their own encode_precision")
       .one_of({"bf16", "fp32"});
@@ -287,12 +293,19 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
     // `samples` draws per clip, scored by their mean.
     const bool bf16 = c.precision == "bf16";
     const int64_t samples = tm.kind() == ModalityKind::kSequence ? c.sequence_samples : c.video_samples;
+    const int64_t via_samples = r.task.via.empty() ? 1 : c.via_samples;
+    EGOM2P_CHECK(samples % via_samples == 0, UsageError,
+                 "eval.via_samples {} does not divide the {} draws of task {} ({}_samples): expected a divisor",
+                 via_samples, samples, spec, tm.kind() == ModalityKind::kSequence ? "sequence" : "video");
     auto predict = [&](int64_t steps, double cfg, bool conditioned) {
       models::GenerationOptions o;
       o.steps = steps;
       o.schedule = c.schedule, o.cfg = conditioned ? cfg : 1.0, o.temperature = c.temperature, o.top_p = c.top_p;
       o.top_k = c.top_k;
+      // One decode on the way is a single prediction's; several are draws, averaged over.
+      const models::GenerationOptions single = o;
       if (samples > 1) o = models::averaged_draw_options(o, c.sample_temperature);
+      const models::GenerationOptions& way = via_samples > 1 ? o : single;
       std::vector<at::Tensor> out;
       const auto t0 = Clock::now();
       for (const ClipBatch& b : batches) {
@@ -301,7 +314,7 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
         {
           AutocastScope autocast(bf16);
           codes = generator.generate_samples(conditions_of(b, conditioned), target, o, samples,
-                                             pm.chain_steps(r.task.via, o, c.steps));
+                                             pm.chain_steps(r.task.via, way, c.steps), via_samples);
         }
         const at::Tensor decoded = pm.tokenizer(target).decode(codes.flatten(0, 1).to(device)).to(at::kFloat).cpu();
         out.push_back(decoded.unflatten(0, {samples, b.n}).mean(0));
@@ -446,10 +459,11 @@ std::string eval_results_json(const std::vector<EvalTaskResult>& results, const 
   std::string out = fmt::format(
       "{{\n  \"checkpoint\": {},\n  \"split\": {},\n  \"decoding\": {{\"steps\": {}, \"schedule\": {}, \"cfg\": {}, "
       "\"temperature\": {}, \"top_p\": {}, \"top_k\": {}, "
-      "\"sequence_samples\": {}, \"video_samples\": {}, \"sample_temperature\": {}, \"precision\": {}}},\n  \"tasks\": [",
+      "\"sequence_samples\": {}, \"video_samples\": {}, \"sample_temperature\": {}, \"via_samples\": {}, "
+      "\"precision\": {}}},\n  \"tasks\": [",
       json_string(c.checkpoint), json_string(c.split), c.steps, json_string(c.schedule), json_number(c.cfg),
       json_number(c.temperature), json_number(c.top_p), c.top_k, c.sequence_samples, c.video_samples,
-      json_number(c.sample_temperature), json_string(c.precision));
+      json_number(c.sample_temperature), c.via_samples, json_string(c.precision));
   for (size_t t = 0; t < results.size(); ++t) {
     const auto& r = results[t];
     const auto paired = paired_against_first(r);

@@ -35,6 +35,7 @@ struct EvalConfig {
   int64_t sequence_samples = 1;  // decodes averaged per clip for gaze / cam targets (model rows)
   int64_t video_samples = 1;     // ... and for video targets
   double sample_temperature = 1.0;  // the averaged draws' temperature (no top-p / top-k)
+  int64_t via_samples = 1;  // decodes per clip of a chained task's modalities on the way, shared by the draws
   std::string precision = "bf16";  // the model's matmuls while decoding: bf16 (autocast) | fp32
   bool unconditional = true;        // report the unconditional model
   bool tokenizer_reference = true;  // report the tokenizer's reconstruction of the ground truth

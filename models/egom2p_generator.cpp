@@ -192,25 +192,32 @@ at::Tensor Generator::decode(const std::vector<ClipTokens>& conditions, int64_t 
 }
 
 at::Tensor Generator::chain(std::vector<ClipTokens> conditions, const std::vector<ChainStep>& via, int64_t target,
-                            const GenerationOptions& options, int64_t draws) {
+                            const GenerationOptions& options, int64_t via_draws, int64_t target_draws) {
   for (const ChainStep& step : via) {
     EGOM2P_CHECK(step.modality != target, UsageError, "chained generation: the target is also a step on the way");
-    const at::Tensor codes = decode(conditions, step.modality, step.options, draws);
-    if (draws > 1) conditions = repeated(conditions, draws), draws = 1;  // from here on, each draw its own clip
+    const at::Tensor codes = decode(conditions, step.modality, step.options, via_draws);
+    // From here on each chain is a clip of its own: chain v of clip c in row v * clips + c.
+    if (via_draws > 1) conditions = repeated(conditions, via_draws), via_draws = 1;
     for (size_t c = 0; c < conditions.size(); ++c) conditions[c][static_cast<size_t>(step.modality)] = codes[static_cast<int64_t>(c)];
   }
-  return decode(conditions, target, options, draws);
+  return decode(conditions, target, options, via.empty() ? via_draws * target_draws : target_draws);
 }
 
 at::Tensor Generator::generate_via(std::vector<ClipTokens> conditions, const std::vector<ChainStep>& via,
                                    int64_t target, const GenerationOptions& options) {
-  return chain(std::move(conditions), via, target, options, 1);
+  return chain(std::move(conditions), via, target, options, 1, 1);
 }
 
 at::Tensor Generator::generate_samples(const std::vector<ClipTokens>& conditions, int64_t target,
                                        const GenerationOptions& options, int64_t samples,
-                                       const std::vector<ChainStep>& via) {
-  const at::Tensor codes = chain(conditions, via, target, options, samples);
+                                       const std::vector<ChainStep>& via, int64_t via_samples) {
+  EGOM2P_CHECK(samples >= 1, UsageError, "decoding samples {}: must be at least 1", samples);
+  if (via_samples == 0) via_samples = samples;
+  EGOM2P_CHECK(via_samples >= 1 && samples % via_samples == 0, UsageError,
+               "chained decoding: {} draws of the way for {} draws of the target (expected a divisor of {})",
+               via_samples, samples, samples);
+  // Row (k * via_samples + v) * clips + c: draw k of chain v of clip c, i.e. draw s = k * via_samples + v.
+  const at::Tensor codes = chain(conditions, via, target, options, via_samples, samples / via_samples);
   return codes.view({samples, static_cast<int64_t>(conditions.size()), codes.size(1)});
 }
 

@@ -64,12 +64,17 @@ class Generator {
   at::Tensor generate(const std::vector<ClipTokens>& conditions, int64_t target, const GenerationOptions& options);
 
   /// `samples` independent decodes of every clip, in one batch: -> [samples, clips, n_target].
-  /// Each draw has its own random order and sampling noise (and its own chain through `via`);
-  /// in a one-step decode the draws of a clip share one forward pass. samples = 1 equals
-  /// generate_via(). The mean of the draws' decoded signals estimates the posterior mean, which
-  /// squared errors reward; a single low-temperature decode picks a mode instead.
+  /// Each draw has its own random order and sampling noise; in a one-step decode the draws of a
+  /// clip share one forward pass. samples = 1 equals generate_via(). The mean of the draws'
+  /// decoded signals estimates the posterior mean, which squared errors reward; a single
+  /// low-temperature decode picks a mode instead.
+  /// The modalities on the way (`via`) are decoded `via_samples` times per clip (0: `samples`
+  /// times, each draw its own chain), each of those shared by samples / via_samples draws of the
+  /// target (draw s of the target saw chain s % via_samples). A chain through a video modality
+  /// costs a multi-step video decode per chain, which is why it can be shared.
   at::Tensor generate_samples(const std::vector<ClipTokens>& conditions, int64_t target,
-                              const GenerationOptions& options, int64_t samples, const std::vector<ChainStep>& via = {});
+                              const GenerationOptions& options, int64_t samples, const std::vector<ChainStep>& via = {},
+                              int64_t via_samples = 0);
 
   /// Chained generation (4M): decodes each modality of `via` in order, each finished one joining
   /// the conditions of the next, then `target`; -> the target's codes [clips, n_target]. With
@@ -96,8 +101,10 @@ class Generator {
   /// `draws` decodes of every clip: -> [draws * clips, n], draw s of clip c in row s * clips + c.
   at::Tensor decode(const std::vector<ClipTokens>& conditions, int64_t target, const GenerationOptions& options,
                     int64_t draws);
+  /// The steps of `via` decoded `via_draws` times per clip, then `target_draws` draws of the
+  /// target per chain: -> [target_draws * via_draws * clips, n].
   at::Tensor chain(std::vector<ClipTokens> conditions, const std::vector<ChainStep>& via, int64_t target,
-                   const GenerationOptions& options, int64_t draws);
+                   const GenerationOptions& options, int64_t via_draws, int64_t target_draws);
   static std::vector<ClipTokens> repeated(const std::vector<ClipTokens>& conditions, int64_t times);
 
   EgoM2P model_;

@@ -345,7 +345,13 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   CHECK_THAT(egom2p::test::read_text(dir / "eval_via" / "eval.csv"), Contains(",abs_rel_minus_first,") &&
                                                                         Contains(",abs_rel_minus_first_ci95,"));
   CHECK_THAT(egom2p::test::read_text(dir / "eval_via" / "eval.json"),
-             Contains("\"video_samples\": 2") && Contains("\"minus_first\": {\"abs_rel\": {\"mean\": "));
+             Contains("\"video_samples\": 2") && Contains("\"via_samples\": 1") &&
+                 Contains("\"minus_first\": {\"abs_rel\": {\"mean\": "));
+  // The draws of the way must share the target's draws evenly.
+  r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->gaze->depth]' --set eval.video_samples=2 --set eval.via_samples=3");
+  INFO(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("eval.via_samples 3 does not divide the 2 draws of task rgb->gaze->depth (video_samples)"));
   // Training tokens that cannot be read (an index file gone): the prior row is left out, with a
   // warning that names the file; the rest of the evaluation runs.
   const fs::path index = fs::path(db) / "synth_full" / "train" / "index-00000.bin";
@@ -370,6 +376,7 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   for (const auto& [set, error] : std::vector<std::pair<std::string, std::string>>{
            {"eval.sequence_samples=0", "eval.sequence_samples: must be > 0, got 0"},
            {"eval.sample_temperature=0", "eval.sample_temperature: must be > 0, got 0"},
+           {"eval.via_samples=0", "eval.via_samples: must be > 0, got 0"},
            {"eval.precision=fp16", "eval.precision: must be one of bf16, fp32, got 'fp16'"},
            {"'eval.target_cfg=[cam]'", "eval.target_cfg: 'cam': expected modality=w, e.g. cam=3.0"},
            {"'eval.target_cfg=[cam=high]'", "eval.target_cfg: 'cam=high': expected modality=w"}}) {

@@ -195,4 +195,22 @@ TEST_CASE("generator: chained generation decodes each step in order, each joinin
   CHECK((first.input_modality.eq(1) & first.input_mask).sum().item<int64_t>() == 10);
   CHECK(at::equal(g.generate_samples(cond, 2, o, 1, {via})[0], by_hand));
   CHECK_THROWS_AS(g.generate_via(cond, {ChainStep{2, o}}, 2, o), UsageError);
+
+  // Draws that share the way: one decode of "a" per clip serves all 6 draws of "b" ...
+  const at::Tensor shared = g.generate_samples(cond, 2, o, 6, {via}, 1);
+  REQUIRE(shared.sizes() == at::IntArrayRef({6, 2, 4}));
+  CHECK(at::equal(shared, g.generate_samples(with_a, 2, o, 6)));
+  // ... two decodes of "a" per clip serve 3 draws each: draw s saw way s % 2.
+  const at::Tensor ways = g.generate_samples(cond, 1, via.options, 2);  // [2, clips, 5]
+  std::vector<ClipTokens> with_ways;
+  for (int64_t v = 0; v < 2; ++v)
+    for (size_t k = 0; k < 2; ++k) {
+      with_ways.push_back(cond[k]);
+      with_ways.back()[1] = ways[v][static_cast<int64_t>(k)];
+    }
+  const at::Tensor by_way = g.generate_samples(with_ways, 2, o, 3);  // [3, 2 ways * 2 clips, 4]
+  CHECK(at::equal(g.generate_samples(cond, 2, o, 6, {via}, 2), by_way.view({6, 2, 4})));
+  // ... and by default each draw has its own way, as via_samples = samples.
+  CHECK(at::equal(g.generate_samples(cond, 2, o, 6, {via}), g.generate_samples(cond, 2, o, 6, {via}, 6)));
+  CHECK_THROWS_AS(g.generate_samples(cond, 2, o, 6, {via}, 4), UsageError);
 }
