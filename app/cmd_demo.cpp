@@ -42,6 +42,7 @@ struct DemoConfig {
   std::string eval = "eval/synth.yaml";
   int64_t eval_clips = 32;
   int64_t tokenizer_eval_clips = 160;
+  int64_t tokenizer_train_val_clips = 16;
   double quick = 0.25;                  // --quick: every step budget times this
   std::vector<std::string> synth_set;   // --set overrides of the synth stage
   std::vector<std::string> quick_synth_set;  // ... and with --quick (smaller data)
@@ -58,6 +59,10 @@ struct DemoConfig {
     v.key("eval", eval, "benchmark config");
     v.key("eval_clips", eval_clips, "validation clips per task").positive();
     v.key("tokenizer_eval_clips", tokenizer_eval_clips, "validation clips of each tokenizer's quantization error")
+        .positive();
+    v.key("tokenizer_train_val_clips", tokenizer_train_val_clips,
+          "validation clips of each tokenizer's end-of-training check (printed only: the report's numbers are the "
+          "eval stage's on tokenizer_eval_clips)")
         .positive();
     v.key("quick", quick, "--quick multiplies every step budget by this").in_range(0.001, 1);
     v.key("synth_set", synth_set, "overrides of the synth stage (key=value)");
@@ -169,7 +174,7 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
                                    fmt::format("train.steps={}", n), "--set",
                                    fmt::format("train.warmup_steps={}", std::max<int64_t>(1, n / 10)), "--set",
                                    "train.val_every=0", "--set",
-                                   fmt::format("tokenizer.val_max_clips={}", d.tokenizer_eval_clips), "--set",
+                                   fmt::format("tokenizer.val_max_clips={}", d.tokenizer_train_val_clips), "--set",
                                    fmt::format("train.checkpoint_every={}", std::max<int64_t>(1, n / 2))})});
     stages.push_back({"tokenizer_eval_" + kModalities[m], kModalities[m] + " quantization error (val)",
                       with_common({"tokenizer", "eval", "--config", cfg(d.tokenizers[m]), "--set", "out=" + tok_out,

@@ -15,6 +15,7 @@ demo:
   pretrain_batch: 32
   eval: eval/synth.yaml
   eval_clips: 32
-  tokenizer_eval_clips: 160                # of ~470 validation clips, for the evals and the end-of-training validation
+  tokenizer_eval_clips: 160                # of ~470 validation clips: each tokenizer's quantization error in the report
+  tokenizer_train_val_clips: 16            # the end-of-training check (printed only): 160 cost ~15 s of the 10 minutes
   quick: 0.25
   quick_synth_set: [synth.full.recordings=8, synth.nogaze.recordings=3, synth.nodepth.recordings=3, synth.noisy.recordings=2]

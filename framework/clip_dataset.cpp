@@ -3,8 +3,10 @@
 #include "framework/clip_store.h"
 #include "framework/error.h"
 #include "framework/modality.h"
+#include "framework/parallel.h"
 
 #include <ATen/ATen.h>
+#include <ATen/Parallel.h>
 #include <algorithm>
 #include <fmt/ranges.h>
 
@@ -20,15 +22,23 @@ ClipTensors load_clip_tensors(const std::string& root, const Modality& modality,
       if (store.open(dataset, split, id).has(modality.name())) having.emplace_back(dataset, id);
   const auto n = static_cast<int64_t>(having.size());
   const int64_t keep = max_clips > 0 ? std::min(max_clips, n) : n;
-  std::vector<at::Tensor> values, valid, range;
+  // Decoding a clip's video is most of the cost and clips are independent: read them on the
+  // runtime's threads (a video tokenizer's ~2800 clips took ~16 s on one).
+  std::vector<ClipSignal> signals(static_cast<size_t>(keep));
   ClipTensors out;
   for (int64_t i = 0; i < keep; ++i) {
     const auto& [dataset, id] = having[static_cast<size_t>(i * n / keep)];
-    ClipSignal s = modality.read(store.open(dataset, split, id));
+    out.ids.push_back(dataset + "/" + split + "/" + id);
+  }
+  parallel_for(signals.size(), at::get_num_threads(), [&](size_t i) {
+    const auto& [dataset, id] = having[static_cast<size_t>(static_cast<int64_t>(i) * n / keep)];
+    signals[i] = modality.read(store.open(dataset, split, id));
+  });
+  std::vector<at::Tensor> values, valid, range;
+  for (const ClipSignal& s : signals) {
     values.push_back(s.values);
     valid.push_back(s.valid);
     if (s.range.defined()) range.push_back(s.range);
-    out.ids.push_back(dataset + "/" + split + "/" + id);
   }
   EGOM2P_CHECK(!values.empty(), DataError, "{}: no '{}' clips in split '{}' (datasets: {})", root, modality.name(),
                split, names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", ")));

@@ -1,4 +1,5 @@
 // write -> read of every built-in modality through its plugin (DESIGN 4.1 files).
+#include "framework/clip_dataset.h"
 #include "framework/clip_signal.h"
 #include "framework/clip_store.h"
 #include "framework/error.h"
@@ -6,6 +7,8 @@
 #include "tests/test_support.h"
 
 #include <ATen/ATen.h>
+#include <ATen/Parallel.h>
+#include <fmt/format.h>
 
 #include <cmath>
 
@@ -117,4 +120,35 @@ TEST_CASE("cam clip I/O: 9-D poses -> cam.csv [R|t] -> 9-D, row 0 identity enfor
     return t;
   }());
   CHECK_THROWS_WITH(cam->read(clip), Contains("cam.csv"));
+}
+
+TEST_CASE("load_clip_tensors reads clips on several threads in the store's order", "[unit][clip_io]") {
+  test::TempDir dir;
+  const int threads = at::get_num_threads();
+  at::set_num_threads(3);
+  auto gaze = ModalityRegistry::global().create("gaze");
+  for (int i = 0; i < 12; ++i) {  // clip i: gaze at (i / 20, 1 - i / 20) throughout
+    ClipMeta m = meta_for(fmt::format("c{:02d}", i));
+    m.split = "train";
+    const at::Tensor values = at::stack({at::full({60}, 0.05 * i), at::full({60}, 1 - 0.05 * i)}, 1);
+    write_one(dir, "gaze", {values, at::ones({60}, at::kBool)}, m);
+  }
+  const ClipTensors all = load_clip_tensors(dir.path().string(), *gaze, {}, "train");
+  REQUIRE(all.size() == 12);
+  REQUIRE(all.signal.values.sizes() == at::IntArrayRef({12, 60, 2}));
+  for (int i = 0; i < 12; ++i) {
+    INFO(i);
+    CHECK(all.ids[static_cast<size_t>(i)] == fmt::format("test/train/c{:02d}", i));
+    CHECK(all.signal.values[i][59][0].item<double>() == Approx(0.05 * i));
+    CHECK(all.signal.values[i][0][1].item<double>() == Approx(1 - 0.05 * i));
+  }
+  // max_clips keeps clips evenly spaced over the split, still in order.
+  const ClipTensors some = load_clip_tensors(dir.path().string(), *gaze, {"test"}, "train", 4);
+  REQUIRE(some.size() == 4);
+  for (int k = 0; k < 4; ++k) {
+    CHECK(some.ids[static_cast<size_t>(k)] == fmt::format("test/train/c{:02d}", 3 * k));
+    CHECK(some.signal.values[k][30][0].item<double>() == Approx(0.15 * k));
+  }
+  CHECK_THROWS_WITH(load_clip_tensors(dir.path().string(), *gaze, {}, "val"), Contains("no 'gaze' clips in split 'val'"));
+  at::set_num_threads(threads);
 }
