@@ -215,6 +215,12 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
                  join(needs, ", "), spec);
     r.clips = static_cast<int64_t>(picked.size());
     const Modality& tm = pm.modality(target);
+    // Decodes averaged per clip; checked before any clip is read or tokenized.
+    const int64_t samples = tm.kind() == ModalityKind::kSequence ? c.sequence_samples : c.video_samples;
+    const int64_t via_samples = r.task.via.empty() ? 1 : c.via_samples;
+    EGOM2P_CHECK(samples % via_samples == 0, UsageError,
+                 "eval.via_samples {} does not divide the {} draws of task {} ({}_samples): expected a divisor",
+                 via_samples, samples, spec, tm.kind() == ModalityKind::kSequence ? "sequence" : "video");
     const auto score = [&](const ClipSignal& pred, const ClipSignal& gt) {
       std::map<std::string, double> m = tm.metrics(pred, gt);
       if (tm.name() == "rgb") {
@@ -292,11 +298,6 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
     // Decodes the target for every clip batch: conditioned (or not) on the tokenized conditions,
     // `samples` draws per clip, scored by their mean.
     const bool bf16 = c.precision == "bf16";
-    const int64_t samples = tm.kind() == ModalityKind::kSequence ? c.sequence_samples : c.video_samples;
-    const int64_t via_samples = r.task.via.empty() ? 1 : c.via_samples;
-    EGOM2P_CHECK(samples % via_samples == 0, UsageError,
-                 "eval.via_samples {} does not divide the {} draws of task {} ({}_samples): expected a divisor",
-                 via_samples, samples, spec, tm.kind() == ModalityKind::kSequence ? "sequence" : "video");
     auto predict = [&](int64_t steps, double cfg, bool conditioned) {
       models::GenerationOptions o;
       o.steps = steps;

@@ -24,16 +24,15 @@ ClipTensors load_clip_tensors(const std::string& root, const Modality& modality,
   const int64_t keep = max_clips > 0 ? std::min(max_clips, n) : n;
   // Decoding a clip's video is most of the cost and clips are independent: read them on the
   // runtime's threads (a video tokenizer's ~2800 clips took ~16 s on one).
-  std::vector<ClipSignal> signals(static_cast<size_t>(keep));
+  std::vector<const std::pair<std::string, std::string>*> picked;
   ClipTensors out;
   for (int64_t i = 0; i < keep; ++i) {
-    const auto& [dataset, id] = having[static_cast<size_t>(i * n / keep)];
-    out.ids.push_back(dataset + "/" + split + "/" + id);
+    picked.push_back(&having[static_cast<size_t>(i * n / keep)]);
+    out.ids.push_back(picked.back()->first + "/" + split + "/" + picked.back()->second);
   }
-  parallel_for(signals.size(), at::get_num_threads(), [&](size_t i) {
-    const auto& [dataset, id] = having[static_cast<size_t>(static_cast<int64_t>(i) * n / keep)];
-    signals[i] = modality.read(store.open(dataset, split, id));
-  });
+  std::vector<ClipSignal> signals(picked.size());
+  parallel_for(picked.size(), at::get_num_threads(),
+               [&](size_t i) { signals[i] = modality.read(store.open(picked[i]->first, split, picked[i]->second)); });
   std::vector<at::Tensor> values, valid, range;
   for (const ClipSignal& s : signals) {
     values.push_back(s.values);

@@ -200,7 +200,7 @@ at::Tensor Generator::chain(std::vector<ClipTokens> conditions, const std::vecto
     if (via_draws > 1) conditions = repeated(conditions, via_draws), via_draws = 1;
     for (size_t c = 0; c < conditions.size(); ++c) conditions[c][static_cast<size_t>(step.modality)] = codes[static_cast<int64_t>(c)];
   }
-  return decode(conditions, target, options, via.empty() ? via_draws * target_draws : target_draws);
+  return decode(conditions, target, options, via_draws * target_draws);  // via_draws is 1 after any step
 }
 
 at::Tensor Generator::generate_via(std::vector<ClipTokens> conditions, const std::vector<ChainStep>& via,
