@@ -62,6 +62,9 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
   for (const std::string& name : o.via)
     EGOM2P_CHECK(name != o.target && std::find(o.conditions.begin(), o.conditions.end(), name) == o.conditions.end(),
                  UsageError, "--via {}: a modality on the way is neither a condition nor the target", name);
+  // Before the model loads and the clip is read: a wrong count costs nothing.
+  EGOM2P_CHECK(o.samples % o.via_samples == 0, UsageError,
+               "--via-samples {} does not divide --samples {}: expected a divisor", o.via_samples, o.samples);
   // The model's modalities decide what can condition; a clip offers what it has.
   PretrainedModel pm = load_pretrained(o.checkpoint, rc.device, {});
   const int64_t target = pm.modality_index(o.target);
@@ -94,8 +97,6 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
   }
   const double t_tokenize = seconds_since(t0);
   o.generation.steps = pm.decoding_steps(target, o.steps);
-  EGOM2P_CHECK(o.samples % o.via_samples == 0, UsageError,
-               "--via-samples {} does not divide --samples {}: expected a divisor", o.via_samples, o.samples);
   // One decode on the way is a single prediction's; several are draws, averaged over.
   const models::GenerationOptions single = o.generation;
   if (o.samples > 1) o.generation = models::averaged_draw_options(o.generation, o.sample_temperature);

@@ -76,4 +76,9 @@ inline CommandResult run_command(const std::string& command) {
   return r;
 }
 
+/// Runs the built `egom2p` binary with `args` (EGOM2P_BINARY: every test target defines it).
+inline CommandResult egom2p_cli(const std::string& args) {
+  return run_command(std::string(EGOM2P_BINARY) + " " + args);
+}
+
 }  // namespace egom2p::test

@@ -3,16 +3,10 @@
 
 #include <fmt/format.h>
 
-using egom2p::test::run_command;
+using egom2p::test::egom2p_cli;
 
 namespace {
-
 const std::string kBroken = std::string(EGOM2P_SOURCE_DIR) + "/tests/configs/broken/";
-
-egom2p::test::CommandResult egom2p_cli(const std::string& args) {
-  return run_command(std::string(EGOM2P_BINARY) + " " + args);
-}
-
 }  // namespace
 
 TEST_CASE("CLI: --version, --help, and a missing subcommand", "[app][cli]") {

@@ -6,14 +6,12 @@
 #include <regex>
 #include <sstream>
 
+using egom2p::test::egom2p_cli;
 using egom2p::test::run_command;
 using Catch::Matchers::Contains;
 namespace fs = std::filesystem;
 
 namespace {
-egom2p::test::CommandResult egom2p_cli(const std::string& args) {
-  return run_command(std::string(EGOM2P_BINARY) + " " + args);
-}
 const std::string kConfig = std::string(EGOM2P_SOURCE_DIR) + "/configs/curate/generic.yaml";
 }  // namespace
 
@@ -404,6 +402,16 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   CHECK(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("(320 tokens, 2 steps, cfg 2, via gaze, mean of 2 draws)"));
   CHECK(fs::exists(dir / "pred_via" / "depth" / "000015.png"));
+  r = egom2p_cli("predict --checkpoint " + pt + " --input " + (one / clip_id).string() + " --target depth --out " +
+                 (dir / "pred_via2").string() + " --conditions rgb --steps 2 --via gaze --samples 2 --via-samples 2");
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK(fs::exists(dir / "pred_via2" / "depth" / "000015.png"));
+  r = egom2p_cli("predict --checkpoint " + pt + " --input " + (one / clip_id).string() + " --target depth --out " +
+                 (dir / "pred_via3").string() + " --conditions rgb --via gaze --samples 4 --via-samples 3");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("--via-samples 3 does not divide --samples 4: expected a divisor"));
+  CHECK_FALSE(fs::exists(dir / "pred_via3"));
   r = egom2p_cli("predict --checkpoint " + pt + " --input " + (one / clip_id).string() + " --target depth --conditions rgb --via rgb");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("--via rgb: a modality on the way is neither a condition nor the target"));

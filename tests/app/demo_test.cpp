@@ -72,6 +72,10 @@ TEST_CASE("demo: a failing stage names itself, its log and its command; a bad ke
                                                  "tokenizers/gaze_tiny.yaml,tokenizers/rgb_tiny.yaml]'"));
   CHECK(three.exit_code == 2);
   CHECK(three.output.find("demo.tokenizers: expected the 4 tokenizers cam, gaze, rgb, depth") != std::string::npos);
+  const auto no_val = run_command(demo(dir / "a", " --set demo.tokenizer_train_val_clips=0"));
+  CHECK(no_val.exit_code == 2);
+  CHECK(no_val.output.find("demo.tokenizer_train_val_clips: must be > 0, got 0") != std::string::npos);
+  CHECK_FALSE(fs::exists(dir / "a" / "synth"));  // refused before any stage ran
   // A synth config that does not exist: the first stage fails.
   const auto failing = run_command(demo(dir / "b", " --set demo.synth=no/such.yaml"));
   INFO(failing.output);
