@@ -17,6 +17,7 @@ add_library(egom2p_app_torch OBJECT
 target_link_libraries(egom2p_app_torch PUBLIC egom2p_framework egom2p_models egom2p_data egom2p_modality_cam
                       egom2p_modality_depth egom2p_modality_rgb CLI11::CLI11)
 egom2p_use_torch_pch(egom2p_app_torch)
+egom2p_unity_build(egom2p_app_torch 7)
 
 add_executable(egom2p
   main.cpp
@@ -33,4 +34,5 @@ add_executable(egom2p
   local_launcher.cpp)
 target_link_libraries(egom2p PRIVATE egom2p_app_torch)  # and, through it, the libraries above
 target_compile_definitions(egom2p PRIVATE EGOM2P_VERSION="${PROJECT_VERSION}")
+egom2p_unity_build(egom2p 6)
 egom2p_link_builtin_modalities(egom2p)

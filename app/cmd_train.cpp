@@ -29,14 +29,14 @@ namespace egom2p::app {
 namespace {
 namespace fs = std::filesystem;
 
-struct TrainOptions {
+struct PretrainOptions {
   ConfigOptions config;
   bool resume = false;
   std::string init;
   int64_t nproc = 1;
 };
 
-void run_train(const GlobalOptions& global, const TrainOptions& o) {
+void run_pretrain(const GlobalOptions& global, const PretrainOptions& o) {
   apply_global_options(global);
   Config config = load_config(o.config.file, o.config.overrides);
   const auto& dc = config.section<DistributedConfig>("distributed");
@@ -193,14 +193,14 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
 }  // namespace
 
 void add_cmd_train(CLI::App& app, GlobalOptions& global) {
-  auto o = std::make_shared<TrainOptions>();
+  auto o = std::make_shared<PretrainOptions>();
   CLI::App* cmd = app.add_subcommand("train", "multimodal masked pretraining of EgoM2P on a token database");
   add_config_options(*cmd, o->config, false);
   cmd->get_option("--config")->required();
   cmd->add_flag("--resume", o->resume, "continue from the newest checkpoint in `out`");
   cmd->add_option("--init", o->init, "initialise the weights from a run folder's model.pt or a checkpoint (post-training)");
   add_nproc_option(*cmd, o->nproc);
-  cmd->callback([&global, o] { run_train(global, *o); });
+  cmd->callback([&global, o] { run_pretrain(global, *o); });
 }
 
 }  // namespace egom2p::app

@@ -109,3 +109,15 @@ function(egom2p_install_package)
                 ${PROJECT_SOURCE_DIR}/cmake/egom2p_plugin.cmake
           DESTINATION ${cmake_dir})
 endfunction()
+
+# Unity build of `target` (DESIGN 12): its sources compiled `batch` at a time as one TU, so the
+# headers they share (<torch/torch.h> and its templates above all) are parsed and instantiated
+# once per batch instead of once per file. On 2 cores the 13 torch-using commands of app/ took
+# 257 s of compiler time one by one and 77 s in two batches. Off with -DEGOM2P_UNITY_BUILD=OFF
+# (an edit then recompiles one file instead of its batch); sources that are compiled together
+# must not define the same names in their anonymous namespaces.
+function(egom2p_unity_build target batch)
+  if(EGOM2P_UNITY_BUILD)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${batch})
+  endif()
+endfunction()

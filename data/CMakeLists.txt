@@ -32,3 +32,4 @@ egom2p_add_library(NAME data
     video_writer.cpp
   LINK egom2p_framework opencv_core opencv_imgproc
   PRIVATE_LINK PkgConfig::LIBAV opencv_imgcodecs opencv_photo yaml-cpp)
+egom2p_unity_build(egom2p_data 9)

@@ -44,3 +44,4 @@ egom2p_add_library(NAME framework
     trainer.cpp
   LINK torch fmt::fmt Eigen3::Eigen
   PRIVATE_LINK yaml-cpp ${EGOM2P_GLOO_LIB} ${CMAKE_DL_LIBS})
+egom2p_unity_build(egom2p_framework 10)

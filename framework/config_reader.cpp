@@ -41,7 +41,7 @@ bool to_bool(const ConfigNode& n, const std::string& key) {
   type_error(n, key, kExpected);
 }
 
-std::string to_string(const ConfigNode& n, const std::string& key) {
+std::string read_string(const ConfigNode& n, const std::string& key) {
   return scalar(n, key, "a string").scalar;
 }
 
@@ -88,7 +88,7 @@ FieldCheck<bool> ConfigReader::key(std::string_view name, bool& value, std::stri
 }
 FieldCheck<std::string> ConfigReader::key(std::string_view name, std::string& value,
                                           std::string_view) {
-  return declare(name, value, to_string);
+  return declare(name, value, read_string);
 }
 FieldCheck<std::vector<int64_t>> ConfigReader::key(std::string_view name,
                                                    std::vector<int64_t>& value, std::string_view) {
@@ -106,7 +106,7 @@ FieldCheck<std::vector<std::string>> ConfigReader::key(std::string_view name,
                                                        std::vector<std::string>& value,
                                                        std::string_view) {
   return declare(name, value, [](const ConfigNode& n, const std::string& k) {
-    return to_list<std::string>(n, k, to_string);
+    return to_list<std::string>(n, k, read_string);
   });
 }
 

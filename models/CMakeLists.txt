@@ -17,3 +17,4 @@ egom2p_add_library(NAME models
     video_tokenizer.cpp
   LINK egom2p_framework torch
   TORCH_PCH)
+egom2p_unity_build(egom2p_models 8)

@@ -8,11 +8,11 @@ target_link_libraries(egom2p_catch_main PUBLIC Catch2::Catch2)
 # Environment of every test: libgomp's policy set up front (no re-exec), real data location.
 set(EGOM2P_TEST_ENV "OMP_WAIT_POLICY=PASSIVE")
 
-# egom2p_add_test(NAME framework SRCS ... LINK ... [SLOW]): one Catch2 executable test_<NAME>.
+# egom2p_add_test(NAME framework SRCS ... LINK ... [SLOW] [UNITY n]): one Catch2 executable test_<NAME>.
 # Fast ones are discovered case by case; SLOW ones are one ctest entry labelled `slow`. TORCH_PCH
 # where most sources include <torch/torch.h>: a third off each such TU, ~6 s more on the others.
 function(egom2p_add_test)
-  cmake_parse_arguments(ARG "SLOW;TORCH_PCH;OWN_MAIN" "NAME" "SRCS;LINK" ${ARGN})
+  cmake_parse_arguments(ARG "SLOW;TORCH_PCH;OWN_MAIN" "NAME;UNITY" "SRCS;LINK" ${ARGN})
   set(target test_${ARG_NAME})
   add_executable(${target} ${ARG_SRCS})
   if(ARG_OWN_MAIN)  # the sources define main (Catch2's session plus something else)
@@ -23,6 +23,9 @@ function(egom2p_add_test)
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
   if(ARG_TORCH_PCH)  # most of the target's sources include <torch/torch.h>
     egom2p_use_torch_pch(${target})
+  endif()
+  if(ARG_UNITY)  # sources per unity batch (DESIGN 12): Catch2 names its cases with __COUNTER__
+    egom2p_unity_build(${target} ${ARG_UNITY})
   endif()
   target_compile_definitions(${target} PRIVATE
     EGOM2P_REALDATA_DIR="${EGOM2P_REALDATA_DIR}"
@@ -37,7 +40,7 @@ function(egom2p_add_test)
   endif()
 endfunction()
 
-egom2p_add_test(NAME framework
+egom2p_add_test(NAME framework UNITY 9
   SRCS
     framework/atomic_write_test.cpp
     framework/clip_store_test.cpp
@@ -58,28 +61,28 @@ egom2p_add_test(NAME framework
     framework/trainer_test.cpp
   LINK egom2p_framework)
 
-egom2p_add_test(NAME models TORCH_PCH
+egom2p_add_test(NAME models TORCH_PCH UNITY 5
   SRCS models/sincos_posemb_test.cpp models/tokenizer_configs_test.cpp models/cosine_quantizer_test.cpp
        models/sequence_vqvae_test.cpp models/fsq_quantizer_test.cpp models/video_blocks_test.cpp
        models/video_tokenizer_test.cpp models/egom2p_model_test.cpp models/egom2p_generator_test.cpp
   LINK egom2p_models)
 
 # Training runs (label slow; budget: 110 s on 2 cores).
-egom2p_add_test(NAME training SLOW TORCH_PCH
+egom2p_add_test(NAME training SLOW TORCH_PCH UNITY 3
   SRCS models/vqvae_training_test.cpp models/video_tokenizer_training_test.cpp models/egom2p_training_test.cpp
   LINK egom2p_models)
 
 # Data parallelism on c10d / Gloo over loopback: ranks are the test executable run again
 # (label slow; budget: 60 s on 2 cores).
-egom2p_add_test(NAME distributed SLOW OWN_MAIN TORCH_PCH
+egom2p_add_test(NAME distributed SLOW OWN_MAIN TORCH_PCH UNITY 3
   SRCS distributed/distributed_main.cpp distributed/worker.cpp distributed/distributed_test.cpp
   LINK egom2p_models)
 
-egom2p_add_test(NAME data
+egom2p_add_test(NAME data UNITY 3
   SRCS data/text_table_test.cpp data/video_io_test.cpp data/standardize_test.cpp
   LINK egom2p_data opencv_imgcodecs)
 
-egom2p_add_test(NAME curate
+egom2p_add_test(NAME curate UNITY 4
   SRCS data/curate_test.cpp data/adapters_test.cpp data/synth_test.cpp data/reconstruction_test.cpp
   LINK egom2p_data opencv_imgcodecs)
 egom2p_link_builtin_modalities(test_curate)
@@ -91,7 +94,7 @@ egom2p_add_test(NAME modalities
        egom2p_modality_depth)
 egom2p_link_builtin_modalities(test_modalities)
 
-egom2p_add_test(NAME cli
+egom2p_add_test(NAME cli UNITY 2
   SRCS app/cli_test.cpp app/curate_cli_test.cpp
   LINK egom2p_framework egom2p_data)
 add_dependencies(test_cli egom2p)

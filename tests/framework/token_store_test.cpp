@@ -16,9 +16,20 @@ namespace fs = std::filesystem;
 
 namespace {
 
+TokenModalityInfo modality_info(std::string name, std::vector<int64_t> grid, int64_t codes, std::string id) {
+  TokenModalityInfo m;
+  m.name = name;
+  m.layout.grid = std::move(grid);
+  m.layout.codebook_size = codes;
+  m.tokenizer = name + ".pt";
+  m.tokenizer_id = std::move(id);
+  return m;
+}
+
+// Built field by field: GCC 12 warns (-Wmaybe-uninitialized, a false positive) on the nested
+// braced initializer of this aggregate once the TU is large enough to inline it.
 std::vector<TokenModalityInfo> modalities() {
-  return {{"vid", {{2, 2, 2}, 1000}, "vid.pt", "crc32c:00000001"},
-          {"seq", {{5}, 256}, "seq.pt", "crc32c:00000002"}};
+  return {modality_info("vid", {2, 2, 2}, 1000, "crc32c:00000001"), modality_info("seq", {5}, 256, "crc32c:00000002")};
 }
 
 // The tokens the fixture writes for clip c of modality m: a pattern that differs per clip.

@@ -14,7 +14,7 @@ using namespace egom2p;
 using namespace egom2p::models;
 
 namespace {
-EgoM2P small_model() {
+EgoM2P one_layer_model() {
   torch::manual_seed(4);
   EgoM2PConfig c;
   c.dim = 24;
@@ -65,7 +65,7 @@ TEST_CASE("generator: CFG, top-p and top-k on fixed logits", "[unit][generator]"
 }
 
 TEST_CASE("generator: every position decoded once; the unconditional pass sees no condition", "[unit][generator]") {
-  Generator g(small_model());
+  Generator g(one_layer_model());
   const auto cond = conditions();
   // The step batches as generate() builds them.
   const at::Tensor tokens = at::zeros({2, 5}, at::kLong);
@@ -107,7 +107,7 @@ TEST_CASE("generator: every position decoded once; the unconditional pass sees n
 
 TEST_CASE("generator: the target cross-entropy is the teacher-forced CE of every position; unconditioned it "
           "ignores the conditions", "[unit][generator]") {
-  EgoM2P model = small_model();
+  EgoM2P model = one_layer_model();
   Generator g(model);
   const auto cond = conditions();
   const at::Tensor truth = at::tensor({0, 3, 6, 2, 5, 1, 1, 4, 0, 6}, at::kLong).view({2, 5});
@@ -130,7 +130,7 @@ TEST_CASE("generator: the target cross-entropy is the teacher-forced CE of every
 }
 
 TEST_CASE("generator: samples are independent decodes of each clip, one of them equals generate()", "[unit][generator]") {
-  Generator g(small_model());
+  Generator g(one_layer_model());
   const auto cond = conditions();
   GenerationOptions o;
   o.steps = 2;

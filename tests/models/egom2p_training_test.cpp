@@ -16,7 +16,7 @@ using namespace egom2p::models;
 
 namespace {
 
-using test::PatternSource;
+using egom2p::test::PatternSource;
 
 EgoM2P model(int64_t seed) {
   torch::manual_seed(static_cast<uint64_t>(seed));
@@ -56,7 +56,7 @@ TEST_CASE("EgoM2P: a tiny model overfits one fixed batch", "[unit][egom2p_traini
   const SampleStream stream(source, sampler, 1);
   const TokenBatch fixed = stream.batch(0, 8);
   EgoM2P m = model(1);
-  test::TempDir dir;
+  egom2p::test::TempDir dir;
   Trainer trainer(train_config(150), *m, dir.path().string());
   const double first = m->forward(fixed).loss.item<double>();
   const TrainResult r = trainer.fit([&](int64_t, int64_t) { return LossTerms{{"loss", m->forward(fixed).loss}}; },
@@ -73,7 +73,7 @@ TEST_CASE("EgoM2P: 2N steps equal N steps, resume, N steps (fp32)", "[unit][egom
   auto step_fn = [&](EgoM2P& m) {
     return [&](int64_t step, int64_t) { return LossTerms{{"loss", m->forward(stream.batch(step, 8)).loss}}; };
   };
-  test::TempDir a, b;
+  egom2p::test::TempDir a, b;
   EgoM2P full = model(2);
   Trainer ta(train_config(20), *full, a.path().string());
   const TrainResult ra = ta.fit(step_fn(full), {}, false);
