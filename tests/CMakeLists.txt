@@ -87,6 +87,8 @@ egom2p_add_test(NAME curate UNITY 4
   LINK egom2p_data opencv_imgcodecs)
 egom2p_link_builtin_modalities(test_curate)
 
+# File by file: with `using namespace egom2p` in one file, the c10 headers that the next one
+# includes find egom2p::data where they mean std's data().
 egom2p_add_test(NAME modalities
   SRCS modalities/builtin_modalities_test.cpp modalities/clip_io_test.cpp modalities/metrics_test.cpp
        modalities/feature_metrics_test.cpp
