@@ -2,7 +2,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs photo)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
 
-egom2p_add_library(NAME data
+egom2p_add_library(NAME data UNITY 9
   SRCS
     adapters/adapter_util.cpp
     adapters/aria_calibration.cpp
@@ -32,4 +32,3 @@ egom2p_add_library(NAME data
     video_writer.cpp
   LINK egom2p_framework opencv_core opencv_imgproc
   PRIVATE_LINK PkgConfig::LIBAV opencv_imgcodecs opencv_photo yaml-cpp)
-egom2p_unity_build(egom2p_data 9)

@@ -1,7 +1,7 @@
 # c10d's Gloo process group (framework/distributed.cpp) inlines some of Gloo's own code.
 find_library(EGOM2P_GLOO_LIB gloo REQUIRED)
 
-egom2p_add_library(NAME framework
+egom2p_add_library(NAME framework UNITY 10
   SRCS
     atomic_write.cpp
     autocast_scope.cpp
@@ -44,4 +44,3 @@ egom2p_add_library(NAME framework
     trainer.cpp
   LINK torch fmt::fmt Eigen3::Eigen
   PRIVATE_LINK yaml-cpp ${EGOM2P_GLOO_LIB} ${CMAKE_DL_LIBS})
-egom2p_unity_build(egom2p_framework 10)

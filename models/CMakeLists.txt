@@ -1,4 +1,4 @@
-egom2p_add_library(NAME models
+egom2p_add_library(NAME models UNITY 8
   SRCS
     causal_conv3d.cpp
     cosine_quantizer.cpp
@@ -17,4 +17,3 @@ egom2p_add_library(NAME models
     video_tokenizer.cpp
   LINK egom2p_framework torch
   TORCH_PCH)
-egom2p_unity_build(egom2p_models 8)
