@@ -13,6 +13,7 @@ add_library(egom2p_app_torch OBJECT
   cmd_train.cpp
   pretrain_setup.cpp
   pretrained_model.cpp
+  tokenizer_reconstructions.cpp
   tokenizer_setup.cpp)
 target_link_libraries(egom2p_app_torch PUBLIC egom2p_framework egom2p_models egom2p_data egom2p_modality_cam
                       egom2p_modality_depth egom2p_modality_rgb CLI11::CLI11)

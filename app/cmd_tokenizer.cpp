@@ -3,6 +3,7 @@
 // table: camera ATE / RTE / RRE, gaze MSE) with codebook usage.
 #include "app/cli_common.h"
 #include "app/local_launcher.h"
+#include "app/tokenizer_reconstructions.h"
 #include "app/tokenizer_setup.h"
 
 #include "framework/clip_dataset.h"
@@ -49,7 +50,9 @@ Setup setup(Config config) {
 // Clips per encode/decode call: bounds the activations of the video tokenizer.
 constexpr int64_t kEvalBatch = 32;
 
-std::map<std::string, double> evaluate(const Modality& modality, Tokenizer& tok, const ClipTensors& data) {
+/// Metrics of the reconstructions of `data`; `reconstruction`, when given, receives them.
+std::map<std::string, double> evaluate(const Modality& modality, Tokenizer& tok, const ClipTensors& data,
+                                       at::Tensor* reconstruction = nullptr) {
   torch::NoGradGuard no_grad;
   tok.eval();
   std::vector<at::Tensor> tokens, recs;
@@ -61,6 +64,7 @@ std::map<std::string, double> evaluate(const Modality& modality, Tokenizer& tok,
   }
   const at::Tensor all = at::cat(tokens);
   ClipSignal rec{at::cat(recs), data.signal.valid};
+  if (reconstruction) *reconstruction = rec.values;
   std::map<std::string, double> m = modality.metrics(rec, data.signal);
   m["codes_used"] = static_cast<double>(std::get<0>(at::_unique(all)).numel()) / static_cast<double>(tok.codebook_size());
   return m;
@@ -158,7 +162,17 @@ struct EvalOptions {
   int64_t max_clips = 0;  // 0: all
   std::vector<std::string> footage;
   FootageOptions footage_options;
+  std::string write_dir;   // empty: write nothing
+  int64_t write_clips = 4;
 };
+
+// Clip i of `data` and its reconstruction as files under `folder`.
+void write_one(const Modality& modality, const ClipTensors& data, const at::Tensor& rec, int64_t i,
+               const fs::path& folder) {
+  const ClipSignal input{data.signal.values[i], data.signal.valid[i],
+                         data.signal.range.defined() ? data.signal.range[i] : at::Tensor()};
+  write_reconstruction(modality, input, rec[i], folder.string());
+}
 
 void run_eval(const GlobalOptions& global, const EvalOptions& o) {
   apply_global_options(global);
@@ -176,16 +190,31 @@ void run_eval(const GlobalOptions& global, const EvalOptions& o) {
       ClipTensors clip;
       clip.signal = {one.values.unsqueeze(0), one.valid.unsqueeze(0), one.range.defined() ? one.range.unsqueeze(0) : at::Tensor()};
       clip.ids = {path};
-      fmt::print("tokenizer eval: {} on {}: {}\n", data.modality, path, format_metrics(evaluate(*s.modality, *s.tokenizer, clip)));
+      at::Tensor rec;
+      fmt::print("tokenizer eval: {} on {}: {}\n", data.modality, path,
+                 format_metrics(evaluate(*s.modality, *s.tokenizer, clip, &rec)));
+      if (!o.write_dir.empty()) {  // one folder per footage, named by its file (or folder) without extension
+        fs::path name = fs::path(path).lexically_normal();
+        if (name.filename().empty()) name = name.parent_path();  // "frames/"
+        const fs::path folder = fs::path(o.write_dir) / name.stem();
+        write_one(*s.modality, clip, rec, 0, folder);
+        fmt::print("tokenizer eval: wrote its reconstruction into {}\n", folder.string());
+      }
     }
     return;
   }
   const std::string split = o.split.empty() ? data.val_split : o.split;
   const ClipTensors clips =
       load_clip_tensors(o.clips.empty() ? data.clips : o.clips, *s.modality, data.datasets, split, o.max_clips);
-  const auto m = evaluate(*s.modality, *s.tokenizer, clips);
+  at::Tensor rec;
+  const auto m = evaluate(*s.modality, *s.tokenizer, clips, &rec);
   fmt::print("tokenizer eval: {} on {} clips of '{}'\n", data.modality, clips.size(), split);
   for (const auto& [k, v] : m) fmt::print("{:>12}  {:.6g}\n", k, v);
+  if (!o.write_dir.empty()) {  // the first clips of the evaluated ones, under <dataset>/<split>/<clip>
+    const int64_t n = std::min(o.write_clips, clips.size());
+    for (int64_t i = 0; i < n; ++i) write_one(*s.modality, clips, rec, i, fs::path(o.write_dir) / clips.ids[static_cast<size_t>(i)]);
+    fmt::print("tokenizer eval: wrote {} reconstruction{} under {}\n", n, n == 1 ? "" : "s", o.write_dir);
+  }
 }
 
 }  // namespace
@@ -213,6 +242,12 @@ void add_cmd_tokenizer(CLI::App& app, GlobalOptions& global) {
                    "real footage instead of a split: a video file, an image folder or one image (repeatable); "
                    "centre-cropped and resized to the profile, one clip each");
   eval->add_option("--depth-scale", e->footage_options.depth_scale, "stored depth per metre of --footage depth images")
+      ->capture_default_str();
+  eval->add_option("--write", e->write_dir,
+                   "write reconstructions into this folder: the modality's files per clip (a video: also side_by_side.mp4, "
+                   "input | reconstruction)");
+  eval->add_option("--write-clips", e->write_clips, "how many of the evaluated clips --write writes (the first ones)")
+      ->check(positive_number())
       ->capture_default_str();
   eval->callback([&global, e] { run_eval(global, *e); });
 }

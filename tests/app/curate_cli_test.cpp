@@ -1,7 +1,9 @@
 // `egom2p curate` and `egom2p bench curate` as a user runs them: exit codes, summary, resume.
+#include "data/video_io.h"
 #include "tests/data/recording_fixture.h"
 #include "tests/test_support.h"
 
+#include <algorithm>
 #include <functional>
 #include <regex>
 #include <sstream>
@@ -148,6 +150,21 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli("tokenizer eval " + args + " --max-clips 2");
   CHECK(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("tokenizer eval: gaze on 2 clips of 'val'"));
+  // --write: the reconstructions as the modality's files, one folder per clip (the first clips).
+  r = egom2p_cli("tokenizer eval " + args + " --write " + (dir / "rec_gaze").string() + " --write-clips 2");
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("wrote 2 reconstructions under"));
+  int64_t gaze_folders = 0;
+  for (const auto& e : fs::directory_iterator(dir / "rec_gaze" / "synth_full" / "val")) {
+    ++gaze_folders;
+    const std::string csv = egom2p::test::read_text(e.path() / "gaze.csv");
+    CHECK(std::count(csv.begin(), csv.end(), '\n') == 61);  // the header and 60 samples
+    CHECK_FALSE(fs::exists(e.path() / "side_by_side.mp4"));  // a stream has no frames to put side by side
+  }
+  CHECK(gaze_folders == 2);
+  r = egom2p_cli("tokenizer eval " + args + " --write " + (dir / "rec_gaze").string() + " --write-clips 0");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("--write-clips: must be > 0, got 0"));
   for (const auto& [value, error] : std::vector<std::pair<std::string, std::string>>{
            {"0", "--max-clips: must be > 0, got 0"}, {"two", "--max-clips: expected a number > 0, got 'two'"}}) {
     r = egom2p_cli("tokenizer eval " + args + " --max-clips " + value);
@@ -179,11 +196,25 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
     CHECK(r.exit_code == 2);
     CHECK_THAT(r.output, Contains(error));
   }
+  r = egom2p_cli("tokenizer eval " + rgb + " --write " + (dir / "rec_rgb").string());
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("wrote 3 reconstructions under"));  // all 3, fewer than --write-clips' 4
+  for (const auto& e : fs::directory_iterator(dir / "rec_rgb" / "synth_full" / "val")) {
+    const std::string both = (e.path() / "side_by_side.mp4").string();
+    CHECK(egom2p::data::read_frame_times(both).size() == 16);
+    const egom2p::data::VideoReader reader(both, egom2p::data::PixelLayout::kNone);
+    CHECK(reader.info().width == 2 * 64);  // input | reconstruction
+    CHECK(reader.info().height == 64);
+    CHECK(egom2p::data::read_frame_times((e.path() / "rgb.mp4").string()).size() == 16);
+  }
   r = egom2p_cli("tokenizer eval " + rgb + " --footage " + egom2p::test::realdata("video/adl_P11_16frames_mjpeg.avi") +
-                 " --footage " + egom2p::test::realdata("rgbd/open3d_single_pairs/TUM_color.png"));
+                 " --footage " + egom2p::test::realdata("rgbd/open3d_single_pairs/TUM_color.png") + " --write " +
+                 (dir / "rec_footage").string());
   CHECK(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("adl_P11_16frames_mjpeg.avi: codes_used") && Contains("TUM_color.png: codes_used") &&
                            Contains("psnr"));
+  for (const char* name : {"adl_P11_16frames_mjpeg", "TUM_color"})  // a folder per footage, named by its file
+    CHECK(fs::exists(dir / "rec_footage" / name / "side_by_side.mp4"));
   const std::string depth = "--config " + root + "/configs/tokenizers/depth_tiny.yaml --set tokenizer.clips=" +
                             (dir / "clips").string() + " --set out=" + (dir / "depth").string() +
                             " --set modalities.depth.tokenizer.channels=8 --set train.steps=2 --set train.batch_size=2"
