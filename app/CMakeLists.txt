@@ -12,6 +12,7 @@ add_library(egom2p_app_torch OBJECT
   cmd_tokenizer.cpp
   cmd_train.cpp
   pretrain_setup.cpp
+  panel_video.cpp
   pretrained_model.cpp
   tokenizer_reconstructions.cpp
   tokenizer_setup.cpp)

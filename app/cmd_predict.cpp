@@ -5,10 +5,10 @@
 // frames + colour mp4, rgb mp4), the prediction as a clip folder (for `egom2p metrics`), and a
 // visualization (the target over / beside the conditioning video).
 #include "app/cli_common.h"
+#include "app/panel_video.h"
 #include "app/pretrain_setup.h"
 #include "app/pretrained_model.h"
 
-#include "data/video_io.h"
 #include "framework/autocast_scope.h"
 #include "framework/clip_signal.h"
 #include "framework/clip_store.h"
@@ -21,8 +21,6 @@
 #include "models/egom2p_generator.h"
 
 #include <fmt/format.h>
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 #include <torch/torch.h>
 
 #include <chrono>
@@ -135,31 +133,14 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
   }
   // The visualization: the video panels side by side (conditions, then the target), the target's
   // stream drawn over the first panel.
-  std::vector<std::pair<const Modality*, const ClipSignal*>> panels;
+  std::vector<Panel> panels;
   for (const auto& [m, s] : inputs)
     if (pm.modality(m).kind() == ModalityKind::kVideo) panels.emplace_back(&pm.modality(m), &s);
   if (tm.kind() == ModalityKind::kVideo) panels.emplace_back(&tm, &prediction);
   if (!panels.empty()) {
-    const SignalShape first = panels.front().first->signal();
-    std::vector<cv::Mat> frames;
-    for (int64_t i = 0; i < first.num_frames; ++i) {
-      const double t = static_cast<double>(i) / first.fps;
-      std::vector<cv::Mat> row;
-      for (const auto& [mod, sig] : panels) {
-        cv::Mat panel;
-        mod->render(*sig, t, panel);
-        if (!row.empty() && panel.size() != row.front().size()) cv::resize(panel, panel, row.front().size());
-        row.push_back(panel);
-      }
-      if (tm.kind() == ModalityKind::kSequence) tm.render(prediction, t, row.front());
-      cv::Mat frame;
-      cv::hconcat(row, frame);
-      frames.push_back(frame);
-    }
-    data::VideoEncodeOptions v;
-    v.fps = first.fps;
-    v.full_chroma = false;
-    data::write_video((out / "visualization.mp4").string(), frames, v);
+    const Panel stream{&tm, &prediction};
+    write_panel_video((out / "visualization.mp4").string(), panels,
+                      tm.kind() == ModalityKind::kSequence ? &stream : nullptr);
     written.push_back((out / "visualization.mp4").string());
   }
   fmt::print("predict: {} from {} of {} ({} token{}, {} step{}, cfg {:g}{}{})\n", o.target, join(o.conditions, " + "),
