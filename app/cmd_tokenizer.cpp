@@ -185,7 +185,21 @@ void run_eval(const GlobalOptions& global, const EvalOptions& o) {
     load_module(*s.tokenizer, path);
   }
   if (!o.footage.empty()) {  // real frames outside a clip store, one clip each
+    // --write: one folder per footage, named by its file (or folder) without extension; two
+    // footage of one name would overwrite each other's, so they are refused before any work.
+    std::vector<fs::path> folders;
     for (const std::string& path : o.footage) {
+      fs::path name = fs::path(path).lexically_normal();
+      if (name.filename().empty()) name = name.parent_path();  // "frames/"
+      folders.push_back(fs::path(o.write_dir) / name.stem());
+      if (o.write_dir.empty()) continue;
+      for (size_t j = 0; j + 1 < folders.size(); ++j)
+        EGOM2P_CHECK(folders[j] != folders.back(), UsageError,
+                     "--write: footage {} and {} would both be written to {}: expected files of different names",
+                     o.footage[j], path, folders.back().string());
+    }
+    for (size_t k = 0; k < o.footage.size(); ++k) {
+      const std::string& path = o.footage[k];
       const ClipSignal one = s.modality->read_footage(path, o.footage_options);
       ClipTensors clip;
       clip.signal = {one.values.unsqueeze(0), one.valid.unsqueeze(0), one.range.defined() ? one.range.unsqueeze(0) : at::Tensor()};
@@ -193,12 +207,9 @@ void run_eval(const GlobalOptions& global, const EvalOptions& o) {
       at::Tensor rec;
       fmt::print("tokenizer eval: {} on {}: {}\n", data.modality, path,
                  format_metrics(evaluate(*s.modality, *s.tokenizer, clip, &rec)));
-      if (!o.write_dir.empty()) {  // one folder per footage, named by its file (or folder) without extension
-        fs::path name = fs::path(path).lexically_normal();
-        if (name.filename().empty()) name = name.parent_path();  // "frames/"
-        const fs::path folder = fs::path(o.write_dir) / name.stem();
-        write_one(*s.modality, clip, rec, 0, folder);
-        fmt::print("tokenizer eval: wrote its reconstruction into {}\n", folder.string());
+      if (!o.write_dir.empty()) {
+        write_one(*s.modality, clip, rec, 0, folders[k]);
+        fmt::print("tokenizer eval: wrote its reconstruction into {}\n", folders[k].string());
       }
     }
     return;

@@ -215,6 +215,15 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
                            Contains("psnr"));
   for (const char* name : {"adl_P11_16frames_mjpeg", "TUM_color"})  // a folder per footage, named by its file
     CHECK(fs::exists(dir / "rec_footage" / name / "side_by_side.mp4"));
+  // Two footage of one name would write one folder: refused before anything is read or written.
+  fs::create_directories(dir / "copy");
+  fs::copy_file(egom2p::test::realdata("rgbd/open3d_single_pairs/TUM_color.png"), dir / "copy" / "TUM_color.png");
+  r = egom2p_cli("tokenizer eval " + rgb + " --footage " + egom2p::test::realdata("rgbd/open3d_single_pairs/TUM_color.png") +
+                 " --footage " + (dir / "copy" / "TUM_color.png").string() + " --write " + (dir / "rec_same").string());
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("would both be written to " + (dir / "rec_same" / "TUM_color").string()) &&
+                           Contains("expected files of different names"));
+  CHECK_FALSE(fs::exists(dir / "rec_same"));
   const std::string depth = "--config " + root + "/configs/tokenizers/depth_tiny.yaml --set tokenizer.clips=" +
                             (dir / "clips").string() + " --set out=" + (dir / "depth").string() +
                             " --set modalities.depth.tokenizer.channels=8 --set train.steps=2 --set train.batch_size=2"
