@@ -9,6 +9,7 @@
 #include <torch/version.h>
 
 #include <cstdio>
+#include <filesystem>
 
 namespace {
 
@@ -52,6 +53,9 @@ int main(int argc, char** argv) {
   } catch (const egom2p::Error& e) {
     print_error(e.what());
     return static_cast<int>(e.exit_code());
+  } catch (const std::filesystem::filesystem_error& e) {  // names the path and the OS's reason: the user's to fix
+    print_error(e.what());
+    return static_cast<int>(egom2p::ExitCode::kFailure);
   } catch (const c10::Error& e) {
     print_error(std::string("internal: ") + (global.debug ? e.what() : e.what_without_backtrace()));
     return static_cast<int>(egom2p::ExitCode::kInternal);

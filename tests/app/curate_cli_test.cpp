@@ -162,6 +162,12 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
     CHECK_FALSE(fs::exists(e.path() / "side_by_side.mp4"));  // a stream has no frames to put side by side
   }
   CHECK(gaze_folders == 2);
+  // A folder that cannot be made (under a file): the path and the reason, not an internal error.
+  egom2p::test::write_text(dir / "a_file", "x");
+  r = egom2p_cli("tokenizer eval " + args + " --write " + (dir / "a_file" / "rec").string());
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains("cannot create directories") && Contains((dir / "a_file" / "rec").string()) &&
+                           !Contains("internal"));
   r = egom2p_cli("tokenizer eval " + args + " --write " + (dir / "rec_gaze").string() + " --write-clips 0");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("--write-clips: must be > 0, got 0"));
