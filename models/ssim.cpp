@@ -51,6 +51,4 @@ at::Tensor ssim(const at::Tensor& a, const at::Tensor& b, double data_range) {
   return s.reshape({n, c, -1}).mean({1, 2});
 }
 
-at::Tensor signed_ssim(const at::Tensor& a, const at::Tensor& b) { return ssim((a + 1) / 2, (b + 1) / 2, 1.0); }
-
 }  // namespace egom2p::models

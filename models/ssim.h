@@ -13,9 +13,4 @@ namespace egom2p::models {
 /// SSIM over channels and window positions of each image.
 at::Tensor ssim(const at::Tensor& a, const at::Tensor& b, double data_range);
 
-/// SSIM of two signals in [-1, 1] (the video modalities' range), as images in [0, 1]. SSIM's
-/// luminance term (2 ua ub + C1) / (ua^2 + ub^2 + C1) assumes non-negative intensities: on the
-/// signed range a mid-grey window (u ~ 0) would count a 0.05 offset as 0.14 instead of ~1.
-at::Tensor signed_ssim(const at::Tensor& a, const at::Tensor& b);
-
 }  // namespace egom2p::models

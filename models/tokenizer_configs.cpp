@@ -36,7 +36,7 @@ void VideoTokenizerConfig::visit(ConfigVisitor& v) {
   v.key("attention_resolutions", attention_resolutions,
         "latent sides (after patching) at which a level's blocks also attend (spatial + causal temporal)");
   v.key("l1_weight", l1_weight, "weight of the L1 reconstruction loss").at_least(0);
-  v.key("ssim_weight", ssim_weight, "weight of the structural loss 1 - SSIM (per frame, of the [0, 1] images)").at_least(0);
+  v.key("ssim_weight", ssim_weight, "weight of the structural loss 1 - SSIM (per frame)").at_least(0);
   v.key("gradient_weight", gradient_weight, "weight of the L1 loss on spatial image gradients").at_least(0);
   v.key("perceptual_network", perceptual_network,
         "TorchScript module mapping [N, 3, H, W] in [-1, 1] to features; empty = no perceptual loss");

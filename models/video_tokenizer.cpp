@@ -167,7 +167,7 @@ TokenizerLoss VideoTokenizer::loss(const at::Tensor& x, const at::Tensor& mask) 
   const at::Tensor rec_frames = rec.reshape({b * t, x.size(2), x.size(3), x.size(4)});
   const at::Tensor target_frames = target.reshape({b * t, x.size(2), x.size(3), x.size(4)});
   if (c.ssim_weight > 0) {
-    const at::Tensor s = signed_ssim(rec_frames, target_frames).mean();
+    const at::Tensor s = ssim(rec_frames, target_frames, 2.0).mean();
     total = total + c.ssim_weight * (1 - s);
     l.stats["ssim"] = s.item<double>();
   }

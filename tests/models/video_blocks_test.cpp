@@ -92,22 +92,6 @@ TEST_CASE("ssim: identical images give 1, a known value for a constant offset", 
   CHECK_THROWS_WITH(ssim(torch::zeros({1, 1, 8, 8}), torch::zeros({1, 1, 8, 8}), 1.0), Catch::Contains("at least 11x11"));
 }
 
-TEST_CASE("ssim: signals in [-1, 1] are compared as [0, 1] images (the luminance term needs u >= 0)",
-          "[unit][ssim]") {
-  // A mid-grey frame (0 on the signed range) and the same 0.05 brighter: on [0, 1] that is
-  // u = 0.5 against 0.525, a luminance term of ~0.999; taken on the signed range with R = 2 it
-  // would be C1 / (0.05^2 + C1) = 0.14, a huge penalty for a 3/255 offset that only mid-grey gets.
-  const at::Tensor grey = torch::zeros({1, 1, 12, 12}, torch::kDouble);
-  const double u = 0.5, v = 0.525, c1 = 1e-4;
-  CHECK(signed_ssim(grey, grey + 0.05).item<double>() == Approx((2 * u * v + c1) / (u * u + v * v + c1)));
-  CHECK(signed_ssim(grey, grey + 0.05).item<double>() > 0.99);
-  CHECK(ssim(grey, grey + 0.05, 2.0).item<double>() < 0.2);  // what the signed range gives
-  // Shift-free parts are unchanged: equal to ssim of the mapped images.
-  torch::manual_seed(3);
-  const at::Tensor a = torch::rand({2, 3, 16, 16}, torch::kDouble) * 2 - 1, b = (a + 0.1 * torch::randn_like(a)).clamp(-1, 1);
-  CHECK(signed_ssim(a, b).sub(ssim((a + 1) / 2, (b + 1) / 2, 1.0)).abs().max().item<double>() < 1e-12);
-}
-
 TEST_CASE("ssim: computed in fp32 inside a bf16 autocast, for bf16 images too", "[unit][ssim]") {
   torch::manual_seed(4);
   const at::Tensor a = torch::rand({2, 3, 32, 32}), b = (a + 0.05 * torch::randn({2, 3, 32, 32})).clamp(0, 1);
