@@ -15,10 +15,12 @@
 #include <fmt/format.h>
 
 #include <fcntl.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -84,9 +86,14 @@ struct Stage {
 /// Runs this executable with `args`, output to `log`; shows one updating progress line.
 int run_stage(const std::vector<std::string>& args, const fs::path& log, const std::string& label) {
   std::fflush(stdout);
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   EGOM2P_CHECK(pid >= 0, IoError, "fork failed starting the demo stage {}", label);
   if (pid == 0) {
+    // A killed demo takes its running stage with it (the stage writes atomically, and a rerun
+    // starts it again) instead of leaving it to finish unwatched.
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(128 + SIGTERM);
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fd >= 0) ::dup2(fd, 1), ::dup2(fd, 2);
     std::vector<char*> argv{const_cast<char*>("egom2p")};

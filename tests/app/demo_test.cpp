@@ -1,10 +1,16 @@
 // Slow (label `slow`, budget ~90 s on 2 cores): `egom2p demo` end to end at a minimal size (a
 // few short recordings, a few steps per stage): every stage's output exists, the report names
-// every picture it draws, and a second run reuses every stage.
+// every picture it draws, and a second run reuses every stage; a killed demo leaves no stage running.
 #include "tests/test_support.h"
 
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <regex>
+#include <thread>
 
 namespace fs = std::filesystem;
 using egom2p::test::read_text;
@@ -84,4 +90,52 @@ TEST_CASE("demo: a failing stage names itself, its log and its command; a bad ke
   CHECK(failing.output.find("logs/synth.log") != std::string::npos);
   CHECK(failing.output.find("no/such.yaml") != std::string::npos);
   CHECK_FALSE(fs::exists(dir / "b" / ".demo" / "synth.done"));
+}
+
+namespace {
+// The pid of a live (not zombie) process whose command line contains `needle`, or 0.
+pid_t find_process(const std::string& needle) {
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::string cmdline = read_text(e.path() / "cmdline"), stat;
+    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
+    if (cmdline.find(needle) == std::string::npos || cmdline.find(" demo ") != std::string::npos) continue;
+    stat = read_text(e.path() / "stat");
+    const size_t paren = stat.rfind(')');
+    if (paren != std::string::npos && paren + 2 < stat.size() && stat[paren + 2] == 'Z') continue;
+    return static_cast<pid_t>(std::stol(name));
+  }
+  return 0;
+}
+}  // namespace
+
+TEST_CASE("demo: a killed demo takes its running stage with it", "[slow][demo]") {
+  egom2p::test::TempDir dir;
+  const fs::path out = dir / "killed";
+  // The default synth stage (46 recordings) runs for half a minute: long enough to be caught.
+  const std::string command = std::string(EGOM2P_BINARY) + " demo --config " EGOM2P_SOURCE_DIR "/configs/demo.yaml --out " +
+                              out.string() + " > /dev/null 2>&1";
+  const pid_t demo_pid = ::fork();
+  REQUIRE(demo_pid >= 0);
+  if (demo_pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", ("exec " + command).c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  const std::string stage = (out / "synth").string();
+  pid_t stage_pid = 0;
+  for (int i = 0; i < 200 && stage_pid == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    stage_pid = find_process(stage);
+  }
+  ::kill(demo_pid, SIGKILL);
+  ::waitpid(demo_pid, nullptr, 0);
+  REQUIRE(stage_pid != 0);
+  pid_t left = stage_pid;
+  for (int i = 0; i < 60 && left != 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    left = find_process(stage);
+  }
+  if (left != 0) ::kill(left, SIGKILL);  // do not leave it running after a failure
+  CHECK(left == 0);
 }
