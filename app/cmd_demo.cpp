@@ -90,8 +90,9 @@ int run_stage(const std::vector<std::string>& args, const fs::path& log, const s
   const pid_t pid = ::fork();
   EGOM2P_CHECK(pid >= 0, IoError, "fork failed starting the demo stage {}", label);
   if (pid == 0) {
-    // A killed demo takes its running stage with it (the stage writes atomically, and a rerun
-    // starts it again) instead of leaving it to finish unwatched.
+    // A killed demo takes its running stage with it instead of leaving it to finish unwatched:
+    // the stages write atomically, and a rerun continues a training stage from its last
+    // checkpoint (`--resume`, which trims its log to it) and starts any other stage again.
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (::getppid() != parent) ::_exit(128 + SIGTERM);
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -176,7 +177,7 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
     const int64_t n = steps(d.tokenizer_steps[m]);
     const std::string tok_out = (out / "tokenizers" / kModalities[m]).string();
     stages.push_back({"tokenizer_" + kModalities[m], fmt::format("{} tokenizer, {} steps", kModalities[m], n),
-                      with_common({"tokenizer", "train", "--config", cfg(d.tokenizers[m]), "--set",
+                      with_common({"tokenizer", "train", "--resume", "--config", cfg(d.tokenizers[m]), "--set",
                                    "tokenizer.clips=" + clips.string(), "--set", "out=" + tok_out, "--set",
                                    fmt::format("train.steps={}", n), "--set",
                                    fmt::format("train.warmup_steps={}", std::max<int64_t>(1, n / 10)), "--set",
@@ -196,7 +197,7 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
   const int64_t pn = steps(d.pretrain_steps);
   const std::string run = (out / "pretrain").string();
   stages.push_back({"pretrain", fmt::format("EgoM2P pretraining, {} steps x {} samples", pn, d.pretrain_batch),
-                    with_common({"train", "--config", cfg(d.pretrain), "--set", "pretrain.tokens=" + (out / "tokens").string(),
+                    with_common({"train", "--resume", "--config", cfg(d.pretrain), "--set", "pretrain.tokens=" + (out / "tokens").string(),
                                  "--set", "out=" + run, "--set", fmt::format("train.steps={}", pn), "--set",
                                  fmt::format("train.batch_size={}", d.pretrain_batch), "--set", "pretrain.total_tokens=0",
                                  "--set", "pretrain.warmup_tokens=0", "--set",

@@ -1,6 +1,7 @@
-// Slow (label `slow`, budget ~90 s on 2 cores): `egom2p demo` end to end at a minimal size (a
+// Slow (label `slow`, budget ~100 s on 2 cores): `egom2p demo` end to end at a minimal size (a
 // few short recordings, a few steps per stage): every stage's output exists, the report names
-// every picture it draws, and a second run reuses every stage; a killed demo leaves no stage running.
+// every picture it draws, a second run reuses every stage, a rerun training stage resumes, and a
+// killed demo leaves no stage running.
 #include "tests/test_support.h"
 
 #include <signal.h>
@@ -10,6 +11,8 @@
 #include <chrono>
 #include <filesystem>
 #include <regex>
+#include <set>
+#include <sstream>
 #include <thread>
 
 namespace fs = std::filesystem;
@@ -66,6 +69,22 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
   CHECK(second.output.find("[18/19] reconstruct            reused") != std::string::npos);
   CHECK(second.output.find("done in") != std::string::npos);  // the report alone ran again
   CHECK(read_text(out / "report.md").find("reused (earlier run)") != std::string::npos);
+
+  // A training stage run again (as after a killed demo) continues from its last checkpoint, and
+  // its log keeps one row per step.
+  fs::remove(out / ".demo" / "pretrain.done");
+  const auto third = run_command(demo(out));
+  INFO(third.output);
+  REQUIRE(third.exit_code == 0);
+  CHECK(read_text(out / "logs" / "pretrain.log").find("resumed at step 3") != std::string::npos);
+  std::istringstream log(read_text(out / "pretrain" / "train_log.csv"));
+  std::string row;
+  std::set<std::string> steps;
+  size_t rows = 0;
+  std::getline(log, row);  // the header
+  for (; std::getline(log, row); ++rows) steps.insert(row.substr(0, row.find(',')));
+  CHECK(rows > 0);
+  CHECK(steps.size() == rows);
 }
 
 TEST_CASE("demo: a failing stage names itself, its log and its command; a bad key is refused", "[slow][demo]") {
