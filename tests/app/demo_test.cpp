@@ -27,10 +27,13 @@ const char* kMinimal =
     "synth.nogaze.recordings=1,synth.nogaze.seconds=4,synth.nodepth.recordings=1,synth.nodepth.seconds=4,"
     "synth.noisy.recordings=1,synth.noisy.seconds=4]' --set 'demo.stage_set=[runtime.threads=2]'";
 
-std::string demo(const fs::path& out, const std::string& extra = "") {
+// `egom2p demo` with the shipped config and `settings` (--set ... options) into `out`.
+std::string demo_command(const fs::path& out, const std::string& settings) {
   return std::string(EGOM2P_BINARY) + " demo --config " EGOM2P_SOURCE_DIR "/configs/demo.yaml --out " + out.string() +
-         kMinimal + extra;
+         settings;
 }
+
+std::string demo(const fs::path& out, const std::string& extra = "") { return demo_command(out, kMinimal + extra); }
 
 }  // namespace
 
@@ -117,10 +120,10 @@ pid_t find_process(const std::string& needle) {
   for (const auto& e : fs::directory_iterator("/proc")) {
     const std::string name = e.path().filename().string();
     if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::string cmdline = read_text(e.path() / "cmdline"), stat;
+    std::string cmdline = read_text(e.path() / "cmdline");
     std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
     if (cmdline.find(needle) == std::string::npos || cmdline.find(" demo ") != std::string::npos) continue;
-    stat = read_text(e.path() / "stat");
+    const std::string stat = read_text(e.path() / "stat");
     const size_t paren = stat.rfind(')');
     if (paren != std::string::npos && paren + 2 < stat.size() && stat[paren + 2] == 'Z') continue;
     return static_cast<pid_t>(std::stol(name));
@@ -133,8 +136,7 @@ TEST_CASE("demo: a killed demo takes its running stage with it", "[slow][demo]")
   egom2p::test::TempDir dir;
   const fs::path out = dir / "killed";
   // The default synth stage (46 recordings) runs for half a minute: long enough to be caught.
-  const std::string command = std::string(EGOM2P_BINARY) + " demo --config " EGOM2P_SOURCE_DIR "/configs/demo.yaml --out " +
-                              out.string() + " > /dev/null 2>&1";
+  const std::string command = demo_command(out, "") + " > /dev/null 2>&1";
   const pid_t demo_pid = ::fork();
   REQUIRE(demo_pid >= 0);
   if (demo_pid == 0) {
