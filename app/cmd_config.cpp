@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include <cstdio>
+
 namespace egom2p::app {
 
 void add_cmd_config(CLI::App& app, GlobalOptions& global) {
@@ -19,6 +21,7 @@ void add_cmd_config(CLI::App& app, GlobalOptions& global) {
     apply_global_options(global);
     Config cfg = load_config(options->file, options->overrides);
     fmt::print("{}", cfg.dump());
+    std::fflush(stdout);  // the dump whole before the log line on stderr, also when both go to one pipe
     log::info("config: {} is valid", options->file);
   });
 }
