@@ -240,7 +240,7 @@ Material random_material(std::mt19937_64& rng, bool muted) {
 
 }  // namespace
 
-Scene generate_scene(uint64_t seed) {
+Scene generate_scene(uint64_t seed, double salient_scale) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<float> u(0, 1);
   Scene s;
@@ -303,7 +303,7 @@ Scene generate_scene(uint64_t seed) {
     ob.salient = true;
     ob.material.albedo = hsv(std::fmod(hue0 + static_cast<float>(k) / salient, 1.0f), 0.9f, 0.95f);
     ob.material.texture = Texture::kSolid;
-    const float size = 0.06f + 0.07f * u(rng);
+    const float size = (0.06f + 0.07f * u(rng)) * static_cast<float>(salient_scale);
     Eigen::Vector3f base;
     if (k < static_cast<int>(tops.size()) && u(rng) < 0.85f) {
       const Eigen::Vector4f& t = tops[static_cast<size_t>(k)];

@@ -66,7 +66,7 @@ struct Scene {
 };
 
 /// A varied room from a seed: size, textures and colours, 4-8 pieces of furniture along the
-/// walls, 5-9 salient objects, 2-3 lights.
-Scene generate_scene(uint64_t seed);
+/// walls, 5-9 salient objects (half-sizes 6-13 cm times `salient_scale`), 2-3 lights.
+Scene generate_scene(uint64_t seed, double salient_scale = 1);
 
 }  // namespace egom2p::data::synth

@@ -38,6 +38,10 @@ void SynthConfig::visit(ConfigVisitor& v) {
   v.key("fps", fps, "recording frame rate (all streams)").positive();
   v.key("hfov_deg", hfov_deg, "horizontal field of view").in_range(20, 150);
   v.key("crf", crf, "H.264 quality of video.mp4").in_range(0, 51);
+  v.key("salient_scale", salient_scale,
+        "size of the salient objects the gaze fixates, times half-sizes of 6-13 cm (the tiny tokenizers' 8 x 8-pixel "
+        "cells need about 2.5 to carry them at 64 x 64)")
+      .in_range(0.1, 10.0);
   v.key("workers", workers, "recordings in parallel; 0 = runtime.threads").at_least(0);
   v.key("resume", resume, "keep recordings that are already complete");
   v.section("full", full);
@@ -72,13 +76,14 @@ std::vector<Job> plan_jobs(const SynthConfig& c, uint64_t seed) {
       job.dataset = name;
       job.id = fmt::format("rec{:04d}", i);
       job.seed = seed_of(seed, job.dataset + "/" + job.id);
+      job.salient_scale = c.salient_scale;
       job.variant = *v;
       jobs.push_back(job);
     }
   return jobs;
 }
 
-Scene scene_of(const Job& job) { return generate_scene(job.seed); }
+Scene scene_of(const Job& job) { return generate_scene(job.seed, job.salient_scale); }
 
 PinholeIntrinsics intrinsics_of(const SynthConfig& c) { return intrinsics_for(c.width, c.height, c.hfov_deg); }
 

@@ -30,6 +30,7 @@ struct SynthConfig {
   double fps = 30;
   double hfov_deg = 80;
   int64_t crf = 12;      // H.264 quality of video.mp4
+  double salient_scale = 1;  // size of the salient objects the gaze fixates (1: half-sizes 6-13 cm)
   int64_t workers = 0;   // recordings in parallel; 0 = runtime.threads
   bool resume = true;    // finished recordings are kept
   Variant full{8, 30};
@@ -44,6 +45,7 @@ struct Job {
   std::string dataset;  // "synth_full", ...
   std::string id;       // recording folder name
   uint64_t seed = 0;
+  double salient_scale = 1;  // SynthConfig's
   Variant variant;
 };
 

@@ -171,6 +171,22 @@ TEST_CASE("synth: same seed, same bytes, other seeds, other scenes", "[unit][syn
   CHECK(all.noisy.noisy_depth);
 }
 
+TEST_CASE("synth: salient_scale scales the salient objects and nothing else of the scene", "[unit][synth]") {
+  synth::SynthConfig config = small_config();
+  const synth::Job one = synth::plan_jobs(config, 5).at(0);
+  config.salient_scale = 2.5;
+  const synth::Job big = synth::plan_jobs(config, 5).at(0);
+  CHECK(big.salient_scale == 2.5);
+  const synth::Scene a = synth::scene_of(one), b = synth::scene_of(big);
+  REQUIRE(a.objects.size() == b.objects.size());
+  REQUIRE(!a.salient_objects().empty());
+  for (size_t i = 0; i < a.objects.size(); ++i) {
+    INFO("object " << i << " " << a.objects[i].name);
+    const float scale = a.objects[i].salient ? 2.5f : 1.0f;
+    CHECK((b.objects[i].half - scale * a.objects[i].half).norm() < 1e-5f);
+  }
+}
+
 TEST_CASE("synth: the noisy variant has Kinect-like holes that curation fills", "[unit][synth]") {
   test::TempDir dir;
   synth::SynthConfig config = small_config();
