@@ -27,7 +27,12 @@ void VideoTokenizerConfig::visit(ConfigVisitor& v) {
   v.key("input_channels", input_channels,
         "channels the network sees: 0 = the modality's own; depth may replicate its 1 channel to 3")
       .at_least(0);
-  v.key("channels", channels, "network width at the first level").at_least(1);
+  v.key("network", network,
+        "conv: the Cosmos DV network (the keys below); cells: a per-cell MLP codec of each latent cell's pixels, "
+        "no context across cells, which learns the cells' colour in a few hundred steps")
+      .one_of({"conv", "cells"});
+  v.key("cell_hidden", cell_hidden, "hidden units of the cells network").at_least(1);
+  v.key("channels", channels, "network width at the first level (conv)").at_least(1);
   v.key("channel_mult", channel_mult, "width multiplier per level; one spatial 2x down per level after the first, "
         "until the spatial compression is reached").non_empty().at_least(1);
   v.key("encoder_blocks", encoder_blocks, "residual blocks per encoder level").at_least(1);

@@ -18,7 +18,11 @@ struct VideoTokenizerConfig {
   int64_t temporal_compression = 4;                 // latent frames = 1 + ceil((T-1)/4)
   int64_t spatial_compression = 8;                  // per side, after padding to 16
   std::vector<int64_t> fsq_levels{8, 8, 8, 5, 5, 5};  // codebook = product (64000)
-  // Network (Cosmos DV sizes by default; tiny is smaller).
+  // Network (Cosmos DV sizes by default; tiny is smaller). "conv": the Cosmos DV network;
+  // "cells": a per-cell MLP codec (models/cell_codec.h), which learns each cell's colour within
+  // a CPU budget where the conv network does not (docs/tokenizers.md).
+  std::string network = "conv";
+  int64_t cell_hidden = 512;                  // the cell codec's hidden units
   int64_t input_channels = 0;                 // 0: the modality's channels; depth may use 3 (replicated)
   int64_t channels = 128;                     // width of the first level
   std::vector<int64_t> channel_mult{2, 4, 4}; // width per level = channels * mult

@@ -58,6 +58,13 @@ VideoTokenizer::VideoTokenizer(const VideoTokenizerOptions& o) : options_(o) {
   const int64_t patch = int64_t{1} << levels_;
   const int64_t downs = [&] { int64_t d = 0; while ((patch << d) < c.spatial_compression) ++d; return d; }();
   const int64_t bands = net_channels_ << (3 * levels_);  // C * 8^levels
+  const int64_t q = static_cast<int64_t>(c.fsq_levels.size());
+  if (c.network == "cells") {
+    cell_side_ = c.spatial_compression / patch;
+    cells_ = register_module("cells", CellCodec(bands * cell_side_ * cell_side_, c.cell_hidden, q));
+    fsq_ = register_module("fsq", FsqQuantizer(c.fsq_levels));
+    return;
+  }
 
   // Encoder: conv_in, per level res blocks (+ attention), spatial downs on the first `downs` levels, mid, out.
   enc_in_ = register_module("enc_in", FactorizedConv3d(bands, c.channels));
@@ -73,7 +80,6 @@ VideoTokenizer::VideoTokenizer(const VideoTokenizerOptions& o) : options_(o) {
   add_mid_block(encoder_, width);
   enc_norm_ = register_module("enc_norm", FrameNorm(width));
   enc_out_ = register_module("enc_out", FactorizedConv3d(width, c.z_channels));
-  const int64_t q = static_cast<int64_t>(c.fsq_levels.size());
   quant_conv_ = register_module("quant_conv", torch::nn::Linear(c.z_channels, q));
   fsq_ = register_module("fsq", FsqQuantizer(c.fsq_levels));
 
@@ -106,16 +112,24 @@ at::Tensor VideoTokenizer::latents(const at::Tensor& x, const at::Tensor& mask) 
   if (net_channels_ != o.channels) in = in.expand({-1, net_channels_, -1, -1, -1});
   if (padded_h_ != o.height || padded_w_ != o.width)
     in = F::pad(in, F::PadFuncOptions({0, padded_w_ - o.width, 0, padded_h_ - o.height, 0, 0}).mode(torch::kReplicate));
-  at::Tensor h = enc_in_(to_channels_last_video(haar_patch(in.contiguous(), levels_)));
+  const at::Tensor bands = haar_patch(in.contiguous(), levels_);
+  if (cells_) return cells_->encode(bands_to_cells(bands, cell_side_));
+  at::Tensor h = enc_in_(to_channels_last_video(bands));
   h = encoder_->forward(h);
   return quant_conv_(enc_out_(F::silu(enc_norm_(h))));  // [B, t, h, w, q]
 }
 
 at::Tensor VideoTokenizer::reconstruct(const at::Tensor& codes) {
   const VideoTokenizerOptions& o = options_;
-  at::Tensor h = decoder_->forward(dec_in_(post_quant_conv_(codes)));
-  // fp32 from here (a no-op outside autocast): the losses and metrics compare it with the input.
-  h = haar_unpatch(from_channels_last_video(dec_out_(F::silu(dec_norm_(h))).to(at::kFloat)), levels_);  // [B, net C, 4t - 3, H', W']
+  at::Tensor bands;
+  if (cells_) {
+    bands = cells_to_bands(cells_->decode(codes).to(at::kFloat), cell_side_);
+  } else {
+    const at::Tensor h = decoder_->forward(dec_in_(post_quant_conv_(codes)));
+    // fp32 from here (a no-op outside autocast): the losses and metrics compare it with the input.
+    bands = from_channels_last_video(dec_out_(F::silu(dec_norm_(h))).to(at::kFloat));
+  }
+  at::Tensor h = haar_unpatch(bands.contiguous(), levels_);  // [B, net C, 4t - 3, H', W']
   h = h.narrow(2, 0, o.frames).narrow(3, 0, o.height).narrow(4, 0, o.width);
   if (net_channels_ != o.channels) h = h.mean(1, /*keepdim=*/true);
   return h.permute({0, 2, 1, 3, 4});  // [B, T, C, H, W]

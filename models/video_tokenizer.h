@@ -7,6 +7,7 @@
 
 #include "framework/tokenizer.h"
 #include "models/causal_conv3d.h"
+#include "models/cell_codec.h"
 #include "models/fsq_quantizer.h"
 #include "models/tokenizer_configs.h"
 
@@ -61,11 +62,13 @@ class VideoTokenizer final : public Tokenizer {
 
   VideoTokenizerOptions options_;
   int64_t net_channels_, padded_h_, padded_w_, levels_;
+  int64_t cell_side_ = 1;  // Haar patches per latent cell side (network: cells)
   std::vector<int64_t> grid_;
   FactorizedConv3d enc_in_{nullptr}, enc_out_{nullptr}, dec_in_{nullptr}, dec_out_{nullptr};
   torch::nn::Sequential encoder_{nullptr}, decoder_{nullptr};  // levels and mid blocks, in order
   FrameNorm enc_norm_{nullptr}, dec_norm_{nullptr};
   torch::nn::Linear quant_conv_{nullptr}, post_quant_conv_{nullptr};  // the 1x1x1 convs
+  CellCodec cells_{nullptr};  // network: cells (the conv modules above stay null)
   FsqQuantizer fsq_{nullptr};
   std::shared_ptr<FeatureNetwork> perceptual_;
 };

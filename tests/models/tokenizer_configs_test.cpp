@@ -59,6 +59,9 @@ TEST_CASE("VideoTokenizerConfig: half a TorchScript pair and impossible compress
              Catch::Contains("temporal_compression: 3 is not a power of two >= 2"));
   CHECK_THAT(error_of("spatial_compression: 64\n"), Catch::Contains("spatial_compression: 64 must be the patch size"));
   CHECK(error_of("torchscript_encoder: e.jit\ntorchscript_decoder: d.jit\n") == "(no error)");
+  CHECK_THAT(error_of("network: mlp\n"), Catch::Contains("network"));
+  CHECK_THAT(error_of("network: mlp\n"), Catch::Contains("cells"));
+  CHECK(error_of("network: cells\ncell_hidden: 64\n") == "(no error)");
 }
 
 TEST_CASE("SequenceTokenizerConfig: 60 samples -> 30 tokens", "[models][tokenizer_configs]") {

@@ -43,6 +43,47 @@ TEST_CASE("video tokenizer: token grid, code range and decoded shape (tiny profi
   CHECK(t2.view({2, 5, 64}).select(1, 0).equal(tokens.view({2, 5, 64}).select(1, 0)));
 }
 
+TEST_CASE("video tokenizer: the cells network codes each latent cell from that cell's pixels alone", "[unit][video_tokenizer]") {
+  // The cell layout first: cells_to_bands inverts bands_to_cells exactly.
+  const at::Tensor bands = torch::randn({2, 192, 5, 16, 16});
+  const at::Tensor cells = bands_to_cells(bands, 2);
+  CHECK(cells.sizes() == at::IntArrayRef({2, 5, 8, 8, 768}));
+  CHECK(cells_to_bands(cells, 2).equal(bands));
+  CHECK_THROWS_AS(bands_to_cells(torch::randn({1, 3, 5, 15, 16}), 2), DataError);
+
+  torch::manual_seed(0);
+  VideoTokenizerOptions o = tiny(3);
+  o.config.network = "cells";
+  o.config.cell_hidden = 32;
+  VideoTokenizer tok(o);
+  tok.eval();
+  torch::NoGradGuard g;
+  CHECK(tok.grid() == std::vector<int64_t>{5, 8, 8});
+  CHECK(tok.parameters().size() == 8);  // two linear layers each way; no conv network
+  // Untrained latents sit near 0 and round to one code; spread them over the levels.
+  tok.named_parameters()["cells.enc_out.weight"].mul_(50);  // two linear layers each way; no conv network
+  const at::Tensor x = torch::rand({1, 16, 3, 64, 64}) * 2 - 1;
+  const at::Tensor tokens = tok.encode(x, {});
+  REQUIRE(tokens.sizes() == at::IntArrayRef({1, 320}));
+  CHECK(tok.decode(tokens).sizes() == x.sizes());
+  // Frames 5-8 of the 8 x 8 block at row 2, column 5 are latent frame 2's cell (2, 5); frame 0
+  // is latent frame 0's alone. Changing them changes those two tokens and no other, and the
+  // reconstruction only inside those blocks.
+  at::Tensor y = x.clone();
+  y.narrow(1, 5, 4).narrow(3, 16, 8).narrow(4, 40, 8).fill_(1);
+  y.narrow(1, 0, 1).narrow(3, 0, 8).narrow(4, 0, 8).fill_(-1);
+  const at::Tensor moved = tok.encode(y, {}).ne(tokens).view({5, 8, 8});
+  at::Tensor expected = torch::zeros({5, 8, 8}, torch::kBool);
+  expected[2][2][5] = true;
+  expected[0][0][0] = true;
+  CHECK(moved.equal(expected));
+  const at::Tensor changed = (tok.decode(tok.encode(y, {})) - tok.decode(tokens)).abs().sum(2).gt(0)[0];  // [16, 64, 64]
+  at::Tensor inside = torch::zeros({16, 64, 64}, torch::kBool);
+  inside.narrow(0, 5, 4).narrow(1, 16, 8).narrow(2, 40, 8).fill_(true);
+  inside.narrow(0, 0, 1).narrow(1, 0, 8).narrow(2, 0, 8).fill_(true);
+  CHECK(changed.equal(inside));
+}
+
 TEST_CASE("video tokenizer: code vectors are the FSQ level coordinates of each code", "[unit][video_tokenizer]") {
   VideoTokenizer tok(tiny(3));
   const at::Tensor v = tok.code_vectors();

@@ -78,3 +78,37 @@ TEST_CASE("a small video tokenizer trained briefly on a few clips reconstructs t
   again.eval();
   CHECK(again.encode(x, {}).equal(tokens));
 }
+
+TEST_CASE("the cells network trained briefly reconstructs coloured clips far better than their mean frame, colour kept",
+          "[unit][video_tokenizer]") {
+  tune_allocator();
+  torch::manual_seed(0);
+  VideoTokenizerOptions o;
+  o.channels = 3;
+  o.height = 32;
+  o.width = 32;
+  o.config = VideoTokenizerConfig::for_profile(Profile::kTiny);
+  o.config.network = "cells";
+  o.config.cell_hidden = 128;
+  o.config.ssim_weight = 0;
+  VideoTokenizer tok(o);
+  torch::optim::AdamW opt(tok.parameters(), torch::optim::AdamWOptions(1e-3).betas({0.9, 0.95}).weight_decay(0.0));
+  tok.train();
+  const at::Tensor x = drifting_stripes(4, 7);
+  for (int step = 0; step < 300; ++step) {
+    const auto l = tok.loss(x, {});
+    opt.zero_grad();
+    l.total.backward();
+    opt.step();
+  }
+  tok.eval();
+  torch::NoGradGuard g;
+  const at::Tensor rec = tok.decode(tok.encode(x, {}));
+  const double mse = (rec - x).pow(2).mean().item<double>();
+  const double baseline = (x.mean(1, true).expand_as(x) - x).pow(2).mean().item<double>();
+  // Colour: the spread between a pixel's channels (max - min), which a grey reconstruction loses.
+  const auto chroma = [](const at::Tensor& v) { return (std::get<0>(v.max(2)) - std::get<0>(v.min(2))).mean().item<double>(); };
+  INFO("tokenized MSE " << mse << " vs mean-frame MSE " << baseline << "; chroma " << chroma(rec) << " of " << chroma(x));
+  CHECK(mse < 0.5 * baseline);
+  CHECK(chroma(rec) > 0.7 * chroma(x));
+}
