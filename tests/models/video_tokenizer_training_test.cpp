@@ -27,17 +27,23 @@ at::Tensor drifting_stripes(int64_t n, uint64_t seed) {
   video = video * (1 + (col(9) - 0.5) * 0.8 * (t - 0.5));
   return (video * 2 - 1).clamp(-1, 1);
 }
+
+// The tiny profile's rgb tokenizer at 32 x 32 (grid 5 x 4 x 4).
+VideoTokenizerOptions small_rgb() {
+  VideoTokenizerOptions o;
+  o.channels = 3;
+  o.height = 32;
+  o.width = 32;
+  o.config = VideoTokenizerConfig::for_profile(Profile::kTiny);
+  return o;
+}
 }  // namespace
 
 TEST_CASE("a small video tokenizer trained briefly on a few clips reconstructs them far better than their mean frame",
           "[unit][video_tokenizer]") {
   tune_allocator();
   torch::manual_seed(0);
-  VideoTokenizerOptions o;
-  o.channels = 3;
-  o.height = 32;
-  o.width = 32;
-  o.config = VideoTokenizerConfig::for_profile(Profile::kTiny);
+  VideoTokenizerOptions o = small_rgb();
   o.config.channels = 16;
   o.config.decoder_blocks = 1;
   VideoTokenizer tok(o);
@@ -83,11 +89,7 @@ TEST_CASE("the cells network trained briefly reconstructs coloured clips far bet
           "[unit][video_tokenizer]") {
   tune_allocator();
   torch::manual_seed(0);
-  VideoTokenizerOptions o;
-  o.channels = 3;
-  o.height = 32;
-  o.width = 32;
-  o.config = VideoTokenizerConfig::for_profile(Profile::kTiny);
+  VideoTokenizerOptions o = small_rgb();
   o.config.network = "cells";
   o.config.cell_hidden = 128;
   o.config.ssim_weight = 0;
