@@ -6,6 +6,8 @@
 #include "data/synth/synth.h"
 #include "framework/clip_signal.h"
 #include "framework/clip_store.h"
+#include "framework/config_node.h"
+#include "framework/config_reader.h"
 #include "framework/dataset_adapter.h"
 #include "framework/geometry.h"
 #include "framework/modality.h"
@@ -184,6 +186,13 @@ TEST_CASE("synth: salient_scale scales the salient objects and nothing else of t
     INFO("object " << i << " " << a.objects[i].name);
     const float scale = a.objects[i].salient ? 2.5f : 1.0f;
     CHECK((b.objects[i].half - scale * a.objects[i].half).norm() < 1e-5f);
+  }
+  synth::SynthConfig bad;
+  try {
+    ConfigReader::read(parse_config_text("salient_scale: 0\n", "s.yaml"), bad);
+    FAIL("no error");
+  } catch (const ConfigError& e) {
+    CHECK_THAT(e.what(), Catch::StartsWith("s.yaml:1:16: salient_scale"));
   }
 }
 

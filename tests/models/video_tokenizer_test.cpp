@@ -50,6 +50,8 @@ TEST_CASE("video tokenizer: the cells network codes each latent cell from that c
   CHECK(cells.sizes() == at::IntArrayRef({2, 5, 8, 8, 768}));
   CHECK(cells_to_bands(cells, 2).equal(bands));
   CHECK_THROWS_AS(bands_to_cells(torch::randn({1, 3, 5, 15, 16}), 2), DataError);
+  CHECK_THROWS_WITH(cells_to_bands(torch::randn({1, 5, 8, 8, 766}), 2),
+                    Catch::Contains("expected [B, t, h, w, K * 4] cells"));
 
   torch::manual_seed(0);
   VideoTokenizerOptions o = tiny(3);
@@ -61,7 +63,7 @@ TEST_CASE("video tokenizer: the cells network codes each latent cell from that c
   CHECK(tok.grid() == std::vector<int64_t>{5, 8, 8});
   CHECK(tok.parameters().size() == 8);  // two linear layers each way; no conv network
   // Untrained latents sit near 0 and round to one code; spread them over the levels.
-  tok.named_parameters()["cells.enc_out.weight"].mul_(50);  // two linear layers each way; no conv network
+  tok.named_parameters()["cells.enc_out.weight"].mul_(50);
   const at::Tensor x = torch::rand({1, 16, 3, 64, 64}) * 2 - 1;
   const at::Tensor tokens = tok.encode(x, {});
   REQUIRE(tokens.sizes() == at::IntArrayRef({1, 320}));
@@ -72,12 +74,13 @@ TEST_CASE("video tokenizer: the cells network codes each latent cell from that c
   at::Tensor y = x.clone();
   y.narrow(1, 5, 4).narrow(3, 16, 8).narrow(4, 40, 8).fill_(1);
   y.narrow(1, 0, 1).narrow(3, 0, 8).narrow(4, 0, 8).fill_(-1);
-  const at::Tensor moved = tok.encode(y, {}).ne(tokens).view({5, 8, 8});
+  const at::Tensor y_tokens = tok.encode(y, {});
+  const at::Tensor moved = y_tokens.ne(tokens).view({5, 8, 8});
   at::Tensor expected = torch::zeros({5, 8, 8}, torch::kBool);
   expected[2][2][5] = true;
   expected[0][0][0] = true;
   CHECK(moved.equal(expected));
-  const at::Tensor changed = (tok.decode(tok.encode(y, {})) - tok.decode(tokens)).abs().sum(2).gt(0)[0];  // [16, 64, 64]
+  const at::Tensor changed = (tok.decode(y_tokens) - tok.decode(tokens)).abs().sum(2).gt(0)[0];  // [16, 64, 64]
   at::Tensor inside = torch::zeros({16, 64, 64}, torch::kBool);
   inside.narrow(0, 5, 4).narrow(1, 16, 8).narrow(2, 40, 8).fill_(true);
   inside.narrow(0, 0, 1).narrow(1, 0, 8).narrow(2, 0, 8).fill_(true);
