@@ -24,6 +24,7 @@ egom2p_add_library(NAME data UNITY 9
     standardize.cpp
     synth/kinect_noise.cpp
     synth/motion.cpp
+    synth/recording_settings.cpp
     synth/render.cpp
     synth/scene.cpp
     synth/synth.cpp

@@ -1,6 +1,7 @@
 #include "data/synth/synth.h"
 
 #include "data/synth/kinect_noise.h"
+#include "data/synth/recording_settings.h"
 #include "data/synth/render.h"
 #include "data/video_io.h"
 #include "framework/atomic_write.h"
@@ -18,6 +19,7 @@
 #include <chrono>
 #include <filesystem>
 #include <mutex>
+#include <set>
 
 namespace egom2p::data::synth {
 namespace fs = std::filesystem;
@@ -54,6 +56,9 @@ void SynthConfig::visit(ConfigVisitor& v) {
 EGOM2P_REGISTER_CONFIG_SECTION(SynthConfig, "synth", "synthetic egocentric recordings (egom2p synth)");
 
 namespace {
+// The dataset folder of each variant: full, nogaze, nodepth, noisy.
+constexpr const char* kDatasets[] = {"synth_full", "synth_nogaze", "synth_nodepth", "synth_noisy"};
+
 uint64_t mix(uint64_t h) {
   h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
   h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
@@ -68,12 +73,12 @@ uint64_t seed_of(uint64_t seed, const std::string& name) {
 
 std::vector<Job> plan_jobs(const SynthConfig& c, uint64_t seed) {
   std::vector<Job> jobs;
-  const std::pair<const char*, const Variant*> variants[] = {
-      {"synth_full", &c.full}, {"synth_nogaze", &c.nogaze}, {"synth_nodepth", &c.nodepth}, {"synth_noisy", &c.noisy}};
-  for (const auto& [name, v] : variants)
-    for (int64_t i = 0; i < v->recordings; ++i) {
+  const Variant* variants[] = {&c.full, &c.nogaze, &c.nodepth, &c.noisy};  // in kDatasets' order
+  for (size_t d = 0; d < std::size(kDatasets); ++d)
+    for (int64_t i = 0; i < variants[d]->recordings; ++i) {
+      const Variant* v = variants[d];
       Job job;
-      job.dataset = name;
+      job.dataset = kDatasets[d];
       job.id = fmt::format("rec{:04d}", i);
       job.seed = seed_of(seed, job.dataset + "/" + job.id);
       job.salient_scale = c.salient_scale;
@@ -163,8 +168,9 @@ int64_t write_recording(const Job& job, const SynthConfig& c, const std::string&
   if (depth) depth->finish();
   if (v.cam) write_file_atomic(tmp / "trajectory.csv", trajectory);
   if (v.gaze) write_file_atomic(tmp / "gaze.csv", gaze);
-  std::string meta = fmt::format("seed: {}\nvariant: {}\nseconds: {}\nroom: [{}, {}, {}]\nobjects:\n", job.seed,
-                                 job.dataset, v.seconds, scene.size.x(), scene.size.y(), scene.size.z());
+  std::string meta = fmt::format("seed: {}\nvariant: {}\nseconds: {}\n{}room: [{}, {}, {}]\nobjects:\n", job.seed,
+                                 job.dataset, v.seconds, settings_line(job, c), scene.size.x(), scene.size.y(),
+                                 scene.size.z());
   for (size_t i = 1; i < scene.objects.size(); ++i) {
     const Object& o = scene.objects[i];
     meta += fmt::format("  - {{id: {}, name: {}, salient: {}, center: [{:.3f}, {:.3f}, {:.3f}]}}\n", i, o.name,
@@ -174,6 +180,29 @@ int64_t write_recording(const Job& job, const SynthConfig& c, const std::string&
   dir.commit();
   return n;
 }
+
+namespace {
+// Recordings in the folder that this config does not plan (say, from a run with more of them)
+// are not removed, but curation would read them too: say so.
+void warn_unplanned_recordings(const std::vector<Job>& jobs, const std::string& out_root) {
+  std::set<fs::path> planned;
+  for (const Job& job : jobs) planned.insert(fs::path(out_root) / job.dataset / job.id);
+  int64_t extra = 0;
+  fs::path example;
+  std::error_code ec;
+  for (const char* dataset : kDatasets) {
+    const fs::path folder = fs::path(out_root) / dataset;
+    if (!fs::is_directory(folder, ec)) continue;
+    for (const auto& entry : fs::directory_iterator(folder, ec))
+      if (fs::exists(entry.path() / "recording.yaml") && !planned.count(entry.path())) {
+        if (extra++ == 0) example = entry.path();
+      }
+  }
+  if (extra > 0)
+    log::warn("synth: {} recordings in {} are not in this config (e.g. {}); curation reads every recording there", extra,
+              out_root, example.string());
+}
+}  // namespace
 
 SynthSummary synthesize(const SynthConfig& config, uint64_t seed, const std::string& out_root, int64_t workers,
                         bool progress) {
@@ -188,12 +217,27 @@ SynthSummary synthesize(const SynthConfig& config, uint64_t seed, const std::str
     o.unit = "recordings";
     bar = std::make_unique<ProgressBar>(static_cast<int64_t>(jobs.size()), o);
   }
+  // Decide what resume keeps before rendering anything, so a config that no longer matches the
+  // folder fails at once instead of after the recordings it does match.
+  std::vector<char> keep(jobs.size(), 0);
+  int64_t unchecked = 0;
+  if (config.resume)
+    for (size_t i = 0; i < jobs.size(); ++i) {
+      const fs::path dir = fs::path(out_root) / jobs[i].dataset / jobs[i].id;
+      if (!fs::exists(dir / "recording.yaml")) continue;
+      keep[i] = 1;
+      if (!recording_matches(dir, jobs[i], config)) ++unchecked;
+    }
+  if (unchecked > 0)
+    log::warn("synth: kept {} finished recordings in {} written before synth.yaml recorded their settings; they were "
+              "not compared with this config",
+              unchecked, out_root);
+  warn_unplanned_recordings(jobs, out_root);
   std::mutex mutex;
   if (std::min<int64_t>(workers, static_cast<int64_t>(jobs.size())) > 1) cv::setNumThreads(1);
   parallel_for(jobs.size(), workers, [&](size_t i) {
     const Job& job = jobs[i];
-    const fs::path final_dir = fs::path(out_root) / job.dataset / job.id;
-    const bool existing = config.resume && fs::exists(final_dir / "recording.yaml");
+    const bool existing = keep[i] != 0;
     const int64_t frames = existing ? 0 : write_recording(job, config, out_root);
     std::lock_guard<std::mutex> lock(mutex);
     (existing ? summary.recordings_existing : summary.recordings_written) += 1;

@@ -9,7 +9,9 @@
 #include "framework/config_node.h"
 #include "framework/config_reader.h"
 #include "framework/dataset_adapter.h"
+#include "framework/error.h"
 #include "framework/geometry.h"
+#include "framework/log.h"
 #include "framework/modality.h"
 #include "tests/test_support.h"
 
@@ -228,4 +230,66 @@ TEST_CASE("synth: the noisy variant has Kinect-like holes that curation fills", 
   INFO("invalid: raw " << raw_invalid << ", curated " << invalid);
   CHECK(raw_invalid > 0.02);
   CHECK(invalid < 0.8 * raw_invalid);
+}
+
+TEST_CASE("synth: resume keeps a recording only if the config renders the same one", "[unit][synth]") {
+  test::TempDir dir;
+  synth::SynthConfig config = small_config();
+  config.full.seconds = 2;
+  config.width = 32;
+  config.height = 24;
+  const std::string out = (dir / "rec").string();
+  const fs::path video = dir / "rec" / "synth_full" / "rec0000" / "video.mp4";
+  CHECK(synth::synthesize(config, 3, out, 1, false).recordings_written == 1);
+  const auto first_write = fs::last_write_time(video);
+  const synth::SynthSummary again = synth::synthesize(config, 3, out, 1, false);
+  CHECK(again.recordings_existing == 1);
+  CHECK(again.recordings_written == 0);
+  CHECK(fs::last_write_time(video) == first_write);
+
+  // Another object size into the same folder: refused before anything is rendered, naming the key.
+  config.salient_scale = 2.5;
+  try {
+    synth::synthesize(config, 3, out, 1, false);
+    FAIL("no error");
+  } catch (const UsageError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("synth_full/rec0000/synth.yaml"));
+    CHECK_THAT(e.what(), Catch::Contains("salient_scale 1, the config asks for 2.5"));
+  }
+  CHECK(fs::last_write_time(video) == first_write);
+  // So is another seed (the recording's seed is one of its settings).
+  config.salient_scale = 1;
+  CHECK_THROWS_AS(synth::synthesize(config, 4, out, 1, false), UsageError);
+  // resume: false renders it again, and then it matches.
+  config.salient_scale = 2.5;
+  config.resume = false;
+  CHECK(synth::synthesize(config, 3, out, 1, false).recordings_written == 1);
+  config.resume = true;
+  CHECK(synth::synthesize(config, 3, out, 1, false).recordings_existing == 1);
+
+  // A recording from before settings were recorded is kept, not compared.
+  const fs::path meta = dir / "rec" / "synth_full" / "rec0000" / "synth.yaml";
+  std::string text = bytes(meta);
+  const size_t at = text.find("settings: ");
+  REQUIRE(at != std::string::npos);
+  text.erase(at, text.find('\n', at) + 1 - at);
+  std::ofstream(meta, std::ios::binary) << text;
+  config.salient_scale = 1;
+  std::vector<std::string> warnings;
+  log::set_sink([&](log::Level level, std::string_view line) {
+    if (level == log::Level::kWarn) warnings.emplace_back(line);
+  });
+  const synth::SynthSummary old_one = synth::synthesize(config, 3, out, 1, false);
+  // A config that no longer plans rec0000: it stays, with a warning, since curation would read it.
+  config.full.recordings = 0;
+  config.noisy = {1, 2};
+  const synth::SynthSummary other = synth::synthesize(config, 3, out, 1, false);
+  log::set_sink(nullptr);
+  CHECK(old_one.recordings_existing == 1);
+  CHECK(other.recordings_written == 1);
+  CHECK(fs::exists(video));
+  REQUIRE(warnings.size() == 2);
+  CHECK_THAT(warnings[0], Catch::Contains("kept 1 finished recordings") && Catch::Contains("not compared"));
+  CHECK_THAT(warnings[1], Catch::Contains("1 recordings in") && Catch::Contains("synth_full/rec0000") &&
+                              Catch::Contains("curation reads every recording there"));
 }

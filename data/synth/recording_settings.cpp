@@ -1,0 +1,57 @@
+#include "data/synth/recording_settings.h"
+
+#include "framework/error.h"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+namespace egom2p::data::synth {
+
+std::vector<std::pair<std::string, std::string>> recording_settings(const Job& job, const SynthConfig& c) {
+  const Variant& v = job.variant;
+  auto flag = [](bool b) { return std::string(b ? "true" : "false"); };
+  return {{"seed", fmt::format("{}", job.seed)},
+          {"seconds", fmt::format("{}", v.seconds)},
+          {"rgb", flag(v.rgb)},
+          {"depth", flag(v.depth)},
+          {"gaze", flag(v.gaze)},
+          {"cam", flag(v.cam)},
+          {"noisy_depth", flag(v.noisy_depth)},
+          {"width", fmt::format("{}", c.width)},
+          {"height", fmt::format("{}", c.height)},
+          {"fps", fmt::format("{}", c.fps)},
+          {"hfov_deg", fmt::format("{}", c.hfov_deg)},
+          {"crf", fmt::format("{}", c.crf)},
+          {"salient_scale", fmt::format("{}", job.salient_scale)}};
+}
+
+std::string settings_line(const Job& job, const SynthConfig& config) {
+  std::string line = "settings: {";
+  const auto settings = recording_settings(job, config);
+  for (size_t i = 0; i < settings.size(); ++i)
+    line += fmt::format("{}{}: {}", i ? ", " : "", settings[i].first, settings[i].second);
+  return line + "}\n";
+}
+
+bool recording_matches(const std::filesystem::path& dir, const Job& job, const SynthConfig& config) {
+  const std::filesystem::path file = dir / "synth.yaml";
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file.string());
+  } catch (const YAML::Exception& e) {
+    throw IoError(fmt::format("{}: cannot read the finished recording's settings: {}", file.string(), e.what()));
+  }
+  const YAML::Node written = root["settings"];
+  if (!written || !written.IsMap()) return false;
+  for (const auto& [key, value] : recording_settings(job, config)) {
+    const std::string was = written[key] ? written[key].as<std::string>() : std::string("(missing)");
+    if (was != value)
+      throw UsageError(fmt::format(
+          "{}: this finished recording has {} {}, the config asks for {}; synth.resume keeps finished recordings, so "
+          "write to a new --out, or --set synth.resume=false to render them again",
+          file.string(), key, was, value));
+  }
+  return true;
+}
+
+}  // namespace egom2p::data::synth
