@@ -29,6 +29,8 @@ void EgoM2PConfig::visit(ConfigVisitor& v) {
   v.key("code_embeddings", code_embeddings,
         "each code's embedding adds a learned projection of its tokenizer vector (FSQ levels, VQ codebook), and the "
         "head scores codes through it too: codes that decode alike start alike (the learned part starts at 0)");
+  v.key("dropout", dropout, "dropout on each block's residual branches while training (0: none)")
+      .in_range(0.0, 0.9);
   v.key("loss_weights", loss_weights,
         "modality=w entries (e.g. [gaze=4]): a modality's weight in the loss's mean over modalities, default 1; the "
         "mean gives every modality with targets an equal share of the gradient, whatever share of the samples "
@@ -111,7 +113,7 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
     posemb_.push_back(register_buffer("posemb_" + m.name, m.posemb.to(at::kFloat).contiguous()));
   }
   mask_token_ = register_parameter("mask_token", torch::randn({d}) * 0.02);
-  BlockOptions b{d, config.heads, config.mlp_ratio, config.mlp, config.bias};
+  BlockOptions b{d, config.heads, config.mlp_ratio, config.mlp, config.bias, config.dropout};
   encoder_ = register_module("encoder", torch::nn::ModuleList());
   decoder_ = register_module("decoder", torch::nn::ModuleList());
   for (int64_t i = 0; i < config.encoder_layers; ++i) {

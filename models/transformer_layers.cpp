@@ -78,20 +78,31 @@ at::Tensor FeedForwardImpl::forward(const at::Tensor& x) {
   return w3_(at::gelu(w1_(x)));
 }
 
-EncoderBlockImpl::EncoderBlockImpl(const BlockOptions& o) {
+namespace {
+// A residual branch's output in fp32 (the residual stream stays fp32), through dropout while
+// training. p = 0 skips the call, so the default draws no random numbers.
+at::Tensor residual_branch(const at::Tensor& t, double p, bool training) {
+  const at::Tensor f = t.to(at::kFloat);
+  return p > 0 && training ? at::dropout(f, p, true) : f;
+}
+}  // namespace
+
+EncoderBlockImpl::EncoderBlockImpl(const BlockOptions& o) : dropout_(o.dropout) {
   norm1_ = register_module("norm1", BiaslessLayerNorm(o.dim));
   attn_ = register_module("attn", Attention(o.dim, o.heads, o.bias, false));
   norm2_ = register_module("norm2", BiaslessLayerNorm(o.dim));
   mlp_ = register_module("mlp", FeedForward(o.dim, o.mlp_ratio, o.mlp, o.bias));
 }
 
+at::Tensor EncoderBlockImpl::branch(const at::Tensor& t) { return residual_branch(t, dropout_, is_training()); }
+
 at::Tensor EncoderBlockImpl::forward(const at::Tensor& x, const AttentionMask& self_mask) {
   const at::Tensor h = norm1_(x);
-  at::Tensor y = x + attn_(h, h, self_mask).to(at::kFloat);  // the residual stream stays fp32
-  return y + mlp_(norm2_(y)).to(at::kFloat);
+  at::Tensor y = x + branch(attn_(h, h, self_mask));
+  return y + branch(mlp_(norm2_(y)));
 }
 
-DecoderBlockImpl::DecoderBlockImpl(const BlockOptions& o) {
+DecoderBlockImpl::DecoderBlockImpl(const BlockOptions& o) : dropout_(o.dropout) {
   norm1_ = register_module("norm1", BiaslessLayerNorm(o.dim));
   self_attn_ = register_module("self_attn", Attention(o.dim, o.heads, o.bias, false));
   query_norm_ = register_module("query_norm", BiaslessLayerNorm(o.dim));
@@ -104,9 +115,11 @@ DecoderBlockImpl::DecoderBlockImpl(const BlockOptions& o) {
 at::Tensor DecoderBlockImpl::forward(const at::Tensor& x, const at::Tensor& context, const AttentionMask& self_mask,
                                      const AttentionMask& cross_mask) {
   const at::Tensor h = norm1_(x);
-  at::Tensor y = x + self_attn_(h, h, self_mask).to(at::kFloat);
-  y = y + cross_attn_(query_norm_(y), context_norm_(context), cross_mask).to(at::kFloat);
-  return y + mlp_(norm2_(y)).to(at::kFloat);
+  at::Tensor y = x + branch(self_attn_(h, h, self_mask));
+  y = y + branch(cross_attn_(query_norm_(y), context_norm_(context), cross_mask));
+  return y + branch(mlp_(norm2_(y)));
 }
+
+at::Tensor DecoderBlockImpl::branch(const at::Tensor& t) { return residual_branch(t, dropout_, is_training()); }
 
 }  // namespace egom2p::models

@@ -66,22 +66,25 @@ struct BlockOptions {
   double mlp_ratio = 4.0;
   std::string mlp = "swiglu";
   bool bias = false;  // attention and GELU-MLP linears
+  double dropout = 0;  // on each residual branch's output, in training only (0: none)
 };
 
-/// x += Attn(LN x); x += MLP(LN x).
+/// x += Attn(LN x); x += MLP(LN x) (each branch through dropout while training).
 class EncoderBlockImpl : public torch::nn::Module {
  public:
   explicit EncoderBlockImpl(const BlockOptions& o);
   at::Tensor forward(const at::Tensor& x, const AttentionMask& self_mask);
 
  private:
+  at::Tensor branch(const at::Tensor& t);
+  double dropout_;
   BiaslessLayerNorm norm1_{nullptr}, norm2_{nullptr};
   Attention attn_{nullptr};
   FeedForward mlp_{nullptr};
 };
 TORCH_MODULE(EncoderBlock);
 
-/// x += SelfAttn(LN x); x += CrossAttn(LN_q x, LN_c context); x += MLP(LN x).
+/// x += SelfAttn(LN x); x += CrossAttn(LN_q x, LN_c context); x += MLP(LN x) (dropout as above).
 class DecoderBlockImpl : public torch::nn::Module {
  public:
   explicit DecoderBlockImpl(const BlockOptions& o);
@@ -89,6 +92,8 @@ class DecoderBlockImpl : public torch::nn::Module {
                      const AttentionMask& cross_mask);
 
  private:
+  at::Tensor branch(const at::Tensor& t);
+  double dropout_;
   BiaslessLayerNorm norm1_{nullptr}, query_norm_{nullptr}, context_norm_{nullptr}, norm2_{nullptr};
   Attention self_attn_{nullptr}, cross_attn_{nullptr};
   FeedForward mlp_{nullptr};

@@ -1,5 +1,8 @@
 // The EgoM2P encoder-decoder (DESIGN 8): attention structure, padding, the loss, parameter counts
 // and weight-decay groups.
+#include "framework/config_node.h"
+#include "framework/config_reader.h"
+#include "framework/error.h"
 #include "framework/module_io.h"
 #include "framework/sample_stream.h"
 #include "framework/trainer.h"
@@ -131,6 +134,33 @@ TEST_CASE("EgoM2P: the loss is the mean over modalities of each one's mean cross
     total += ce / 2;
   }
   CHECK(out.loss.item<double>() == Approx(total).epsilon(1e-5));
+}
+
+TEST_CASE("EgoM2P: model.dropout acts in training only, and 0 leaves the model as it was", "[unit][egom2p]") {
+  torch::NoGradGuard no_grad;
+  const TokenBatch x = batch();
+  EgoM2PConfig c = small_config();
+  c.dropout = 0.5;
+  EgoM2P dropped = small_model(c), plain = small_model();  // the same seed: the same weights
+  // Training: two forwards draw different masks, and differ from the model without dropout.
+  dropped->train();
+  plain->train();
+  const at::Tensor a = dropped->forward(x).logits[0], b = dropped->forward(x).logits[0];
+  const at::Tensor p = plain->forward(x).logits[0];
+  CHECK_FALSE(same(a, b, 1e-4));
+  CHECK_FALSE(same(a, p, 1e-4));
+  CHECK(same(p, plain->forward(x).logits[0]));  // no dropout: training forwards repeat
+  // Evaluation: no dropout, the same outputs as the model without it.
+  dropped->eval();
+  plain->eval();
+  for (size_t m = 0; m < 2; ++m) CHECK(same(dropped->forward(x).logits[m], plain->forward(x).logits[m]));
+  EgoM2PConfig bad;
+  try {
+    ConfigReader::read(parse_config_text("dropout: 1\n", "m.yaml"), bad);
+    FAIL("no error");
+  } catch (const ConfigError& e) {
+    CHECK_THAT(e.what(), Catch::StartsWith("m.yaml:1:10: dropout"));
+  }
 }
 
 TEST_CASE("EgoM2P: model.loss_weights weight each modality's mean cross-entropy in the loss", "[unit][egom2p]") {
