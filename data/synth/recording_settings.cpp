@@ -7,7 +7,7 @@
 
 namespace egom2p::data::synth {
 
-std::vector<std::pair<std::string, std::string>> recording_settings(const Job& job, const SynthConfig& c) {
+std::vector<RecordingSetting> recording_settings(const Job& job, const SynthConfig& c) {
   const Variant& v = job.variant;
   auto flag = [](bool b) { return std::string(b ? "true" : "false"); };
   return {{"seed", fmt::format("{}", job.seed)},
@@ -22,14 +22,15 @@ std::vector<std::pair<std::string, std::string>> recording_settings(const Job& j
           {"fps", fmt::format("{}", c.fps)},
           {"hfov_deg", fmt::format("{}", c.hfov_deg)},
           {"crf", fmt::format("{}", c.crf)},
-          {"salient_scale", fmt::format("{}", job.salient_scale)}};
+          {"salient_scale", fmt::format("{}", job.salient_scale)},
+          {"warmup_s", fmt::format("{}", c.warmup_s), "0"}};
 }
 
 std::string settings_line(const Job& job, const SynthConfig& config) {
   std::string line = "settings: {";
   const auto settings = recording_settings(job, config);
   for (size_t i = 0; i < settings.size(); ++i)
-    line += fmt::format("{}{}: {}", i ? ", " : "", settings[i].first, settings[i].second);
+    line += fmt::format("{}{}: {}", i ? ", " : "", settings[i].key, settings[i].value);
   return line + "}\n";
 }
 
@@ -43,13 +44,15 @@ bool recording_matches(const std::filesystem::path& dir, const Job& job, const S
   }
   const YAML::Node written = root["settings"];
   if (!written || !written.IsMap()) return false;
-  for (const auto& [key, value] : recording_settings(job, config)) {
-    const std::string was = written[key] ? written[key].as<std::string>() : std::string("(missing)");
-    if (was != value)
+  for (const RecordingSetting& s : recording_settings(job, config)) {
+    const YAML::Node was_node = written[s.key];
+    const std::string was = was_node ? was_node.as<std::string>()
+                                     : (s.absent_means.empty() ? std::string("(missing)") : s.absent_means);
+    if (was != s.value)
       throw UsageError(fmt::format(
           "{}: this finished recording has {} {}, the config asks for {}; synth.resume keeps finished recordings, so "
           "write to a new --out, or --set synth.resume=false to render them again",
-          file.string(), key, was, value));
+          file.string(), s.key, was, s.value));
   }
   return true;
 }

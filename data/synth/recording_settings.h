@@ -13,9 +13,16 @@
 
 namespace egom2p::data::synth {
 
-/// The job's and the config's keys that change what write_recording renders, in a fixed order,
-/// each with its value as written to synth.yaml.
-std::vector<std::pair<std::string, std::string>> recording_settings(const Job& job, const SynthConfig& config);
+/// One key that changes what write_recording renders, with its value as written to synth.yaml.
+struct RecordingSetting {
+  RecordingSetting(std::string k, std::string v, std::string absent = {})
+      : key(std::move(k)), value(std::move(v)), absent_means(std::move(absent)) {}
+  std::string key, value;
+  std::string absent_means;  // a key added later: what a synth.yaml without it was rendered with
+};
+
+/// The job's and the config's settings, in a fixed order.
+std::vector<RecordingSetting> recording_settings(const Job& job, const SynthConfig& config);
 
 /// The `settings:` line of synth.yaml: a YAML flow map of recording_settings.
 std::string settings_line(const Job& job, const SynthConfig& config);

@@ -44,6 +44,10 @@ void SynthConfig::visit(ConfigVisitor& v) {
         "size of the salient objects the gaze fixates, times half-sizes of 6-13 cm (the tiny tokenizers' 8 x 8-pixel "
         "cells need about 2.5 to carry them at 64 x 64)")
       .in_range(0.1, 10.0);
+  v.key("warmup_s", warmup_s,
+        "seconds of walking simulated (not rendered) before each recording starts, so that short recordings do not "
+        "all begin at rest")
+      .in_range(0.0, 600.0);
   v.key("workers", workers, "recordings in parallel; 0 = runtime.threads").at_least(0);
   v.key("resume", resume, "keep recordings that are already complete");
   v.section("full", full);
@@ -94,7 +98,13 @@ PinholeIntrinsics intrinsics_of(const SynthConfig& c) { return intrinsics_for(c.
 
 Motion motion_of(const Job& job, const Scene& scene, const SynthConfig& c) {
   const auto frames = static_cast<int64_t>(std::llround(job.variant.seconds * c.fps));
-  return simulate_motion(scene, frames, c.fps, intrinsics_of(c), mix(job.seed + 1));
+  // The walker starts at rest, facing its first goal, with a saccade due at once; a recording
+  // that begins `warmup_s` later begins mid-walk, as a window of a longer one would.
+  const auto warmup = static_cast<int64_t>(std::llround(c.warmup_s * c.fps));
+  Motion m = simulate_motion(scene, warmup + frames, c.fps, intrinsics_of(c), mix(job.seed + 1));
+  m.world_from_cam.erase(m.world_from_cam.begin(), m.world_from_cam.begin() + warmup);
+  m.gaze.erase(m.gaze.begin(), m.gaze.begin() + warmup);
+  return m;
 }
 
 int64_t write_recording(const Job& job, const SynthConfig& c, const std::string& out_root) {

@@ -31,6 +31,7 @@ struct SynthConfig {
   double hfov_deg = 80;
   int64_t crf = 12;      // H.264 quality of video.mp4
   double salient_scale = 1;  // size of the salient objects the gaze fixates (1: half-sizes 6-13 cm)
+  double warmup_s = 0;       // simulated, not rendered, before each recording's first frame
   int64_t workers = 0;   // recordings in parallel; 0 = runtime.threads
   bool resume = true;    // finished recordings are kept
   Variant full{8, 30};

@@ -293,3 +293,35 @@ TEST_CASE("synth: resume keeps a recording only if the config renders the same o
   CHECK_THAT(warnings[1], Catch::Contains("1 recordings in") && Catch::Contains("synth_full/rec0000") &&
                               Catch::Contains("curation reads every recording there"));
 }
+
+TEST_CASE("synth: warmup_s starts each recording that much later into the same walk", "[unit][synth]") {
+  synth::SynthConfig config = small_config();
+  config.full.seconds = 3;
+  const synth::Job job = synth::plan_jobs(config, 7).at(0);
+  const synth::Scene scene = synth::scene_of(job);
+  synth::SynthConfig longer = config;
+  longer.full.seconds = 4;
+  const synth::Motion whole = synth::motion_of(synth::plan_jobs(longer, 7).at(0), scene, longer);
+  config.warmup_s = 1;
+  const synth::Motion late = synth::motion_of(job, scene, config);
+  REQUIRE(whole.world_from_cam.size() == 120);
+  REQUIRE(late.world_from_cam.size() == 90);
+  REQUIRE(late.gaze.size() == 90);
+  for (size_t i = 0; i < 90; ++i) {
+    INFO("frame " << i);
+    CHECK((late.world_from_cam[i] - whole.world_from_cam[i + 30]).norm() < 1e-12);
+    CHECK((late.gaze[i].target - whole.gaze[i + 30].target).norm() < 1e-12);
+    CHECK(late.gaze[i].valid == whole.gaze[i + 30].valid);
+  }
+  // The first frame is mid-walk, not the walker's resting start.
+  CHECK((late.world_from_cam[0] - whole.world_from_cam[0]).norm() > 1e-3);
+  // And a finished recording rendered without it is refused by a config that asks for it.
+  test::TempDir dir;
+  synth::SynthConfig c = small_config();
+  c.full.seconds = 2;
+  c.width = 32;
+  c.height = 24;
+  synth::synthesize(c, 3, dir.path().string(), 1, false);
+  c.warmup_s = 1;
+  CHECK_THROWS_WITH(synth::synthesize(c, 3, dir.path().string(), 1, false), Catch::Contains("warmup_s 0, the config asks for 1"));
+}
