@@ -35,6 +35,15 @@ synth::SynthConfig small_config() {
   return c;
 }
 
+// small_config() at a size that renders in a blink: one recording of 2 s at 32 x 24.
+synth::SynthConfig tiny_render_config() {
+  synth::SynthConfig c = small_config();
+  c.full.seconds = 2;
+  c.width = 32;
+  c.height = 24;
+  return c;
+}
+
 std::string bytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
@@ -234,10 +243,7 @@ TEST_CASE("synth: the noisy variant has Kinect-like holes that curation fills", 
 
 TEST_CASE("synth: resume keeps a recording only if the config renders the same one", "[unit][synth]") {
   test::TempDir dir;
-  synth::SynthConfig config = small_config();
-  config.full.seconds = 2;
-  config.width = 32;
-  config.height = 24;
+  synth::SynthConfig config = tiny_render_config();
   const std::string out = (dir / "rec").string();
   const fs::path video = dir / "rec" / "synth_full" / "rec0000" / "video.mp4";
   CHECK(synth::synthesize(config, 3, out, 1, false).recordings_written == 1);
@@ -292,6 +298,12 @@ TEST_CASE("synth: resume keeps a recording only if the config renders the same o
   CHECK_THAT(warnings[0], Catch::Contains("kept 1 finished recordings") && Catch::Contains("not compared"));
   CHECK_THAT(warnings[1], Catch::Contains("1 recordings in") && Catch::Contains("synth_full/rec0000") &&
                               Catch::Contains("curation reads every recording there"));
+
+  // A synth.yaml that is not YAML: an I/O error naming the file, not a silent keep.
+  std::ofstream(meta, std::ios::binary) << "settings: {seed: [\n";
+  config.full.recordings = 1;
+  CHECK_THROWS_WITH(synth::synthesize(config, 3, out, 1, false),
+                    Catch::Contains("synth_full/rec0000/synth.yaml: cannot read the finished recording's settings"));
 }
 
 TEST_CASE("synth: warmup_s starts each recording that much later into the same walk", "[unit][synth]") {
@@ -317,10 +329,7 @@ TEST_CASE("synth: warmup_s starts each recording that much later into the same w
   CHECK((late.world_from_cam[0] - whole.world_from_cam[0]).norm() > 1e-3);
   // And a finished recording rendered without it is refused by a config that asks for it.
   test::TempDir dir;
-  synth::SynthConfig c = small_config();
-  c.full.seconds = 2;
-  c.width = 32;
-  c.height = 24;
+  synth::SynthConfig c = tiny_render_config();
   synth::synthesize(c, 3, dir.path().string(), 1, false);
   c.warmup_s = 1;
   CHECK_THROWS_WITH(synth::synthesize(c, 3, dir.path().string(), 1, false), Catch::Contains("warmup_s 0, the config asks for 1"));
