@@ -298,7 +298,8 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
     // Decodes the target for every clip batch: conditioned (or not) on the tokenized conditions,
     // `samples` draws per clip, scored by their mean.
     const bool bf16 = c.precision == "bf16";
-    auto predict = [&](int64_t steps, double cfg, bool conditioned) {
+    // `through_via`: a chained task decodes its way first; false decodes the target directly.
+    auto predict = [&](int64_t steps, double cfg, bool conditioned, bool through_via = true) {
       models::GenerationOptions o;
       o.steps = steps;
       o.schedule = c.schedule, o.cfg = conditioned ? cfg : 1.0, o.temperature = c.temperature, o.top_p = c.top_p;
@@ -315,7 +316,8 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
         {
           AutocastScope autocast(bf16);
           codes = generator.generate_samples(conditions_of(b, conditioned), target, o, samples,
-                                             pm.chain_steps(r.task.via, way, c.steps), via_samples);
+                                             pm.chain_steps(through_via ? r.task.via : std::vector<std::string>{}, way, c.steps),
+                                             through_via ? via_samples : 1);
         }
         const at::Tensor decoded = pm.tokenizer(target).decode(codes.flatten(0, 1).to(device)).to(at::kFloat).cpu();
         out.push_back(decoded.unflatten(0, {samples, b.n}).mean(0));
@@ -343,6 +345,14 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       r.rows.push_back({samples > 1 ? fmt::format("EgoM2P unconditional (mean of {})", samples) : "EgoM2P unconditional",
                         score(pred, gt), dt, score_clips(pred, gt)});
       r.rows.back().metrics["target_ce"] = target_ce(false);
+      // A chain's unconditional row decodes its way unconditionally too; the model's direct
+      // unconditional prediction of the target is the other yardstick, and can be the stronger.
+      if (!r.task.via.empty()) {
+        const auto [direct, direct_dt] = predict(settings.front().first, 1.0, false, false);
+        const std::string name = fmt::format("EgoM2P unconditional, {} directly", r.task.target);
+        r.rows.push_back({samples > 1 ? fmt::format("{} (mean of {})", name, samples) : name, score(direct, gt), direct_dt,
+                          score_clips(direct, gt)});
+      }
     }
     if (priors) {
       std::vector<at::Tensor> truth;

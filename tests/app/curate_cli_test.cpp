@@ -386,6 +386,8 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   CHECK_THAT(r.output, Contains("### rgb->gaze->depth (2 clips)") && Contains("| EgoM2P (steps 6, cfg 2, mean of 2) |") &&
                            Contains("| EgoM2P unconditional (mean of 2) |") &&
                            Contains("Paired with EgoM2P (steps 6, cfg 2, mean of 2) on the same clips"));
+  // Beside the chain's unconditional row, the direct one: depth decoded without gaze on the way.
+  CHECK_THAT(r.output, Contains("| EgoM2P unconditional, depth directly (mean of 2) |"));
   CHECK_THAT(egom2p::test::read_text(dir / "eval_via" / "eval.csv"), Contains(",abs_rel_minus_first,") &&
                                                                         Contains(",abs_rel_minus_first_ci95,"));
   CHECK_THAT(egom2p::test::read_text(dir / "eval_via" / "eval.json"),
