@@ -341,17 +341,18 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       if (r.rows.size() == 1) r.rows.back().metrics["target_ce"] = target_ce(true);
     }
     if (c.unconditional) {
+      const auto with_draws = [&](const std::string& name) {
+        return samples > 1 ? fmt::format("{} (mean of {})", name, samples) : name;
+      };
       const auto [pred, dt] = predict(settings.front().first, 1.0, false);
-      r.rows.push_back({samples > 1 ? fmt::format("EgoM2P unconditional (mean of {})", samples) : "EgoM2P unconditional",
-                        score(pred, gt), dt, score_clips(pred, gt)});
+      r.rows.push_back({with_draws("EgoM2P unconditional"), score(pred, gt), dt, score_clips(pred, gt)});
       r.rows.back().metrics["target_ce"] = target_ce(false);
       // A chain's unconditional row decodes its way unconditionally too; the model's direct
       // unconditional prediction of the target is the other yardstick, and can be the stronger.
       if (!r.task.via.empty()) {
         const auto [direct, direct_dt] = predict(settings.front().first, 1.0, false, false);
-        const std::string name = fmt::format("EgoM2P unconditional, {} directly", r.task.target);
-        r.rows.push_back({samples > 1 ? fmt::format("{} (mean of {})", name, samples) : name, score(direct, gt), direct_dt,
-                          score_clips(direct, gt)});
+        r.rows.push_back({with_draws(fmt::format("EgoM2P unconditional, {} directly", r.task.target)), score(direct, gt),
+                          direct_dt, score_clips(direct, gt)});
       }
     }
     if (priors) {
