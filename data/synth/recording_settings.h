@@ -8,17 +8,14 @@
 
 #include <filesystem>
 #include <string>
-#include <utility>
 #include <vector>
 
 namespace egom2p::data::synth {
 
 /// One key that changes what write_recording renders, with its value as written to synth.yaml.
 struct RecordingSetting {
-  RecordingSetting(std::string k, std::string v, std::string absent = {})
-      : key(std::move(k)), value(std::move(v)), absent_means(std::move(absent)) {}
   std::string key, value;
-  std::string absent_means;  // a key added later: what a synth.yaml without it was rendered with
+  std::string absent_means = {};  // a key added later: what a synth.yaml without it was rendered with
 };
 
 /// The job's and the config's settings, in a fixed order.
