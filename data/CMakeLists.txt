@@ -22,6 +22,7 @@ egom2p_add_library(NAME data UNITY 9
     report_plots.cpp
     signal_images.cpp
     standardize.cpp
+    synth/held_object.cpp
     synth/kinect_noise.cpp
     synth/motion.cpp
     synth/recording_settings.cpp

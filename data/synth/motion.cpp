@@ -49,8 +49,12 @@ Eigen::Matrix4d head_pose(const Eigen::Vector3d& eye, double yaw, double pitch, 
   return p;
 }
 
-Motion simulate_motion(const Scene& scene, int64_t frames, double fps, const PinholeIntrinsics& k, uint64_t seed) {
+Motion simulate_motion(const Scene& scene, int64_t frames, double fps, const PinholeIntrinsics& k, uint64_t seed,
+                       double handling) {
   std::mt19937_64 rng(seed);
+  // Its own stream, so that handling 0 leaves every other draw (and so the motion) unchanged.
+  HandlingEpisodes hands(handling, fps, seed ^ 0x68616E6473ull);
+  bool held_was_up = false;
   std::uniform_real_distribution<double> u(0, 1);
   const double dt = 1.0 / fps;
   const double lo_x = scene.walk_margin, hi_x = scene.size.x() - scene.walk_margin;
@@ -100,8 +104,12 @@ Motion simulate_motion(const Scene& scene, int64_t frames, double fps, const Pin
     const double sway = walking ? 0.012 * std::sin(0.5 * walk_phase) : 0.0;
     const Eigen::Vector3d eye(pos.x() + sway * std::cos(body_yaw), eye_height + bob, pos.y() - sway * std::sin(body_yaw));
 
-    // ---- gaze: fixations on visible salient objects, saccades, blinks ----
+    // ---- gaze: fixations on visible salient objects or the held one, saccades, blinks ----
     const Eigen::Matrix4d current = head_pose(eye, head_yaw, head_pitch, head_roll);
+    const HeldObject held = hands.step();
+    const auto held_in_world = [&](const Eigen::Matrix4d& pose) { return (pose * held.in_cam.homogeneous()).head<3>(); };
+    if (held.up && !held_was_up) fixation_left = 0;  // the hand comes up: the eyes go to it
+    held_was_up = held.up;
     if (saccade_left > 0) {
       saccade_left -= dt;
       const double a = std::clamp(1 - saccade_left / 0.05, 0.0, 1.0);
@@ -115,7 +123,8 @@ Motion simulate_motion(const Scene& scene, int64_t frames, double fps, const Pin
       }
     } else {
       fixation_left -= dt;
-      const bool lost_target = gaze.object >= 0 && !visible(scene, current, k, gaze.target, gaze.object, 0.05 * k.width);
+      const bool lost_target = (gaze.object >= 0 && !visible(scene, current, k, gaze.target, gaze.object, 0.05 * k.width)) ||
+                               (gaze.object == kHeldObject && !held.up);
       if (fixation_left <= 0 || lost_target) {
         // Next target: visible salient objects, weighted toward the image centre and toward the
         // walking direction (the eyes lead head turns).
@@ -134,7 +143,11 @@ Motion simulate_motion(const Scene& scene, int64_t frames, double fps, const Pin
           candidates.push_back(id);
         }
         saccade_from = gaze.target;
-        if (!candidates.empty() && u(rng) < 0.9) {
+        if (gaze.object == kHeldObject) gaze.object = -1;  // not pursued any more: it may be going down
+        if (held.up && u(rng) < 0.85) {  // mostly the object in hand
+          saccade_to = held_in_world(current);
+          saccade_object = kHeldObject;
+        } else if (!candidates.empty() && u(rng) < 0.9) {
           std::discrete_distribution<size_t> pick(weights.begin(), weights.end());
           saccade_object = candidates[pick(rng)];
           const Object& ob = scene.objects[static_cast<size_t>(saccade_object)];
@@ -145,7 +158,7 @@ Motion simulate_motion(const Scene& scene, int64_t frames, double fps, const Pin
           saccade_to = eye + (hit.object >= 0 ? hit.t : 2.0) * view;
           saccade_object = -1;
         }
-        fixation_left = 0.25 + 0.7 * u(rng);
+        fixation_left = 0.25 + 0.7 * u(rng) + (saccade_object == kHeldObject ? 0.6 : 0.0);  // longer on the object in hand
         saccade_left = 0.05;
       }
     }
@@ -163,15 +176,20 @@ Motion simulate_motion(const Scene& scene, int64_t frames, double fps, const Pin
     // ---- head follows the eyes: yaw toward the gaze within +-50 deg of the body, pitch part way ----
     const Eigen::Vector3d to_gaze = gaze.target - eye;
     const double gaze_yaw = yaw_of(to_gaze), gaze_pitch = pitch_of(to_gaze);
-    const double yaw_goal = body_yaw + std::clamp(wrap(gaze_yaw - body_yaw) * 0.7, -0.9, 0.9);
-    const double pitch_goal = std::clamp(-0.1 + 0.6 * (gaze_pitch + 0.1), -0.8, 0.3);
+    // Looking at the object in hand, the head faces the walking direction, tilted down (the
+    // object moves with the head, so turning toward it would never end).
+    const bool on_held = gaze.object == kHeldObject || (gaze.saccade && saccade_object == kHeldObject);
+    const double yaw_goal = on_held ? body_yaw : body_yaw + std::clamp(wrap(gaze_yaw - body_yaw) * 0.7, -0.9, 0.9);
+    const double pitch_goal = on_held ? -0.35 : std::clamp(-0.1 + 0.6 * (gaze_pitch + 0.1), -0.8, 0.3);
     const double follow = 1 - std::exp(-dt / 0.15);  // the head lags the eyes by ~150 ms
     head_yaw = wrap(head_yaw + follow * wrap(yaw_goal - head_yaw));
     head_pitch += follow * (pitch_goal - head_pitch);
     head_roll = walking ? 0.02 * std::sin(0.5 * walk_phase) : 0.0;
 
     m.world_from_cam.push_back(head_pose(eye, head_yaw, head_pitch + (walking ? 0.01 * std::sin(walk_phase) : 0.0), head_roll));
+    if (gaze.object == kHeldObject) gaze.target = held_in_world(m.world_from_cam.back());  // pursuit: it moves with the head
     m.gaze.push_back(gaze);
+    m.held.push_back(held);
   }
   return m;
 }

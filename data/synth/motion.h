@@ -3,8 +3,10 @@
 // scene's salient objects (DESIGN 4.3): walking with bob and sway between waypoints, pauses that
 // look around, fast yaw turns led by the eyes, glances down at surfaces; fixations on visible
 // salient objects (near the image centre more often) joined by saccades, smooth pursuit while
-// moving, and invalid stretches (blinks, tracking loss).
+// moving, and invalid stretches (blinks, tracking loss); with `handling`, now and then an object
+// held low in view that the eyes then mostly fixate (held_object.h).
 
+#include "data/synth/held_object.h"
 #include "data/synth/scene.h"
 #include "framework/intrinsics.h"
 
@@ -15,9 +17,12 @@
 
 namespace egom2p::data::synth {
 
+/// GazeSample::object while the eyes fixate the object in the wearer's hand.
+constexpr int32_t kHeldObject = -2;
+
 struct GazeSample {
   Eigen::Vector3d target = Eigen::Vector3d::Zero();  // fixated world point
-  int32_t object = -1;  // fixated salient object, -1 for a scene point or during a saccade
+  int32_t object = -1;  // fixated salient object, kHeldObject, -1 for a scene point or during a saccade
   bool valid = false;   // false during blinks and tracking loss
   bool saccade = false;
 };
@@ -25,10 +30,15 @@ struct GazeSample {
 struct Motion {
   std::vector<Eigen::Matrix4d> world_from_cam;  // OpenCV camera axes
   std::vector<GazeSample> gaze;
+  std::vector<HeldObject> held;  // per frame; never in view when handling is 0
 };
 
 /// `frames` samples at `fps` for a scene and seed; intrinsics bound the visibility tests.
-Motion simulate_motion(const Scene& scene, int64_t frames, double fps, const PinholeIntrinsics& k, uint64_t seed);
+/// `handling`: the share of the time a hand holds an object in view, which the gaze then mostly
+/// fixates while the head faces the walking direction, tilted down (0: never; the motion is then
+/// the same as without hands).
+Motion simulate_motion(const Scene& scene, int64_t frames, double fps, const PinholeIntrinsics& k, uint64_t seed,
+                       double handling = 0);
 
 /// world_from_cam in OpenCV axes of a head at `eye` with yaw (about world y, 0 = looking
 /// along +z), pitch (positive up) and roll, radians.

@@ -23,7 +23,8 @@ std::vector<RecordingSetting> recording_settings(const Job& job, const SynthConf
           {"hfov_deg", fmt::format("{}", c.hfov_deg)},
           {"crf", fmt::format("{}", c.crf)},
           {"salient_scale", fmt::format("{}", job.salient_scale)},
-          {"warmup_s", fmt::format("{}", c.warmup_s), "0"}};
+          {"warmup_s", fmt::format("{}", c.warmup_s), "0"},
+          {"handling", fmt::format("{}", c.handling), "0"}};
 }
 
 std::string settings_line(const Job& job, const SynthConfig& config) {

@@ -207,15 +207,6 @@ Eigen::Vector3f Scene::shade(const Hit& hit, const Eigen::Vector3f& origin, cons
   return albedo * light;
 }
 
-std::vector<int32_t> Scene::salient_objects() const {
-  std::vector<int32_t> ids;
-  for (size_t i = 0; i < objects.size(); ++i)
-    if (objects[i].salient) ids.push_back(static_cast<int32_t>(i));
-  return ids;
-}
-
-namespace {
-
 Eigen::Vector3f hsv(float h, float s, float v) {
   const float c = v * s, x = c * (1 - std::abs(std::fmod(h * 6, 2.0f) - 1)), m = v - c;
   Eigen::Vector3f rgb;
@@ -224,6 +215,15 @@ Eigen::Vector3f hsv(float h, float s, float v) {
       : k == 3 ? Eigen::Vector3f(0, x, c) : k == 4 ? Eigen::Vector3f(x, 0, c) : Eigen::Vector3f(c, 0, x);
   return rgb + Eigen::Vector3f::Constant(m);
 }
+
+std::vector<int32_t> Scene::salient_objects() const {
+  std::vector<int32_t> ids;
+  for (size_t i = 0; i < objects.size(); ++i)
+    if (objects[i].salient) ids.push_back(static_cast<int32_t>(i));
+  return ids;
+}
+
+namespace {
 
 Material random_material(std::mt19937_64& rng, bool muted) {
   std::uniform_real_distribution<float> u(0, 1);

@@ -65,6 +65,9 @@ struct Scene {
   std::vector<int32_t> salient_objects() const;
 };
 
+/// Linear RGB of hue, saturation and value, each in [0, 1].
+Eigen::Vector3f hsv(float h, float s, float v);
+
 /// A varied room from a seed: size, textures and colours, 4-8 pieces of furniture along the
 /// walls, 5-9 salient objects (half-sizes 6-13 cm times `salient_scale`), 2-3 lights.
 Scene generate_scene(uint64_t seed, double salient_scale = 1);

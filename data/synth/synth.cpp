@@ -48,6 +48,10 @@ void SynthConfig::visit(ConfigVisitor& v) {
         "seconds of walking simulated (not rendered) before each recording starts, so that short recordings do not "
         "all begin at rest")
       .in_range(0.0, 600.0);
+  v.key("handling", handling,
+        "share of the time a hand holds a small coloured object in the lower part of the view, which the gaze "
+        "then mostly fixates (DESIGN 4.3: hands/objects near the camera; 0: never)")
+      .in_range(0.0, 0.9);
   v.key("workers", workers, "recordings in parallel; 0 = runtime.threads").at_least(0);
   v.key("resume", resume, "keep recordings that are already complete");
   v.section("full", full);
@@ -101,9 +105,10 @@ Motion motion_of(const Job& job, const Scene& scene, const SynthConfig& c) {
   // The walker starts at rest, facing its first goal, with a saccade due at once; a recording
   // that begins `warmup_s` later begins mid-walk, as a window of a longer one would.
   const auto warmup = static_cast<int64_t>(std::llround(c.warmup_s * c.fps));
-  Motion m = simulate_motion(scene, warmup + frames, c.fps, intrinsics_of(c), mix(job.seed + 1));
+  Motion m = simulate_motion(scene, warmup + frames, c.fps, intrinsics_of(c), mix(job.seed + 1), c.handling);
   m.world_from_cam.erase(m.world_from_cam.begin(), m.world_from_cam.begin() + warmup);
   m.gaze.erase(m.gaze.begin(), m.gaze.begin() + warmup);
+  m.held.erase(m.held.begin(), m.held.begin() + warmup);
   return m;
 }
 
@@ -148,7 +153,7 @@ int64_t write_recording(const Job& job, const SynthConfig& c, const std::string&
     const double t = static_cast<double>(i) / c.fps;
     const Eigen::Matrix4d& pose = motion.world_from_cam[static_cast<size_t>(i)];
     if (rgb || depth) {
-      const Frame f = render(scene, pose, k);
+      const Frame f = render(with_held_object(scene, motion.held[static_cast<size_t>(i)], pose), pose, k);
       if (rgb) rgb->write(f.rgb);
       if (depth) {
         const cv::Mat metres = v.noisy_depth ? kinect_noise(f.depth, mix(job.seed ^ static_cast<uint64_t>(i))) : f.depth;
@@ -268,13 +273,13 @@ void write_preview(const Job& job, const SynthConfig& config, int64_t index, con
   // From `index` on, the first frame that fixates a salient object (what the docs should show).
   for (int64_t i = index; i < static_cast<int64_t>(motion.gaze.size()); ++i) {
     const GazeSample& g = motion.gaze[static_cast<size_t>(i)];
-    if (g.valid && g.object >= 0 && !g.saccade) {
+    if (g.valid && (g.object >= 0 || g.object == kHeldObject) && !g.saccade) {
       index = i;
       break;
     }
   }
   const Eigen::Matrix4d& pose = motion.world_from_cam[static_cast<size_t>(index)];
-  const Frame f = render(scene, pose, k);
+  const Frame f = render(with_held_object(scene, motion.held[static_cast<size_t>(index)], pose), pose, k);
   cv::Mat bgr, inv, depth_u8, depth_colour;
   cv::cvtColor(f.rgb, bgr, cv::COLOR_RGB2BGR);
   cv::divide(1.0, f.depth, inv);

@@ -32,6 +32,7 @@ struct SynthConfig {
   int64_t crf = 12;      // H.264 quality of video.mp4
   double salient_scale = 1;  // size of the salient objects the gaze fixates (1: half-sizes 6-13 cm)
   double warmup_s = 0;       // simulated, not rendered, before each recording's first frame
+  double handling = 0;       // share of the time an object is held in view (0: never)
   int64_t workers = 0;   // recordings in parallel; 0 = runtime.threads
   bool resume = true;    // finished recordings are kept
   Variant full{8, 30};

@@ -334,3 +334,53 @@ TEST_CASE("synth: warmup_s starts each recording that much later into the same w
   c.warmup_s = 1;
   CHECK_THROWS_WITH(synth::synthesize(c, 3, dir.path().string(), 1, false), Catch::Contains("warmup_s 0, the config asks for 1"));
 }
+
+TEST_CASE("synth: with handling, an object held low in view comes and goes, and the gaze follows it", "[unit][synth]") {
+  synth::SynthConfig config = small_config();
+  config.full.seconds = 60;
+  config.handling = 0.4;
+  const synth::Job job = synth::plan_jobs(config, 13).at(0);
+  const synth::Scene scene = synth::scene_of(job);
+  const synth::Motion m = synth::motion_of(job, scene, config);
+  REQUIRE(m.held.size() == m.gaze.size());
+  size_t in_view = 0, up = 0, on_held = 0, episodes = 0;
+  for (size_t i = 0; i < m.held.size(); ++i) {
+    in_view += m.held[i].in_view;
+    up += m.held[i].up;
+    on_held += m.gaze[i].object == synth::kHeldObject;
+    episodes += m.held[i].in_view && (i == 0 || !m.held[i - 1].in_view);
+    if (m.gaze[i].object == synth::kHeldObject) REQUIRE(m.held[i].up);  // never fixated while out of reach
+  }
+  INFO(in_view << " of " << m.held.size() << " frames in view, " << up << " up, " << on_held << " fixated, "
+               << episodes << " episodes");
+  CHECK(episodes >= 4);
+  CHECK(in_view > 0.2 * m.held.size());
+  CHECK(in_view < 0.7 * m.held.size());
+  CHECK(on_held > 0.6 * up);
+  // Rendered, the gaze point of a fixation on it lies on the held object, in the lower half.
+  const PinholeIntrinsics k = synth::intrinsics_of(config);
+  int checked = 0, on_target = 0;
+  for (size_t i = 0; i < m.gaze.size(); i += 15) {
+    if (m.gaze[i].object != synth::kHeldObject) continue;
+    const Eigen::Matrix4d& pose = m.world_from_cam[i];
+    const synth::Scene with = synth::with_held_object(scene, m.held[i], pose);
+    REQUIRE(with.objects.size() == scene.objects.size() + 2);
+    const Eigen::Vector3d c = (geometry::invert_rigid(pose) * m.gaze[i].target.homogeneous()).head<3>();
+    const double u = k.fx * c.x() / c.z() + k.cx, v = k.fy * c.y() / c.z() + k.cy;
+    CHECK(v > 0.5 * static_cast<double>(k.height));
+    const synth::Frame f = synth::render(with, pose, k);
+    ++checked;
+    on_target += f.object.at<int32_t>(static_cast<int>(std::lround(v)), static_cast<int>(std::lround(u))) ==
+                 static_cast<int32_t>(scene.objects.size());
+  }
+  INFO(on_target << " of " << checked);
+  REQUIRE(checked >= 5);
+  CHECK(on_target == checked);
+  // Out of view, the scene is the room alone; at 0 the hand never comes up.
+  CHECK(synth::with_held_object(scene, synth::HeldObject{}, m.world_from_cam[0]).objects.size() == scene.objects.size());
+  config.handling = 0;
+  for (const auto& h : synth::motion_of(job, scene, config).held) REQUIRE_FALSE(h.in_view);
+  synth::SynthConfig bad;
+  CHECK_THROWS_WITH(ConfigReader::read(parse_config_text("handling: 0.95\n", "s.yaml"), bad),
+                    Catch::StartsWith("s.yaml:1:11: handling"));
+}
