@@ -58,15 +58,12 @@ HeldObject HandlingEpisodes::step() {
 Scene with_held_object(const Scene& scene, const HeldObject& held, const Eigen::Matrix4d& world_from_cam) {
   if (!held.in_view) return scene;
   Scene s = scene;
-  const auto at = [&](const Eigen::Vector3d& in_cam) {
-    return (world_from_cam.topLeftCorner<3, 3>() * in_cam + world_from_cam.topRightCorner<3, 1>()).cast<float>().eval();
-  };
   // The camera's yaw about world y, so that the box turns with the head.
   const Eigen::Vector3d forward = world_from_cam.block<3, 1>(0, 2);
   const auto yaw = static_cast<float>(std::atan2(forward.x(), forward.z()));
   Object object;
   object.shape = Shape::kBox;
-  object.center = at(held.in_cam);
+  object.center = held.in_world(world_from_cam).cast<float>();
   object.half = Eigen::Vector3f(0.04f, 0.03f, 0.04f);
   object.yaw = yaw;
   object.material.albedo = held.albedo;
@@ -74,7 +71,8 @@ Scene with_held_object(const Scene& scene, const HeldObject& held, const Eigen::
   object.name = "held object";
   Object hand;
   hand.shape = Shape::kSphere;
-  hand.center = at(held.in_cam + Eigen::Vector3d(0.0, 0.055, 0.01));  // under the object (y is down)
+  // Under the object (camera y is down), a little behind it.
+  hand.center = held.in_world(world_from_cam, Eigen::Vector3d(0.0, 0.055, 0.01)).cast<float>();
   hand.half = Eigen::Vector3f::Constant(0.05f);
   hand.material.albedo = Eigen::Vector3f(0.78f, 0.52f, 0.40f);
   hand.name = "hand";

@@ -18,6 +18,12 @@ struct HeldObject {
   bool up = false;       // fully raised: the gaze may fixate the object
   Eigen::Vector3d in_cam = Eigen::Vector3d::Zero();  // the object's centre, OpenCV camera axes, metres
   Eigen::Vector3f albedo = Eigen::Vector3f::Zero();  // the object's colour (linear RGB)
+
+  /// The object's centre, moved by `offset` (camera axes), in the world at the frame's pose.
+  Eigen::Vector3d in_world(const Eigen::Matrix4d& world_from_cam,
+                           const Eigen::Vector3d& offset = Eigen::Vector3d::Zero()) const {
+    return world_from_cam.topLeftCorner<3, 3>() * (in_cam + offset) + world_from_cam.topRightCorner<3, 1>();
+  }
 };
 
 /// Handling episodes of 1.5-4 s that fill `fraction` of the time on average, one frame per step().

@@ -107,7 +107,6 @@ Motion simulate_motion(const Scene& scene, int64_t frames, double fps, const Pin
     // ---- gaze: fixations on visible salient objects or the held one, saccades, blinks ----
     const Eigen::Matrix4d current = head_pose(eye, head_yaw, head_pitch, head_roll);
     const HeldObject held = hands.step();
-    const auto held_in_world = [&](const Eigen::Matrix4d& pose) { return (pose * held.in_cam.homogeneous()).head<3>(); };
     if (held.up && !held_was_up) fixation_left = 0;  // the hand comes up: the eyes go to it
     held_was_up = held.up;
     if (saccade_left > 0) {
@@ -145,7 +144,7 @@ Motion simulate_motion(const Scene& scene, int64_t frames, double fps, const Pin
         saccade_from = gaze.target;
         if (gaze.object == kHeldObject) gaze.object = -1;  // not pursued any more: it may be going down
         if (held.up && u(rng) < 0.85) {  // mostly the object in hand
-          saccade_to = held_in_world(current);
+          saccade_to = held.in_world(current);
           saccade_object = kHeldObject;
         } else if (!candidates.empty() && u(rng) < 0.9) {
           std::discrete_distribution<size_t> pick(weights.begin(), weights.end());
@@ -187,7 +186,7 @@ Motion simulate_motion(const Scene& scene, int64_t frames, double fps, const Pin
     head_roll = walking ? 0.02 * std::sin(0.5 * walk_phase) : 0.0;
 
     m.world_from_cam.push_back(head_pose(eye, head_yaw, head_pitch + (walking ? 0.01 * std::sin(walk_phase) : 0.0), head_roll));
-    if (gaze.object == kHeldObject) gaze.target = held_in_world(m.world_from_cam.back());  // pursuit: it moves with the head
+    if (gaze.object == kHeldObject) gaze.target = held.in_world(m.world_from_cam.back());  // pursuit: it moves with the head
     m.gaze.push_back(gaze);
     m.held.push_back(held);
   }

@@ -270,7 +270,7 @@ void write_preview(const Job& job, const SynthConfig& config, int64_t index, con
   EGOM2P_CHECK(index >= 0 && index < static_cast<int64_t>(motion.world_from_cam.size()), UsageError,
                "synth preview: frame {} is outside the recording", index);
   const PinholeIntrinsics k = intrinsics_of(config);
-  // From `index` on, the first frame that fixates a salient object (what the docs should show).
+  // From `index` on, the first frame that fixates a salient or held object (what the docs should show).
   for (int64_t i = index; i < static_cast<int64_t>(motion.gaze.size()); ++i) {
     const GazeSample& g = motion.gaze[static_cast<size_t>(i)];
     if (g.valid && (g.object >= 0 || g.object == kHeldObject) && !g.saccade) {
