@@ -89,6 +89,9 @@ void EvalConfig::visit(ConfigVisitor& v) {
         "the model's matmuls while decoding: bf16 (autocast, as pretraining runs them) | fp32; tokenizers encode in their own encode_precision")
       .one_of({"bf16", "fp32"});
   v.key("unconditional", unconditional, "report the unconditional model (conditioning masked out)");
+  v.key("other_conditions", other_conditions,
+        "report the model decoding each clip from another recording's conditions (a control: a model that reads "
+        "its conditions does worse given the wrong ones; one that does as well gains only from being conditioned)");
   v.key("tokenizer_reference", tokenizer_reference, "report the tokenizer's reconstruction of the ground truth");
   v.key("token_prior", token_prior,
         "report the target_ce of the per-position code prior of the model's training tokens: a model below it "
@@ -239,8 +242,10 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
     // Ground truth and conditions, read once.
     std::vector<ClipSignal> gt_list;
     std::vector<std::vector<ClipSignal>> cond_list(conds.size());
+    std::vector<std::string> recordings;  // dataset/recording of each clip, for the control's partners
     for (const ClipRef& ref : picked) {
       const Clip clip = store.open(ref.dataset, c.split, ref.id);
+      recordings.push_back(ref.dataset + "/" + clip.meta().source_recording);
       gt_list.push_back(tm.read(clip));
       for (size_t k = 0; k < conds.size(); ++k) cond_list[k].push_back(pm.modality(conds[k]).read(clip));
     }
@@ -291,15 +296,36 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       truth_s += seconds_since(t0);
       batches.push_back(std::move(b));
     }
+    // The control: each clip's conditions are those of a clip of another recording.
+    const std::vector<int64_t> partner = c.other_conditions && !conds.empty() ? partners_of_other_groups(recordings)
+                                                                                : std::vector<int64_t>{};
+    bool partners_elsewhere = !partner.empty();
+    std::vector<std::vector<models::ClipTokens>> other_conditions;  // per batch
+    if (!partner.empty()) {
+      std::vector<const models::ClipTokens*> own;
+      for (const ClipBatch& b : batches)
+        for (const models::ClipTokens& t : b.conditions) own.push_back(&t);
+      for (const ClipBatch& b : batches) {
+        other_conditions.emplace_back();
+        for (int64_t i = b.start; i < b.start + b.n; ++i) {
+          const int64_t j = partner[static_cast<size_t>(i)];
+          partners_elsewhere = partners_elsewhere && recordings[static_cast<size_t>(j)] != recordings[static_cast<size_t>(i)];
+          other_conditions.back().push_back(*own[static_cast<size_t>(j)]);
+        }
+      }
+    }
     const double per_clip = 1.0 / static_cast<double>(r.clips);
-    auto conditions_of = [](const ClipBatch& b, bool conditioned) -> const std::vector<models::ClipTokens>& {
-      return conditioned ? b.conditions : b.none;
+    enum class Given { kOwn, kNone, kOther };  // the conditions a decode sees
+    auto conditions_of = [&](size_t batch, Given given) -> const std::vector<models::ClipTokens>& {
+      return given == Given::kOwn ? batches[batch].conditions
+                                  : given == Given::kNone ? batches[batch].none : other_conditions[batch];
     };
     // Decodes the target for every clip batch: conditioned (or not) on the tokenized conditions,
     // `samples` draws per clip, scored by their mean.
     const bool bf16 = c.precision == "bf16";
     // `through_via`: a chained task decodes its way first; false decodes the target directly.
-    auto predict = [&](int64_t steps, double cfg, bool conditioned, bool through_via = true) {
+    auto predict = [&](int64_t steps, double cfg, Given given, bool through_via = true) {
+      const bool conditioned = given != Given::kNone;
       models::GenerationOptions o;
       o.steps = steps;
       o.schedule = c.schedule, o.cfg = conditioned ? cfg : 1.0, o.temperature = c.temperature, o.top_p = c.top_p;
@@ -310,12 +336,13 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       const models::GenerationOptions& way = via_samples > 1 ? o : single;
       std::vector<at::Tensor> out;
       const auto t0 = Clock::now();
-      for (const ClipBatch& b : batches) {
+      for (size_t k = 0; k < batches.size(); ++k) {
+        const ClipBatch& b = batches[k];
         o.seed = static_cast<uint64_t>(b.start);
         at::Tensor codes;
         {
           AutocastScope autocast(bf16);
-          codes = generator.generate_samples(conditions_of(b, conditioned), target, o, samples,
+          codes = generator.generate_samples(conditions_of(k, given), target, o, samples,
                                              pm.chain_steps(through_via ? r.task.via : std::vector<std::string>{}, way, c.steps),
                                              through_via ? via_samples : 1);
         }
@@ -327,33 +354,42 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
     };
     // Teacher-forced cross-entropy of the ground-truth tokens, with and without the conditions:
     // whether the model reads its conditions at all, whatever the decoding does.
-    auto target_ce = [&](bool conditioned) {
+    auto target_ce = [&](Given given) {
       AutocastScope autocast(bf16);
       double sum = 0;
-      for (const ClipBatch& b : batches)
-        sum += generator.target_cross_entropy(conditions_of(b, conditioned), target, b.truth.cpu(), !conditioned) *
-               static_cast<double>(b.n);
+      for (size_t k = 0; k < batches.size(); ++k)
+        sum += generator.target_cross_entropy(conditions_of(k, given), target, batches[k].truth.cpu(),
+                                              given == Given::kNone) *
+               static_cast<double>(batches[k].n);
       return sum * per_clip;
     };
     for (const auto& [steps, cfg] : settings) {
-      const auto [pred, dt] = predict(steps, cfg, true);
+      const auto [pred, dt] = predict(steps, cfg, Given::kOwn);
       r.rows.push_back({method_name(steps, cfg, samples), score(pred, gt), dt, score_clips(pred, gt)});
-      if (r.rows.size() == 1) r.rows.back().metrics["target_ce"] = target_ce(true);
+      if (r.rows.size() == 1) r.rows.back().metrics["target_ce"] = target_ce(Given::kOwn);
     }
     if (c.unconditional) {
       const auto with_draws = [&](const std::string& name) {
         return samples > 1 ? fmt::format("{} (mean of {})", name, samples) : name;
       };
-      const auto [pred, dt] = predict(settings.front().first, 1.0, false);
+      const auto [pred, dt] = predict(settings.front().first, 1.0, Given::kNone);
       r.rows.push_back({with_draws("EgoM2P unconditional"), score(pred, gt), dt, score_clips(pred, gt)});
-      r.rows.back().metrics["target_ce"] = target_ce(false);
+      r.rows.back().metrics["target_ce"] = target_ce(Given::kNone);
       // A chain's unconditional row decodes its way unconditionally too; the model's direct
       // unconditional prediction of the target is the other yardstick, and can be the stronger.
       if (!r.task.via.empty()) {
-        const auto [direct, direct_dt] = predict(settings.front().first, 1.0, false, false);
+        const auto [direct, direct_dt] = predict(settings.front().first, 1.0, Given::kNone, false);
         r.rows.push_back({with_draws(fmt::format("EgoM2P unconditional, {} directly", r.task.target)), score(direct, gt),
                           direct_dt, score_clips(direct, gt)});
       }
+    }
+    if (!partner.empty()) {  // the first row's decoding, from the partners' conditions
+      const auto& [steps, cfg] = settings.front();
+      const auto [pred, dt] = predict(steps, cfg, Given::kOther);
+      r.rows.push_back({fmt::format("{}, another {}'s {}", method_name(steps, cfg, samples),
+                                    partners_elsewhere ? "recording" : "clip", join(r.task.conditions, "+")),
+                        score(pred, gt), dt, score_clips(pred, gt)});
+      r.rows.back().metrics["target_ce"] = target_ce(Given::kOther);
     }
     if (priors) {
       std::vector<at::Tensor> truth;

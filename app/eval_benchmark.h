@@ -3,8 +3,9 @@
 // over N clips of a clip-store split. Each clip's conditions are tokenized, the target decoded by
 // the generator and detokenized, and scored by the target modality's metrics beside the
 // baselines: the modality's naive predictions, the unconditional model (conditioning masked
-// out), the training tokens' per-position code prior (a target_ce to beat), and the tokenizer's
-// own reconstruction of the ground truth (the ceiling).
+// out), the model given another recording's conditions (a control: whether it reads its own, or
+// any input would do), the training tokens' per-position code prior (a target_ce to beat), and
+// the tokenizer's own reconstruction of the ground truth (the ceiling).
 
 #include "app/pretrained_model.h"
 #include "framework/config_visitor.h"
@@ -38,6 +39,7 @@ struct EvalConfig {
   int64_t via_samples = 1;  // decodes per clip of a chained task's modalities on the way, shared by the draws
   std::string precision = "bf16";  // the model's matmuls while decoding: bf16 (autocast) | fp32
   bool unconditional = true;        // report the unconditional model
+  bool other_conditions = true;     // report the model given another recording's conditions (a control)
   bool tokenizer_reference = true;  // report the tokenizer's reconstruction of the ground truth
   bool token_prior = true;          // report the per-position code prior's target_ce (training tokens)
   std::vector<int64_t> sweep_steps;  // extra model rows: these step counts ...

@@ -28,4 +28,23 @@ PairedDifference paired_difference(const std::vector<double>& a, const std::vect
   return d;
 }
 
+std::vector<int64_t> partners_of_other_groups(const std::vector<std::string>& groups) {
+  const int64_t n = static_cast<int64_t>(groups.size());
+  std::vector<int64_t> partner;
+  if (n < 2) return partner;
+  const int64_t half = (n + 1) / 2;
+  for (int64_t i = 0; i < n; ++i) {
+    int64_t chosen = (i + half) % n;  // the fallback, one group only: 0 < half < n, so never i
+    for (int64_t k = 0; k < n; ++k) {
+      const int64_t j = (i + half + k) % n;
+      if (j != i && groups[static_cast<size_t>(j)] != groups[static_cast<size_t>(i)]) {
+        chosen = j;
+        break;
+      }
+    }
+    partner.push_back(chosen);
+  }
+  return partner;
+}
+
 }  // namespace egom2p

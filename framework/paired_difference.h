@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace egom2p {
@@ -19,5 +20,12 @@ struct PairedDifference {
 /// b - a, pair by pair, with a z-interval (1.96: 95 %). UsageError when the
 /// lengths differ or are 0; NaN pairs are skipped (a clip a metric is undefined on).
 PairedDifference paired_difference(const std::vector<double>& a, const std::vector<double>& b, double z = 1.96);
+
+/// For each item i, another item j != i, of another group where one exists: the partner whose
+/// conditions a control decodes item i from ("does the model read its own input, or would any
+/// input do?"). Items are searched from half the list away, so on an evenly spaced list of clips
+/// the partner is far in the split; items of one group only get a partner of the same group.
+/// Deterministic; empty for fewer than 2 items.
+std::vector<int64_t> partners_of_other_groups(const std::vector<std::string>& groups);
 
 }  // namespace egom2p

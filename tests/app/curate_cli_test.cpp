@@ -370,6 +370,9 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
                           "| mean frame |", "| tokenizer (ground-truth tokens, the ceiling) |",
                           "| per-position code prior (training tokens) | - | - |", "abs_rel", "delta1", "psnr", "ssim"})
     CHECK_THAT(r.output, Contains(row));
+  // The control: the first row's decoding from the other clip's conditions, with its target_ce.
+  CHECK_THAT(r.output, Contains("| EgoM2P (steps 6, cfg 2.5), another ") && Contains("'s rgb |") &&
+                           Contains("| EgoM2P (steps 6, cfg 2), another ") && Contains("'s depth |"));
   const std::string json = egom2p::test::read_text(dir / "pt" / "eval-train" / "eval.json");
   CHECK_THAT(json, Contains("\"task\": \"depth->rgb\"") && Contains("\"psnr\": "));
   CHECK_THAT(json, Contains("{\"method\": \"per-position code prior (training tokens)\", \"seconds_per_clip\": null, "
@@ -383,6 +386,7 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.output, !Contains("per-position code prior"));
+  CHECK_THAT(r.output, Contains("), another ") && Contains("'s rgb |"));  // a chain's control: rgb, then its way
   CHECK_THAT(r.output, Contains("### rgb->gaze->depth (2 clips)") && Contains("| EgoM2P (steps 6, cfg 2, mean of 2) |") &&
                            Contains("| EgoM2P unconditional (mean of 2) |") &&
                            Contains("Paired with EgoM2P (steps 6, cfg 2, mean of 2) on the same clips"));
@@ -393,6 +397,12 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   CHECK_THAT(egom2p::test::read_text(dir / "eval_via" / "eval.json"),
              Contains("\"video_samples\": 2") && Contains("\"via_samples\": 1") &&
                  Contains("\"minus_first\": {\"abs_rel\": {\"mean\": "));
+  // Without the control, its row is gone and the others stay.
+  r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->depth]' --set eval.other_conditions=false --set eval.out=" +
+                 (dir / "eval_nocontrol").string());
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, !Contains("), another ") && Contains("| EgoM2P unconditional |"));
   // The draws of the way must share the target's draws evenly.
   r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->gaze->depth]' --set eval.video_samples=2 --set eval.via_samples=3");
   INFO(r.output);

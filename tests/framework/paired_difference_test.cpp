@@ -36,3 +36,22 @@ TEST_CASE("paired difference: NaN pairs are skipped, a single pair has no interv
   CHECK_THROWS_AS(paired_difference({1, 2}, {1}), UsageError);
   CHECK_THROWS_AS(paired_difference({}, {}), UsageError);
 }
+
+TEST_CASE("partners of other groups: another group's item, from half the list away; one group falls back", "[unit][stats]") {
+  // Two recordings of three clips each: every clip gets a clip of the other recording, and the
+  // search starts half the list (3) away.
+  const std::vector<int64_t> p = partners_of_other_groups({"a", "a", "a", "b", "b", "b"});
+  CHECK(p == std::vector<int64_t>{3, 4, 5, 0, 1, 2});
+  // Uneven groups: the search walks on from half-way until the group differs.
+  const std::vector<std::string> uneven{"a", "a", "a", "a", "b"};
+  const std::vector<int64_t> q = partners_of_other_groups(uneven);
+  REQUIRE(q.size() == 5);
+  for (size_t i = 0; i < 4; ++i) CHECK(q[i] == 4);
+  CHECK(q[4] == 2);  // 4 + 3 = 7 -> 2, already of group a
+  // One group: another item all the same, never the item itself.
+  const std::vector<int64_t> one = partners_of_other_groups({"a", "a", "a"});
+  CHECK(one == std::vector<int64_t>{2, 0, 1});
+  CHECK(partners_of_other_groups({"a", "b"}) == std::vector<int64_t>{1, 0});
+  CHECK(partners_of_other_groups({"a"}).empty());
+  CHECK(partners_of_other_groups({}).empty());
+}
