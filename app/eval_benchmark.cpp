@@ -320,8 +320,8 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       return given == Given::kOwn ? batches[batch].conditions
                                   : given == Given::kNone ? batches[batch].none : other_conditions[batch];
     };
-    // Decodes the target for every clip batch: conditioned (or not) on the tokenized conditions,
-    // `samples` draws per clip, scored by their mean.
+    // Decodes the target for every clip batch: given the clips' own tokenized conditions, none,
+    // or the partners', `samples` draws per clip, scored by their mean.
     const bool bf16 = c.precision == "bf16";
     // `through_via`: a chained task decodes its way first; false decodes the target directly.
     auto predict = [&](int64_t steps, double cfg, Given given, bool through_via = true) {
@@ -352,8 +352,8 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       const double dt = seconds_since(t0) + (conditioned ? condition_s : 0.0);
       return std::make_pair(ClipSignal{at::cat(out), gt.valid, gt.range}, dt * per_clip);
     };
-    // Teacher-forced cross-entropy of the ground-truth tokens, with and without the conditions:
-    // whether the model reads its conditions at all, whatever the decoding does.
+    // Teacher-forced cross-entropy of the ground-truth tokens, with the conditions, without them
+    // or with the partners': whether the model reads its conditions at all, whatever the decoding does.
     auto target_ce = [&](Given given) {
       AutocastScope autocast(bf16);
       double sum = 0;
