@@ -1,6 +1,7 @@
 # The paper's four benchmark tasks on the synthetic validation split (DESIGN 11), beside the
 # baselines: static camera, centre gaze, per-clip mean depth, the mean frame, the unconditional
-# model, and the tokenizer's own reconstruction (the ceiling).
+# model, the model given another recording's input (eval.other_conditions: whether it reads its
+# own), and the tokenizer's own reconstruction (the ceiling).
 #   egom2p eval --config configs/eval/synth.yaml [--set eval.checkpoint=runs/pretrain/tiny]
 base: ../default.yaml
 eval:
