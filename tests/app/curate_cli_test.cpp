@@ -370,7 +370,7 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
                           "| mean frame |", "| tokenizer (ground-truth tokens, the ceiling) |",
                           "| per-position code prior (training tokens) | - | - |", "abs_rel", "delta1", "psnr", "ssim"})
     CHECK_THAT(r.output, Contains(row));
-  // The control: the first row's decoding from the other clip's conditions, with its target_ce.
+  // The control: the first row's decoding from the other clip's conditions.
   CHECK_THAT(r.output, Contains("| EgoM2P (steps 6, cfg 2.5), another ") && Contains("'s rgb |") &&
                            Contains("| EgoM2P (steps 6, cfg 2), another ") && Contains("'s depth |"));
   const std::string json = egom2p::test::read_text(dir / "pt" / "eval-train" / "eval.json");
