@@ -299,7 +299,6 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
     // The control: each clip's conditions are those of a clip of another recording.
     const std::vector<int64_t> partner = c.other_conditions && !conds.empty() ? partners_of_other_groups(recordings)
                                                                                 : std::vector<int64_t>{};
-    bool partners_elsewhere = !partner.empty();
     std::vector<std::vector<models::ClipTokens>> other_conditions;  // per batch
     if (!partner.empty()) {
       std::vector<const models::ClipTokens*> own;
@@ -307,11 +306,8 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
         for (const models::ClipTokens& t : b.conditions) own.push_back(&t);
       for (const ClipBatch& b : batches) {
         other_conditions.emplace_back();
-        for (int64_t i = b.start; i < b.start + b.n; ++i) {
-          const int64_t j = partner[static_cast<size_t>(i)];
-          partners_elsewhere = partners_elsewhere && recordings[static_cast<size_t>(j)] != recordings[static_cast<size_t>(i)];
-          other_conditions.back().push_back(*own[static_cast<size_t>(j)]);
-        }
+        for (int64_t i = b.start; i < b.start + b.n; ++i)
+          other_conditions.back().push_back(*own[static_cast<size_t>(partner[static_cast<size_t>(i)])]);
       }
     }
     const double per_clip = 1.0 / static_cast<double>(r.clips);
@@ -384,6 +380,10 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       }
     }
     if (!partner.empty()) {  // the first row's decoding, from the partners' conditions
+      // "another clip's" where some partner had to come from the same recording (one in the split).
+      bool partners_elsewhere = true;
+      for (size_t i = 0; i < partner.size(); ++i)
+        partners_elsewhere = partners_elsewhere && recordings[static_cast<size_t>(partner[i])] != recordings[i];
       const auto& [steps, cfg] = settings.front();
       const auto [pred, dt] = predict(steps, cfg, Given::kOther);
       r.rows.push_back({fmt::format("{}, another {}'s {}", method_name(steps, cfg, samples),
