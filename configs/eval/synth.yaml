@@ -12,7 +12,7 @@ eval:
   batch: 8
   steps: 0            # 1 for gaze / cam, 6 for video
   cfg: 2.0
-  target_cfg: [cam=3.0]  # chosen on unseen tuning clips (docs/pretraining.md): camera ATE 0.180 against 0.217 at cfg 2 (16 draws); depth was worse at 3
+  target_cfg: [cam=3.0]  # chosen on unseen tuning clips (docs/tiny-model-findings.md): camera ATE 0.180 against 0.217 at cfg 2 (16 draws); depth was worse at 3
   temperature: 0.01
   top_p: 0.8
   sequence_samples: 16  # gaze / cam: the mean of 16 draws (at sample_temperature 1), which squared errors reward

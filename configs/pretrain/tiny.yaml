@@ -1,7 +1,7 @@
 # EgoM2P pretraining, CPU size (profile tiny, DESIGN 1.1): D 256, 4 + 4 layers, 4 heads,
 # budgets 128 / 128 tokens, bf16 autocast. On the token database of configs/tokenize/synth.yaml.
-# Two settings differ from the paper's, for a 10-minute CPU budget (docs/pretraining.md, "Where
-# the tiny model stands"): token embeddings N(0, 1) with untied heads (at N(0, 0.02) the fixed
+# Two settings differ from the paper's, for a 10-minute CPU budget (docs/tiny-model-findings.md,
+# "The first runs"): token embeddings N(0, 1) with untied heads (at N(0, 0.02) the fixed
 # positions swamp the token content, and in 300 steps the model does not learn to read its inputs:
 # cam->cam 4.84 -> 1.29 nats), and budgets of 128 (twice the steps, and a 30-token modality is
 # often split between input and target, so its own tokens are learned as context).
