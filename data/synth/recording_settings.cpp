@@ -24,7 +24,8 @@ std::vector<RecordingSetting> recording_settings(const Job& job, const SynthConf
           {"crf", fmt::format("{}", c.crf)},
           {"salient_scale", fmt::format("{}", job.salient_scale)},
           {"warmup_s", fmt::format("{}", c.warmup_s), "0"},
-          {"handling", fmt::format("{}", c.handling), "0"}};
+          {"handling", fmt::format("{}", c.handling), "0"},
+          {"depth_min_m", fmt::format("{}", c.depth_min_m), "0"}};
 }
 
 std::string settings_line(const Job& job, const SynthConfig& config) {

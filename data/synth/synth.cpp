@@ -52,6 +52,10 @@ void SynthConfig::visit(ConfigVisitor& v) {
         "share of the time a hand holds a small coloured object in the lower part of the view, which the gaze "
         "then mostly fixates (DESIGN 4.3: hands/objects near the camera; 0: never)")
       .in_range(0.0, 0.9);
+  v.key("depth_min_m", depth_min_m,
+        "the depth sensor's near limit in metres: nearer pixels are written invalid (0), as a time-of-flight or "
+        "structured-light sensor returns nothing there (Kinect: 0.5); 0: every pixel has depth")
+      .in_range(0.0, 5.0);
   v.key("workers", workers, "recordings in parallel; 0 = runtime.threads").at_least(0);
   v.key("resume", resume, "keep recordings that are already complete");
   v.section("full", full);
@@ -156,7 +160,11 @@ int64_t write_recording(const Job& job, const SynthConfig& c, const std::string&
       const Frame f = render(with_held_object(scene, motion.held[static_cast<size_t>(i)], pose), pose, k);
       if (rgb) rgb->write(f.rgb);
       if (depth) {
-        const cv::Mat metres = v.noisy_depth ? kinect_noise(f.depth, mix(job.seed ^ static_cast<uint64_t>(i))) : f.depth;
+        cv::Mat metres = v.noisy_depth ? kinect_noise(f.depth, mix(job.seed ^ static_cast<uint64_t>(i))) : f.depth;
+        if (c.depth_min_m > 0) {  // too near for the sensor: no return
+          if (!v.noisy_depth) metres = metres.clone();
+          metres.setTo(0.0f, metres < c.depth_min_m);
+        }
         cv::Mat mm;
         metres.convertTo(mm, CV_16U, 1000.0);  // saturates at 65.535 m; 0 stays invalid
         depth->write(mm);

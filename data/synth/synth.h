@@ -33,6 +33,7 @@ struct SynthConfig {
   double salient_scale = 1;  // size of the salient objects the gaze fixates (1: half-sizes 6-13 cm)
   double warmup_s = 0;       // simulated, not rendered, before each recording's first frame
   double handling = 0;       // share of the time an object is held in view (0: never)
+  double depth_min_m = 0;    // the depth sensor's near limit: nearer pixels are invalid (0: none)
   int64_t workers = 0;   // recordings in parallel; 0 = runtime.threads
   bool resume = true;    // finished recordings are kept
   Variant full{8, 30};

@@ -384,3 +384,43 @@ TEST_CASE("synth: with handling, an object held low in view comes and goes, and 
   CHECK_THROWS_WITH(ConfigReader::read(parse_config_text("handling: 0.95\n", "s.yaml"), bad),
                     Catch::StartsWith("s.yaml:1:11: handling"));
 }
+
+TEST_CASE("synth: depth_min_m writes pixels nearer than the sensor's limit invalid and leaves the rest", "[unit][synth]") {
+  test::TempDir dir;
+  synth::SynthConfig c = tiny_render_config();
+  c.handling = 0.9;  // a hand up within the 2 s, about 40 cm away: pixels nearer than 0.5 m
+  const synth::Job job = synth::plan_jobs(c, 5).at(0);
+  synth::write_recording(job, c, (dir / "every").string());
+  c.depth_min_m = 0.5;
+  synth::write_recording(job, c, (dir / "limited").string());
+  const fs::path file = fs::path(job.dataset) / job.id / "depth.mkv";
+  const auto every = read_video((dir / "every" / file).string(), PixelLayout::kGray16);
+  const auto limited = read_video((dir / "limited" / file).string(), PixelLayout::kGray16);
+  REQUIRE(every.size() == limited.size());
+  int64_t near = 0, near_kept = 0, far_changed = 0;
+  for (size_t i = 0; i < every.size(); ++i) {
+    const cv::Mat& a = every[i].image;
+    const cv::Mat& b = limited[i].image;
+    for (int y = 0; y < a.rows; ++y)
+      for (int x = 0; x < a.cols; ++x) {
+        const uint16_t mm = a.at<uint16_t>(y, x), got = b.at<uint16_t>(y, x);
+        if (mm == 500) continue;  // rounds to the limit from either side
+        if (mm > 0 && mm < 500) {
+          ++near;
+          near_kept += got != 0;
+        } else {
+          far_changed += got != mm;
+        }
+      }
+  }
+  INFO(near << " near pixels");
+  REQUIRE(near > 100);
+  CHECK(near_kept == 0);
+  CHECK(far_changed == 0);
+  // Recorded in the settings: a recording without the limit is not resumed into one with it.
+  CHECK_THROWS_WITH(synth::synthesize(c, 5, (dir / "every").string(), 1, false),
+                    Catch::Contains("depth_min_m 0, the config asks for 0.5"));
+  synth::SynthConfig bad;
+  CHECK_THROWS_WITH(ConfigReader::read(parse_config_text("depth_min_m: -1\n", "s.yaml"), bad),
+                    Catch::StartsWith("s.yaml:1:14: depth_min_m"));
+}
