@@ -160,13 +160,10 @@ int64_t write_recording(const Job& job, const SynthConfig& c, const std::string&
       const Frame f = render(with_held_object(scene, motion.held[static_cast<size_t>(i)], pose), pose, k);
       if (rgb) rgb->write(f.rgb);
       if (depth) {
-        cv::Mat metres = v.noisy_depth ? kinect_noise(f.depth, mix(job.seed ^ static_cast<uint64_t>(i))) : f.depth;
-        if (c.depth_min_m > 0) {  // too near for the sensor: no return
-          if (!v.noisy_depth) metres = metres.clone();
-          metres.setTo(0.0f, metres < c.depth_min_m);
-        }
+        const cv::Mat metres = v.noisy_depth ? kinect_noise(f.depth, mix(job.seed ^ static_cast<uint64_t>(i))) : f.depth;
         cv::Mat mm;
         metres.convertTo(mm, CV_16U, 1000.0);  // saturates at 65.535 m; 0 stays invalid
+        if (c.depth_min_m > 0) mm.setTo(0, metres < c.depth_min_m);  // too near for the sensor: no return
         depth->write(mm);
       }
     }
