@@ -29,6 +29,11 @@ void EgoM2PConfig::visit(ConfigVisitor& v) {
   v.key("code_embeddings", code_embeddings,
         "each code's embedding adds a learned projection of its tokenizer vector (FSQ levels, VQ codebook), and the "
         "head scores codes through it too: codes that decode alike start alike (the learned part starts at 0)");
+  v.key("attention_init", attention_init,
+        "xavier (4M, the paper) or mimetic: each attention's keys start as a copy of its queries, so attention "
+        "starts out on the tokens that resemble the query (the same position, the same code) and a small model "
+        "learns to read its inputs in fewer steps")
+      .one_of({"xavier", "mimetic"});
   v.key("dropout", dropout, "dropout on each block's residual branches while training (0: none)")
       .in_range(0.0, 0.9);
   v.key("loss_weights", loss_weights,
@@ -54,6 +59,8 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
     : config_(config), modalities_(std::move(modalities)) {
   const int64_t d = config.dim;
   TORCH_CHECK(!modalities_.empty(), "EgoM2P: no modalities");
+  EGOM2P_CHECK(config.attention_init == "xavier" || config.attention_init == "mimetic", UsageError,
+               "model.attention_init: '{}' (expected xavier or mimetic)", config.attention_init);
   loss_weight_.assign(modalities_.size(), 1.0);
   for (const std::string& entry : config.loss_weights) {
     std::string name;
@@ -136,6 +143,10 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
       }
   torch::nn::init::xavier_uniform_(context_proj_->weight);
   if (config.bias) torch::nn::init::zeros_(context_proj_->bias);
+  if (config.attention_init == "mimetic") {
+    for (auto& block : encoder_blocks_) block->mimetic_init();
+    for (auto& block : decoder_blocks_) block->mimetic_init();
+  }
 }
 
 std::vector<at::Tensor> EgoM2PImpl::no_decay_parameters() const {

@@ -25,7 +25,8 @@ AttentionMask attention_mask(const at::Tensor& allowed) {
           any.to(at::kFloat)};
 }
 
-AttentionImpl::AttentionImpl(int64_t dim, int64_t heads, bool bias, bool cross) : heads_(heads), cross_(cross) {
+AttentionImpl::AttentionImpl(int64_t dim, int64_t heads, bool bias, bool cross)
+    : heads_(heads), dim_(dim), cross_(cross) {
   TORCH_CHECK(dim % heads == 0, "attention: dim ", dim, " is not a multiple of heads ", heads);
   if (cross) {
     q_ = register_module("q", torch::nn::Linear(torch::nn::LinearOptions(dim, dim).bias(bias)));
@@ -52,6 +53,22 @@ at::Tensor AttentionImpl::forward(const at::Tensor& x, const at::Tensor& context
   const at::Tensor weights = at::softmax(scores, -1) * mask.keep.unsqueeze(1);
   const at::Tensor out = at::matmul(weights.to(v.scalar_type()), v).transpose(1, 2).reshape({b, nq, d});
   return proj_(out);
+}
+
+at::Tensor AttentionImpl::query_weight() const {
+  return cross_ ? q_->weight : qkv_->weight.narrow(0, 0, dim_);
+}
+
+at::Tensor AttentionImpl::key_weight() const {
+  return cross_ ? kv_->weight.narrow(0, 0, dim_) : qkv_->weight.narrow(0, dim_, dim_);
+}
+
+void AttentionImpl::copy_queries_to_keys() {
+  torch::NoGradGuard no_grad;
+  key_weight().copy_(query_weight());
+  if (cross_ ? q_->bias.defined() : qkv_->bias.defined())
+    (cross_ ? kv_->bias.narrow(0, 0, dim_) : qkv_->bias.narrow(0, dim_, dim_))
+        .copy_(cross_ ? q_->bias : qkv_->bias.narrow(0, 0, dim_));
 }
 
 int64_t FeedForwardImpl::hidden_size(int64_t dim, double ratio, const std::string& kind) {

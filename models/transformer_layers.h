@@ -39,9 +39,16 @@ class AttentionImpl : public torch::nn::Module {
  public:
   AttentionImpl(int64_t dim, int64_t heads, bool bias, bool cross);
   at::Tensor forward(const at::Tensor& x, const at::Tensor& context, const AttentionMask& mask);
+  /// Mimetic init (model.attention_init): the key projection becomes a copy of the query
+  /// projection, so that W_q^T W_k = W_q^T W_q is positive definite and each query starts out
+  /// attending most to the keys that resemble it (the same position, the same code). Training
+  /// then moves the two apart freely.
+  void copy_queries_to_keys();
 
  private:
-  int64_t heads_;
+  at::Tensor query_weight() const;  // [dim, dim] views into the projections
+  at::Tensor key_weight() const;
+  int64_t heads_, dim_;
   bool cross_;
   torch::nn::Linear qkv_{nullptr}, q_{nullptr}, kv_{nullptr}, proj_{nullptr};
 };
@@ -74,6 +81,7 @@ class EncoderBlockImpl : public torch::nn::Module {
  public:
   explicit EncoderBlockImpl(const BlockOptions& o);
   at::Tensor forward(const at::Tensor& x, const AttentionMask& self_mask);
+  void mimetic_init() { attn_->copy_queries_to_keys(); }
 
  private:
   at::Tensor branch(const at::Tensor& t);
@@ -90,6 +98,10 @@ class DecoderBlockImpl : public torch::nn::Module {
   explicit DecoderBlockImpl(const BlockOptions& o);
   at::Tensor forward(const at::Tensor& x, const at::Tensor& context, const AttentionMask& self_mask,
                      const AttentionMask& cross_mask);
+  void mimetic_init() {
+    self_attn_->copy_queries_to_keys();
+    cross_attn_->copy_queries_to_keys();
+  }
 
  private:
   at::Tensor branch(const at::Tensor& t);

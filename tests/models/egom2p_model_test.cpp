@@ -283,3 +283,56 @@ TEST_CASE("EgoM2P: code embeddings start from the tokenizer's code vectors, tied
   CHECK_THROWS_WITH(EgoM2P(c, std::vector<ModalitySpec>{{"seq", 7, sincos_1d(5, c.dim), torch::randn({6, 3})}}),
                     Catch::Contains("seq code vectors"));
 }
+
+TEST_CASE("EgoM2P: model.attention_init mimetic starts each attention's keys as its queries", "[unit][egom2p]") {
+  EgoM2PConfig c = small_config();
+  const int64_t d = c.dim;
+  // (query, key) weights of every attention: self-attention's fused qkv, cross-attention's q and kv.
+  const auto pairs = [d](EgoM2P& model) {
+    std::vector<std::pair<at::Tensor, at::Tensor>> out;
+    const auto params = model->named_parameters();
+    for (const auto& p : params) {
+      const std::string& k = p.key();
+      const auto ends = [&k](const std::string& s) { return k.size() >= s.size() && k.compare(k.size() - s.size(), s.size(), s) == 0; };
+      if (ends("attn.qkv.weight")) out.emplace_back(p.value().narrow(0, 0, d), p.value().narrow(0, d, d));
+      if (ends("cross_attn.kv.weight"))
+        out.emplace_back(params[k.substr(0, k.size() - 9) + "q.weight"], p.value().narrow(0, 0, d));
+    }
+    return out;
+  };
+  c.attention_init = "mimetic";
+  EgoM2P mimetic = small_model(c);
+  EgoM2P xavier = small_model();
+  const auto m = pairs(mimetic), x = pairs(xavier);
+  REQUIRE(m.size() == 6);  // 2 encoder self-attentions, 2 decoder self- and 2 cross-attentions
+  REQUIRE(x.size() == 6);
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(5);
+  const at::Tensor tokens = torch::randn({40, d});
+  const at::Tensor eye = torch::eye(40, at::kBool);
+  for (size_t i = 0; i < m.size(); ++i) {
+    CHECK(same(m[i].first, m[i].second, 0));
+    CHECK_FALSE(same(x[i].first, x[i].second, 1e-3));
+    // Scores q.k of 40 random tokens against each other: with keys as queries, a token scores
+    // itself far above the others; with independent Xavier projections it does not.
+    const auto self_margin = [&](const std::pair<at::Tensor, at::Tensor>& w) {
+      const at::Tensor s = at::matmul(at::matmul(tokens, w.first.t()), at::matmul(tokens, w.second.t()).t());
+      return (s.masked_select(eye).mean() - s.masked_select(eye.logical_not()).mean()).item<double>() /
+             s.std().item<double>();
+    };
+    CHECK(self_margin(m[i]) > 2.0);
+    CHECK(std::abs(self_margin(x[i])) < 1.0);
+  }
+  // A copy, not a tie: the keys train apart from the queries.
+  m[0].first.add_(1.0);
+  CHECK_FALSE(same(m[0].first, m[0].second, 1e-3));
+  c.attention_init = "fancy";
+  CHECK_THROWS_WITH(small_model(c), Catch::Contains("model.attention_init: 'fancy'"));
+  EgoM2PConfig bad;
+  try {
+    ConfigReader::read(parse_config_text("attention_init: fancy\n", "m.yaml"), bad);
+    FAIL("no error");
+  } catch (const ConfigError& e) {
+    CHECK_THAT(e.what(), Catch::StartsWith("m.yaml:1:17: attention_init"));
+  }
+}
