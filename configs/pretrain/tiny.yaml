@@ -4,7 +4,9 @@
 # "The first runs"): token embeddings N(0, 1) with untied heads (at N(0, 0.02) the fixed
 # positions swamp the token content, and in 300 steps the model does not learn to read its inputs:
 # cam->cam 4.84 -> 1.29 nats), and budgets of 128 (twice the steps, and a 30-token modality is
-# often split between input and target, so its own tokens are learned as context).
+# often split between input and target, so its own tokens are learned as context). A third:
+# `attention_init: mimetic` (each attention's keys start as its queries; docs/pretraining.md): on
+# the demo's data, 0.04-0.24 nats lower validation loss for every modality at two seeds.
 #   egom2p train --config configs/pretrain/tiny.yaml [--resume]
 base: ../default.yaml
 out: runs/pretrain/tiny
@@ -16,6 +18,7 @@ model:
   mlp: swiglu
   tie_heads: false
   token_embedding_std: 1.0
+  attention_init: mimetic
 sampler:
   input_budget: 128
   target_budget: 128
