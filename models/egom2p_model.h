@@ -37,7 +37,7 @@ struct EgoM2PConfig {
   bool code_embeddings = false;  // embeddings and heads also read each code's tokenizer vector
   double dropout = 0;            // residual dropout in every block while training (0: none)
   // "xavier" (DESIGN 8, 4M) or "mimetic": every attention's key projection starts as a copy of its
-  // query projection (docs/pretraining.md, "Attention init").
+  // query projection (docs/pretraining.md, "The model").
   std::string attention_init = "xavier";
   // "gaze=4": that modality's weight in the loss's mean over modalities (default 1 each). The mean
   // gives each modality with targets an equal share of the gradient however many samples target

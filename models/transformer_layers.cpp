@@ -65,10 +65,7 @@ at::Tensor AttentionImpl::key_weight() const {
 
 void AttentionImpl::copy_queries_to_keys() {
   torch::NoGradGuard no_grad;
-  key_weight().copy_(query_weight());
-  if (cross_ ? q_->bias.defined() : qkv_->bias.defined())
-    (cross_ ? kv_->bias.narrow(0, 0, dim_) : qkv_->bias.narrow(0, dim_, dim_))
-        .copy_(cross_ ? q_->bias : qkv_->bias.narrow(0, 0, dim_));
+  key_weight().copy_(query_weight());  // biases, where there are any, start at 0 in both
 }
 
 int64_t FeedForwardImpl::hidden_size(int64_t dim, double ratio, const std::string& kind) {

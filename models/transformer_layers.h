@@ -40,7 +40,7 @@ class AttentionImpl : public torch::nn::Module {
   AttentionImpl(int64_t dim, int64_t heads, bool bias, bool cross);
   at::Tensor forward(const at::Tensor& x, const at::Tensor& context, const AttentionMask& mask);
   /// Mimetic init (model.attention_init): the key projection becomes a copy of the query
-  /// projection, so that W_q^T W_k = W_q^T W_q is positive definite and each query starts out
+  /// projection, so that W_q^T W_k = W_q^T W_q is positive semi-definite and each query starts out
   /// attending most to the keys that resemble it (the same position, the same code). Training
   /// then moves the two apart freely.
   void copy_queries_to_keys();
