@@ -10,6 +10,7 @@
 #include "models/sincos_posemb.h"
 
 #include <catch2/catch.hpp>
+#include <fmt/format.h>
 #include <torch/torch.h>
 
 #include <cmath>
@@ -288,15 +289,18 @@ TEST_CASE("EgoM2P: model.attention_init mimetic starts each attention's keys as 
   EgoM2PConfig c = small_config();
   const int64_t d = c.dim;
   // (query, key) weights of every attention: self-attention's fused qkv, cross-attention's q and kv.
-  const auto pairs = [d](EgoM2P& model) {
+  const auto pairs = [&c, d](EgoM2P& model) {
     std::vector<std::pair<at::Tensor, at::Tensor>> out;
     const auto params = model->named_parameters();
-    for (const auto& p : params) {
-      const std::string& k = p.key();
-      const auto ends = [&k](const std::string& s) { return k.size() >= s.size() && k.compare(k.size() - s.size(), s.size(), s) == 0; };
-      if (ends("attn.qkv.weight")) out.emplace_back(p.value().narrow(0, 0, d), p.value().narrow(0, d, d));
-      if (ends("cross_attn.kv.weight"))
-        out.emplace_back(params[k.substr(0, k.size() - 9) + "q.weight"], p.value().narrow(0, 0, d));
+    const auto fused = [&](const std::string& name) {
+      const at::Tensor w = params[name];
+      out.emplace_back(w.narrow(0, 0, d), w.narrow(0, d, d));
+    };
+    for (int64_t i = 0; i < c.encoder_layers; ++i) fused(fmt::format("encoder.{}.attn.qkv.weight", i));
+    for (int64_t i = 0; i < c.decoder_layers; ++i) {
+      fused(fmt::format("decoder.{}.self_attn.qkv.weight", i));
+      out.emplace_back(params[fmt::format("decoder.{}.cross_attn.q.weight", i)],
+                       params[fmt::format("decoder.{}.cross_attn.kv.weight", i)].narrow(0, 0, d));
     }
     return out;
   };
