@@ -5,9 +5,12 @@
 #include "framework/error.h"
 #include "framework/modality.h"
 #include "framework/tokenizer.h"
+#include "framework/text_util.h"
 #include "framework/trainer.h"
 
 #include <torch/torch.h>
+
+#include <algorithm>
 
 namespace egom2p::app {
 
@@ -49,7 +52,12 @@ models::EgoM2P build_model(const Config& config, const std::vector<TokenModality
     const TokenModalityInfo& info = modalities[i];
     const Modality& m = config.modality(info.name);
     at::Tensor vectors;
-    if (mc.code_embeddings) {
+    const bool smoothed = std::any_of(mc.code_smoothing.begin(), mc.code_smoothing.end(), [&](const std::string& e) {
+      std::string name;
+      double s = 0;
+      return parse_named_number(e, name, s) && name == info.name;
+    });
+    if (mc.code_embeddings || smoothed) {
       Tokenizer* tokenizer = i < loaded.size() ? loaded[i] : nullptr;
       vectors = tokenizer ? tokenizer->code_vectors() : code_vectors_of(m, info);
       if (vectors.defined()) vectors = vectors.cpu();

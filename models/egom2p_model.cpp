@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <numeric>
 
 namespace egom2p::models {
@@ -40,18 +41,47 @@ void EgoM2PConfig::visit(ConfigVisitor& v) {
         "modality=w entries (e.g. [gaze=4]): a modality's weight in the loss's mean over modalities, default 1; the "
         "mean gives every modality with targets an equal share of the gradient, whatever share of the samples "
         "targets it");
+  v.key("code_smoothing", code_smoothing,
+        "modality=s entries (e.g. [gaze=1]): that modality's loss targets a Gaussian over the codes whose tokenizer "
+        "vectors lie near the true one's, of width s x the median nearest-code distance, instead of the true code "
+        "alone; logged cross-entropies stay the plain ones");
   if (v.reading() && dim % heads != 0) v.fail("heads", fmt::format("dim {} is not a multiple of heads {}", dim, heads));
-  if (v.reading())
+  if (v.reading()) {
     for (const std::string& entry : loss_weights) {
       std::string name;
       double w = 0;
       if (!parse_loss_weight(entry, name, w))
         v.fail("loss_weights", fmt::format("'{}': expected modality=w with w >= 0, e.g. gaze=4", entry));
     }
+    for (const std::string& entry : code_smoothing) {
+      std::string name;
+      double s = 0;
+      if (!parse_loss_weight(entry, name, s) || s <= 0)
+        v.fail("code_smoothing", fmt::format("'{}': expected modality=s with s > 0, e.g. gaze=1", entry));
+    }
+  }
 }
 
 bool parse_loss_weight(const std::string& entry, std::string& name, double& weight) {
   return parse_named_number(entry, name, weight) && std::isfinite(weight) && weight >= 0;
+}
+
+at::Tensor smoothed_code_targets(const at::Tensor& vectors, double width) {
+  TORCH_CHECK(vectors.dim() == 2 && vectors.size(0) >= 2, "smoothed_code_targets: vectors are ", vectors.sizes(),
+              ", expected [V >= 2, d]");
+  TORCH_CHECK(width > 0 && std::isfinite(width), "smoothed_code_targets: width ", width, " is not > 0");
+  const at::Tensor v = vectors.to(at::kDouble);
+  const at::Tensor d2 = (v.pow(2).sum(1, true) + v.pow(2).sum(1).unsqueeze(0) - 2 * v.mm(v.t())).clamp_min(0);
+  const int64_t n = v.size(0);
+  const at::Tensor others = d2.masked_fill(at::eye(n, d2.options().dtype(at::kBool)), std::numeric_limits<double>::infinity());
+  // The median nearest-code distance sets the scale: a code's neighbours share its target
+  // whatever the quantizer's units (unit-norm VQ codes, FSQ levels). Duplicate codes (distance 0)
+  // are skipped so that they cannot make the scale 0.
+  const at::Tensor nearest = std::get<0>(others.min(1));
+  const at::Tensor positive = nearest.masked_select(nearest > 0);
+  TORCH_CHECK(positive.numel() > 0, "smoothed_code_targets: all ", n, " code vectors are equal");
+  const double r2 = positive.median().item<double>();
+  return at::softmax(-d2 / (2 * width * width * r2), 1).to(at::kFloat).contiguous();
 }
 EGOM2P_REGISTER_CONFIG_SECTION(EgoM2PConfig, "model", "the EgoM2P encoder-decoder (DESIGN 8)");
 
@@ -61,21 +91,39 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
   TORCH_CHECK(!modalities_.empty(), "EgoM2P: no modalities");
   EGOM2P_CHECK(config.attention_init == "xavier" || config.attention_init == "mimetic", UsageError,
                "model.attention_init: '{}' (expected xavier or mimetic)", config.attention_init);
-  loss_weight_.assign(modalities_.size(), 1.0);
-  for (const std::string& entry : config.loss_weights) {
-    std::string name;
-    double w = 0;
-    EGOM2P_CHECK(parse_loss_weight(entry, name, w), UsageError, "model.loss_weights: '{}' is not modality=w (w >= 0)",
-                 entry);
+  // The index of the modality a model.<key> entry names, or a UsageError that lists the model's.
+  const auto modality_named = [&](const char* key, const std::string& entry, const std::string& name) {
     const auto it = std::find_if(modalities_.begin(), modalities_.end(), [&](const ModalitySpec& m) { return m.name == name; });
     const auto names = [&] {  // for the message only: built when the check fails
       std::vector<std::string> all;
       for (const ModalitySpec& m : modalities_) all.push_back(m.name);
       return join(all, ", ");
     };
-    EGOM2P_CHECK(it != modalities_.end(), UsageError, "model.loss_weights: '{}' names no modality of the model ({})",
-                 entry, names());
-    loss_weight_[static_cast<size_t>(it - modalities_.begin())] = w;
+    EGOM2P_CHECK(it != modalities_.end(), UsageError, "model.{}: '{}' names no modality of the model ({})", key, entry,
+                 names());
+    return static_cast<size_t>(it - modalities_.begin());
+  };
+  loss_weight_.assign(modalities_.size(), 1.0);
+  for (const std::string& entry : config.loss_weights) {
+    std::string name;
+    double w = 0;
+    EGOM2P_CHECK(parse_loss_weight(entry, name, w), UsageError, "model.loss_weights: '{}' is not modality=w (w >= 0)",
+                 entry);
+    loss_weight_[modality_named("loss_weights", entry, name)] = w;
+  }
+  smoothed_targets_.resize(modalities_.size());
+  for (const std::string& entry : config.code_smoothing) {
+    std::string name;
+    double s = 0;
+    EGOM2P_CHECK(parse_loss_weight(entry, name, s) && s > 0, UsageError,
+                 "model.code_smoothing: '{}' is not modality=s (s > 0)", entry);
+    const size_t m = modality_named("code_smoothing", entry, name);
+    const at::Tensor& v = modalities_[m].code_vectors;
+    EGOM2P_CHECK(v.defined(), UsageError,
+                 "model.code_smoothing: '{}': the tokenizer of {} gives no code vectors to smooth over", entry, name);
+    TORCH_CHECK(v.dim() == 2 && v.size(0) == modalities_[m].vocab_size, "EgoM2P: ", name, " code vectors are ",
+                v.sizes(), ", expected [", modalities_[m].vocab_size, ", d]");
+    smoothed_targets_[m] = smoothed_code_targets(v.cpu(), s);
   }
   token_embeddings_ = register_module("token_embeddings", torch::nn::ModuleList());
   heads_ = register_module("heads", torch::nn::ModuleList());
@@ -251,11 +299,18 @@ EgoM2POutput EgoM2PImpl::forward(const TokenBatch& batch) {
     }
     const at::Tensor h = flat.index_select(0, idx);
     const at::Tensor logits = head_logits(m, h);
-    const at::Tensor ce = at::cross_entropy_loss(logits.to(at::kFloat), flat_tokens.index_select(0, idx), {},
-                                                 at::Reduction::Sum) / n[m];
+    const at::Tensor truth = flat_tokens.index_select(0, idx);
+    const at::Tensor ce = at::cross_entropy_loss(logits.to(at::kFloat), truth, {}, at::Reduction::Sum) / n[m];
     out.per_modality[modalities_[m].name] = ce;
     out.logits.push_back(logits);
-    losses.push_back(ce);
+    if (smoothed_targets_[m].defined()) {
+      at::Tensor& q = smoothed_targets_[m];
+      if (q.device() != logits.device()) q = q.to(logits.device());
+      const at::Tensor log_p = at::log_softmax(logits.to(at::kFloat), 1);
+      losses.push_back(-(q.index_select(0, truth) * log_p).sum() / n[m]);
+    } else {
+      losses.push_back(ce);
+    }
     weights.push_back(loss_weight_[m]);
   }
   // No targets at all (cannot happen with positive budgets): a zero that still has a graph.

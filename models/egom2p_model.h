@@ -43,11 +43,20 @@ struct EgoM2PConfig {
   // gives each modality with targets an equal share of the gradient however many samples target
   // it, so a mixture that spends more samples on a task does not learn it faster; a weight does.
   std::vector<std::string> loss_weights;
+  // "gaze=1": that modality's cross-entropy target is spread over the codes whose tokenizer
+  // vectors lie near the true one's (a Gaussian of width s x the median nearest-code distance),
+  // so a prediction one code off still earns credit (docs/pretraining.md, "Code smoothing").
+  std::vector<std::string> code_smoothing;
   void visit(ConfigVisitor& v);
 };
 
 /// "gaze=4" -> (gaze, 4); false unless it is name=w with a finite w >= 0.
 bool parse_loss_weight(const std::string& entry, std::string& name, double& weight);
+
+/// [V, V]: row c is softmax over c' of -|v_c - v_c'|^2 / (2 (width * r)^2), where r is the median
+/// over codes of the distance to the nearest other code. `vectors` [V, d] are the codes' tokenizer
+/// vectors. width > 0.
+at::Tensor smoothed_code_targets(const at::Tensor& vectors, double width);
 
 /// What the model knows of one modality: its vocabulary and token positions.
 struct ModalitySpec {
@@ -57,13 +66,15 @@ struct ModalitySpec {
   int64_t vocab_size = 0;
   at::Tensor posemb;  // [num_tokens, dim] fixed sin-cos positions (Modality::posemb)
   /// [vocab_size, d] the tokenizer's vector of each code (Tokenizer::code_vectors), or undefined.
-  /// Read only with model.code_embeddings.
+  /// Read only with model.code_embeddings or model.code_smoothing.
   at::Tensor code_vectors;
 };
 
 struct EgoM2POutput {
   at::Tensor loss;                         // scalar: mean over modalities with targets (loss_weights)
-  std::map<std::string, at::Tensor> per_modality;  // cross-entropy of each modality with targets
+  // Cross-entropy of each modality with targets against its true codes (with code_smoothing the
+  // loss uses the smoothed targets; this stays the plain CE, comparable across runs).
+  std::map<std::string, at::Tensor> per_modality;
   std::vector<at::Tensor> logits;          // per modality: [n_m, V_m] at its target positions (batch-major order)
 };
 
@@ -93,6 +104,9 @@ class EgoM2PImpl : public torch::nn::Module, public DeclaresNoDecay {
 
   EgoM2PConfig config_;
   std::vector<double> loss_weight_;  // per modality, from config_.loss_weights
+  // Per modality: [V_m, V_m] rows of the smoothed target distribution (code_smoothing), or
+  // undefined. Not a buffer: a loss setting, not model state, so checkpoints do not depend on it.
+  std::vector<at::Tensor> smoothed_targets_;
   std::vector<ModalitySpec> modalities_;
   torch::nn::ModuleList token_embeddings_, heads_;
   std::vector<torch::nn::Embedding> token_embedding_;

@@ -187,6 +187,72 @@ TEST_CASE("EgoM2P: model.loss_weights weight each modality's mean cross-entropy 
   for (const char* bad : {"gaze", "=2", "gaze=", "gaze=-1", "gaze=2x", "gaze=nan"}) CHECK_FALSE(parse_loss_weight(bad, name, w));
 }
 
+TEST_CASE("EgoM2P: smoothed code targets spread over the nearest codes by the median spacing", "[unit][egom2p]") {
+  // Five codes on a line at 0, 1, 2, 3 and 10: the median nearest-code distance is 1.
+  const at::Tensor v = at::tensor({0.0, 1.0, 2.0, 3.0, 10.0}, at::kDouble).unsqueeze(1);
+  const at::Tensor q = smoothed_code_targets(v, 1.0).to(at::kDouble);
+  REQUIRE(q.sizes() == at::IntArrayRef({5, 5}));
+  CHECK(same(q.sum(1), at::ones({5}, at::kDouble), 1e-6));
+  // Row 1: weights exp(-d^2 / 2) at distances 1, 0, 1, 2, 9.
+  const double z = 1 + 2 * std::exp(-0.5) + std::exp(-2.0) + std::exp(-40.5);
+  CHECK(q[1][1].item<double>() == Approx(1 / z).epsilon(1e-5));
+  CHECK(q[1][0].item<double>() == Approx(std::exp(-0.5) / z).epsilon(1e-5));
+  CHECK(q[1][3].item<double>() == Approx(std::exp(-2.0) / z).epsilon(1e-5));
+  CHECK(q[4][4].item<double>() > 0.999);  // a code far from the others keeps its own target
+  // The width scales with the spacing, whatever the units: the same codes x 100 give the same rows.
+  CHECK(same(smoothed_code_targets(v * 100, 1.0).to(at::kDouble), q, 1e-5));
+  // Narrow: nearly the true code alone. A duplicate pair does not make the scale 0.
+  CHECK(smoothed_code_targets(v, 0.1)[1][1].item<double>() > 0.999);
+  const at::Tensor dup = at::tensor({0.0, 0.0, 1.0, 2.0}, at::kDouble).unsqueeze(1);
+  CHECK(smoothed_code_targets(dup, 1.0)[0][0].item<double>() == Approx(smoothed_code_targets(dup, 1.0)[0][1].item<double>()));
+  CHECK(smoothed_code_targets(dup, 1.0).isfinite().all().item<bool>());
+  CHECK_THROWS_WITH(smoothed_code_targets(at::zeros({3, 2}), 1.0), Catch::Contains("all 3 code vectors are equal"));
+}
+
+TEST_CASE("EgoM2P: model.code_smoothing trains a modality on the smoothed targets, and logs the plain CE",
+          "[unit][egom2p]") {
+  torch::NoGradGuard no_grad;
+  const TokenBatch x = batch();
+  const at::Tensor vectors = at::arange(7, at::kFloat).unsqueeze(1);  // "seq" codes on a line
+  const auto specs = [&](const EgoM2PConfig& c) {
+    return std::vector<ModalitySpec>{{"vid", 11, sincos_3d(2, 2, 2, c.dim), {}}, {"seq", 7, sincos_1d(5, c.dim), vectors}};
+  };
+  EgoM2PConfig c = small_config();
+  torch::manual_seed(3);
+  const auto plain = EgoM2P(c, specs(c))->forward(x);
+  c.code_smoothing = {"seq=1.5"};
+  torch::manual_seed(3);
+  const auto smoothed = EgoM2P(c, specs(c))->forward(x);  // the same weights: only the loss differs
+  for (const char* m : {"vid", "seq"})
+    CHECK(smoothed.per_modality.at(m).item<double>() == Approx(plain.per_modality.at(m).item<double>()).epsilon(1e-6));
+  // By hand: seq's term is -sum_c q[t, c] log p(c), averaged over its targets.
+  const at::Tensor q = smoothed_code_targets(vectors, 1.5);
+  std::vector<int64_t> targets;
+  for (int64_t b = 0; b < 2; ++b)
+    for (int64_t j = 0; j < 6; ++j)
+      if (x.target_mask[b][j].item<bool>() && x.target_modality[b][j].item<int64_t>() == 1)
+        targets.push_back(x.target_tokens[b][j].item<int64_t>());
+  const at::Tensor log_p = at::log_softmax(smoothed.logits[1].to(at::kFloat), 1);
+  double soft = 0;
+  for (size_t i = 0; i < targets.size(); ++i)
+    soft -= (q[targets[i]] * log_p[static_cast<int64_t>(i)]).sum().item<double>();
+  soft /= static_cast<double>(targets.size());
+  CHECK(std::abs(soft - plain.per_modality.at("seq").item<double>()) > 0.01);  // another loss than the plain CE
+  CHECK(smoothed.loss.item<double>() == Approx((plain.per_modality.at("vid").item<double>() + soft) / 2).epsilon(1e-5));
+  // Bad entries name the key: an unknown modality, one without code vectors, a width of 0.
+  c.code_smoothing = {"gaze=1"};
+  CHECK_THROWS_WITH(EgoM2P(c, specs(c)), Catch::Contains("model.code_smoothing: 'gaze=1' names no modality of the model (vid, seq)"));
+  c.code_smoothing = {"vid=1"};
+  CHECK_THROWS_WITH(EgoM2P(c, specs(c)), Catch::Contains("the tokenizer of vid gives no code vectors"));
+  EgoM2PConfig bad;
+  try {
+    ConfigReader::read(parse_config_text("code_smoothing: [seq=0]\n", "m.yaml"), bad);
+    FAIL("no error");
+  } catch (const ConfigError& e) {
+    CHECK_THAT(e.what(), Catch::StartsWith("m.yaml:1") && Catch::Contains("'seq=0': expected modality=s with s > 0"));
+  }
+}
+
 TEST_CASE("EgoM2P: parameter counts follow the formula; heads tied or not", "[unit][egom2p]") {
   EgoM2PConfig c = small_config();
   EgoM2P tied = small_model(c);
