@@ -48,6 +48,10 @@ struct DemoConfig {
   double quick = 0.25;                  // --quick: every step budget times this
   std::vector<std::string> synth_set;   // --set overrides of the synth stage
   std::vector<std::string> quick_synth_set;  // ... and with --quick (smaller data)
+  // Held-out test recordings (after synth_set): when set, a second synth + curate makes them, and
+  // the benchmark runs on them instead of the validation split.
+  std::vector<std::string> test_synth_set;
+  std::vector<std::string> quick_test_synth_set;  // ... and with --quick
   std::vector<std::string> stage_set;   // --set overrides of every stage (e.g. runtime.threads=2)
   void visit(ConfigVisitor& v) {
     v.key("synth", synth, "synth config (relative to the demo config's folder)");
@@ -59,7 +63,7 @@ struct DemoConfig {
     v.key("pretrain_steps", pretrain_steps, "pretraining steps").positive();
     v.key("pretrain_batch", pretrain_batch, "pretraining samples per step").positive();
     v.key("eval", eval, "benchmark config");
-    v.key("eval_clips", eval_clips, "validation clips per task").positive();
+    v.key("eval_clips", eval_clips, "benchmark clips per task (of the test recordings, else of the val split)").positive();
     v.key("tokenizer_eval_clips", tokenizer_eval_clips, "validation clips of each tokenizer's quantization error")
         .positive();
     v.key("tokenizer_train_val_clips", tokenizer_train_val_clips,
@@ -69,6 +73,10 @@ struct DemoConfig {
     v.key("quick", quick, "--quick multiplies every step budget by this").in_range(0.001, 1);
     v.key("synth_set", synth_set, "overrides of the synth stage (key=value)");
     v.key("quick_synth_set", quick_synth_set, "overrides of the synth stage with --quick");
+    v.key("test_synth_set", test_synth_set,
+          "overrides (after synth_set) of a second synth stage that makes held-out test recordings, curated into "
+          "back-to-back clips of split test; the benchmark runs on them. Empty: it runs on the val split");
+    v.key("quick_test_synth_set", quick_test_synth_set, "overrides of the test recordings' synth stage with --quick");
     v.key("stage_set", stage_set, "overrides given to every stage (key=value)");
     if (v.reading() && tokenizer_steps.size() != tokenizers.size())
       v.fail("tokenizer_steps", fmt::format("{} step budgets for {} tokenizers", tokenizer_steps.size(), tokenizers.size()));
@@ -173,6 +181,25 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
   stages.push_back({"curate", "2 s standardized clips", with_common({"curate", "--config", cfg(d.curate), "--set",
                                                                       "curate.input=" + (out / "synth").string(),
                                                                       "--set", "out=" + clips.string()})});
+  // The benchmark's clips: recordings of other rooms than any the model or tokenizers saw, one
+  // short recording per room so that its clips' errors are nearly independent (the val split's
+  // few recordings give many correlated clips, and the paired intervals assume independence).
+  const bool test_set = !d.test_synth_set.empty();
+  const fs::path bench_clips = test_set ? out / "test_clips" : clips;
+  const std::string bench_split = test_set ? "test" : "val";
+  if (test_set) {
+    std::vector<std::string> a{"synth", "--config", cfg(d.synth), "--out", (out / "test_synth").string()};
+    for (const auto& s : d.synth_set) a.insert(a.end(), {"--set", s});
+    for (const auto& s : d.test_synth_set) a.insert(a.end(), {"--set", s});
+    if (o.quick)
+      for (const auto& s : d.quick_test_synth_set) a.insert(a.end(), {"--set", s});
+    stages.push_back({"synth_test", "held-out test recordings", with_common(a)});
+    stages.push_back({"curate_test", "their back-to-back 2 s clips (split test)",
+                      with_common({"curate", "--config", cfg(d.curate), "--set",
+                                   "curate.input=" + (out / "test_synth").string(), "--set", "out=" + bench_clips.string(),
+                                   "--set", "curate.stride_s=2", "--set", "curate.val_fraction=0", "--set",
+                                   "curate.test_fraction=1"})});
+  }
   for (size_t m = 0; m < kModalities.size(); ++m) {
     const int64_t n = steps(d.tokenizer_steps[m]);
     const std::string tok_out = (out / "tokenizers" / kModalities[m]).string();
@@ -206,8 +233,9 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
                                  fmt::format("train.checkpoint_every={}", std::max<int64_t>(1, pn / 4))})});
   stages.push_back({"eval", "rgb->cam, rgb->gaze, rgb->depth, depth->rgb vs the baselines",
                     with_common({"eval", "--config", cfg(d.eval), "--set", "eval.checkpoint=" + run, "--set",
-                                 "eval.clips=" + clips.string(), "--set", fmt::format("eval.max_clips={}", d.eval_clips),
-                                 "--set", "eval.out=" + (out / "eval").string()})});
+                                 "eval.clips=" + bench_clips.string(), "--set", "eval.split=" + bench_split, "--set",
+                                 fmt::format("eval.max_clips={}", d.eval_clips), "--set",
+                                 "eval.out=" + (out / "eval").string()})});
   const size_t predict_at = stages.size();  // the clip is known once curate has run
   for (const auto& [c, t] : std::vector<std::pair<std::string, std::string>>{
            {"rgb", "cam"}, {"rgb", "gaze"}, {"rgb", "depth"}, {"depth", "rgb"}})

@@ -25,7 +25,9 @@ const char* kMinimal =
     " --set 'demo.tokenizer_steps=[3,3,2,2]' --set demo.pretrain_steps=3 --set demo.pretrain_batch=8"
     " --set demo.eval_clips=2 --set 'demo.synth_set=[synth.full.recordings=7,synth.full.seconds=4,"
     "synth.nogaze.recordings=1,synth.nogaze.seconds=4,synth.nodepth.recordings=1,synth.nodepth.seconds=4,"
-    "synth.noisy.recordings=1,synth.noisy.seconds=4]' --set 'demo.stage_set=[runtime.threads=2]'";
+    "synth.noisy.recordings=1,synth.noisy.seconds=4]' --set 'demo.test_synth_set=[seed=7007,synth.warmup_s=1,"
+    "synth.full.recordings=2,synth.full.seconds=2.1,synth.nogaze.recordings=0,synth.nodepth.recordings=0,"
+    "synth.noisy.recordings=0]' --set 'demo.stage_set=[runtime.threads=2]'";
 
 // `egom2p demo` with the shipped config and `settings` (--set ... options) into `out`.
 std::string demo_command(const fs::path& out, const std::string& settings) {
@@ -44,7 +46,7 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
   INFO(first.output);
   REQUIRE(first.exit_code == 0);
   for (const char* path :
-       {"synth", "clips/synth_full/val", "tokenizers/cam/tokenizer.pt", "tokenizers/gaze/tokenizer.pt",
+       {"synth", "clips/synth_full/val", "test_synth", "test_clips/synth_full/test", "tokenizers/cam/tokenizer.pt", "tokenizers/gaze/tokenizer.pt",
         "tokenizers/rgb/tokenizer.pt", "tokenizers/depth/tokenizer.pt", "tokens/manifest.yaml", "pretrain/model.pt",
         "pretrain/train_log.csv", "eval/eval.md", "eval/eval.json", "predict/rgb-cam/cam_tum.txt",
         "predict/rgb-gaze/gaze.csv", "predict/rgb-depth/visualization.mp4", "predict/depth-rgb/visualization.mp4",
@@ -65,11 +67,14 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
                            "points, `reconstruct/fused.ply`"})
     CHECK(md.find(text) != std::string::npos);
   CHECK(html.find("<table>") != std::string::npos);
+  // The benchmark ran on the held-out test recordings: their two clips, not the val split's.
+  CHECK(md.find("on split test") != std::string::npos);
+  CHECK(read_text(out / "eval" / "eval.json").find("\"split\": \"test\"") != std::string::npos);
 
   const auto second = run_command(demo(out));
   INFO(second.output);
   REQUIRE(second.exit_code == 0);
-  CHECK(second.output.find("[18/19] reconstruct            reused") != std::string::npos);
+  CHECK(second.output.find("[20/21] reconstruct            reused") != std::string::npos);
   CHECK(second.output.find("done in") != std::string::npos);  // the report alone ran again
   CHECK(read_text(out / "report.md").find("reused (earlier run)") != std::string::npos);
 
