@@ -45,7 +45,7 @@ struct EgoM2PConfig {
   std::vector<std::string> loss_weights;
   // "gaze=1": that modality's cross-entropy target is spread over the codes whose tokenizer
   // vectors lie near the true one's (a Gaussian of width s x the median nearest-code distance),
-  // so a prediction one code off still earns credit (docs/pretraining.md, "Code smoothing").
+  // so a prediction one code off still earns credit (docs/pretraining.md, "The model").
   std::vector<std::string> code_smoothing;
   void visit(ConfigVisitor& v);
 };
