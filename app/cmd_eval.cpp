@@ -32,7 +32,8 @@ void run_eval(const GlobalOptions& global, const ConfigOptions& options) {
   const fs::path out = ec.out.empty() ? fs::path(model.run) / ("eval-" + ec.split) : fs::path(ec.out);
   fs::create_directories(out);
   const std::string tables = format_eval_tables(results);
-  write_file_atomic(out / "eval.md", "# egom2p eval: " + ec.checkpoint + " on split " + ec.split + "\n\n" + tables);
+  const std::string store = results.empty() ? "" : " of " + results.front().clip_store;
+  write_file_atomic(out / "eval.md", "# egom2p eval: " + ec.checkpoint + " on split " + ec.split + store + "\n\n" + tables);
   write_file_atomic(out / "eval.json", eval_results_json(results, ec));
   write_file_atomic(out / "eval.csv", eval_results_csv(results));
   fmt::print("{}eval: tables, JSON and CSV in {}\n", tables, out.string());

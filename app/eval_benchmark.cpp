@@ -217,6 +217,7 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
     EGOM2P_CHECK(!picked.empty(), DataError, "{}: no clips of split '{}' have {} (eval task {})", clips_root, c.split,
                  join(needs, ", "), spec);
     r.clips = static_cast<int64_t>(picked.size());
+    r.clip_store = clips_root;
     const Modality& tm = pm.modality(target);
     // Decodes averaged per clip; checked before any clip is read or tokenized.
     const int64_t samples = tm.kind() == ModalityKind::kSequence ? c.sequence_samples : c.video_samples;
@@ -515,7 +516,8 @@ std::string eval_results_json(const std::vector<EvalTaskResult>& results, const 
   for (size_t t = 0; t < results.size(); ++t) {
     const auto& r = results[t];
     const auto paired = paired_against_first(r);
-    out += fmt::format("{}\n    {{\"task\": {}, \"clips\": {}, \"rows\": [", t ? "," : "", json_string(r.task.name), r.clips);
+    out += fmt::format("{}\n    {{\"task\": {}, \"clip_store\": {}, \"clips\": {}, \"rows\": [", t ? "," : "",
+                       json_string(r.task.name), json_string(r.clip_store), r.clips);
     for (size_t i = 0; i < r.rows.size(); ++i) {
       const auto& row = r.rows[i];
       out += fmt::format("{}\n      {{\"method\": {}, \"seconds_per_clip\": {}, \"metrics\": {{", i ? "," : "",

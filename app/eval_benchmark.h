@@ -72,6 +72,7 @@ struct EvalRow {
 
 struct EvalTaskResult {
   EvalTask task;
+  std::string clip_store;  // the store its clips came from (eval.clips, or the database's source)
   int64_t clips = 0;
   std::vector<EvalRow> rows;
 };

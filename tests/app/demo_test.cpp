@@ -69,7 +69,9 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
   CHECK(html.find("<table>") != std::string::npos);
   // The benchmark ran on the held-out test recordings: their two clips, not the val split's.
   CHECK(md.find("on split test") != std::string::npos);
-  CHECK(read_text(out / "eval" / "eval.json").find("\"split\": \"test\"") != std::string::npos);
+  const std::string json = read_text(out / "eval" / "eval.json");
+  CHECK(json.find("\"split\": \"test\"") != std::string::npos);
+  CHECK(json.find("\"clip_store\": \"" + (out / "test_clips").string() + "\"") != std::string::npos);
 
   const auto second = run_command(demo(out));
   INFO(second.output);
