@@ -171,13 +171,18 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
   };
   const fs::path clips = out / "clips";
   std::vector<Stage> stages;
-  {
-    std::vector<std::string> a{"synth", "--config", cfg(d.synth), "--out", (out / "synth").string()};
-    for (const auto& s : d.synth_set) a.insert(a.end(), {"--set", s});
+  // `egom2p synth` into `dir` with synth_set, then `extra` (for the test recordings), then the
+  // matching --quick overrides.
+  auto synth_command = [&](const fs::path& dir, const std::vector<std::string>& extra,
+                           const std::vector<std::string>& quick_extra) {
+    std::vector<std::string> a{"synth", "--config", cfg(d.synth), "--out", dir.string()};
+    for (const auto* sets : {&d.synth_set, &extra})
+      for (const auto& s : *sets) a.insert(a.end(), {"--set", s});
     if (o.quick)
-      for (const auto& s : d.quick_synth_set) a.insert(a.end(), {"--set", s});
-    stages.push_back({"synth", "synthetic egocentric recordings", with_common(a)});
-  }
+      for (const auto& s : quick_extra) a.insert(a.end(), {"--set", s});
+    return with_common(a);
+  };
+  stages.push_back({"synth", "synthetic egocentric recordings", synth_command(out / "synth", {}, d.quick_synth_set)});
   stages.push_back({"curate", "2 s standardized clips", with_common({"curate", "--config", cfg(d.curate), "--set",
                                                                       "curate.input=" + (out / "synth").string(),
                                                                       "--set", "out=" + clips.string()})});
@@ -188,12 +193,8 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
   const fs::path bench_clips = test_set ? out / "test_clips" : clips;
   const std::string bench_split = test_set ? "test" : "val";
   if (test_set) {
-    std::vector<std::string> a{"synth", "--config", cfg(d.synth), "--out", (out / "test_synth").string()};
-    for (const auto& s : d.synth_set) a.insert(a.end(), {"--set", s});
-    for (const auto& s : d.test_synth_set) a.insert(a.end(), {"--set", s});
-    if (o.quick)
-      for (const auto& s : d.quick_test_synth_set) a.insert(a.end(), {"--set", s});
-    stages.push_back({"synth_test", "held-out test recordings", with_common(a)});
+    stages.push_back({"synth_test", "held-out test recordings",
+                      synth_command(out / "test_synth", d.test_synth_set, d.quick_test_synth_set)});
     stages.push_back({"curate_test", "their back-to-back 2 s clips (split test)",
                       with_common({"curate", "--config", cfg(d.curate), "--set",
                                    "curate.input=" + (out / "test_synth").string(), "--set", "out=" + bench_clips.string(),
