@@ -300,17 +300,20 @@ EgoM2POutput EgoM2PImpl::forward(const TokenBatch& batch) {
     const at::Tensor h = flat.index_select(0, idx);
     const at::Tensor logits = head_logits(m, h);
     const at::Tensor truth = flat_tokens.index_select(0, idx);
-    const at::Tensor ce = at::cross_entropy_loss(logits.to(at::kFloat), truth, {}, at::Reduction::Sum) / n[m];
-    out.per_modality[modalities_[m].name] = ce;
-    out.logits.push_back(logits);
+    at::Tensor ce;
     if (smoothed_targets_[m].defined()) {
+      // One log-softmax for both: the plain CE that is logged and the smoothed one that is trained.
       at::Tensor& q = smoothed_targets_[m];
       if (q.device() != logits.device()) q = q.to(logits.device());
       const at::Tensor log_p = at::log_softmax(logits.to(at::kFloat), 1);
+      ce = at::nll_loss(log_p, truth, {}, at::Reduction::Sum) / n[m];
       losses.push_back(-(q.index_select(0, truth) * log_p).sum() / n[m]);
     } else {
+      ce = at::cross_entropy_loss(logits.to(at::kFloat), truth, {}, at::Reduction::Sum) / n[m];
       losses.push_back(ce);
     }
+    out.per_modality[modalities_[m].name] = ce;
+    out.logits.push_back(logits);
     weights.push_back(loss_weight_[m]);
   }
   // No targets at all (cannot happen with positive budgets): a zero that still has a graph.

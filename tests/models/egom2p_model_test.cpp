@@ -207,6 +207,7 @@ TEST_CASE("EgoM2P: smoothed code targets spread over the nearest codes by the me
   CHECK(smoothed_code_targets(dup, 1.0)[0][0].item<double>() == Approx(smoothed_code_targets(dup, 1.0)[0][1].item<double>()));
   CHECK(smoothed_code_targets(dup, 1.0).isfinite().all().item<bool>());
   CHECK_THROWS_WITH(smoothed_code_targets(at::zeros({3, 2}), 1.0), Catch::Contains("all 3 code vectors are equal"));
+  CHECK_THROWS_WITH(smoothed_code_targets(at::zeros({1, 2}), 1.0), Catch::Contains("expected [V >= 2, d]"));
 }
 
 TEST_CASE("EgoM2P: model.code_smoothing trains a modality on the smoothed targets, and logs the plain CE",
@@ -244,6 +245,9 @@ TEST_CASE("EgoM2P: model.code_smoothing trains a modality on the smoothed target
   CHECK_THROWS_WITH(EgoM2P(c, specs(c)), Catch::Contains("model.code_smoothing: 'gaze=1' names no modality of the model (vid, seq)"));
   c.code_smoothing = {"vid=1"};
   CHECK_THROWS_WITH(EgoM2P(c, specs(c)), Catch::Contains("the tokenizer of vid gives no code vectors"));
+  c.code_smoothing = {"seq=1"};  // a table of the wrong size
+  CHECK_THROWS_WITH(EgoM2P(c, std::vector<ModalitySpec>{{"seq", 7, sincos_1d(5, c.dim), torch::randn({6, 1})}}),
+                    Catch::Contains("seq code vectors are [6, 1], expected [7, d]"));
   EgoM2PConfig bad;
   try {
     ConfigReader::read(parse_config_text("code_smoothing: [seq=0]\n", "m.yaml"), bad);
