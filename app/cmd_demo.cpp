@@ -2,8 +2,10 @@
 // embedded synthetic data — synth -> curate -> the four tokenizers -> tokenize -> pretraining ->
 // the benchmark tasks -> predictions and a 4D reconstruction of one clip -> report.md / .html.
 // Each stage is this executable run with the stage's command line (so it is exactly what a user
-// would type), its output in <out>/logs/<stage>.log; a stage that finished in an earlier run is
-// reused, so re-running is cheap (delete <out>/.demo/<stage>.done to redo one).
+// would type), its output in <out>/logs/<stage>.log. A stage that finished in an earlier run with
+// the same command line is reused, so re-running is cheap; one whose command line changed (other
+// settings) starts from scratch, and so does every stage after one that ran (delete
+// <out>/.demo/<stage>.done to redo a stage and the ones after it).
 #include "app/cli_common.h"
 #include "app/demo_report.h"
 
@@ -89,10 +91,12 @@ const std::vector<std::string> kModalities{"cam", "gaze", "rgb", "depth"};
 struct Stage {
   std::string name, what;
   std::vector<std::string> args;  // of this executable
+  std::vector<fs::path> outputs;  // what it writes: removed before it is redone with other settings
 };
 
-/// Runs this executable with `args`, output to `log`; shows one updating progress line.
-int run_stage(const std::vector<std::string>& args, const fs::path& log, const std::string& label) {
+/// Runs `binary` with `args`, output to `log`; shows one updating progress line.
+int run_stage(const fs::path& binary, const std::vector<std::string>& args, const fs::path& log,
+              const std::string& label) {
   std::fflush(stdout);
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
@@ -108,7 +112,7 @@ int run_stage(const std::vector<std::string>& args, const fs::path& log, const s
     std::vector<char*> argv{const_cast<char*>("egom2p")};
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
-    ::execv("/proc/self/exe", argv.data());
+    ::execv(binary.c_str(), argv.data());
     ::_exit(127);
   }
   const bool tty = ::isatty(1);
@@ -134,6 +138,29 @@ std::string last_lines(const fs::path& file, size_t n) {
   return out;
 }
 
+/// A stage's command line as text, one argument per line (backslashes and newlines escaped, so
+/// that two different command lines never give the same text): what `<stage>.command` records.
+std::string command_text(const std::vector<std::string>& args) {
+  std::string text;
+  for (const auto& a : args) {
+    for (const char c : a) text += c == '\\' ? "\\\\" : c == '\n' ? "\\n" : std::string(1, c);
+    text += '\n';
+  }
+  return text;
+}
+
+std::string read_file_or_empty(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+/// `--quick`'s default folder: the config's `out` with `_quick` appended (runs/demo -> runs/demo_quick).
+fs::path quick_folder(const std::string& out) {
+  fs::path p = fs::path(out).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();  // a trailing slash
+  return p.parent_path() / (p.filename().string() + "_quick");
+}
+
 /// A validation clip with every modality (the first of synth_full's val split).
 std::string pick_clip(const fs::path& clips) {
   const fs::path val = clips / "synth_full" / "val";
@@ -157,7 +184,14 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
   const std::string file = o.config.file.empty() ? "configs/demo.yaml" : o.config.file;
   Config config = load_config(file, o.config.overrides);
   const auto& d = config.section<DemoConfig>("demo");
-  const fs::path out = fs::absolute(o.out.empty() ? config.out : o.out);
+  // --quick writes next to the full demo, not over it: the two runs' data, tokenizers and model
+  // differ, and each stage's settings are checked below, so sharing a folder would redo (and
+  // remove) the other's every stage.
+  const fs::path out = fs::absolute(o.out.empty() ? (o.quick ? quick_folder(config.out) : fs::path(config.out)) : fs::path(o.out));
+  // The stages run this executable by its path, read now: after a rebuild during the demo, the
+  // path holds the new binary that the new shared libraries belong with (/proc/self/exe would
+  // stay the old one, and a stage would load the new libraries into it).
+  const fs::path binary = fs::read_symlink("/proc/self/exe");
   const fs::path here = fs::absolute(file).parent_path();
   auto cfg = [&](const std::string& p) { return fs::path(p).is_absolute() ? p : (here / p).lexically_normal().string(); };
   EGOM2P_CHECK(d.tokenizers.size() == kModalities.size(), UsageError,
@@ -182,10 +216,11 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
       for (const auto& s : quick_extra) a.insert(a.end(), {"--set", s});
     return with_common(a);
   };
-  stages.push_back({"synth", "synthetic egocentric recordings", synth_command(out / "synth", {}, d.quick_synth_set)});
+  stages.push_back({"synth", "synthetic egocentric recordings", synth_command(out / "synth", {}, d.quick_synth_set), {out / "synth"}});
   stages.push_back({"curate", "2 s standardized clips", with_common({"curate", "--config", cfg(d.curate), "--set",
                                                                       "curate.input=" + (out / "synth").string(),
-                                                                      "--set", "out=" + clips.string()})});
+                                                                      "--set", "out=" + clips.string()}),
+                    {clips}});
   // The benchmark's clips: recordings of other rooms than any the model or tokenizers saw, one
   // short recording per room so that its clips' errors are nearly independent (the val split's
   // few recordings give many correlated clips, and the paired intervals assume independence).
@@ -194,12 +229,13 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
   const std::string bench_split = test_set ? "test" : "val";
   if (test_set) {
     stages.push_back({"synth_test", "held-out test recordings",
-                      synth_command(out / "test_synth", d.test_synth_set, d.quick_test_synth_set)});
+                      synth_command(out / "test_synth", d.test_synth_set, d.quick_test_synth_set), {out / "test_synth"}});
     stages.push_back({"curate_test", "their back-to-back 2 s clips (split test)",
                       with_common({"curate", "--config", cfg(d.curate), "--set",
                                    "curate.input=" + (out / "test_synth").string(), "--set", "out=" + bench_clips.string(),
                                    "--set", "curate.stride_s=2", "--set", "curate.val_fraction=0", "--set",
-                                   "curate.test_fraction=1"})});
+                                   "curate.test_fraction=1"}),
+                      {bench_clips}});
   }
   for (size_t m = 0; m < kModalities.size(); ++m) {
     const int64_t n = steps(d.tokenizer_steps[m]);
@@ -211,17 +247,20 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
                                    fmt::format("train.warmup_steps={}", std::max<int64_t>(1, n / 10)), "--set",
                                    "train.val_every=0", "--set",
                                    fmt::format("tokenizer.val_max_clips={}", d.tokenizer_train_val_clips), "--set",
-                                   fmt::format("train.checkpoint_every={}", std::max<int64_t>(1, n / 2))})});
+                                   fmt::format("train.checkpoint_every={}", std::max<int64_t>(1, n / 2))}),
+                      {tok_out}});
     stages.push_back({"tokenizer_eval_" + kModalities[m], kModalities[m] + " quantization error (val)",
                       with_common({"tokenizer", "eval", "--config", cfg(d.tokenizers[m]), "--set", "out=" + tok_out,
                                    "--data", clips.string(), "--split", "val", "--max-clips",
-                                   std::to_string(d.tokenizer_eval_clips)})});
+                                   std::to_string(d.tokenizer_eval_clips)}),
+                      {}});  // its table goes into the tokenizer's folder, which the stage before owns
   }
   stages.push_back({"tokenize", "the token database",
                     with_common({"tokenize", "--config", cfg(d.tokenize), "--set", "tokenize.clips=" + clips.string(),
                                  "--set", "out=" + (out / "tokens").string(), "--set",
                                  fmt::format("tokenize.tokenizers=[{0}/rgb,{0}/depth,{0}/gaze,{0}/cam]",
-                                             (out / "tokenizers").string())})});
+                                             (out / "tokenizers").string())}),
+                    {out / "tokens"}});
   const int64_t pn = steps(d.pretrain_steps);
   const std::string run = (out / "pretrain").string();
   stages.push_back({"pretrain", fmt::format("EgoM2P pretraining, {} steps x {} samples", pn, d.pretrain_batch),
@@ -231,20 +270,24 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
                                  "--set", "pretrain.warmup_tokens=0", "--set",
                                  fmt::format("train.warmup_steps={}", std::max<int64_t>(1, pn / 10)), "--set",
                                  "train.val_every=0", "--set",
-                                 fmt::format("train.checkpoint_every={}", std::max<int64_t>(1, pn / 4))})});
+                                 fmt::format("train.checkpoint_every={}", std::max<int64_t>(1, pn / 4))}),
+                    {run}});
   stages.push_back({"eval", "rgb->cam, rgb->gaze, rgb->depth, depth->rgb vs the baselines",
                     with_common({"eval", "--config", cfg(d.eval), "--set", "eval.checkpoint=" + run, "--set",
                                  "eval.clips=" + bench_clips.string(), "--set", "eval.split=" + bench_split, "--set",
                                  fmt::format("eval.max_clips={}", d.eval_clips), "--set",
-                                 "eval.out=" + (out / "eval").string()})});
+                                 "eval.out=" + (out / "eval").string()}),
+                    {out / "eval"}});
   const size_t predict_at = stages.size();  // the clip is known once curate has run
   for (const auto& [c, t] : std::vector<std::pair<std::string, std::string>>{
            {"rgb", "cam"}, {"rgb", "gaze"}, {"rgb", "depth"}, {"depth", "rgb"}})
     stages.push_back({"predict_" + c + "-" + t, c + " -> " + t + " on one clip",
                       {"predict", "--checkpoint", run, "--target", t, "--conditions", c, "--out",
-                       (out / "predict" / (c + "-" + t)).string()}});
+                       (out / "predict" / (c + "-" + t)).string()},
+                      {out / "predict" / (c + "-" + t)}});
   stages.push_back({"reconstruct", "4D reconstruction of that clip",
-                    {"reconstruct", "--checkpoint", run, "--out", (out / "reconstruct").string()}});
+                    {"reconstruct", "--checkpoint", run, "--out", (out / "reconstruct").string()},
+                    {out / "reconstruct"}});
 
   fs::create_directories(out / "logs");
   fs::create_directories(out / ".demo");
@@ -254,6 +297,7 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
   report.settings = config.dump();
   report.modalities = kModalities;
   const auto t_all = std::chrono::steady_clock::now();
+  bool inputs_changed = false;  // a stage ran in this run: the ones after it cannot be reused
   for (size_t i = 0; i < stages.size(); ++i) {
     Stage& s = stages[i];
     if (i == predict_at) report.clip = pick_clip(clips);
@@ -262,8 +306,17 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
       s.args = with_common(s.args);
     }
     const fs::path done = out / ".demo" / (s.name + ".done");
+    const fs::path recorded = out / ".demo" / (s.name + ".command");
     const std::string label = fmt::format("[{:>2}/{}] {:<22}", i + 1, stages.size() + 1, s.name);
-    if (fs::exists(done)) {
+    // A stage is reused when it finished with this very command line and nothing before it ran
+    // again. One that started with another command line (other settings, another --quick), or
+    // whose inputs were just made again, starts from scratch: a training stage would otherwise
+    // resume the other settings' checkpoint. One that was cut off with the same command line
+    // runs again as it is, so a training stage continues from its last checkpoint.
+    const std::string command = command_text(s.args);
+    const bool started = fs::exists(recorded);
+    const bool same_command = started && read_file_or_empty(recorded) == command;
+    if (!inputs_changed && same_command && fs::exists(done)) {
       std::ifstream in(done);
       double seconds = 0;
       in >> seconds;
@@ -271,9 +324,26 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
       fmt::print("{} reused ({:.1f} s in an earlier run)\n", label, seconds);
       continue;
     }
+    const char* why = inputs_changed            ? "an earlier stage ran again"
+                      : started && !same_command ? "its command line differs from the earlier run's"
+                      : !started && fs::exists(done) ? "the earlier run did not record its command line"
+                                                     : nullptr;
+    if (why != nullptr) {
+      std::string removed;
+      for (const auto& p : s.outputs)
+        if (fs::exists(p)) {
+          fs::remove_all(p);
+          removed += (removed.empty() ? " (removed " : ", ") + p.string();
+        }
+      if (!removed.empty() || started || fs::exists(done))
+        fmt::print("{} {}: starting it from scratch{}\n", label, why, removed.empty() ? "" : removed + ")");
+      fs::remove(done);
+    }
+    inputs_changed = true;  // every later stage reads what this one writes
+    write_file_atomic(recorded, command);
     const fs::path log = out / "logs" / (s.name + ".log");
     const auto t0 = std::chrono::steady_clock::now();
-    const int code = run_stage(s.args, log, label);
+    const int code = run_stage(binary, s.args, log, label);
     const double seconds = seconds_since(t0);
     if (::isatty(1)) std::printf("\r");
     if (code != 0) {

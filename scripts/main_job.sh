@@ -3,7 +3,8 @@
 # runs `egom2p demo`: the whole EgoM2P pipeline on the embedded synthetic data (synth -> curate ->
 # the four tokenizers -> tokenize -> pretraining -> the benchmark tasks against the baselines ->
 # a 4D reconstruction -> runs/demo/report.md and report.html). About 30 minutes on 2 cores after
-# the build; `bash scripts/main_job.sh --quick` for about 10. Arguments go to `egom2p demo`.
+# the build; `bash scripts/main_job.sh --quick` for about 10 (into runs/demo_quick). Arguments go
+# to `egom2p demo`.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${EGOM2P_BUILD_DIR:-$here/build}"

@@ -1,7 +1,8 @@
 // Slow (label `slow`, budget ~100 s on 2 cores): `egom2p demo` end to end at a minimal size (a
 // few short recordings, a few steps per stage): every stage's output exists, the report names
-// every picture it draws, a second run reuses every stage, a rerun training stage resumes, and a
-// killed demo leaves no stage running.
+// every picture it draws, a second run reuses every stage, a rerun training stage resumes, a stage
+// with other settings starts from scratch, --quick has its own folder, and a killed demo leaves no
+// stage running.
 #include "tests/test_support.h"
 
 #include <signal.h>
@@ -30,9 +31,10 @@ const char* kMinimal =
     "synth.noisy.recordings=0]' --set 'demo.stage_set=[runtime.threads=2]'";
 
 // `egom2p demo` with the shipped config and `settings` (--set ... options) into `out`.
+// An empty `out`: the config's (or --quick's) default folder.
 std::string demo_command(const fs::path& out, const std::string& settings) {
-  return std::string(EGOM2P_BINARY) + " demo --config " EGOM2P_SOURCE_DIR "/configs/demo.yaml --out " + out.string() +
-         settings;
+  return std::string(EGOM2P_BINARY) + " demo --config " EGOM2P_SOURCE_DIR "/configs/demo.yaml" +
+         (out.empty() ? std::string() : " --out " + out.string()) + settings;
 }
 
 std::string demo(const fs::path& out, const std::string& extra = "") { return demo_command(out, kMinimal + extra); }
@@ -95,6 +97,36 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
   for (; std::getline(log, row); ++rows) steps.insert(row.substr(0, row.find(',')));
   CHECK(rows > 0);
   CHECK(steps.size() == rows);
+  // That rerun stage's inputs changed, so every stage after it ran again instead of reusing.
+  CHECK(third.output.find("[15/21] eval                   an earlier stage ran again: starting it from scratch") !=
+        std::string::npos);
+  CHECK(third.output.find("reused") != std::string::npos);  // the stages before it
+
+  // Other settings of a stage: the stages before it are reused; it and the ones after it start
+  // from scratch, a training stage too (it must not resume the other settings' checkpoint).
+  const auto fourth = run_command(demo(out, " --set demo.pretrain_steps=4"));
+  INFO(fourth.output);
+  REQUIRE(fourth.exit_code == 0);
+  CHECK(fourth.output.find("[13/21] tokenize               reused") != std::string::npos);
+  CHECK(fourth.output.find("[14/21] pretrain               its command line differs from the earlier run's: "
+                           "starting it from scratch (removed " + (out / "pretrain").string() + ")") !=
+        std::string::npos);
+  const std::string pretrain_log = read_text(out / "logs" / "pretrain.log");
+  CHECK(pretrain_log.find("resumed") == std::string::npos);
+  CHECK(read_text(out / "pretrain" / "config.yaml").find("\n  steps: 4  #") != std::string::npos);
+  CHECK(fs::exists(out / "eval" / "eval.md"));
+  CHECK(read_text(out / ".demo" / "pretrain.command").find("train.steps=4\n") != std::string::npos);
+}
+
+TEST_CASE("demo: --quick writes beside the full demo's folder, not into it", "[slow][demo]") {
+  egom2p::test::TempDir dir;
+  // A synth config that does not exist stops the demo at its first stage, after it chose its folder.
+  const auto quick = run_command(demo_command("", "") + " --quick --set out=" + (dir / "runs" / "demo/").string() +
+                                 " --set demo.synth=no/such.yaml");
+  INFO(quick.output);
+  CHECK(quick.exit_code == 1);
+  CHECK(fs::exists(dir / "runs" / "demo_quick" / "logs" / "synth.log"));
+  CHECK_FALSE(fs::exists(dir / "runs" / "demo"));
 }
 
 TEST_CASE("demo: a failing stage names itself, its log and its command; a bad key is refused", "[slow][demo]") {
