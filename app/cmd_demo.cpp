@@ -3,8 +3,9 @@
 // the benchmark tasks -> predictions and a 4D reconstruction of one clip -> report.md / .html.
 // Each stage is this executable run with the stage's command line (so it is exactly what a user
 // would type), its output in <out>/logs/<stage>.log. A stage that finished in an earlier run with
-// the same command line is reused, so re-running is cheap; one whose command line changed (other
-// settings) starts from scratch, and so does every stage after one that ran (delete
+// the same command line and config files is reused, so re-running is cheap; one whose command line
+// or config changed (other settings) starts from scratch, and so does every stage after one that
+// ran (delete
 // <out>/.demo/<stage>.done to redo a stage and the ones after it).
 #include "app/cli_common.h"
 #include "app/demo_report.h"
@@ -145,6 +146,22 @@ std::string command_text(const std::vector<std::string>& args) {
   for (const auto& a : args) {
     for (const char c : a) text += c == '\\' ? "\\\\" : c == '\n' ? "\\n" : std::string(1, c);
     text += '\n';
+  }
+  return text;
+}
+
+/// What `<stage>.command` records: the command line, then the resolved YAML of each config file it
+/// names (with its `base:` chain), so that an edited config file counts as other settings too.
+std::string stage_fingerprint(const std::vector<std::string>& args) {
+  std::string text = command_text(args);
+  for (size_t i = 0; i + 1 < args.size(); ++i) {
+    if (args[i] != "--config") continue;
+    text += "# " + args[i + 1] + ", resolved:\n";
+    try {
+      text += load_config(args[i + 1]).dump();
+    } catch (const std::exception& e) {  // the stage itself will refuse it, naming the problem
+      text += std::string("# not readable: ") + e.what() + "\n";
+    }
   }
   return text;
 }
@@ -313,7 +330,7 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
     // whose inputs were just made again, starts from scratch: a training stage would otherwise
     // resume the other settings' checkpoint. One that was cut off with the same command line
     // runs again as it is, so a training stage continues from its last checkpoint.
-    const std::string command = command_text(s.args);
+    const std::string command = stage_fingerprint(s.args);
     const bool started = fs::exists(recorded);
     const bool same_command = started && read_file_or_empty(recorded) == command;
     if (!inputs_changed && same_command && fs::exists(done)) {
@@ -325,7 +342,7 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
       continue;
     }
     const char* why = inputs_changed            ? "an earlier stage ran again"
-                      : started && !same_command ? "its command line differs from the earlier run's"
+                      : started && !same_command ? "its command line or config differs from the earlier run's"
                       : !started && fs::exists(done) ? "the earlier run did not record its command line"
                                                      : nullptr;
     if (why != nullptr) {

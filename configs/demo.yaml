@@ -2,7 +2,8 @@
 #   egom2p demo                 # ~30 min on 2 cores
 #   egom2p demo --quick         # ~10 min: a quarter of every step budget, fewer recordings (into <out>_quick)
 # Config paths are relative to this file's folder. Stages already done with the same command line
-# are reused; a stage whose command line changed starts from scratch, with every stage after it.
+# and configs are reused; a stage whose command line or config changed starts from scratch, with
+# every stage after it.
 base: default.yaml
 out: runs/demo
 demo:

@@ -108,7 +108,7 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
   INFO(fourth.output);
   REQUIRE(fourth.exit_code == 0);
   CHECK(fourth.output.find("[13/21] tokenize               reused") != std::string::npos);
-  CHECK(fourth.output.find("[14/21] pretrain               its command line differs from the earlier run's: "
+  CHECK(fourth.output.find("[14/21] pretrain               its command line or config differs from the earlier run's: "
                            "starting it from scratch (removed " + (out / "pretrain").string() + ")") !=
         std::string::npos);
   const std::string pretrain_log = read_text(out / "logs" / "pretrain.log");
@@ -116,6 +116,21 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
   CHECK(read_text(out / "pretrain" / "config.yaml").find("\n  steps: 4  #") != std::string::npos);
   CHECK(fs::exists(out / "eval" / "eval.md"));
   CHECK(read_text(out / ".demo" / "pretrain.command").find("train.steps=4\n") != std::string::npos);
+
+  // An edited config file counts as other settings, though the command line is the same.
+  const fs::path eval_config = dir / "eval.yaml";
+  egom2p::test::write_text(eval_config, "base: " EGOM2P_SOURCE_DIR "/configs/eval/synth.yaml\n");
+  const std::string with_eval = " --set demo.pretrain_steps=4 --set demo.eval=" + eval_config.string();
+  const auto fifth = run_command(demo(out, with_eval));
+  INFO(fifth.output);
+  REQUIRE(fifth.exit_code == 0);
+  CHECK(fifth.output.find("[14/21] pretrain               reused") != std::string::npos);
+  egom2p::test::write_text(eval_config, "base: " EGOM2P_SOURCE_DIR "/configs/eval/synth.yaml\nseed: 5\n");
+  const auto sixth = run_command(demo(out, with_eval));
+  INFO(sixth.output);
+  REQUIRE(sixth.exit_code == 0);
+  CHECK(sixth.output.find("[14/21] pretrain               reused") != std::string::npos);
+  CHECK(sixth.output.find("[15/21] eval                   its command line or config differs") != std::string::npos);
 }
 
 TEST_CASE("demo: --quick writes beside the full demo's folder, not into it", "[slow][demo]") {
