@@ -5,8 +5,7 @@
 // would type), its output in <out>/logs/<stage>.log. A stage that finished in an earlier run with
 // the same command line and config files is reused, so re-running is cheap; one whose command line
 // or config changed (other settings) starts from scratch, and so does every stage after one that
-// ran (delete
-// <out>/.demo/<stage>.done to redo a stage and the ones after it).
+// ran (delete <out>/.demo/<stage>.done to redo a stage and the ones after it).
 #include "app/cli_common.h"
 #include "app/demo_report.h"
 
@@ -204,7 +203,8 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
   // --quick writes next to the full demo, not over it: the two runs' data, tokenizers and model
   // differ, and each stage's settings are checked below, so sharing a folder would redo (and
   // remove) the other's every stage.
-  const fs::path out = fs::absolute(o.out.empty() ? (o.quick ? quick_folder(config.out) : fs::path(config.out)) : fs::path(o.out));
+  const fs::path out =
+      fs::absolute(!o.out.empty() ? fs::path(o.out) : o.quick ? quick_folder(config.out) : fs::path(config.out));
   // The stages run this executable by its path, read now: after a rebuild during the demo, the
   // path holds the new binary that the new shared libraries belong with (/proc/self/exe would
   // stay the old one, and a stage would load the new libraries into it).
@@ -233,7 +233,8 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
       for (const auto& s : quick_extra) a.insert(a.end(), {"--set", s});
     return with_common(a);
   };
-  stages.push_back({"synth", "synthetic egocentric recordings", synth_command(out / "synth", {}, d.quick_synth_set), {out / "synth"}});
+  stages.push_back({"synth", "synthetic egocentric recordings", synth_command(out / "synth", {}, d.quick_synth_set),
+                    {out / "synth"}});
   stages.push_back({"curate", "2 s standardized clips", with_common({"curate", "--config", cfg(d.curate), "--set",
                                                                       "curate.input=" + (out / "synth").string(),
                                                                       "--set", "out=" + clips.string()}),
@@ -246,7 +247,8 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
   const std::string bench_split = test_set ? "test" : "val";
   if (test_set) {
     stages.push_back({"synth_test", "held-out test recordings",
-                      synth_command(out / "test_synth", d.test_synth_set, d.quick_test_synth_set), {out / "test_synth"}});
+                      synth_command(out / "test_synth", d.test_synth_set, d.quick_test_synth_set),
+                      {out / "test_synth"}});
     stages.push_back({"curate_test", "their back-to-back 2 s clips (split test)",
                       with_common({"curate", "--config", cfg(d.curate), "--set",
                                    "curate.input=" + (out / "test_synth").string(), "--set", "out=" + bench_clips.string(),
