@@ -139,7 +139,7 @@ void add_cmd_metrics(CLI::App& app, GlobalOptions& global) {
   // The clip-folder metrics: `video` is the rgb modality (PSNR, SSIM).
   for (const auto& [command, modality, what] :
        {std::tuple{"depth", "depth", "AbsRel and delta<1.25 after a per-clip disparity scale and shift"},
-        {"gaze", "gaze", "MSE of normalized 2D gaze over valid frames"}, {"video", "rgb", "PSNR and SSIM of rgb video"}}) {
+        {"gaze", "gaze", "MSE of normalized 2D gaze over valid frames, and per axis"}, {"video", "rgb", "PSNR and SSIM of rgb video"}}) {
     auto c = std::make_shared<MetricsClipOptions>();
     c->modality = modality;
     CLI::App* cmd = metrics->add_subcommand(command, std::string(what) + ", on clip folders");

@@ -26,7 +26,9 @@ class GazeModality final : public models::SequenceModalityBase {
 
  public:
   std::map<std::string, double> metrics(const ClipSignal& pred, const ClipSignal& gt) const override {
-    return {{"mse", mse(pred.values, gt.values, gt.valid)}};
+    return {{"mse", mse(pred.values, gt.values, gt.valid)},
+            {"mse_x", mse_axis(pred.values, gt.values, gt.valid, 0)},
+            {"mse_y", mse_axis(pred.values, gt.values, gt.valid, 1)}};
   }
 
   /// gaze.csv: t,x,y,valid (x, y in [0, 1], image coordinates).

@@ -120,6 +120,14 @@ TEST_CASE("gaze mse: only valid frames count", "[unit][metrics]") {
   valid[1][2] = false;
   CHECK(gaze::mse(pred, gt, valid) == Approx(0.01 / 14));
   CHECK_THROWS_AS(gaze::mse(pred, gt, at::zeros({2, 4}, at::kBool)), DataError);
+  // Per axis: the x error over the 7 valid frames; y has none (its one error is on an invalid frame).
+  CHECK(gaze::mse_axis(pred, gt, valid, 0) == Approx(0.01 / 7));
+  CHECK(gaze::mse_axis(pred, gt, valid, 1) == 0.0);
+  pred[1][0][1] = 0.2;  // error 0.3 in y on a valid frame
+  const double x = gaze::mse_axis(pred, gt, valid, 0), y = gaze::mse_axis(pred, gt, valid, 1);
+  CHECK(y == Approx(0.09 / 7));
+  CHECK(gaze::mse(pred, gt, valid) == Approx((x + y) / 2));
+  CHECK_THROWS_AS(gaze::mse_axis(pred, gt, valid, 2), DataError);
 }
 
 TEST_CASE("depth metrics: the per-sequence alignment recovers a known scale and shift exactly", "[unit][metrics]") {
