@@ -11,6 +11,7 @@
 
 #include "framework/atomic_write.h"
 #include "framework/config.h"
+#include "framework/config_writer.h"
 #include "framework/error.h"
 #include "framework/runtime.h"
 
@@ -149,15 +150,16 @@ std::string command_text(const std::vector<std::string>& args) {
   return text;
 }
 
-/// What `<stage>.command` records: the command line, then the resolved YAML of each config file it
-/// names (with its `base:` chain), so that an edited config file counts as other settings too.
+/// What `<stage>.command` records: the command line, then every key of each config file it names,
+/// resolved with its `base:` chain (`key.path: value` lines, without the keys' docs, so that an
+/// edited help text does not count), so that an edited config file counts as other settings too.
 std::string stage_fingerprint(const std::vector<std::string>& args) {
   std::string text = command_text(args);
   for (size_t i = 0; i + 1 < args.size(); ++i) {
     if (args[i] != "--config") continue;
     text += "# " + args[i + 1] + ", resolved:\n";
     try {
-      text += load_config(args[i + 1]).dump();
+      text += ConfigWriter::changed_keys(load_config(args[i + 1]).dump(), "{}");
     } catch (const std::exception& e) {  // the stage itself will refuse it, naming the problem
       text += std::string("# not readable: ") + e.what() + "\n";
     }
