@@ -399,7 +399,7 @@ void add_cmd_demo(CLI::App& app, GlobalOptions& global) {
               "evaluation, reconstruction, report");
   add_config_options(*cmd, o->config, false);
   cmd->add_flag("--quick", o->quick, "a shorter budget (demo.quick times every step budget, smaller data)");
-  cmd->add_option("--out", o->out, "demo folder (default: the config's out)");
+  cmd->add_option("--out", o->out, "demo folder (default: the config's out; with --quick, it with _quick appended)");
   cmd->callback([&global, o] { run_demo(global, *o); });
 }
 
