@@ -4,8 +4,8 @@
 // Each stage is this executable run with the stage's command line (so it is exactly what a user
 // would type), its output in <out>/logs/<stage>.log. A stage that finished in an earlier run with
 // the same command line and config files is reused, so re-running is cheap; one whose command line
-// or config changed (other settings) starts from scratch, and so does every stage after one that
-// ran (delete <out>/.demo/<stage>.done to redo a stage and the ones after it).
+// or config changed (other settings) starts from scratch, and so does every stage that reads the
+// outputs of one that ran (delete <out>/.demo/<stage>.done to redo a stage and the ones that read it).
 #include "app/cli_common.h"
 #include "app/demo_report.h"
 
@@ -22,11 +22,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <thread>
 
 namespace egom2p::app {
@@ -93,6 +95,7 @@ struct Stage {
   std::string name, what;
   std::vector<std::string> args;  // of this executable
   std::vector<fs::path> outputs;  // what it writes: removed before it is redone with other settings
+  std::vector<std::string> reads;  // the earlier stages whose outputs it reads
 };
 
 /// Runs `binary` with `args`, output to `log`; shows one updating progress line.
@@ -236,11 +239,11 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
     return with_common(a);
   };
   stages.push_back({"synth", "synthetic egocentric recordings", synth_command(out / "synth", {}, d.quick_synth_set),
-                    {out / "synth"}});
+                    {out / "synth"}, {}});
   stages.push_back({"curate", "2 s standardized clips", with_common({"curate", "--config", cfg(d.curate), "--set",
                                                                       "curate.input=" + (out / "synth").string(),
                                                                       "--set", "out=" + clips.string()}),
-                    {clips}});
+                    {clips}, {"synth"}});
   // The benchmark's clips: recordings of other rooms than any the model or tokenizers saw, one
   // short recording per room so that its clips' errors are nearly independent (the val split's
   // few recordings give many correlated clips, and the paired intervals assume independence).
@@ -250,13 +253,13 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
   if (test_set) {
     stages.push_back({"synth_test", "held-out test recordings",
                       synth_command(out / "test_synth", d.test_synth_set, d.quick_test_synth_set),
-                      {out / "test_synth"}});
+                      {out / "test_synth"}, {}});
     stages.push_back({"curate_test", "their back-to-back 2 s clips (split test)",
                       with_common({"curate", "--config", cfg(d.curate), "--set",
                                    "curate.input=" + (out / "test_synth").string(), "--set", "out=" + bench_clips.string(),
                                    "--set", "curate.stride_s=2", "--set", "curate.val_fraction=0", "--set",
                                    "curate.test_fraction=1"}),
-                      {bench_clips}});
+                      {bench_clips}, {"synth_test"}});
   }
   for (size_t m = 0; m < kModalities.size(); ++m) {
     const int64_t n = steps(d.tokenizer_steps[m]);
@@ -269,19 +272,21 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
                                    "train.val_every=0", "--set",
                                    fmt::format("tokenizer.val_max_clips={}", d.tokenizer_train_val_clips), "--set",
                                    fmt::format("train.checkpoint_every={}", std::max<int64_t>(1, n / 2))}),
-                      {tok_out}});
+                      {tok_out}, {"curate"}});
     stages.push_back({"tokenizer_eval_" + kModalities[m], kModalities[m] + " quantization error (val)",
                       with_common({"tokenizer", "eval", "--config", cfg(d.tokenizers[m]), "--set", "out=" + tok_out,
                                    "--data", clips.string(), "--split", "val", "--max-clips",
                                    std::to_string(d.tokenizer_eval_clips)}),
-                      {}});  // its table goes into the tokenizer's folder, which the stage before owns
+                      {}, {"curate", "tokenizer_" + kModalities[m]}});  // its table is its log
   }
+  std::vector<std::string> tokenize_reads{"curate"};
+  for (const auto& m : kModalities) tokenize_reads.push_back("tokenizer_" + m);
   stages.push_back({"tokenize", "the token database",
                     with_common({"tokenize", "--config", cfg(d.tokenize), "--set", "tokenize.clips=" + clips.string(),
                                  "--set", "out=" + (out / "tokens").string(), "--set",
                                  fmt::format("tokenize.tokenizers=[{0}/rgb,{0}/depth,{0}/gaze,{0}/cam]",
                                              (out / "tokenizers").string())}),
-                    {out / "tokens"}});
+                    {out / "tokens"}, tokenize_reads});
   const int64_t pn = steps(d.pretrain_steps);
   const std::string run = (out / "pretrain").string();
   stages.push_back({"pretrain", fmt::format("EgoM2P pretraining, {} steps x {} samples", pn, d.pretrain_batch),
@@ -292,23 +297,23 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
                                  fmt::format("train.warmup_steps={}", std::max<int64_t>(1, pn / 10)), "--set",
                                  "train.val_every=0", "--set",
                                  fmt::format("train.checkpoint_every={}", std::max<int64_t>(1, pn / 4))}),
-                    {run}});
+                    {run}, {"tokenize"}});
   stages.push_back({"eval", "rgb->cam, rgb->gaze, rgb->depth, depth->rgb vs the baselines",
                     with_common({"eval", "--config", cfg(d.eval), "--set", "eval.checkpoint=" + run, "--set",
                                  "eval.clips=" + bench_clips.string(), "--set", "eval.split=" + bench_split, "--set",
                                  fmt::format("eval.max_clips={}", d.eval_clips), "--set",
                                  "eval.out=" + (out / "eval").string()}),
-                    {out / "eval"}});
+                    {out / "eval"}, {"pretrain", test_set ? "curate_test" : "curate"}});
   const size_t predict_at = stages.size();  // the clip is known once curate has run
   for (const auto& [c, t] : std::vector<std::pair<std::string, std::string>>{
            {"rgb", "cam"}, {"rgb", "gaze"}, {"rgb", "depth"}, {"depth", "rgb"}})
     stages.push_back({"predict_" + c + "-" + t, c + " -> " + t + " on one clip",
                       {"predict", "--checkpoint", run, "--target", t, "--conditions", c, "--out",
                        (out / "predict" / (c + "-" + t)).string()},
-                      {out / "predict" / (c + "-" + t)}});
+                      {out / "predict" / (c + "-" + t)}, {"curate", "pretrain"}});
   stages.push_back({"reconstruct", "4D reconstruction of that clip",
                     {"reconstruct", "--checkpoint", run, "--out", (out / "reconstruct").string()},
-                    {out / "reconstruct"}});
+                    {out / "reconstruct"}, {"curate", "pretrain"}});
 
   fs::create_directories(out / "logs");
   fs::create_directories(out / ".demo");
@@ -318,7 +323,7 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
   report.settings = config.dump();
   report.modalities = kModalities;
   const auto t_all = std::chrono::steady_clock::now();
-  bool inputs_changed = false;  // a stage ran in this run: the ones after it cannot be reused
+  std::set<std::string> ran;  // stages that ran in this invocation: the ones that read them cannot be reused
   for (size_t i = 0; i < stages.size(); ++i) {
     Stage& s = stages[i];
     if (i == predict_at) report.clip = pick_clip(clips);
@@ -329,12 +334,15 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
     const fs::path done = out / ".demo" / (s.name + ".done");
     const fs::path recorded = out / ".demo" / (s.name + ".command");
     const std::string label = fmt::format("[{:>2}/{}] {:<22}", i + 1, stages.size() + 1, s.name);
-    // A stage is reused when it finished with this very command line and nothing before it ran
+    // A stage is reused when it finished with this very command line and no stage it reads ran
     // again. One that started with another command line (other settings, another --quick), or
     // whose inputs were just made again, starts from scratch: a training stage would otherwise
     // resume the other settings' checkpoint. One that was cut off with the same command line
     // runs again as it is, so a training stage continues from its last checkpoint.
     const std::string command = stage_fingerprint(s.args);
+    const auto changed_input =
+        std::find_if(s.reads.begin(), s.reads.end(), [&](const std::string& r) { return ran.count(r) > 0; });
+    const bool inputs_changed = changed_input != s.reads.end();
     const bool started = fs::exists(recorded);
     const bool same_command = started && read_file_or_empty(recorded) == command;
     if (!inputs_changed && same_command && fs::exists(done)) {
@@ -345,11 +353,11 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
       fmt::print("{} reused ({:.1f} s in an earlier run)\n", label, seconds);
       continue;
     }
-    const char* why = inputs_changed            ? "an earlier stage ran again"
-                      : started && !same_command ? "its command line or config differs from the earlier run's"
-                      : !started && fs::exists(done) ? "the earlier run did not record its command line"
-                                                     : nullptr;
-    if (why != nullptr) {
+    const std::string why = inputs_changed ? *changed_input + ", which it reads, ran again"
+                            : started && !same_command ? "its command line or config differs from the earlier run's"
+                            : !started && fs::exists(done) ? "the earlier run did not record its command line"
+                                                           : "";
+    if (!why.empty()) {
       std::string removed;
       for (const auto& p : s.outputs)
         if (fs::exists(p)) {
@@ -360,7 +368,7 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
         fmt::print("{} {}: starting it from scratch{}\n", label, why, removed.empty() ? "" : removed + ")");
       fs::remove(done);
     }
-    inputs_changed = true;  // every later stage reads what this one writes
+    ran.insert(s.name);
     write_file_atomic(recorded, command);
     const fs::path log = out / "logs" / (s.name + ".log");
     const auto t0 = std::chrono::steady_clock::now();

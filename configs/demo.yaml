@@ -3,7 +3,7 @@
 #   egom2p demo --quick         # ~10 min: a quarter of every step budget, fewer recordings (into <out>_quick)
 # Config paths are relative to this file's folder. Stages already done with the same command line
 # and configs are reused; a stage whose command line or config changed starts from scratch, with
-# every stage after it.
+# every stage that reads its outputs.
 base: default.yaml
 out: runs/demo
 demo:

@@ -97,10 +97,12 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
   for (; std::getline(log, row); ++rows) steps.insert(row.substr(0, row.find(',')));
   CHECK(rows > 0);
   CHECK(steps.size() == rows);
-  // That rerun stage's inputs changed, so every stage after it ran again instead of reusing.
-  CHECK(third.output.find("[15/21] eval                   an earlier stage ran again: starting it from scratch") !=
-        std::string::npos);
-  CHECK(third.output.find("reused") != std::string::npos);  // the stages before it
+  // That rerun stage's readers start from scratch instead of being reused; the stages before it
+  // are reused.
+  CHECK(third.output.find("[15/21] eval                   pretrain, which it reads, ran again: starting it from "
+                          "scratch") != std::string::npos);
+  CHECK(third.output.find("[20/21] reconstruct            pretrain, which it reads, ran again") != std::string::npos);
+  CHECK(third.output.find("[13/21] tokenize               reused") != std::string::npos);
 
   // Other settings of a stage: the stages before it are reused; it and the ones after it start
   // from scratch, a training stage too (it must not resume the other settings' checkpoint).
@@ -131,6 +133,21 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
   REQUIRE(sixth.exit_code == 0);
   CHECK(sixth.output.find("[14/21] pretrain               reused") != std::string::npos);
   CHECK(sixth.output.find("[15/21] eval                   its command line or config differs") != std::string::npos);
+
+  // Another rgb tokenizer: the other three tokenizers are reused (no stage they read ran); what
+  // reads the rgb tokenizer starts from scratch.
+  const auto seventh = run_command(demo(out, with_eval + " --set 'demo.tokenizer_steps=[3,3,3,2]'"));
+  INFO(seventh.output);
+  REQUIRE(seventh.exit_code == 0);
+  for (const char* reused : {"[ 5/21] tokenizer_cam          reused", "[ 8/21] tokenizer_eval_gaze    reused",
+                             "[11/21] tokenizer_depth        reused"})
+    CHECK(seventh.output.find(reused) != std::string::npos);
+  CHECK(seventh.output.find("[ 9/21] tokenizer_rgb          its command line or config differs") != std::string::npos);
+  CHECK(seventh.output.find("[10/21] tokenizer_eval_rgb     tokenizer_rgb, which it reads, ran again") !=
+        std::string::npos);
+  CHECK(seventh.output.find("[13/21] tokenize               tokenizer_rgb, which it reads, ran again") !=
+        std::string::npos);
+  CHECK(seventh.output.find("[14/21] pretrain               tokenize, which it reads, ran again") != std::string::npos);
 }
 
 TEST_CASE("demo: --quick writes beside the full demo's folder, not into it", "[slow][demo]") {
