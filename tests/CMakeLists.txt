@@ -102,7 +102,7 @@ egom2p_add_test(NAME cli UNITY 2
 add_dependencies(test_cli egom2p)
 
 # `egom2p demo` end to end at a minimal size, then reruns with other settings (label slow; budget:
-# 100 s on 2 cores; 61 s measured).
+# 100 s on 2 cores; 67 s measured).
 egom2p_add_test(NAME demo SLOW SRCS app/demo_test.cpp LINK egom2p_framework)
 add_dependencies(test_demo egom2p)
 
