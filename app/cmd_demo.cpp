@@ -345,7 +345,8 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
     const bool inputs_changed = changed_input != s.reads.end();
     const bool started = fs::exists(recorded);
     const bool same_command = started && read_file_or_empty(recorded) == command;
-    if (!inputs_changed && same_command && fs::exists(done)) {
+    const bool finished = fs::exists(done);
+    if (!inputs_changed && same_command && finished) {
       std::ifstream in(done);
       double seconds = 0;
       in >> seconds;
@@ -355,8 +356,8 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
     }
     const std::string why = inputs_changed ? *changed_input + ", which it reads, ran again"
                             : started && !same_command ? "its command line or config differs from the earlier run's"
-                            : !started && fs::exists(done) ? "the earlier run did not record its command line"
-                                                           : "";
+                            : !started && finished     ? "the earlier run did not record its command line"
+                                                       : "";
     if (!why.empty()) {
       std::string removed;
       for (const auto& p : s.outputs)
@@ -364,7 +365,7 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
           fs::remove_all(p);
           removed += (removed.empty() ? " (removed " : ", ") + p.string();
         }
-      if (!removed.empty() || started || fs::exists(done))
+      if (!removed.empty() || started || finished)
         fmt::print("{} {}: starting it from scratch{}\n", label, why, removed.empty() ? "" : removed + ")");
       fs::remove(done);
     }

@@ -148,6 +148,18 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
   CHECK(seventh.output.find("[13/21] tokenize               tokenizer_rgb, which it reads, ran again") !=
         std::string::npos);
   CHECK(seventh.output.find("[14/21] pretrain               tokenize, which it reads, ran again") != std::string::npos);
+
+  // A finished stage without a record (a folder from before records were kept) is redone; no
+  // stage reads a prediction, so the rest is reused.
+  fs::remove(out / ".demo" / "predict_rgb-cam.command");
+  const auto eighth = run_command(demo(out, with_eval + " --set 'demo.tokenizer_steps=[3,3,3,2]'"));
+  INFO(eighth.output);
+  REQUIRE(eighth.exit_code == 0);
+  CHECK(eighth.output.find("[16/21] predict_rgb-cam        the earlier run did not record its command line: starting "
+                           "it from scratch (removed " + (out / "predict" / "rgb-cam").string() + ")") !=
+        std::string::npos);
+  CHECK(eighth.output.find("[17/21] predict_rgb-gaze       reused") != std::string::npos);
+  CHECK(fs::exists(out / "predict" / "rgb-cam" / "cam_tum.txt"));
 }
 
 TEST_CASE("demo: --quick writes beside the full demo's folder, not into it", "[slow][demo]") {
