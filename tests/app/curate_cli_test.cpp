@@ -213,23 +213,30 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
     CHECK(reader.info().height == 64);
     CHECK(egom2p::data::read_frame_times((e.path() / "rgb.mp4").string()).size() == 16);
   }
-  r = egom2p_cli("tokenizer eval " + rgb + " --footage " + egom2p::test::realdata("video/adl_P11_16frames_mjpeg.avi") +
-                 " --footage " + egom2p::test::realdata("rgbd/open3d_single_pairs/TUM_color.png") + " --write " +
-                 (dir / "rec_footage").string());
-  CHECK(r.exit_code == 0);
-  CHECK_THAT(r.output, Contains("adl_P11_16frames_mjpeg.avi: codes_used") && Contains("TUM_color.png: codes_used") &&
-                           Contains("psnr"));
-  for (const char* name : {"adl_P11_16frames_mjpeg", "TUM_color"})  // a folder per footage, named by its file
-    CHECK(fs::exists(dir / "rec_footage" / name / "side_by_side.mp4"));
-  // Two footage of one name would write one folder: refused before anything is read or written.
-  fs::create_directories(dir / "copy");
-  fs::copy_file(egom2p::test::realdata("rgbd/open3d_single_pairs/TUM_color.png"), dir / "copy" / "TUM_color.png");
-  r = egom2p_cli("tokenizer eval " + rgb + " --footage " + egom2p::test::realdata("rgbd/open3d_single_pairs/TUM_color.png") +
-                 " --footage " + (dir / "copy" / "TUM_color.png").string() + " --write " + (dir / "rec_same").string());
-  CHECK(r.exit_code == 2);
-  CHECK_THAT(r.output, Contains("would both be written to " + (dir / "rec_same" / "TUM_color").string()) &&
-                           Contains("expected files of different names"));
-  CHECK_FALSE(fs::exists(dir / "rec_same"));
+  // Real footage (DESIGN 4.2b): without the real-data folder these parts are skipped (realdata
+  // warns, or fails under CI=true), the synthetic ones still run.
+  const std::string video = egom2p::test::realdata("video/adl_P11_16frames_mjpeg.avi");
+  const std::string colour = egom2p::test::realdata("rgbd/open3d_single_pairs/TUM_color.png");
+  const std::string depth_png = egom2p::test::realdata("rgbd/open3d_single_pairs/TUM_depth.png");
+  const bool footage = !video.empty() && !colour.empty() && !depth_png.empty();
+  if (footage) {
+    r = egom2p_cli("tokenizer eval " + rgb + " --footage " + video + " --footage " + colour + " --write " +
+                   (dir / "rec_footage").string());
+    CHECK(r.exit_code == 0);
+    CHECK_THAT(r.output, Contains("adl_P11_16frames_mjpeg.avi: codes_used") && Contains("TUM_color.png: codes_used") &&
+                             Contains("psnr"));
+    for (const char* name : {"adl_P11_16frames_mjpeg", "TUM_color"})  // a folder per footage, named by its file
+      CHECK(fs::exists(dir / "rec_footage" / name / "side_by_side.mp4"));
+    // Two footage of one name would write one folder: refused before anything is read or written.
+    fs::create_directories(dir / "copy");
+    fs::copy_file(colour, dir / "copy" / "TUM_color.png");
+    r = egom2p_cli("tokenizer eval " + rgb + " --footage " + colour + " --footage " + (dir / "copy" / "TUM_color.png").string() +
+                   " --write " + (dir / "rec_same").string());
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.output, Contains("would both be written to " + (dir / "rec_same" / "TUM_color").string()) &&
+                             Contains("expected files of different names"));
+    CHECK_FALSE(fs::exists(dir / "rec_same"));
+  }
   const std::string depth = "--config " + root + "/configs/tokenizers/depth_tiny.yaml --set tokenizer.clips=" +
                             (dir / "clips").string() + " --set out=" + (dir / "depth").string() +
                             " --set modalities.depth.tokenizer.channels=8 --set train.steps=2 --set train.batch_size=2"
@@ -237,13 +244,14 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli("tokenizer train " + depth);
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("abs_rel") && Contains("delta1"));
-  r = egom2p_cli("tokenizer eval " + depth + " --depth-scale 5000 --footage " +
-                 egom2p::test::realdata("rgbd/open3d_single_pairs/TUM_depth.png"));
-  CHECK(r.exit_code == 0);
-  CHECK_THAT(r.output, Contains("TUM_depth.png: abs_rel"));
-  r = egom2p_cli("tokenizer eval " + depth + " --footage " + egom2p::test::realdata("rgbd/open3d_single_pairs/TUM_color.png"));
-  CHECK(r.exit_code == 1);
-  CHECK_THAT(r.output, Contains("TUM_color.png: depth PNG must be 16-bit"));
+  if (footage) {
+    r = egom2p_cli("tokenizer eval " + depth + " --depth-scale 5000 --footage " + depth_png);
+    CHECK(r.exit_code == 0);
+    CHECK_THAT(r.output, Contains("TUM_depth.png: abs_rel"));
+    r = egom2p_cli("tokenizer eval " + depth + " --footage " + colour);
+    CHECK(r.exit_code == 1);
+    CHECK_THAT(r.output, Contains("TUM_color.png: depth PNG must be 16-bit"));
+  }
   fs::create_directories(dir / "no_images");
   r = egom2p_cli("tokenizer eval " + rgb + " --footage " + (dir / "no_images").string());
   CHECK(r.exit_code == 1);
