@@ -37,5 +37,9 @@ fi
 if [[ "${1:-}" == "--deps" ]]; then exit 0; fi
 
 jobs="${EGOM2P_JOBS:-$(nproc)}"
-cmake -S "$here" -B "$build_dir" -DCMAKE_BUILD_TYPE="${EGOM2P_BUILD_TYPE:-Release}" >&2
+# EGOM2P_REALDATA_DIR (as scripts/real_data_and_benchmarks.sh reads it): the real recordings the
+# tests read, for a clone that does not sit beside ../shared.
+realdata_arg=()
+if [[ -n "${EGOM2P_REALDATA_DIR:-}" ]]; then realdata_arg=(-DEGOM2P_REALDATA_DIR="$EGOM2P_REALDATA_DIR"); fi
+cmake -S "$here" -B "$build_dir" -DCMAKE_BUILD_TYPE="${EGOM2P_BUILD_TYPE:-Release}" "${realdata_arg[@]}" >&2
 cmake --build "$build_dir" -j "$jobs" >&2
