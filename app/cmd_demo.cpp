@@ -13,6 +13,7 @@
 #include "framework/config.h"
 #include "framework/config_writer.h"
 #include "framework/error.h"
+#include "framework/file_read.h"
 #include "framework/runtime.h"
 
 #include <fmt/format.h>
@@ -168,11 +169,6 @@ std::string stage_fingerprint(const std::vector<std::string>& args) {
     }
   }
   return text;
-}
-
-std::string read_file_or_empty(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 /// `--quick`'s default folder: the config's `out` with `_quick` appended (runs/demo -> runs/demo_quick).

@@ -6,13 +6,13 @@
 #include "data/video_io.h"
 #include "framework/atomic_write.h"
 #include "framework/error.h"
+#include "framework/file_read.h"
 #include "framework/text_util.h"
 
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -20,11 +20,7 @@ namespace egom2p::app {
 namespace {
 namespace fs = std::filesystem;
 
-std::string read_all(const fs::path& p) {
-  std::ifstream in(p);
-  EGOM2P_CHECK(in, IoError, "{}: missing (its demo stage did not write it)", p.string());
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+std::string read_all(const fs::path& p) { return read_file(p, "its demo stage did not write it"); }
 
 /// A CSV with a header: column name -> values (empty cells NaN).
 std::map<std::string, std::vector<double>> read_csv_columns(const fs::path& p, char sep = ',') {

@@ -3,6 +3,7 @@
 #include "app/cli_common.h"
 
 #include "framework/error.h"
+#include "framework/file_read.h"
 #include "framework/log.h"
 
 #include <CLI/CLI.hpp>
@@ -18,7 +19,6 @@
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
-#include <fstream>
 #include <iterator>
 #include <thread>
 #include <vector>
@@ -31,8 +31,7 @@ void on_signal(int sig) { g_forward_signal = sig; }
 
 /// This process's argv, from the kernel (so no caller has to keep main's argv around).
 std::vector<std::string> own_command_line() {
-  std::ifstream in("/proc/self/cmdline", std::ios::binary);
-  const std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string all = read_file_or_empty("/proc/self/cmdline");
   std::vector<std::string> args;
   std::string cur;
   for (char c : all) {

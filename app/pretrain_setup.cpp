@@ -5,12 +5,9 @@
 #include "framework/error.h"
 #include "framework/modality.h"
 #include "framework/tokenizer.h"
-#include "framework/text_util.h"
 #include "framework/trainer.h"
 
 #include <torch/torch.h>
-
-#include <algorithm>
 
 namespace egom2p::app {
 
@@ -52,12 +49,7 @@ models::EgoM2P build_model(const Config& config, const std::vector<TokenModality
     const TokenModalityInfo& info = modalities[i];
     const Modality& m = config.modality(info.name);
     at::Tensor vectors;
-    const bool smoothed = std::any_of(mc.code_smoothing.begin(), mc.code_smoothing.end(), [&](const std::string& e) {
-      std::string name;
-      double s = 0;
-      return parse_named_number(e, name, s) && name == info.name;
-    });
-    if (mc.code_embeddings || smoothed) {
+    if (mc.reads_code_vectors(info.name)) {
       Tokenizer* tokenizer = i < loaded.size() ? loaded[i] : nullptr;
       vectors = tokenizer ? tokenizer->code_vectors() : code_vectors_of(m, info);
       if (vectors.defined()) vectors = vectors.cpu();

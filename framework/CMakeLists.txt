@@ -18,6 +18,7 @@ egom2p_add_library(NAME framework UNITY 10
     distributed.cpp
     dirichlet_sampler.cpp
     error.cpp
+    file_read.cpp
     geometry.cpp
     gradient_reducer.cpp
     interfaces.cpp

@@ -3,6 +3,7 @@
 #include "framework/atomic_write.h"
 #include "framework/crc32c.h"
 #include "framework/error.h"
+#include "framework/file_read.h"
 #include "framework/mapped_file.h"
 #include "framework/text_util.h"
 #include "framework/yaml_file_parser.h"
@@ -14,8 +15,6 @@
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 
 namespace egom2p {
 namespace fs = std::filesystem;
@@ -41,12 +40,6 @@ T get(const unsigned char* p, size_t at) {
   T v;
   std::memcpy(&v, p + at, sizeof(T));
   return v;
-}
-
-std::string read_whole(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  EGOM2P_CHECK(in, DataError, "{}: missing or unreadable", path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
 void check_version(const std::string& path, uint32_t version, const char* what) {
@@ -218,7 +211,7 @@ void write_token_index(const std::string& path, const TokenChunkIndex& index, in
 }
 
 TokenChunkIndex read_token_index(const std::string& path, int64_t num_modalities) {
-  const std::string data = read_whole(path);
+  const std::string data = read_file(path);
   const auto* p = reinterpret_cast<const unsigned char*>(data.data());
   EGOM2P_CHECK(data.size() >= kIndexHeader && std::memcmp(p, kIndexMagic, 8) == 0, DataError,
                "{}: not a token index (bad magic or shorter than its header)", path);

@@ -62,6 +62,14 @@ void EgoM2PConfig::visit(ConfigVisitor& v) {
   }
 }
 
+bool EgoM2PConfig::reads_code_vectors(const std::string& modality) const {
+  return code_embeddings || std::any_of(code_smoothing.begin(), code_smoothing.end(), [&](const std::string& e) {
+           std::string name;
+           double s = 0;
+           return parse_named_number(e, name, s) && name == modality;
+         });
+}
+
 bool parse_loss_weight(const std::string& entry, std::string& name, double& weight) {
   return parse_named_number(entry, name, weight) && std::isfinite(weight) && weight >= 0;
 }

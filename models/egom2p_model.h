@@ -48,6 +48,9 @@ struct EgoM2PConfig {
   // so a prediction one code off still earns credit (docs/pretraining.md, "The model").
   std::vector<std::string> code_smoothing;
   void visit(ConfigVisitor& v);
+  /// Whether the model reads `modality`'s code vectors (ModalitySpec::code_vectors): with
+  /// code_embeddings, or a code_smoothing entry that names it.
+  bool reads_code_vectors(const std::string& modality) const;
 };
 
 /// "gaze=4" -> (gaze, 4); false unless it is name=w with a finite w >= 0.

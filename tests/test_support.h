@@ -7,6 +7,8 @@
 #include <c10/util/Logging.h>
 #include <catch2/catch.hpp>
 
+#include "framework/file_read.h"
+
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -42,10 +44,8 @@ inline void write_text(const std::filesystem::path& p, const std::string& text) 
   std::ofstream(p) << text;
 }
 
-inline std::string read_text(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+/// The file's text, or "" when it is missing.
+inline std::string read_text(const std::filesystem::path& p) { return egom2p::read_file_or_empty(p); }
 
 /// A file of the real-data folder (DESIGN 4.2b), or "" after a WARN when it is missing;
 /// under CI=true a missing folder FAILs instead.

@@ -1,5 +1,6 @@
 #include "framework/atomic_write.h"
 #include "framework/error.h"
+#include "framework/file_read.h"
 #include "tests/test_support.h"
 
 using namespace egom2p;
@@ -64,4 +65,25 @@ TEST_CASE("AtomicFile: an unwritable target is an IoError naming it", "[framewor
   egom2p::test::write_text(dir / "file", "x");
   // The parent "folder" is a regular file.
   CHECK_THROWS_AS(write_file_atomic(dir / "file/inside.txt", "y"), IoError);
+}
+
+TEST_CASE("read_file: the bytes as written; a missing file is an IoError naming it", "[framework][atomic]") {
+  TempDir dir;
+  const std::string bytes("a\0b\r\n\xff", 6);
+  write_file_atomic(dir / "bin", bytes);
+  CHECK(read_file(dir / "bin") == bytes);
+  CHECK(read_file_or_empty(dir / "bin") == bytes);
+  write_file_atomic(dir / "empty", "");
+  CHECK(read_file(dir / "empty").empty());
+
+  CHECK(read_file_or_empty(dir / "absent").empty());
+  try {
+    read_file(dir / "absent", "its stage did not write it");
+    FAIL("no error for a missing file");
+  } catch (const IoError& e) {
+    const std::string what = e.what();
+    CHECK(what.find((dir / "absent").string()) != std::string::npos);
+    CHECK(what.find("missing or unreadable (its stage did not write it)") != std::string::npos);
+  }
+  CHECK_THROWS_WITH(read_file(dir / "absent"), Catch::Matchers::EndsWith("absent: missing or unreadable"));
 }

@@ -241,6 +241,12 @@ TEST_CASE("EgoM2P: model.code_smoothing trains a modality on the smoothed target
   CHECK(std::abs(soft - plain.per_modality.at("seq").item<double>()) > 0.01);  // another loss than the plain CE
   CHECK(smoothed.loss.item<double>() == Approx((plain.per_modality.at("vid").item<double>() + soft) / 2).epsilon(1e-5));
   // Bad entries name the key: an unknown modality, one without code vectors, a width of 0.
+  // Only the modality it names has its code vectors loaded for it (app::build_model asks this).
+  CHECK(c.reads_code_vectors("seq"));
+  CHECK_FALSE(c.reads_code_vectors("vid"));
+  c.code_embeddings = true;
+  CHECK(c.reads_code_vectors("vid"));
+  c.code_embeddings = false;
   c.code_smoothing = {"gaze=1"};
   CHECK_THROWS_WITH(EgoM2P(c, specs(c)), Catch::Contains("model.code_smoothing: 'gaze=1' names no modality of the model (vid, seq)"));
   c.code_smoothing = {"vid=1"};
