@@ -13,7 +13,7 @@ demo:
   tokenizer_steps: [1400, 1400, 220, 220] # ~2 min each on 2 cores (all four train in bf16): 10 min with their evals
   tokenize: tokenize/synth.yaml
   pretrain: pretrain/tiny.yaml
-  pretrain_steps: 700                     # x 32 samples of 128 + 128 tokens: ~10.5 min
+  pretrain_steps: 700                     # x 32 samples of 128 + 128 tokens: 6.5 min (10.4 on a slow day); 1200 fit 12 min but win nothing more (docs/tiny-model-findings.md, "More pretraining steps")
   pretrain_batch: 32
   eval: eval/synth.yaml
   eval_clips: 96                           # every clip of the 48 test rooms below

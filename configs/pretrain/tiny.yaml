@@ -29,7 +29,7 @@ pretrain:
   precision: bf16
   val_batches: 8
 train:
-  steps: 700             # ~0.85 s per step on 2 cores: ~10 min
+  steps: 700             # ~0.53 s per step on 2 cores: ~6.5 min
   batch_size: 32
   base_lr: 0.004          # lr = base_lr * 32 / 256 = 5e-4
   warmup_steps: 60
