@@ -19,7 +19,6 @@
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
-#include <iterator>
 #include <thread>
 #include <vector>
 
