@@ -28,7 +28,7 @@ void run_eval(const GlobalOptions& global, const ConfigOptions& options) {
     needed.push_back(t.target);
   }
   const PretrainedModel model = load_pretrained(ec.checkpoint, rc.device, needed);
-  const auto results = run_benchmark(ec, model);
+  const auto results = run_benchmark(ec, model, static_cast<uint64_t>(config.seed));
   const fs::path out = ec.out.empty() ? fs::path(model.run) / ("eval-" + ec.split) : fs::path(ec.out);
   fs::create_directories(out);
   const std::string tables = format_eval_tables(results);

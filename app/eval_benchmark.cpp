@@ -191,7 +191,7 @@ std::string method_name(int64_t steps, double cfg, int64_t samples) {
 }
 }  // namespace
 
-std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedModel& pm) {
+std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedModel& pm, uint64_t seed) {
   torch::NoGradGuard no_grad;
   const std::string clips_root = c.clips.empty() ? pm.manifest.source : c.clips;
   EGOM2P_CHECK(!clips_root.empty() && fs::is_directory(clips_root), IoError,
@@ -335,7 +335,9 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       const auto t0 = Clock::now();
       for (size_t k = 0; k < batches.size(); ++k) {
         const ClipBatch& b = batches[k];
-        o.seed = static_cast<uint64_t>(b.start);
+        // Seeded per batch, so a row's draws for a clip do not depend on the rows before it; seed
+        // 0 gives each batch its first clip's index, as before the seed was read.
+        o.seed = seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(b.start);
         at::Tensor codes;
         {
           AutocastScope autocast(bf16);

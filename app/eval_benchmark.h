@@ -81,8 +81,9 @@ struct EvalTaskResult {
 /// pair: row - first, with a 95 % interval. Rows or metrics without per-clip values are left out.
 std::map<std::string, std::map<std::string, PairedDifference>> paired_against_first(const EvalTaskResult& result);
 
-/// Runs every task; progress on stderr.
-std::vector<EvalTaskResult> run_benchmark(const EvalConfig& config, const PretrainedModel& model);
+/// Runs every task; progress on stderr. `seed` (the config's top-level `seed`) picks the draws:
+/// every method row decodes a clip with the same randomness, and another seed gives other draws.
+std::vector<EvalTaskResult> run_benchmark(const EvalConfig& config, const PretrainedModel& model, uint64_t seed);
 
 /// Paper-style markdown tables, one per task.
 std::string format_eval_tables(const std::vector<EvalTaskResult>& results);

@@ -411,6 +411,21 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.output, !Contains("), another ") && Contains("| EgoM2P unconditional |"));
+  // The run's top-level seed picks the draws: the same seed gives the same table, another seed
+  // other draws (the mean of 2 draws at the sampling temperature).
+  const auto drawn_abs_rel = [&](const std::string& seed, const std::string& out) {
+    const auto run = egom2p_cli(eval + " --set 'eval.tasks=[rgb->depth]' --set eval.video_samples=2 --set seed=" + seed +
+                                " --set eval.other_conditions=false --set eval.out=" + (dir / out).string());
+    INFO(run.output);
+    REQUIRE(run.exit_code == 0);
+    const std::string csv = egom2p::test::read_text(dir / out / "eval.csv");
+    std::smatch m;
+    REQUIRE(std::regex_search(csv, m, std::regex(R"re(rgb->depth,2,"EgoM2P \(steps 6, cfg 2, mean of 2\)",abs_rel,([^\n]+))re")));
+    return m[1].str();
+  };
+  const std::string seed0 = drawn_abs_rel("0", "eval_seed0");
+  CHECK(drawn_abs_rel("0", "eval_seed0_again") == seed0);
+  CHECK(drawn_abs_rel("1", "eval_seed1") != seed0);
   // The draws of the way must share the target's draws evenly.
   r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->gaze->depth]' --set eval.video_samples=2 --set eval.via_samples=3");
   INFO(r.output);
