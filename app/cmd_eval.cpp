@@ -28,13 +28,14 @@ void run_eval(const GlobalOptions& global, const ConfigOptions& options) {
     needed.push_back(t.target);
   }
   const PretrainedModel model = load_pretrained(ec.checkpoint, rc.device, needed);
-  const auto results = run_benchmark(ec, model, static_cast<uint64_t>(config.seed));
+  const auto seed = static_cast<uint64_t>(config.seed);
+  const auto results = run_benchmark(ec, model, seed);
   const fs::path out = ec.out.empty() ? fs::path(model.run) / ("eval-" + ec.split) : fs::path(ec.out);
   fs::create_directories(out);
   const std::string tables = format_eval_tables(results);
   const std::string store = results.empty() ? "" : " of " + results.front().clip_store;
   write_file_atomic(out / "eval.md", "# egom2p eval: " + ec.checkpoint + " on split " + ec.split + store + "\n\n" + tables);
-  write_file_atomic(out / "eval.json", eval_results_json(results, ec));
+  write_file_atomic(out / "eval.json", eval_results_json(results, ec, seed));
   write_file_atomic(out / "eval.csv", eval_results_csv(results));
   fmt::print("{}eval: tables, JSON and CSV in {}\n", tables, out.string());
 }

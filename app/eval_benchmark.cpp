@@ -506,15 +506,15 @@ std::string format_eval_tables(const std::vector<EvalTaskResult>& results) {
   return out;
 }
 
-std::string eval_results_json(const std::vector<EvalTaskResult>& results, const EvalConfig& c) {
+std::string eval_results_json(const std::vector<EvalTaskResult>& results, const EvalConfig& c, uint64_t seed) {
   std::string out = fmt::format(
       "{{\n  \"checkpoint\": {},\n  \"split\": {},\n  \"decoding\": {{\"steps\": {}, \"schedule\": {}, \"cfg\": {}, "
       "\"temperature\": {}, \"top_p\": {}, \"top_k\": {}, "
       "\"sequence_samples\": {}, \"video_samples\": {}, \"sample_temperature\": {}, \"via_samples\": {}, "
-      "\"precision\": {}}},\n  \"tasks\": [",
+      "\"precision\": {}, \"seed\": {}}},\n  \"tasks\": [",
       json_string(c.checkpoint), json_string(c.split), c.steps, json_string(c.schedule), json_number(c.cfg),
       json_number(c.temperature), json_number(c.top_p), c.top_k, c.sequence_samples, c.video_samples,
-      json_number(c.sample_temperature), c.via_samples, json_string(c.precision));
+      json_number(c.sample_temperature), c.via_samples, json_string(c.precision), seed);
   for (size_t t = 0; t < results.size(); ++t) {
     const auto& r = results[t];
     const auto paired = paired_against_first(r);

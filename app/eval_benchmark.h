@@ -87,7 +87,8 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& config, const Pretra
 
 /// Paper-style markdown tables, one per task.
 std::string format_eval_tables(const std::vector<EvalTaskResult>& results);
-std::string eval_results_json(const std::vector<EvalTaskResult>& results, const EvalConfig& config);
+/// `seed`: the run's, which picked the draws (run_benchmark), recorded with the decoding settings.
+std::string eval_results_json(const std::vector<EvalTaskResult>& results, const EvalConfig& config, uint64_t seed);
 /// task,clips,method,metric,value rows.
 std::string eval_results_csv(const std::vector<EvalTaskResult>& results);
 

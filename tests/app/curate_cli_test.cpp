@@ -426,6 +426,7 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   const std::string seed0 = drawn_abs_rel("0", "eval_seed0");
   CHECK(drawn_abs_rel("0", "eval_seed0_again") == seed0);
   CHECK(drawn_abs_rel("1", "eval_seed1") != seed0);
+  CHECK_THAT(egom2p::test::read_text(dir / "eval_seed1" / "eval.json"), Contains("\"precision\": \"bf16\", \"seed\": 1}"));
   // The draws of the way must share the target's draws evenly.
   r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->gaze->depth]' --set eval.video_samples=2 --set eval.via_samples=3");
   INFO(r.output);
