@@ -128,6 +128,7 @@ TEST_CASE("gaze mse: only valid frames count", "[unit][metrics]") {
   CHECK(y == Approx(0.09 / 7));
   CHECK(gaze::mse(pred, gt, valid) == Approx((x + y) / 2));
   CHECK_THROWS_AS(gaze::mse_axis(pred, gt, valid, 2), DataError);
+  CHECK_THROWS_WITH(gaze::mse_axis(pred, gt, valid, 2), "gaze mse: axis must be 0 (x) or 1 (y), got 2");
 }
 
 TEST_CASE("depth metrics: the per-sequence alignment recovers a known scale and shift exactly", "[unit][metrics]") {
