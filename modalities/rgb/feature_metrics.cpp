@@ -6,12 +6,25 @@
 #include <Eigen/Eigenvalues>
 #include <torch/script.h>
 
+#include <cmath>
+#include <limits>
+
 namespace egom2p::rgb {
 namespace {
 
+// Square roots of a symmetric PSD matrix's eigenvalues, those within round-off of 0 taken as 0.
+// Covariances of fewer clips than feature dimensions are singular (FVD's usual case), and the
+// square root would turn a null eigenvalue's round-off (~1e-17) into ~1e-9 of distance.
+Eigen::VectorXd psd_sqrt_eigenvalues(const Eigen::VectorXd& eigenvalues) {
+  if (eigenvalues.size() == 0) return eigenvalues;
+  const double tol = eigenvalues.cwiseAbs().maxCoeff() * static_cast<double>(eigenvalues.size()) *
+                     std::numeric_limits<double>::epsilon();
+  return eigenvalues.unaryExpr([tol](double v) { return v > tol ? std::sqrt(v) : 0.0; });
+}
+
 Eigen::MatrixXd symmetric_sqrt(const Eigen::MatrixXd& m) {
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(m);
-  return eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() * eig.eigenvectors().transpose();
+  return eig.eigenvectors() * psd_sqrt_eigenvalues(eig.eigenvalues()).asDiagonal() * eig.eigenvectors().transpose();
 }
 
 }  // namespace
@@ -24,7 +37,7 @@ double frechet_distance(const Eigen::VectorXd& mu1, const Eigen::MatrixXd& cov1,
   const Eigen::MatrixXd s1 = symmetric_sqrt(cov1);
   const Eigen::MatrixXd inner = s1 * cov2 * s1;
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (inner + inner.transpose()));
-  const double trace_sqrt = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().sum();
+  const double trace_sqrt = psd_sqrt_eigenvalues(eig.eigenvalues()).sum();
   return (mu1 - mu2).squaredNorm() + cov1.trace() + cov2.trace() - 2.0 * trace_sqrt;
 }
 

@@ -32,6 +32,14 @@ TEST_CASE("FVD: the Frechet distance of known Gaussians equals its closed form",
   Eigen::MatrixXd b = Eigen::MatrixXd::Random(4, 4);
   const Eigen::MatrixXd d = b * b.transpose() + 0.5 * Eigen::MatrixXd::Identity(4, 4);
   CHECK(rgb::frechet_distance(z, c, z, d) == Approx(rgb::frechet_distance(z, d, z, c)).epsilon(1e-9));
+  // A singular covariance (3 samples of 8 features: rank 2, as FVD of fewer clips than feature
+  // dimensions always is) against itself: 0 to round-off, not the ~1e-9 per null eigenvalue that
+  // a square root of their round-off would leave.
+  const Eigen::MatrixXd samples = Eigen::MatrixXd::Random(3, 8);
+  const Eigen::MatrixXd centred = samples.rowwise() - samples.colwise().mean();
+  const Eigen::MatrixXd singular = centred.transpose() * centred / 2.0;
+  const Eigen::VectorXd z8 = Eigen::VectorXd::Zero(8);
+  CHECK(std::abs(rgb::frechet_distance(z8, singular, z8, singular)) < 1e-12);
   // Statistics: the mean and the n - 1 covariance.
   Eigen::VectorXd mean;
   Eigen::MatrixXd cov;
