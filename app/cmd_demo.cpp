@@ -59,6 +59,9 @@ struct DemoConfig {
   std::vector<std::string> test_synth_set;
   std::vector<std::string> quick_test_synth_set;  // ... and with --quick
   std::vector<std::string> stage_set;   // --set overrides of every stage (e.g. runtime.threads=2)
+  // --set overrides of one stage, after the demo's own: the stages before it are reused.
+  std::vector<std::string> pretrain_set;
+  std::vector<std::string> eval_set;
   void visit(ConfigVisitor& v) {
     v.key("synth", synth, "synth config (relative to the demo config's folder)");
     v.key("curate", curate, "curate config of the synthetic recordings");
@@ -84,6 +87,11 @@ struct DemoConfig {
           "back-to-back clips of split test; the benchmark runs on them. Empty: it runs on the val split");
     v.key("quick_test_synth_set", quick_test_synth_set, "overrides of the test recordings' synth stage with --quick");
     v.key("stage_set", stage_set, "overrides given to every stage (key=value)");
+    v.key("pretrain_set", pretrain_set,
+          "overrides of the pretraining stage only (key=value, after the demo's own, e.g. sampler.tasks=[rgb->gaze]): "
+          "the stages before it are reused");
+    v.key("eval_set", eval_set,
+          "overrides of the benchmark stage only (key=value, after the demo's own, e.g. eval.target_cfg=[gaze=1.0])");
     if (v.reading() && tokenizer_steps.size() != tokenizers.size())
       v.fail("tokenizer_steps", fmt::format("{} step budgets for {} tokenizers", tokenizer_steps.size(), tokenizers.size()));
   }
@@ -217,8 +225,9 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
   auto steps = [&](int64_t n) {
     return std::max<int64_t>(1, o.quick ? static_cast<int64_t>(static_cast<double>(n) * d.quick) : n);
   };
-  auto with_common = [&](std::vector<std::string> args) {
-    for (const auto& s : d.stage_set) args.insert(args.end(), {"--set", s});
+  auto with_common = [&](std::vector<std::string> args, const std::vector<std::string>& own = {}) {
+    for (const auto* sets : {&d.stage_set, &own})
+      for (const auto& s : *sets) args.insert(args.end(), {"--set", s});
     return args;
   };
   const fs::path clips = out / "clips";
@@ -292,13 +301,15 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
                                  "--set", "pretrain.warmup_tokens=0", "--set",
                                  fmt::format("train.warmup_steps={}", std::max<int64_t>(1, pn / 10)), "--set",
                                  "train.val_every=0", "--set",
-                                 fmt::format("train.checkpoint_every={}", std::max<int64_t>(1, pn / 4))}),
+                                 fmt::format("train.checkpoint_every={}", std::max<int64_t>(1, pn / 4))},
+                                d.pretrain_set),
                     {run}, {"tokenize"}});
   stages.push_back({"eval", "rgb->cam, rgb->gaze, rgb->depth, depth->rgb vs the baselines",
                     with_common({"eval", "--config", cfg(d.eval), "--set", "eval.checkpoint=" + run, "--set",
                                  "eval.clips=" + bench_clips.string(), "--set", "eval.split=" + bench_split, "--set",
                                  fmt::format("eval.max_clips={}", d.eval_clips), "--set",
-                                 "eval.out=" + (out / "eval").string()}),
+                                 "eval.out=" + (out / "eval").string()},
+                                d.eval_set),
                     {out / "eval"}, {"pretrain", test_set ? "curate_test" : "curate"}});
   const size_t predict_at = stages.size();  // the clip is known once curate has run
   for (const auto& [c, t] : std::vector<std::pair<std::string, std::string>>{

@@ -1,8 +1,8 @@
 // Slow (label `slow`, budget ~100 s on 2 cores; 67 s): `egom2p demo` end to end at a minimal size (a
 // few short recordings, a few steps per stage): every stage's output exists, the report names
 // every picture it draws, a second run reuses every stage, a rerun training stage resumes, a stage
-// with other settings starts from scratch, --quick has its own folder, and a killed demo leaves no
-// stage running.
+// with other settings starts from scratch (demo.pretrain_set / eval_set reach their stage alone),
+// --quick has its own folder, and a killed demo leaves no stage running.
 #include "tests/test_support.h"
 
 #include <signal.h>
@@ -106,7 +106,9 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
 
   // Other settings of a stage: the stages before it are reused; it and the ones after it start
   // from scratch, a training stage too (it must not resume the other settings' checkpoint).
-  const auto fourth = run_command(demo(out, " --set demo.pretrain_steps=4"));
+  // demo.pretrain_set reaches the pretraining stage alone, after the demo's own settings.
+  const std::string four_steps = " --set demo.pretrain_steps=4 --set 'demo.pretrain_set=[train.log_every=2]'";
+  const auto fourth = run_command(demo(out, four_steps));
   INFO(fourth.output);
   REQUIRE(fourth.exit_code == 0);
   CHECK(fourth.output.find("[13/21] tokenize               reused") != std::string::npos);
@@ -117,12 +119,18 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
   CHECK(pretrain_log.find("resumed") == std::string::npos);
   CHECK(read_text(out / "pretrain" / "config.yaml").find("\n  steps: 4  #") != std::string::npos);
   CHECK(fs::exists(out / "eval" / "eval.md"));
-  CHECK(read_text(out / ".demo" / "pretrain.command").find("train.steps=4\n") != std::string::npos);
+  const std::string pretrain_command = read_text(out / ".demo" / "pretrain.command");
+  CHECK(pretrain_command.find("train.steps=4\n") != std::string::npos);
+  const size_t own_setting = pretrain_command.find("train.log_every=2\n");
+  CHECK(own_setting != std::string::npos);
+  CHECK(own_setting > pretrain_command.find("train.checkpoint_every="));
+  CHECK(read_text(out / "pretrain" / "config.yaml").find("\n  log_every: 2  #") != std::string::npos);
+  CHECK(read_text(out / ".demo" / "tokenize.command").find("log_every") == std::string::npos);
 
   // An edited config file counts as other settings, though the command line is the same.
   const fs::path eval_config = dir / "eval.yaml";
   egom2p::test::write_text(eval_config, "base: " EGOM2P_SOURCE_DIR "/configs/eval/synth.yaml\n");
-  const std::string with_eval = " --set demo.pretrain_steps=4 --set demo.eval=" + eval_config.string();
+  const std::string with_eval = four_steps + " --set demo.eval=" + eval_config.string();
   const auto fifth = run_command(demo(out, with_eval));
   INFO(fifth.output);
   REQUIRE(fifth.exit_code == 0);
@@ -160,6 +168,16 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
         std::string::npos);
   CHECK(eighth.output.find("[17/21] predict_rgb-gaze       reused") != std::string::npos);
   CHECK(fs::exists(out / "predict" / "rgb-cam" / "cam_tum.txt"));
+
+  // demo.eval_set: the benchmark alone starts again, with it; the model and predictions are reused.
+  const auto ninth = run_command(demo(out, with_eval + " --set 'demo.tokenizer_steps=[3,3,3,2]'" +
+                                               " --set 'demo.eval_set=[eval.cfg=1.5]'"));
+  INFO(ninth.output);
+  REQUIRE(ninth.exit_code == 0);
+  CHECK(ninth.output.find("[14/21] pretrain               reused") != std::string::npos);
+  CHECK(ninth.output.find("[15/21] eval                   its command line or config differs") != std::string::npos);
+  CHECK(ninth.output.find("[16/21] predict_rgb-cam        reused") != std::string::npos);
+  CHECK(read_text(out / "eval" / "eval.json").find("\"cfg\": 1.5,") != std::string::npos);
 }
 
 TEST_CASE("demo: --quick writes beside the full demo's folder, not into it", "[slow][demo]") {
