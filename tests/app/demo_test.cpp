@@ -1,4 +1,4 @@
-// Slow (label `slow`, budget ~100 s on 2 cores; 67 s): `egom2p demo` end to end at a minimal size (a
+// Slow (label `slow`, budget ~120 s on 2 cores; 91 s in .ci/run): `egom2p demo` end to end at a minimal size (a
 // few short recordings, a few steps per stage): every stage's output exists, the report names
 // every picture it draws, a second run reuses every stage, a rerun training stage resumes, a stage
 // with other settings starts from scratch (demo.pretrain_set / eval_set reach their stage alone),
