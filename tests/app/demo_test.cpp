@@ -144,7 +144,8 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
 
   // Another rgb tokenizer: the other three tokenizers are reused (no stage they read ran); what
   // reads the rgb tokenizer starts from scratch.
-  const auto seventh = run_command(demo(out, with_eval + " --set 'demo.tokenizer_steps=[3,3,3,2]'"));
+  const std::string other_rgb = with_eval + " --set 'demo.tokenizer_steps=[3,3,3,2]'";
+  const auto seventh = run_command(demo(out, other_rgb));
   INFO(seventh.output);
   REQUIRE(seventh.exit_code == 0);
   for (const char* reused : {"[ 5/21] tokenizer_cam          reused", "[ 8/21] tokenizer_eval_gaze    reused",
@@ -160,7 +161,7 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
   // A finished stage without a record (a folder from before records were kept) is redone; no
   // stage reads a prediction, so the rest is reused.
   fs::remove(out / ".demo" / "predict_rgb-cam.command");
-  const auto eighth = run_command(demo(out, with_eval + " --set 'demo.tokenizer_steps=[3,3,3,2]'"));
+  const auto eighth = run_command(demo(out, other_rgb));
   INFO(eighth.output);
   REQUIRE(eighth.exit_code == 0);
   CHECK(eighth.output.find("[16/21] predict_rgb-cam        the earlier run did not record its command line: starting "
@@ -170,8 +171,7 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
   CHECK(fs::exists(out / "predict" / "rgb-cam" / "cam_tum.txt"));
 
   // demo.eval_set: the benchmark alone starts again, with it; the model and predictions are reused.
-  const auto ninth = run_command(demo(out, with_eval + " --set 'demo.tokenizer_steps=[3,3,3,2]'" +
-                                               " --set 'demo.eval_set=[eval.cfg=1.5]'"));
+  const auto ninth = run_command(demo(out, other_rgb + " --set 'demo.eval_set=[eval.cfg=1.5]'"));
   INFO(ninth.output);
   REQUIRE(ninth.exit_code == 0);
   CHECK(ninth.output.find("[14/21] pretrain               reused") != std::string::npos);
