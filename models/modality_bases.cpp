@@ -159,6 +159,7 @@ std::shared_ptr<SequenceVqVae> SequenceModalityBase::make_vqvae() const {
   o.frames = format_.num_frames;
   o.config = tokenizer_;
   o.masked_loss = masked_reconstruction();
+  o.coding = tokenizer_coding();
   return std::make_shared<SequenceVqVae>(o);
 }
 

@@ -14,6 +14,7 @@
 namespace egom2p::models {
 
 class SequenceVqVae;
+class SignalCoding;
 
 /// Video clip: frames x channels x H x W; profile tiny 64x64, base 256x256 (DESIGN 1.1).
 class VideoModalityBase : public Modality {
@@ -65,6 +66,8 @@ class SequenceModalityBase : public Modality {
   virtual bool csv_has_valid() const { return false; }
   /// Whether the tokenizer's reconstruction loss counts valid entries only (gaze).
   virtual bool masked_reconstruction() const { return false; }
+  /// What the tokenizer codes when not the signal as it is (the camera's motion); null: the signal.
+  virtual std::shared_ptr<const SignalCoding> tokenizer_coding() const { return nullptr; }
 
   int64_t channels_;
   StreamFormat format_;

@@ -53,6 +53,9 @@ SequenceVqVae::SequenceVqVae(const SequenceVqVaeOptions& o) : options_(o) {
   const SequenceTokenizerConfig& c = o.config;
   EGOM2P_CHECK(o.frames % c.patch_size == 0, UsageError, "tokenizer: {} frames are not a multiple of patch {}",
                o.frames, c.patch_size);
+  EGOM2P_CHECK(c.signal_weight == 0 || o.coding, UsageError,
+               "tokenizer.signal_weight {}: only a modality that codes something other than its signal has a "
+               "decoded signal to weigh (modalities.cam.token_coding: motion)", c.signal_weight);
   num_tokens_ = o.frames / c.patch_size;
   patch_ = register_module("patch", torch::nn::Conv1d(torch::nn::Conv1dOptions(o.channels, c.dim, c.patch_size).stride(c.patch_size)));
   encoder_ = register_module("encoder", torch::nn::ModuleList());
@@ -93,7 +96,7 @@ void SequenceVqVae::set_normalization(const at::Tensor& mean, const at::Tensor& 
 
 void SequenceVqVae::fit_normalization(const at::Tensor& x, const at::Tensor& mask) {
   if (!options_.config.normalize) return;
-  const auto [mean, std] = channel_statistics(x, mask);
+  const auto [mean, std] = channel_statistics(coded(x), mask);
   set_normalization(mean, std);
 }
 
@@ -113,7 +116,7 @@ std::pair<at::Tensor, at::Tensor> SequenceVqVae::channel_statistics(const at::Te
 at::Tensor SequenceVqVae::latents(const at::Tensor& x, const at::Tensor& mask) {
   EGOM2P_CHECK(x.dim() == 3 && x.size(1) == options_.frames && x.size(2) == options_.channels, DataError,
                "tokenizer: expected [B, {}, {}] input", options_.frames, options_.channels);
-  at::Tensor in = standardize(x);
+  at::Tensor in = standardize(coded(x));
   if (mask.defined()) in = torch::where(mask.unsqueeze(-1).to(torch::kBool), in, torch::zeros_like(in));  // x * mask
   at::Tensor h = patch_(in.transpose(1, 2)).transpose(1, 2) + posemb_;  // [B, tokens, dim]
   for (const auto& block : *encoder_) h = block->as<TransformerBlockImpl>()->forward(h);
@@ -146,7 +149,8 @@ at::Tensor SequenceVqVae::encode(const at::Tensor& x, const at::Tensor& mask) {
 at::Tensor SequenceVqVae::decode(const at::Tensor& tokens) {
   EGOM2P_CHECK(tokens.dim() == 2 && tokens.size(1) == num_tokens_, DataError, "tokenizer: expected [B, {}] tokens",
                num_tokens_);
-  return reconstruct_standardized(quantizer_->lookup(tokens)) * std_ + mean_;
+  const at::Tensor out = reconstruct_standardized(quantizer_->lookup(tokens)) * std_ + mean_;
+  return options_.coding ? options_.coding->from_coded(out) : out;
 }
 
 void SequenceVqVae::set_training_progress(double fraction_done) {
@@ -162,7 +166,7 @@ at::Tensor SequenceVqVae::code_vectors() {
 
 TokenizerLoss SequenceVqVae::loss(const at::Tensor& x, const at::Tensor& mask) {
   const Forward f = forward(x, mask);
-  const at::Tensor target = standardize(x);
+  const at::Tensor target = standardize(coded(x));
   const at::Tensor loss_mask = options_.masked_loss ? mask : at::Tensor();
   const bool global = is_training();  // a training step of a possibly data-parallel run
   const at::Tensor rec = masked_mse(f.reconstruction, target, loss_mask, global);
@@ -172,6 +176,13 @@ TokenizerLoss SequenceVqVae::loss(const at::Tensor& x, const at::Tensor& mask) {
     const at::Tensor vel = masked_velocity_mse(f.reconstruction, target, loss_mask, global);
     l.total = l.total + options_.config.velocity_weight * vel;
     l.stats["velocity"] = vel.item<double>();
+  }
+  if (options_.config.signal_weight > 0 && options_.coding) {
+    // The signal itself: a coded step's small error, integrated along the clip, is a large one.
+    const at::Tensor decoded = options_.coding->from_coded(f.reconstruction * std_ + mean_);
+    const at::Tensor sig = masked_mse(decoded, x, loss_mask, global);
+    l.total = l.total + options_.config.signal_weight * sig;
+    l.stats["signal"] = sig.item<double>();
   }
   l.reconstruction = rec.detach();
   l.commitment = f.quantizer.commitment.detach();

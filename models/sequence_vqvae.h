@@ -13,6 +13,8 @@
 #include <torch/nn/modules/linear.h>
 #include <torch/nn/modules/normalization.h>
 
+#include <memory>
+
 namespace egom2p::models {
 
 /// Pre-norm transformer block: x + attn(ln(x)), x + mlp(ln(x)); GELU, LayerNorm eps 1e-6.
@@ -28,12 +30,24 @@ class TransformerBlockImpl : public torch::nn::Module {
 };
 TORCH_MODULE(TransformerBlock);
 
+/// What a stream's VQ-VAE codes when it is not the signal itself (the modality's choice): the
+/// encoder sees, and the loss compares, `to_coded(x)`; `decode` returns `from_coded` of the
+/// reconstruction. Both map [B, frames, C] to [B, frames, C] and are inverse to each other.
+/// The camera's motion coding is one (modalities/cam/cam_motion_coding.h).
+class SignalCoding {
+ public:
+  virtual ~SignalCoding() = default;
+  virtual at::Tensor to_coded(const at::Tensor& signal) const = 0;
+  virtual at::Tensor from_coded(const at::Tensor& coded) const = 0;
+};
+
 struct SequenceVqVaeOptions {
   int64_t channels = 2;    // 2 gaze, 9 camera
   int64_t frames = 60;     // samples per clip
   SequenceTokenizerConfig config;
   double decay = 0.99, dead_threshold = 2.0, beta = 1.0;
   bool masked_loss = false;  // gaze: only valid entries count
+  std::shared_ptr<const SignalCoding> coding;  // null: the signal is coded as it is
 };
 
 class SequenceVqVae final : public Tokenizer {
@@ -46,14 +60,14 @@ class SequenceVqVae final : public Tokenizer {
   at::Tensor code_vectors() override;  // the unit-norm codebook
   std::vector<int64_t> grid() const override { return {num_tokens_}; }
   TokenizerLoss loss(const at::Tensor& x, const at::Tensor& mask) override;
-  /// Config `normalize`: the per-channel mean / std of the training signals (else identity).
+  /// Config `normalize`: the per-channel mean / std of the training signals, as coded (else identity).
   void fit_normalization(const at::Tensor& x, const at::Tensor& mask) override;
   /// The codebook is updated only while fraction_done < config.codebook_updates_until.
   void set_training_progress(double fraction_done) override;
 
   /// Reconstruction through the quantizer (what training sees).
   struct Forward {
-    at::Tensor reconstruction;  // standardized units
+    at::Tensor reconstruction;  // standardized units of the coded signal
     QuantizerOutput quantizer;
   };
   Forward forward(const at::Tensor& x, const at::Tensor& mask);
@@ -70,6 +84,7 @@ class SequenceVqVae final : public Tokenizer {
   at::Tensor latents(const at::Tensor& x, const at::Tensor& mask);  // [B, tokens, code_dim]
   at::Tensor reconstruct_standardized(const at::Tensor& codes);      // [B, tokens, code_dim] -> [B, frames, C]
   at::Tensor standardize(const at::Tensor& x) const { return (x - mean_) / std_; }
+  at::Tensor coded(const at::Tensor& x) const { return options_.coding ? options_.coding->to_coded(x) : x; }
 
   SequenceVqVaeOptions options_;
   int64_t num_tokens_;

@@ -117,6 +117,11 @@ void SequenceTokenizerConfig::visit(ConfigVisitor& v) {
         "weight of an extra MSE on frame-to-frame differences: penalizes jitter, which the "
         "relative errors (RTE, RRE) see; 0 = the plain reconstruction loss")
       .at_least(0);
+  v.key("signal_weight", signal_weight,
+        "where the modality codes something other than its signal (modalities.cam.token_coding: motion): "
+        "weight of an extra MSE of the decoded signal against the signal, so that the small errors of "
+        "each coded step do not add up along the clip; 0 = the coded signal's loss alone")
+      .at_least(0);
   v.key("codebook_updates_until", codebook_updates_until,
         "fraction of the training steps that update the codebook (EMA, dead-code re-seeding); the "
         "rest fit the encoder and decoder to the frozen codebook (1 = the whole run)")

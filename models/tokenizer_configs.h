@@ -61,6 +61,7 @@ struct SequenceTokenizerConfig {
   int64_t num_heads = 12;
   bool normalize = true;         // standardize each channel by the training clips' mean / std
   double velocity_weight = 0.0;  // weight of an MSE on frame-to-frame differences (0 = off)
+  double signal_weight = 0.0;    // with a coding (the camera's motion): weight of an MSE of the decoded signal
   double codebook_updates_until = 1.0;  // fraction of the training steps that update the codebook
 
   static SequenceTokenizerConfig for_profile(Profile profile);

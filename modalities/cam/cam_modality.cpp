@@ -9,6 +9,7 @@
 #include "framework/stream_csv.h"
 #include "models/modality_bases.h"
 #include "modalities/cam/cam_metrics.h"
+#include "modalities/cam/cam_motion_coding.h"
 
 #include <ATen/ATen.h>
 #include <Eigen/Geometry>
@@ -23,6 +24,15 @@ class CamModality final : public models::SequenceModalityBase {
  public:
   CamModality() : SequenceModalityBase(/*channels=*/9) { set_profile(Profile::kTiny); }
   std::string name() const override { return "cam"; }
+
+  void visit_config(ConfigVisitor& v) override {
+    SequenceModalityBase::visit_config(v);
+    v.key("token_coding", token_coding_,
+          "what a cam token codes: pose (the paper's: the pose relative to the clip's first frame) | motion "
+          "(the pose relative to the frame before, so that tokens drawn apart still make one continuous "
+          "trajectory); a tokenizer property, so it needs the tokenizer trained with it")
+        .one_of({"pose", "motion"});
+  }
 
   ClipSignal read(const Clip& clip) const override {
     const auto path = clip.file("cam");
@@ -125,7 +135,15 @@ class CamModality final : public models::SequenceModalityBase {
     write_stream_csv(clip.add("cam", "cam.csv", n, format_.fps), data::cam_table(t, poses));
   }
 
+ protected:
+  std::shared_ptr<const models::SignalCoding> tokenizer_coding() const override {
+    if (token_coding_ == "pose") return nullptr;
+    return std::make_shared<MotionCoding>(format_.fps);
+  }
+
  private:
+  std::string token_coding_ = "pose";
+
   std::vector<std::pair<double, Eigen::Matrix4d>> poses(const ClipSignal& signal) const {
     const at::Tensor v = signal.values.to(at::kDouble).contiguous();
     std::vector<std::pair<double, Eigen::Matrix4d>> out;

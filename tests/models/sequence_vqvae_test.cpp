@@ -87,3 +87,49 @@ TEST_CASE("sequence VQ-VAE under bf16 autocast: latents, quantizer and losses st
   CHECK(f.reconstruction.scalar_type() == torch::kFloat);
   CHECK(m.loss(x, {}).total.scalar_type() == torch::kFloat);
 }
+
+namespace {
+// A coding that is easy to see through: time reversed and doubled.
+class ReversedDoubled final : public SignalCoding {
+ public:
+  torch::Tensor to_coded(const torch::Tensor& x) const override { return 2 * x.flip({1}); }
+  torch::Tensor from_coded(const torch::Tensor& y) const override { return (y / 2).flip({1}); }
+};
+}  // namespace
+
+TEST_CASE("sequence VQ-VAE with a signal coding: the encoder, the loss and the normalization see the coded "
+          "signal, and decode returns the signal",
+          "[unit][vqvae]") {
+  const auto coding = std::make_shared<ReversedDoubled>();
+  SequenceVqVaeOptions o = tiny();
+  torch::manual_seed(5);
+  SequenceVqVae plain(o);
+  o.coding = coding;
+  torch::manual_seed(5);
+  SequenceVqVae coded(o);
+  plain.eval(), coded.eval();
+  const auto x = trajectories(6, 2);
+  const auto tokens = coded.encode(x, {});
+  CHECK(torch::equal(tokens, plain.encode(coding->to_coded(x), {})));
+  CHECK_FALSE(torch::equal(tokens, plain.encode(x, {})));  // the coding changes what is coded
+  CHECK(torch::allclose(coded.decode(tokens), coding->from_coded(plain.decode(tokens))));
+  CHECK(coded.loss(x, {}).total.item<double>() == Approx(plain.loss(coding->to_coded(x), {}).total.item<double>()));
+  coded.fit_normalization(x, {});
+  plain.fit_normalization(coding->to_coded(x), {});
+  CHECK(torch::allclose(coded.decode(tokens), coding->from_coded(plain.decode(tokens))));
+}
+
+TEST_CASE("sequence VQ-VAE: signal_weight adds the decoded signal's MSE, and needs a coding", "[unit][vqvae]") {
+  SequenceVqVaeOptions o = tiny();
+  o.config.signal_weight = 3;
+  CHECK_THROWS_WITH(SequenceVqVae(o), Catch::Contains("only a modality that codes something other than its signal"));
+  o.coding = std::make_shared<ReversedDoubled>();
+  SequenceVqVae m(o);
+  m.eval();
+  const auto x = trajectories(4, 7);
+  const egom2p::TokenizerLoss l = m.loss(x, {});
+  const auto f = m.forward(x, {});
+  const double signal = torch::mse_loss(o.coding->from_coded(f.reconstruction), x).item<double>();
+  CHECK(l.stats.at("signal") == Approx(signal));
+  CHECK(l.total.item<double>() == Approx(l.reconstruction.item<double>() + l.commitment.item<double>() + 3 * signal));
+}
