@@ -9,18 +9,25 @@ out: runs/demo
 demo:
   synth: synth/default.yaml
   curate: curate/synth.yaml
-  tokenizers: [tokenizers/cam_tiny.yaml, tokenizers/gaze_tiny.yaml, tokenizers/rgb_tiny.yaml, tokenizers/depth_tiny.yaml]
-  tokenizer_steps: [1400, 1400, 220, 220] # ~2 min each on 2 cores (all four train in bf16): 10 min with their evals
+  # The training recordings: 350 rooms of 10 s (synth/default.yaml has 46 of 30-40 s). rgb->gaze
+  # is read only from some 300 rooms of gaze (docs/tiny-model-findings.md, S14, S34); at the same
+  # 2 h of footage, short recordings give the rooms. 5950 clips; synth + curate ~1.9 min.
+  synth_set: [synth.full.recordings=240, synth.full.seconds=10, synth.nogaze.recordings=40, synth.nogaze.seconds=10,
+              synth.nodepth.recordings=40, synth.nodepth.seconds=10, synth.noisy.recordings=30, synth.noisy.seconds=10]
+  # The camera's tokens code its motion (cam_tiny_motion.yaml, S35): with pose tokens on these
+  # rooms rgb->cam lost to the unconditional model (S34).
+  tokenizers: [tokenizers/cam_tiny_motion.yaml, tokenizers/gaze_tiny.yaml, tokenizers/rgb_tiny.yaml, tokenizers/depth_tiny.yaml]
+  tokenizer_steps: [1400, 1400, 440, 220] # cam, gaze, depth ~1.5-2.5 min each, rgb ~4 min (all four in bf16): ~8-9 min with their evals
   tokenize: tokenize/synth.yaml
-  pretrain: pretrain/tiny.yaml
-  pretrain_steps: 700                     # x 32 samples of 128 + 128 tokens: 6.5 min (10.4 on a slow day); 1200 fit 12 min but win nothing more (docs/tiny-model-findings.md, "More pretraining steps")
+  pretrain: pretrain/demo.yaml            # tiny.yaml with the gaze levers
+  pretrain_steps: 1300                    # x 32 samples of 128 + 128 tokens: 11.5 min on a quiet machine (18.7 on a slow day); gaze is read only towards the end (S34)
   pretrain_batch: 32
   eval: eval/synth.yaml
   eval_clips: 96                           # every clip of the 48 test rooms below
   tokenizer_eval_clips: 160                # of ~470 validation clips: each tokenizer's quantization error in the report
   tokenizer_train_val_clips: 16            # the end-of-training check (printed only): 160 cost ~15 s of the 10 minutes
   quick: 0.25
-  quick_synth_set: [synth.full.recordings=8, synth.nogaze.recordings=3, synth.nodepth.recordings=3, synth.noisy.recordings=2]
+  quick_synth_set: [synth.full.recordings=32, synth.nogaze.recordings=9, synth.nodepth.recordings=9, synth.noisy.recordings=6]
   # The benchmark's own rooms: 48 recordings of 4.1 s (two back-to-back clips each; 5 s of walking
   # before the first frame, so that they start mid-motion as the long recordings' clips do), from
   # another seed than the training data. 32 val clips came from a handful of rooms, and a "win" there

@@ -12,7 +12,12 @@ eval:
   batch: 8
   steps: 0            # 1 for gaze / cam, 6 for video
   cfg: 2.0
-  target_cfg: [cam=3.0]  # chosen on unseen tuning clips (docs/tiny-model-findings.md): camera ATE 0.180 against 0.217 at cfg 2 (16 draws); depth was worse at 3
+  # Chosen on S22's tuning rooms (runs/tune_clips, not the test rooms) for the demo's model
+  # (docs/tiny-model-findings.md, S35): camera ATE 0.1153 / 0.1165 / 0.1292 at guidance 1 / 2 / 3
+  # (the unconditional model 0.1233), gaze MSE 0.02036 / 0.02139 at 1 / 2 (0.02096). Guidance
+  # amplifies a reading as weak as these past where it helps. A model with pose camera tokens did
+  # best at cam=3.0 (0.180 against 0.217 at 2); depth was worse at 3.
+  target_cfg: [cam=1.0, gaze=1.0]
   temperature: 0.01
   top_p: 0.8
   sequence_samples: 16  # gaze / cam: the mean of 16 draws (at sample_temperature 1), which squared errors reward
