@@ -149,8 +149,7 @@ at::Tensor SequenceVqVae::encode(const at::Tensor& x, const at::Tensor& mask) {
 at::Tensor SequenceVqVae::decode(const at::Tensor& tokens) {
   EGOM2P_CHECK(tokens.dim() == 2 && tokens.size(1) == num_tokens_, DataError, "tokenizer: expected [B, {}] tokens",
                num_tokens_);
-  const at::Tensor out = reconstruct_standardized(quantizer_->lookup(tokens)) * std_ + mean_;
-  return options_.coding ? options_.coding->from_coded(out) : out;
+  return signal_of(reconstruct_standardized(quantizer_->lookup(tokens)));
 }
 
 void SequenceVqVae::set_training_progress(double fraction_done) {
@@ -177,10 +176,9 @@ TokenizerLoss SequenceVqVae::loss(const at::Tensor& x, const at::Tensor& mask) {
     l.total = l.total + options_.config.velocity_weight * vel;
     l.stats["velocity"] = vel.item<double>();
   }
-  if (options_.config.signal_weight > 0 && options_.coding) {
+  if (options_.config.signal_weight > 0) {  // the constructor checked that there is a coding
     // The signal itself: a coded step's small error, integrated along the clip, is a large one.
-    const at::Tensor decoded = options_.coding->from_coded(f.reconstruction * std_ + mean_);
-    const at::Tensor sig = masked_mse(decoded, x, loss_mask, global);
+    const at::Tensor sig = masked_mse(signal_of(f.reconstruction), x, loss_mask, global);
     l.total = l.total + options_.config.signal_weight * sig;
     l.stats["signal"] = sig.item<double>();
   }

@@ -85,6 +85,11 @@ class SequenceVqVae final : public Tokenizer {
   at::Tensor reconstruct_standardized(const at::Tensor& codes);      // [B, tokens, code_dim] -> [B, frames, C]
   at::Tensor standardize(const at::Tensor& x) const { return (x - mean_) / std_; }
   at::Tensor coded(const at::Tensor& x) const { return options_.coding ? options_.coding->to_coded(x) : x; }
+  /// A standardized reconstruction of the coded signal -> the signal (decode's output).
+  at::Tensor signal_of(const at::Tensor& standardized) const {
+    const at::Tensor out = standardized * std_ + mean_;
+    return options_.coding ? options_.coding->from_coded(out) : out;
+  }
 
   SequenceVqVaeOptions options_;
   int64_t num_tokens_;
