@@ -1,5 +1,7 @@
 # c10d's Gloo process group (framework/distributed.cpp) inlines some of Gloo's own code.
 find_library(EGOM2P_GLOO_LIB gloo REQUIRED)
+# Zip archives (.pth, .npz) inflate through zlib.
+find_package(ZLIB REQUIRED)
 
 egom2p_add_library(NAME framework UNITY 10
   SRCS
@@ -26,6 +28,10 @@ egom2p_add_library(NAME framework UNITY 10
     mapped_file.cpp
     lr_schedule.cpp
     modality.cpp
+    npy_file.cpp
+    pickle.cpp
+    pickle_reader.cpp
+    pickle_writer.cpp
     module_io.cpp
     parallel.cpp
     plugin_loader.cpp
@@ -42,6 +48,8 @@ egom2p_add_library(NAME framework UNITY 10
     token_baselines.cpp
     paired_difference.cpp
     token_store.cpp
+    torch_file.cpp
     trainer.cpp
+    zip_archive.cpp
   LINK torch fmt::fmt Eigen3::Eigen
-  PRIVATE_LINK yaml-cpp ${EGOM2P_GLOO_LIB} ${CMAKE_DL_LIBS})
+  PRIVATE_LINK ZLIB::ZLIB yaml-cpp ${EGOM2P_GLOO_LIB} ${CMAKE_DL_LIBS})

@@ -4,6 +4,7 @@ egom2p_add_library(NAME models UNITY 8
     cosine_quantizer.cpp
     egom2p_generator.cpp
     egom2p_model.cpp
+    official_egom2p.cpp
     fsq_quantizer.cpp
     cell_codec.cpp
     haar_patcher.cpp

@@ -25,6 +25,10 @@ void EgoM2PConfig::visit(ConfigVisitor& v) {
   v.key("mlp_ratio", mlp_ratio, "MLP hidden size / D (SwiGLU uses 2/3 of it)").positive();
   v.key("mlp", mlp, "MLP kind: swiglu (no biases, EgoM2P) or gelu").one_of({"swiglu", "gelu"});
   v.key("bias", bias, "biases in attention and GELU-MLP linears");
+  v.key("norm_bias", norm_bias, "LayerNorms with a bias (as the official GELU models have)");
+  v.key("context_bias", context_bias, "a bias in the projection of the encoder output the decoder reads (as the official models have)");
+  v.key("register_tokens", register_tokens, "learned tokens prepended to every encoder input, attended to like inputs")
+      .in_range(int64_t{0}, int64_t{1024});
   v.key("tie_heads", tie_heads, "output heads share their modality's token embedding (4M / EgoM2P default)");
   v.key("token_embedding_std", token_embedding_std, "std of the normal init of the token embeddings").positive();
   v.key("code_embeddings", code_embeddings,
@@ -176,7 +180,9 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
     posemb_.push_back(register_buffer("posemb_" + m.name, m.posemb.to(at::kFloat).contiguous()));
   }
   mask_token_ = register_parameter("mask_token", torch::randn({d}) * 0.02);
-  BlockOptions b{d, config.heads, config.mlp_ratio, config.mlp, config.bias, config.dropout};
+  if (config.register_tokens > 0)
+    register_tokens_ = register_parameter("register_tokens", torch::randn({config.register_tokens, d}) * 0.02);
+  BlockOptions b{d, config.heads, config.mlp_ratio, config.mlp, config.bias, config.norm_bias, config.dropout};
   encoder_ = register_module("encoder", torch::nn::ModuleList());
   decoder_ = register_module("decoder", torch::nn::ModuleList());
   for (int64_t i = 0; i < config.encoder_layers; ++i) {
@@ -187,9 +193,10 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
     decoder_blocks_.push_back(DecoderBlock(b));
     decoder_->push_back(decoder_blocks_.back());
   }
-  encoder_norm_ = register_module("encoder_norm", BiaslessLayerNorm(d));
-  decoder_norm_ = register_module("decoder_norm", BiaslessLayerNorm(d));
-  context_proj_ = register_module("context_proj", torch::nn::Linear(torch::nn::LinearOptions(d, d).bias(config.bias)));
+  encoder_norm_ = register_module("encoder_norm", Fp32LayerNorm(d, 1e-6, config.norm_bias));
+  decoder_norm_ = register_module("decoder_norm", Fp32LayerNorm(d, 1e-6, config.norm_bias));
+  const bool context_bias = config.bias || config.context_bias;
+  context_proj_ = register_module("context_proj", torch::nn::Linear(torch::nn::LinearOptions(d, d).bias(context_bias)));
   // Xavier-uniform linears with zero biases (DESIGN 8); the heads were done above.
   for (auto* list : {&encoder_, &decoder_})
     for (auto& block : **list)
@@ -198,7 +205,7 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
         else if (p.key().find("bias") != std::string::npos) torch::nn::init::zeros_(p.value());
       }
   torch::nn::init::xavier_uniform_(context_proj_->weight);
-  if (config.bias) torch::nn::init::zeros_(context_proj_->bias);
+  if (context_bias) torch::nn::init::zeros_(context_proj_->bias);
   if (config.attention_init == "mimetic") {
     for (auto& block : encoder_blocks_) block->mimetic_init();
     for (auto& block : decoder_blocks_) block->mimetic_init();
@@ -258,27 +265,34 @@ at::Tensor EgoM2PImpl::positional(const at::Tensor& modality, const at::Tensor& 
   });
 }
 
-at::Tensor EgoM2PImpl::encode(const TokenBatch& batch) {
+EgoM2PImpl::Context EgoM2PImpl::encode(const TokenBatch& batch) {
   at::Tensor x = embed(batch.input_tokens, batch.input_modality, batch.input_position, false);
+  at::Tensor emb = positional(batch.input_modality, batch.input_position);
+  at::Tensor valid = batch.input_mask;
+  if (register_tokens_.defined()) {  // first, with no position or modality of their own
+    const int64_t b = x.size(0), r = register_tokens_.size(0);
+    x = at::cat({register_tokens_.to(at::kFloat).unsqueeze(0).expand({b, r, -1}), x}, 1);
+    emb = at::cat({at::zeros({b, r, config_.dim}, emb.options()), emb}, 1);
+    valid = at::cat({at::ones({b, r}, valid.options()), valid}, 1);
+  }
   // Keys that are padding are never attended to (queries at padding are computed and ignored).
-  const at::Tensor keys = batch.input_mask.unsqueeze(1).expand({-1, x.size(1), -1});
-  const AttentionMask mask = attention_mask(keys);
+  const AttentionMask mask = attention_mask(valid.unsqueeze(1).expand({-1, x.size(1), -1}));
   for (auto& block : encoder_blocks_) x = block(x, mask);
   x = encoder_norm_(x);
   // The context adds the encoder's own positions and modalities again (4M: decoder_proj_context).
-  return context_proj_(x).to(at::kFloat) + positional(batch.input_modality, batch.input_position);
+  return {context_proj_(x).to(at::kFloat) + emb, valid};
 }
 
 EgoM2POutput EgoM2PImpl::forward(const TokenBatch& batch) {
-  const at::Tensor context = encode(batch);
+  const Context context = encode(batch);
   at::Tensor y = embed(batch.target_tokens, batch.target_modality, batch.target_position, true);
   const at::Tensor& tm = batch.target_modality;
   const at::Tensor valid = batch.target_mask;
   // Self-attention only among valid targets of the same modality; cross-attention to valid inputs.
   const at::Tensor same = tm.unsqueeze(2).eq(tm.unsqueeze(1)) & valid.unsqueeze(1) & valid.unsqueeze(2);
   const AttentionMask self_mask = attention_mask(same);
-  const AttentionMask cross_mask = attention_mask(batch.input_mask.unsqueeze(1).expand({-1, y.size(1), -1}));
-  for (auto& block : decoder_blocks_) y = block(y, context, self_mask, cross_mask);
+  const AttentionMask cross_mask = attention_mask(context.valid.unsqueeze(1).expand({-1, y.size(1), -1}));
+  for (auto& block : decoder_blocks_) y = block(y, context.values, self_mask, cross_mask);
   y = decoder_norm_(y);
 
   EgoM2POutput out;
@@ -360,13 +374,14 @@ int64_t egom2p_parameter_formula(const EgoM2PConfig& c, const std::vector<int64_
   const int64_t bias = c.bias ? 1 : 0;
   const int64_t attention = 4 * d * d + bias * 4 * d;
   const int64_t mlp = c.mlp == "swiglu" ? 3 * d * h : 2 * d * h + bias * (h + d);
-  int64_t n = d;  // mask token
+  int64_t n = d + c.register_tokens * d;  // mask token, registers
   for (int64_t v : vocab_sizes) n += v * d + d + (c.tie_heads ? 0 : v * d);
   if (c.code_embeddings)
     for (int64_t dc : code_dims) n += dc * d * (c.tie_heads ? 1 : 2);  // code_in (and code_out)
-  n += c.encoder_layers * (2 * d + attention + mlp);
-  n += c.decoder_layers * (4 * d + 2 * attention + mlp);
-  n += 2 * d + d * d + bias * d;  // final norms, context projection
+  const int64_t norm = c.norm_bias ? 2 * d : d;
+  n += c.encoder_layers * (2 * norm + attention + mlp);
+  n += c.decoder_layers * (4 * norm + 2 * attention + mlp);
+  n += 2 * norm + d * d + (c.bias || c.context_bias ? d : 0);  // final norms, context projection
   return n;
 }
 

@@ -32,6 +32,9 @@ struct EgoM2PConfig {
   double mlp_ratio = 4.0;
   std::string mlp = "swiglu";  // swiglu (no biases) | gelu
   bool bias = false;           // attention / GELU-MLP biases
+  bool norm_bias = false;      // LayerNorm biases (the official GELU models)
+  bool context_bias = false;   // a bias in the context projection (the official models have one)
+  int64_t register_tokens = 0;  // learned tokens prepended to every encoder input (4M's registers)
   bool tie_heads = true;       // heads share their modality's token embedding
   double token_embedding_std = 0.02;  // init of the token embeddings (DESIGN 8: N(0, 0.02))
   bool code_embeddings = false;  // embeddings and heads also read each code's tokenizer vector
@@ -87,8 +90,12 @@ class EgoM2PImpl : public torch::nn::Module, public DeclaresNoDecay {
 
   /// Encoder + decoder on a collated batch; logits only at target positions.
   EgoM2POutput forward(const TokenBatch& batch);
-  /// Encoder output [B, Nin, D] and the context the decoder attends to.
-  at::Tensor encode(const TokenBatch& batch);
+  /// The context the decoder attends to, [B, R + Nin, D] (the register tokens first), and the
+  /// keys of it that are valid.
+  struct Context {
+    at::Tensor values, valid;
+  };
+  Context encode(const TokenBatch& batch);
 
   const EgoM2PConfig& config() const { return config_; }
   const std::vector<ModalitySpec>& modalities() const { return modalities_; }
@@ -120,10 +127,11 @@ class EgoM2PImpl : public torch::nn::Module, public DeclaresNoDecay {
   std::vector<at::Tensor> modality_embedding_;  // [D] each
   std::vector<at::Tensor> posemb_;             // buffers [n_m, D]
   at::Tensor mask_token_;
+  at::Tensor register_tokens_;  // [R, D], undefined without registers
   torch::nn::ModuleList encoder_, decoder_;
   std::vector<EncoderBlock> encoder_blocks_;
   std::vector<DecoderBlock> decoder_blocks_;
-  BiaslessLayerNorm encoder_norm_{nullptr}, decoder_norm_{nullptr};
+  Fp32LayerNorm encoder_norm_{nullptr}, decoder_norm_{nullptr};
   torch::nn::Linear context_proj_{nullptr};
 };
 TORCH_MODULE(EgoM2P);

@@ -8,14 +8,15 @@
 namespace egom2p::models {
 namespace F = torch::nn::functional;
 
-BiaslessLayerNormImpl::BiaslessLayerNormImpl(int64_t dim, double eps) : eps_(eps) {
+Fp32LayerNormImpl::Fp32LayerNormImpl(int64_t dim, double eps, bool bias) : eps_(eps) {
   weight_ = register_parameter("weight", torch::ones({dim}));
+  if (bias) bias_ = register_parameter("bias", torch::zeros({dim}));
 }
 
-at::Tensor BiaslessLayerNormImpl::forward(const at::Tensor& x) {
+at::Tensor Fp32LayerNormImpl::forward(const at::Tensor& x) {
   // fp32 even under autocast (which does not cover layer_norm in LibTorch 1.13: bf16 input with
   // an fp32 weight raises), and bf16 layer_norm is ~10x slower on this build anyway.
-  return at::layer_norm(x.to(at::kFloat), {x.size(-1)}, weight_, {}, eps_);
+  return at::layer_norm(x.to(at::kFloat), {x.size(-1)}, weight_, bias_, eps_);
 }
 
 AttentionMask attention_mask(const at::Tensor& allowed) {
@@ -102,9 +103,9 @@ at::Tensor residual_branch(const at::Tensor& t, double p, bool training) {
 }  // namespace
 
 EncoderBlockImpl::EncoderBlockImpl(const BlockOptions& o) : dropout_(o.dropout) {
-  norm1_ = register_module("norm1", BiaslessLayerNorm(o.dim));
+  norm1_ = register_module("norm1", Fp32LayerNorm(o.dim, 1e-6, o.norm_bias));
   attn_ = register_module("attn", Attention(o.dim, o.heads, o.bias, false));
-  norm2_ = register_module("norm2", BiaslessLayerNorm(o.dim));
+  norm2_ = register_module("norm2", Fp32LayerNorm(o.dim, 1e-6, o.norm_bias));
   mlp_ = register_module("mlp", FeedForward(o.dim, o.mlp_ratio, o.mlp, o.bias));
 }
 
@@ -117,12 +118,12 @@ at::Tensor EncoderBlockImpl::forward(const at::Tensor& x, const AttentionMask& s
 }
 
 DecoderBlockImpl::DecoderBlockImpl(const BlockOptions& o) : dropout_(o.dropout) {
-  norm1_ = register_module("norm1", BiaslessLayerNorm(o.dim));
+  norm1_ = register_module("norm1", Fp32LayerNorm(o.dim, 1e-6, o.norm_bias));
   self_attn_ = register_module("self_attn", Attention(o.dim, o.heads, o.bias, false));
-  query_norm_ = register_module("query_norm", BiaslessLayerNorm(o.dim));
-  context_norm_ = register_module("context_norm", BiaslessLayerNorm(o.dim));
+  query_norm_ = register_module("query_norm", Fp32LayerNorm(o.dim, 1e-6, o.norm_bias));
+  context_norm_ = register_module("context_norm", Fp32LayerNorm(o.dim, 1e-6, o.norm_bias));
   cross_attn_ = register_module("cross_attn", Attention(o.dim, o.heads, o.bias, true));
-  norm2_ = register_module("norm2", BiaslessLayerNorm(o.dim));
+  norm2_ = register_module("norm2", Fp32LayerNorm(o.dim, 1e-6, o.norm_bias));
   mlp_ = register_module("mlp", FeedForward(o.dim, o.mlp_ratio, o.mlp, o.bias));
 }
 

@@ -1,6 +1,6 @@
 #pragma once
 // The blocks of the EgoM2P encoder-decoder (DESIGN 8): pre-norm attention and MLP blocks with
-// LayerNorm without bias (eps 1e-6), multi-head attention taking an additive mask, SwiGLU (no
+// LayerNorm (eps 1e-6, bias optional), multi-head attention taking an additive mask, SwiGLU (no
 // biases, hidden int(2 * 4D / 3)) or GELU MLPs. Norms and softmax run in fp32 even under bf16
 // autocast (this CPU's bf16 elementwise kernels are slow, DESIGN 12); matmuls follow autocast.
 
@@ -12,17 +12,18 @@
 
 namespace egom2p::models {
 
-/// LayerNorm with a weight and no bias, computed in fp32; returns fp32.
-class BiaslessLayerNormImpl : public torch::nn::Module {
+/// LayerNorm with a weight and, optionally, a bias (EgoM2P's SwiGLU models have none, its GELU
+/// models one), computed in fp32; returns fp32.
+class Fp32LayerNormImpl : public torch::nn::Module {
  public:
-  explicit BiaslessLayerNormImpl(int64_t dim, double eps = 1e-6);
+  explicit Fp32LayerNormImpl(int64_t dim, double eps = 1e-6, bool bias = false);
   at::Tensor forward(const at::Tensor& x);
 
  private:
-  at::Tensor weight_;
+  at::Tensor weight_, bias_;
   double eps_;
 };
-TORCH_MODULE(BiaslessLayerNorm);
+TORCH_MODULE(Fp32LayerNorm);
 
 /// Which keys each query may attend to, as the attention uses it: `bias` [B, Nq, Nk] is 0 where
 /// allowed and -inf elsewhere, except in rows with nothing allowed, which are 0 and switched off
@@ -73,6 +74,7 @@ struct BlockOptions {
   double mlp_ratio = 4.0;
   std::string mlp = "swiglu";
   bool bias = false;  // attention and GELU-MLP linears
+  bool norm_bias = false;  // LayerNorm biases
   double dropout = 0;  // on each residual branch's output, in training only (0: none)
 };
 
@@ -86,7 +88,7 @@ class EncoderBlockImpl : public torch::nn::Module {
  private:
   at::Tensor branch(const at::Tensor& t);
   double dropout_;
-  BiaslessLayerNorm norm1_{nullptr}, norm2_{nullptr};
+  Fp32LayerNorm norm1_{nullptr}, norm2_{nullptr};
   Attention attn_{nullptr};
   FeedForward mlp_{nullptr};
 };
@@ -106,7 +108,7 @@ class DecoderBlockImpl : public torch::nn::Module {
  private:
   at::Tensor branch(const at::Tensor& t);
   double dropout_;
-  BiaslessLayerNorm norm1_{nullptr}, query_norm_{nullptr}, context_norm_{nullptr}, norm2_{nullptr};
+  Fp32LayerNorm norm1_{nullptr}, query_norm_{nullptr}, context_norm_{nullptr}, norm2_{nullptr};
   Attention self_attn_{nullptr}, cross_attn_{nullptr};
   FeedForward mlp_{nullptr};
 };

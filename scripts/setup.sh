@@ -13,7 +13,9 @@ packages=(
   libtorch-dev libopenblas0-pthread libgloo-dev
   libeigen3-dev libopencv-dev
   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev ffmpeg
-  libyaml-cpp-dev libfmt-dev catch2 libcli11-dev
+  libyaml-cpp-dev libfmt-dev catch2 libcli11-dev zlib1g-dev
+  # for tests only: they check that files egom2p exports load in PyTorch (/usr/bin/python3)
+  python3-torch python3-numpy
 )
 
 missing=()

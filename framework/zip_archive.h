@@ -1,0 +1,59 @@
+#pragma once
+// Zip archives as PyTorch (torch.save, TorchScript) and NumPy (.npz) write them: entries stored or
+// deflated, zip64 sizes and offsets. Reading checks every offset against the file, so a truncated
+// or corrupted archive is a DataError naming the file and the entry, never a crash. Writing stores
+// entries uncompressed, data aligned to 64 bytes as torch.save does, atomically.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace egom2p {
+
+class MappedFile;
+
+struct ZipEntry {
+  std::string name;
+  uint16_t method = 0;  // 0 stored, 8 deflate
+  uint64_t compressed_size = 0, size = 0;
+  uint64_t local_header = 0;  // offset of its local file header
+  uint32_t crc32 = 0;
+};
+
+class ZipReader {
+ public:
+  /// IoError when the file cannot be read; DataError when it is not a zip archive.
+  explicit ZipReader(const std::string& path);
+  ~ZipReader();
+  const std::string& path() const { return path_; }
+  const std::vector<ZipEntry>& entries() const { return entries_; }
+  /// The entry of that name, or null.
+  const ZipEntry* find(std::string_view name) const;
+  /// Its bytes (inflated, CRC checked). DataError naming the archive and the entry.
+  std::string read(const ZipEntry& entry) const;
+  std::string read(std::string_view name) const;
+
+ private:
+  void read_central_directory();
+  std::string path_;
+  std::shared_ptr<MappedFile> file_;
+  std::vector<ZipEntry> entries_;
+};
+
+/// Whether the file starts like a zip archive ("PK\3\4").
+bool looks_like_zip(const std::string& path);
+
+/// Collects entries, then writes the archive to a temporary name and renames it.
+class ZipWriter {
+ public:
+  void add(std::string name, std::string data);
+  /// IoError naming `path` on failure (then `path` is untouched).
+  void write(const std::string& path) const;
+
+ private:
+  std::vector<std::pair<std::string, std::string>> entries_;
+};
+
+}  // namespace egom2p

@@ -1,0 +1,123 @@
+// The official EgoM2P checkpoint layout: fixtures written by the official code
+// (tests/fixtures/official/make_fixtures.py) are read, run and written back exactly.
+#include "tests/test_support.h"
+
+#include "framework/error.h"
+#include "framework/npy_file.h"
+#include "framework/torch_file.h"
+#include "models/egom2p_generator.h"
+#include "models/official_egom2p.h"
+#include "models/sincos_posemb.h"
+
+#include <torch/torch.h>
+
+namespace {
+using namespace egom2p;
+using namespace egom2p::models;
+
+std::string fixture(const std::string& name) { return std::string(EGOM2P_SOURCE_DIR) + "/tests/fixtures/official/" + name; }
+
+struct Imported {
+  OfficialModel info;
+  EgoM2P model{nullptr};
+};
+
+Imported import_fixture(const std::string& name) {
+  const std::string path = fixture(name);
+  const PickleValue root = read_torch_pickle(path);
+  const StateDict state = state_dict_of(*root.get("model"), path);
+  Imported out{describe_official_model(*root.get("args"), state, path)};
+  std::vector<ModalitySpec> specs;
+  for (const auto& m : out.info.modalities)
+    specs.emplace_back(m.name, m.vocab_size, at::zeros({m.num_tokens, out.info.config.dim}));
+  out.model = EgoM2P(out.info.config, std::move(specs));
+  load_official_state(*out.model, state, path);
+  out.model->eval();
+  return out;
+}
+
+int64_t index_of(const EgoM2P& model, const std::string& name) {
+  const auto& mods = model->modalities();
+  for (size_t i = 0; i < mods.size(); ++i)
+    if (mods[i].name == name) return static_cast<int64_t>(i);
+  FAIL("no modality " << name);
+  return -1;
+}
+
+/// The model's logits for `target` at `positions` (no decoded tokens yet), conditioned on `inputs`.
+at::Tensor first_step_logits(EgoM2P& model, const std::vector<std::pair<std::string, at::Tensor>>& inputs,
+                             const std::string& target, const at::Tensor& positions) {
+  torch::NoGradGuard no_grad;
+  ClipTokens conditions(model->modalities().size());
+  for (const auto& [name, tokens] : inputs) conditions[static_cast<size_t>(index_of(model, name))] = tokens.reshape({-1}).to(at::kLong);
+  const int64_t t = index_of(model, target);
+  const int64_t n = model->modalities()[static_cast<size_t>(t)].posemb.size(0);
+  std::vector<int64_t> chosen(positions.data_ptr<int64_t>(), positions.data_ptr<int64_t>() + positions.numel());
+  Generator gen(model);
+  const TokenBatch batch = gen.step_batch({conditions}, t, at::zeros({1, n}, at::kLong), {{}}, {chosen}, false);
+  return model->forward(batch).logits[static_cast<size_t>(t)];
+}
+
+}  // namespace
+
+TEST_CASE("An official checkpoint's architecture comes from its args and tensors", "[official]") {
+  const Imported swiglu = import_fixture("egom2p_swiglu.pth");
+  const EgoM2PConfig& c = swiglu.info.config;
+  CHECK(swiglu.info.name == "egom2p_fixture_2e_2d_swiglu_nobias");
+  CHECK(c.dim == 192);
+  CHECK(c.heads == 3);  // an unofficial size: 64 channels per head
+  CHECK(c.encoder_layers == 2);
+  CHECK(c.decoder_layers == 2);
+  CHECK(c.mlp == "swiglu");
+  CHECK_FALSE(c.bias);
+  CHECK_FALSE(c.norm_bias);
+  CHECK(c.context_bias);
+  CHECK_FALSE(c.tie_heads);
+  REQUIRE(swiglu.info.modalities.size() == 4);
+  CHECK(swiglu.info.modalities[0].name == "cam");
+  CHECK(swiglu.info.modalities[0].vocab_size == 256);
+  CHECK(swiglu.info.modalities[0].num_tokens == 30);
+  CHECK(swiglu.info.modalities[3].name == "rgb");
+  CHECK(swiglu.info.modalities[3].vocab_size == 320);
+  CHECK(swiglu.info.modalities[3].num_tokens == 5120);
+  const Imported gelu = import_fixture("egom2p_gelu.pth");
+  CHECK(gelu.info.config.mlp == "gelu");
+  CHECK(gelu.info.config.bias);
+  CHECK(gelu.info.config.norm_bias);
+  CHECK(gelu.info.modalities.size() == 2);
+}
+
+TEST_CASE("The imported official model's logits equal the official forward's", "[official]") {
+  Imported m = import_fixture("egom2p_swiglu.pth");
+  const auto out = read_npz(fixture("egom2p_outputs.npz"));
+  const at::Tensor rgb = out.at("rgb_tokens");
+  SECTION("rgb -> cam, the first of 3 steps") {
+    const at::Tensor logits = first_step_logits(m.model, {{"rgb", rgb}}, "cam", out.at("rgb2cam_positions"));
+    const at::Tensor expected = out.at("rgb2cam_logits");
+    REQUIRE(logits.sizes() == expected.sizes());
+    CHECK((logits - expected).abs().max().item<double>() < 1e-4);
+    CHECK(expected.abs().max().item<double>() > 0.1);  // not a trivially small output
+  }
+  SECTION("rgb -> depth, the first of 3 steps (1707 positions)") {
+    const at::Tensor logits = first_step_logits(m.model, {{"rgb", rgb}}, "depth", out.at("rgb2depth_positions"));
+    const at::Tensor expected = out.at("rgb2depth_logits");
+    REQUIRE(logits.sizes() == expected.sizes());
+    CHECK((logits - expected).abs().max().item<double>() < 1e-4);
+  }
+  SECTION("gaze -> cam with the GELU model (biases, LayerNorm biases)") {
+    Imported g = import_fixture("egom2p_gelu.pth");
+    const at::Tensor logits = first_step_logits(g.model, {{"gaze", out.at("gaze_tokens")}}, "cam", out.at("gaze2cam_positions"));
+    const at::Tensor expected = out.at("gaze2cam_logits");
+    REQUIRE(logits.sizes() == expected.sizes());
+    CHECK((logits - expected).abs().max().item<double>() < 1e-4);
+  }
+}
+
+TEST_CASE("This project's fixed positions are the official ones", "[official]") {
+  const std::string path = fixture("egom2p_swiglu.pth");
+  const StateDict state = state_dict_of(*read_torch_pickle(path).get("model"), path);
+  const at::Tensor video = state.at("encoder_embeddings.tok_rgb.pos_emb")[0];
+  const at::Tensor seq = state.at("encoder_embeddings.tok_cam.pos_emb")[0];
+  CHECK((sincos_3d(5, 32, 32, 192) - video).abs().max().item<double>() < 1e-5);
+  CHECK((sincos_1d(30, 192) - seq).abs().max().item<double>() < 1e-5);
+}
