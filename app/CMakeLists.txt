@@ -5,6 +5,9 @@ add_library(egom2p_app_torch OBJECT
   cmd_bench_train.cpp
   cmd_bench_predict.cpp
   cmd_eval.cpp
+  cmd_export.cpp
+  cmd_import.cpp
+  official_egom2p_run.cpp
   eval_benchmark.cpp
   cmd_predict.cpp
   cmd_reconstruct.cpp
@@ -17,7 +20,7 @@ add_library(egom2p_app_torch OBJECT
   tokenizer_reconstructions.cpp
   tokenizer_setup.cpp)
 target_link_libraries(egom2p_app_torch PUBLIC egom2p_framework egom2p_models egom2p_data egom2p_modality_cam
-                      egom2p_modality_depth egom2p_modality_rgb CLI11::CLI11)
+                      egom2p_modality_depth egom2p_modality_rgb CLI11::CLI11 yaml-cpp)
 egom2p_use_torch_pch(egom2p_app_torch)
 egom2p_unity_build(egom2p_app_torch 7)
 

@@ -52,5 +52,7 @@ void add_cmd_eval(CLI::App& app, GlobalOptions& global);
 void add_cmd_predict(CLI::App& app, GlobalOptions& global);
 void add_cmd_reconstruct(CLI::App& app, GlobalOptions& global);
 void add_cmd_demo(CLI::App& app, GlobalOptions& global);
+void add_cmd_import(CLI::App& app, GlobalOptions& global);
+void add_cmd_export(CLI::App& app, GlobalOptions& global);
 
 }  // namespace egom2p::app

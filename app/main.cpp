@@ -43,6 +43,8 @@ int main(int argc, char** argv) {
   egom2p::app::add_cmd_metrics(app, global);
   egom2p::app::add_cmd_demo(app, global);
   egom2p::app::add_cmd_bench(app, global);
+  egom2p::app::add_cmd_import(app, global);
+  egom2p::app::add_cmd_export(app, global);
 
   try {
     app.parse(argc, argv);

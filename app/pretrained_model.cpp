@@ -60,6 +60,11 @@ at::Tensor PretrainedModel::encode_clip(int64_t m, const ClipSignal& signal) con
   return encode_clips(m, ClipSignal{signal.values.unsqueeze(0), signal.valid.unsqueeze(0)})[0];
 }
 
+std::string resolve_beside(const std::string& path, const fs::path& run) {
+  if (fs::path(path).is_relative() && !fs::exists(path) && fs::exists(run / path)) return (run / path).string();
+  return path;
+}
+
 PretrainedModel load_pretrained(const std::string& run, c10::Device device, const std::vector<std::string>& tokenizers) {
   PretrainedModel out;
   fs::path dir(run);
@@ -72,7 +77,7 @@ PretrainedModel load_pretrained(const std::string& run, c10::Device device, cons
                weights.string());
   out.config = std::make_unique<Config>(load_config(config_file.string()));
   const auto& pre = out.config->section<PretrainConfig>("pretrain");
-  out.manifest = read_token_manifest(manifest_path(pre.tokens));
+  out.manifest = read_token_manifest(manifest_path(resolve_beside(pre.tokens, dir)));
   out.tokenizers.resize(out.manifest.modalities.size());
   std::vector<Tokenizer*> loaded;
   if (out.config->section<models::EgoM2PConfig>("model").code_embeddings) {

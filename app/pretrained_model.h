@@ -9,6 +9,7 @@
 #include "models/egom2p_generator.h"
 #include "models/egom2p_model.h"
 
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -46,6 +47,10 @@ struct PretrainedModel {
   at::Tensor encode_clip(int64_t m, const ClipSignal& signal) const;
   at::Tensor encode_clips(int64_t m, const ClipSignal& clips) const;
 };
+
+/// A relative path of a run's config (pretrain.tokens) as found: from the working directory, or
+/// else beside the run's config.yaml (an imported run carries its own token manifest).
+std::string resolve_beside(const std::string& path, const std::filesystem::path& run);
 
 /// `run` is a run folder or its model.pt; the tokenizers of the modalities named in `tokenizers`
 /// are loaded too. Errors name the folder and what is missing; a tokenizer whose weights changed

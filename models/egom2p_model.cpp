@@ -29,7 +29,7 @@ void EgoM2PConfig::visit(ConfigVisitor& v) {
   v.key("context_bias", context_bias, "a bias in the projection of the encoder output the decoder reads (as the official models have)");
   v.key("register_tokens", register_tokens, "learned tokens prepended to every encoder input, attended to like inputs")
       .in_range(int64_t{0}, int64_t{1024});
-  v.key("tie_heads", tie_heads, "output heads share their modality's token embedding (4M / EgoM2P default)");
+  v.key("tie_heads", tie_heads, "output heads share their modality's encoder token embedding (false: heads of their own, the official layout)");
   v.key("token_embedding_std", token_embedding_std, "std of the normal init of the token embeddings").positive();
   v.key("code_embeddings", code_embeddings,
         "each code's embedding adds a learned projection of its tokenizer vector (FSQ levels, VQ codebook), and the "

@@ -108,6 +108,11 @@ StateDict state_dict_of(const PickleValue& dict, const std::string& source) {
   return out;
 }
 
+const std::regex& official_name_pattern() {
+  static const std::regex pattern(R"(egom2p_([a-z0-9]+)_(\d+)e_(\d+)d_(gelu|swiglu)(_qknorm)?(_nobias)?(_causal)?)");
+  return pattern;
+}
+
 OfficialModel describe_official_model(const PickleValue& args, const StateDict& state, const std::string& source) {
   const PickleValue* name = args.attribute("model");
   EGOM2P_CHECK(name && name->is(PickleValue::Kind::kString), DataError,
@@ -115,9 +120,8 @@ OfficialModel describe_official_model(const PickleValue& args, const StateDict& 
                source, args.describe());
   OfficialModel out;
   out.name = name->as_string();
-  static const std::regex pattern(R"(egom2p_([a-z0-9]+)_(\d+)e_(\d+)d_(gelu|swiglu)(_qknorm)?(_nobias)?(_causal)?)");
   std::smatch m;
-  EGOM2P_CHECK(std::regex_match(out.name, m, pattern), DataError,
+  EGOM2P_CHECK(std::regex_match(out.name, m, official_name_pattern()), DataError,
                "{}: model '{}' is not an official EgoM2P name (egom2p_<size>_<e>e_<d>d_<gelu|swiglu>[_nobias])", source,
                out.name);
   EGOM2P_CHECK(!m[5].matched && !m[7].matched, DataError,
@@ -199,7 +203,7 @@ void load_official_state(EgoM2PImpl& model, const StateDict& state, const std::s
   }
   const std::vector<std::string> unexpected(unused.begin(), unused.end());
   EGOM2P_CHECK(missing.empty() && unexpected.empty() && wrong.empty(), DataError,
-               "{}: the checkpoint does not match the model {}{}{}", source,
+               "{}: the checkpoint does not match the model{}{}{}", source,
                missing.empty() ? "" : "; missing keys: " + join(missing, ", "),
                unexpected.empty() ? "" : "; unexpected keys: " + join(unexpected, ", "),
                wrong.empty() ? "" : "; wrong shapes: " + join(wrong, "; "));
@@ -234,6 +238,15 @@ std::string official_model_name(const EgoM2PConfig& c) {
   throw UsageError(fmt::format("width {} is none of the official sizes (384 tiny, 512 small, 768 base, 1024 large, 2048 "
                                "xlarge): name the model with --model-name",
                                c.dim));
+}
+
+bool official_name_matches(const std::string& name, const EgoM2PConfig& c) {
+  std::smatch m;
+  if (!std::regex_match(name, m, official_name_pattern()) || m[5].matched || m[7].matched) return false;
+  const auto size = official_sizes().find(m[1].str());
+  if (size != official_sizes().end() && size->second.first != c.dim) return false;
+  return std::stoll(m[2].str()) == c.encoder_layers && std::stoll(m[3].str()) == c.decoder_layers &&
+         m[4].str() == c.mlp && m[6].matched == !c.bias;
 }
 
 }  // namespace egom2p::models

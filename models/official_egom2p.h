@@ -51,4 +51,8 @@ std::vector<std::pair<std::string, at::Tensor>> official_state(EgoM2PImpl& model
 /// width or a layout the official code cannot build (tied encoder heads, no context bias, ...).
 std::string official_model_name(const EgoM2PConfig& config);
 
+/// Whether an official model name (a kept args.model) describes `config`: its depths, MLP and
+/// biases (its size word may be an unofficial one).
+bool official_name_matches(const std::string& name, const EgoM2PConfig& config);
+
 }  // namespace egom2p::models

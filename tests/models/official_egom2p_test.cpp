@@ -121,3 +121,41 @@ TEST_CASE("This project's fixed positions are the official ones", "[official]") 
   CHECK((sincos_3d(5, 32, 32, 192) - video).abs().max().item<double>() < 1e-5);
   CHECK((sincos_1d(30, 192) - seq).abs().max().item<double>() < 1e-5);
 }
+
+TEST_CASE("Official model names follow the official sizes, and other layouts are refused", "[official]") {
+  EgoM2PConfig c;
+  c.dim = 768, c.heads = 12, c.encoder_layers = 12, c.decoder_layers = 12;
+  c.tie_heads = false, c.context_bias = true;
+  CHECK(official_model_name(c) == "egom2p_base_12e_12d_swiglu_nobias");
+  CHECK(official_name_matches("egom2p_base_12e_12d_swiglu_nobias", c));
+  CHECK_FALSE(official_name_matches("egom2p_base_12e_12d_gelu", c));
+  CHECK_FALSE(official_name_matches("egom2p_small_12e_12d_swiglu_nobias", c));  // 512 wide
+  c.mlp = "gelu", c.bias = true, c.norm_bias = true;
+  CHECK(official_model_name(c) == "egom2p_base_12e_12d_gelu");
+  EgoM2PConfig tied = c;
+  tied.tie_heads = true;
+  CHECK_THROWS_AS(official_model_name(tied), UsageError);
+  EgoM2PConfig narrow = c;
+  narrow.dim = 256, narrow.heads = 4;
+  CHECK_THROWS_WITH(official_model_name(narrow), Catch::Contains("width 256 is none of the official sizes"));
+  EgoM2PConfig half = c;
+  half.norm_bias = false;  // a GELU model without LayerNorm biases is no official one
+  CHECK_THROWS_AS(official_model_name(half), UsageError);
+}
+
+TEST_CASE("An official checkpoint without the model's name, or of a variant not supported, is refused", "[official]") {
+  const std::string path = fixture("egom2p_gelu.pth");
+  const PickleValue root = read_torch_pickle(path);
+  const StateDict state = state_dict_of(*root.get("model"), path);
+  const PickleValue no_args = make_namespace({{"in_domains", PickleValue::list()}});
+  CHECK_THROWS_WITH(describe_official_model(no_args, state, path), Catch::Contains("name no model (args.model"));
+  const PickleValue qknorm = make_namespace({{"model", PickleValue::string("egom2p_base_12e_12d_swiglu_qknorm_nobias")}});
+  CHECK_THROWS_WITH(describe_official_model(qknorm, state, path), Catch::Contains("qk-norm and causal-decoder"));
+  const PickleValue other = make_namespace({{"model", PickleValue::string("fm_base_12e_12d_swiglu_nobias")}});
+  CHECK_THROWS_WITH(describe_official_model(other, state, path), Catch::Contains("is not an official EgoM2P name"));
+  StateDict one_sided = state;
+  for (auto it = one_sided.begin(); it != one_sided.end();)
+    it = it->first.rfind("decoder_embeddings.tok_gaze.", 0) == 0 ? one_sided.erase(it) : std::next(it);
+  CHECK_THROWS_WITH(describe_official_model(*root.get("args"), one_sided, path),
+                    Catch::Contains("encoder modalities [tok_cam, tok_gaze] and decoder modalities [tok_cam] differ"));
+}

@@ -1,0 +1,38 @@
+// `egom2p export --run RUN --format official --out checkpoint-main.pth`: a run's model as an
+// official EgoM2P checkpoint, for the official Python code.
+#include "app/cli_common.h"
+#include "app/official_egom2p_run.h"
+
+#include <fmt/format.h>
+
+#include <memory>
+
+namespace egom2p::app {
+namespace {
+
+struct ExportOptions {
+  std::string run, format = "official", out, model_name;
+};
+
+void run_export(const GlobalOptions& global, const ExportOptions& o) {
+  apply_global_options(global);
+  const std::string name = export_official_egom2p(o.run, o.out, o.model_name);
+  fmt::print("export: {} as the official {} -> {}\n", o.run, name, o.out);
+}
+
+}  // namespace
+
+void add_cmd_export(CLI::App& app, GlobalOptions& global) {
+  auto o = std::make_shared<ExportOptions>();
+  CLI::App* cmd = app.add_subcommand("export", "a run's model as an official EgoM2P checkpoint (PyTorch .pth)");
+  cmd->add_option("--run", o->run, "pretraining run folder (config.yaml + model.pt), trained or imported")->required();
+  cmd->add_option("--format", o->format, "official: torch.save of {'model', 'args'}, as the official code loads it")
+      ->check(CLI::IsMember({"official"}));
+  cmd->add_option("--out", o->out, "the .pth file to write")->required();
+  cmd->add_option("--model-name", o->model_name,
+                  "the official model name to record (default: from the width and depth, e.g. "
+                  "egom2p_base_12e_12d_swiglu_nobias)");
+  cmd->callback([&global, o] { run_export(global, *o); });
+}
+
+}  // namespace egom2p::app

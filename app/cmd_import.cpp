@@ -1,0 +1,39 @@
+// `egom2p import egom2p --checkpoint checkpoint-main.pth --out RUN`: an official EgoM2P
+// checkpoint as a run folder that predict, eval, bench predict and train --init take.
+#include "app/cli_common.h"
+#include "app/official_egom2p_run.h"
+
+#include <fmt/format.h>
+
+#include <memory>
+
+namespace egom2p::app {
+namespace {
+
+struct ImportModelOptions {
+  std::string checkpoint, out;
+  std::vector<std::string> overrides;
+};
+
+void run_import_model(const GlobalOptions& global, const ImportModelOptions& o) {
+  apply_global_options(global);
+  const ImportReport r = import_official_egom2p(o.checkpoint, o.out, o.overrides);
+  fmt::print("import: {} ({:.1f}M parameters; {}) -> {}\n", r.model_name, static_cast<double>(r.parameters) / 1e6,
+             r.modalities, o.out);
+}
+
+}  // namespace
+
+void add_cmd_import(CLI::App& app, GlobalOptions& global) {
+  CLI::App* cmd = app.add_subcommand("import", "official EgoM2P weights as this project's run and tokenizer folders");
+  cmd->require_subcommand(1);
+  auto model = std::make_shared<ImportModelOptions>();
+  CLI::App* m = cmd->add_subcommand("egom2p", "an official EgoM2P checkpoint (checkpoint-main.pth) -> a run folder");
+  m->add_option("--checkpoint", model->checkpoint, "the official checkpoint (torch.save of {'model', 'args', ...})")
+      ->required();
+  m->add_option("--out", model->out, "the run folder to write")->required();
+  m->add_option("--set", model->overrides, "a config setting of the run, e.g. runtime.threads=2");
+  m->callback([&global, model] { run_import_model(global, *model); });
+}
+
+}  // namespace egom2p::app
