@@ -62,6 +62,17 @@ at::Tensor top_p_filter(const at::Tensor& logits, double p) {
   return logits.masked_fill(drop, -std::numeric_limits<float>::infinity());
 }
 
+at::Tensor official_top_p_filter(const at::Tensor& logits, double p) {
+  if (p <= 0.0) return logits;
+  const auto [sorted, order] = logits.sort(-1, /*descending=*/true);
+  const at::Tensor cumulative = at::softmax(sorted, -1).cumsum(-1);
+  at::Tensor drop_sorted = cumulative > p;
+  drop_sorted.narrow(-1, 1, drop_sorted.size(-1) - 1).copy_(drop_sorted.narrow(-1, 0, drop_sorted.size(-1) - 1).clone());
+  drop_sorted.narrow(-1, 0, 1).fill_(false);
+  const at::Tensor drop = drop_sorted.gather(-1, order.argsort(int64_t{-1}));
+  return logits.masked_fill(drop, -std::numeric_limits<float>::infinity());
+}
+
 at::Tensor sample_codes(const at::Tensor& logits, double temperature, at::Generator& gen) {
   if (temperature <= 0) return logits.argmax(-1);
   const at::Tensor probs = at::softmax(logits.to(at::kFloat) / temperature, -1);
@@ -133,7 +144,14 @@ at::Tensor Generator::decode(const std::vector<ClipTokens>& conditions, int64_t 
   model_->eval();
   const auto& spec = model_->modalities().at(static_cast<size_t>(target));
   const int64_t n = spec.posemb.size(0), clips = static_cast<int64_t>(conditions.size());
-  const std::vector<int64_t> per_step = decoding_schedule(n, options.steps, options.schedule);
+  EGOM2P_CHECK(options.sampling == "egom2p" || options.sampling == "official", UsageError,
+               "sampling '{}': egom2p or official", options.sampling);
+  const bool official = options.sampling == "official";
+  EGOM2P_CHECK(!official || draws == 1, UsageError,
+               "official sampling decodes one draw per clip (the official sampler's); {} draws need sampling egom2p",
+               draws);
+  std::vector<int64_t> per_step = decoding_schedule(n, options.steps, options.schedule);
+  if (official) std::sort(per_step.rbegin(), per_step.rend());  // generate.py: the largest steps first
   at::Tensor tokens = at::zeros({draws * clips, n}, at::kLong);
   std::mt19937_64 order_rng(options.seed);
   at::Generator gen = at::detail::createCPUGenerator(options.seed ^ 0x5DEECE66Dull);
@@ -149,10 +167,8 @@ at::Tensor Generator::decode(const std::vector<ClipTokens>& conditions, int64_t 
   int64_t done = 0;
   for (int64_t k = 0; k < options.steps; ++k) {
     const int64_t take = per_step[static_cast<size_t>(k)];
-    std::vector<std::vector<int64_t>> chosen(static_cast<size_t>(clips));
-    for (int64_t c = 0; c < clips; ++c)
-      chosen[static_cast<size_t>(c)].assign(order[static_cast<size_t>(c)].begin() + done,
-                                            order[static_cast<size_t>(c)].begin() + done + take);
+    std::vector<at::Generator> step_gens;
+    const std::vector<std::vector<int64_t>> chosen = step_positions(options, k, take, done, order, decoded, n, step_gens);
     last_steps_.push_back(chosen);
     TokenBatch batch = step_batch(conditions, target, tokens, decoded, chosen, false);
     if (guided) {  // conditional and unconditional passes in one batch
@@ -175,9 +191,18 @@ at::Tensor Generator::decode(const std::vector<ClipTokens>& conditions, int64_t 
     const double t = options.temperature_schedule == "linear"
                          ? options.temperature * (1.0 - static_cast<double>(k) / static_cast<double>(options.steps))
                          : options.temperature;
-    logits = top_p_filter(top_k_filter(logits.reshape({clips * take, -1}), options.top_k), options.top_p);
-    if (draws > 1) logits = logits.repeat({draws, 1});  // draw s of clip c is row s * clips + c
-    const at::Tensor codes = sample_codes(logits, t, gen).view({draws * clips, take});
+    at::Tensor codes;
+    if (official) {  // each clip as the official sampler decodes it alone
+      std::vector<at::Tensor> per_clip;
+      for (int64_t c = 0; c < clips; ++c)
+        per_clip.push_back(sample_codes(official_top_p_filter(top_k_filter(logits[c], options.top_k), options.top_p), t,
+                                        step_gens[static_cast<size_t>(c)]));
+      codes = at::stack(per_clip);
+    } else {
+      logits = top_p_filter(top_k_filter(logits.reshape({clips * take, -1}), options.top_k), options.top_p);
+      if (draws > 1) logits = logits.repeat({draws, 1});  // draw s of clip c is row s * clips + c
+      codes = sample_codes(logits, t, gen).view({draws * clips, take});
+    }
     for (int64_t row = 0; row < draws * clips; ++row) {
       const auto c = static_cast<size_t>(row % clips);
       for (int64_t j = 0; j < take; ++j) {
@@ -189,6 +214,26 @@ at::Tensor Generator::decode(const std::vector<ClipTokens>& conditions, int64_t 
     done += take;
   }
   return tokens;
+}
+
+std::vector<std::vector<int64_t>> Generator::step_positions(const GenerationOptions& options, int64_t k, int64_t take,
+                                                            int64_t done, const std::vector<std::vector<int64_t>>& order,
+                                                            const std::vector<std::vector<int64_t>>& decoded, int64_t n,
+                                                            std::vector<at::Generator>& gens) const {
+  std::vector<std::vector<int64_t>> chosen(order.size());
+  for (size_t c = 0; c < order.size(); ++c) {
+    if (options.sampling != "official") {
+      chosen[c].assign(order[c].begin() + done, order[c].begin() + done + take);
+      continue;
+    }
+    // generate.py's forward_mask_decoder_roar: argsort(decoded + rand(n) * 1e-6), the first `take`.
+    gens.push_back(at::detail::createCPUGenerator(options.seed + static_cast<uint64_t>(k)));
+    at::Tensor key = at::zeros({n}, at::kFloat);
+    for (int64_t p : decoded[c]) key[p] = 1.0;
+    const at::Tensor ids = (key + at::rand({n}, gens.back()) * 1e-6).argsort().narrow(0, 0, take);
+    chosen[c].assign(ids.data_ptr<int64_t>(), ids.data_ptr<int64_t>() + take);
+  }
+  return chosen;
 }
 
 at::Tensor Generator::chain(std::vector<ClipTokens> conditions, const std::vector<ChainStep>& via, int64_t target,

@@ -25,7 +25,17 @@ struct GenerationOptions {
   double top_p = 0.8;                    // 1 = off
   int64_t top_k = 0;                     // 0 = off
   uint64_t seed = 0;
+  // egom2p: one shuffled order per clip, draws from the generator's own stream. official: the
+  // official GenerationSampler's (egom2p/models/generate.py): step sizes largest first, and at
+  // step k torch's CPU generator seeded with seed + k draws the step's positions (rand) and then
+  // its codes (multinomial, after the official top-p), one clip at a time, so that a fp32 CPU
+  // decode gives the official generate()'s tokens.
+  std::string sampling = "egom2p";
 };
+
+/// The official top-p (4M): in the descending order, an entry is dropped once the probability
+/// mass up to the entry before it exceeds p; the first entry is always kept.
+at::Tensor official_top_p_filter(const at::Tensor& logits, double p);
 
 /// Tokens decoded at each of `steps` steps, summing to n. linear: diff(linspace(0, n, s + 1))
 /// (integer parts); cosine: n (1 - cos(pi/2 * k / s)) likewise, more tokens late. UsageError
@@ -106,6 +116,12 @@ class Generator {
   at::Tensor chain(std::vector<ClipTokens> conditions, const std::vector<ChainStep>& via, int64_t target,
                    const GenerationOptions& options, int64_t via_draws, int64_t target_draws);
   static std::vector<ClipTokens> repeated(const std::vector<ClipTokens>& conditions, int64_t times);
+  /// The positions each clip decodes at step k (official sampling: drawn with `gens`, which the
+  /// step's codes are drawn with next).
+  std::vector<std::vector<int64_t>> step_positions(const GenerationOptions& options, int64_t k, int64_t take,
+                                                   int64_t done, const std::vector<std::vector<int64_t>>& order,
+                                                   const std::vector<std::vector<int64_t>>& decoded, int64_t n,
+                                                   std::vector<at::Generator>& gens) const;
 
   EgoM2P model_;
   std::vector<std::vector<std::vector<int64_t>>> last_steps_;

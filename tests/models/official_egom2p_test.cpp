@@ -159,3 +159,39 @@ TEST_CASE("An official checkpoint without the model's name, or of a variant not 
   CHECK_THROWS_WITH(describe_official_model(*root.get("args"), one_sided, path),
                     Catch::Contains("encoder modalities [tok_cam, tok_gaze] and decoder modalities [tok_cam] differ"));
 }
+
+TEST_CASE("Official sampling reproduces the official generate() token for token", "[official]") {
+  Imported m = import_fixture("egom2p_swiglu.pth");
+  const auto out = read_npz(fixture("egom2p_outputs.npz"));
+  ClipTokens conditions(m.model->modalities().size());
+  conditions[static_cast<size_t>(index_of(m.model, "rgb"))] = out.at("rgb_tokens").reshape({-1}).to(at::kLong);
+  GenerationOptions o;  // the official eval scripts' settings
+  o.cfg = 2.0, o.temperature = 0.01, o.top_p = 0.8, o.seed = 0, o.sampling = "official";
+  Generator gen(m.model);
+  SECTION("rgb -> cam, 3 steps") {
+    o.steps = 3;
+    const at::Tensor codes = gen.generate({conditions}, index_of(m.model, "cam"), o)[0];
+    CHECK(at::equal(codes, out.at("rgb2cam_decoded")));
+  }
+  SECTION("rgb -> gaze, 5 steps") {
+    o.steps = 5;
+    const at::Tensor codes = gen.generate({conditions}, index_of(m.model, "gaze"), o)[0];
+    CHECK(at::equal(codes, out.at("rgb2gaze_decoded")));
+  }
+  SECTION("another seed decodes other tokens") {
+    o.steps = 3, o.seed = 1;
+    const at::Tensor codes = gen.generate({conditions}, index_of(m.model, "cam"), o)[0];
+    CHECK_FALSE(at::equal(codes, out.at("rgb2cam_decoded")));
+  }
+}
+
+TEST_CASE("The official top-p keeps the entry that crosses p and drops the rest", "[official]") {
+  // probabilities 0.5, 0.3, 0.2 (as logits): p 0.7 keeps 0.5 and 0.3 (0.5 < 0.7, 0.8 > 0.7), drops 0.2.
+  const at::Tensor logits = at::tensor({std::log(0.2), std::log(0.5), std::log(0.3)}, at::kFloat).unsqueeze(0);
+  const at::Tensor kept = official_top_p_filter(logits, 0.7);
+  CHECK(std::isinf(kept[0][0].item<float>()));
+  CHECK_FALSE(std::isinf(kept[0][1].item<float>()));
+  CHECK_FALSE(std::isinf(kept[0][2].item<float>()));
+  CHECK_FALSE(std::isinf(official_top_p_filter(logits, 0.1)[0][1].item<float>()));  // the first always stays
+  CHECK(std::isinf(official_top_p_filter(logits, 0.1)[0][2].item<float>()));
+}
