@@ -1,9 +1,12 @@
 // `egom2p predict --checkpoint RUN --input CLIP_OR_FOOTAGE --target cam|gaze|depth|rgb`: any-to-any
 // inference on one clip. The input is a standardized clip folder (its other modalities
-// condition) or loose footage (a video file, an image folder, one image) read as rgb and
-// standardized on the fly. Writes the target's files (TUM + 4x4 CSV, gaze CSV, 16-bit depth
-// frames + colour mp4, rgb mp4), the prediction as a clip folder (for `egom2p metrics`), and a
-// visualization (the target over / beside the conditioning video).
+// condition), loose footage (a video file, an image folder, one image) read as rgb and
+// standardized on the fly, or token files of the official format (--input-tokens rgb=FILE.npz).
+// Writes the predicted tokens (tokens.npz, `arr_0`, as the official code's token files), the
+// first step's logits on request, and, where the run has the target's tokenizer, the target's
+// files (TUM + 4x4 CSV, gaze CSV, 16-bit depth frames + colour mp4, rgb mp4), the prediction as
+// a clip folder (for `egom2p metrics`), and a visualization (the target over / beside the
+// conditioning video).
 #include "app/cli_common.h"
 #include "app/panel_video.h"
 #include "app/pretrain_setup.h"
@@ -15,6 +18,7 @@
 #include "framework/config.h"
 #include "framework/error.h"
 #include "framework/modality.h"
+#include "framework/npy_file.h"
 #include "framework/runtime.h"
 #include "framework/text_util.h"
 #include "framework/tokenizer.h"
@@ -43,17 +47,71 @@ struct PredictOptions {
   double sample_temperature = 1.0;
   int64_t via_samples = 1;       // decodes of the way per prediction, shared by the draws
   bool bf16 = true;              // the model's matmuls under bf16 autocast
+  std::vector<std::string> input_tokens;  // "rgb=FILE.npz": a condition given as tokens
+  bool save_logits = false;
 };
+
+/// "rgb=FILE" -> the modality's tokens [num_tokens] int64, checked against the model's layout.
+at::Tensor read_condition_tokens(const PretrainedModel& pm, const std::string& entry, int64_t& m) {
+  const size_t eq = entry.find('=');
+  EGOM2P_CHECK(eq != std::string::npos && eq > 0, UsageError, "--input-tokens '{}': expected modality=FILE", entry);
+  m = pm.modality_index(entry.substr(0, eq));
+  const std::string file = entry.substr(eq + 1);
+  const at::Tensor t = read_array_file(file);
+  const auto& spec = pm.model->modalities()[static_cast<size_t>(m)];
+  const int64_t n = spec.posemb.size(0);
+  EGOM2P_CHECK(!at::isFloatingType(t.scalar_type()) && t.scalar_type() != at::kBool, DataError,
+               "{}: tokens of type {} (expected integer ids)", file, c10::toString(t.scalar_type()));
+  EGOM2P_CHECK(t.numel() == n, DataError, "{}: {} ids of shape [{}], {} has {} token positions ({})", file, t.numel(),
+               fmt::join(t.sizes(), ", "), spec.name, n, pm.modality(m).layout().grid_string());
+  const at::Tensor ids = t.reshape({-1}).to(at::kLong);
+  const at::Tensor outside = ((ids < 0) | (ids >= spec.vocab_size)).nonzero();
+  if (outside.numel() > 0) {
+    const int64_t i = outside[0][0].item<int64_t>();
+    throw DataError(fmt::format("{}: id {} at position {} is outside the {} vocabulary (0 to {})", file,
+                                ids[i].item<int64_t>(), i, spec.name, spec.vocab_size - 1));
+  }
+  return ids;
+}
+
+bool has_tokenizer(const PretrainedModel& pm, int64_t m) {
+  return !pm.manifest.modalities.at(static_cast<size_t>(m)).tokenizer.empty();
+}
+
+/// tokens.npz (`arr_0` in the target's grid: int32 video ids as the official rgb token files,
+/// int64 sequence ids as its camera and gaze ones) and, with --save-logits, logits.npy (the first
+/// step's conditional logits, [N, V] fp32, rows in position order) and logits_positions.npy.
+std::vector<std::string> write_token_outputs(const fs::path& out, const PretrainedModel& pm, int64_t target,
+                                             const at::Tensor& codes, const models::Generator& generator,
+                                             bool save_logits) {
+  const TokenLayout layout = pm.modality(target).layout();
+  const bool video = pm.modality(target).kind() == ModalityKind::kVideo;
+  std::vector<std::string> written;
+  write_npz((out / "tokens.npz").string(), {{"arr_0", codes[0].reshape(layout.grid).to(video ? at::kInt : at::kLong)}});
+  written.push_back((out / "tokens.npz").string());
+  if (save_logits) {
+    const auto& steps = generator.last_steps();
+    const at::Tensor positions = at::tensor(steps.at(0).at(0), at::kLong);
+    const at::Tensor order = positions.argsort();
+    write_npy((out / "logits.npy").string(), generator.first_step_logits()[0].index_select(0, order).contiguous());
+    write_npy((out / "logits_positions.npy").string(), positions.index_select(0, order));
+    written.push_back((out / "logits.npy").string());
+    written.push_back((out / "logits_positions.npy").string());
+  }
+  return written;
+}
 
 void run_predict(const GlobalOptions& global, PredictOptions o) {
   apply_global_options(global);
   const Config runtime_config = load_config(o.config.file, o.config.overrides);
   const RunContext rc = init_runtime(runtime_config.runtime, runtime_config.seed, "");
-  EGOM2P_CHECK(fs::exists(o.input), IoError, "{}: no such clip folder or footage", o.input);
-  const bool is_clip = fs::is_directory(o.input) && fs::exists(fs::path(o.input) / "meta.yaml");
+  EGOM2P_CHECK(!o.input.empty() || !o.input_tokens.empty(), UsageError,
+               "nothing to condition on: give --input (a clip or footage) and / or --input-tokens modality=FILE");
+  EGOM2P_CHECK(o.input.empty() || fs::exists(o.input), IoError, "{}: no such clip folder or footage", o.input);
+  const bool is_clip = !o.input.empty() && fs::is_directory(o.input) && fs::exists(fs::path(o.input) / "meta.yaml");
   std::optional<Clip> clip;
   if (is_clip) clip = Clip::open(o.input);
-  if (o.conditions.empty() && !is_clip) o.conditions = {o.footage_modality};
+  if (o.conditions.empty() && !is_clip && !o.input.empty()) o.conditions = {o.footage_modality};
   for (const std::string& name : o.conditions)
     EGOM2P_CHECK(name != o.target, UsageError, "{} is both a condition and the target (--conditions, --footage-modality)",
                  name);
@@ -66,19 +124,33 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
   // The model's modalities decide what can condition; a clip offers what it has.
   PretrainedModel pm = load_pretrained(o.checkpoint, rc.device, {});
   const int64_t target = pm.modality_index(o.target);
-  if (o.conditions.empty())
+  models::ClipTokens conditions(static_cast<size_t>(pm.num_modalities()));
+  std::vector<std::string> given;  // the modalities given as tokens
+  for (const std::string& entry : o.input_tokens) {
+    int64_t m = 0;
+    const at::Tensor ids = read_condition_tokens(pm, entry, m);
+    EGOM2P_CHECK(m != target, UsageError, "--input-tokens {}: the target cannot be a condition", entry);
+    conditions[static_cast<size_t>(m)] = ids;
+    given.push_back(pm.modality(m).name());
+    o.conditions.erase(std::remove(o.conditions.begin(), o.conditions.end(), given.back()), o.conditions.end());
+  }
+  if (o.conditions.empty() && is_clip)
     for (const auto& info : pm.manifest.modalities)
-      if (info.name != o.target && clip->has(info.name)) o.conditions.push_back(info.name);
-  EGOM2P_CHECK(!o.conditions.empty(), DataError, "{}: nothing to condition on (the clip has no modality but {})", o.input,
-               o.target);
+      if (info.name != o.target && clip->has(info.name) &&
+          std::find(given.begin(), given.end(), info.name) == given.end())
+        o.conditions.push_back(info.name);
+  EGOM2P_CHECK(!o.conditions.empty() || !given.empty(), DataError,
+               "{}: nothing to condition on (the clip has no modality but {})", o.input, o.target);
+  // Tokenizers: those of the signals read, and the target's where the run has it (an imported
+  // model without tokenizers predicts tokens only).
   std::vector<std::string> needed = o.conditions;
-  needed.push_back(o.target);
+  const bool signals_out = has_tokenizer(pm, target);
+  if (signals_out) needed.push_back(o.target);
   load_tokenizers(pm, needed, rc.device);
   const Modality& tm = pm.modality(target);
 
   torch::NoGradGuard no_grad;
   const auto t0 = Clock::now();
-  models::ClipTokens conditions(static_cast<size_t>(pm.num_modalities()));
   std::vector<std::pair<int64_t, ClipSignal>> inputs;
   for (const std::string& name : o.conditions) {
     const int64_t m = pm.modality_index(name);
@@ -108,6 +180,28 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
     codes = generator.generate_samples({conditions}, target, o.generation, o.samples, via, o.via_samples).flatten(0, 1);
   }
   const double t_generate = seconds_since(t1);
+  std::vector<std::string> all_conditions = o.conditions;
+  all_conditions.insert(all_conditions.end(), given.begin(), given.end());
+  const std::string stem = is_clip ? clip->meta().clip_id
+                           : !o.input.empty() ? fs::path(o.input).stem().string()
+                                              : fs::path(o.input_tokens.front().substr(o.input_tokens.front().find('=') + 1)).stem().string();
+  const fs::path out = o.out.empty() ? fs::path("predictions") / (stem + "-" + o.target) : fs::path(o.out);
+  fs::create_directories(out);
+  std::vector<std::string> written = write_token_outputs(out, pm, target, codes, generator, o.save_logits);
+  auto summary = [&] {
+    fmt::print("predict: {} from {} of {} ({} token{}, {} step{}, cfg {:g}{}{})\n", o.target, join(all_conditions, " + "),
+               o.input.empty() ? join(o.input_tokens, ", ") : o.input, codes.size(1), codes.size(1) == 1 ? "" : "s",
+               o.generation.steps, o.generation.steps == 1 ? "" : "s", o.generation.cfg,
+               o.via.empty() ? "" : ", via " + join(o.via, " -> "),
+               o.samples > 1 ? fmt::format(", mean of {} draws", o.samples) : "");
+  };
+  if (!signals_out) {
+    summary();
+    fmt::print("predict: tokenize {:.3f} s, model {:.3f} s (tokens only: the run has no {} tokenizer)\n", t_tokenize,
+               t_generate, o.target);
+    for (const auto& w : written) fmt::print("predict: wrote {}\n", w);
+    return;
+  }
   const auto t2 = Clock::now();
   // The mean of the draws' decoded signals (one draw: itself).
   const at::Tensor values = pm.tokenizer(target).decode(codes.to(rc.device)).to(at::kFloat).cpu().mean(0);
@@ -117,11 +211,7 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
                                ? at::ones({values.size(0)}, at::kBool)
                                : at::ones({values.size(0), 1, values.size(2), values.size(3)}, at::kBool);
   ClipSignal prediction{values, valid};
-
-  const std::string stem = is_clip ? clip->meta().clip_id : fs::path(o.input).stem().string();
-  const fs::path out = o.out.empty() ? fs::path("predictions") / (stem + "-" + o.target) : fs::path(o.out);
-  fs::create_directories(out);
-  std::vector<std::string> written = tm.export_files(prediction, out.string());
+  for (const std::string& f : tm.export_files(prediction, out.string())) written.push_back(f);
   if (is_clip) {  // the prediction as a clip of the same id, in a clip-store layout
     ClipMeta meta = clip->meta();
     meta.modalities.clear();
@@ -143,10 +233,7 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
                       tm.kind() == ModalityKind::kSequence ? &stream : nullptr);
     written.push_back((out / "visualization.mp4").string());
   }
-  fmt::print("predict: {} from {} of {} ({} token{}, {} step{}, cfg {:g}{}{})\n", o.target, join(o.conditions, " + "),
-             o.input, codes.size(1), codes.size(1) == 1 ? "" : "s", o.generation.steps, o.generation.steps == 1 ? "" : "s",
-             o.generation.cfg, o.via.empty() ? "" : ", via " + join(o.via, " -> "),
-             o.samples > 1 ? fmt::format(", mean of {} draws", o.samples) : "");
+  summary();
   fmt::print("predict: tokenize {:.3f} s, model {:.3f} s, detokenize {:.3f} s: {:.3f} s in all\n", t_tokenize, t_generate,
              t_detokenize, t_tokenize + t_generate + t_detokenize);
   for (const auto& w : written) fmt::print("predict: wrote {}\n", w);
@@ -159,7 +246,16 @@ void add_cmd_predict(CLI::App& app, GlobalOptions& global) {
   CLI::App* cmd = app.add_subcommand("predict", "any-to-any inference on one clip or loose footage");
   add_config_options(*cmd, o->config, false);
   cmd->add_option("--checkpoint", o->checkpoint, "pretraining run folder (config.yaml + model.pt)")->required();
-  cmd->add_option("--input", o->input, "a clip folder, or footage: a video file, an image folder, one image")->required();
+  cmd->add_option("--input", o->input, "a clip folder, or footage: a video file, an image folder, one image");
+  cmd->add_option("--input-tokens", o->input_tokens,
+                  "a condition as token ids, modality=FILE: an .npz (its arr_0, e.g. the official int32 [5, 32, 32] rgb "
+                  "tokens) or .npy, in any shape of the modality's token count (repeatable)");
+  cmd->add_flag("--save-logits", o->save_logits,
+                "also write the first decoding step's conditional logits: logits.npy [N, V] fp32, rows in position "
+                "order (logits_positions.npy)");
+  cmd->add_option("--sampling", o->generation.sampling,
+                  "egom2p, or official: the official sampler's random draws (with --fp32, its tokens)")
+      ->check(CLI::IsMember({"egom2p", "official"}));
   cmd->add_option("--target", o->target, "the modality to predict (cam, gaze, depth, rgb)")->required();
   cmd->add_option("--out", o->out, "output folder (default predictions/<clip>-<target>)");
   cmd->add_option("--conditions", o->conditions, "conditioning modalities (default: all others the clip has)")->delimiter(',');

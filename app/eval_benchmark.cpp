@@ -20,6 +20,7 @@
 #include <torch/torch.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <set>
 #include <sstream>
@@ -61,6 +62,20 @@ void EvalConfig::visit(ConfigVisitor& v) {
   v.key("target_cfg", target_cfg,
         "guidance per target modality instead of cfg, as modality=w (e.g. [cam=3.0]); a chained task's steps "
         "on the way use the final target's");
+  v.key("target_steps", target_steps,
+        "decoding steps per target modality instead of steps, as modality=n (e.g. [cam=3, gaze=5]: the official "
+        "eval scripts')");
+  v.key("sampling", sampling,
+        "egom2p: this project's draws; official: the official sampler's (per-step reseeded torch generator, its "
+        "top-p and step order), one decode per clip, which with precision fp32 gives the official tokens")
+      .one_of({"egom2p", "official"});
+  if (v.reading())
+    for (const std::string& entry : target_steps) {
+      std::string name;
+      double n = 0;
+      if (!parse_named_number(entry, name, n) || n < 1 || n != std::floor(n))
+        v.fail("target_steps", fmt::format("'{}': expected modality=n with a whole n >= 1, e.g. cam=3", entry));
+    }
   if (v.reading())
     for (const std::string& entry : target_cfg) {
       std::string name;
@@ -113,6 +128,15 @@ double EvalConfig::cfg_for(const std::string& target) const {
     if (parse_named_number(entry, name, w) && name == target) return w;
   }
   return cfg;
+}
+
+int64_t EvalConfig::steps_for(const std::string& target) const {
+  for (const std::string& entry : target_steps) {
+    std::string name;
+    double n = 0;
+    if (parse_named_number(entry, name, n) && name == target) return static_cast<int64_t>(n);
+  }
+  return steps;
 }
 
 EvalTask parse_eval_task(const std::string& spec) {
@@ -264,7 +288,7 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       if (std::find(settings.begin(), settings.end(), s) == settings.end()) settings.push_back(s);
     };
     const double target_cfg = c.cfg_for(r.task.target);
-    add_setting(pm.decoding_steps(target, c.steps), target_cfg);
+    add_setting(pm.decoding_steps(target, c.steps_for(r.task.target)), target_cfg);
     const std::vector<int64_t> sweep_steps = c.sweep_steps.empty() ? std::vector<int64_t>{settings.front().first} : c.sweep_steps;
     const std::vector<double> sweep_cfg = c.sweep_cfg.empty() ? std::vector<double>{target_cfg} : c.sweep_cfg;
     for (const int64_t steps : sweep_steps)
@@ -326,7 +350,7 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       models::GenerationOptions o;
       o.steps = steps;
       o.schedule = c.schedule, o.cfg = conditioned ? cfg : 1.0, o.temperature = c.temperature, o.top_p = c.top_p;
-      o.top_k = c.top_k;
+      o.top_k = c.top_k, o.sampling = c.sampling;
       // One decode on the way is a single prediction's; several are draws, averaged over.
       const models::GenerationOptions single = o;
       if (samples > 1) o = models::averaged_draw_options(o, c.sample_temperature);
@@ -338,6 +362,7 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
         // Seeded per batch, so a row's draws for a clip do not depend on the rows before it; seed
         // 0 gives each batch its first clip's index, as before the seed was read.
         o.seed = seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(b.start);
+        if (c.sampling == "official") o.seed = seed;  // the official scripts decode every clip with one seed
         at::Tensor codes;
         {
           AutocastScope autocast(bf16);
@@ -511,10 +536,10 @@ std::string eval_results_json(const std::vector<EvalTaskResult>& results, const 
       "{{\n  \"checkpoint\": {},\n  \"split\": {},\n  \"decoding\": {{\"steps\": {}, \"schedule\": {}, \"cfg\": {}, "
       "\"temperature\": {}, \"top_p\": {}, \"top_k\": {}, "
       "\"sequence_samples\": {}, \"video_samples\": {}, \"sample_temperature\": {}, \"via_samples\": {}, "
-      "\"precision\": {}, \"seed\": {}}},\n  \"tasks\": [",
+      "\"precision\": {}, \"sampling\": {}, \"seed\": {}}},\n  \"tasks\": [",
       json_string(c.checkpoint), json_string(c.split), c.steps, json_string(c.schedule), json_number(c.cfg),
       json_number(c.temperature), json_number(c.top_p), c.top_k, c.sequence_samples, c.video_samples,
-      json_number(c.sample_temperature), c.via_samples, json_string(c.precision), seed);
+      json_number(c.sample_temperature), c.via_samples, json_string(c.precision), json_string(c.sampling), seed);
   for (size_t t = 0; t < results.size(); ++t) {
     const auto& r = results[t];
     const auto paired = paired_against_first(r);

@@ -30,6 +30,8 @@ struct EvalConfig {
   std::string schedule = "linear";
   double cfg = 2.0;
   std::vector<std::string> target_cfg;  // "cam=3": the guidance of one target modality instead of cfg
+  std::vector<std::string> target_steps;  // "cam=3": the decoding steps of one target modality instead of steps
+  std::string sampling = "egom2p";       // egom2p | official (models::GenerationOptions::sampling)
   double temperature = 0.01;
   double top_p = 0.8;
   int64_t top_k = 0;
@@ -46,6 +48,8 @@ struct EvalConfig {
   std::vector<double> sweep_cfg;     // ... and guidance weights (all combinations)
   /// The guidance of a target: its target_cfg entry, else cfg.
   double cfg_for(const std::string& target) const;
+  /// The decoding steps of a target: its target_steps entry, else steps.
+  int64_t steps_for(const std::string& target) const;
   std::string out;                   // report folder; empty = <checkpoint>/eval-<split>
   std::string fvd_network;    // TorchScript video feature network (I3D) for FVD of rgb targets
   std::string lpips_network;  // TorchScript LPIPS network for rgb targets

@@ -170,24 +170,14 @@ at::Tensor Generator::decode(const std::vector<ClipTokens>& conditions, int64_t 
     std::vector<at::Generator> step_gens;
     const std::vector<std::vector<int64_t>> chosen = step_positions(options, k, take, done, order, decoded, n, step_gens);
     last_steps_.push_back(chosen);
-    TokenBatch batch = step_batch(conditions, target, tokens, decoded, chosen, false);
-    if (guided) {  // conditional and unconditional passes in one batch
+    const TokenBatch batch = step_batch(conditions, target, tokens, decoded, chosen, false);
+    at::Tensor logits = model_->forward(batch).logits[static_cast<size_t>(target)].to(at::kFloat).view({clips, take, -1});
+    if (k == 0) first_step_logits_ = logits.clone();
+    if (guided) {  // the unconditional pass: the target's decoded tokens alone as inputs
       const TokenBatch u = step_batch(conditions, target, tokens, decoded, chosen, true);
-      const int64_t in = std::max(batch.input_tokens.size(1), u.input_tokens.size(1));
-      auto pad = [&](const at::Tensor& t, int64_t value) {
-        return t.size(1) == in ? t : at::cat({t, at::full({t.size(0), in - t.size(1)}, value, t.options())}, 1);
-      };
-      batch.input_tokens = at::cat({pad(batch.input_tokens, 0), pad(u.input_tokens, 0)});
-      batch.input_modality = at::cat({pad(batch.input_modality, -1), pad(u.input_modality, -1)});
-      batch.input_position = at::cat({pad(batch.input_position, 0), pad(u.input_position, 0)});
-      batch.input_mask = at::cat({pad(batch.input_mask, 0), pad(u.input_mask, 0)});
-      for (at::Tensor TokenBatch::*f : {&TokenBatch::target_tokens, &TokenBatch::target_modality,
-                                        &TokenBatch::target_position, &TokenBatch::target_mask})
-        batch.*f = at::cat({batch.*f, u.*f});
+      const at::Tensor lu = model_->forward(u).logits[static_cast<size_t>(target)].to(at::kFloat).view({clips, take, -1});
+      logits = guided_logits(logits, lu, options.cfg);
     }
-    const auto out = model_->forward(batch);
-    at::Tensor logits = out.logits[static_cast<size_t>(target)].to(at::kFloat).view({guided ? 2 * clips : clips, take, -1});
-    if (guided) logits = guided_logits(logits.narrow(0, 0, clips), logits.narrow(0, clips, clips), options.cfg);
     const double t = options.temperature_schedule == "linear"
                          ? options.temperature * (1.0 - static_cast<double>(k) / static_cast<double>(options.steps))
                          : options.temperature;

@@ -106,6 +106,9 @@ class Generator {
 
   /// The positions the last generate() decoded: [step][clip] -> positions.
   const std::vector<std::vector<std::vector<int64_t>>>& last_steps() const { return last_steps_; }
+  /// The conditional logits of the last decode's first step, [clips, n_1, V] fp32, rows in the
+  /// order of last_steps()[0] (before guidance, filtering and temperature).
+  const at::Tensor& first_step_logits() const { return first_step_logits_; }
 
  private:
   /// `draws` decodes of every clip: -> [draws * clips, n], draw s of clip c in row s * clips + c.
@@ -125,6 +128,7 @@ class Generator {
 
   EgoM2P model_;
   std::vector<std::vector<std::vector<int64_t>>> last_steps_;
+  at::Tensor first_step_logits_;
 };
 
 }  // namespace egom2p::models

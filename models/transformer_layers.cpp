@@ -20,6 +20,7 @@ at::Tensor Fp32LayerNormImpl::forward(const at::Tensor& x) {
 }
 
 AttentionMask attention_mask(const at::Tensor& allowed) {
+  if (allowed.numel() > 0 && allowed.all().item<bool>()) return {};  // nothing masked: no [B, Nq, Nk] work
   const at::Tensor any = allowed.any(-1, /*keepdim=*/true);
   const at::Tensor blocked = allowed.logical_not() & any;  // rows with nothing allowed stay 0
   return {at::zeros(allowed.sizes(), at::kFloat).masked_fill_(blocked, -std::numeric_limits<float>::infinity()),
@@ -50,6 +51,10 @@ at::Tensor AttentionImpl::forward(const at::Tensor& x, const at::Tensor& context
     q = qkv[0], k = qkv[1], v = qkv[2];
   }
   at::Tensor scores = at::matmul(q, k.transpose(-2, -1)).to(at::kFloat) * (1.0 / std::sqrt(static_cast<double>(dh)));
+  if (!mask.bias.defined()) {  // every key allowed
+    const at::Tensor weights = at::softmax(scores, -1);
+    return proj_(at::matmul(weights.to(v.scalar_type()), v).transpose(1, 2).reshape({b, nq, d}));
+  }
   scores = scores + mask.bias.unsqueeze(1);  // [B, 1, Nq, Nk] over the heads
   const at::Tensor weights = at::softmax(scores, -1) * mask.keep.unsqueeze(1);
   const at::Tensor out = at::matmul(weights.to(v.scalar_type()), v).transpose(1, 2).reshape({b, nq, d});

@@ -28,7 +28,8 @@ TORCH_MODULE(Fp32LayerNorm);
 /// Which keys each query may attend to, as the attention uses it: `bias` [B, Nq, Nk] is 0 where
 /// allowed and -inf elsewhere, except in rows with nothing allowed, which are 0 and switched off
 /// by `keep` [B, Nq, 1] (1 / 0): such a query attends to nothing, and neither its softmax nor its
-/// gradient ever sees a NaN (an all -inf softmax row is NaN, and so is its backward).
+/// gradient ever sees a NaN (an all -inf softmax row is NaN, and so is its backward). Both are
+/// undefined when every key is allowed everywhere (no masking work at all).
 struct AttentionMask {
   at::Tensor bias, keep;
 };

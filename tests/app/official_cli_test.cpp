@@ -60,3 +60,41 @@ TEST_CASE("Import and export refuse what is not there", "[official]") {
   const auto bad_format = egom2p_cli("export --run x --format onnx --out x.pth");
   CHECK(bad_format.exit_code == 2);
 }
+
+TEST_CASE("predict takes official token files, writes tokens.npz and the first step's logits", "[official]") {
+  TempDir tmp;
+  REQUIRE(egom2p_cli("import egom2p --checkpoint " + fixture("egom2p_swiglu.pth") + " --out " + (tmp / "run").string())
+              .exit_code == 0);
+  const std::string predict = "predict --checkpoint " + (tmp / "run").string() + " --target cam --steps 3 --fp32 ";
+  SECTION("the official decode's tokens and logits") {
+    const auto r = egom2p_cli(predict + "--sampling official --save-logits --input-tokens rgb=" + fixture("rgb_tokens.npz") +
+                              " --out " + (tmp / "p").string());
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.output.find("tokens only: the run has no cam tokenizer") != std::string::npos);
+    // Compared in PyTorch's numpy with the official generate()'s tokens and forward's logits.
+    const auto check = run_command(
+        "/usr/bin/python3 -c \"import numpy as n; d = n.load('" + fixture("egom2p_outputs.npz") + "'); t = n.load('" +
+        (tmp / "p" / "tokens.npz").string() + "')['arr_0']; l = n.load('" + (tmp / "p" / "logits.npy").string() +
+        "'); p = n.load('" + (tmp / "p" / "logits_positions.npy").string() +
+        "'); assert t.dtype == n.int64 and (t == d['rgb2cam_decoded']).all(); assert (p == d['rgb2cam_positions']).all();"
+        " print('max', abs(l - d['rgb2cam_logits']).max())\"");
+    INFO(check.output);
+    REQUIRE(check.exit_code == 0);
+    CHECK(std::stod(check.output.substr(check.output.find("max") + 4)) < 1e-4);
+  }
+  SECTION("a token file of ids outside the vocabulary, or of another size, is refused with its name") {
+    const auto big = egom2p_cli(predict + "--input-tokens rgb=" + realdata("egom2p_examples/rgb2cam_egoexo.npz"));
+    CHECK(big.exit_code == 1);
+    CHECK(big.output.find("rgb2cam_egoexo.npz: id 8830 at position 0 is outside the rgb vocabulary (0 to 319)") !=
+          std::string::npos);
+    const auto shape = egom2p_cli(predict + "--input-tokens gaze=" + fixture("rgb_tokens.npz"));
+    CHECK(shape.exit_code == 1);
+    CHECK(shape.output.find("5120 ids of shape [5, 32, 32], gaze has 30 token positions") != std::string::npos);
+    const auto syntax = egom2p_cli(predict + "--input-tokens " + fixture("rgb_tokens.npz"));
+    CHECK(syntax.exit_code == 2);
+    const auto none = egom2p_cli(predict);
+    CHECK(none.exit_code == 2);
+    CHECK(none.output.find("nothing to condition on") != std::string::npos);
+  }
+}
