@@ -5,6 +5,7 @@ egom2p_add_library(NAME models UNITY 8
     egom2p_generator.cpp
     egom2p_model.cpp
     official_egom2p.cpp
+    official_vqvae.cpp
     fsq_quantizer.cpp
     cell_codec.cpp
     haar_patcher.cpp

@@ -30,7 +30,7 @@ at::Tensor CosineQuantizerImpl::assign(const at::Tensor& z) const {
 }
 
 at::Tensor CosineQuantizerImpl::lookup(const at::Tensor& indices) const {
-  return torch::nn::functional::embedding(indices, l2n(embed_));
+  return torch::nn::functional::embedding(indices, options_.raw_codes ? embed_ : l2n(embed_));
 }
 
 void CosineQuantizerImpl::ema_update(const at::Tensor& flat, const at::Tensor& idx) {

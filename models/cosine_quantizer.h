@@ -17,6 +17,9 @@ struct CosineQuantizerOptions {
   double decay = 0.99;          // EMA of the codes and of their usage
   double dead_threshold = 2.0;  // EMA usage below this: the code is replaced
   double beta = 1.0;            // commitment weight
+  // Codes are the codebook's rows as they are (the official quantizer's F.embedding(ids, embed)),
+  // not l2-normalized: an EMA of unit vectors is slightly shorter than 1.
+  bool raw_codes = false;
 };
 
 struct QuantizerOutput {
@@ -37,7 +40,7 @@ class CosineQuantizerImpl : public torch::nn::Module {
   /// both use the global batch, so that W ranks update the codebook exactly as one process with
   /// all their samples would.
   QuantizerOutput forward(const at::Tensor& z);
-  /// The l2-normalized codes of `indices` ([...] -> [..., dim]).
+  /// The l2-normalized codes of `indices` ([...] -> [..., dim]); the rows as they are with raw_codes.
   at::Tensor lookup(const at::Tensor& indices) const;
   /// argmax_k cos(z, E_k) without touching the codebook.
   at::Tensor assign(const at::Tensor& z) const;

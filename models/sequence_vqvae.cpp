@@ -66,12 +66,14 @@ SequenceVqVae::SequenceVqVae(const SequenceVqVaeOptions& o) : options_(o) {
   }
   enc_norm_ = register_module("enc_norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({c.dim}).eps(1e-6)));
   dec_norm_ = register_module("dec_norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({c.dim}).eps(1e-6)));
-  enc_mlp1_ = register_module("enc_mlp1", torch::nn::Linear(c.dim, c.dim));
-  enc_mlp2_ = register_module("enc_mlp2", torch::nn::Linear(c.dim, c.dim));
+  official_ = c.layout == "official";
+  const int64_t hidden = official_ ? 4 * c.dim : c.dim;  // the official post-MLP: Mlp(dim, 4 dim, tanh)
+  enc_mlp1_ = register_module("enc_mlp1", torch::nn::Linear(c.dim, hidden));
+  enc_mlp2_ = register_module("enc_mlp2", torch::nn::Linear(hidden, c.dim));
   to_code_ = register_module("to_code", torch::nn::Linear(c.dim, c.code_dim));
   from_code_ = register_module("from_code", torch::nn::Linear(c.code_dim, c.dim));
-  dec_mlp1_ = register_module("dec_mlp1", torch::nn::Linear(c.dim, c.dim));
-  dec_mlp2_ = register_module("dec_mlp2", torch::nn::Linear(c.dim, c.dim));
+  dec_mlp1_ = register_module("dec_mlp1", torch::nn::Linear(c.dim, hidden));
+  dec_mlp2_ = register_module("dec_mlp2", torch::nn::Linear(hidden, c.dim));
   to_signal_ = register_module("to_signal", torch::nn::Linear(c.dim, c.patch_size * o.channels));
   CosineQuantizerOptions q;
   q.codebook_size = c.codebook_size;
@@ -79,6 +81,7 @@ SequenceVqVae::SequenceVqVae(const SequenceVqVaeOptions& o) : options_(o) {
   q.decay = o.decay;
   q.dead_threshold = o.dead_threshold;
   q.beta = o.beta;
+  q.raw_codes = official_;
   quantizer_ = register_module("quantizer", CosineQuantizer(q));
   posemb_ = register_buffer("posemb", sincos_1d(num_tokens_, c.dim));
   mean_ = register_buffer("norm_mean", torch::zeros({o.channels}));
@@ -120,8 +123,12 @@ at::Tensor SequenceVqVae::latents(const at::Tensor& x, const at::Tensor& mask) {
   if (mask.defined()) in = torch::where(mask.unsqueeze(-1).to(torch::kBool), in, torch::zeros_like(in));  // x * mask
   at::Tensor h = patch_(in.transpose(1, 2)).transpose(1, 2) + posemb_;  // [B, tokens, dim]
   for (const auto& block : *encoder_) h = block->as<TransformerBlockImpl>()->forward(h);
-  h = enc_norm_(h);
-  h = h + enc_mlp2_(torch::tanh(enc_mlp1_(h)));  // residual tanh MLP
+  if (official_) {
+    h = h + enc_mlp2_(torch::tanh(enc_mlp1_(enc_norm_(h))));  // x + post_mlp(norm_mlp(x))
+  } else {
+    h = enc_norm_(h);
+    h = h + enc_mlp2_(torch::tanh(enc_mlp1_(h)));  // residual tanh MLP
+  }
   // fp32 out of a bf16 autocast scope: the quantizer's assignment, EMA and commitment, and the
   // reconstruction loss, stay in full precision.
   return to_code_(h).to(torch::kFloat);
@@ -130,9 +137,16 @@ at::Tensor SequenceVqVae::latents(const at::Tensor& x, const at::Tensor& mask) {
 at::Tensor SequenceVqVae::reconstruct_standardized(const at::Tensor& codes) {
   at::Tensor h = from_code_(codes) + posemb_;
   for (const auto& block : *decoder_) h = block->as<TransformerBlockImpl>()->forward(h);
-  h = dec_norm_(h);
-  h = h + dec_mlp2_(torch::tanh(dec_mlp1_(h)));
-  return to_signal_(h).to(torch::kFloat).reshape({codes.size(0), options_.frames, options_.channels});
+  const int64_t b = codes.size(0);
+  if (!official_) {
+    h = dec_norm_(h);
+    h = h + dec_mlp2_(torch::tanh(dec_mlp1_(h)));
+    return to_signal_(h).to(torch::kFloat).reshape({b, options_.frames, options_.channels});
+  }
+  h = h + dec_mlp2_(torch::tanh(dec_mlp1_(dec_norm_(h))));
+  // The official out_proj's outputs are channel-major within a token: 'b nt (c pt) -> b (nt pt) c'.
+  return to_signal_(h).to(torch::kFloat).view({b, num_tokens_, options_.channels, options_.config.patch_size})
+      .transpose(2, 3).reshape({b, options_.frames, options_.channels});
 }
 
 SequenceVqVae::Forward SequenceVqVae::forward(const at::Tensor& x, const at::Tensor& mask) {

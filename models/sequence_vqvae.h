@@ -92,6 +92,7 @@ class SequenceVqVae final : public Tokenizer {
   }
 
   SequenceVqVaeOptions options_;
+  bool official_ = false;  // config.layout official
   int64_t num_tokens_;
   torch::nn::Conv1d patch_{nullptr};
   torch::nn::ModuleList encoder_, decoder_;

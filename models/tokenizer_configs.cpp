@@ -126,6 +126,11 @@ void SequenceTokenizerConfig::visit(ConfigVisitor& v) {
         "fraction of the training steps that update the codebook (EMA, dead-code re-seeding); the "
         "rest fit the encoder and decoder to the frozen codebook (1 = the whole run)")
       .in_range(0.0, 1.0);
+  v.key("layout", layout,
+        "egom2p: this project's network | official: the official EgoM2P tokenizer's (a residual tanh MLP of 4x "
+        "width on the normalized blocks' output, channel-major output, codes as the codebook's rows), as "
+        "`egom2p import vqvae` writes it")
+      .one_of({"egom2p", "official"});
   if (v.reading() && dim % num_heads != 0)
     v.fail("num_heads", fmt::format("dim {} is not divisible by num_heads {}", dim, num_heads));
 }

@@ -63,6 +63,10 @@ struct SequenceTokenizerConfig {
   double velocity_weight = 0.0;  // weight of an MSE on frame-to-frame differences (0 = off)
   double signal_weight = 0.0;    // with a coding (the camera's motion): weight of an MSE of the decoded signal
   double codebook_updates_until = 1.0;  // fraction of the training steps that update the codebook
+  // egom2p | official: the official EgoM2P tokenizer's network (egom2p/vq/models/cam_transformer.py:
+  // no norm after the blocks, a residual tanh MLP of 4x width, the decoder's output channel-major,
+  // the codebook's rows as they are for codes), which its imported weights need.
+  std::string layout = "egom2p";
 
   static SequenceTokenizerConfig for_profile(Profile profile);
   void visit(ConfigVisitor& v);
