@@ -8,6 +8,8 @@ add_library(egom2p_app_torch OBJECT
   cmd_export.cpp
   cmd_import.cpp
   official_egom2p_run.cpp
+  official_tokenizer_run.cpp
+  cmd_tokenizer_files.cpp
   eval_benchmark.cpp
   cmd_predict.cpp
   cmd_reconstruct.cpp

@@ -53,6 +53,8 @@ void add_cmd_predict(CLI::App& app, GlobalOptions& global);
 void add_cmd_reconstruct(CLI::App& app, GlobalOptions& global);
 void add_cmd_demo(CLI::App& app, GlobalOptions& global);
 void add_cmd_import(CLI::App& app, GlobalOptions& global);
+/// `tokenizer encode` and `tokenizer decode`, under the tokenizer command.
+void add_tokenizer_file_commands(CLI::App& tokenizer, GlobalOptions& global);
 void add_cmd_export(CLI::App& app, GlobalOptions& global);
 
 }  // namespace egom2p::app

@@ -2,6 +2,9 @@
 // official EgoM2P checkpoint, for the official Python code.
 #include "app/cli_common.h"
 #include "app/official_egom2p_run.h"
+#include "app/official_tokenizer_run.h"
+
+#include "framework/error.h"
 
 #include <fmt/format.h>
 
@@ -11,11 +14,17 @@ namespace egom2p::app {
 namespace {
 
 struct ExportOptions {
-  std::string run, format = "official", out, model_name;
+  std::string run, tokenizer, format = "official", out, model_name;
 };
 
 void run_export(const GlobalOptions& global, const ExportOptions& o) {
   apply_global_options(global);
+  EGOM2P_CHECK(o.run.empty() != o.tokenizer.empty(), UsageError, "export: give --run or --tokenizer (one of them)");
+  if (!o.tokenizer.empty()) {
+    export_official_vqvae(o.tokenizer, o.out);
+    fmt::print("export: {} as an official tokenizer checkpoint -> {}\n", o.tokenizer, o.out);
+    return;
+  }
   const std::string name = export_official_egom2p(o.run, o.out, o.model_name);
   fmt::print("export: {} as the official {} -> {}\n", o.run, name, o.out);
 }
@@ -25,7 +34,8 @@ void run_export(const GlobalOptions& global, const ExportOptions& o) {
 void add_cmd_export(CLI::App& app, GlobalOptions& global) {
   auto o = std::make_shared<ExportOptions>();
   CLI::App* cmd = app.add_subcommand("export", "a run's model as an official EgoM2P checkpoint (PyTorch .pth)");
-  cmd->add_option("--run", o->run, "pretraining run folder (config.yaml + model.pt), trained or imported")->required();
+  cmd->add_option("--run", o->run, "pretraining run folder (config.yaml + model.pt), trained or imported");
+  cmd->add_option("--tokenizer", o->tokenizer, "or a camera / gaze tokenizer folder of layout official");
   cmd->add_option("--format", o->format, "official: torch.save of {'model', 'args'}, as the official code loads it")
       ->check(CLI::IsMember({"official"}));
   cmd->add_option("--out", o->out, "the .pth file to write")->required();

@@ -2,6 +2,7 @@
 // checkpoint as a run folder that predict, eval, bench predict and train --init take.
 #include "app/cli_common.h"
 #include "app/official_egom2p_run.h"
+#include "app/official_tokenizer_run.h"
 
 #include <fmt/format.h>
 
@@ -12,14 +13,23 @@ namespace {
 
 struct ImportModelOptions {
   std::string checkpoint, out;
-  std::vector<std::string> overrides;
+  std::vector<std::string> overrides, tokenizers;
+};
+
+struct ImportTokenizerOptions {
+  std::string modality, checkpoint, out;
 };
 
 void run_import_model(const GlobalOptions& global, const ImportModelOptions& o) {
   apply_global_options(global);
-  const ImportReport r = import_official_egom2p(o.checkpoint, o.out, o.overrides);
+  const ImportReport r = import_official_egom2p(o.checkpoint, o.out, o.overrides, o.tokenizers);
   fmt::print("import: {} ({:.1f}M parameters; {}) -> {}\n", r.model_name, static_cast<double>(r.parameters) / 1e6,
              r.modalities, o.out);
+}
+
+void run_import_tokenizer(const GlobalOptions& global, const ImportTokenizerOptions& o) {
+  apply_global_options(global);
+  fmt::print("import: {} -> {}\n", import_official_vqvae(o.modality, o.checkpoint, o.out), o.out);
 }
 
 }  // namespace
@@ -33,7 +43,17 @@ void add_cmd_import(CLI::App& app, GlobalOptions& global) {
       ->required();
   m->add_option("--out", model->out, "the run folder to write")->required();
   m->add_option("--set", model->overrides, "a config setting of the run, e.g. runtime.threads=2");
+  m->add_option("--tokenizer", model->tokenizers,
+                "modality=DIR: a tokenizer folder (egom2p import vqvae, tokenizer train) the run decodes that "
+                "modality's tokens with (repeatable; without one, predict writes that modality's tokens only)");
   m->callback([&global, model] { run_import_model(global, *model); });
+  auto tok = std::make_shared<ImportTokenizerOptions>();
+  CLI::App* v = cmd->add_subcommand("vqvae", "an official camera or gaze tokenizer (checkpoint-cam.pth, "
+                                              "checkpoint-gaze.pth) -> a tokenizer folder");
+  v->add_option("--modality", tok->modality, "cam or gaze")->required()->check(CLI::IsMember({"cam", "gaze"}));
+  v->add_option("--checkpoint", tok->checkpoint, "the official tokenizer checkpoint")->required();
+  v->add_option("--out", tok->out, "the tokenizer folder to write (config.yaml + tokenizer.pt)")->required();
+  v->callback([&global, tok] { run_import_tokenizer(global, *tok); });
 }
 
 }  // namespace egom2p::app

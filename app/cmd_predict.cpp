@@ -8,6 +8,7 @@
 // a clip folder (for `egom2p metrics`), and a visualization (the target over / beside the
 // conditioning video).
 #include "app/cli_common.h"
+#include "app/official_tokenizer_run.h"
 #include "app/panel_video.h"
 #include "app/pretrain_setup.h"
 #include "app/pretrained_model.h"
@@ -56,22 +57,7 @@ at::Tensor read_condition_tokens(const PretrainedModel& pm, const std::string& e
   const size_t eq = entry.find('=');
   EGOM2P_CHECK(eq != std::string::npos && eq > 0, UsageError, "--input-tokens '{}': expected modality=FILE", entry);
   m = pm.modality_index(entry.substr(0, eq));
-  const std::string file = entry.substr(eq + 1);
-  const at::Tensor t = read_array_file(file);
-  const auto& spec = pm.model->modalities()[static_cast<size_t>(m)];
-  const int64_t n = spec.posemb.size(0);
-  EGOM2P_CHECK(!at::isFloatingType(t.scalar_type()) && t.scalar_type() != at::kBool, DataError,
-               "{}: tokens of type {} (expected integer ids)", file, c10::toString(t.scalar_type()));
-  EGOM2P_CHECK(t.numel() == n, DataError, "{}: {} ids of shape [{}], {} has {} token positions ({})", file, t.numel(),
-               fmt::join(t.sizes(), ", "), spec.name, n, pm.modality(m).layout().grid_string());
-  const at::Tensor ids = t.reshape({-1}).to(at::kLong);
-  const at::Tensor outside = ((ids < 0) | (ids >= spec.vocab_size)).nonzero();
-  if (outside.numel() > 0) {
-    const int64_t i = outside[0][0].item<int64_t>();
-    throw DataError(fmt::format("{}: id {} at position {} is outside the {} vocabulary (0 to {})", file,
-                                ids[i].item<int64_t>(), i, spec.name, spec.vocab_size - 1));
-  }
-  return ids;
+  return read_token_file(entry.substr(eq + 1), pm.modality(m));
 }
 
 bool has_tokenizer(const PretrainedModel& pm, int64_t m) {
@@ -84,10 +70,8 @@ bool has_tokenizer(const PretrainedModel& pm, int64_t m) {
 std::vector<std::string> write_token_outputs(const fs::path& out, const PretrainedModel& pm, int64_t target,
                                              const at::Tensor& codes, const models::Generator& generator,
                                              bool save_logits) {
-  const TokenLayout layout = pm.modality(target).layout();
-  const bool video = pm.modality(target).kind() == ModalityKind::kVideo;
   std::vector<std::string> written;
-  write_npz((out / "tokens.npz").string(), {{"arr_0", codes[0].reshape(layout.grid).to(video ? at::kInt : at::kLong)}});
+  write_npz((out / "tokens.npz").string(), {{"arr_0", official_token_array(pm.modality(target), codes[0])}});
   written.push_back((out / "tokens.npz").string());
   if (save_logits) {
     const auto& steps = generator.last_steps();
@@ -212,6 +196,10 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
                                : at::ones({values.size(0), 1, values.size(2), values.size(3)}, at::kBool);
   ClipSignal prediction{values, valid};
   for (const std::string& f : tm.export_files(prediction, out.string())) written.push_back(f);
+  if (tm.kind() == ModalityKind::kSequence) {  // as the official scripts write a decoded stream: [frames, C] float32
+    write_npy((out / (o.target + ".npy")).string(), values.contiguous());
+    written.push_back((out / (o.target + ".npy")).string());
+  }
   if (is_clip) {  // the prediction as a clip of the same id, in a clip-store layout
     ClipMeta meta = clip->meta();
     meta.modalities.clear();

@@ -231,7 +231,7 @@ void run_eval(const GlobalOptions& global, const EvalOptions& o) {
 }  // namespace
 
 void add_cmd_tokenizer(CLI::App& app, GlobalOptions& global) {
-  CLI::App* cmd = app.add_subcommand("tokenizer", "train or evaluate a modality tokenizer");
+  CLI::App* cmd = app.add_subcommand("tokenizer", "train, evaluate or run a modality tokenizer");
   cmd->require_subcommand(1);
   auto t = std::make_shared<TrainOptions>();
   CLI::App* train = cmd->add_subcommand("train", "train a stream tokenizer (Transformer VQ-VAE) on curated clips");
@@ -261,6 +261,7 @@ void add_cmd_tokenizer(CLI::App& app, GlobalOptions& global) {
       ->check(positive_number())
       ->capture_default_str();
   eval->callback([&global, e] { run_eval(global, *e); });
+  add_tokenizer_file_commands(*cmd, global);
 }
 
 }  // namespace egom2p::app

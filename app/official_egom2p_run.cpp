@@ -2,6 +2,7 @@
 
 #include "app/pretrain_setup.h"
 #include "app/pretrained_model.h"
+#include "app/tokenizer_setup.h"
 #include "framework/atomic_write.h"
 #include "framework/config.h"
 #include "framework/error.h"
@@ -123,10 +124,29 @@ PickleValue pickle_of(const YAML::Node& n) {
   return PickleValue::string(s);
 }
 
+/// "cam=DIR": the manifest's cam entry names that tokenizer folder (absolute) and its identity;
+/// its codebook and grid must be the model's.
+void link_tokenizer(TokenManifest& manifest, const std::string& entry, const std::string& checkpoint) {
+  const size_t eq = entry.find('=');
+  EGOM2P_CHECK(eq != std::string::npos && eq > 0, UsageError, "--tokenizer '{}': expected modality=DIR", entry);
+  const std::string name = entry.substr(0, eq), dir = fs::absolute(entry.substr(eq + 1)).string();
+  const int64_t m = manifest.modality_index(name);
+  EGOM2P_CHECK(m >= 0, UsageError, "--tokenizer {}: {} has no modality {}", entry, checkpoint, name);
+  const TrainedTokenizer t = load_trained_tokenizer(dir, c10::Device(c10::kCPU));
+  TokenModalityInfo& info = manifest.modalities[static_cast<size_t>(m)];
+  EGOM2P_CHECK(t.modality->name() == name && t.modality->layout().codebook_size == info.layout.codebook_size &&
+                   t.modality->layout().grid == info.layout.grid,
+               DataError, "--tokenizer {}: a {} tokenizer of {} x {} codes; the model's {} has {} x {}", entry,
+               t.modality->name(), t.modality->layout().grid_string(), t.modality->layout().codebook_size, name,
+               info.layout.grid_string(), info.layout.codebook_size);
+  info.tokenizer = dir;
+  info.tokenizer_id = t.id;
+}
+
 }  // namespace
 
 ImportReport import_official_egom2p(const std::string& checkpoint, const std::string& out,
-                                    const std::vector<std::string>& overrides) {
+                                    const std::vector<std::string>& overrides, const std::vector<std::string>& tokenizers) {
   EGOM2P_CHECK(fs::is_regular_file(checkpoint), IoError, "{}: no such checkpoint", checkpoint);
   const PickleValue root = read_torch_pickle(checkpoint);
   const models::StateDict state = models::state_dict_of(entry(root, "model", checkpoint), checkpoint);
@@ -150,6 +170,7 @@ ImportReport import_official_egom2p(const std::string& checkpoint, const std::st
     report.modalities += fmt::format("{}{} ({} x {})", report.modalities.empty() ? "" : ", ", m.name, layout.grid_string(),
                                      m.vocab_size);
   }
+  for (const std::string& entry : tokenizers) link_tokenizer(manifest, entry, checkpoint);
   models::EgoM2P model = build_model(config, manifest.modalities);
   models::load_official_state(*model, state, checkpoint);
   report.parameters = count_parameters(*model);

@@ -17,8 +17,11 @@ struct ImportReport {
 
 /// Reads `checkpoint` (never executing anything from it) and writes the run folder `out`
 /// atomically. DataError naming the file for a checkpoint that is not an official EgoM2P one.
+/// `tokenizers` ("cam=DIR"): tokenizer folders the run decodes those modalities with (recorded in
+/// its token manifest with their identity, as tokenize records them).
 ImportReport import_official_egom2p(const std::string& checkpoint, const std::string& out,
-                                    const std::vector<std::string>& overrides = {});
+                                    const std::vector<std::string>& overrides = {},
+                                    const std::vector<std::string>& tokenizers = {});
 
 /// Writes the run's model as an official checkpoint ({'model', 'args'}) that the official code's
 /// load_state_dict(strict=True) takes. `model_name` overrides the official name (needed for a

@@ -76,6 +76,9 @@ struct TokenLayout {
 struct FootageOptions {
   double depth_scale = 1000;  // stored depth value per metre (1000: mm, 5000: TUM)
   double min_depth_m = 0.05, max_depth_m = 20;
+  // A stream in pixels of a source image (gaze): that image's width and height, and the centred
+  // crop the coordinates are normalized to (0: the whole image). 0 x 0: already in [0, 1].
+  double pixel_width = 0, pixel_height = 0, crop_width = 0, crop_height = 0;
 };
 
 /// A modality plugin. One instance per run; its config is the `modalities.<name>` section,

@@ -6,6 +6,7 @@
 #include "framework/error.h"
 #include "framework/geometry.h"
 #include "framework/modality.h"
+#include "framework/npy_file.h"
 #include "framework/stream_csv.h"
 #include "models/modality_bases.h"
 #include "modalities/cam/cam_metrics.h"
@@ -32,6 +33,40 @@ class CamModality final : public models::SequenceModalityBase {
           "(the pose relative to the frame before, so that tokens drawn apart still make one continuous "
           "trajectory); a tokenizer property, so it needs the tokenizer trained with it")
         .one_of({"pose", "motion"});
+  }
+
+  /// An array file of the official tools: .npy [frames, 4, 4] world-from-camera poses (made
+  /// relative to the first, as the official tokenizer's input) or [frames, 9] poses already in
+  /// that 9-D layout.
+  ClipSignal read_footage(const std::string& path, const FootageOptions&) const override {
+    EGOM2P_CHECK(path.size() > 4 && path.compare(path.size() - 4, 4, ".npy") == 0, UsageError,
+                 "{}: cam footage is an .npy of [{}, 4, 4] poses or [{}, 9] 9-D poses", path, format_.num_frames,
+                 format_.num_frames);
+    const at::Tensor a = read_npy(path).to(at::kDouble);
+    const int64_t n = format_.num_frames;
+    const bool mats = a.dim() == 3 && a.size(0) == n && a.size(1) == 4 && a.size(2) == 4;
+    EGOM2P_CHECK(mats || (a.dim() == 2 && a.size(0) == n && a.size(1) == 9), DataError,
+                 "{}: poses of shape [{}], expected [{}, 4, 4] or [{}, 9]", path, fmt::join(a.sizes(), ", "), n, n);
+    EGOM2P_CHECK(at::isfinite(a).all().item<bool>(), DataError, "{}: the poses hold NaN or infinite values", path);
+    if (!mats) return {a.to(at::kFloat), at::ones({n}, at::kBool)};
+    const auto m = a.accessor<double, 3>();
+    auto pose = [&](int64_t i) {
+      Eigen::Matrix4d p;
+      for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) p(r, c) = m[i][r][c];
+      return p;
+    };
+    const Eigen::Matrix4d first = pose(0);
+    EGOM2P_CHECK(std::abs(first.topLeftCorner<3, 3>().determinant() - 1.0) < 1e-3, DataError,
+                 "{}: the first pose's rotation is not one (determinant {})", path, first.topLeftCorner<3, 3>().determinant());
+    const Eigen::Matrix4d inv = first.inverse();
+    at::Tensor values = at::empty({n, 9}, at::kFloat);
+    auto v = values.accessor<float, 2>();
+    for (int64_t i = 0; i < n; ++i) {
+      const geometry::Vector9d nine = geometry::pose_to_9d(inv * pose(i));
+      for (int c = 0; c < 9; ++c) v[i][c] = static_cast<float>(nine[c]);
+    }
+    return {values, at::ones({n}, at::kBool)};
   }
 
   ClipSignal read(const Clip& clip) const override {

@@ -4,6 +4,8 @@
 #include "framework/clip_signal.h"
 #include "modalities/gaze/gaze_metrics.h"
 #include "framework/modality.h"
+#include "framework/error.h"
+#include "framework/npy_file.h"
 #include "models/modality_bases.h"
 
 #include <ATen/ATen.h>
@@ -29,6 +31,28 @@ class GazeModality final : public models::SequenceModalityBase {
     return {{"mse", mse(pred.values, gt.values, gt.valid)},
             {"mse_x", mse_axis(pred.values, gt.values, gt.valid, 0)},
             {"mse_y", mse_axis(pred.values, gt.values, gt.valid, 1)}};
+  }
+
+  /// An .npy [frames, 2] of gaze points (the official tools' gaze.npy): in [0, 1], or in pixels of
+  /// a source image (options.pixel_*), normalized into its centred crop as the official
+  /// tokenizer's reader does; NaN rows, and points beyond [-0.2, 1.2], are invalid.
+  ClipSignal read_footage(const std::string& path, const FootageOptions& o) const override {
+    EGOM2P_CHECK(path.size() > 4 && path.compare(path.size() - 4, 4, ".npy") == 0, UsageError,
+                 "{}: gaze footage is an .npy of [{}, 2] points", path, format_.num_frames);
+    at::Tensor g = read_npy(path).to(at::kDouble);
+    const int64_t n = format_.num_frames;
+    EGOM2P_CHECK(g.dim() == 2 && g.size(0) == n && g.size(1) == 2, DataError, "{}: gaze of shape [{}], expected [{}, 2]",
+                 path, fmt::join(g.sizes(), ", "), n);
+    EGOM2P_CHECK((o.pixel_width > 0) == (o.pixel_height > 0), UsageError, "{}: give both pixel width and height", path);
+    if (o.pixel_width > 0) {
+      const double cw = o.crop_width > 0 ? o.crop_width : o.pixel_width, ch = o.crop_height > 0 ? o.crop_height : o.pixel_height;
+      const at::Tensor size = at::tensor({o.pixel_width, o.pixel_height}, at::kDouble);
+      const at::Tensor crop = at::tensor({cw, ch}, at::kDouble);
+      g = (g - (size - crop) / 2) / crop;  // pixels -> the centred crop's [0, 1]
+    }
+    const at::Tensor valid = at::isfinite(g).all(1) & (g <= 1.2).all(1) & (g >= -0.2).all(1);
+    g = at::where(valid.unsqueeze(1), g, at::zeros_like(g));
+    return {g.to(at::kFloat), valid};
   }
 
   /// gaze.csv: t,x,y,valid (x, y in [0, 1], image coordinates).

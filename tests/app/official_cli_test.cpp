@@ -98,3 +98,58 @@ TEST_CASE("predict takes official token files, writes tokens.npz and the first s
     CHECK(none.output.find("nothing to condition on") != std::string::npos);
   }
 }
+
+TEST_CASE("The official camera and gaze tokenizers: import, the official files both ways, export, and decoding a run's predictions",
+          "[official]") {
+  TempDir tmp;
+  const std::string vq = fixture("vqvae_outputs.npz");
+  for (const std::string m : {"cam", "gaze"}) {
+    const std::string dir = (tmp / m).string();
+    REQUIRE(egom2p_cli("import vqvae --modality " + m + " --checkpoint " + fixture("vqvae_" + m + ".pth") + " --out " + dir)
+                .exit_code == 0);
+    const std::string input = realdata("egom2p_examples/" + m + ".npy");
+    if (input.empty()) continue;
+    const std::string extra = m == "gaze" ? " --pixels 896x504 --crop 480x480" : "";
+    const auto enc = egom2p_cli("tokenizer encode --tokenizer " + dir + " --input " + input + extra + " --out " +
+                                (tmp / (m + "-tok.npz")).string());
+    INFO(enc.output);
+    REQUIRE(enc.exit_code == 0);
+    REQUIRE(egom2p_cli("tokenizer decode --tokenizer " + dir + " --input " + (tmp / (m + "-tok.npz")).string() +
+                       " --out " + (tmp / (m + "-recon.npy")).string())
+                .exit_code == 0);
+    const auto check = run_command("/usr/bin/python3 -c \"import numpy as n; d = n.load('" + vq + "'); t = n.load('" +
+                                   (tmp / (m + "-tok.npz")).string() + "')['arr_0']; r = n.load('" +
+                                   (tmp / (m + "-recon.npy")).string() + "'); assert (t == d['" + m +
+                                   "_tokens']).all(), t; print('max', abs(r - d['" + m + "_recon']).max())\"");
+    INFO(check.output);
+    REQUIRE(check.exit_code == 0);
+    CHECK(std::stod(check.output.substr(check.output.find("max") + 4)) < 1e-5);
+    REQUIRE(egom2p_cli("export --tokenizer " + dir + " --out " + (tmp / (m + ".pth")).string()).exit_code == 0);
+    const auto loads = run_command("/usr/bin/python3 " + fixture("check_export_loads.py") + " " +
+                                   (tmp / (m + ".pth")).string() + " " + fixture("vqvae_" + m + ".pth"));
+    INFO(loads.output);
+    CHECK(loads.exit_code == 0);
+  }
+  SECTION("an imported model decodes its predictions with them") {
+    REQUIRE(egom2p_cli("import egom2p --checkpoint " + fixture("egom2p_swiglu.pth") + " --out " + (tmp / "run").string() +
+                       " --tokenizer cam=" + (tmp / "cam").string())
+                .exit_code == 0);
+    const auto r = egom2p_cli("predict --checkpoint " + (tmp / "run").string() + " --target cam --steps 3 --fp32 " +
+                              "--input-tokens rgb=" + fixture("rgb_tokens.npz") + " --out " + (tmp / "p").string());
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    for (const char* f : {"tokens.npz", "cam.npy", "cam_tum.txt"}) CHECK(fs::exists(tmp / "p" / f));
+  }
+  SECTION("a tokenizer of the other modality, or of another codebook, is refused") {
+    const auto other = egom2p_cli("import vqvae --modality gaze --checkpoint " + fixture("vqvae_cam.pth") + " --out " +
+                                  (tmp / "x").string());
+    CHECK(other.exit_code == 1);
+    CHECK(other.output.find("a cam tokenizer, not a gaze one") != std::string::npos);
+    const auto link = egom2p_cli("import egom2p --checkpoint " + fixture("egom2p_swiglu.pth") + " --out " +
+                                 (tmp / "run2").string() + " --tokenizer gaze=" + (tmp / "cam").string());
+    CHECK(link.exit_code == 1);
+    CHECK(link.output.find("a cam tokenizer") != std::string::npos);
+    const auto bad_pixels = egom2p_cli("tokenizer encode --tokenizer " + (tmp / "gaze").string() + " --input x.npy --out y.npz --pixels 896by504");
+    CHECK(bad_pixels.exit_code == 2);
+  }
+}
