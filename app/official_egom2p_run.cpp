@@ -184,6 +184,33 @@ ImportReport import_official_egom2p(const std::string& checkpoint, const std::st
   return report;
 }
 
+namespace {
+
+/// {'model': the official state, 'args': `fields` with the model's own name, domains and registers}.
+void write_official_checkpoint(models::EgoM2PImpl& model, std::vector<std::pair<std::string, PickleValue>> fields,
+                               const std::string& name, const std::string& out) {
+  std::vector<PickleValue> domains;
+  for (const auto& m : model.modalities()) domains.push_back(PickleValue::string("tok_" + m.name));
+  std::sort(domains.begin(), domains.end(), [](const PickleValue& a, const PickleValue& b) { return a.as_string() < b.as_string(); });
+  const std::vector<std::pair<std::string, PickleValue>> model_fields = {
+      {"model", PickleValue::string(name)},
+      {"in_domains", PickleValue::list(domains)},
+      {"out_domains", PickleValue::list(domains)},
+      {"all_domains", PickleValue::list(domains)},
+      {"num_register_tokens", PickleValue::integer(model.config().register_tokens)}};
+  for (const auto& [key, value] : model_fields) {
+    const auto it = std::find_if(fields.begin(), fields.end(), [&](const auto& f) { return f.first == key; });
+    if (it != fields.end()) it->second = value;
+    else fields.emplace_back(key, value);
+  }
+  PickleValue root = PickleValue::dict();
+  root.set_item(PickleValue::string("model"), make_state_dict(models::official_state(model)));
+  root.set_item(PickleValue::string("args"), make_namespace(fields));
+  write_torch_file(out, root);
+}
+
+}  // namespace
+
 std::string export_official_egom2p(const std::string& run, const std::string& out, const std::string& model_name) {
   PretrainedModel pm = load_pretrained(run, c10::Device(c10::kCPU), {});
   const models::EgoM2PConfig& c = pm.model->config();
@@ -198,24 +225,19 @@ std::string export_official_egom2p(const std::string& run, const std::string& ou
   // The imported checkpoint's own name while it still describes the model; else the official one.
   std::string name = model_name;
   if (name.empty()) name = models::official_name_matches(kept_name, c) ? kept_name : models::official_model_name(c);
-  std::vector<PickleValue> domains;
-  for (const auto& m : pm.model->modalities()) domains.push_back(PickleValue::string("tok_" + m.name));
-  std::sort(domains.begin(), domains.end(), [](const PickleValue& a, const PickleValue& b) { return a.as_string() < b.as_string(); });
-  const std::vector<std::pair<std::string, PickleValue>> model_fields = {
-      {"model", PickleValue::string(name)},
-      {"in_domains", PickleValue::list(domains)},
-      {"out_domains", PickleValue::list(domains)},
-      {"all_domains", PickleValue::list(domains)},
-      {"num_register_tokens", PickleValue::integer(c.register_tokens)}};
-  for (const auto& [key, value] : model_fields) {
-    const auto it = std::find_if(fields.begin(), fields.end(), [&](const auto& f) { return f.first == key; });
-    if (it != fields.end()) it->second = value;
-    else fields.emplace_back(key, value);
-  }
-  PickleValue root = PickleValue::dict();
-  root.set_item(PickleValue::string("model"), make_state_dict(models::official_state(*pm.model)));
-  root.set_item(PickleValue::string("args"), make_namespace(fields));
-  write_torch_file(out, root);
+  write_official_checkpoint(*pm.model, std::move(fields), name, out);
+  return name;
+}
+
+std::string export_initialized_official_egom2p(const std::string& config_file, const std::vector<std::string>& overrides,
+                                               const std::string& out, const std::string& model_name) {
+  const Config config = load_config(config_file, overrides);
+  std::vector<TokenModalityInfo> modalities;
+  for (const auto& m : config.modalities()) modalities.push_back({m->name(), m->layout(), "", ""});
+  std::sort(modalities.begin(), modalities.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
+  models::EgoM2P model = build_model(config, modalities);
+  const std::string name = model_name.empty() ? models::official_model_name(model->config()) : model_name;
+  write_official_checkpoint(*model, {{"dtype", PickleValue::string("bfloat16")}}, name, out);
   return name;
 }
 

@@ -2,6 +2,8 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <limits>
 
@@ -39,6 +41,23 @@ AttentionImpl::AttentionImpl(int64_t dim, int64_t heads, bool bias, bool cross)
   proj_ = register_module("proj", torch::nn::Linear(torch::nn::LinearOptions(dim, dim).bias(bias)));
 }
 
+namespace {
+// Without gradients, queries go through the softmax in blocks of at most this many score
+// entries (64 MB of fp32): the [B, heads, Nq, Nk] scores of a 5120-token input (1.3 GB a layer
+// at base size) are never held at once. Each query's row is computed as a whole, so the result
+// is the unblocked one.
+constexpr int64_t kInferenceScoreBlock = int64_t{16} << 20;
+
+at::Tensor attend(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v, const AttentionMask& mask,
+                  double scale) {
+  at::Tensor scores = at::matmul(q, k.transpose(-2, -1)).to(at::kFloat) * scale;
+  if (!mask.bias.defined()) return at::matmul(at::softmax(scores, -1).to(v.scalar_type()), v);  // every key allowed
+  scores = scores + mask.bias.unsqueeze(1);  // [B, 1, Nq, Nk] over the heads
+  const at::Tensor weights = at::softmax(scores, -1) * mask.keep.unsqueeze(1);
+  return at::matmul(weights.to(v.scalar_type()), v);
+}
+}  // namespace
+
 at::Tensor AttentionImpl::forward(const at::Tensor& x, const at::Tensor& context, const AttentionMask& mask) {
   const int64_t b = x.size(0), nq = x.size(1), d = x.size(2), dh = d / heads_;
   at::Tensor q, k, v;
@@ -50,15 +69,18 @@ at::Tensor AttentionImpl::forward(const at::Tensor& x, const at::Tensor& context
     auto qkv = qkv_(x).view({b, nq, 3, heads_, dh}).permute({2, 0, 3, 1, 4});
     q = qkv[0], k = qkv[1], v = qkv[2];
   }
-  at::Tensor scores = at::matmul(q, k.transpose(-2, -1)).to(at::kFloat) * (1.0 / std::sqrt(static_cast<double>(dh)));
-  if (!mask.bias.defined()) {  // every key allowed
-    const at::Tensor weights = at::softmax(scores, -1);
-    return proj_(at::matmul(weights.to(v.scalar_type()), v).transpose(1, 2).reshape({b, nq, d}));
+  const double scale = 1.0 / std::sqrt(static_cast<double>(dh));
+  const int64_t nk = k.size(2);
+  const int64_t rows = std::max<int64_t>(1, kInferenceScoreBlock / std::max<int64_t>(1, b * heads_ * nk));
+  if (at::GradMode::is_enabled() || rows >= nq) return proj_(attend(q, k, v, mask, scale).transpose(1, 2).reshape({b, nq, d}));
+  std::vector<at::Tensor> blocks;
+  for (int64_t r = 0; r < nq; r += rows) {
+    const int64_t n = std::min(rows, nq - r);
+    AttentionMask m;
+    if (mask.bias.defined()) m = {mask.bias.narrow(1, r, n), mask.keep.narrow(1, r, n)};
+    blocks.push_back(attend(q.narrow(2, r, n), k, v, m, scale));
   }
-  scores = scores + mask.bias.unsqueeze(1);  // [B, 1, Nq, Nk] over the heads
-  const at::Tensor weights = at::softmax(scores, -1) * mask.keep.unsqueeze(1);
-  const at::Tensor out = at::matmul(weights.to(v.scalar_type()), v).transpose(1, 2).reshape({b, nq, d});
-  return proj_(out);
+  return proj_(at::cat(blocks, 2).transpose(1, 2).reshape({b, nq, d}));
 }
 
 at::Tensor AttentionImpl::query_weight() const {
