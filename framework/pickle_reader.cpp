@@ -102,8 +102,27 @@ int64_t Unpickler::long_bytes(uint64_t n) {
   return out;
 }
 
+/// Protocol 2's bytes: _codecs.encode(text, 'latin1'), each code point below 256 one byte.
+PickleValue latin1_bytes(const std::string& utf8) {
+  std::string out;
+  for (size_t i = 0; i < utf8.size(); ++i) {
+    const auto c = static_cast<unsigned char>(utf8[i]);
+    if (c < 0x80) {
+      out.push_back(static_cast<char>(c));
+    } else if ((c & 0xE0) == 0xC0 && i + 1 < utf8.size() && c <= 0xC3) {
+      out.push_back(static_cast<char>(((c & 0x1F) << 6) | (static_cast<unsigned char>(utf8[++i]) & 0x3F)));
+    } else {
+      throw DataError("_codecs.encode of a character beyond latin-1");
+    }
+  }
+  return PickleValue::bytes(std::move(out));
+}
+
 void Unpickler::reduce(PickleValue callable, PickleValue args) {
   if (!args.is(K::kTuple)) throw DataError("REDUCE arguments are not a tuple");
+  if (callable.is(K::kGlobal) && callable.class_name() == "_codecs.encode" && args.items().size() == 2 &&
+      args.items()[0].is(K::kString) && args.items()[1].is(K::kString) && args.items()[1].as_string() == "latin1")
+    return push(latin1_bytes(args.items()[0].as_string()));
   if (hooks_.reduce) {
     PickleValue v = hooks_.reduce(callable, args);
     if (!v.is_none()) return push(std::move(v));

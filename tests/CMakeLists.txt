@@ -58,6 +58,7 @@ egom2p_add_test(NAME framework UNITY 9
     framework/text_util_test.cpp
     framework/token_store_test.cpp
     framework/token_baselines_test.cpp
+    framework/torch_file_test.cpp
     framework/trainer_test.cpp
   LINK egom2p_framework)
 
