@@ -127,7 +127,10 @@ OfficialModel describe_official_model(const PickleValue& args, const StateDict& 
   EGOM2P_CHECK(!m[5].matched && !m[7].matched, DataError,
                "{}: model '{}': qk-norm and causal-decoder variants are not supported", source, out.name);
   EgoM2PConfig& c = out.config;
-  c.dim = tensor_at(state, "mask_token", source).size(-1);
+  const at::Tensor& mask_token = tensor_at(state, "mask_token", source);
+  EGOM2P_CHECK(mask_token.dim() == 3 && mask_token.size(-1) > 0, DataError, "{}: mask_token is [{}], expected [1, 1, D]",
+               source, fmt::join(mask_token.sizes(), ", "));
+  c.dim = mask_token.size(-1);
   const auto size = official_sizes().find(m[1].str());
   c.heads = size != official_sizes().end() ? size->second.second : c.dim / 64;
   EGOM2P_CHECK(c.heads > 0 && c.dim % c.heads == 0, DataError, "{}: width {} does not split into heads of 64", source,
@@ -141,6 +144,8 @@ OfficialModel describe_official_model(const PickleValue& args, const StateDict& 
   c.tie_heads = false;
   c.mlp_ratio = 4.0;
   const auto registers = state.find("register_tokens");
+  EGOM2P_CHECK(registers == state.end() || registers->second.dim() == 3, DataError,
+               "{}: register_tokens is [{}], expected [1, R, D]", source, fmt::join(registers->second.sizes(), ", "));
   c.register_tokens = registers == state.end() ? 0 : registers->second.size(1);
   std::set<std::string> encoder, decoder;
   for (const auto& [key, t] : state) {
@@ -163,6 +168,9 @@ OfficialModel describe_official_model(const PickleValue& args, const StateDict& 
                  "{}: modality '{}' is not a tokenized one (tok_<name>); only token modalities are supported", source, mod);
     const at::Tensor& table = tensor_at(state, "encoder_embeddings." + mod + ".token_emb.weight", source);
     const at::Tensor& pos = tensor_at(state, "encoder_embeddings." + mod + ".pos_emb", source);
+    EGOM2P_CHECK(table.dim() == 2 && pos.dim() == 3, DataError,
+                 "{}: {}'s token table is [{}] and its positions [{}], expected [V, D] and [1, n, D]", source, mod,
+                 fmt::join(table.sizes(), ", "), fmt::join(pos.sizes(), ", "));
     out.modalities.push_back({mod.substr(4), table.size(0), pos.size(1)});
   }
   return out;

@@ -126,3 +126,23 @@ add_test(NAME plugins/out_of_tree_imu
           ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plugin_test ${CMAKE_CURRENT_SOURCE_DIR}/plugins/imu)
 set_tests_properties(plugins/out_of_tree_imu PROPERTIES LABELS slow TIMEOUT 600
                      ENVIRONMENT "${EGOM2P_TEST_ENV}")
+
+# The readers of outside files under AddressSanitizer + UndefinedBehaviorSanitizer, fuzzed from
+# the fixtures (tests/fuzz/fuzz_readers.cpp): their sources compiled again, instrumented. Label
+# slow; 2000 mutations per seed file (see the test's output for the count and time).
+set(EGOM2P_FUZZ_SOURCES zip_archive pickle pickle_reader pickle_writer torch_file npy_file atomic_write mapped_file
+    file_read error crc32c)
+list(TRANSFORM EGOM2P_FUZZ_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/framework/)
+list(TRANSFORM EGOM2P_FUZZ_SOURCES APPEND .cpp)
+find_package(ZLIB REQUIRED)
+add_executable(fuzz_readers fuzz/fuzz_readers.cpp ${EGOM2P_FUZZ_SOURCES})
+target_include_directories(fuzz_readers PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(fuzz_readers PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+target_link_options(fuzz_readers PRIVATE -fsanitize=address,undefined)
+target_link_libraries(fuzz_readers PRIVATE torch fmt::fmt ZLIB::ZLIB)
+set(EGOM2P_FUZZ_SEEDS reader_cases.pth reader_cases_p4.pth reader_compressed.npz rgb_tokens.npz reader_u16.npy
+    reader_f64_fortran.npy vqvae_gaze.pth)
+list(TRANSFORM EGOM2P_FUZZ_SEEDS PREPEND ${PROJECT_SOURCE_DIR}/tests/fixtures/official/)
+add_test(NAME fuzz_readers COMMAND fuzz_readers 2000 ${EGOM2P_FUZZ_SEEDS})
+set_tests_properties(fuzz_readers PROPERTIES LABELS slow
+                     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1")

@@ -5,11 +5,15 @@
 #include "framework/error.h"
 #include "framework/npy_file.h"
 #include "framework/torch_file.h"
+#include "framework/zip_archive.h"
 #include "models/egom2p_generator.h"
 #include "models/official_egom2p.h"
 #include "models/sincos_posemb.h"
 
 #include <torch/torch.h>
+
+#include <fstream>
+#include <random>
 
 namespace {
 using namespace egom2p;
@@ -194,4 +198,42 @@ TEST_CASE("The official top-p keeps the entry that crosses p and drops the rest"
   CHECK_FALSE(std::isinf(kept[0][2].item<float>()));
   CHECK_FALSE(std::isinf(official_top_p_filter(logits, 0.1)[0][1].item<float>()));  // the first always stays
   CHECK(std::isinf(official_top_p_filter(logits, 0.1)[0][2].item<float>()));
+}
+
+TEST_CASE("Mutated official checkpoints end in a clear error, never a crash", "[official]") {
+  // The GELU fixture with bytes of its pickle overwritten (the archive rebuilt around it, so its
+  // checksums hold and the change reaches the tensor rebuilds and the key mapping), or cut short.
+  const std::string path = fixture("egom2p_gelu.pth");
+  const ZipReader zip(path);
+  egom2p::test::TempDir tmp;
+  const std::string mutated = (tmp / "case.pth").string();
+  std::mt19937_64 rng(7);
+  int imported = 0, refused = 0;
+  for (int c = 0; c < 120; ++c) {
+    ZipWriter out;
+    for (const ZipEntry& e : zip.entries()) {
+      std::string data = zip.read(e);
+      if (e.name.size() > 8 && e.name.compare(e.name.size() - 8, 8, "data.pkl") == 0) {
+        if (c % 4 == 0) data.resize(rng() % data.size());
+        for (int i = 0; i < 1 + c % 3; ++i) data[rng() % data.size()] = static_cast<char>(rng() % 256);
+      }
+      out.add(e.name, std::move(data));
+    }
+    out.write(mutated);
+    try {
+      const PickleValue root = read_torch_pickle(mutated);
+      EGOM2P_CHECK(root.is(PickleValue::Kind::kDict) && root.get("model") && root.get("args"), DataError, "no model");
+      const StateDict state = state_dict_of(*root.get("model"), mutated);
+      const OfficialModel info = describe_official_model(*root.get("args"), state, mutated);
+      std::vector<ModalitySpec> specs;
+      for (const auto& m : info.modalities) specs.emplace_back(m.name, m.vocab_size, at::zeros({m.num_tokens, info.config.dim}));
+      EgoM2P model(info.config, std::move(specs));
+      load_official_state(*model, state, mutated);
+      ++imported;  // a change that keeps the structure valid (a string's letter, a number)
+    } catch (const egom2p::Error&) {
+      ++refused;
+    }
+  }
+  CHECK(imported + refused == 120);
+  CHECK(refused > 30);
 }
