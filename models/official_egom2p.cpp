@@ -96,6 +96,14 @@ bool is_norm_weight(const std::string& name) {
 
 }  // namespace
 
+void StateMismatch::check(const std::string& source, const std::string& what) const {
+  EGOM2P_CHECK(missing.empty() && unexpected.empty() && wrong_shapes.empty(), DataError,
+               "{}: the checkpoint does not match {}{}{}{}", source, what,
+               missing.empty() ? "" : "; missing keys: " + join(missing, ", "),
+               unexpected.empty() ? "" : "; unexpected keys: " + join(unexpected, ", "),
+               wrong_shapes.empty() ? "" : "; wrong shapes: " + join(wrong_shapes, "; "));
+}
+
 StateDict state_dict_of(const PickleValue& dict, const std::string& source) {
   EGOM2P_CHECK(dict.is(PickleValue::Kind::kDict), DataError, "{}: 'model' is a {}, expected a state dict", source,
                dict.describe());
@@ -209,12 +217,7 @@ void load_official_state(EgoM2PImpl& model, const StateDict& state, const std::s
       ++it;
     }
   }
-  const std::vector<std::string> unexpected(unused.begin(), unused.end());
-  EGOM2P_CHECK(missing.empty() && unexpected.empty() && wrong.empty(), DataError,
-               "{}: the checkpoint does not match the model{}{}{}", source,
-               missing.empty() ? "" : "; missing keys: " + join(missing, ", "),
-               unexpected.empty() ? "" : "; unexpected keys: " + join(unexpected, ", "),
-               wrong.empty() ? "" : "; wrong shapes: " + join(wrong, "; "));
+  StateMismatch{missing, {unused.begin(), unused.end()}, wrong}.check(source, "the model");
 }
 
 std::vector<std::pair<std::string, at::Tensor>> official_state(EgoM2PImpl& model) {

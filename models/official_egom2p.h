@@ -19,6 +19,14 @@ namespace egom2p::models {
 
 using StateDict = std::map<std::string, at::Tensor>;
 
+/// What a checkpoint's keys lacked against a model: none of it empty is a DataError
+/// "<source>: the checkpoint does not match <what>; missing keys: ...; unexpected keys: ...;
+/// wrong shapes: ...".
+struct StateMismatch {
+  std::vector<std::string> missing, unexpected, wrong_shapes;
+  void check(const std::string& source, const std::string& what) const;
+};
+
 /// A state dict (an OrderedDict of tensors) out of a checkpoint's pickle; DataError naming `source`.
 StateDict state_dict_of(const PickleValue& dict, const std::string& source);
 

@@ -149,12 +149,7 @@ void load_official_vqvae_state(SequenceVqVae& model, const OfficialVqVae& info, 
     }
     take(b.key(), b.value(), vqvae_official_key(b.key()));
   }
-  const std::vector<std::string> unexpected(unused.begin(), unused.end());
-  EGOM2P_CHECK(missing.empty() && unexpected.empty() && wrong.empty(), DataError,
-               "{}: the tokenizer checkpoint does not match the network{}{}{}", source,
-               missing.empty() ? "" : "; missing keys: " + join(missing, ", "),
-               unexpected.empty() ? "" : "; unexpected keys: " + join(unexpected, ", "),
-               wrong.empty() ? "" : "; wrong shapes: " + join(wrong, "; "));
+  StateMismatch{missing, {unused.begin(), unused.end()}, wrong}.check(source, "the tokenizer network");
   model.set_normalization(torch::tensor(info.mean, torch::kDouble).to(torch::kFloat),
                           torch::tensor(info.std, torch::kDouble).to(torch::kFloat));
 }

@@ -258,7 +258,7 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   CHECK_THAT(r.output, Contains("no_images: no images (.png, .jpg, .pgm, .ppm) in the folder"));
   r = egom2p_cli("tokenizer eval " + args + " --footage " + (dir / "no_images").string());
   CHECK(r.exit_code == 2);
-  CHECK_THAT(r.output, Contains("no_images: modality 'gaze' reads no loose footage"));
+  CHECK_THAT(r.output, Contains("no_images: gaze footage is an .npy of [60, 2] points"));
 
   // The three tokenizers' run folders -> a token database; --info, --verify; a rerun resumes.
   const std::string db = (dir / "tokens").string();
@@ -426,7 +426,7 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   const std::string seed0 = drawn_abs_rel("0", "eval_seed0");
   CHECK(drawn_abs_rel("0", "eval_seed0_again") == seed0);
   CHECK(drawn_abs_rel("1", "eval_seed1") != seed0);
-  CHECK_THAT(egom2p::test::read_text(dir / "eval_seed1" / "eval.json"), Contains("\"precision\": \"bf16\", \"seed\": 1}"));
+  CHECK_THAT(egom2p::test::read_text(dir / "eval_seed1" / "eval.json"), Contains("\"precision\": \"bf16\", \"sampling\": \"egom2p\", \"seed\": 1}"));
   // The draws of the way must share the target's draws evenly.
   r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->gaze->depth]' --set eval.video_samples=2 --set eval.via_samples=3");
   INFO(r.output);
