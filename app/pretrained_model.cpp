@@ -102,6 +102,10 @@ void load_tokenizers(PretrainedModel& out, const std::vector<std::string>& names
     const int64_t m = out.modality_index(name);
     if (out.tokenizers[static_cast<size_t>(m)].tokenizer) continue;
     const TokenModalityInfo& info = out.manifest.modalities[static_cast<size_t>(m)];
+    EGOM2P_CHECK(!info.tokenizer.empty(), UsageError,
+                 "{}: the run has no {} tokenizer (an imported model: link one with egom2p import egom2p --tokenizer "
+                 "{}=DIR, or give that modality as tokens, predict --input-tokens {}=FILE)",
+                 out.run, name, name, name);
     out.tokenizers[static_cast<size_t>(m)] =
         load_manifest_tokenizer(info, device, "the token database " + pre.tokens + " was made with",
                                 "re-tokenize and retrain, or restore that tokenizer");
