@@ -34,9 +34,9 @@ std::shared_ptr<SequenceVqVae> import_vqvae(const std::string& name, OfficialVqV
 TEST_CASE("The official camera tokenizer's tokens and reconstruction of the real cam.npy", "[official]") {
   OfficialVqVae info;
   auto cam = import_vqvae("vqvae_cam.pth", &info);
-  CHECK(info.config.dim == 128);
+  CHECK(info.config.dim == 64);
   CHECK(info.config.num_layers == 2);
-  CHECK(info.config.num_heads == 2);
+  CHECK(info.config.num_heads == 1);
   CHECK(info.config.patch_size == 2);
   CHECK(info.channels == 9);
   const auto out = read_npz(fixture("vqvae_outputs.npz"));
