@@ -1,12 +1,12 @@
 // `egom2p import egom2p --checkpoint checkpoint-main.pth --out RUN`: an official EgoM2P
 // checkpoint as a run folder that predict, eval, bench predict and train --init take.
-#include "app/cli_common.h"
-#include "app/official_egom2p_run.h"
-#include "app/official_tokenizer_run.h"
-
 #include <fmt/format.h>
 
 #include <memory>
+
+#include "app/cli_common.h"
+#include "app/official_egom2p_run.h"
+#include "app/official_tokenizer_run.h"
 
 namespace egom2p::app {
 namespace {
@@ -23,8 +23,8 @@ struct ImportTokenizerOptions {
 void run_import_model(const GlobalOptions& global, const ImportModelOptions& o) {
   apply_global_options(global);
   const ImportReport r = import_official_egom2p(o.checkpoint, o.out, o.overrides, o.tokenizers);
-  fmt::print("import: {} ({:.1f}M parameters; {}) -> {}\n", r.model_name, static_cast<double>(r.parameters) / 1e6,
-             r.modalities, o.out);
+  fmt::print("import: {} ({:.1f}M parameters; {}) -> {}\n", r.model_name,
+             static_cast<double>(r.parameters) / 1e6, r.modalities, o.out);
 }
 
 void run_import_tokenizer(const GlobalOptions& global, const ImportTokenizerOptions& o) {
@@ -35,24 +35,33 @@ void run_import_tokenizer(const GlobalOptions& global, const ImportTokenizerOpti
 }  // namespace
 
 void add_cmd_import(CLI::App& app, GlobalOptions& global) {
-  CLI::App* cmd = app.add_subcommand("import", "official EgoM2P weights as this project's run and tokenizer folders");
+  CLI::App* cmd = app.add_subcommand(
+      "import", "official EgoM2P weights as this project's run and tokenizer folders");
   cmd->require_subcommand(1);
   auto model = std::make_shared<ImportModelOptions>();
-  CLI::App* m = cmd->add_subcommand("egom2p", "an official EgoM2P checkpoint (checkpoint-main.pth) -> a run folder");
-  m->add_option("--checkpoint", model->checkpoint, "the official checkpoint (torch.save of {'model', 'args', ...})")
+  CLI::App* m = cmd->add_subcommand(
+      "egom2p", "an official EgoM2P checkpoint (checkpoint-main.pth) -> a run folder");
+  m->add_option("--checkpoint", model->checkpoint,
+                "the official checkpoint (torch.save of {'model', 'args', ...})")
       ->required();
   m->add_option("--out", model->out, "the run folder to write")->required();
   m->add_option("--set", model->overrides, "a config setting of the run, e.g. runtime.threads=2");
   m->add_option("--tokenizer", model->tokenizers,
-                "modality=DIR: a tokenizer folder (egom2p import vqvae, tokenizer train) the run decodes that "
-                "modality's tokens with (repeatable; without one, predict writes that modality's tokens only)");
+                "modality=DIR: a tokenizer folder (egom2p import vqvae, tokenizer train) the run "
+                "decodes that "
+                "modality's tokens with (repeatable; without one, predict writes that modality's "
+                "tokens only)");
   m->callback([&global, model] { run_import_model(global, *model); });
   auto tok = std::make_shared<ImportTokenizerOptions>();
-  CLI::App* v = cmd->add_subcommand("vqvae", "an official camera or gaze tokenizer (checkpoint-cam.pth, "
-                                              "checkpoint-gaze.pth) -> a tokenizer folder");
-  v->add_option("--modality", tok->modality, "cam or gaze")->required()->check(CLI::IsMember({"cam", "gaze"}));
+  CLI::App* v = cmd->add_subcommand("vqvae",
+                                    "an official camera or gaze tokenizer (checkpoint-cam.pth, "
+                                    "checkpoint-gaze.pth) -> a tokenizer folder");
+  v->add_option("--modality", tok->modality, "cam or gaze")
+      ->required()
+      ->check(CLI::IsMember({"cam", "gaze"}));
   v->add_option("--checkpoint", tok->checkpoint, "the official tokenizer checkpoint")->required();
-  v->add_option("--out", tok->out, "the tokenizer folder to write (config.yaml + tokenizer.pt)")->required();
+  v->add_option("--out", tok->out, "the tokenizer folder to write (config.yaml + tokenizer.pt)")
+      ->required();
   v->callback([&global, tok] { run_import_tokenizer(global, *tok); });
 }
 

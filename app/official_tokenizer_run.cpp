@@ -1,5 +1,9 @@
 #include "app/official_tokenizer_run.h"
 
+#include <torch/torch.h>
+
+#include <filesystem>
+
 #include "app/tokenizer_setup.h"
 #include "framework/atomic_write.h"
 #include "framework/clip_signal.h"
@@ -11,15 +15,12 @@
 #include "framework/torch_file.h"
 #include "models/official_vqvae.h"
 
-#include <torch/torch.h>
-
-#include <filesystem>
-
 namespace egom2p::app {
 namespace fs = std::filesystem;
 namespace {
 
-std::vector<std::string> tokenizer_overrides(const models::OfficialVqVae& info, const std::string& out,
+std::vector<std::string> tokenizer_overrides(const models::OfficialVqVae& info,
+                                             const std::string& out,
                                              const std::string& checkpoint) {
   const auto& c = info.config;
   const std::string t = "modalities." + info.domain + ".tokenizer.";
@@ -38,7 +39,8 @@ std::vector<std::string> tokenizer_overrides(const models::OfficialVqVae& info, 
           t + "normalize=true"};
 }
 
-models::SequenceVqVae& vqvae_of(const std::shared_ptr<Tokenizer>& tokenizer, const std::string& what) {
+models::SequenceVqVae& vqvae_of(const std::shared_ptr<Tokenizer>& tokenizer,
+                                const std::string& what) {
   auto* vq = dynamic_cast<models::SequenceVqVae*>(tokenizer.get());
   EGOM2P_CHECK(vq, UsageError, "{}: not a stream tokenizer (Transformer VQ-VAE)", what);
   return *vq;
@@ -46,15 +48,18 @@ models::SequenceVqVae& vqvae_of(const std::shared_ptr<Tokenizer>& tokenizer, con
 
 }  // namespace
 
-std::string import_official_vqvae(const std::string& modality, const std::string& checkpoint, const std::string& out) {
+std::string import_official_vqvae(const std::string& modality, const std::string& checkpoint,
+                                  const std::string& out) {
   EGOM2P_CHECK(fs::is_regular_file(checkpoint), IoError, "{}: no such checkpoint", checkpoint);
   const PickleValue root = read_torch_pickle(checkpoint);
-  EGOM2P_CHECK(root.is(PickleValue::Kind::kDict) && root.get("model") && root.get("args"), DataError,
-               "{}: expected a dict with 'model' and 'args' (an official tokenizer checkpoint)", checkpoint);
+  EGOM2P_CHECK(
+      root.is(PickleValue::Kind::kDict) && root.get("model") && root.get("args"), DataError,
+      "{}: expected a dict with 'model' and 'args' (an official tokenizer checkpoint)", checkpoint);
   const models::StateDict state = models::state_dict_of(*root.get("model"), checkpoint);
-  const models::OfficialVqVae info = models::describe_official_vqvae(*root.get("args"), state, checkpoint);
-  EGOM2P_CHECK(info.domain == modality, DataError, "{}: a {} tokenizer, not a {} one (--modality)", checkpoint,
-               info.domain, modality);
+  const models::OfficialVqVae info =
+      models::describe_official_vqvae(*root.get("args"), state, checkpoint);
+  EGOM2P_CHECK(info.domain == modality, DataError, "{}: a {} tokenizer, not a {} one (--modality)",
+               checkpoint, info.domain, modality);
   Config config = load_config("", tokenizer_overrides(info, out, checkpoint));
   const std::shared_ptr<Tokenizer> tokenizer = config.modality(modality).make_tokenizer();
   models::load_official_vqvae_state(vqvae_of(tokenizer, checkpoint), info, state, checkpoint);
@@ -62,9 +67,9 @@ std::string import_official_vqvae(const std::string& modality, const std::string
   save_module(*tokenizer, (dir.temp_path() / kTokenizerWeightsFile).string());
   write_file_atomic(dir.temp_path() / kTokenizerConfigFile, config.dump());
   dir.commit();
-  return fmt::format("{} tokenizer: {} codes of {}, width {}, {} + {} blocks, {} samples per token", modality,
-                     info.config.codebook_size, info.config.code_dim, info.config.dim, info.config.num_layers,
-                     info.config.num_layers, info.config.patch_size);
+  return fmt::format("{} tokenizer: {} codes of {}, width {}, {} + {} blocks, {} samples per token",
+                     modality, info.config.codebook_size, info.config.code_dim, info.config.dim,
+                     info.config.num_layers, info.config.num_layers, info.config.patch_size);
 }
 
 void export_official_vqvae(const std::string& tokenizer, const std::string& out) {
@@ -72,26 +77,41 @@ void export_official_vqvae(const std::string& tokenizer, const std::string& out)
   models::SequenceVqVae& vq = vqvae_of(t.tokenizer, tokenizer);
   const auto& c = vq.options().config;
   EGOM2P_CHECK(c.layout == "official", UsageError,
-               "{}: a tokenizer of layout {}; the official code builds only its own network (tokenizer.layout official)",
+               "{}: a tokenizer of layout {}; the official code builds only its own network "
+               "(tokenizer.layout official)",
                tokenizer, c.layout);
   const std::string domain = t.modality->name();
   const std::string kind = domain == "cam" ? "CamTransformer" : "GazeTransformer";
   PickleValue state = make_state_dict(models::official_vqvae_state(vq));
   // Every field run_training_vqvae.get_model reads, at the official configs' values.
-  const PickleValue args = make_namespace({
-      {"domain", PickleValue::string(domain)}, {"encoder_type", PickleValue::string(kind)},
-      {"decoder_type", PickleValue::string(kind)}, {"num_frames", PickleValue::integer(vq.options().frames)},
-      {"post_mlp", PickleValue::boolean(true)}, {"codebook_size", PickleValue::integer(c.codebook_size)},
-      {"latent_dim", PickleValue::integer(c.code_dim)}, {"norm_codes", PickleValue::boolean(true)},
-      {"norm_latents", PickleValue::boolean(false)}, {"quantizer_type", PickleValue::string("lucid")},
-      {"num_codebooks", PickleValue::integer(1)}, {"temporal_downsampling", PickleValue::integer(c.patch_size)},
-      {"code_replacement_policy", PickleValue::string("batch_random")}, {"commitment_weight", PickleValue::real(1.0)},
-      {"quantizer_ema_decay", PickleValue::real(0.99)}, {"kmeans_init", PickleValue::boolean(false)},
-      {"mask_value", PickleValue()}, {"full_ckpt", PickleValue()}, {"encoder_ckpt", PickleValue()},
-      {"freeze_enc", PickleValue::boolean(false)}, {"out_conv", PickleValue::boolean(false)},
-      {"init_weights", PickleValue::boolean(false)}, {"input_size_min", PickleValue::integer(224)},
-      {"input_size_max", PickleValue::integer(224)}, {"batch_size", PickleValue::integer(128)},
-      {"tubelet_size", PickleValue::list({PickleValue::integer(2), PickleValue::integer(16), PickleValue::integer(16)})}});
+  const PickleValue args = make_namespace(
+      {{"domain", PickleValue::string(domain)},
+       {"encoder_type", PickleValue::string(kind)},
+       {"decoder_type", PickleValue::string(kind)},
+       {"num_frames", PickleValue::integer(vq.options().frames)},
+       {"post_mlp", PickleValue::boolean(true)},
+       {"codebook_size", PickleValue::integer(c.codebook_size)},
+       {"latent_dim", PickleValue::integer(c.code_dim)},
+       {"norm_codes", PickleValue::boolean(true)},
+       {"norm_latents", PickleValue::boolean(false)},
+       {"quantizer_type", PickleValue::string("lucid")},
+       {"num_codebooks", PickleValue::integer(1)},
+       {"temporal_downsampling", PickleValue::integer(c.patch_size)},
+       {"code_replacement_policy", PickleValue::string("batch_random")},
+       {"commitment_weight", PickleValue::real(1.0)},
+       {"quantizer_ema_decay", PickleValue::real(0.99)},
+       {"kmeans_init", PickleValue::boolean(false)},
+       {"mask_value", PickleValue()},
+       {"full_ckpt", PickleValue()},
+       {"encoder_ckpt", PickleValue()},
+       {"freeze_enc", PickleValue::boolean(false)},
+       {"out_conv", PickleValue::boolean(false)},
+       {"init_weights", PickleValue::boolean(false)},
+       {"input_size_min", PickleValue::integer(224)},
+       {"input_size_max", PickleValue::integer(224)},
+       {"batch_size", PickleValue::integer(128)},
+       {"tubelet_size", PickleValue::list({PickleValue::integer(2), PickleValue::integer(16),
+                                           PickleValue::integer(16)})}});
   PickleValue root = PickleValue::dict();
   root.set_item(PickleValue::string("model"), state);
   root.set_item(PickleValue::string("args"), args);
@@ -100,28 +120,34 @@ void export_official_vqvae(const std::string& tokenizer, const std::string& out)
 
 at::Tensor official_token_array(const Modality& modality, const at::Tensor& tokens) {
   const TokenLayout layout = modality.layout();
-  return tokens.reshape(layout.grid).to(modality.kind() == ModalityKind::kVideo ? at::kInt : at::kLong).contiguous();
+  return tokens.reshape(layout.grid)
+      .to(modality.kind() == ModalityKind::kVideo ? at::kInt : at::kLong)
+      .contiguous();
 }
 
 at::Tensor read_token_file(const std::string& path, const Modality& modality) {
   const at::Tensor t = read_array_file(path);
   const TokenLayout layout = modality.layout();
   EGOM2P_CHECK(!at::isFloatingType(t.scalar_type()) && t.scalar_type() != at::kBool, DataError,
-               "{}: tokens of type {} (expected integer ids)", path, c10::toString(t.scalar_type()));
-  EGOM2P_CHECK(t.numel() == layout.num_tokens(), DataError, "{}: {} ids of shape [{}], {} has {} token positions ({})",
-               path, t.numel(), fmt::join(t.sizes(), ", "), modality.name(), layout.num_tokens(), layout.grid_string());
+               "{}: tokens of type {} (expected integer ids)", path,
+               c10::toString(t.scalar_type()));
+  EGOM2P_CHECK(t.numel() == layout.num_tokens(), DataError,
+               "{}: {} ids of shape [{}], {} has {} token positions ({})", path, t.numel(),
+               fmt::join(t.sizes(), ", "), modality.name(), layout.num_tokens(),
+               layout.grid_string());
   const at::Tensor ids = t.reshape({-1}).to(at::kLong);
   const at::Tensor outside = ((ids < 0) | (ids >= layout.codebook_size)).nonzero();
   if (outside.numel() > 0) {
     const int64_t i = outside[0][0].item<int64_t>();
-    throw DataError(fmt::format("{}: id {} at position {} is outside the {} vocabulary (0 to {})", path,
-                                ids[i].item<int64_t>(), i, modality.name(), layout.codebook_size - 1));
+    throw DataError(fmt::format("{}: id {} at position {} is outside the {} vocabulary (0 to {})",
+                                path, ids[i].item<int64_t>(), i, modality.name(),
+                                layout.codebook_size - 1));
   }
   return ids;
 }
 
-std::string encode_file(const std::string& tokenizer, const std::string& input, const std::string& out,
-                        const FootageOptions& options) {
+std::string encode_file(const std::string& tokenizer, const std::string& input,
+                        const std::string& out, const FootageOptions& options) {
   const TrainedTokenizer t = load_trained_tokenizer(tokenizer, c10::Device(c10::kCPU));
   EGOM2P_CHECK(fs::exists(input), IoError, "{}: no such file", input);
   const ClipSignal s = t.modality->read_footage(input, options);
@@ -133,13 +159,15 @@ std::string encode_file(const std::string& tokenizer, const std::string& input, 
                      invalid ? fmt::format("; {} invalid samples masked", invalid) : "");
 }
 
-std::string decode_file(const std::string& tokenizer, const std::string& input, const std::string& out) {
+std::string decode_file(const std::string& tokenizer, const std::string& input,
+                        const std::string& out) {
   const TrainedTokenizer t = load_trained_tokenizer(tokenizer, c10::Device(c10::kCPU));
   const at::Tensor ids = read_token_file(input, *t.modality);
   torch::NoGradGuard no_grad;
   const at::Tensor values = t.tokenizer->decode(ids.unsqueeze(0))[0].to(at::kFloat).contiguous();
   write_npy(out, values);
-  return fmt::format("{} -> {} ({} [{}])", input, out, t.modality->name(), fmt::join(values.sizes(), ", "));
+  return fmt::format("{} -> {} ({} [{}])", input, out, t.modality->name(),
+                     fmt::join(values.sizes(), ", "));
 }
 
 }  // namespace egom2p::app

@@ -1,10 +1,10 @@
 #include "framework/pickle.h"
 
-#include "framework/error.h"
-
 #include <ATen/ATen.h>
 
 #include <algorithm>
+
+#include "framework/error.h"
 
 namespace egom2p {
 
@@ -12,9 +12,9 @@ struct PickleValue::Node {
   Kind kind = Kind::kNone;
   int64_t i = 0;
   double d = 0;
-  std::string s;                                         // str, bytes; global module
-  std::string name;                                      // global name
-  std::vector<PickleValue> items;                        // tuple, list; object: {class, args, state}
+  std::string s;                   // str, bytes; global module
+  std::string name;                // global name
+  std::vector<PickleValue> items;  // tuple, list; object: {class, args, state}
   std::vector<std::pair<PickleValue, PickleValue>> entries;  // dict
   at::Tensor tensor;
   int depth = 0;  // nesting below this node, bounded so that nothing recurses without limit
@@ -96,19 +96,32 @@ namespace {
 const char* kind_name(PickleValue::Kind k) {
   using K = PickleValue::Kind;
   switch (k) {
-    case K::kNone: return "None";
-    case K::kBool: return "bool";
-    case K::kInt: return "int";
-    case K::kFloat: return "float";
-    case K::kString: return "str";
-    case K::kBytes: return "bytes";
-    case K::kTuple: return "tuple";
-    case K::kList: return "list";
-    case K::kDict: return "dict";
-    case K::kGlobal: return "global";
-    case K::kObject: return "object";
-    case K::kTensor: return "tensor";
-    case K::kMark: return "mark";
+    case K::kNone:
+      return "None";
+    case K::kBool:
+      return "bool";
+    case K::kInt:
+      return "int";
+    case K::kFloat:
+      return "float";
+    case K::kString:
+      return "str";
+    case K::kBytes:
+      return "bytes";
+    case K::kTuple:
+      return "tuple";
+    case K::kList:
+      return "list";
+    case K::kDict:
+      return "dict";
+    case K::kGlobal:
+      return "global";
+    case K::kObject:
+      return "object";
+    case K::kTensor:
+      return "tensor";
+    case K::kMark:
+      return "mark";
   }
   return "?";
 }
@@ -141,7 +154,8 @@ void PickleValue::append(PickleValue v) {
   EGOM2P_PICKLE_EXPECT(is(Kind::kList), "a list");
   EGOM2P_CHECK(!v.same(*this), DataError, "a list that contains itself");
   node_->depth = std::max(node_->depth, v.node_->depth + 1);
-  EGOM2P_CHECK(node_->depth <= kMaxDepth, DataError, "pickle nests deeper than {} levels", kMaxDepth);
+  EGOM2P_CHECK(node_->depth <= kMaxDepth, DataError, "pickle nests deeper than {} levels",
+               kMaxDepth);
   node_->items.push_back(std::move(v));
 }
 const std::vector<std::pair<PickleValue, PickleValue>>& PickleValue::entries() const {
@@ -152,7 +166,8 @@ void PickleValue::set_item(PickleValue key, PickleValue value) {
   EGOM2P_PICKLE_EXPECT(is(Kind::kDict), "a dict");
   EGOM2P_CHECK(!value.same(*this) && !key.same(*this), DataError, "a dict that contains itself");
   node_->depth = std::max({node_->depth, key.node_->depth + 1, value.node_->depth + 1});
-  EGOM2P_CHECK(node_->depth <= kMaxDepth, DataError, "pickle nests deeper than {} levels", kMaxDepth);
+  EGOM2P_CHECK(node_->depth <= kMaxDepth, DataError, "pickle nests deeper than {} levels",
+               kMaxDepth);
   if (key.is(Kind::kString) || key.is(Kind::kInt))
     for (auto& [k, v] : node_->entries)
       if (k.kind() == key.kind() && k.node_->s == key.node_->s && k.node_->i == key.node_->i) {
@@ -183,7 +198,8 @@ void PickleValue::set_state(PickleValue state) {
   EGOM2P_PICKLE_EXPECT(is(Kind::kObject), "an object");
   EGOM2P_CHECK(!state.same(*this), DataError, "an object whose state is itself");
   node_->depth = std::max(node_->depth, state.node_->depth + 1);
-  EGOM2P_CHECK(node_->depth <= kMaxDepth, DataError, "pickle nests deeper than {} levels", kMaxDepth);
+  EGOM2P_CHECK(node_->depth <= kMaxDepth, DataError, "pickle nests deeper than {} levels",
+               kMaxDepth);
   node_->items[2] = std::move(state);
 }
 const PickleValue* PickleValue::attribute(std::string_view name) const {
@@ -197,13 +213,20 @@ const at::Tensor& PickleValue::as_tensor() const {
 std::string PickleValue::describe() const {
   switch (kind()) {
     case Kind::kTuple:
-    case Kind::kList: return fmt::format("{} of {}", kind_name(kind()), node_->items.size());
-    case Kind::kDict: return fmt::format("dict of {}", node_->entries.size());
-    case Kind::kGlobal: return "global " + class_name();
-    case Kind::kObject: return "object " + class_name();
-    case Kind::kString: return fmt::format("str '{}'", node_->s.substr(0, 40));
-    case Kind::kInt: return fmt::format("int {}", node_->i);
-    default: return kind_name(kind());
+    case Kind::kList:
+      return fmt::format("{} of {}", kind_name(kind()), node_->items.size());
+    case Kind::kDict:
+      return fmt::format("dict of {}", node_->entries.size());
+    case Kind::kGlobal:
+      return "global " + class_name();
+    case Kind::kObject:
+      return "object " + class_name();
+    case Kind::kString:
+      return fmt::format("str '{}'", node_->s.substr(0, 40));
+    case Kind::kInt:
+      return fmt::format("int {}", node_->i);
+    default:
+      return kind_name(kind());
   }
 }
 

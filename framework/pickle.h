@@ -20,7 +20,21 @@ namespace egom2p {
 
 class PickleValue {
  public:
-  enum class Kind { kNone, kBool, kInt, kFloat, kString, kBytes, kTuple, kList, kDict, kGlobal, kObject, kTensor, kMark };
+  enum class Kind {
+    kNone,
+    kBool,
+    kInt,
+    kFloat,
+    kString,
+    kBytes,
+    kTuple,
+    kList,
+    kDict,
+    kGlobal,
+    kObject,
+    kTensor,
+    kMark
+  };
 
   PickleValue();  // None
   static PickleValue boolean(bool b);
@@ -43,12 +57,13 @@ class PickleValue {
   /// Accessors: DataError naming what was expected when the kind differs.
   bool as_bool() const;
   int64_t as_int() const;
-  double as_real() const;  // an int or a float
-  const std::string& as_string() const;  // str or bytes
+  double as_real() const;                         // an int or a float
+  const std::string& as_string() const;           // str or bytes
   const std::vector<PickleValue>& items() const;  // tuple or list
   /// Appends to a list (DataError when it would contain itself or nest too deep).
   void append(PickleValue v);
-  const std::vector<std::pair<PickleValue, PickleValue>>& entries() const;  // dict, in insertion order
+  const std::vector<std::pair<PickleValue, PickleValue>>& entries()
+      const;  // dict, in insertion order
   void set_item(PickleValue key, PickleValue value);
   /// Dict lookup by string key; null when absent.
   const PickleValue* get(std::string_view key) const;
@@ -80,7 +95,8 @@ struct UnpickleHooks {
 };
 
 /// Unpickles `data`; `source` names it in errors ("checkpoint.pth: archive/data.pkl").
-PickleValue unpickle(std::string_view data, const std::string& source, const UnpickleHooks& hooks = {});
+PickleValue unpickle(std::string_view data, const std::string& source,
+                     const UnpickleHooks& hooks = {});
 
 /// Writes values as protocol 2 (as torch.save does); tensors go out through a persistent-id
 /// callback that returns the id to store (torch: a storage reference tuple).

@@ -1,10 +1,10 @@
 // The unpickler of framework/pickle.h: a stack machine over the opcodes of protocols 0 to 5 that
 // torch.save, TorchScript and numpy use, every read bounded by the data.
-#include "framework/error.h"
-#include "framework/pickle.h"
-
 #include <cstring>
 #include <unordered_map>
+
+#include "framework/error.h"
+#include "framework/pickle.h"
 
 namespace egom2p {
 namespace {
@@ -21,7 +21,8 @@ class Unpickler {
  private:
   bool step(unsigned char op);
   const char* take(size_t n) {
-    if (n > data_.size() - pos_) throw DataError(fmt::format("truncated ({} more bytes needed)", n));
+    if (n > data_.size() - pos_)
+      throw DataError(fmt::format("truncated ({} more bytes needed)", n));
     const char* p = data_.data() + pos_;
     pos_ += n;
     return p;
@@ -35,7 +36,8 @@ class Unpickler {
   }
   std::string line() {
     const size_t end = data_.find('\n', pos_);
-    if (end == std::string_view::npos) throw DataError("truncated (a text field has no end of line)");
+    if (end == std::string_view::npos)
+      throw DataError("truncated (a text field has no end of line)");
     std::string s(data_.substr(pos_, end - pos_));
     pos_ = end + 1;
     return s;
@@ -110,7 +112,8 @@ PickleValue latin1_bytes(const std::string& utf8) {
     if (c < 0x80) {
       out.push_back(static_cast<char>(c));
     } else if ((c & 0xE0) == 0xC0 && i + 1 < utf8.size() && c <= 0xC3) {
-      out.push_back(static_cast<char>(((c & 0x1F) << 6) | (static_cast<unsigned char>(utf8[++i]) & 0x3F)));
+      out.push_back(
+          static_cast<char>(((c & 0x1F) << 6) | (static_cast<unsigned char>(utf8[++i]) & 0x3F)));
     } else {
       throw DataError("_codecs.encode of a character beyond latin-1");
     }
@@ -120,8 +123,9 @@ PickleValue latin1_bytes(const std::string& utf8) {
 
 void Unpickler::reduce(PickleValue callable, PickleValue args) {
   if (!args.is(K::kTuple)) throw DataError("REDUCE arguments are not a tuple");
-  if (callable.is(K::kGlobal) && callable.class_name() == "_codecs.encode" && args.items().size() == 2 &&
-      args.items()[0].is(K::kString) && args.items()[1].is(K::kString) && args.items()[1].as_string() == "latin1")
+  if (callable.is(K::kGlobal) && callable.class_name() == "_codecs.encode" &&
+      args.items().size() == 2 && args.items()[0].is(K::kString) &&
+      args.items()[1].is(K::kString) && args.items()[1].as_string() == "latin1")
     return push(latin1_bytes(args.items()[0].as_string()));
   if (hooks_.reduce) {
     PickleValue v = hooks_.reduce(callable, args);
@@ -156,7 +160,8 @@ PickleValue Unpickler::run() {
   while (!stopped_) {
     op_offset_ = pos_;
     opcode_ = static_cast<unsigned char>(*take(1));
-    if (!step(opcode_)) throw DataError(fmt::format("unknown or unsupported opcode 0x{:02x}", opcode_));
+    if (!step(opcode_))
+      throw DataError(fmt::format("unknown or unsupported opcode 0x{:02x}", opcode_));
   }
   if (stack_.size() != 1 || !marks_.empty()) throw DataError("STOP with a malformed stack");
   return stack_.back();
@@ -164,21 +169,49 @@ PickleValue Unpickler::run() {
 
 bool Unpickler::step(unsigned char op) {
   switch (op) {
-    case 0x80: take(1); return true;                 // PROTO
-    case 0x95: take(8); return true;                 // FRAME: frames are only a hint
-    case '.': stopped_ = true; return true;          // STOP
-    case '(': marks_.push_back(stack_.size()); return true;  // MARK
-    case '0': pop(); return true;                    // POP
-    case '1': pop_mark(); return true;               // POP_MARK
-    case '2': push(top()); return true;              // DUP
-    case 'N': push(PickleValue()); return true;
-    case 0x88: push(PickleValue::boolean(true)); return true;
-    case 0x89: push(PickleValue::boolean(false)); return true;
-    case 'J': push(PickleValue::integer(static_cast<int32_t>(le<uint32_t>(4)))); return true;
-    case 'K': push(PickleValue::integer(le<uint32_t>(1))); return true;
-    case 'M': push(PickleValue::integer(le<uint32_t>(2))); return true;
-    case 0x8a: push(PickleValue::integer(long_bytes(le<uint64_t>(1)))); return true;  // LONG1
-    case 0x8b: {                                     // LONG4
+    case 0x80:
+      take(1);
+      return true;  // PROTO
+    case 0x95:
+      take(8);
+      return true;  // FRAME: frames are only a hint
+    case '.':
+      stopped_ = true;
+      return true;  // STOP
+    case '(':
+      marks_.push_back(stack_.size());
+      return true;  // MARK
+    case '0':
+      pop();
+      return true;  // POP
+    case '1':
+      pop_mark();
+      return true;  // POP_MARK
+    case '2':
+      push(top());
+      return true;  // DUP
+    case 'N':
+      push(PickleValue());
+      return true;
+    case 0x88:
+      push(PickleValue::boolean(true));
+      return true;
+    case 0x89:
+      push(PickleValue::boolean(false));
+      return true;
+    case 'J':
+      push(PickleValue::integer(static_cast<int32_t>(le<uint32_t>(4))));
+      return true;
+    case 'K':
+      push(PickleValue::integer(le<uint32_t>(1)));
+      return true;
+    case 'M':
+      push(PickleValue::integer(le<uint32_t>(2)));
+      return true;
+    case 0x8a:
+      push(PickleValue::integer(long_bytes(le<uint64_t>(1))));
+      return true;  // LONG1
+    case 0x8b: {    // LONG4
       const auto n = le<uint32_t>(4);
       push(PickleValue::integer(long_bytes(n)));
       return true;
@@ -221,32 +254,79 @@ bool Unpickler::step(unsigned char op) {
       }
       return true;
     }
-    case 'X': push(PickleValue::string(sized(le<uint32_t>(4)))); return true;   // BINUNICODE
-    case 0x8c: push(PickleValue::string(sized(le<uint32_t>(1)))); return true;  // SHORT_BINUNICODE
-    case 0x8d: push(PickleValue::string(sized(le<uint64_t>(8)))); return true;  // BINUNICODE8
-    case 'V': push(PickleValue::string(line())); return true;                   // UNICODE (raw)
-    case 'T': push(PickleValue::bytes(sized(le<uint32_t>(4)))); return true;    // BINSTRING
-    case 'U': push(PickleValue::bytes(sized(le<uint32_t>(1)))); return true;    // SHORT_BINSTRING
-    case 'B': push(PickleValue::bytes(sized(le<uint32_t>(4)))); return true;    // BINBYTES
-    case 'C': push(PickleValue::bytes(sized(le<uint32_t>(1)))); return true;    // SHORT_BINBYTES
-    case 0x8e: push(PickleValue::bytes(sized(le<uint64_t>(8)))); return true;   // BINBYTES8
-    case 0x96: push(PickleValue::bytes(sized(le<uint64_t>(8)))); return true;   // BYTEARRAY8
-    case 'S': {  // STRING: a quoted repr
+    case 'X':
+      push(PickleValue::string(sized(le<uint32_t>(4))));
+      return true;  // BINUNICODE
+    case 0x8c:
+      push(PickleValue::string(sized(le<uint32_t>(1))));
+      return true;  // SHORT_BINUNICODE
+    case 0x8d:
+      push(PickleValue::string(sized(le<uint64_t>(8))));
+      return true;  // BINUNICODE8
+    case 'V':
+      push(PickleValue::string(line()));
+      return true;  // UNICODE (raw)
+    case 'T':
+      push(PickleValue::bytes(sized(le<uint32_t>(4))));
+      return true;  // BINSTRING
+    case 'U':
+      push(PickleValue::bytes(sized(le<uint32_t>(1))));
+      return true;  // SHORT_BINSTRING
+    case 'B':
+      push(PickleValue::bytes(sized(le<uint32_t>(4))));
+      return true;  // BINBYTES
+    case 'C':
+      push(PickleValue::bytes(sized(le<uint32_t>(1))));
+      return true;  // SHORT_BINBYTES
+    case 0x8e:
+      push(PickleValue::bytes(sized(le<uint64_t>(8))));
+      return true;  // BINBYTES8
+    case 0x96:
+      push(PickleValue::bytes(sized(le<uint64_t>(8))));
+      return true;  // BYTEARRAY8
+    case 'S': {     // STRING: a quoted repr
       std::string s = line();
-      if (s.size() >= 2 && (s.front() == '\'' || s.front() == '"') && s.back() == s.front()) s = s.substr(1, s.size() - 2);
+      if (s.size() >= 2 && (s.front() == '\'' || s.front() == '"') && s.back() == s.front())
+        s = s.substr(1, s.size() - 2);
       push(PickleValue::bytes(std::move(s)));
       return true;
     }
-    case ')': push(PickleValue::tuple({})); return true;
-    case 0x85: { auto a = pop(); push(PickleValue::tuple({a})); return true; }
-    case 0x86: { auto b = pop(), a = pop(); push(PickleValue::tuple({a, b})); return true; }
-    case 0x87: { auto c = pop(), b = pop(), a = pop(); push(PickleValue::tuple({a, b, c})); return true; }
-    case 't': push(PickleValue::tuple(pop_mark())); return true;
-    case ']': push(PickleValue::list()); return true;
-    case 'l': push(PickleValue::list(pop_mark())); return true;
-    case 0x8f: push(PickleValue::list()); return true;            // EMPTY_SET (as a list)
-    case 0x91: push(PickleValue::list(pop_mark())); return true;  // FROZENSET
-    case '}': push(PickleValue::dict()); return true;
+    case ')':
+      push(PickleValue::tuple({}));
+      return true;
+    case 0x85: {
+      auto a = pop();
+      push(PickleValue::tuple({a}));
+      return true;
+    }
+    case 0x86: {
+      auto b = pop(), a = pop();
+      push(PickleValue::tuple({a, b}));
+      return true;
+    }
+    case 0x87: {
+      auto c = pop(), b = pop(), a = pop();
+      push(PickleValue::tuple({a, b, c}));
+      return true;
+    }
+    case 't':
+      push(PickleValue::tuple(pop_mark()));
+      return true;
+    case ']':
+      push(PickleValue::list());
+      return true;
+    case 'l':
+      push(PickleValue::list(pop_mark()));
+      return true;
+    case 0x8f:
+      push(PickleValue::list());
+      return true;  // EMPTY_SET (as a list)
+    case 0x91:
+      push(PickleValue::list(pop_mark()));
+      return true;  // FROZENSET
+    case '}':
+      push(PickleValue::dict());
+      return true;
     case 'd': {
       const auto kv = pop_mark();
       PickleValue d = PickleValue::dict();
@@ -254,16 +334,44 @@ bool Unpickler::step(unsigned char op) {
       push(d);
       return true;
     }
-    case 'a': { auto v = pop(); append_items(top(), {v}); return true; }
-    case 'e': case 0x90: { auto vs = pop_mark(); append_items(top(), std::move(vs)); return true; }  // APPENDS, ADDITEMS
-    case 's': { auto v = pop(), k = pop(); set_items(top(), {k, v}); return true; }
-    case 'u': { auto kv = pop_mark(); set_items(top(), kv); return true; }
-    case 'q': memo_put(le<uint32_t>(1)); return true;   // BINPUT
-    case 'r': memo_put(le<uint32_t>(4)); return true;   // LONG_BINPUT
-    case 0x94: memo_put(memo_.size()); return true;     // MEMOIZE
-    case 'h': memo_get(le<uint32_t>(1)); return true;   // BINGET
-    case 'j': memo_get(le<uint32_t>(4)); return true;   // LONG_BINGET
-    case 'p': case 'g': {                               // PUT, GET (text)
+    case 'a': {
+      auto v = pop();
+      append_items(top(), {v});
+      return true;
+    }
+    case 'e':
+    case 0x90: {
+      auto vs = pop_mark();
+      append_items(top(), std::move(vs));
+      return true;
+    }  // APPENDS, ADDITEMS
+    case 's': {
+      auto v = pop(), k = pop();
+      set_items(top(), {k, v});
+      return true;
+    }
+    case 'u': {
+      auto kv = pop_mark();
+      set_items(top(), kv);
+      return true;
+    }
+    case 'q':
+      memo_put(le<uint32_t>(1));
+      return true;  // BINPUT
+    case 'r':
+      memo_put(le<uint32_t>(4));
+      return true;  // LONG_BINPUT
+    case 0x94:
+      memo_put(memo_.size());
+      return true;  // MEMOIZE
+    case 'h':
+      memo_get(le<uint32_t>(1));
+      return true;  // BINGET
+    case 'j':
+      memo_get(le<uint32_t>(4));
+      return true;  // LONG_BINGET
+    case 'p':
+    case 'g': {  // PUT, GET (text)
       const std::string s = line();
       uint64_t key = 0;
       try {
@@ -281,17 +389,38 @@ bool Unpickler::step(unsigned char op) {
     }
     case 0x93: {  // STACK_GLOBAL
       const PickleValue name = pop(), module = pop();
-      if (!name.is(K::kString) || !module.is(K::kString)) throw DataError("STACK_GLOBAL of non-strings");
+      if (!name.is(K::kString) || !module.is(K::kString))
+        throw DataError("STACK_GLOBAL of non-strings");
       push(PickleValue::global(module.as_string(), name.as_string()));
       return true;
     }
-    case 'R': { auto args = pop(), callable = pop(); reduce(std::move(callable), std::move(args)); return true; }
-    case 0x81: { auto args = pop(), cls = pop(); reduce(std::move(cls), std::move(args)); return true; }  // NEWOBJ
-    case 0x92: { pop(); auto args = pop(), cls = pop(); reduce(std::move(cls), std::move(args)); return true; }  // NEWOBJ_EX
-    case 'b': build(); return true;
-    case 'Q': persistent(pop()); return true;                       // BINPERSID
-    case 'P': persistent(PickleValue::string(line())); return true;  // PERSID
-    default: return false;
+    case 'R': {
+      auto args = pop(), callable = pop();
+      reduce(std::move(callable), std::move(args));
+      return true;
+    }
+    case 0x81: {
+      auto args = pop(), cls = pop();
+      reduce(std::move(cls), std::move(args));
+      return true;
+    }  // NEWOBJ
+    case 0x92: {
+      pop();
+      auto args = pop(), cls = pop();
+      reduce(std::move(cls), std::move(args));
+      return true;
+    }  // NEWOBJ_EX
+    case 'b':
+      build();
+      return true;
+    case 'Q':
+      persistent(pop());
+      return true;  // BINPERSID
+    case 'P':
+      persistent(PickleValue::string(line()));
+      return true;  // PERSID
+    default:
+      return false;
   }
 }
 
@@ -302,7 +431,8 @@ PickleValue unpickle(std::string_view data, const std::string& source, const Unp
   try {
     return u.run();
   } catch (const DataError& e) {
-    throw DataError(fmt::format("{}: bad pickle at byte {} (opcode 0x{:02x}): {}", source, u.offset(), u.opcode(), e.what()));
+    throw DataError(fmt::format("{}: bad pickle at byte {} (opcode 0x{:02x}): {}", source,
+                                u.offset(), u.opcode(), e.what()));
   }
 }
 

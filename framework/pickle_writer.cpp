@@ -1,10 +1,10 @@
 // The pickler of framework/pickle.h: protocol 2, the opcodes torch.save writes.
-#include "framework/error.h"
-#include "framework/pickle.h"
-
 #include <ATen/ATen.h>
 
 #include <cstring>
+
+#include "framework/error.h"
+#include "framework/pickle.h"
 
 namespace egom2p {
 namespace {
@@ -40,7 +40,7 @@ void PickleWriter::write_tensor(const at::Tensor& t) {
   for (int64_t s : t.strides()) stride.push_back(PickleValue::integer(s));
   write(PickleValue::tuple(size));
   write(PickleValue::tuple(stride));
-  write(PickleValue::boolean(false));  // requires_grad
+  write(PickleValue::boolean(false));          // requires_grad
   write_global("collections", "OrderedDict");  // backward hooks: none
   out_ += ")R";
   out_ += "tR";
@@ -48,13 +48,20 @@ void PickleWriter::write_tensor(const at::Tensor& t) {
 
 void PickleWriter::write(const PickleValue& v) {
   switch (v.kind()) {
-    case K::kNone: out_ += 'N'; return;
-    case K::kBool: out_ += v.as_bool() ? '\x88' : '\x89'; return;
+    case K::kNone:
+      out_ += 'N';
+      return;
+    case K::kBool:
+      out_ += v.as_bool() ? '\x88' : '\x89';
+      return;
     case K::kInt: {
       const int64_t i = v.as_int();
-      if (i >= 0 && i < 256) out_ += 'K', put_le(out_, static_cast<uint64_t>(i), 1);
-      else if (i >= INT32_MIN && i <= INT32_MAX) out_ += 'J', put_le(out_, static_cast<uint32_t>(i), 4);
-      else out_ += "\x8a\x08", put_le(out_, static_cast<uint64_t>(i), 8);
+      if (i >= 0 && i < 256)
+        out_ += 'K', put_le(out_, static_cast<uint64_t>(i), 1);
+      else if (i >= INT32_MIN && i <= INT32_MAX)
+        out_ += 'J', put_le(out_, static_cast<uint32_t>(i), 4);
+      else
+        out_ += "\x8a\x08", put_le(out_, static_cast<uint64_t>(i), 8);
       return;
     }
     case K::kFloat: {
@@ -68,7 +75,8 @@ void PickleWriter::write(const PickleValue& v) {
     case K::kString:
       out_ += 'X', put_le(out_, v.as_string().size(), 4), out_ += v.as_string();
       return;
-    case K::kBytes:  // protocol 2 has no bytes opcode: as _codecs.encode(str, 'latin1'), like Python
+    case K::kBytes:  // protocol 2 has no bytes opcode: as _codecs.encode(str, 'latin1'), like
+                     // Python
       throw IoError("pickle: bytes values are not written by this pickler");
     case K::kTuple:
     case K::kList: {
@@ -98,8 +106,11 @@ void PickleWriter::write(const PickleValue& v) {
       if (!v.object_state().is_none()) write(v.object_state()), out_ += 'b';
       return;
     }
-    case K::kTensor: write_tensor(v.as_tensor()); return;
-    case K::kMark: break;
+    case K::kTensor:
+      write_tensor(v.as_tensor());
+      return;
+    case K::kMark:
+      break;
   }
   throw IoError("pickle: a mark is not a value");
 }

@@ -1,15 +1,16 @@
 #pragma once
-// PyTorch's zip file format without Python: what torch.save writes (a checkpoint: `<name>/data.pkl`,
+// PyTorch's zip file format without Python: what torch.save writes (a checkpoint:
+// `<name>/data.pkl`,
 // `<name>/data/<key>` storages, `version`, `byteorder`) and the tensor part of TorchScript archives
 // (`constants.pkl`, the module tree's `data.pkl`). Tensors are rebuilt from their storages
 // (torch._utils._rebuild_tensor_v2, _rebuild_parameter; float32 / float64 / bfloat16 / float16 /
 // int64 / int32 / int16 / int8 / uint8 / bool, shared storages with offsets and strides); every
 // other class stays an inert object (framework/pickle.h). Nothing in the file is executed.
 
-#include "framework/pickle.h"
-
 #include <string>
 #include <vector>
+
+#include "framework/pickle.h"
 
 namespace egom2p {
 

@@ -1,15 +1,15 @@
 #include "framework/zip_archive.h"
 
-#include "framework/atomic_write.h"
-#include "framework/error.h"
-#include "framework/mapped_file.h"
-
 #include <zlib.h>
 
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+
+#include "framework/atomic_write.h"
+#include "framework/error.h"
+#include "framework/mapped_file.h"
 
 namespace egom2p {
 namespace {
@@ -21,17 +21,20 @@ constexpr size_t kAlign = 64;  // torch.save aligns each entry's data (mmap-frie
 /// Little-endian reads bounded by the mapping: DataError past its end.
 class Bytes {
  public:
-  Bytes(const unsigned char* data, size_t size, const std::string& path) : data_(data), size_(size), path_(path) {}
+  Bytes(const unsigned char* data, size_t size, const std::string& path)
+      : data_(data), size_(size), path_(path) {}
   void need(uint64_t offset, uint64_t n, const char* what) const {
     if (offset > size_ || n > size_ - offset)
-      throw DataError(fmt::format("{}: truncated zip archive ({} at byte {} runs past the end, {} bytes)", path_, what,
-                                  offset, size_));
+      throw DataError(
+          fmt::format("{}: truncated zip archive ({} at byte {} runs past the end, {} bytes)",
+                      path_, what, offset, size_));
   }
   template <class T>
   T get(uint64_t offset, const char* what) const {
     need(offset, sizeof(T), what);
     T v = 0;
-    for (size_t i = 0; i < sizeof(T); ++i) v |= static_cast<T>(static_cast<T>(data_[offset + i]) << (8 * i));
+    for (size_t i = 0; i < sizeof(T); ++i)
+      v |= static_cast<T>(static_cast<T>(data_[offset + i]) << (8 * i));
     return v;
   }
   const unsigned char* at(uint64_t offset) const { return data_ + offset; }
@@ -53,15 +56,16 @@ uint64_t find_end_record(const Bytes& b, const std::string& path) {
 }
 
 /// Replaces the 0xFFFFFFFF fields of a central header by their zip64 extra values.
-void apply_zip64_extra(const Bytes& b, uint64_t extra, uint16_t extra_len, ZipEntry& e, bool big_size, bool big_comp,
-                       bool big_offset) {
+void apply_zip64_extra(const Bytes& b, uint64_t extra, uint16_t extra_len, ZipEntry& e,
+                       bool big_size, bool big_comp, bool big_offset) {
   for (uint64_t p = extra; p + 4 <= extra + extra_len;) {
     const auto id = b.get<uint16_t>(p, "extra field"), len = b.get<uint16_t>(p + 2, "extra field");
     if (id == 0x0001) {
       uint64_t q = p + 4;
       const uint64_t end = q + len;
       auto next = [&](uint64_t& field) {
-        if (q + 8 > end) throw DataError(fmt::format("entry {}: zip64 extra field too short", e.name));
+        if (q + 8 > end)
+          throw DataError(fmt::format("entry {}: zip64 extra field too short", e.name));
         field = b.get<uint64_t>(q, "zip64 field");
         q += 8;
       };
@@ -74,7 +78,8 @@ void apply_zip64_extra(const Bytes& b, uint64_t extra, uint16_t extra_len, ZipEn
   }
 }
 
-std::string inflate_raw(const unsigned char* data, uint64_t n, uint64_t size, const std::string& where) {
+std::string inflate_raw(const unsigned char* data, uint64_t n, uint64_t size,
+                        const std::string& where) {
   std::string out(size, '\0');
   z_stream z{};
   EGOM2P_CHECK(inflateInit2(&z, -MAX_WBITS) == Z_OK, DataError, "{}: cannot start inflate", where);
@@ -108,7 +113,8 @@ bool looks_like_zip(const std::string& path) {
   return in.read(magic, 4) && std::memcmp(magic, "PK\x03\x04", 4) == 0;
 }
 
-ZipReader::ZipReader(const std::string& path) : path_(path), file_(std::make_shared<MappedFile>(path)) {
+ZipReader::ZipReader(const std::string& path)
+    : path_(path), file_(std::make_shared<MappedFile>(path)) {
   read_central_directory();
 }
 
@@ -118,7 +124,8 @@ void ZipReader::read_central_directory() {
   const Bytes b(file_->data(), file_->size(), path_);
   const uint64_t end = find_end_record(b, path_);
   uint64_t count = b.get<uint16_t>(end + 10, "end record");
-  uint64_t cd_size = b.get<uint32_t>(end + 12, "end record"), cd_offset = b.get<uint32_t>(end + 16, "end record");
+  uint64_t cd_size = b.get<uint32_t>(end + 12, "end record"),
+           cd_offset = b.get<uint32_t>(end + 16, "end record");
   if ((count == 0xFFFF || cd_size == 0xFFFFFFFF || cd_offset == 0xFFFFFFFF) && end >= 20 &&
       b.get<uint32_t>(end - 20, "zip64 locator") == kLocator64Sig) {
     const uint64_t end64 = b.get<uint64_t>(end - 12, "zip64 locator");
@@ -129,8 +136,9 @@ void ZipReader::read_central_directory() {
     cd_offset = b.get<uint64_t>(end64 + 48, "zip64 end record");
   }
   b.need(cd_offset, cd_size, "central directory");
-  EGOM2P_CHECK(count <= cd_size / 46, DataError, "{}: corrupt zip archive ({} entries in a {}-byte directory)", path_,
-               count, cd_size);
+  EGOM2P_CHECK(count <= cd_size / 46, DataError,
+               "{}: corrupt zip archive ({} entries in a {}-byte directory)", path_, count,
+               cd_size);
   uint64_t p = cd_offset;
   for (uint64_t i = 0; i < count; ++i) {
     EGOM2P_CHECK(b.get<uint32_t>(p, "central header") == kCentralSig, DataError,
@@ -140,13 +148,14 @@ void ZipReader::read_central_directory() {
     e.crc32 = b.get<uint32_t>(p + 16, "central header");
     e.compressed_size = b.get<uint32_t>(p + 20, "central header");
     e.size = b.get<uint32_t>(p + 24, "central header");
-    const auto name_len = b.get<uint16_t>(p + 28, "central header"), extra_len = b.get<uint16_t>(p + 30, "central header");
+    const auto name_len = b.get<uint16_t>(p + 28, "central header"),
+               extra_len = b.get<uint16_t>(p + 30, "central header");
     const auto comment_len = b.get<uint16_t>(p + 32, "central header");
     e.local_header = b.get<uint32_t>(p + 42, "central header");
     b.need(p + 46, static_cast<uint64_t>(name_len) + extra_len + comment_len, "entry name");
     e.name.assign(reinterpret_cast<const char*>(b.at(p + 46)), name_len);
-    apply_zip64_extra(b, p + 46 + name_len, extra_len, e, e.size == 0xFFFFFFFF, e.compressed_size == 0xFFFFFFFF,
-                      e.local_header == 0xFFFFFFFF);
+    apply_zip64_extra(b, p + 46 + name_len, extra_len, e, e.size == 0xFFFFFFFF,
+                      e.compressed_size == 0xFFFFFFFF, e.local_header == 0xFFFFFFFF);
     entries_.push_back(std::move(e));
     p += 46 + name_len + extra_len + comment_len;
   }
@@ -169,15 +178,17 @@ std::string ZipReader::read(const ZipEntry& e) const {
   EGOM2P_CHECK(e.size <= (uint64_t{1} << 40), DataError, "{}: implausible size {}", where, e.size);
   std::string out;
   if (e.method == 0) {
-    EGOM2P_CHECK(e.compressed_size == e.size, DataError, "{}: stored entry of {} bytes claims {}", where,
-                 e.compressed_size, e.size);
+    EGOM2P_CHECK(e.compressed_size == e.size, DataError, "{}: stored entry of {} bytes claims {}",
+                 where, e.compressed_size, e.size);
     out.assign(reinterpret_cast<const char*>(b.at(data)), e.size);
   } else if (e.method == 8) {
     out = inflate_raw(b.at(data), e.compressed_size, e.size, where);
   } else {
-    throw DataError(fmt::format("{}: compression method {} (expected 0 stored or 8 deflate)", where, e.method));
+    throw DataError(
+        fmt::format("{}: compression method {} (expected 0 stored or 8 deflate)", where, e.method));
   }
-  EGOM2P_CHECK(crc_of(out) == e.crc32, DataError, "{}: CRC mismatch (the archive is corrupt)", where);
+  EGOM2P_CHECK(crc_of(out) == e.crc32, DataError, "{}: CRC mismatch (the archive is corrupt)",
+               where);
   return out;
 }
 
@@ -187,7 +198,9 @@ std::string ZipReader::read(std::string_view name) const {
   return read(*e);
 }
 
-void ZipWriter::add(std::string name, std::string data) { entries_.emplace_back(std::move(name), std::move(data)); }
+void ZipWriter::add(std::string name, std::string data) {
+  entries_.emplace_back(std::move(name), std::move(data));
+}
 
 namespace {
 void put16(std::string& s, uint64_t v) {
@@ -199,8 +212,8 @@ void put32(std::string& s, uint64_t v) {
 }  // namespace
 
 void ZipWriter::write(const std::string& path) const {
-  EGOM2P_CHECK(entries_.size() < 0xFFFF, IoError, "{}: {} entries (zip64 writing is not supported)", path,
-               entries_.size());
+  EGOM2P_CHECK(entries_.size() < 0xFFFF, IoError, "{}: {} entries (zip64 writing is not supported)",
+               path, entries_.size());
   AtomicFile file(path);
   std::ofstream& out = file.stream();
   std::string central;
@@ -214,7 +227,8 @@ void ZipWriter::write(const std::string& path) const {
     const uint64_t pad = (kAlign - unpadded % kAlign) % kAlign;
     std::string local;
     put32(local, kLocalSig);
-    put16(local, 20), put16(local, 0), put16(local, 0), put16(local, 0), put16(local, 0x21);  // version, flags, stored, time, date
+    put16(local, 20), put16(local, 0), put16(local, 0), put16(local, 0),
+        put16(local, 0x21);  // version, flags, stored, time, date
     put32(local, crc), put32(local, data.size()), put32(local, data.size());
     put16(local, name.size()), put16(local, 4 + pad);
     local += name;
@@ -223,9 +237,11 @@ void ZipWriter::write(const std::string& path) const {
     out.write(local.data(), static_cast<std::streamsize>(local.size()));
     out.write(data.data(), static_cast<std::streamsize>(data.size()));
     put32(central, kCentralSig);
-    put16(central, 20), put16(central, 20), put16(central, 0), put16(central, 0), put16(central, 0), put16(central, 0x21);
+    put16(central, 20), put16(central, 20), put16(central, 0), put16(central, 0), put16(central, 0),
+        put16(central, 0x21);
     put32(central, crc), put32(central, data.size()), put32(central, data.size());
-    put16(central, name.size()), put16(central, 0), put16(central, 0), put16(central, 0), put16(central, 0);
+    put16(central, name.size()), put16(central, 0), put16(central, 0), put16(central, 0),
+        put16(central, 0);
     put32(central, 0), put32(central, offset);
     central += name;
     offset += local.size() + data.size();

@@ -8,12 +8,12 @@
 // buffer. Here that is EgoM2PConfig with tie_heads false, context_bias true, norm_bias for the
 // GELU models, register_tokens; tensors map one to one (modality name m <-> tok_m).
 
-#include "framework/pickle.h"
-#include "models/egom2p_model.h"
-
 #include <map>
 #include <string>
 #include <vector>
+
+#include "framework/pickle.h"
+#include "models/egom2p_model.h"
 
 namespace egom2p::models {
 
@@ -27,7 +27,8 @@ struct StateMismatch {
   void check(const std::string& source, const std::string& what) const;
 };
 
-/// A state dict (an OrderedDict of tensors) out of a checkpoint's pickle; DataError naming `source`.
+/// A state dict (an OrderedDict of tensors) out of a checkpoint's pickle; DataError naming
+/// `source`.
 StateDict state_dict_of(const PickleValue& dict, const std::string& source);
 
 /// What an official checkpoint says of its model: the architecture from the model name in its
@@ -44,7 +45,8 @@ struct OfficialModel {
   };
   std::vector<Modality> modalities;  // the official order (sorted names)
 };
-OfficialModel describe_official_model(const PickleValue& args, const StateDict& state, const std::string& source);
+OfficialModel describe_official_model(const PickleValue& args, const StateDict& state,
+                                      const std::string& source);
 
 /// Copies the official tensors into `model` (built from describe_official_model's config). A
 /// DataError lists every missing and unexpected key by name, and a tensor of another shape.

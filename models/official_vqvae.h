@@ -4,12 +4,12 @@
 // cosine "lucid" quantizer) in and out of this project's SequenceVqVae (layout official). Width and
 // depth are not in the checkpoint's args: they come from the tensors' shapes.
 
+#include <string>
+#include <vector>
+
 #include "framework/pickle.h"
 #include "models/official_egom2p.h"
 #include "models/sequence_vqvae.h"
-
-#include <string>
-#include <vector>
 
 namespace egom2p::models {
 
@@ -24,14 +24,16 @@ struct OfficialVqVae {
 };
 
 /// DataError naming `source` for a checkpoint of another quantizer or network, or without args.
-OfficialVqVae describe_official_vqvae(const PickleValue& args, const StateDict& state, const std::string& source);
+OfficialVqVae describe_official_vqvae(const PickleValue& args, const StateDict& state,
+                                      const std::string& source);
 
 /// Copies the official tensors (and the standardization) into `model`; a DataError lists missing
 /// and unexpected keys by name.
-void load_official_vqvae_state(SequenceVqVae& model, const OfficialVqVae& info, const StateDict& state,
-                               const std::string& source);
+void load_official_vqvae_state(SequenceVqVae& model, const OfficialVqVae& info,
+                               const StateDict& state, const std::string& source);
 
-/// The model's tensors under the official names and shapes: what VQVAE.load_state_dict(strict=True) takes.
+/// The model's tensors under the official names and shapes: what VQVAE.load_state_dict(strict=True)
+/// takes.
 std::vector<std::pair<std::string, at::Tensor>> official_vqvae_state(SequenceVqVae& model);
 
 }  // namespace egom2p::models

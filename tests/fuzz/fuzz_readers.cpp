@@ -4,11 +4,7 @@
 // the zip directory, where the parsers branch), and every case must end in a value or an
 // egom2p::Error; a crash, a sanitizer report, a hang or another exception fails the run.
 //   fuzz_readers CASES_PER_SEED SEED_FILE...
-#include "framework/error.h"
-#include "framework/npy_file.h"
-#include "framework/pickle.h"
-#include "framework/torch_file.h"
-#include "framework/zip_archive.h"
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -17,7 +13,12 @@
 #include <fstream>
 #include <random>
 #include <string>
-#include <unistd.h>
+
+#include "framework/error.h"
+#include "framework/npy_file.h"
+#include "framework/pickle.h"
+#include "framework/torch_file.h"
+#include "framework/zip_archive.h"
 
 namespace {
 
@@ -75,13 +76,16 @@ int main(int argc, char** argv) {
     return 2;
   }
   const long cases = std::atol(argv[1]);
-  const std::string scratch = (std::filesystem::temp_directory_path() / ("egom2p-fuzz-" + std::to_string(getpid()))).string();
+  const std::string scratch =
+      (std::filesystem::temp_directory_path() / ("egom2p-fuzz-" + std::to_string(getpid())))
+          .string();
   std::mt19937_64 rng(20261224);
   long total = 0, failed = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (int f = 2; f < argc; ++f) {
     const std::string seed = read_all(argv[f]);
-    const bool npy = std::string(argv[f]).size() > 4 && std::string(argv[f]).compare(std::string(argv[f]).size() - 4, 4, ".npy") == 0;
+    const bool npy = std::string(argv[f]).size() > 4 &&
+                     std::string(argv[f]).compare(std::string(argv[f]).size() - 4, 4, ".npy") == 0;
     for (long c = 0; c < cases; ++c, ++total) failed += !read_case(mutate(seed, rng), scratch, npy);
     // The seed's pickle alone, mutated in memory: the unpickler without the archive around it.
     if (!npy && egom2p::looks_like_zip(argv[f])) {
@@ -103,7 +107,8 @@ int main(int argc, char** argv) {
   }
   std::remove(scratch.c_str());
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("fuzz_readers: %ld cases over %d seed files in %.1f s, %ld not ending in a clear error\n", total,
-              argc - 2, s, failed);
+  std::printf(
+      "fuzz_readers: %ld cases over %d seed files in %.1f s, %ld not ending in a clear error\n",
+      total, argc - 2, s, failed);
   return failed == 0 ? 0 : 1;
 }
