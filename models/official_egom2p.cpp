@@ -24,14 +24,6 @@ official_sizes() {  // name -> width, heads
 
 std::string official_modality(const std::string& name) { return "tok_" + name; }
 
-const at::Tensor& tensor_at(const StateDict& state, const std::string& key,
-                            const std::string& source) {
-  const auto it = state.find(key);
-  EGOM2P_CHECK(it != state.end(), DataError, "{}: no tensor '{}' in the checkpoint's model", source,
-               key);
-  return it->second;
-}
-
 /// One tensor of the model and the official keys that hold it: the first is read, the others are
 /// the same tensor in the official model (a tied table, a shared modality embedding).
 struct Mapped {
@@ -106,6 +98,14 @@ bool is_norm_weight(const std::string& name) {
 
 }  // namespace
 
+const at::Tensor& state_tensor(const StateDict& state, const std::string& key,
+                               const std::string& source) {
+  const auto it = state.find(key);
+  EGOM2P_CHECK(it != state.end(), DataError, "{}: no tensor '{}' in the checkpoint's model", source,
+               key);
+  return it->second;
+}
+
 void StateMismatch::check(const std::string& source, const std::string& what) const {
   EGOM2P_CHECK(missing.empty() && unexpected.empty() && wrong_shapes.empty(), DataError,
                "{}: the checkpoint does not match {}{}{}{}", source, what,
@@ -151,7 +151,7 @@ OfficialModel describe_official_model(const PickleValue& args, const StateDict& 
                "{}: model '{}': qk-norm and causal-decoder variants are not supported", source,
                out.name);
   EgoM2PConfig& c = out.config;
-  const at::Tensor& mask_token = tensor_at(state, "mask_token", source);
+  const at::Tensor& mask_token = state_tensor(state, "mask_token", source);
   EGOM2P_CHECK(mask_token.dim() == 3 && mask_token.size(-1) > 0, DataError,
                "{}: mask_token is [{}], expected [1, 1, D]", source,
                fmt::join(mask_token.sizes(), ", "));
@@ -199,8 +199,8 @@ OfficialModel describe_official_model(const PickleValue& args, const StateDict& 
                  "supported",
                  source, mod);
     const at::Tensor& table =
-        tensor_at(state, "encoder_embeddings." + mod + ".token_emb.weight", source);
-    const at::Tensor& pos = tensor_at(state, "encoder_embeddings." + mod + ".pos_emb", source);
+        state_tensor(state, "encoder_embeddings." + mod + ".token_emb.weight", source);
+    const at::Tensor& pos = state_tensor(state, "encoder_embeddings." + mod + ".pos_emb", source);
     EGOM2P_CHECK(
         table.dim() == 2 && pos.dim() == 3, DataError,
         "{}: {}'s token table is [{}] and its positions [{}], expected [V, D] and [1, n, D]",

@@ -27,6 +27,10 @@ struct StateMismatch {
   void check(const std::string& source, const std::string& what) const;
 };
 
+/// The tensor `key` of a state dict; DataError naming `source` and the key when it is absent.
+const at::Tensor& state_tensor(const StateDict& state, const std::string& key,
+                               const std::string& source);
+
 /// A state dict (an OrderedDict of tensors) out of a checkpoint's pickle; DataError naming
 /// `source`.
 StateDict state_dict_of(const PickleValue& dict, const std::string& source);

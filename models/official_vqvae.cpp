@@ -30,14 +30,6 @@ const PickleValue& arg(const PickleValue& args, const char* name, const std::str
   return *v;
 }
 
-const at::Tensor& tensor_of(const StateDict& state, const std::string& key,
-                            const std::string& source) {
-  const auto it = state.find(key);
-  EGOM2P_CHECK(it != state.end(), DataError, "{}: no tensor '{}' in the tokenizer's model", source,
-               key);
-  return it->second;
-}
-
 /// Project name -> official name: the official blocks sit under encoder.blocks.i / decoder.blocks.i
 /// with their attention under attn. and MLP under mlp.
 std::string vqvae_official_key(const std::string& name) {
@@ -97,7 +89,7 @@ OfficialVqVae describe_official_vqvae(const PickleValue& args, const StateDict& 
                "{}: {} codebooks (one is supported)", source,
                arg(args, "num_codebooks", source).as_int());
   const at::Tensor& conv =
-      tensor_of(state, "encoder.conv.weight", source);  // [dim, channels, patch]
+      state_tensor(state, "encoder.conv.weight", source);  // [dim, channels, patch]
   EGOM2P_CHECK(conv.dim() == 3, DataError,
                "{}: encoder.conv.weight is [{}], expected [dim, channels, patch]", source,
                fmt::join(conv.sizes(), ", "));
