@@ -41,21 +41,23 @@ std::string header_field(const std::string& header, const std::string& key,
   return header.substr(p, end - p);
 }
 
+/// numpy's type codes: the dtype stored, and the one read (unsigned 16 / 32 bits widen).
+struct NpyType {
+  const char* code;
+  c10::ScalarType stored, out;
+};
+constexpr NpyType kNpyTypes[] = {
+    {"b1", at::kBool, at::kBool},   {"u1", at::kByte, at::kByte},    {"i1", at::kChar, at::kChar},
+    {"i2", at::kShort, at::kShort}, {"u2", at::kShort, at::kInt},    {"i4", at::kInt, at::kInt},
+    {"u4", at::kInt, at::kLong},    {"i8", at::kLong, at::kLong},    {"f2", at::kHalf, at::kHalf},
+    {"f4", at::kFloat, at::kFloat}, {"f8", at::kDouble, at::kDouble}};
+
 c10::ScalarType descr_type(std::string d, const std::string& source, c10::ScalarType& stored) {
   if (d.size() >= 2 && (d.front() == '\'' || d.front() == '"')) d = d.substr(1, d.size() - 2);
   EGOM2P_CHECK(d.size() >= 2 && d[0] != '>', DataError,
                "{}: dtype '{}' (big-endian arrays are not read)", source, d);
   const std::string code = d.substr(1);
-  struct Entry {
-    const char* code;
-    c10::ScalarType stored, out;
-  };
-  static const Entry table[] = {
-      {"b1", at::kBool, at::kBool},   {"u1", at::kByte, at::kByte},    {"i1", at::kChar, at::kChar},
-      {"i2", at::kShort, at::kShort}, {"u2", at::kShort, at::kInt},    {"i4", at::kInt, at::kInt},
-      {"u4", at::kInt, at::kLong},    {"i8", at::kLong, at::kLong},    {"f2", at::kHalf, at::kHalf},
-      {"f4", at::kFloat, at::kFloat}, {"f8", at::kDouble, at::kDouble}};
-  for (const Entry& e : table)
+  for (const NpyType& e : kNpyTypes)
     if (code == e.code) return stored = e.stored, e.out;
   throw DataError(fmt::format(
       "{}: dtype '{}' is not read (bool, u1, i1, i2, u2, i4, u4, i8, f2, f4, f8)", source, d));
@@ -91,29 +93,12 @@ NpyHeader parse_header(const std::string& header, const std::string& source) {
   return h;
 }
 
-const char* descr_of(c10::ScalarType t) {
-  switch (t) {
-    case at::kBool:
-      return "|b1";
-    case at::kByte:
-      return "|u1";
-    case at::kChar:
-      return "|i1";
-    case at::kShort:
-      return "<i2";
-    case at::kInt:
-      return "<i4";
-    case at::kLong:
-      return "<i8";
-    case at::kHalf:
-      return "<f2";
-    case at::kFloat:
-      return "<f4";
-    case at::kDouble:
-      return "<f8";
-    default:
-      throw IoError(fmt::format(".npy: tensors of type {} are not written", c10::toString(t)));
-  }
+/// The descr numpy writes for a dtype: '|' for single bytes, little-endian '<' otherwise.
+std::string descr_of(c10::ScalarType t) {
+  for (const NpyType& e : kNpyTypes)
+    if (e.stored == t && e.out == t)
+      return (c10::elementSize(t) == 1 ? "|" : "<") + std::string(e.code);
+  throw IoError(fmt::format(".npy: tensors of type {} are not written", c10::toString(t)));
 }
 
 }  // namespace

@@ -8,6 +8,10 @@
 
 namespace egom2p {
 
+namespace {
+constexpr int kMaxDepth = 200;
+}
+
 struct PickleValue::Node {
   Kind kind = Kind::kNone;
   int64_t i = 0;
@@ -18,11 +22,12 @@ struct PickleValue::Node {
   std::vector<std::pair<PickleValue, PickleValue>> entries;  // dict
   at::Tensor tensor;
   int depth = 0;  // nesting below this node, bounded so that nothing recurses without limit
+  /// Records that this node holds `child`; DataError past the bound.
+  void hold(const Node& child) {
+    depth = std::max(depth, child.depth + 1);
+    EGOM2P_CHECK(depth <= kMaxDepth, DataError, "pickle nests deeper than {} levels", kMaxDepth);
+  }
 };
-
-namespace {
-constexpr int kMaxDepth = 200;
-}
 
 PickleValue::PickleValue() : node_(std::make_shared<Node>()) {}
 
@@ -54,8 +59,7 @@ PickleValue PickleValue::bytes(std::string s) {
 PickleValue PickleValue::tuple(std::vector<PickleValue> items) {
   auto n = std::make_shared<Node>();
   n->kind = Kind::kTuple;
-  for (const PickleValue& v : items) n->depth = std::max(n->depth, v.node_->depth + 1);
-  EGOM2P_CHECK(n->depth <= kMaxDepth, DataError, "pickle nests deeper than {} levels", kMaxDepth);
+  for (const PickleValue& v : items) n->hold(*v.node_);
   n->items = std::move(items);
   return PickleValue(n);
 }
@@ -153,9 +157,7 @@ const std::vector<PickleValue>& PickleValue::items() const {
 void PickleValue::append(PickleValue v) {
   EGOM2P_PICKLE_EXPECT(is(Kind::kList), "a list");
   EGOM2P_CHECK(!v.same(*this), DataError, "a list that contains itself");
-  node_->depth = std::max(node_->depth, v.node_->depth + 1);
-  EGOM2P_CHECK(node_->depth <= kMaxDepth, DataError, "pickle nests deeper than {} levels",
-               kMaxDepth);
+  node_->hold(*v.node_);
   node_->items.push_back(std::move(v));
 }
 const std::vector<std::pair<PickleValue, PickleValue>>& PickleValue::entries() const {
@@ -165,9 +167,8 @@ const std::vector<std::pair<PickleValue, PickleValue>>& PickleValue::entries() c
 void PickleValue::set_item(PickleValue key, PickleValue value) {
   EGOM2P_PICKLE_EXPECT(is(Kind::kDict), "a dict");
   EGOM2P_CHECK(!value.same(*this) && !key.same(*this), DataError, "a dict that contains itself");
-  node_->depth = std::max({node_->depth, key.node_->depth + 1, value.node_->depth + 1});
-  EGOM2P_CHECK(node_->depth <= kMaxDepth, DataError, "pickle nests deeper than {} levels",
-               kMaxDepth);
+  node_->hold(*key.node_);
+  node_->hold(*value.node_);
   if (key.is(Kind::kString) || key.is(Kind::kInt))
     for (auto& [k, v] : node_->entries)
       if (k.kind() == key.kind() && k.node_->s == key.node_->s && k.node_->i == key.node_->i) {
@@ -197,9 +198,7 @@ const PickleValue& PickleValue::object_state() const {
 void PickleValue::set_state(PickleValue state) {
   EGOM2P_PICKLE_EXPECT(is(Kind::kObject), "an object");
   EGOM2P_CHECK(!state.same(*this), DataError, "an object whose state is itself");
-  node_->depth = std::max(node_->depth, state.node_->depth + 1);
-  EGOM2P_CHECK(node_->depth <= kMaxDepth, DataError, "pickle nests deeper than {} levels",
-               kMaxDepth);
+  node_->hold(*state.node_);
   node_->items[2] = std::move(state);
 }
 const PickleValue* PickleValue::attribute(std::string_view name) const {
