@@ -15,47 +15,31 @@ namespace {
 
 using K = PickleValue::Kind;
 
+/// torch.save's storage classes (torch.<name>) and the dtypes they hold, read and written.
+struct StorageType {
+  const char* name;
+  c10::ScalarType dtype;
+};
+constexpr StorageType kStorageTypes[] = {
+    {"FloatStorage", at::kFloat},       {"DoubleStorage", at::kDouble}, {"HalfStorage", at::kHalf},
+    {"BFloat16Storage", at::kBFloat16}, {"LongStorage", at::kLong},     {"IntStorage", at::kInt},
+    {"ShortStorage", at::kShort},       {"CharStorage", at::kChar},     {"ByteStorage", at::kByte},
+    {"BoolStorage", at::kBool}};
+
 c10::ScalarType storage_dtype(const std::string& storage_class) {
-  static const std::map<std::string, c10::ScalarType> types = {
-      {"torch.FloatStorage", at::kFloat}, {"torch.DoubleStorage", at::kDouble},
-      {"torch.HalfStorage", at::kHalf},   {"torch.BFloat16Storage", at::kBFloat16},
-      {"torch.LongStorage", at::kLong},   {"torch.IntStorage", at::kInt},
-      {"torch.ShortStorage", at::kShort}, {"torch.CharStorage", at::kChar},
-      {"torch.ByteStorage", at::kByte},   {"torch.BoolStorage", at::kBool}};
-  const auto it = types.find(storage_class);
-  EGOM2P_CHECK(it != types.end(), DataError,
-               "storage of type {} (supported: float32, float64, float16, bfloat16, "
-               "int64, int32, int16, int8, uint8, bool)",
-               storage_class);
-  return it->second;
+  for (const StorageType& t : kStorageTypes)
+    if (storage_class == std::string("torch.") + t.name) return t.dtype;
+  throw DataError(fmt::format(
+      "storage of type {} (supported: float32, float64, float16, bfloat16, int64, int32, int16, "
+      "int8, uint8, bool)",
+      storage_class));
 }
 
-std::string storage_class(c10::ScalarType t) {
-  switch (t) {
-    case at::kFloat:
-      return "FloatStorage";
-    case at::kDouble:
-      return "DoubleStorage";
-    case at::kHalf:
-      return "HalfStorage";
-    case at::kBFloat16:
-      return "BFloat16Storage";
-    case at::kLong:
-      return "LongStorage";
-    case at::kInt:
-      return "IntStorage";
-    case at::kShort:
-      return "ShortStorage";
-    case at::kChar:
-      return "CharStorage";
-    case at::kByte:
-      return "ByteStorage";
-    case at::kBool:
-      return "BoolStorage";
-    default:
-      throw IoError(
-          fmt::format("torch file: tensors of type {} are not written", c10::toString(t)));
-  }
+std::string storage_class(c10::ScalarType dtype) {
+  for (const StorageType& t : kStorageTypes)
+    if (t.dtype == dtype) return t.name;
+  throw IoError(
+      fmt::format("torch file: tensors of type {} are not written", c10::toString(dtype)));
 }
 
 /// The archive's top folder ("archive/", "checkpoint-main/"): every torch zip has one.
@@ -144,14 +128,18 @@ class StorageLoader {
     if (cached != cache_.end()) return cached->second;
     const c10::ScalarType dtype = storage_dtype(p[1].class_name());
     const int64_t numel = p[4].as_int();
-    const std::string bytes = zip_.read(prefix_ + "data/" + key);
+    const std::string name = prefix_ + "data/" + key;
+    const ZipEntry* entry = zip_.find(name);
+    EGOM2P_CHECK(entry, DataError, "{}: no entry '{}' in the archive", zip_.path(), name);
     const auto item = static_cast<int64_t>(c10::elementSize(dtype));
-    EGOM2P_CHECK(numel >= 0 && static_cast<int64_t>(bytes.size()) >= numel * item, DataError,
-                 "storage {} holds {} bytes, {} elements of {} need {}", key, bytes.size(), numel,
+    const auto bytes = static_cast<int64_t>(entry->size);
+    EGOM2P_CHECK(numel >= 0 && bytes >= numel * item && bytes <= (int64_t{1} << 40), DataError,
+                 "storage {} holds {} bytes, {} elements of {} need {}", key, bytes, numel,
                  c10::toString(dtype), numel * item);
-    at::Tensor t = at::empty({numel}, at::TensorOptions().dtype(dtype));
-    if (numel > 0) std::memcpy(t.data_ptr(), bytes.data(), static_cast<size_t>(numel * item));
-    return cache_[key] = PickleValue::tensor(t);
+    // Read straight into the tensor's memory: a 1.6 GB checkpoint is not copied twice.
+    at::Tensor raw = at::empty({bytes}, at::TensorOptions().dtype(at::kByte));
+    zip_.read_into(*entry, raw.data_ptr());
+    return cache_[key] = PickleValue::tensor(raw.narrow(0, 0, numel * item).view(dtype));
   }
 
  private:

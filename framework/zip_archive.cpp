@@ -78,28 +78,28 @@ void apply_zip64_extra(const Bytes& b, uint64_t extra, uint16_t extra_len, ZipEn
   }
 }
 
-std::string inflate_raw(const unsigned char* data, uint64_t n, uint64_t size,
-                        const std::string& where) {
-  std::string out(size, '\0');
+/// Inflates raw deflate data into exactly `size` bytes at `out`.
+void inflate_raw(const unsigned char* data, uint64_t n, unsigned char* out, uint64_t size,
+                 const std::string& where) {
   z_stream z{};
   EGOM2P_CHECK(inflateInit2(&z, -MAX_WBITS) == Z_OK, DataError, "{}: cannot start inflate", where);
   z.next_in = const_cast<unsigned char*>(data);
   z.avail_in = static_cast<uInt>(std::min<uint64_t>(n, UINT32_MAX));
-  z.next_out = reinterpret_cast<unsigned char*>(out.data());
+  z.next_out = out;
   z.avail_out = static_cast<uInt>(std::min<uint64_t>(size, UINT32_MAX));
   const int rc = inflate(&z, Z_FINISH);
   const uint64_t produced = z.total_out;
   inflateEnd(&z);
   EGOM2P_CHECK(rc == Z_STREAM_END && produced == size, DataError,
                "{}: corrupt deflate data ({} of {} bytes inflated)", where, produced, size);
-  return out;
 }
 
-uint32_t crc_of(const std::string& data) {
+uint32_t crc_of(const void* data, size_t size) {
+  const auto* bytes = static_cast<const Bytef*>(data);
   uLong crc = crc32(0L, Z_NULL, 0);
-  for (size_t off = 0; off < data.size();) {
-    const auto n = static_cast<uInt>(std::min<size_t>(data.size() - off, 1u << 30));
-    crc = crc32(crc, reinterpret_cast<const Bytef*>(data.data() + off), n);
+  for (size_t off = 0; off < size;) {
+    const auto n = static_cast<uInt>(std::min<size_t>(size - off, 1u << 30));
+    crc = crc32(crc, bytes + off, n);
     off += n;
   }
   return static_cast<uint32_t>(crc);
@@ -167,7 +167,7 @@ const ZipEntry* ZipReader::find(std::string_view name) const {
   return nullptr;
 }
 
-std::string ZipReader::read(const ZipEntry& e) const {
+void ZipReader::read_into(const ZipEntry& e, void* out) const {
   const Bytes b(file_->data(), file_->size(), path_);
   const std::string where = fmt::format("{}: entry {}", path_, e.name);
   EGOM2P_CHECK(b.get<uint32_t>(e.local_header, "local header") == kLocalSig, DataError,
@@ -176,19 +176,25 @@ std::string ZipReader::read(const ZipEntry& e) const {
                         b.get<uint16_t>(e.local_header + 28, "local header");
   b.need(data, e.compressed_size, e.name.c_str());
   EGOM2P_CHECK(e.size <= (uint64_t{1} << 40), DataError, "{}: implausible size {}", where, e.size);
-  std::string out;
   if (e.method == 0) {
     EGOM2P_CHECK(e.compressed_size == e.size, DataError, "{}: stored entry of {} bytes claims {}",
                  where, e.compressed_size, e.size);
-    out.assign(reinterpret_cast<const char*>(b.at(data)), e.size);
+    if (e.size > 0) std::memcpy(out, b.at(data), e.size);
   } else if (e.method == 8) {
-    out = inflate_raw(b.at(data), e.compressed_size, e.size, where);
+    inflate_raw(b.at(data), e.compressed_size, static_cast<unsigned char*>(out), e.size, where);
   } else {
     throw DataError(
         fmt::format("{}: compression method {} (expected 0 stored or 8 deflate)", where, e.method));
   }
-  EGOM2P_CHECK(crc_of(out) == e.crc32, DataError, "{}: CRC mismatch (the archive is corrupt)",
-               where);
+  EGOM2P_CHECK(crc_of(out, e.size) == e.crc32, DataError,
+               "{}: CRC mismatch (the archive is corrupt)", where);
+}
+
+std::string ZipReader::read(const ZipEntry& e) const {
+  EGOM2P_CHECK(e.size <= (uint64_t{1} << 40), DataError, "{}: entry {}: implausible size {}", path_,
+               e.name, e.size);
+  std::string out(e.size, '\0');
+  read_into(e, out.data());
   return out;
 }
 
@@ -221,7 +227,7 @@ void ZipWriter::write(const std::string& path) const {
   for (const auto& [name, data] : entries_) {
     EGOM2P_CHECK(data.size() < 0xFFFFFFFFull && offset < 0xFFFFFFFFull, IoError,
                  "{}: entry {} past 4 GiB (zip64 writing is not supported)", path, name);
-    const uint32_t crc = crc_of(data);
+    const uint32_t crc = crc_of(data.data(), data.size());
     // Padding in a private extra field puts the data on a 64-byte boundary.
     const uint64_t unpadded = offset + 30 + name.size() + 4;
     const uint64_t pad = (kAlign - unpadded % kAlign) % kAlign;

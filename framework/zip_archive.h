@@ -34,6 +34,9 @@ class ZipReader {
   /// Its bytes (inflated, CRC checked). DataError naming the archive and the entry.
   std::string read(const ZipEntry& entry) const;
   std::string read(std::string_view name) const;
+  /// Its `entry.size` bytes written to `out` (no intermediate copy: a stored tensor's storage is
+  /// read straight into the tensor). Checked as read().
+  void read_into(const ZipEntry& entry, void* out) const;
 
  private:
   void read_central_directory();
