@@ -219,7 +219,7 @@ std::vector<std::vector<int64_t>> Generator::step_positions(const GenerationOpti
     // generate.py's forward_mask_decoder_roar: argsort(decoded + rand(n) * 1e-6), the first `take`.
     gens.push_back(at::detail::createCPUGenerator(options.seed + static_cast<uint64_t>(k)));
     at::Tensor key = at::zeros({n}, at::kFloat);
-    for (int64_t p : decoded[c]) key[p] = 1.0;
+    if (!decoded[c].empty()) key.index_fill_(0, at::tensor(decoded[c], at::kLong), 1.0);
     const at::Tensor ids = (key + at::rand({n}, gens.back()) * 1e-6).argsort().narrow(0, 0, take);
     chosen[c].assign(ids.data_ptr<int64_t>(), ids.data_ptr<int64_t>() + take);
   }
