@@ -184,3 +184,35 @@ TEST_CASE(
     CHECK(bad_pixels.exit_code == 2);
   }
 }
+
+TEST_CASE("tokenizer encode and export refuse bad signal files and arguments with what is wrong",
+          "[official]") {
+  TempDir tmp;
+  const std::string cam = (tmp / "cam").string();
+  REQUIRE(egom2p_cli("import vqvae --modality cam --checkpoint " + fixture("vqvae_cam.pth") +
+                     " --out " + cam)
+              .exit_code == 0);
+  const auto made = run_command(
+      "/usr/bin/python3 -c \"import numpy as n; n.save('" + (tmp / "short.npy").string() +
+      "', n.zeros((59, 9))); p = n.tile(n.eye(4), (60, 1, 1)); p[3, 0, 0] = n.nan; n.save('" +
+      (tmp / "nan.npy").string() + "', p)\"");
+  REQUIRE(made.exit_code == 0);
+  auto encode = [&](const std::string& input) {
+    return egom2p_cli("tokenizer encode --tokenizer " + cam + " --input " + input + " --out " +
+                      (tmp / "t.npz").string());
+  };
+  const auto shape = encode((tmp / "short.npy").string());
+  CHECK(shape.exit_code == 1);
+  CHECK(shape.output.find("short.npy: poses of shape [59, 9], expected [60, 4, 4] or [60, 9]") !=
+        std::string::npos);
+  const auto nan = encode((tmp / "nan.npy").string());
+  CHECK(nan.exit_code == 1);
+  CHECK(nan.output.find("nan.npy: the poses hold NaN or infinite values") != std::string::npos);
+  write_text(tmp / "poses.txt", "1 2 3\n");
+  const auto text = encode((tmp / "poses.txt").string());
+  CHECK(text.exit_code == 2);
+  CHECK(text.output.find("cam footage is an .npy") != std::string::npos);
+  const auto both = egom2p_cli("export --run " + cam + " --tokenizer " + cam + " --out x.pth");
+  CHECK(both.exit_code == 2);
+  CHECK(both.output.find("give one of --run, --tokenizer and --init-config") != std::string::npos);
+}
