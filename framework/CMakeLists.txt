@@ -49,6 +49,7 @@ egom2p_add_library(NAME framework UNITY 10
     paired_difference.cpp
     token_store.cpp
     torch_file.cpp
+    torchscript_archive.cpp
     trainer.cpp
     zip_archive.cpp
   LINK torch fmt::fmt Eigen3::Eigen

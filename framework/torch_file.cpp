@@ -128,7 +128,7 @@ class StorageLoader {
     if (cached != cache_.end()) return cached->second;
     const c10::ScalarType dtype = storage_dtype(p[1].class_name());
     const int64_t numel = p[4].as_int();
-    const std::string name = prefix_ + "data/" + key;
+    const std::string name = prefix_ + key;
     const ZipEntry* entry = zip_.find(name);
     EGOM2P_CHECK(entry, DataError, "{}: no entry '{}' in the archive", zip_.path(), name);
     const auto item = static_cast<int64_t>(c10::elementSize(dtype));
@@ -180,7 +180,8 @@ PickleValue read_torch_pickle(const std::string& path, const std::string& pickle
                "{}: no {} in the archive (not a {} file)", path, prefix + pickle_name,
                pickle_name == "data.pkl" ? "torch.save" : "TorchScript");
   const std::string data = zip.read(prefix + pickle_name);
-  StorageLoader storages(zip, prefix + (pickle_name == "constants.pkl" ? "constants/" : ""));
+  // TorchScript keeps the constants' storages in constants/, every other pickle's in data/.
+  StorageLoader storages(zip, prefix + (pickle_name == "constants.pkl" ? "constants/" : "data/"));
   UnpickleHooks hooks;
   hooks.persistent_load = [&](const PickleValue& pid) { return storages(pid); };
   hooks.reduce = torch_reduce;

@@ -2,8 +2,12 @@ egom2p_add_library(NAME models UNITY 8
   SRCS
     causal_conv3d.cpp
     cosine_quantizer.cpp
+    cosmos_layers.cpp
+    cosmos_network.cpp
+    cosmos_tokenizer.cpp
     egom2p_generator.cpp
     egom2p_model.cpp
+    official_cosmos.cpp
     official_egom2p.cpp
     official_vqvae.cpp
     fsq_quantizer.cpp

@@ -4,32 +4,31 @@
 
 #include <ATen/ATen.h>
 
-#include <cmath>
 
 namespace egom2p::models {
 
 FsqQuantizerImpl::FsqQuantizerImpl(std::vector<int64_t> levels) : levels_(std::move(levels)) {
   EGOM2P_CHECK(!levels_.empty(), UsageError, "fsq: no levels");
   std::vector<int64_t> basis;
-  std::vector<float> half_l, offset, shift, half_width;
+  std::vector<float> half_width;
   for (const int64_t l : levels_) {
     EGOM2P_CHECK(l >= 2, UsageError, "fsq: a level count must be at least 2, not {}", l);
     basis.push_back(codebook_size_);
     codebook_size_ *= l;
-    // Slightly more than (L-1)/2 so that tanh's open range still reaches the outer levels.
-    const double h = (static_cast<double>(l) - 1) * (1 + 1e-3) / 2;
-    const double o = l % 2 == 0 ? 0.5 : 0.0;  // even L: levels sit at half-integers before the shift
-    half_l.push_back(static_cast<float>(h));
-    offset.push_back(static_cast<float>(o));
-    shift.push_back(static_cast<float>(std::atanh(o / h)));
     half_width.push_back(static_cast<float>(l / 2));
   }
+  // In float32 tensor ops, as the Cosmos quantizer computes them (the same roundings, so the same
+  // ids at a level boundary). Slightly more than (L-1)/2 so that tanh's open range still reaches
+  // the outer levels; even L: levels sit at half-integers before the shift.
+  const at::Tensor l32 = at::tensor(levels_, at::kInt);
+  const at::Tensor half_l = (l32 - 1) * (1 + 1e-3) / 2;
+  const at::Tensor offset = at::where(l32.remainder(2) == 0, at::scalar_tensor(0.5), at::scalar_tensor(0.0)).to(at::kFloat);
   levels_t_ = register_buffer("levels", at::tensor(levels_, at::kLong));
   basis_ = register_buffer("basis", at::tensor(basis, at::kLong));
   half_width_ = register_buffer("half_width", at::tensor(half_width));
-  half_l_ = register_buffer("half_l", at::tensor(half_l));
-  offset_ = register_buffer("offset", at::tensor(offset));
-  shift_ = register_buffer("shift", at::tensor(shift));
+  half_l_ = register_buffer("half_l", half_l);
+  offset_ = register_buffer("offset", offset);
+  shift_ = register_buffer("shift", (offset / half_l).atanh());
 }
 
 at::Tensor FsqQuantizerImpl::bound(const at::Tensor& z) const {

@@ -1,5 +1,6 @@
 #include "models/modality_bases.h"
 
+#include "models/cosmos_tokenizer.h"
 #include "models/sequence_vqvae.h"
 #include "models/sincos_posemb.h"
 #include "models/torchscript_tokenizer.h"
@@ -72,6 +73,12 @@ std::shared_ptr<Tokenizer> VideoModalityBase::make_tokenizer() const {
   o.height = format_.height;
   o.width = format_.width;
   o.config = tokenizer_;
+  if (tokenizer_.network == "cosmos") {
+    auto cosmos = std::make_shared<CosmosTokenizer>(o);
+    if (!tokenizer_.perceptual_network.empty())
+      cosmos->set_feature_network(load_feature_network(tokenizer_.perceptual_network, format_.height, format_.width));
+    return cosmos;
+  }
   auto tokenizer = std::make_shared<VideoTokenizer>(o);
   if (!tokenizer_.perceptual_network.empty())
     tokenizer->set_feature_network(load_feature_network(tokenizer_.perceptual_network, format_.height, format_.width));

@@ -1,5 +1,9 @@
 #include "models/tokenizer_configs.h"
 
+#include "framework/error.h"
+
+#include <algorithm>
+
 namespace egom2p::models {
 
 VideoTokenizerConfig VideoTokenizerConfig::for_profile(Profile profile) {
@@ -29,17 +33,24 @@ void VideoTokenizerConfig::visit(ConfigVisitor& v) {
       .at_least(0);
   v.key("network", network,
         "conv: the Cosmos DV network (the keys below); cells: a per-cell MLP codec of each latent cell's pixels, "
-        "no context across cells, which learns the cells' colour in a few hundred steps")
-      .one_of({"conv", "cells"});
+        "no context across cells, which learns the cells' colour in a few hundred steps; cosmos: NVIDIA's released "
+        "Cosmos DV network, module for module (what `import cosmos` writes; docs/official-weights.md), with the "
+        "official clip handling")
+      .one_of({"conv", "cells", "cosmos"});
   v.key("cell_hidden", cell_hidden, "hidden units of the cells network").at_least(1);
   v.key("channels", channels, "network width at the first level (conv)").at_least(1);
   v.key("channel_mult", channel_mult, "width multiplier per level; one spatial 2x down per level after the first, "
         "until the spatial compression is reached").non_empty().at_least(1);
   v.key("encoder_blocks", encoder_blocks, "residual blocks per encoder level").at_least(1);
-  v.key("decoder_blocks", decoder_blocks, "residual blocks per decoder level").at_least(1);
+  v.key("decoder_blocks", decoder_blocks, "residual blocks per decoder level (cosmos: encoder_blocks + 1)").at_least(1);
   v.key("z_channels", z_channels, "latent width before the 1x1 projection to the FSQ channels").at_least(1);
   v.key("attention_resolutions", attention_resolutions,
         "latent sides (after patching) at which a level's blocks also attend (spatial + causal temporal)");
+  v.key("resolution", resolution,
+        "cosmos: the nominal frame side that attention_resolutions refer to (side / patch, halved per level)")
+      .at_least(1);
+  v.key("patch_size", patch_size, "cosmos: Haar patch per axis (time, height, width)").at_least(1);
+  v.key("legacy_mode", legacy_mode, "cosmos: the decoder's older choice of the levels that up-sample time");
   v.key("l1_weight", l1_weight, "weight of the L1 reconstruction loss").at_least(0);
   v.key("ssim_weight", ssim_weight, "weight of the structural loss 1 - SSIM (per frame)").at_least(0);
   v.key("gradient_weight", gradient_weight, "weight of the L1 loss on spatial image gradients").at_least(0);
@@ -50,6 +61,8 @@ void VideoTokenizerConfig::visit(ConfigVisitor& v) {
         "fp32 | bf16: the encoder under bf16 autocast (tokens differ from fp32's where a latent sits on an "
         "FSQ rounding boundary; every stage encodes through the same setting); training follows tokenizer.train_precision")
       .one_of({"fp32", "bf16"});
+  v.key("decode_precision", decode_precision, "fp32 | bf16: the decoder under bf16 autocast (norms and softmax stay fp32)")
+      .one_of({"fp32", "bf16"});
   v.key("torchscript_encoder", torchscript_encoder,
         "a pretrained TorchScript encoder ([B, C, T, H, W] -> indices [B, t, h, w], e.g. Cosmos' encoder.jit); "
         "with torchscript_decoder it replaces the built-in network (inference only)");
@@ -57,10 +70,16 @@ void VideoTokenizerConfig::visit(ConfigVisitor& v) {
   if (v.reading() && torchscript_encoder.empty() != torchscript_decoder.empty())
     v.fail(torchscript_encoder.empty() ? "torchscript_encoder" : "torchscript_decoder",
            "set both torchscript_encoder and torchscript_decoder, or neither");
-  if (v.reading() && (temporal_compression < 2 || (temporal_compression & (temporal_compression - 1))))
+  if (v.reading() && network == "cosmos") {
+    try {
+      cosmos_layout(input_channels > 0 ? input_channels : 3).validate();
+    } catch (const UsageError& e) {
+      v.fail("network", e.what());
+    }
+  } else if (v.reading() && (temporal_compression < 2 || (temporal_compression & (temporal_compression - 1))))
     v.fail("temporal_compression", fmt::format("{} is not a power of two >= 2 (it is the Haar patch size)",
                                                temporal_compression));
-  if (v.reading() && (spatial_compression % temporal_compression != 0 ||
+  if (v.reading() && network != "cosmos" && (spatial_compression % temporal_compression != 0 ||
                       spatial_compression / temporal_compression >
                           (int64_t{1} << (static_cast<int64_t>(channel_mult.size()) - 1))))
     v.fail("spatial_compression",
@@ -81,8 +100,42 @@ int64_t VideoTokenizerConfig::codebook_size() const {
 std::vector<int64_t> VideoTokenizerConfig::grid(const VideoFormat& f) const {
   // H and W are padded to multiples of 16 (the two Haar levels and the encoder's strides).
   auto padded = [](int64_t x) { return (x + 15) / 16 * 16; };
+  if (network == "cosmos") {
+    int64_t t = 0;
+    for (const CosmosWindow& w : cosmos_windows(f.num_frames))
+      t += 1 + (w.frames + w.pad_front + w.pad_back - 1) / temporal_compression;
+    return {t, padded(f.height) / spatial_compression, padded(f.width) / spatial_compression};
+  }
   const int64_t t = 1 + (f.num_frames - 1 + temporal_compression - 1) / temporal_compression;
   return {t, padded(f.height) / spatial_compression, padded(f.width) / spatial_compression};
+}
+
+std::vector<CosmosWindow> cosmos_windows(int64_t frames) {
+  std::vector<CosmosWindow> out;
+  for (int64_t start = 0; start < frames; start += kCosmosWindowFrames) {
+    CosmosWindow w{start, std::min(kCosmosWindowFrames, frames - start)};
+    const int64_t pad = (w.frames - 1) % kCosmosTemporalAlign == 0 ? 0 : kCosmosTemporalAlign - (w.frames - 1) % kCosmosTemporalAlign;
+    w.pad_front = pad >> 1;
+    w.pad_back = pad - w.pad_front;
+    out.push_back(w);
+  }
+  return out;
+}
+
+CosmosLayout VideoTokenizerConfig::cosmos_layout(int64_t in_channels) const {
+  CosmosLayout l;
+  l.in_channels = in_channels;
+  l.channels = channels;
+  l.channels_mult = channel_mult;
+  l.num_res_blocks = encoder_blocks;
+  l.z_channels = z_channels;
+  l.attn_resolutions = attention_resolutions;
+  l.resolution = resolution;
+  l.patch_size = patch_size;
+  l.spatial_compression = spatial_compression;
+  l.temporal_compression = temporal_compression;
+  l.legacy_mode = legacy_mode;
+  return l;
 }
 
 int64_t VideoTokenizerConfig::patch_levels() const {

@@ -5,6 +5,7 @@
 
 #include "framework/config_visitor.h"
 #include "framework/modality.h"
+#include "models/cosmos_network.h"
 
 #include <cstdint>
 #include <string>
@@ -39,6 +40,11 @@ struct VideoTokenizerConfig {
   // Encoding (tokenize, and eval / predict's conditions): "bf16" runs the encoder's convolutions
   // and matmuls under bf16 autocast, ~2x faster here; FSQ rounds in fp32 either way.
   std::string encode_precision = "fp32";
+  std::string decode_precision = "fp32";
+  // network: cosmos (the released Cosmos DV tokenizers' settings; the keys above give the widths).
+  int64_t resolution = 1024;
+  int64_t patch_size = 4;
+  bool legacy_mode = false;
   // A pretrained TorchScript pair instead of the built-in network (inference only).
   std::string torchscript_encoder, torchscript_decoder;
 
@@ -49,7 +55,21 @@ struct VideoTokenizerConfig {
   std::vector<int64_t> grid(const VideoFormat& format) const;
   /// Haar levels of the patcher: log2 of the temporal compression (patch 4 -> 2 levels).
   int64_t patch_levels() const;
+  /// network: cosmos: the network's settings for `in_channels` video channels.
+  CosmosLayout cosmos_layout(int64_t in_channels) const;
 };
+
+/// The official Cosmos pipeline's clip handling (cosmos_tokenizer/video_lib.py, utils.py): a clip
+/// is cut into windows of 17 frames, each padded to 1 + a multiple of 8 frames by repeating its
+/// first (pad_front) and last (pad_back) frames, and its sides to multiples of 16 with black.
+inline constexpr int64_t kCosmosWindowFrames = 17;
+inline constexpr int64_t kCosmosTemporalAlign = 8;
+inline constexpr int64_t kCosmosSpatialAlign = 16;
+struct CosmosWindow {
+  int64_t start = 0, frames = 0;
+  int64_t pad_front = 0, pad_back = 0;
+};
+std::vector<CosmosWindow> cosmos_windows(int64_t frames);
 
 /// Transformer VQ-VAE for short streams (DESIGN 5.1): Conv1d patching, cosine-sim codebook.
 struct SequenceTokenizerConfig {

@@ -154,7 +154,8 @@ at::Tensor VideoTokenizer::decode(const at::Tensor& tokens) {
   const int64_t n = grid_[0] * grid_[1] * grid_[2];
   EGOM2P_CHECK(tokens.dim() == 2 && tokens.size(1) == n, DataError, "video tokenizer: expected [B, {}] tokens", n);
   const at::Tensor codes = fsq_->codes_of(tokens.view({tokens.size(0), grid_[0], grid_[1], grid_[2]}));
-  return reconstruct(codes);
+  AutocastScope autocast(options_.config.decode_precision == "bf16");
+  return reconstruct(codes).to(at::kFloat);
 }
 
 at::Tensor VideoTokenizer::code_vectors() {
@@ -164,14 +165,20 @@ at::Tensor VideoTokenizer::code_vectors() {
 }
 
 TokenizerLoss VideoTokenizer::loss(const at::Tensor& x, const at::Tensor& mask) {
-  const VideoTokenizerConfig& c = options_.config;
   const Forward f = forward(x, mask);
+  return video_reconstruction_loss(options_.config, x, mask, f.reconstruction, f.indices, codebook_size(),
+                                   perceptual_.get(), is_training());
+}
+
+TokenizerLoss video_reconstruction_loss(const VideoTokenizerConfig& c, const at::Tensor& x, const at::Tensor& mask,
+                                        const at::Tensor& reconstruction, const at::Tensor& indices,
+                                        int64_t codebook_size, FeatureNetwork* perceptual, bool training) {
   // Invalid pixels (depth holes) count nowhere: the reconstruction takes the target's value there.
   const at::Tensor valid = mask.defined() ? video_mask(mask, x) : at::Tensor();
   const at::Tensor target = valid.defined() ? torch::where(valid, x, torch::zeros_like(x)) : x;
-  const at::Tensor rec = valid.defined() ? torch::where(valid, f.reconstruction, target) : f.reconstruction;
+  const at::Tensor rec = valid.defined() ? torch::where(valid, reconstruction, target) : reconstruction;
   // While training, the valid count of the whole data-parallel batch (this rank's share of it).
-  const auto valid_count = [&] { return is_training() ? data_parallel_count(valid.sum()) : valid.sum(); };
+  const auto valid_count = [&] { return training ? data_parallel_count(valid.sum()) : valid.sum(); };
   const double count = valid.defined() ? std::max<double>(1.0, valid_count().item<double>()) : static_cast<double>(x.numel());
   const at::Tensor l1 = (rec - target).abs().sum() / count;
   at::Tensor total = c.l1_weight * l1;
@@ -196,16 +203,16 @@ TokenizerLoss VideoTokenizer::loss(const at::Tensor& x, const at::Tensor& mask) 
     total = total + c.gradient_weight * g;
     l.stats["gradient"] = g.item<double>();
   }
-  if (perceptual_ && c.perceptual_weight > 0) {
+  if (perceptual && c.perceptual_weight > 0) {
     const at::Tensor r3 = rec_frames.size(1) == 3 ? rec_frames : rec_frames.expand({-1, 3, -1, -1});
     const at::Tensor t3 = target_frames.size(1) == 3 ? target_frames : target_frames.expand({-1, 3, -1, -1});
-    const at::Tensor p = F::mse_loss(perceptual_->features(r3), perceptual_->features(t3).detach());
+    const at::Tensor p = F::mse_loss(perceptual->features(r3), perceptual->features(t3).detach());
     total = total + c.perceptual_weight * p;
     l.stats["perceptual"] = p.item<double>();
   }
   l.total = total;
-  const at::Tensor used = std::get<0>(at::_unique(f.indices));
-  l.stats["usage"] = static_cast<double>(used.numel()) / static_cast<double>(codebook_size());
+  const at::Tensor used = std::get<0>(at::_unique(indices));
+  l.stats["usage"] = static_cast<double>(used.numel()) / static_cast<double>(codebook_size);
   return l;
 }
 

@@ -73,4 +73,11 @@ class VideoTokenizer final : public Tokenizer {
   std::shared_ptr<FeatureNetwork> perceptual_;
 };
 
+/// The video tokenizers' training loss of a reconstruction [B, T, C, H, W] of x: L1 plus the
+/// configured structural (1 - SSIM), gradient and perceptual terms, over the valid pixels; stats
+/// include the codebook usage of `indices`. `training`: counts are summed over data-parallel ranks.
+TokenizerLoss video_reconstruction_loss(const VideoTokenizerConfig& c, const at::Tensor& x, const at::Tensor& mask,
+                                        const at::Tensor& reconstruction, const at::Tensor& indices,
+                                        int64_t codebook_size, FeatureNetwork* perceptual, bool training);
+
 }  // namespace egom2p::models

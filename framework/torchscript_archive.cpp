@@ -1,0 +1,69 @@
+#include "framework/torchscript_archive.h"
+
+#include "framework/error.h"
+#include "framework/torch_file.h"
+#include "framework/zip_archive.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+
+namespace egom2p {
+namespace {
+
+bool is_script_module(const PickleValue& v) {
+  return v.is(PickleValue::Kind::kObject) && v.class_name().rfind("__torch__.", 0) == 0 &&
+         v.object_state().is(PickleValue::Kind::kDict);
+}
+
+void collect(const PickleValue& module, const std::string& prefix, ScriptArchive& out) {
+  out.modules.emplace_back(prefix, module.class_name());
+  for (const auto& [key, value] : module.object_state().entries()) {
+    if (!key.is(PickleValue::Kind::kString)) continue;
+    const std::string name = prefix.empty() ? key.as_string() : prefix + "." + key.as_string();
+    if (value.is(PickleValue::Kind::kTensor))
+      out.tensors.emplace_back(name, value.as_tensor());
+    else if (is_script_module(value))
+      collect(value, name, out);
+  }
+}
+
+}  // namespace
+
+const at::Tensor* ScriptArchive::find(const std::string& name) const {
+  const auto it = std::find_if(tensors.begin(), tensors.end(), [&](const auto& t) { return t.first == name; });
+  return it == tensors.end() ? nullptr : &it->second;
+}
+
+std::string ScriptArchive::module_class(const std::string& module_path) const {
+  for (const auto& [p, c] : modules)
+    if (p == module_path) return c;
+  return "";
+}
+
+ScriptArchive read_script_archive(const std::string& path) {
+  ScriptArchive out;
+  out.path = path;
+  const std::vector<std::string> records = torch_archive_records(path);
+  const auto has = [&](const std::string& r) { return std::find(records.begin(), records.end(), r) != records.end(); };
+  EGOM2P_CHECK(has("data.pkl") && (has("constants.pkl") || std::any_of(records.begin(), records.end(), [](const auto& r) {
+                 return r.rfind("code/", 0) == 0;
+               })),
+               DataError, "{}: not a TorchScript archive (torch.jit.save writes data.pkl, constants.pkl and code/)", path);
+  const PickleValue root = read_torch_pickle(path, "data.pkl");
+  EGOM2P_CHECK(is_script_module(root), DataError, "{}: the archive's data.pkl holds {}, not a scripted module", path,
+               root.describe());
+  collect(root, "", out);
+  const ZipReader zip(path);
+  for (const ZipEntry& e : zip.entries()) {
+    const size_t slash = e.name.find('/');
+    if (slash != std::string::npos && e.name.substr(slash + 1) == "version" && e.size < 64) {
+      out.version = zip.read(e);
+      while (!out.version.empty() && std::isspace(static_cast<unsigned char>(out.version.back()))) out.version.pop_back();
+    }
+  }
+  return out;
+}
+
+}  // namespace egom2p
