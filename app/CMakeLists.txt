@@ -9,6 +9,7 @@ add_library(egom2p_app_torch OBJECT
   cmd_import.cpp
   official_egom2p_run.cpp
   official_tokenizer_run.cpp
+  official_cosmos_run.cpp
   cmd_tokenizer_files.cpp
   eval_benchmark.cpp
   cmd_predict.cpp

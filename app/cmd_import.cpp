@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "app/cli_common.h"
+#include "app/official_cosmos_run.h"
 #include "app/official_egom2p_run.h"
 #include "app/official_tokenizer_run.h"
 
@@ -25,6 +26,11 @@ void run_import_model(const GlobalOptions& global, const ImportModelOptions& o) 
   const ImportReport r = import_official_egom2p(o.checkpoint, o.out, o.overrides, o.tokenizers);
   fmt::print("import: {} ({:.1f}M parameters; {}) -> {}\n", r.model_name,
              static_cast<double>(r.parameters) / 1e6, r.modalities, o.out);
+}
+
+void run_import_cosmos(const GlobalOptions& global, const CosmosImportOptions& o) {
+  apply_global_options(global);
+  fmt::print("import: {} -> {}\n", import_official_cosmos(o), o.out);
 }
 
 void run_import_tokenizer(const GlobalOptions& global, const ImportTokenizerOptions& o) {
@@ -63,6 +69,23 @@ void add_cmd_import(CLI::App& app, GlobalOptions& global) {
   v->add_option("--out", tok->out, "the tokenizer folder to write (config.yaml + tokenizer.pt)")
       ->required();
   v->callback([&global, tok] { run_import_tokenizer(global, *tok); });
+  auto cosmos = std::make_shared<CosmosImportOptions>();
+  CLI::App* c = cmd->add_subcommand(
+      "cosmos", "NVIDIA's Cosmos DV video tokenizer (encoder.jit + decoder.jit, e.g. Cosmos-0.1-Tokenizer-DV4x8x8) -> "
+                "a tokenizer folder for rgb or depth (the archives are read, never run)");
+  c->add_option("--encoder", cosmos->encoder, "the released encoder.jit")->required();
+  c->add_option("--decoder", cosmos->decoder, "the released decoder.jit")->required();
+  c->add_option("--modality", cosmos->modality, "rgb, or depth (its grey video on three channels, as EgoM2P's)")
+      ->required()
+      ->check(CLI::IsMember({"rgb", "depth"}));
+  c->add_option("--out", cosmos->out, "the tokenizer folder to write (config.yaml + tokenizer.pt)")->required();
+  c->add_option("--spatial-compression", cosmos->spatial_compression,
+                "pixels per token side (the release's name: DV4x8x8 -> 8)")
+      ->check(CLI::IsMember({8, 16}));
+  c->add_option("--temporal-compression", cosmos->temporal_compression,
+                "frames per latent frame (DV4x8x8 -> 4)")
+      ->check(CLI::IsMember({4, 8}));
+  c->callback([&global, cosmos] { run_import_cosmos(global, *cosmos); });
 }
 
 }  // namespace egom2p::app

@@ -54,7 +54,8 @@ void add_tokenizer_file_commands(CLI::App& tokenizer, GlobalOptions& global) {
   enc->add_option("--input", e->input,
                   "the signal: cam .npy [60, 4, 4] world-from-camera poses or [60, 9] 9-D poses; "
                   "gaze .npy [60, 2] "
-                  "points in [0, 1] (or pixels with --pixels); video modalities: their footage")
+                  "points in [0, 1] (or pixels with --pixels); rgb / depth: a video, an image folder or a .npy of "
+                  "uint8 frames [T, H, W, 3] (a Cosmos tokenizer takes the clip at its own size and length)")
       ->required();
   enc->add_option("--out", e->out, "the token file to write (.npz)")->required();
   enc->add_option(
@@ -63,15 +64,19 @@ void add_tokenizer_file_commands(CLI::App& tokenizer, GlobalOptions& global) {
   enc->add_option(
       "--crop", e->crop,
       "with --pixels: the centred crop gaze is normalized to (the official example: 480x480)");
+  enc->add_flag("--grey-depth", e->footage.grey_depth,
+                "depth: the input is an 8-bit grey video of normalized depth (the official EgoM2P depth videos, "
+                "e.g. dep2rgb_holo.mp4), tokenized as the official pipeline does");
   enc->callback([&global, e] { run_encode(global, *e); });
   auto d = std::make_shared<TokenizerFileOptions>();
   CLI::App* dec =
       tokenizer.add_subcommand("decode",
                                "a token file (.npz arr_0 or .npy) -> the decoded signal (.npy "
-                               "float32: cam [60, 9] relative to frame 0, gaze [60, 2] in [0, 1])");
+                               "float32: cam [60, 9] relative to frame 0, gaze [60, 2] in [0, 1]; rgb / depth: "
+                               "uint8 frames [T, H, W, 3] as .npy, or a video for another extension)");
   dec->add_option("--tokenizer", d->tokenizer, "tokenizer folder")->required();
   dec->add_option("--input", d->input, "the token file")->required();
-  dec->add_option("--out", d->out, "the .npy to write")->required();
+  dec->add_option("--out", d->out, "the .npy (or, for video, .mp4) to write")->required();
   dec->callback([&global, d] { run_decode(global, *d); });
 }
 

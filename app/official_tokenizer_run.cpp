@@ -13,6 +13,9 @@
 #include "framework/npy_file.h"
 #include "framework/tokenizer.h"
 #include "framework/torch_file.h"
+#include "app/official_cosmos_run.h"
+#include "data/video_io.h"
+#include "models/cosmos_tokenizer.h"
 #include "models/official_vqvae.h"
 
 namespace egom2p::app {
@@ -146,10 +149,71 @@ at::Tensor read_token_file(const std::string& path, const Modality& modality) {
   return ids;
 }
 
+namespace {
+
+bool is_cosmos(const TrainedTokenizer& t) { return dynamic_cast<models::CosmosTokenizer*>(t.tokenizer.get()); }
+
+// A Cosmos tokenizer takes a clip at its own length and size, as the official pipeline does (the
+// weights do not depend on them): the tokenizer is rebuilt for the input's.
+TrainedTokenizer tokenizer_for_footage(const std::string& tokenizer, const std::string& input) {
+  TrainedTokenizer t = load_trained_tokenizer(tokenizer, c10::Device(c10::kCPU));
+  if (!is_cosmos(t)) return t;
+  const FootageSize size = footage_size(input);
+  const std::string m = "modalities." + t.modality->name() + ".";
+  return load_trained_tokenizer(tokenizer, c10::Device(c10::kCPU),
+                                {fmt::format("{}frames={}", m, size.frames), fmt::format("{}height={}", m, size.height),
+                                 fmt::format("{}width={}", m, size.width)});
+}
+
+// For a Cosmos tokenizer, one rebuilt for the size a token array [t, h, w] implies (frames: the
+// configured clip's when its grid has t latent frames, else the (t - 1) * compression frames the
+// official decode keeps).
+TrainedTokenizer tokenizer_for_tokens(const std::string& tokenizer, const std::string& tokens) {
+  TrainedTokenizer t = load_trained_tokenizer(tokenizer, c10::Device(c10::kCPU));
+  const at::Tensor a = read_array_file(tokens);
+  if (!is_cosmos(t) || a.dim() != 3) return t;
+  const std::vector<int64_t> grid = t.modality->layout().grid;
+  if (a.sizes() == at::IntArrayRef(grid)) return t;
+  const auto& c = dynamic_cast<models::CosmosTokenizer&>(*t.tokenizer).options().config;
+  const int64_t frames = a.size(0) == grid[0] ? dynamic_cast<models::CosmosTokenizer&>(*t.tokenizer).options().frames
+                                              : std::max<int64_t>(1, (a.size(0) - 1) * c.temporal_compression);
+  const std::string m = "modalities." + t.modality->name() + ".";
+  return load_trained_tokenizer(tokenizer, c10::Device(c10::kCPU),
+                                {fmt::format("{}frames={}", m, frames),
+                                 fmt::format("{}height={}", m, a.size(1) * c.spatial_compression),
+                                 fmt::format("{}width={}", m, a.size(2) * c.spatial_compression)});
+}
+
+// Decoded video as the official pipeline writes it: uint8 frames [T, H, W, 3] in a .npy, or a video.
+std::string write_video_frames(const TrainedTokenizer& t, const at::Tensor& ids, const std::string& out) {
+  at::Tensor frames;
+  if (auto* cosmos = dynamic_cast<models::CosmosTokenizer*>(t.tokenizer.get())) {
+    frames = cosmos->decode_frames(ids.unsqueeze(0))[0];
+  } else {
+    const at::Tensor video = t.tokenizer->decode(ids.unsqueeze(0));
+    frames = models::cosmos_uint8_frames(video.size(2) == 1 ? video.expand({-1, -1, 3, -1, -1}) : video)[0];
+  }
+  if (fs::path(out).extension() == ".npy") {
+    write_npy(out, frames);
+  } else {
+    std::vector<cv::Mat> images;
+    for (int64_t i = 0; i < frames.size(0); ++i)
+      images.push_back(cv::Mat(static_cast<int>(frames.size(1)), static_cast<int>(frames.size(2)), CV_8UC3,
+                               frames[i].data_ptr()).clone());
+    data::VideoEncodeOptions o;
+    o.fps = 8.0;
+    o.full_chroma = true;
+    data::write_video(out, images, o);
+  }
+  return fmt::format("{} [{}] uint8 frames", t.modality->name(), fmt::join(frames.sizes(), ", "));
+}
+
+}  // namespace
+
 std::string encode_file(const std::string& tokenizer, const std::string& input,
                         const std::string& out, const FootageOptions& options) {
-  const TrainedTokenizer t = load_trained_tokenizer(tokenizer, c10::Device(c10::kCPU));
   EGOM2P_CHECK(fs::exists(input), IoError, "{}: no such file", input);
+  const TrainedTokenizer t = tokenizer_for_footage(tokenizer, input);
   const ClipSignal s = t.modality->read_footage(input, options);
   torch::NoGradGuard no_grad;
   const at::Tensor tokens = t.tokenizer->encode(s.values.unsqueeze(0), s.valid.unsqueeze(0))[0];
@@ -161,9 +225,12 @@ std::string encode_file(const std::string& tokenizer, const std::string& input,
 
 std::string decode_file(const std::string& tokenizer, const std::string& input,
                         const std::string& out) {
-  const TrainedTokenizer t = load_trained_tokenizer(tokenizer, c10::Device(c10::kCPU));
+  EGOM2P_CHECK(fs::exists(input), IoError, "{}: no such file", input);
+  const TrainedTokenizer t = tokenizer_for_tokens(tokenizer, input);
   const at::Tensor ids = read_token_file(input, *t.modality);
   torch::NoGradGuard no_grad;
+  if (t.modality->kind() == ModalityKind::kVideo)
+    return fmt::format("{} -> {} ({})", input, out, write_video_frames(t, ids, out));
   const at::Tensor values = t.tokenizer->decode(ids.unsqueeze(0))[0].to(at::kFloat).contiguous();
   write_npy(out, values);
   return fmt::format("{} -> {} ({} [{}])", input, out, t.modality->name(),

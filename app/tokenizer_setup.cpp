@@ -30,14 +30,15 @@ void TokenizerDataConfig::visit(ConfigVisitor& v) {
 }
 EGOM2P_REGISTER_CONFIG_SECTION(TokenizerDataConfig, "tokenizer", "data of egom2p tokenizer train / eval");
 
-TrainedTokenizer load_trained_tokenizer(const std::string& entry, c10::Device device) {
+TrainedTokenizer load_trained_tokenizer(const std::string& entry, c10::Device device,
+                                        const std::vector<std::string>& overrides) {
   EGOM2P_CHECK(fs::exists(entry), IoError, "{}: no such tokenizer run folder or config file", entry);
   const bool folder = fs::is_directory(entry);
   const std::string config_file = folder ? (fs::path(entry) / kTokenizerConfigFile).string() : entry;
   EGOM2P_CHECK(fs::exists(config_file), IoError, "{}: a tokenizer run folder holds {} (written by tokenizer train)",
                entry, kTokenizerConfigFile);
   TrainedTokenizer t;
-  t.config = std::make_unique<Config>(load_config(config_file));
+  t.config = std::make_unique<Config>(load_config(config_file, overrides));
   const std::string name = t.config->section<TokenizerDataConfig>("tokenizer").modality;
   Modality& modality = t.config->modality(name);
   t.modality = &modality;

@@ -45,8 +45,11 @@ struct TrainedTokenizer {
 };
 
 /// `entry` is a tokenizer run folder (`out` of tokenizer train: config.yaml + tokenizer.pt) or a
-/// tokenizer config file (weights in its `out`). Errors name the folder or file.
-TrainedTokenizer load_trained_tokenizer(const std::string& entry, c10::Device device);
+/// tokenizer config file (weights in its `out`). Errors name the folder or file. `overrides`
+/// (key=value) change its config before the tokenizer is built (a video tokenizer for another
+/// clip size: the weights do not depend on it).
+TrainedTokenizer load_trained_tokenizer(const std::string& entry, c10::Device device,
+                                        const std::vector<std::string>& overrides = {});
 
 /// The tokenizer run folder or config file a manifest entry was made with (its weights' folder).
 std::string tokenizer_entry(const TokenModalityInfo& info);

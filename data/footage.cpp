@@ -3,6 +3,9 @@
 #include "data/depth_codec.h"
 #include "data/frame_source.h"
 #include "framework/error.h"
+#include "framework/npy_file.h"
+
+#include <fmt/ranges.h>
 
 #include <ATen/ATen.h>
 
@@ -19,6 +22,22 @@ bool is_image_file(const fs::path& p) {
   std::string ext = p.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
   return ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".pgm" || ext == ".ppm";
+}
+
+// A .npy of uint8 frames [T, H, W, 3] (RGB) or [T, H, W] (grey), as RGB8 frames.
+std::vector<cv::Mat> npy_frames(const std::string& path, PixelLayout layout) {
+  EGOM2P_CHECK(layout == PixelLayout::kRgb8, DataError, "{}: .npy frames are 8-bit; this modality reads 16-bit footage",
+               path);
+  at::Tensor a = read_array_file(path);
+  EGOM2P_CHECK(a.scalar_type() == at::kByte && (a.dim() == 4 ? a.size(3) == 3 : a.dim() == 3) && a.numel() > 0,
+               DataError, "{}: expected uint8 frames [T, H, W, 3] or [T, H, W], got {} [{}]", path,
+               c10::toString(a.scalar_type()), fmt::join(a.sizes(), ", "));
+  if (a.dim() == 3) a = a.unsqueeze(3).expand({-1, -1, -1, 3});
+  a = a.contiguous();
+  std::vector<cv::Mat> frames;
+  for (int64_t i = 0; i < a.size(0); ++i)
+    frames.push_back(cv::Mat(static_cast<int>(a.size(1)), static_cast<int>(a.size(2)), CV_8UC3, a[i].data_ptr()).clone());
+  return frames;
 }
 
 }  // namespace
@@ -70,6 +89,7 @@ std::vector<cv::Mat> read_footage(const std::string& path, PixelLayout layout) {
     return frames;
   }
   if (is_image_file(path)) return {read_image(path, layout)};
+  if (fs::path(path).extension() == ".npy") return npy_frames(path, layout);
   for (VideoFrame& f : read_video(path, layout)) frames.push_back(std::move(f.image));
   EGOM2P_CHECK(!frames.empty(), DataError, "{}: the video has no frames", path);
   return frames;

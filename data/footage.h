@@ -22,7 +22,8 @@ at::Tensor rgb_tensor(const std::vector<cv::Mat>& frames);
 /// itself ([2]: inv_min, inv_max). DataError when no pixel is valid.
 ClipSignal depth_signal(const std::vector<cv::Mat>& inverse_depth);
 
-/// The frames of a video file, of the images of a folder (sorted by name), or of one image.
+/// The frames of a video file, of the images of a folder (sorted by name), of one image, or of a
+/// .npy of uint8 frames [T, H, W, 3] / [T, H, W] (8-bit layouts only).
 std::vector<cv::Mat> read_footage(const std::string& path, PixelLayout layout);
 
 /// `count` frames evenly spaced over `frames` (first and last included); fewer frames than

@@ -79,6 +79,9 @@ struct FootageOptions {
   // A stream in pixels of a source image (gaze): that image's width and height, and the centred
   // crop the coordinates are normalized to (0: the whole image). 0 x 0: already in [0, 1].
   double pixel_width = 0, pixel_height = 0, crop_width = 0, crop_height = 0;
+  // Depth footage that is already an 8-bit grey video of normalized depth (the official EgoM2P
+  // depth videos): its grey level is the signal, as the official pipeline hands it to Cosmos.
+  bool grey_depth = false;
 };
 
 /// A modality plugin. One instance per run; its config is the `modalities.<name>` section,

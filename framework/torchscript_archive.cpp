@@ -17,8 +17,20 @@ bool is_script_module(const PickleValue& v) {
          v.object_state().is(PickleValue::Kind::kDict);
 }
 
+// "__torch__.m.___torch_mangle_873.Conv3d" -> "__torch__.m.Conv3d": TorchScript renames classes it
+// compiles twice.
+std::string demangled(std::string name) {
+  static const std::string kMangle = "___torch_mangle_";
+  for (size_t at = name.find(kMangle); at != std::string::npos; at = name.find(kMangle, at)) {
+    size_t end = at + kMangle.size();
+    while (end < name.size() && std::isdigit(static_cast<unsigned char>(name[end]))) ++end;
+    name.erase(at, end + 1 - at);  // and the dot after it
+  }
+  return name;
+}
+
 void collect(const PickleValue& module, const std::string& prefix, ScriptArchive& out) {
-  out.modules.emplace_back(prefix, module.class_name());
+  out.modules.emplace_back(prefix, demangled(module.class_name()));
   for (const auto& [key, value] : module.object_state().entries()) {
     if (!key.is(PickleValue::Kind::kString)) continue;
     const std::string name = prefix.empty() ? key.as_string() : prefix + "." + key.as_string();

@@ -16,7 +16,8 @@ namespace egom2p {
 struct ScriptArchive {
   std::string path;
   std::string version;  // the `version` record (the archive's file-format version), "" if absent
-  /// Module path -> class ("" the root: "__torch__.torch.nn.modules.container.Sequential").
+  /// Module path -> class ("" the root: "__torch__.torch.nn.modules.container.Sequential"), with
+  /// TorchScript's name mangling ("___torch_mangle_<n>.") removed.
   std::vector<std::pair<std::string, std::string>> modules;
   /// "encoder.conv_in.0.conv3d.weight" -> tensor, in the file's order.
   std::vector<std::pair<std::string, at::Tensor>> tensors;

@@ -100,6 +100,29 @@ at::Tensor CosmosTokenizer::decode_window(const at::Tensor& ids) {
 }
 
 at::Tensor CosmosTokenizer::reconstruct(const at::Tensor& codes) {
+  at::Tensor h = reconstruct_video(codes);
+  if (net_channels_ != options_.channels) h = h.mean(1, /*keepdim=*/true);
+  return h.permute({0, 2, 1, 3, 4});  // [B, T, C, H, W]
+}
+
+at::Tensor CosmosTokenizer::decode_frames(const at::Tensor& tokens) {
+  const int64_t n = grid_[0] * grid_[1] * grid_[2];
+  EGOM2P_CHECK(tokens.dim() == 2 && tokens.size(1) == n, DataError, "cosmos tokenizer: expected [B, {}] tokens", n);
+  const at::Tensor video = reconstruct_video(fsq_->codes_of(tokens.view({tokens.size(0), grid_[0], grid_[1], grid_[2]})));
+  at::Tensor frames = cosmos_uint8_frames(video.permute({0, 2, 1, 3, 4}));  // [B, T, H, W, 3]
+  // Depth as the official decode_tok_vid writes it: the channels' mean, truncated to uint8.
+  if (net_channels_ != options_.channels)
+    frames = frames.to(at::kFloat).mean(-1, /*keepdim=*/true).floor().to(at::kByte).expand_as(frames).contiguous();
+  return frames;
+}
+
+at::Tensor cosmos_uint8_frames(const at::Tensor& video) {
+  EGOM2P_CHECK(video.dim() == 5 && video.size(2) == 3, DataError, "cosmos frames: expected [B, T, 3, H, W] video");
+  const at::Tensor scaled = ((video.to(at::kFloat) + 1.0) / 2.0).clamp(0, 1) * 255.0 + 0.5;
+  return scaled.to(at::kByte).permute({0, 1, 3, 4, 2}).contiguous();
+}
+
+at::Tensor CosmosTokenizer::reconstruct_video(const at::Tensor& codes) {
   const VideoTokenizerOptions& o = options_;
   std::vector<at::Tensor> parts;
   int64_t t0 = 0;
@@ -109,9 +132,7 @@ at::Tensor CosmosTokenizer::reconstruct(const at::Tensor& codes) {
     t0 += window_latents_[i];
     parts.push_back(video.narrow(2, w.pad_front, w.frames).narrow(3, pad_top_, o.height).narrow(4, pad_left_, o.width));
   }
-  at::Tensor h = at::cat(parts, 2);  // [B, net C, T, H, W]
-  if (net_channels_ != o.channels) h = h.mean(1, /*keepdim=*/true);
-  return h.permute({0, 2, 1, 3, 4});  // [B, T, C, H, W]
+  return at::cat(parts, 2);  // [B, net C, T, H, W]
 }
 
 at::Tensor CosmosTokenizer::decode(const at::Tensor& tokens) {

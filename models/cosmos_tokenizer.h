@@ -34,6 +34,8 @@ class CosmosTokenizer final : public Tokenizer {
   /// The official decoder's output for ids [B, t, h, w] of one window: [B, 3, frames, H', W'] in
   /// [-1, 1] before cropping (what decoder.jit returns).
   at::Tensor decode_window(const at::Tensor& ids);
+  /// Tokens [B, num_tokens] -> the official pipeline's uint8 frames [B, T, H, W, 3] (depth: grey).
+  at::Tensor decode_frames(const at::Tensor& tokens);
   /// Encoder input of one window, as the official pipeline builds it: [B, net channels, T', H', W'].
   at::Tensor window_input(const at::Tensor& x, const CosmosWindow& w) const;
   const VideoTokenizerOptions& options() const { return options_; }
@@ -42,7 +44,8 @@ class CosmosTokenizer final : public Tokenizer {
  private:
   at::Tensor signal_input(const at::Tensor& x, const at::Tensor& mask) const;  // [B, T, net C, H, W]
   at::Tensor decoded_video(const at::Tensor& codes);  // one window's codes -> [B, net C, T', H', W']
-  at::Tensor reconstruct(const at::Tensor& codes);  // codes [B, t, h, w, q] of the whole clip -> signal
+  at::Tensor reconstruct_video(const at::Tensor& codes);  // whole clip -> [B, net C, T, H, W]
+  at::Tensor reconstruct(const at::Tensor& codes);        // whole clip -> the signal [B, T, C, H, W]  // codes [B, t, h, w, q] of the whole clip -> signal
 
   VideoTokenizerOptions options_;
   int64_t net_channels_, pad_top_, pad_left_, padded_h_, padded_w_, patch_levels_;
@@ -54,5 +57,9 @@ class CosmosTokenizer final : public Tokenizer {
   FsqQuantizer fsq_{nullptr};
   std::shared_ptr<FeatureNetwork> perceptual_;
 };
+
+/// Video [B, T, 3, H, W] in [-1, 1] -> uint8 frames [B, T, H, W, 3], as the official
+/// tensor2numpy converts: (x + 1) / 2 clamped to [0, 1], * 255 + 0.5, truncated.
+at::Tensor cosmos_uint8_frames(const at::Tensor& video);
 
 }  // namespace egom2p::models

@@ -59,6 +59,7 @@ egom2p_add_test(NAME framework UNITY 9
     framework/token_store_test.cpp
     framework/token_baselines_test.cpp
     framework/torch_file_test.cpp
+    framework/torchscript_archive_test.cpp
     framework/trainer_test.cpp
   LINK egom2p_framework)
 
@@ -99,7 +100,7 @@ egom2p_add_test(NAME modalities
 egom2p_link_builtin_modalities(test_modalities)
 
 egom2p_add_test(NAME cli UNITY 2
-  SRCS app/cli_test.cpp app/curate_cli_test.cpp app/official_cli_test.cpp
+  SRCS app/cli_test.cpp app/curate_cli_test.cpp app/official_cli_test.cpp app/cosmos_cli_test.cpp
   LINK egom2p_framework egom2p_data)
 add_dependencies(test_cli egom2p)
 

@@ -56,12 +56,23 @@ class DepthModality final : public models::VideoModalityBase {
   }
 
   ClipSignal read_footage(const std::string& path, const FootageOptions& o) const override {
+    if (o.grey_depth) return grey_footage(path);
     std::vector<cv::Mat> frames = data::pick_evenly(data::read_footage(path, data::PixelLayout::kGray16), format_.num_frames);
     const auto plan = data::CropResize::plan(frames[0].cols, frames[0].rows, format_.width, format_.height);
     for (cv::Mat& f : frames)
       f = data::inverse_depth(plan.apply(data::depth_to_metres(f, o.depth_scale, path), /*nearest=*/true), o.min_depth_m,
                               o.max_depth_m);
     return data::depth_signal(frames);
+  }
+
+  /// An 8-bit grey depth video (3 equal channels): the level g is the signal g / 127.5 - 1.
+  ClipSignal grey_footage(const std::string& path) const {
+    std::vector<cv::Mat> frames = data::pick_evenly(data::read_footage(path, data::PixelLayout::kRgb8), format_.num_frames);
+    const auto plan = data::CropResize::plan(frames[0].cols, frames[0].rows, format_.width, format_.height);
+    for (cv::Mat& f : frames) f = plan.apply(f, /*nearest=*/false);
+    const at::Tensor rgb = data::rgb_tensor(frames);  // [T, 3, H, W] in [-1, 1]
+    const at::Tensor levels = ((rgb + 1) * 127.5).round().mean(1, /*keepdim=*/true).floor();
+    return {levels / 127.5 - 1.0, at::ones({format_.num_frames}, at::kBool)};
   }
 
   void visit_config(ConfigVisitor& v) override {

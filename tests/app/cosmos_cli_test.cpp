@@ -1,0 +1,97 @@
+// `egom2p import cosmos` and `tokenizer encode | decode` of video files on the official-code
+// fixtures (tests/fixtures/cosmos/make_fixtures.py): the official ids, frames and refusals.
+#include <ATen/ATen.h>
+
+#include <filesystem>
+
+#include "framework/npy_file.h"
+#include "tests/test_support.h"
+
+namespace {
+using namespace egom2p;
+using namespace egom2p::test;
+namespace fs = std::filesystem;
+
+std::string cosmos_file(const std::string& name) {
+  return std::string(EGOM2P_SOURCE_DIR) + "/tests/fixtures/cosmos/" + name;
+}
+
+at::Tensor official(const std::string& key) { return read_npz(cosmos_file("outputs.npz")).at(key); }
+
+CommandResult import_pair(const std::string& encoder, const std::string& decoder, const fs::path& out,
+                          const std::string& modality = "rgb") {
+  return egom2p_cli("import cosmos --encoder " + encoder + " --decoder " + decoder + " --modality " + modality +
+                    " --out " + out.string());
+}
+
+at::Tensor ids_of(const fs::path& npz) { return read_npz(npz.string()).at("arr_0"); }
+
+}  // namespace
+
+TEST_CASE("An imported Cosmos tokenizer encodes and decodes video files as the official pipeline", "[cosmos]") {
+  TempDir tmp;
+  const std::string enc = cosmos_file("dv4x8x8/encoder.jit"), dec = cosmos_file("dv4x8x8/decoder.jit");
+  const auto r = import_pair(enc, dec, tmp / "rgb");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.output.find("Cosmos DV4x8x8, 64000 codes") != std::string::npos);
+  write_npy((tmp / "clip.npy").string(), official("dv4x8x8_input"));
+  const std::string tok = " --tokenizer " + (tmp / "rgb").string();
+  REQUIRE(egom2p_cli("tokenizer encode" + tok + " --input " + (tmp / "clip.npy").string() + " --out " +
+                     (tmp / "ids.npz").string()).exit_code == 0);
+  const at::Tensor ids = ids_of(tmp / "ids.npz");
+  CHECK(ids.scalar_type() == at::kInt);
+  CHECK(at::equal(ids, official("dv4x8x8_ids")));
+  SECTION("decode: the official uint8 frames (a level apart at most where x * 255 + 0.5 sits on an integer)") {
+    REQUIRE(egom2p_cli("tokenizer decode" + tok + " --input " + (tmp / "ids.npz").string() + " --out " +
+                       (tmp / "frames.npy").string()).exit_code == 0);
+    const at::Tensor frames = read_npy((tmp / "frames.npy").string());
+    const at::Tensor expected = official("dv4x8x8_frames");
+    REQUIRE(frames.sizes() == expected.sizes());
+    const at::Tensor diff = (frames.to(at::kInt) - expected.to(at::kInt)).abs();
+    CHECK(diff.max().item<int>() <= 1);
+    CHECK(diff.gt(0).to(at::kDouble).mean().item<double>() < 1e-3);
+    REQUIRE(egom2p_cli("tokenizer decode" + tok + " --input " + (tmp / "ids.npz").string() + " --out " +
+                       (tmp / "frames.mp4").string()).exit_code == 0);
+    CHECK(fs::file_size(tmp / "frames.mp4") > 1000);
+  }
+  SECTION("depth: the official grey depth video's ids") {
+    REQUIRE(import_pair(enc, dec, tmp / "depth", "depth").exit_code == 0);
+    write_npy((tmp / "grey.npy").string(), official("depth_grey"));
+    REQUIRE(egom2p_cli("tokenizer encode --tokenizer " + (tmp / "depth").string() + " --grey-depth --input " +
+                       (tmp / "grey.npy").string() + " --out " + (tmp / "depth.npz").string()).exit_code == 0);
+    CHECK(at::equal(ids_of(tmp / "depth.npz"), official("depth_ids")));
+  }
+  SECTION("the real H2O clip (H.264) at 256 x 256: the ids of its frames in the official pipeline") {
+    const std::string clip = realdata("egom2p_examples/rgb2dep_h2o.mp4");
+    REQUIRE(egom2p_cli("tokenizer encode" + tok + " --input " + clip + " --out " + (tmp / "h2o.npz").string())
+                .exit_code == 0);
+    const at::Tensor h2o = ids_of(tmp / "h2o.npz");
+    REQUIRE(h2o.sizes() == at::IntArrayRef({5, 32, 32}));
+    CHECK(at::equal(h2o, official("h2o_ids")));
+  }
+}
+
+TEST_CASE("import cosmos refuses other networks, mismatched pairs and broken archives, writing nothing", "[cosmos]") {
+  TempDir tmp;
+  const std::string enc = cosmos_file("dv4x8x8/encoder.jit"), dec = cosmos_file("dv4x8x8/decoder.jit");
+  const fs::path out = tmp / "tok";
+  const auto refused = [&](const CommandResult& r, const std::string& message) {
+    INFO(r.output);
+    CHECK(r.exit_code == 1);
+    CHECK(r.output.find(message) != std::string::npos);
+    CHECK_FALSE(fs::exists(out));
+  };
+  refused(import_pair(cosmos_file("other.jit"), dec, out), "not a Cosmos DV encoder (no tensor encoder.conv_in.0.conv3d.weight");
+  refused(import_pair(enc, cosmos_file("dv8x16x16/decoder.jit"), out), "the encoder and decoder are not one tokenizer");
+  refused(import_pair(dec, enc, out), "not a Cosmos DV encoder");
+  const std::string checkpoint = std::string(EGOM2P_SOURCE_DIR) + "/tests/fixtures/official/vqvae_cam.pth";
+  refused(import_pair(checkpoint, dec, out), "not a TorchScript archive");
+  const std::string bytes = read_text(enc);
+  write_text(tmp / "truncated.jit", bytes.substr(0, bytes.size() / 2));
+  const auto truncated = import_pair((tmp / "truncated.jit").string(), dec, out);
+  refused(truncated, "truncated.jit");
+  const auto usage = egom2p_cli("import cosmos --encoder " + enc + " --decoder " + dec + " --modality cam --out " +
+                                out.string());
+  CHECK(usage.exit_code == 2);
+}
