@@ -2,6 +2,7 @@
 # precompiled header, ~10 s less per TU on 2 cores; the others would only pay ~6 s to load it.
 add_library(egom2p_app_torch OBJECT
   cmd_bench.cpp
+  bench_video_tokenizer.cpp
   cmd_bench_train.cpp
   cmd_bench_predict.cpp
   cmd_eval.cpp

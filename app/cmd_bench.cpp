@@ -2,6 +2,7 @@
 // measures a training step under the runtime settings of the config, `curate` the video path
 // of curation against the ffmpeg CLI, `synth` the synthetic generator, `tokenizer` a stream
 // tokenizer's encode / decode throughput.
+#include "app/bench_video_tokenizer.h"
 #include "app/cli_common.h"
 
 #include "data/curate_bench.h"
@@ -121,15 +122,24 @@ void run_synth(const GlobalOptions& global, const BenchSynthOptions& o) {
 struct BenchTokenizerOptions {
   ConfigOptions config;
   std::string modality = "cam";
-  int64_t batch = 0;  // 0: 256 stream clips or 4 video clips
-  int64_t repeats = 5;
+  int64_t batch = 0;  // 0: 256 stream clips or 1 video clip
+  int64_t repeats = 0;  // 0: 5 for streams, 2 for video
+  VideoTokenizerBenchOptions video;
 };
 
-void run_tokenizer(const GlobalOptions& global, const BenchTokenizerOptions& o) {
+void run_tokenizer(const GlobalOptions& global, BenchTokenizerOptions o) {
   apply_global_options(global);
   Config config = load_config(o.config.file, o.config.overrides);
   init_runtime(config.runtime, config.seed, config.out);
   const Modality& modality = config.modality(o.modality);
+  if (modality.kind() == ModalityKind::kVideo) {
+    o.video.modality = o.modality;
+    o.video.batch = o.batch > 0 ? o.batch : 1;
+    o.video.repeats = o.repeats > 0 ? o.repeats : 2;
+    bench_video_tokenizer(o.config.file, o.config.overrides, o.video);
+    return;
+  }
+  o.repeats = o.repeats > 0 ? o.repeats : 5;
   auto tok = modality.make_tokenizer();
   tok->eval();
   torch::NoGradGuard no_grad;
@@ -194,10 +204,17 @@ void add_cmd_bench(CLI::App& app, GlobalOptions& global) {
   synth->callback([&global, y] { run_synth(global, *y); });
 
   auto k = std::make_shared<BenchTokenizerOptions>();
-  CLI::App* tokenizer = bench->add_subcommand("tokenizer", "encode and decode clips/s of a stream tokenizer");
+  CLI::App* tokenizer = bench->add_subcommand(
+      "tokenizer", "encode and decode clips/s of a tokenizer; video: fp32 and bf16, peak memory, bf16's distance to fp32");
   add_config_options(*tokenizer, k->config, /*file_required=*/false);
-  tokenizer->add_option("--modality", k->modality, "cam, gaze, or a plugin's stream modality");
-  tokenizer->add_option("--batch", k->batch, "clips per call (default 256 stream clips, 4 video clips)")->check(positive_number());
+  tokenizer->add_option("--modality", k->modality, "cam, gaze, rgb, depth, or a plugin's modality");
+  tokenizer->add_option("--batch", k->batch, "clips per call (default 256 stream clips, 1 video clip)")->check(positive_number());
+  tokenizer->add_option("--input", k->video.input, "video: footage to encode (default: a random clip)");
+  tokenizer->add_option("--tokenizer", k->video.tokenizer,
+                        "video: a tokenizer folder (import cosmos, tokenizer train) instead of the config's network "
+                        "with random weights");
+  tokenizer->add_option("--precision", k->video.precision, "video: fp32, bf16, or both")
+      ->check(CLI::IsMember({"fp32", "bf16", "both"}));
   tokenizer->add_option("--repeats", k->repeats, "timed calls")->check(positive_number());
   tokenizer->callback([&global, k] { run_tokenizer(global, *k); });
 
