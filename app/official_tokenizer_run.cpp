@@ -159,6 +159,8 @@ TrainedTokenizer tokenizer_for_footage(const std::string& tokenizer, const std::
   TrainedTokenizer t = load_trained_tokenizer(tokenizer, c10::Device(c10::kCPU));
   if (!is_cosmos(t)) return t;
   const FootageSize size = footage_size(input);
+  const SignalShape shape = t.modality->signal();
+  if (size.frames == shape.num_frames && size.height == shape.height && size.width == shape.width) return t;
   const std::string m = "modalities." + t.modality->name() + ".";
   return load_trained_tokenizer(tokenizer, c10::Device(c10::kCPU),
                                 {fmt::format("{}frames={}", m, size.frames), fmt::format("{}height={}", m, size.height),

@@ -95,3 +95,36 @@ TEST_CASE("import cosmos refuses other networks, mismatched pairs and broken arc
                                 out.string());
   CHECK(usage.exit_code == 2);
 }
+
+TEST_CASE("The official model with imported Cosmos tokenizers predicts depth from a real rgb video", "[cosmos]") {
+  // Fixtures: the official EgoM2P of tests/fixtures/official (video vocabularies of 320) and a
+  // Cosmos DV4x8x8 of FSQ [8, 8, 5] (320 codes). predict on the video tokenizes it as
+  // `tokenizer encode` does and decodes the depth tokens through Cosmos.
+  TempDir tmp;
+  const std::string enc = cosmos_file("dv4x8x8_320/encoder.jit"), dec = cosmos_file("dv4x8x8_320/decoder.jit");
+  REQUIRE(import_pair(enc, dec, tmp / "rgb").exit_code == 0);
+  REQUIRE(import_pair(enc, dec, tmp / "depth", "depth").exit_code == 0);
+  const std::string model = std::string(EGOM2P_SOURCE_DIR) + "/tests/fixtures/official/egom2p_swiglu.pth";
+  const auto imported = egom2p_cli("import egom2p --checkpoint " + model + " --out " + (tmp / "run").string() +
+                                   " --tokenizer rgb=" + (tmp / "rgb").string() + " --tokenizer depth=" +
+                                   (tmp / "depth").string());
+  INFO(imported.output);
+  REQUIRE(imported.exit_code == 0);
+  const std::string clip = realdata("egom2p_examples/rgb2dep_h2o.mp4");
+  const std::string decode = " --target depth --steps 3 --sampling official --fp32 --checkpoint " + (tmp / "run").string();
+  const auto direct = egom2p_cli("predict --input " + clip + " --conditions rgb" + decode + " --out " + (tmp / "a").string());
+  INFO(direct.output);
+  REQUIRE(direct.exit_code == 0);
+  REQUIRE(egom2p_cli("tokenizer encode --tokenizer " + (tmp / "rgb").string() + " --input " + clip + " --out " +
+                     (tmp / "rgb.npz").string()).exit_code == 0);
+  const auto from_tokens = egom2p_cli("predict --input-tokens rgb=" + (tmp / "rgb.npz").string() + decode + " --out " +
+                                      (tmp / "b").string());
+  INFO(from_tokens.output);
+  REQUIRE(from_tokens.exit_code == 0);
+  const at::Tensor a = ids_of(tmp / "a" / "tokens.npz"), b = ids_of(tmp / "b" / "tokens.npz");
+  CHECK(a.sizes() == at::IntArrayRef({5, 32, 32}));
+  CHECK(at::equal(a, b));
+  CHECK(a.max().item<int>() < 320);
+  CHECK(fs::exists(tmp / "a" / "depth_colour.mp4"));
+  CHECK(fs::exists(tmp / "b" / "depth_colour.mp4"));
+}

@@ -85,3 +85,65 @@ TEST_CASE("Cosmos DV8x16x16 layout: temporal down / up-sampling and attention in
   CHECK(m.tokenizer->grid() == std::vector<int64_t>{3, 4, 4});
   check_network("dv8x16x16", 16, 8);
 }
+
+TEST_CASE("Cosmos windows: 17 frames each, padded to 1 + 8k by repeating the ends", "[cosmos]") {
+  // video_lib.py cuts windows of 17; pad_video_batch repeats frames_to_pad >> 1 first frames
+  // and the rest of the last ones: 16 -> 17 (0 + 1), 20 -> 17 + (3 -> 9: 3 + 3), 5 -> 9 (2 + 2).
+  const auto w16 = cosmos_windows(16);
+  REQUIRE(w16.size() == 1);
+  CHECK((w16[0].pad_front == 0 && w16[0].pad_back == 1));
+  const auto w20 = cosmos_windows(20);
+  REQUIRE(w20.size() == 2);
+  CHECK((w20[0].start == 0 && w20[0].frames == 17 && w20[0].pad_front == 0 && w20[0].pad_back == 0));
+  CHECK((w20[1].start == 17 && w20[1].frames == 3 && w20[1].pad_front == 3 && w20[1].pad_back == 3));
+  const auto w5 = cosmos_windows(5);
+  CHECK((w5[0].pad_front == 2 && w5[0].pad_back == 2));
+  VideoTokenizerConfig c;
+  c.network = "cosmos";
+  CHECK(c.grid(VideoFormat{16, 8.0, 256, 256}) == std::vector<int64_t>{5, 32, 32});
+  CHECK(c.grid(VideoFormat{20, 8.0, 256, 200}) == std::vector<int64_t>{5 + 3, 32, 26});  // 200 -> 208
+}
+
+TEST_CASE("A Cosmos tokenizer takes a long, odd-sized clip in windows and trains", "[cosmos]") {
+  VideoTokenizerOptions o;
+  o.channels = 1;  // depth: replicated to three channels
+  o.frames = 20;
+  o.height = 24;  // padded to 32 with black, cropped again
+  o.width = 40;   // padded to 48
+  o.config.network = "cosmos";
+  o.config.input_channels = 3;
+  o.config.channels = 4;
+  o.config.channel_mult = {1, 2};
+  o.config.encoder_blocks = 1;
+  o.config.z_channels = 4;
+  o.config.fsq_levels = {8, 5, 5, 5};
+  torch::manual_seed(3);
+  CosmosTokenizer tok(o);
+  CHECK(tok.grid() == std::vector<int64_t>{8, 4, 6});
+  const at::Tensor x = torch::rand({2, 20, 1, 24, 40}) * 2 - 1;
+  const at::Tensor tokens = tok.encode(x, {});
+  CHECK(tokens.sizes() == at::IntArrayRef({2, 8 * 4 * 6}));
+  CHECK(tokens.max().item<int64_t>() < 1000);
+  const at::Tensor y = tok.decode(tokens);
+  CHECK(y.sizes() == x.sizes());
+  // A window's tokens depend on that window's frames only.
+  at::Tensor changed = x.clone();
+  changed.narrow(1, 17, 3).fill_(0.5);
+  const at::Tensor tokens2 = tok.encode(changed, {}).view({2, 8, 24});
+  CHECK(at::equal(tokens2.narrow(1, 0, 5), tokens.view({2, 8, 24}).narrow(1, 0, 5)));
+  CHECK_FALSE(at::equal(tokens2.narrow(1, 5, 3), tokens.view({2, 8, 24}).narrow(1, 5, 3)));
+  tok.train();
+  const TokenizerLoss l = tok.loss(x, {});
+  l.total.backward();
+  CHECK(std::isfinite(l.total.item<double>()));
+  double grad = 0;
+  for (const auto& p : tok.parameters()) grad += p.grad().defined() ? p.grad().abs().sum().item<double>() : 0;
+  CHECK(grad > 0);
+}
+
+TEST_CASE("A cosmos config that is no Cosmos layout is refused naming the setting", "[cosmos]") {
+  VideoTokenizerConfig c;
+  c.network = "cosmos";
+  c.spatial_compression = 64;  // 4 * 2^4 needs 5 levels; channel_mult has 3
+  CHECK_THROWS_WITH(c.cosmos_layout(3).validate(), Catch::Contains("is not a Cosmos layout"));
+}
