@@ -36,10 +36,9 @@ at::Tensor CosmosConvImpl::forward(const at::Tensor& x) {
   const at::Tensor& bias = conv3d_->bias;
   const int64_t b = x.size(0), t = x.size(1), h = x.size(2), wd = x.size(3), c = x.size(4);
   EGOM2P_CHECK(c == o_.in, DataError, "cosmos conv: {} input channels, expected {}", c, o_.in);
-  if (o_.time_kernel == 1 && o_.space_kernel == 1 && o_.stride == 1 && o_.padding == 0)
-    return at::linear(x, w.view({o_.out, o_.in}), bias);
   if (o_.time_kernel == 1) {
-    // [B*T, H, W, C] permuted to NCHW is a channels-last tensor: no copy.
+    // [B*T, H, W, C] permuted to NCHW is a channels-last tensor: no copy. 1x1 kernels too go
+    // through oneDNN's convolution, measured 2-4x faster here than at::linear in fp32.
     const at::Tensor frames = x.reshape({b * t, h, wd, c}).permute({0, 3, 1, 2});
     const at::Tensor y = at::conv2d(frames, w.squeeze(2), bias, {o_.stride, o_.stride}, {o_.padding, o_.padding})
                              .permute({0, 2, 3, 1}).contiguous();
