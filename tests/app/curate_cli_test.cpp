@@ -626,6 +626,11 @@ TEST_CASE("CLI: bench tokenizer prints encode and decode clips/s", "[app][cli][t
   CHECK_THAT(r.output, Contains("encode") && Contains("clips/s"));
   r = egom2p_cli("bench tokenizer --modality rgb --repeats 1 --set modalities.rgb.tokenizer.channels=8");
   CHECK(r.exit_code == 0);
-  CHECK_THAT(r.output, Contains("frames/s (64x64)"));
+  // Video: fp32 and bf16 with the same weights, and bf16 against fp32.
+  CHECK_THAT(r.output, Contains("random clips of 16x64x64") && Contains("fp32: encode") && Contains("bf16: encode") &&
+                           Contains("peak resident") && Contains("of the tokens equal"));
+  r = egom2p_cli("bench tokenizer --modality rgb --repeats 1 --precision fp32 --set modalities.rgb.tokenizer.channels=8");
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, !Contains("bf16: encode"));
   CHECK(egom2p_cli("bench tokenizer --modality imu").exit_code == 2);
 }
