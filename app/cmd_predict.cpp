@@ -41,6 +41,7 @@ struct PredictOptions {
   std::string checkpoint, input, target, out;
   std::vector<std::string> conditions;  // empty: every other modality the clip has
   std::string footage_modality = "rgb";
+  FootageOptions footage;
   models::GenerationOptions generation;
   int64_t steps = 0;  // 0: 1 for sequences, 6 for video
   std::vector<std::string> via;  // decoded on the way to the target, in order
@@ -144,7 +145,7 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
       EGOM2P_CHECK(clip->has(name), DataError, "{}: the clip has no {} to condition on", o.input, name);
       s = mod.read(*clip);
     } else {
-      s = mod.read_footage(o.input, {});
+      s = mod.read_footage(o.input, o.footage);
     }
     conditions[static_cast<size_t>(m)] = pm.encode_clip(m, s);
     inputs.emplace_back(m, std::move(s));
@@ -248,6 +249,9 @@ void add_cmd_predict(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--out", o->out, "output folder (default predictions/<clip>-<target>)");
   cmd->add_option("--conditions", o->conditions, "conditioning modalities (default: all others the clip has)")->delimiter(',');
   cmd->add_option("--footage-modality", o->footage_modality, "what loose footage is (rgb or depth)");
+  cmd->add_flag("--grey-depth", o->footage.grey_depth,
+                "depth footage is an 8-bit grey video of normalized depth (the official EgoM2P depth videos, e.g. "
+                "dep2rgb_holo.mp4), read as the official pipeline reads it");
   cmd->add_option("--steps", o->steps, "decoding steps (default 1 for gaze / cam, 6 for video)")->check(non_negative_number());
   cmd->add_option("--cfg", o->generation.cfg, "classifier-free guidance w (1 = none)");
   cmd->add_option("--top-p", o->generation.top_p, "nucleus sampling mass (1 = off)");

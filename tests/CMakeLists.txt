@@ -131,7 +131,7 @@ set_tests_properties(plugins/out_of_tree_imu PROPERTIES LABELS slow TIMEOUT 600
 # The readers of outside files under AddressSanitizer + UndefinedBehaviorSanitizer, fuzzed from
 # the fixtures (tests/fuzz/fuzz_readers.cpp): their sources compiled again, instrumented. Label
 # slow; 2000 mutations per seed file (see the test's output for the count and time).
-set(EGOM2P_FUZZ_SOURCES zip_archive pickle pickle_reader pickle_writer torch_file npy_file atomic_write mapped_file
+set(EGOM2P_FUZZ_SOURCES zip_archive pickle pickle_reader pickle_writer torch_file torchscript_archive npy_file atomic_write mapped_file
     file_read error crc32c)
 list(TRANSFORM EGOM2P_FUZZ_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/framework/)
 list(TRANSFORM EGOM2P_FUZZ_SOURCES APPEND .cpp)
@@ -144,6 +144,7 @@ target_link_libraries(fuzz_readers PRIVATE torch fmt::fmt ZLIB::ZLIB)
 set(EGOM2P_FUZZ_SEEDS reader_cases.pth reader_cases_p4.pth reader_compressed.npz rgb_tokens.npz reader_u16.npy
     reader_f64_fortran.npy vqvae_gaze.pth)
 list(TRANSFORM EGOM2P_FUZZ_SEEDS PREPEND ${PROJECT_SOURCE_DIR}/tests/fixtures/official/)
+list(APPEND EGOM2P_FUZZ_SEEDS ${PROJECT_SOURCE_DIR}/tests/fixtures/cosmos/other.jit)
 add_test(NAME fuzz_readers COMMAND fuzz_readers 2000 ${EGOM2P_FUZZ_SEEDS})
 set_tests_properties(fuzz_readers PROPERTIES LABELS slow
                      ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1")

@@ -7,7 +7,7 @@
 
 #include "framework/error.h"
 #include "framework/torch_file.h"
-#include "framework/zip_archive.h"
+#include "tests/newer_archive.h"
 #include "tests/test_support.h"
 
 namespace {
@@ -43,22 +43,8 @@ TEST_CASE("A traced module's tensors and classes, without running it", "[torchsc
 }
 
 TEST_CASE("An archive with a newer PyTorch's records and code reads the same", "[torchscript]") {
-  // What PyTorch 2.x adds: a higher file-format version, .data/version, .data/serialization_id,
-  // byteorder, extra files, and code this LibTorch could not compile. None of it is run.
   TempDir tmp;
-  const ZipReader old(cosmos_fixture("other.jit"));
-  ZipWriter newer;
-  for (const ZipEntry& e : old.entries()) {
-    const std::string name = e.name.substr(e.name.find('/') + 1);
-    newer.add("archive/" + name, name == "version" ? std::string("10\n") : old.read(e));
-  }
-  newer.add("archive/.data/version", "3\n");
-  newer.add("archive/.data/serialization_id", "1717401227000000000");
-  newer.add("archive/byteorder", "little");
-  newer.add("archive/extra/producer_info.json", "{\"torch\": \"2.4.0\"}");
-  newer.add("archive/code/__torch__/future.py", "def forward(self, x):\n  return torch.ops.aten._sdpa_future(x)\n");
-  const std::string path = (tmp / "newer.jit").string();
-  newer.write(path);
+  const std::string path = test::repack_as_newer_torch(cosmos_fixture("other.jit"), (tmp / "newer.jit").string());
   const ScriptArchive a = read_script_archive(path);
   CHECK(a.version == "10");
   check_other(a);

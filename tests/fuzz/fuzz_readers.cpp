@@ -1,5 +1,5 @@
 // A deterministic fuzzer of the readers of outside files (zip archives, pickles, torch.save files,
-// .npy / .npz), built with AddressSanitizer and UndefinedBehaviorSanitizer: seed files are
+// TorchScript archives, .npy / .npz), built with AddressSanitizer and UndefinedBehaviorSanitizer: seed files are
 // truncated at random lengths and have random bytes overwritten (anywhere, or in the headers and
 // the zip directory, where the parsers branch), and every case must end in a value or an
 // egom2p::Error; a crash, a sanitizer report, a hang or another exception fails the run.
@@ -18,6 +18,7 @@
 #include "framework/npy_file.h"
 #include "framework/pickle.h"
 #include "framework/torch_file.h"
+#include "framework/torchscript_archive.h"
 #include "framework/zip_archive.h"
 
 namespace {
@@ -54,8 +55,16 @@ bool read_case(const std::string& data, const std::string& path, bool npy) {
       std::ofstream out(path, std::ios::binary | std::ios::trunc);
       out.write(data.data(), static_cast<std::streamsize>(data.size()));
     }
+    const auto has_entry = [&](const std::string& tail) {
+      const egom2p::ZipReader zip(path);
+      for (const auto& e : zip.entries())
+        if (e.name.size() >= tail.size() && e.name.compare(e.name.size() - tail.size(), tail.size(), tail) == 0) return true;
+      return false;
+    };
     if (egom2p::looks_like_zip(path) && egom2p::ZipReader(path).find("arr_0.npy")) {
       (void)egom2p::read_npz(path);
+    } else if (egom2p::looks_like_zip(path) && has_entry("/constants.pkl")) {
+      (void)egom2p::read_script_archive(path);  // a TorchScript archive
     } else {
       (void)egom2p::read_torch_pickle(path);
     }

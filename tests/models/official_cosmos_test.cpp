@@ -7,6 +7,7 @@
 
 #include "framework/error.h"
 #include "framework/npy_file.h"
+#include "tests/newer_archive.h"
 #include "tests/test_support.h"
 
 namespace {
@@ -22,10 +23,10 @@ struct Imported {
   std::shared_ptr<CosmosTokenizer> tokenizer;
 };
 
-Imported import_cosmos(const std::string& dir, int64_t spatial, int64_t temporal, int64_t side = 64,
-                       int64_t modality_channels = 3) {
-  const ScriptArchive enc = read_script_archive(cosmos_fixture(dir + "/encoder.jit"));
-  const ScriptArchive dec = read_script_archive(cosmos_fixture(dir + "/decoder.jit"));
+Imported import_cosmos(const std::string& encoder, const std::string& decoder, int64_t spatial, int64_t temporal,
+                       int64_t side = 64, int64_t modality_channels = 3) {
+  const ScriptArchive enc = read_script_archive(encoder);
+  const ScriptArchive dec = read_script_archive(decoder);
   Imported out;
   out.info = describe_official_cosmos(enc, dec, spatial, temporal);
   VideoTokenizerOptions o;
@@ -40,13 +41,16 @@ Imported import_cosmos(const std::string& dir, int64_t spatial, int64_t temporal
   return out;
 }
 
+Imported import_cosmos(const std::string& dir, int64_t spatial, int64_t temporal) {
+  return import_cosmos(cosmos_fixture(dir + "/encoder.jit"), cosmos_fixture(dir + "/decoder.jit"), spatial, temporal);
+}
+
 // uint8 frames [T, H, W, 3] -> the rgb signal [1, T, 3, H, W] in [-1, 1].
 at::Tensor rgb_signal(const at::Tensor& frames) {
   return frames.to(at::kFloat).div(127.5).sub(1.0).permute({0, 3, 1, 2}).unsqueeze(0);
 }
 
-void check_network(const std::string& name, int64_t spatial, int64_t temporal) {
-  const Imported m = import_cosmos(name, spatial, temporal);
+void check_network(const std::string& name, const Imported& m) {
   const auto out = read_npz(cosmos_fixture("outputs.npz"));
   torch::NoGradGuard no_grad;
   const at::Tensor ids = m.tokenizer->encode_ids(rgb_signal(out.at(name + "_input")), {});
@@ -62,6 +66,10 @@ void check_network(const std::string& name, int64_t spatial, int64_t temporal) {
   INFO(name << ": decoded max abs difference " << diff);
   CHECK(diff < 1e-4);
   CHECK(official.abs().max().item<double>() > 1.0);
+}
+
+void check_network(const std::string& name, int64_t spatial, int64_t temporal) {
+  check_network(name, import_cosmos(name, spatial, temporal));
 }
 
 }  // namespace
@@ -146,4 +154,12 @@ TEST_CASE("A cosmos config that is no Cosmos layout is refused naming the settin
   c.network = "cosmos";
   c.spatial_compression = 64;  // 4 * 2^4 needs 5 levels; channel_mult has 3
   CHECK_THROWS_WITH(c.cosmos_layout(3).validate(), Catch::Contains("is not a Cosmos layout"));
+}
+
+TEST_CASE("Archives of a newer PyTorch's layout import to the same ids and video", "[cosmos]") {
+  test::TempDir tmp;
+  const std::string enc = test::repack_as_newer_torch(cosmos_fixture("dv4x8x8/encoder.jit"), (tmp / "encoder.jit").string());
+  const std::string dec = test::repack_as_newer_torch(cosmos_fixture("dv4x8x8/decoder.jit"), (tmp / "decoder.jit").string());
+  CHECK(read_script_archive(enc).version == "10");
+  check_network("dv4x8x8", import_cosmos(enc, dec, 8, 4));
 }
