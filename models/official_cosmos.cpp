@@ -68,14 +68,10 @@ int64_t parameters_of(const ScriptArchive& a) {
   return n;
 }
 
-}  // namespace
-
-OfficialCosmos describe_official_cosmos(const ScriptArchive& enc, const ScriptArchive& dec, int64_t spatial,
-                                        int64_t temporal) {
-  const at::Tensor& conv_in = tensor(enc, "encoder.conv_in.0.conv3d.weight", "encoder");
+// The encoder's layout and FSQ levels, from its tensors' names and shapes.
+CosmosLayout encoder_layout(const ScriptArchive& enc, std::vector<int64_t>& fsq_levels) {
   CosmosLayout l;
-  l.spatial_compression = spatial;
-  l.temporal_compression = temporal;
+  const at::Tensor& conv_in = tensor(enc, "encoder.conv_in.0.conv3d.weight", "encoder");
   if (const at::Tensor* p = enc.find("encoder.patcher3d.patch_size_buffer")) l.patch_size = p->flatten()[0].item<int64_t>();
   if (const at::Tensor* w = enc.find("encoder.patcher3d.wavelets"))
     EGOM2P_CHECK(w->numel() == 2 && std::abs(w->flatten()[0].item<double>() - 0.70710678) < 1e-6, DataError,
@@ -99,41 +95,44 @@ OfficialCosmos describe_official_cosmos(const ScriptArchive& enc, const ScriptAr
   l.z_channels = tensor(enc, "encoder.conv_out.1.conv3d.weight", "encoder").size(0);
   const at::Tensor& quant = tensor(enc, "quant_conv.conv3d.weight", "encoder");
   const at::Tensor& fsq = tensor(enc, "quantizer._levels", "encoder (FSQ)");
-  OfficialCosmos out;
-  out.config.fsq_levels.clear();
-  for (int64_t i = 0; i < fsq.numel(); ++i) out.config.fsq_levels.push_back(fsq.flatten()[i].item<int64_t>());
+  fsq_levels.clear();
+  for (int64_t i = 0; i < fsq.numel(); ++i) fsq_levels.push_back(fsq.flatten()[i].item<int64_t>());
   EGOM2P_CHECK(quant.size(0) == fsq.numel(), DataError, "{}: quant_conv gives {} channels for {} FSQ levels", enc.path,
                quant.size(0), fsq.numel());
-  // The decoder must be the encoder's partner.
+  return l;
+}
+
+// DataError unless the decoder is the partner of an encoder of layout l and those FSQ levels.
+void check_decoder(const ScriptArchive& dec, const ScriptArchive& enc, const CosmosLayout& l,
+                   const std::vector<int64_t>& fsq_levels) {
   const auto expect = [&](const std::string& name, int64_t dim, int64_t value) {
     const at::Tensor& t = tensor(dec, name, "decoder");
     EGOM2P_CHECK(t.size(dim) == value, DataError,
                  "{}: {} has {} where the encoder {} needs {}: the encoder and decoder are not one tokenizer", dec.path,
                  name, t.size(dim), enc.path, value);
   };
-  expect("post_quant_conv.conv3d.weight", 1, fsq.numel());
+  const auto q = static_cast<int64_t>(fsq_levels.size());
+  expect("post_quant_conv.conv3d.weight", 1, q);
   if (const at::Tensor* dec_levels = dec.find("inv_quant.quantizer._levels"))
-    EGOM2P_CHECK(dec_levels->to(at::kLong).equal(fsq.to(at::kLong)), DataError,
+    EGOM2P_CHECK(dec_levels->to(at::kLong).equal(at::tensor(fsq_levels, at::kLong)), DataError,
                  "{}: FSQ levels differ from {}'s: the encoder and decoder are not one tokenizer", dec.path, enc.path);
   expect("decoder.conv_in.0.conv3d.weight", 1, l.z_channels);
   expect("decoder.conv_out.1.conv3d.weight", 0, l.band_channels());
-  EGOM2P_CHECK(count_indexed(dec, "decoder.up.", ".block.0.conv1.0.conv3d.weight") == levels, DataError,
+  EGOM2P_CHECK(count_indexed(dec, "decoder.up.", ".block.0.conv1.0.conv3d.weight") == l.levels(), DataError,
                "{}: decoder levels differ from {}'s {}: the encoder and decoder are not one tokenizer", dec.path, enc.path,
-               levels);
-  for (int64_t i = 0; i < levels; ++i)
+               l.levels());
+  for (int64_t i = 0; i < l.levels(); ++i)
     expect(fmt::format("decoder.up.{}.block.0.conv1.0.conv3d.weight", i), 0, l.channels * l.channels_mult[static_cast<size_t>(i)]);
-  EGOM2P_CHECK(count_indexed(dec, "decoder.up.0.block.", ".conv1.0.conv3d.weight") == l.num_res_blocks + 1, DataError,
-               "{}: decoder levels have {} blocks; a Cosmos decoder has the encoder's {} + 1", dec.path,
-               count_indexed(dec, "decoder.up.0.block.", ".conv1.0.conv3d.weight"), l.num_res_blocks);
-  l.resolution = attention_resolution(l, attention_levels(enc, "encoder.down", levels),
-                                      attention_levels(dec, "decoder.up", levels), enc.path);
-  try {
-    l.validate();
-  } catch (const UsageError& e) {
-    throw DataError(fmt::format("{}: {}", enc.path, e.what()));
-  }
-  VideoTokenizerConfig& c = out.config;
+  const int64_t blocks = count_indexed(dec, "decoder.up.0.block.", ".conv1.0.conv3d.weight");
+  EGOM2P_CHECK(blocks == l.num_res_blocks + 1, DataError,
+               "{}: decoder levels have {} blocks; a Cosmos decoder has the encoder's {} + 1", dec.path, blocks,
+               l.num_res_blocks);
+}
+
+VideoTokenizerConfig config_of(const CosmosLayout& l, std::vector<int64_t> fsq_levels) {
+  VideoTokenizerConfig c;
   c.network = "cosmos";
+  c.fsq_levels = std::move(fsq_levels);
   c.channels = l.channels;
   c.channel_mult = l.channels_mult;
   c.encoder_blocks = l.num_res_blocks;
@@ -142,8 +141,29 @@ OfficialCosmos describe_official_cosmos(const ScriptArchive& enc, const ScriptAr
   c.attention_resolutions = l.attn_resolutions;
   c.resolution = l.resolution;
   c.patch_size = l.patch_size;
-  c.spatial_compression = spatial;
-  c.temporal_compression = temporal;
+  c.spatial_compression = l.spatial_compression;
+  c.temporal_compression = l.temporal_compression;
+  return c;
+}
+
+}  // namespace
+
+OfficialCosmos describe_official_cosmos(const ScriptArchive& enc, const ScriptArchive& dec, int64_t spatial,
+                                        int64_t temporal) {
+  std::vector<int64_t> fsq_levels;
+  CosmosLayout l = encoder_layout(enc, fsq_levels);
+  l.spatial_compression = spatial;
+  l.temporal_compression = temporal;
+  check_decoder(dec, enc, l, fsq_levels);
+  l.resolution = attention_resolution(l, attention_levels(enc, "encoder.down", l.levels()),
+                                      attention_levels(dec, "decoder.up", l.levels()), enc.path);
+  try {
+    l.validate();
+  } catch (const UsageError& e) {
+    throw DataError(fmt::format("{}: {}", enc.path, e.what()));
+  }
+  OfficialCosmos out;
+  out.config = config_of(l, std::move(fsq_levels));
   out.in_channels = l.in_channels;
   out.encoder_parameters = parameters_of(enc);
   out.decoder_parameters = parameters_of(dec);
