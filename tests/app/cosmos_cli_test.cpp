@@ -61,6 +61,11 @@ TEST_CASE("An imported Cosmos tokenizer encodes and decodes video files as the o
     REQUIRE(egom2p_cli("tokenizer encode --tokenizer " + (tmp / "depth").string() + " --grey-depth --input " +
                        (tmp / "grey.npy").string() + " --out " + (tmp / "depth.npz").string()).exit_code == 0);
     CHECK(at::equal(ids_of(tmp / "depth.npz"), official("depth_ids")));
+    // The real HoloAssist depth clip, an H.264 grey video as the official example gives it.
+    REQUIRE(egom2p_cli("tokenizer encode --tokenizer " + (tmp / "depth").string() + " --grey-depth --input " +
+                       realdata("egom2p_examples/dep2rgb_holo.mp4") + " --out " + (tmp / "holo.npz").string())
+                .exit_code == 0);
+    CHECK(at::equal(ids_of(tmp / "holo.npz"), official("holo_ids")));
   }
   SECTION("the real H2O clip (H.264) at 256 x 256: the ids of its frames in the official pipeline") {
     const std::string clip = realdata("egom2p_examples/rgb2dep_h2o.mp4");
