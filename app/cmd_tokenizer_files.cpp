@@ -55,7 +55,9 @@ void add_tokenizer_file_commands(CLI::App& tokenizer, GlobalOptions& global) {
                   "the signal: cam .npy [60, 4, 4] world-from-camera poses or [60, 9] 9-D poses; "
                   "gaze .npy [60, 2] "
                   "points in [0, 1] (or pixels with --pixels); rgb / depth: a video, an image folder or a .npy of "
-                  "uint8 frames [T, H, W, 3] (a Cosmos tokenizer takes the clip at its own size and length)")
+                  "uint8 frames [T, H, W, 3]; depth also a float array [T, H, W] (.npy, .npz arr_0) of relative depth, "
+                  "min-max normalized to 8-bit grey as the official legacy_depth_video_cli.py does (a Cosmos "
+                  "tokenizer takes the clip at its own size and length)")
       ->required();
   enc->add_option("--out", e->out, "the token file to write (.npz)")->required();
   enc->add_option(

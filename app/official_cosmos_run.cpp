@@ -10,6 +10,7 @@
 #include "framework/config.h"
 #include "framework/error.h"
 #include "framework/module_io.h"
+#include "framework/npy_file.h"
 #include "framework/torchscript_archive.h"
 #include "models/official_cosmos.h"
 
@@ -70,6 +71,13 @@ std::string import_official_cosmos(const CosmosImportOptions& o) {
 }
 
 FootageSize footage_size(const std::string& path) {
+  const std::string ext = fs::path(path).extension().string();
+  if (ext == ".npy" || ext == ".npz") {  // frames or a depth array: [T, H, W] or [T, H, W, C]
+    const at::Tensor a = read_array_file(path);
+    EGOM2P_CHECK(a.dim() == 3 || a.dim() == 4, DataError, "{}: expected an array [T, H, W] or [T, H, W, C], got {} dims",
+                 path, a.dim());
+    return {a.size(0), a.size(1), a.size(2)};
+  }
   const std::vector<cv::Mat> frames = data::read_footage(path, data::PixelLayout::kRgb8);
   return {static_cast<int64_t>(frames.size()), frames[0].rows, frames[0].cols};
 }

@@ -19,7 +19,8 @@ struct CosmosImportOptions {
 /// not a Cosmos DV pair. Returns a one-line description.
 std::string import_official_cosmos(const CosmosImportOptions& options);
 
-/// Frames, height and width of a video file, an image folder or a .npy of uint8 frames.
+/// Frames, height and width of a video file, an image folder, or an array of frames or depth
+/// (.npy, .npz arr_0).
 struct FootageSize {
   int64_t frames = 0, height = 0, width = 0;
 };

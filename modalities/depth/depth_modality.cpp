@@ -8,11 +8,14 @@
 #include "framework/clip_store.h"
 #include "framework/error.h"
 #include "framework/modality.h"
+#include "framework/npy_file.h"
 #include "models/modality_bases.h"
 #include "modalities/depth/depth_metrics.h"
 
 #include <ATen/ATen.h>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <opencv2/core.hpp>
 
 #include <filesystem>
 
@@ -56,7 +59,10 @@ class DepthModality final : public models::VideoModalityBase {
   }
 
   ClipSignal read_footage(const std::string& path, const FootageOptions& o) const override {
-    if (o.grey_depth) return grey_footage(path);
+    if (o.grey_depth)
+      return grey_signal(data::read_footage(path, data::PixelLayout::kRgb8));
+    const std::string ext = std::filesystem::path(path).extension().string();
+    if (ext == ".npy" || ext == ".npz") return grey_signal(relative_depth_frames(path));
     std::vector<cv::Mat> frames = data::pick_evenly(data::read_footage(path, data::PixelLayout::kGray16), format_.num_frames);
     const auto plan = data::CropResize::plan(frames[0].cols, frames[0].rows, format_.width, format_.height);
     for (cv::Mat& f : frames)
@@ -65,14 +71,37 @@ class DepthModality final : public models::VideoModalityBase {
     return data::depth_signal(frames);
   }
 
-  /// An 8-bit grey depth video (3 equal channels): the level g is the signal g / 127.5 - 1.
-  ClipSignal grey_footage(const std::string& path) const {
-    std::vector<cv::Mat> frames = data::pick_evenly(data::read_footage(path, data::PixelLayout::kRgb8), format_.num_frames);
+  /// 8-bit grey depth frames (3 equal channels, RGB8), picked and resized to the clip: the level
+  /// g is the signal g / 127.5 - 1.
+  ClipSignal grey_signal(const std::vector<cv::Mat>& footage) const {
+    std::vector<cv::Mat> frames = data::pick_evenly(footage, format_.num_frames);
     const auto plan = data::CropResize::plan(frames[0].cols, frames[0].rows, format_.width, format_.height);
     for (cv::Mat& f : frames) f = plan.apply(f, /*nearest=*/false);
     const at::Tensor rgb = data::rgb_tensor(frames);  // [T, 3, H, W] in [-1, 1]
     const at::Tensor levels = ((rgb + 1) * 127.5).round().mean(1, /*keepdim=*/true).floor();
     return {levels / 127.5 - 1.0, at::ones({format_.num_frames}, at::kBool)};
+  }
+
+  /// A float depth array [T, H, W] (.npy, or .npz arr_0: DepthCrafter's relative depth, the
+  /// official depth input) as legacy_depth_video_cli.py turns it into grey: min-max normalized
+  /// over the clip in the array's own precision, * 255, truncated to uint8.
+  static std::vector<cv::Mat> relative_depth_frames(const std::string& path) {
+    at::Tensor d = read_array_file(path);
+    if (d.dim() == 4 && d.size(3) == 1) d = d.squeeze(3);
+    EGOM2P_CHECK(at::isFloatingType(d.scalar_type()) && d.dim() == 3 && d.numel() > 0, DataError,
+                 "{}: expected a float depth array [T, H, W], got {} [{}]", path, c10::toString(d.scalar_type()),
+                 fmt::join(d.sizes(), ", "));
+    EGOM2P_CHECK(at::isfinite(d).all().item<bool>(), DataError, "{}: the depth array holds NaN or infinite values", path);
+    const at::Tensor lo = d.min(), hi = d.max();
+    const at::Tensor grey = ((d - lo) / (hi - lo)).nan_to_num(0).clamp(0, 1).mul(255).to(at::kByte).contiguous();
+    std::vector<cv::Mat> frames;
+    for (int64_t i = 0; i < grey.size(0); ++i) {
+      cv::Mat one(static_cast<int>(grey.size(1)), static_cast<int>(grey.size(2)), CV_8UC1, grey[i].data_ptr());
+      cv::Mat three;
+      cv::merge(std::vector<cv::Mat>{one, one, one}, three);
+      frames.push_back(three);
+    }
+    return frames;
   }
 
   void visit_config(ConfigVisitor& v) override {

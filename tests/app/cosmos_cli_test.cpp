@@ -2,6 +2,7 @@
 // fixtures (tests/fixtures/cosmos/make_fixtures.py): the official ids, frames and refusals.
 #include <ATen/ATen.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "framework/npy_file.h"
@@ -61,6 +62,18 @@ TEST_CASE("An imported Cosmos tokenizer encodes and decodes video files as the o
     REQUIRE(egom2p_cli("tokenizer encode --tokenizer " + (tmp / "depth").string() + " --grey-depth --input " +
                        (tmp / "grey.npy").string() + " --out " + (tmp / "depth.npz").string()).exit_code == 0);
     CHECK(at::equal(ids_of(tmp / "depth.npz"), official("depth_ids")));
+    // The float depth array itself, as legacy_depth_video_cli.py reads DepthCrafter's output.
+    write_npy((tmp / "depth.npy").string(), official("depth_input"));
+    REQUIRE(egom2p_cli("tokenizer encode --tokenizer " + (tmp / "depth").string() + " --input " +
+                       (tmp / "depth.npy").string() + " --out " + (tmp / "from_array.npz").string()).exit_code == 0);
+    CHECK(at::equal(ids_of(tmp / "from_array.npz"), official("depth_ids")));
+    at::Tensor broken = official("depth_input").clone();
+    broken[3][5][7] = NAN;
+    write_npy((tmp / "nan.npy").string(), broken);
+    const auto nan = egom2p_cli("tokenizer encode --tokenizer " + (tmp / "depth").string() + " --input " +
+                                (tmp / "nan.npy").string() + " --out " + (tmp / "nan.npz").string());
+    CHECK(nan.exit_code == 1);
+    CHECK(nan.output.find("NaN or infinite") != std::string::npos);
     // The real HoloAssist depth clip, an H.264 grey video as the official example gives it.
     REQUIRE(egom2p_cli("tokenizer encode --tokenizer " + (tmp / "depth").string() + " --grey-depth --input " +
                        realdata("egom2p_examples/dep2rgb_holo.mp4") + " --out " + (tmp / "holo.npz").string())
