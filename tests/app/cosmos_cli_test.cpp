@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "framework/npy_file.h"
+#include "framework/token_store.h"
 #include "tests/test_support.h"
 
 namespace {
@@ -145,4 +146,48 @@ TEST_CASE("The official model with imported Cosmos tokenizers predicts depth fro
   CHECK(a.max().item<int>() < 320);
   CHECK(fs::exists(tmp / "a" / "depth_colour.mp4"));
   CHECK(fs::exists(tmp / "b" / "depth_colour.mp4"));
+}
+
+TEST_CASE("Base profile: curated clips tokenize and evaluate through the imported official model and Cosmos", "[cosmos]") {
+  TempDir tmp;
+  const std::string root = EGOM2P_SOURCE_DIR;
+  REQUIRE(egom2p_cli("synth --config " + root + "/configs/synth/base.yaml --out " + (tmp / "synth").string() +
+                     " --set synth.full.recordings=1 --set synth.full.seconds=4.5 --set synth.nogaze.recordings=0"
+                     " --set synth.nodepth.recordings=0 --set synth.noisy.recordings=0")
+              .exit_code == 0);
+  REQUIRE(egom2p_cli("curate --config " + root + "/configs/curate/synth.yaml --set profile=base --set curate.input=" +
+                     (tmp / "synth").string() + " --set out=" + (tmp / "clips").string() +
+                     " --set curate.val_fraction=0 --set curate.stride_s=2")
+              .exit_code == 0);
+  const std::string enc = cosmos_file("dv4x8x8_320/encoder.jit"), dec = cosmos_file("dv4x8x8_320/decoder.jit");
+  REQUIRE(import_pair(enc, dec, tmp / "rgb").exit_code == 0);
+  REQUIRE(import_pair(enc, dec, tmp / "depth", "depth").exit_code == 0);
+  REQUIRE(egom2p_cli("import egom2p --checkpoint " + root + "/tests/fixtures/official/egom2p_swiglu.pth --out " +
+                     (tmp / "run").string() + " --tokenizer rgb=" + (tmp / "rgb").string() + " --tokenizer depth=" +
+                     (tmp / "depth").string())
+              .exit_code == 0);
+  const auto tokenized = egom2p_cli("tokenize --config " + root + "/configs/tokenize/official.yaml --set tokenize.clips=" +
+                                    (tmp / "clips").string() + " --set out=" + (tmp / "tokens").string() +
+                                    " --set tokenize.tokenizers=[" + (tmp / "rgb").string() + "," +
+                                    (tmp / "depth").string() + "] --set tokenize.splits=[train]");
+  INFO(tokenized.output);
+  REQUIRE(tokenized.exit_code == 0);
+  // The database's rgb tokens of the first clip are what `tokenizer encode` makes of its rgb.mp4.
+  const TokenDatabase db((tmp / "tokens").string(), "train");
+  REQUIRE(db.dataset_sizes() == std::vector<int64_t>{2});
+  const std::string clip = (tmp / "clips" / "synth_full" / "train" / db.clip_id(0, 0)).string();
+  REQUIRE(egom2p_cli("tokenizer encode --tokenizer " + (tmp / "rgb").string() + " --input " + clip + "/rgb.mp4 --out " +
+                     (tmp / "rgb.npz").string()).exit_code == 0);
+  const int64_t rgb = db.manifest().modality_index("rgb");
+  CHECK(at::equal(db.tokens(0, 0)[static_cast<size_t>(rgb)].to(at::kLong),
+                  ids_of(tmp / "rgb.npz").flatten().to(at::kLong)));
+  const auto evaluated = egom2p_cli("eval --config " + root + "/configs/eval/official.yaml --set eval.checkpoint=" +
+                                    (tmp / "run").string() + " --set eval.clips=" + (tmp / "clips").string() +
+                                    " --set eval.split=train --set 'eval.tasks=[rgb->depth]' --set eval.max_clips=1"
+                                    " --set eval.unconditional=false --set eval.other_conditions=false --set eval.out=" +
+                                    (tmp / "eval").string());
+  INFO(evaluated.output);
+  REQUIRE(evaluated.exit_code == 0);
+  CHECK(evaluated.output.find("rgb->depth (1 clips)") != std::string::npos);
+  CHECK(evaluated.output.find("EgoM2P (steps 3, cfg 2)") != std::string::npos);
 }
