@@ -79,7 +79,7 @@ class DepthModality final : public models::VideoModalityBase {
     for (cv::Mat& f : frames) f = plan.apply(f, /*nearest=*/false);
     const at::Tensor rgb = data::rgb_tensor(frames);  // [T, 3, H, W] in [-1, 1]
     const at::Tensor levels = ((rgb + 1) * 127.5).round().mean(1, /*keepdim=*/true).floor();
-    return {levels / 127.5 - 1.0, at::ones({format_.num_frames}, at::kBool)};
+    return {levels / 127.5 - 1.0, at::ones_like(levels, at::kBool)};  // every pixel valid, as read() shapes it
   }
 
   /// A float depth array [T, H, W] (.npy, or .npz arr_0: DepthCrafter's relative depth, the

@@ -146,6 +146,18 @@ TEST_CASE("The official model with imported Cosmos tokenizers predicts depth fro
   CHECK(a.max().item<int>() < 320);
   CHECK(fs::exists(tmp / "a" / "depth_colour.mp4"));
   CHECK(fs::exists(tmp / "b" / "depth_colour.mp4"));
+  SECTION("depth -> rgb from the real HoloAssist grey depth video, read as the official pipeline reads it") {
+    const std::string holo = realdata("egom2p_examples/dep2rgb_holo.mp4");
+    const std::string to_rgb = " --target rgb --steps 2 --sampling official --fp32 --checkpoint " + (tmp / "run").string();
+    REQUIRE(egom2p_cli("predict --input " + holo + " --footage-modality depth --grey-depth" + to_rgb + " --out " +
+                       (tmp / "c").string()).exit_code == 0);
+    REQUIRE(egom2p_cli("tokenizer encode --tokenizer " + (tmp / "depth").string() + " --grey-depth --input " + holo +
+                       " --out " + (tmp / "holo.npz").string()).exit_code == 0);
+    REQUIRE(egom2p_cli("predict --input-tokens depth=" + (tmp / "holo.npz").string() + to_rgb + " --out " +
+                       (tmp / "d").string()).exit_code == 0);
+    CHECK(at::equal(ids_of(tmp / "c" / "tokens.npz"), ids_of(tmp / "d" / "tokens.npz")));
+    CHECK(fs::exists(tmp / "c" / "rgb.mp4"));
+  }
 }
 
 TEST_CASE("Base profile: curated clips tokenize and evaluate through the imported official model and Cosmos", "[cosmos]") {
