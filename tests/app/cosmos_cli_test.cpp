@@ -68,6 +68,15 @@ TEST_CASE("An imported Cosmos tokenizer encodes and decodes video files as the o
     REQUIRE(egom2p_cli("tokenizer encode --tokenizer " + (tmp / "depth").string() + " --input " +
                        (tmp / "depth.npy").string() + " --out " + (tmp / "from_array.npz").string()).exit_code == 0);
     CHECK(at::equal(ids_of(tmp / "from_array.npz"), official("depth_ids")));
+    // Decoded depth as decode_tok_vid writes it: the mean of the decoder's uint8 channels, truncated.
+    REQUIRE(egom2p_cli("tokenizer decode --tokenizer " + (tmp / "depth").string() + " --input " +
+                       (tmp / "depth.npz").string() + " --out " + (tmp / "depth_frames.npy").string()).exit_code == 0);
+    REQUIRE(egom2p_cli("tokenizer decode" + tok + " --input " + (tmp / "depth.npz").string() + " --out " +
+                       (tmp / "depth_as_rgb.npy").string()).exit_code == 0);
+    const at::Tensor grey = read_npy((tmp / "depth_frames.npy").string());
+    const at::Tensor channels = read_npy((tmp / "depth_as_rgb.npy").string()).to(at::kDouble);
+    REQUIRE(grey.sizes() == at::IntArrayRef({16, 64, 64, 3}));
+    CHECK(at::equal(grey, channels.mean(-1, true).floor().expand({-1, -1, -1, 3}).to(at::kByte)));
     at::Tensor broken = official("depth_input").clone();
     broken[3][5][7] = NAN;
     write_npy((tmp / "nan.npy").string(), broken);
