@@ -91,8 +91,11 @@ Run run_precision(const std::string& file, std::vector<std::string> overrides, c
 void bench_video_tokenizer(const std::string& file, const std::vector<std::string>& overrides,
                            const VideoTokenizerBenchOptions& o) {
   torch::NoGradGuard no_grad;
-  const Config config = load_config(file, overrides);
-  const Modality& modality = config.modality(o.modality);
+  // The clips the benchmarked tokenizer takes: a tokenizer folder's own, else the config's.
+  const Config config = o.tokenizer.empty() ? load_config(file, overrides) : load_tokenizer_config(o.tokenizer);
+  const Modality& modality = o.tokenizer.empty() ? config.modality(o.modality) : tokenizer_modality(config);
+  EGOM2P_CHECK(modality.name() == o.modality, UsageError, "--tokenizer {}: a {} tokenizer, not a {} one (--modality)",
+               o.tokenizer, modality.name(), o.modality);
   const SignalShape shape = modality.signal();
   at::Tensor x;
   if (!o.input.empty()) {

@@ -1,7 +1,7 @@
 // `egom2p bench <stage>`: throughput numbers. Stages join as their issues land; `runtime`
 // measures a training step under the runtime settings of the config, `curate` the video path
-// of curation against the ffmpeg CLI, `synth` the synthetic generator, `tokenizer` a stream
-// tokenizer's encode / decode throughput.
+// of curation against the ffmpeg CLI, `synth` the synthetic generator, `tokenizer` a tokenizer's
+// encode / decode throughput (video: fp32 against bf16, app/bench_video_tokenizer.h).
 #include "app/bench_video_tokenizer.h"
 #include "app/cli_common.h"
 

@@ -16,6 +16,7 @@
 #include "app/official_cosmos_run.h"
 #include "data/video_io.h"
 #include "models/cosmos_tokenizer.h"
+#include "models/modality_bases.h"
 #include "models/official_vqvae.h"
 
 namespace egom2p::app {
@@ -151,39 +152,49 @@ at::Tensor read_token_file(const std::string& path, const Modality& modality) {
 
 namespace {
 
-bool is_cosmos(const TrainedTokenizer& t) { return dynamic_cast<models::CosmosTokenizer*>(t.tokenizer.get()); }
-
-// A Cosmos tokenizer takes a clip at its own length and size, as the official pipeline does (the
-// weights do not depend on them): the tokenizer is rebuilt for the input's.
-TrainedTokenizer tokenizer_for_footage(const std::string& tokenizer, const std::string& input) {
-  TrainedTokenizer t = load_trained_tokenizer(tokenizer, c10::Device(c10::kCPU));
-  if (!is_cosmos(t)) return t;
-  const FootageSize size = footage_size(input);
-  const SignalShape shape = t.modality->signal();
-  if (size.frames == shape.num_frames && size.height == shape.height && size.width == shape.width) return t;
-  const std::string m = "modalities." + t.modality->name() + ".";
-  return load_trained_tokenizer(tokenizer, c10::Device(c10::kCPU),
-                                {fmt::format("{}frames={}", m, size.frames), fmt::format("{}height={}", m, size.height),
-                                 fmt::format("{}width={}", m, size.width)});
+// The modality of a tokenizer folder whose network is Cosmos (null for any other tokenizer).
+const models::VideoModalityBase* cosmos_modality(const Config& config) {
+  const auto* video = dynamic_cast<const models::VideoModalityBase*>(&tokenizer_modality(config));
+  return video && video->tokenizer_config().network == "cosmos" ? video : nullptr;
 }
 
-// For a Cosmos tokenizer, one rebuilt for the size a token array [t, h, w] implies (frames: the
+// The settings that rebuild a Cosmos tokenizer for clips of another length or size (the weights
+// do not depend on them); none when the clip is the configured one.
+std::vector<std::string> size_overrides(const models::VideoModalityBase& video, int64_t frames, int64_t height,
+                                        int64_t width) {
+  const SignalShape shape = video.signal();
+  if (frames == shape.num_frames && height == shape.height && width == shape.width) return {};
+  const std::string m = "modalities." + video.name() + ".";
+  return {fmt::format("{}frames={}", m, frames), fmt::format("{}height={}", m, height),
+          fmt::format("{}width={}", m, width)};
+}
+
+// A Cosmos tokenizer takes a clip at its own length and size, as the official pipeline does.
+TrainedTokenizer tokenizer_for_footage(const std::string& tokenizer, const std::string& input) {
+  const Config config = load_tokenizer_config(tokenizer);
+  const models::VideoModalityBase* cosmos = cosmos_modality(config);
+  if (!cosmos) return load_trained_tokenizer(tokenizer, c10::Device(c10::kCPU));
+  const FootageSize size = footage_size(input);
+  return load_trained_tokenizer(tokenizer, c10::Device(c10::kCPU),
+                                size_overrides(*cosmos, size.frames, size.height, size.width));
+}
+
+// For a Cosmos tokenizer, one built for the size a token array [t, h, w] implies (frames: the
 // configured clip's when its grid has t latent frames, else the (t - 1) * compression frames the
 // official decode keeps).
 TrainedTokenizer tokenizer_for_tokens(const std::string& tokenizer, const std::string& tokens) {
-  TrainedTokenizer t = load_trained_tokenizer(tokenizer, c10::Device(c10::kCPU));
+  const Config config = load_tokenizer_config(tokenizer);
+  const models::VideoModalityBase* cosmos = cosmos_modality(config);
   const at::Tensor a = read_array_file(tokens);
-  if (!is_cosmos(t) || a.dim() != 3) return t;
-  const std::vector<int64_t> grid = t.modality->layout().grid;
-  if (a.sizes() == at::IntArrayRef(grid)) return t;
-  const auto& c = dynamic_cast<models::CosmosTokenizer&>(*t.tokenizer).options().config;
-  const int64_t frames = a.size(0) == grid[0] ? dynamic_cast<models::CosmosTokenizer&>(*t.tokenizer).options().frames
-                                              : std::max<int64_t>(1, (a.size(0) - 1) * c.temporal_compression);
-  const std::string m = "modalities." + t.modality->name() + ".";
+  if (!cosmos || a.dim() != 3 || a.sizes() == at::IntArrayRef(cosmos->layout().grid))
+    return load_trained_tokenizer(tokenizer, c10::Device(c10::kCPU));
+  const auto& c = cosmos->tokenizer_config();
+  const int64_t frames = a.size(0) == cosmos->layout().grid[0]
+                             ? cosmos->signal().num_frames
+                             : std::max<int64_t>(1, (a.size(0) - 1) * c.temporal_compression);
   return load_trained_tokenizer(tokenizer, c10::Device(c10::kCPU),
-                                {fmt::format("{}frames={}", m, frames),
-                                 fmt::format("{}height={}", m, a.size(1) * c.spatial_compression),
-                                 fmt::format("{}width={}", m, a.size(2) * c.spatial_compression)});
+                                size_overrides(*cosmos, frames, a.size(1) * c.spatial_compression,
+                                               a.size(2) * c.spatial_compression));
 }
 
 // Decoded video as the official pipeline writes it: uint8 frames [T, H, W, 3] in a .npy, or a video.

@@ -30,13 +30,30 @@ void TokenizerDataConfig::visit(ConfigVisitor& v) {
 }
 EGOM2P_REGISTER_CONFIG_SECTION(TokenizerDataConfig, "tokenizer", "data of egom2p tokenizer train / eval");
 
-TrainedTokenizer load_trained_tokenizer(const std::string& entry, c10::Device device,
-                                        const std::vector<std::string>& overrides) {
+namespace {
+
+std::string tokenizer_config_file(const std::string& entry) {
   EGOM2P_CHECK(fs::exists(entry), IoError, "{}: no such tokenizer run folder or config file", entry);
-  const bool folder = fs::is_directory(entry);
-  const std::string config_file = folder ? (fs::path(entry) / kTokenizerConfigFile).string() : entry;
+  const std::string config_file = fs::is_directory(entry) ? (fs::path(entry) / kTokenizerConfigFile).string() : entry;
   EGOM2P_CHECK(fs::exists(config_file), IoError, "{}: a tokenizer run folder holds {} (written by tokenizer train)",
                entry, kTokenizerConfigFile);
+  return config_file;
+}
+
+}  // namespace
+
+Config load_tokenizer_config(const std::string& entry, const std::vector<std::string>& overrides) {
+  return load_config(tokenizer_config_file(entry), overrides);
+}
+
+const Modality& tokenizer_modality(const Config& config) {
+  return config.modality(config.section<TokenizerDataConfig>("tokenizer").modality);
+}
+
+TrainedTokenizer load_trained_tokenizer(const std::string& entry, c10::Device device,
+                                        const std::vector<std::string>& overrides) {
+  const std::string config_file = tokenizer_config_file(entry);
+  const bool folder = fs::is_directory(entry);
   TrainedTokenizer t;
   t.config = std::make_unique<Config>(load_config(config_file, overrides));
   const std::string name = t.config->section<TokenizerDataConfig>("tokenizer").modality;

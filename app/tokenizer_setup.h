@@ -44,6 +44,12 @@ struct TrainedTokenizer {
   std::string id;                  // "crc32c:<hex>" of those files' bytes
 };
 
+/// The resolved config of a tokenizer run folder or config file (what load_trained_tokenizer
+/// builds from), without building the tokenizer or reading its weights.
+Config load_tokenizer_config(const std::string& entry, const std::vector<std::string>& overrides = {});
+/// The modality a tokenizer config is for (its `tokenizer.modality`).
+const Modality& tokenizer_modality(const Config& config);
+
 /// `entry` is a tokenizer run folder (`out` of tokenizer train: config.yaml + tokenizer.pt) or a
 /// tokenizer config file (weights in its `out`). Errors name the folder or file. `overrides`
 /// (key=value) change its config before the tokenizer is built (a video tokenizer for another

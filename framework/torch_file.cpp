@@ -159,6 +159,12 @@ std::vector<std::string> torch_archive_records(const std::string& path) {
   return out;
 }
 
+std::string read_torch_record(const std::string& path, const std::string& record) {
+  const ZipReader zip(path);
+  const ZipEntry* entry = zip.find(archive_prefix(zip) + record);
+  return entry ? zip.read(*entry) : std::string();
+}
+
 PickleValue read_torch_pickle(const std::string& path, const std::string& pickle_name) {
   if (!looks_like_zip(path)) {
     std::ifstream probe(path, std::ios::binary);

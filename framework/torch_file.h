@@ -22,6 +22,9 @@ PickleValue read_torch_pickle(const std::string& path, const std::string& pickle
 /// The names of the archive's entries below its top folder ("data.pkl", "code/__torch__.py", ...).
 std::vector<std::string> torch_archive_records(const std::string& path);
 
+/// The bytes of one record below the archive's top folder ("version"), "" when it has none.
+std::string read_torch_record(const std::string& path, const std::string& record);
+
 /// Writes `root` as torch.save does (protocol 2, storages as `archive/data/<n>`, tensors sharing a
 /// storage share it in the file), atomically. Python's torch.load reads it back.
 void write_torch_file(const std::string& path, const PickleValue& root);

@@ -2,7 +2,6 @@
 
 #include "framework/error.h"
 #include "framework/torch_file.h"
-#include "framework/zip_archive.h"
 
 #include <fmt/format.h>
 
@@ -67,14 +66,9 @@ ScriptArchive read_script_archive(const std::string& path) {
   EGOM2P_CHECK(is_script_module(root), DataError, "{}: the archive's data.pkl holds {}, not a scripted module", path,
                root.describe());
   collect(root, "", out);
-  const ZipReader zip(path);
-  for (const ZipEntry& e : zip.entries()) {
-    const size_t slash = e.name.find('/');
-    if (slash != std::string::npos && e.name.substr(slash + 1) == "version" && e.size < 64) {
-      out.version = zip.read(e);
-      while (!out.version.empty() && std::isspace(static_cast<unsigned char>(out.version.back()))) out.version.pop_back();
-    }
-  }
+  out.version = read_torch_record(path, "version");
+  if (out.version.size() >= 64) out.version.clear();  // not a version number
+  while (!out.version.empty() && std::isspace(static_cast<unsigned char>(out.version.back()))) out.version.pop_back();
   return out;
 }
 

@@ -21,12 +21,14 @@ bool contains(const std::vector<int64_t>& v, int64_t x) { return std::find(v.beg
 
 }  // namespace
 
+int64_t CosmosLayout::patch_levels() const { return log2_exact(patch_size, "patch_size"); }
+
 int64_t CosmosLayout::spatial_steps() const {
-  return log2_exact(spatial_compression, "spatial_compression") - log2_exact(patch_size, "patch_size");
+  return log2_exact(spatial_compression, "spatial_compression") - patch_levels();
 }
 
 int64_t CosmosLayout::temporal_steps() const {
-  return log2_exact(temporal_compression, "temporal_compression") - log2_exact(patch_size, "patch_size");
+  return log2_exact(temporal_compression, "temporal_compression") - patch_levels();
 }
 
 bool CosmosLayout::encoder_attends(int64_t level) const {

@@ -29,6 +29,7 @@ struct CosmosLayout {
 
   int64_t levels() const { return static_cast<int64_t>(channels_mult.size()); }
   int64_t band_channels() const { return in_channels * patch_size * patch_size * patch_size; }
+  int64_t patch_levels() const;    // log2(patch_size): the Haar levels
   int64_t spatial_steps() const;   // log2(spatial_compression / patch_size)
   int64_t temporal_steps() const;  // log2(temporal_compression / patch_size)
   /// Whether encoder level i (decoder level i) has attention blocks.

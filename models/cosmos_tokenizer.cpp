@@ -23,14 +23,12 @@ CosmosTokenizer::CosmosTokenizer(const VideoTokenizerOptions& o) : options_(o) {
   pad_left_ = (padded_w_ - o.width) >> 1;
   const CosmosLayout layout = c.cosmos_layout(net_channels_);
   layout.validate();
-  patch_levels_ = 0;
-  while ((int64_t{1} << patch_levels_) < layout.patch_size) ++patch_levels_;
+  patch_levels_ = layout.patch_levels();
   EGOM2P_CHECK(padded_h_ % c.spatial_compression == 0 && padded_w_ % c.spatial_compression == 0, UsageError,
                "cosmos tokenizer: spatial_compression {} does not divide the padded frame {}x{}", c.spatial_compression,
                padded_w_, padded_h_);
   windows_ = cosmos_windows(o.frames);
-  for (const CosmosWindow& w : windows_)
-    window_latents_.push_back(1 + (w.frames + w.pad_front + w.pad_back - 1) / c.temporal_compression);
+  for (const CosmosWindow& w : windows_) window_latents_.push_back(w.latent_frames(c.temporal_compression));
   grid_ = c.grid(VideoFormat{o.frames, 8.0, o.height, o.width});
   const int64_t q = static_cast<int64_t>(c.fsq_levels.size());
   encoder_ = register_module("encoder", CosmosEncoder(layout));
@@ -66,6 +64,10 @@ at::Tensor CosmosTokenizer::window_input(const at::Tensor& x, const CosmosWindow
   return clip.permute({0, 2, 1, 3, 4}).contiguous();  // [B, C, T', H', W']
 }
 
+at::Tensor CosmosTokenizer::window_latents(const at::Tensor& in, const CosmosWindow& w) {
+  return quant_conv_(encoder_(to_channels_last_video(haar_patch(window_input(in, w), patch_levels_))));
+}
+
 at::Tensor CosmosTokenizer::encode_ids(const at::Tensor& x, const at::Tensor& mask) {
   const at::Tensor in = signal_input(x, mask);
   std::vector<at::Tensor> ids;
@@ -73,8 +75,7 @@ at::Tensor CosmosTokenizer::encode_ids(const at::Tensor& x, const at::Tensor& ma
     at::Tensor z;
     {  // The tokenizer's own precision, whatever the caller's autocast state.
       AutocastScope autocast(options_.config.encode_precision == "bf16");
-      const at::Tensor bands = to_channels_last_video(haar_patch(window_input(in, w), patch_levels_));
-      z = quant_conv_(encoder_(bands));
+      z = window_latents(in, w);
     }
     ids.push_back(fsq_->forward(z.to(at::kFloat)).indices);
   }
@@ -105,10 +106,14 @@ at::Tensor CosmosTokenizer::reconstruct(const at::Tensor& codes) {
   return h.permute({0, 2, 1, 3, 4});  // [B, T, C, H, W]
 }
 
-at::Tensor CosmosTokenizer::decode_frames(const at::Tensor& tokens) {
+at::Tensor CosmosTokenizer::codes_of_tokens(const at::Tensor& tokens) const {
   const int64_t n = grid_[0] * grid_[1] * grid_[2];
   EGOM2P_CHECK(tokens.dim() == 2 && tokens.size(1) == n, DataError, "cosmos tokenizer: expected [B, {}] tokens", n);
-  const at::Tensor video = reconstruct_video(fsq_->codes_of(tokens.view({tokens.size(0), grid_[0], grid_[1], grid_[2]})));
+  return fsq_->codes_of(tokens.view({tokens.size(0), grid_[0], grid_[1], grid_[2]}));
+}
+
+at::Tensor CosmosTokenizer::decode_frames(const at::Tensor& tokens) {
+  const at::Tensor video = reconstruct_video(codes_of_tokens(tokens));
   at::Tensor frames = cosmos_uint8_frames(video.permute({0, 2, 1, 3, 4}));  // [B, T, H, W, 3]
   // Depth as the official decode_tok_vid writes it: the channels' mean, truncated to uint8.
   if (net_channels_ != options_.channels)
@@ -135,11 +140,7 @@ at::Tensor CosmosTokenizer::reconstruct_video(const at::Tensor& codes) {
   return at::cat(parts, 2);  // [B, net C, T, H, W]
 }
 
-at::Tensor CosmosTokenizer::decode(const at::Tensor& tokens) {
-  const int64_t n = grid_[0] * grid_[1] * grid_[2];
-  EGOM2P_CHECK(tokens.dim() == 2 && tokens.size(1) == n, DataError, "cosmos tokenizer: expected [B, {}] tokens", n);
-  return reconstruct(fsq_->codes_of(tokens.view({tokens.size(0), grid_[0], grid_[1], grid_[2]})));
-}
+at::Tensor CosmosTokenizer::decode(const at::Tensor& tokens) { return reconstruct(codes_of_tokens(tokens)); }
 
 at::Tensor CosmosTokenizer::code_vectors() {
   torch::NoGradGuard no_grad;
@@ -151,8 +152,7 @@ TokenizerLoss CosmosTokenizer::loss(const at::Tensor& x, const at::Tensor& mask)
   const at::Tensor in = signal_input(x, mask);
   std::vector<at::Tensor> codes, ids;
   for (const CosmosWindow& w : windows_) {
-    const at::Tensor bands = to_channels_last_video(haar_patch(window_input(in, w), patch_levels_));
-    const FsqQuantizerImpl::Output q = fsq_->forward(quant_conv_(encoder_(bands)).to(at::kFloat));
+    const FsqQuantizerImpl::Output q = fsq_->forward(window_latents(in, w).to(at::kFloat));
     codes.push_back(q.codes);
     ids.push_back(q.indices);
   }

@@ -102,8 +102,7 @@ std::vector<int64_t> VideoTokenizerConfig::grid(const VideoFormat& f) const {
   auto padded = [](int64_t x) { return (x + 15) / 16 * 16; };
   if (network == "cosmos") {
     int64_t t = 0;
-    for (const CosmosWindow& w : cosmos_windows(f.num_frames))
-      t += 1 + (w.frames + w.pad_front + w.pad_back - 1) / temporal_compression;
+    for (const CosmosWindow& w : cosmos_windows(f.num_frames)) t += w.latent_frames(temporal_compression);
     return {t, padded(f.height) / spatial_compression, padded(f.width) / spatial_compression};
   }
   const int64_t t = 1 + (f.num_frames - 1 + temporal_compression - 1) / temporal_compression;

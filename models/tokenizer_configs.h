@@ -68,6 +68,10 @@ inline constexpr int64_t kCosmosSpatialAlign = 16;
 struct CosmosWindow {
   int64_t start = 0, frames = 0;
   int64_t pad_front = 0, pad_back = 0;
+  /// Latent frames of the padded window: 1 + (padded frames - 1) / temporal_compression.
+  int64_t latent_frames(int64_t temporal_compression) const {
+    return 1 + (frames + pad_front + pad_back - 1) / temporal_compression;
+  }
 };
 std::vector<CosmosWindow> cosmos_windows(int64_t frames);
 

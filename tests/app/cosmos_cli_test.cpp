@@ -37,6 +37,16 @@ TEST_CASE("An imported Cosmos tokenizer encodes and decodes video files as the o
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   CHECK(r.output.find("Cosmos DV4x8x8, 64000 codes") != std::string::npos);
+  SECTION("bench tokenizer on an imported tokenizer benchmarks the clips it takes") {
+    const auto bench = egom2p_cli("bench tokenizer --modality rgb --tokenizer " + (tmp / "rgb").string() +
+                                  " --precision fp32 --repeats 1");
+    INFO(bench.output);
+    CHECK(bench.exit_code == 0);
+    CHECK(bench.output.find("random clips of 16x256x256") != std::string::npos);
+    const auto other = egom2p_cli("bench tokenizer --modality depth --tokenizer " + (tmp / "rgb").string());
+    CHECK(other.exit_code == 2);
+    CHECK(other.output.find("a rgb tokenizer, not a depth one (--modality)") != std::string::npos);
+  }
   write_npy((tmp / "clip.npy").string(), official("dv4x8x8_input"));
   const std::string tok = " --tokenizer " + (tmp / "rgb").string();
   REQUIRE(egom2p_cli("tokenizer encode" + tok + " --input " + (tmp / "clip.npy").string() + " --out " +
