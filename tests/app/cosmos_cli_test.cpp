@@ -53,6 +53,16 @@ TEST_CASE("An imported Cosmos tokenizer encodes and decodes video files as the o
                      (tmp / "ids.npz").string()).exit_code == 0);
   const at::Tensor ids = ids_of(tmp / "ids.npz");
   CHECK(ids.scalar_type() == at::kInt);
+  write_npy((tmp / "float.npy").string(), official("dv4x8x8_input").to(at::kFloat));
+  const auto float_frames = egom2p_cli("tokenizer encode" + tok + " --input " + (tmp / "float.npy").string() +
+                                       " --out " + (tmp / "x.npz").string());
+  CHECK(float_frames.exit_code == 1);
+  CHECK(float_frames.output.find("expected uint8 frames [T, H, W, 3] or [T, H, W], got Float") != std::string::npos);
+  write_npy((tmp / "flat.npy").string(), at::zeros({16, 64}, at::kByte));
+  const auto flat = egom2p_cli("tokenizer encode" + tok + " --input " + (tmp / "flat.npy").string() + " --out " +
+                               (tmp / "x.npz").string());
+  CHECK(flat.exit_code == 1);
+  CHECK(flat.output.find("expected an array [T, H, W] or [T, H, W, C], got 2 dims") != std::string::npos);
   CHECK(at::equal(ids, official("dv4x8x8_ids")));
   SECTION("decode: the official uint8 frames (a level apart at most where x * 255 + 0.5 sits on an integer)") {
     REQUIRE(egom2p_cli("tokenizer decode" + tok + " --input " + (tmp / "ids.npz").string() + " --out " +
@@ -94,6 +104,11 @@ TEST_CASE("An imported Cosmos tokenizer encodes and decodes video files as the o
                                 (tmp / "nan.npy").string() + " --out " + (tmp / "nan.npz").string());
     CHECK(nan.exit_code == 1);
     CHECK(nan.output.find("NaN or infinite") != std::string::npos);
+    // uint8 grey frames are a video's levels, not a depth array: --grey-depth says so.
+    const auto frames = egom2p_cli("tokenizer encode --tokenizer " + (tmp / "depth").string() + " --input " +
+                                   (tmp / "grey.npy").string() + " --out " + (tmp / "x.npz").string());
+    CHECK(frames.exit_code == 1);
+    CHECK(frames.output.find("expected a float depth array [T, H, W], got Byte [16, 64, 64, 3]") != std::string::npos);
     // The real HoloAssist depth clip, an H.264 grey video as the official example gives it.
     REQUIRE(egom2p_cli("tokenizer encode --tokenizer " + (tmp / "depth").string() + " --grey-depth --input " +
                        realdata("egom2p_examples/dep2rgb_holo.mp4") + " --out " + (tmp / "holo.npz").string())
@@ -129,6 +144,7 @@ TEST_CASE("import cosmos refuses other networks, mismatched pairs and broken arc
   write_text(tmp / "truncated.jit", bytes.substr(0, bytes.size() / 2));
   const auto truncated = import_pair((tmp / "truncated.jit").string(), dec, out);
   refused(truncated, "truncated.jit");
+  refused(import_pair((tmp / "missing.jit").string(), dec, out), "missing.jit: no such TorchScript file");
   const auto usage = egom2p_cli("import cosmos --encoder " + enc + " --decoder " + dec + " --modality cam --out " +
                                 out.string());
   CHECK(usage.exit_code == 2);

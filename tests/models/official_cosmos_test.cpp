@@ -5,6 +5,8 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
+
 #include "framework/error.h"
 #include "framework/npy_file.h"
 #include "tests/newer_archive.h"
@@ -162,4 +164,79 @@ TEST_CASE("Archives of a newer PyTorch's layout import to the same ids and video
   const std::string dec = test::repack_as_newer_torch(cosmos_fixture("dv4x8x8/decoder.jit"), (tmp / "decoder.jit").string());
   CHECK(read_script_archive(enc).version == "10");
   check_network("dv4x8x8", import_cosmos(enc, dec, 8, 4));
+}
+
+namespace {
+
+ScriptArchive without(ScriptArchive a, const std::string& name) {
+  a.tensors.erase(std::remove_if(a.tensors.begin(), a.tensors.end(), [&](const auto& t) { return t.first == name; }),
+                  a.tensors.end());
+  return a;
+}
+
+ScriptArchive with(ScriptArchive a, const std::string& name, const at::Tensor& value) {
+  a = without(std::move(a), name);
+  a.tensors.emplace_back(name, value);
+  return a;
+}
+
+}  // namespace
+
+TEST_CASE("Archives that are no Cosmos DV pair are refused naming the tensor", "[cosmos]") {
+  const ScriptArchive enc = read_script_archive(cosmos_fixture("dv4x8x8/encoder.jit"));
+  const ScriptArchive dec = read_script_archive(cosmos_fixture("dv4x8x8/decoder.jit"));
+  const auto describe = [](const ScriptArchive& e, const ScriptArchive& d) { return describe_official_cosmos(e, d, 8, 4); };
+  CHECK_NOTHROW(describe(enc, dec));
+  CHECK_THROWS_WITH(describe(with(enc, "encoder.patcher3d.wavelets", at::ones({2})), dec),
+                    Catch::Contains("only the Haar patcher"));
+  CHECK_THROWS_WITH(describe(with(enc, "encoder.conv_in.0.conv3d.weight", at::zeros({8, 100, 1, 3, 3})), dec),
+                    Catch::Contains("takes 100 channels, not a multiple of the 64 Haar bands"));
+  CHECK_THROWS_WITH(describe(with(enc, "quantizer._levels", at::tensor({8, 8, 8, 5, 5}, at::kInt)), dec),
+                    Catch::Contains("quant_conv gives 6 channels for 5 FSQ levels"));
+  CHECK_THROWS_WITH(describe(without(enc, "quantizer._levels"), dec), Catch::Contains("no tensor quantizer._levels"));
+  CHECK_THROWS_WITH(describe(enc, with(dec, "inv_quant.quantizer._levels", at::tensor({8, 8, 8, 5, 5, 4}, at::kInt))),
+                    Catch::Contains("FSQ levels differ"));
+  CHECK_THROWS_WITH(describe(enc, without(dec, "decoder.up.0.block.2.conv1.0.conv3d.weight")),
+                    Catch::Contains("decoder levels have 2 blocks; a Cosmos decoder has the encoder's 2 + 1"));
+  CHECK_THROWS_WITH(describe(enc, without(dec, "decoder.up.2.block.0.conv1.0.conv3d.weight")),
+                    Catch::Contains("decoder levels differ"));
+  // Attention in an encoder level the decoder does not mirror: no nominal resolution gives it.
+  CHECK_THROWS_WITH(describe(with(enc, "encoder.down.0.attn.0.0.q.conv3d.weight", at::zeros({16, 16, 1, 1, 1})), dec),
+                    Catch::Contains("is no Cosmos layout"));
+  CHECK_THROWS_WITH(describe_official_cosmos(enc, dec, 64, 4), Catch::Contains("is not a Cosmos layout"));
+}
+
+TEST_CASE("Loading names the missing, unexpected and wrongly shaped tensors", "[cosmos]") {
+  const ScriptArchive enc = read_script_archive(cosmos_fixture("dv4x8x8/encoder.jit"));
+  const ScriptArchive dec = read_script_archive(cosmos_fixture("dv4x8x8/decoder.jit"));
+  const OfficialCosmos info = describe_official_cosmos(enc, dec, 8, 4);
+  VideoTokenizerOptions o;
+  o.frames = 16;
+  o.height = o.width = 64;
+  o.config = info.config;
+  CosmosTokenizer tok(o);
+  const std::string norm = "encoder.mid.block_1.norm1.norm.weight";
+  CHECK_THROWS_WITH(load_official_cosmos_state(tok, without(enc, norm), dec), Catch::Contains("missing keys: " + norm));
+  CHECK_THROWS_WITH(load_official_cosmos_state(tok, with(enc, norm, at::ones({3})), dec),
+                    Catch::Contains("wrong shapes: " + norm + " [3] (expected [32])"));
+  CHECK_THROWS_WITH(load_official_cosmos_state(tok, enc, with(dec, "decoder.extra.weight", at::ones({3}))),
+                    Catch::Contains("unexpected keys: decoder.extra.weight"));
+}
+
+TEST_CASE("A Cosmos tokenizer refuses inputs and settings it cannot take", "[cosmos]") {
+  VideoTokenizerOptions o;
+  o.frames = 16;
+  o.height = o.width = 32;
+  o.config.network = "cosmos";
+  o.config.channels = 4;
+  o.config.input_channels = 1;  // rgb (3 channels) shown as one
+  CHECK_THROWS_WITH(CosmosTokenizer(o), Catch::Contains("input_channels 1 for a 3-channel modality"));
+  o.config.input_channels = 0;
+  CosmosTokenizer tok(o);
+  CHECK_THROWS_WITH(tok.encode(torch::zeros({1, 16, 3, 32, 48}), {}), Catch::Contains("expected [B, 16, 3, 32, 32] input"));
+  CHECK_THROWS_WITH(tok.decode(torch::zeros({1, 7}, torch::kLong)), Catch::Contains("expected [B, 80] tokens"));
+  VideoTokenizerConfig c;
+  c.network = "cosmos";
+  c.spatial_compression = 12;
+  CHECK_THROWS_WITH(c.cosmos_layout(3).validate(), Catch::Contains("spatial_compression 12 is not a power of 2"));
 }
