@@ -60,18 +60,13 @@ void run_curate(const GlobalOptions& global, BenchCurateOptions o) {
   Config config = load_config(o.config.file, o.config.overrides);
   init_runtime(config.runtime, config.seed, config.out);
   const Modality& rgb = config.modality("rgb");
-  const SignalShape video = rgb.signal();
-  data::ClipFormat format;
-  format.video_frames = video.num_frames;
-  format.video_fps = video.fps;
-  format.width = video.width;
-  format.height = video.height;
+  const SignalShape format = rgb.signal();
   o.bench.work_dir = temporary_sibling(std::filesystem::temp_directory_path() / "egom2p-bench-curate").string();
   fmt::print("bench curate: {}, clips {} frames {}x{} at {} FPS, H.264 crf {} preset {}, {} codec thread(s)\n",
              o.bench.input.empty() ? fmt::format("generated 640x480 30 FPS video, {} s", o.bench.seconds) : o.bench.input,
-             format.video_frames, format.width, format.height, format.video_fps, o.bench.crf, o.bench.preset,
+             format.num_frames, format.width, format.height, format.fps, o.bench.crf, o.bench.preset,
              o.bench.threads);
-  const data::CurateBenchResult r = data::bench_curate(o.bench, format, rgb);
+  const data::CurateBenchResult r = data::bench_curate(o.bench, rgb);
   fmt::print("bench curate: egom2p {:8.1f} source frames/s ({} frames -> {} clips, {:.2f} s)\n", r.egom2p_fps(),
              r.source_frames, r.clips, r.egom2p_s);
   if (r.ffmpeg_s <= 0) {

@@ -23,30 +23,15 @@ void run_curate(const GlobalOptions& global, const CurateOptions& o) {
   const RunContext rc = init_runtime(config.runtime, config.seed, config.out);
   const auto& curate = config.section<data::CurateConfig>("curate");
 
-  std::map<std::string, const Modality*> modalities;
-  for (const char* name : {"rgb", "depth", "gaze", "cam"})
-    for (const auto& m : config.modalities())
-      if (m->name() == name) modalities[name] = m.get();
-  data::ClipFormat format;
-  if (modalities.count("rgb")) {
-    const SignalShape video = modalities["rgb"]->signal();
-    format.video_frames = video.num_frames;
-    format.video_fps = video.fps;
-    format.width = video.width;
-    format.height = video.height;
-  }
-  if (modalities.count("gaze")) {
-    const SignalShape stream = modalities["gaze"]->signal();
-    format.stream_frames = stream.num_frames;
-    format.stream_fps = stream.fps;
-  }
+  std::vector<const Modality*> modalities;
+  for (const auto& m : config.modalities()) modalities.push_back(m.get());
   data::CurateRunOptions run;
   run.out_root = config.out;
   run.seed = static_cast<uint64_t>(config.seed);
   run.workers = curate.workers > 0 ? curate.workers : rc.num_threads;
   run.fail_fast = o.fail_fast;
   int64_t failed = 0, total = 0;
-  for (const data::CurateSummary& s : data::curate_all(curate, format, modalities, run)) {
+  for (const data::CurateSummary& s : data::curate_all(curate, modalities, run)) {
     fmt::print("curate: {}: {} recordings, {} failed; {} clips written, {} already complete\n", s.dataset,
                s.recordings.size(), s.failed, s.clips_written, s.clips_existing);
     for (const auto& r : s.recordings)

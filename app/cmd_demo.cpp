@@ -8,6 +8,7 @@
 // outputs of one that ran (delete <out>/.demo/<stage>.done to redo a stage and the ones that read it).
 #include "app/cli_common.h"
 #include "app/demo_report.h"
+#include "app/tokenizer_setup.h"
 
 #include "framework/atomic_write.h"
 #include "framework/config.h"
@@ -15,6 +16,7 @@
 #include "framework/error.h"
 #include "framework/file_read.h"
 #include "framework/runtime.h"
+#include "framework/text_util.h"
 
 #include <fmt/format.h>
 
@@ -40,9 +42,8 @@ namespace fs = std::filesystem;
 struct DemoConfig {
   std::string synth = "synth/default.yaml";
   std::string curate = "curate/synth.yaml";
-  std::vector<std::string> tokenizers{"tokenizers/cam_tiny.yaml", "tokenizers/gaze_tiny.yaml",
-                                      "tokenizers/rgb_tiny.yaml", "tokenizers/depth_tiny.yaml"};
-  std::vector<int64_t> tokenizer_steps{1400, 1400, 220, 220};
+  std::vector<std::string> tokenizers;  // one per modality, in the token database's order
+  std::vector<int64_t> tokenizer_steps;
   std::string tokenize = "tokenize/synth.yaml";
   std::string pretrain = "pretrain/tiny.yaml";
   int64_t pretrain_steps = 700;
@@ -62,11 +63,12 @@ struct DemoConfig {
   // --set overrides of one stage, after the demo's own: the stages before it are reused.
   std::vector<std::string> pretrain_set;
   std::vector<std::string> eval_set;
+  std::vector<std::string> predict_tasks;  // conditions->target, each predicted on one clip
   void visit(ConfigVisitor& v) {
     v.key("synth", synth, "synth config (relative to the demo config's folder)");
     v.key("curate", curate, "curate config of the synthetic recordings");
-    v.key("tokenizers", tokenizers, "tokenizer configs: cam, gaze, rgb, depth").non_empty();
-    v.key("tokenizer_steps", tokenizer_steps, "training steps of each tokenizer (same order)").non_empty();
+    v.key("tokenizers", tokenizers, "tokenizer configs, one per modality, in the token database's order");
+    v.key("tokenizer_steps", tokenizer_steps, "training steps of each tokenizer (same order)");
     v.key("tokenize", tokenize, "tokenize config");
     v.key("pretrain", pretrain, "pretraining config");
     v.key("pretrain_steps", pretrain_steps, "pretraining steps").positive();
@@ -92,13 +94,12 @@ struct DemoConfig {
           "the stages before it are reused");
     v.key("eval_set", eval_set,
           "overrides of the benchmark stage only (key=value, after the demo's own, e.g. eval.target_cfg=[gaze=1.0])");
+    v.key("predict_tasks", predict_tasks, "conditions->target tasks that egom2p predict shows on one clip, e.g. [rgb->cam]");
     if (v.reading() && tokenizer_steps.size() != tokenizers.size())
       v.fail("tokenizer_steps", fmt::format("{} step budgets for {} tokenizers", tokenizer_steps.size(), tokenizers.size()));
   }
 };
 EGOM2P_REGISTER_CONFIG_SECTION(DemoConfig, "demo", "the stages of egom2p demo");
-
-const std::vector<std::string> kModalities{"cam", "gaze", "rgb", "depth"};
 
 struct Stage {
   std::string name, what;
@@ -220,8 +221,9 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
   const fs::path binary = fs::read_symlink("/proc/self/exe");
   const fs::path here = fs::absolute(file).parent_path();
   auto cfg = [&](const std::string& p) { return fs::path(p).is_absolute() ? p : (here / p).lexically_normal().string(); };
-  EGOM2P_CHECK(d.tokenizers.size() == kModalities.size(), UsageError,
-               "{}: demo.tokenizers: expected the {} tokenizers cam, gaze, rgb, depth", file, kModalities.size());
+  EGOM2P_CHECK(!d.tokenizers.empty(), UsageError, "{}: demo.tokenizers: empty; list a tokenizer config per modality", file);
+  std::vector<std::string> modalities;  // of the tokenizers, in their order
+  for (const std::string& t : d.tokenizers) modalities.push_back(tokenizer_modality(load_tokenizer_config(cfg(t))).name());
   auto steps = [&](int64_t n) {
     return std::max<int64_t>(1, o.quick ? static_cast<int64_t>(static_cast<double>(n) * d.quick) : n);
   };
@@ -266,10 +268,12 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
                                    "curate.test_fraction=1"}),
                       {bench_clips}, {"synth_test"}});
   }
-  for (size_t m = 0; m < kModalities.size(); ++m) {
+  std::vector<std::string> tokenizer_outs;
+  for (size_t m = 0; m < modalities.size(); ++m) {
     const int64_t n = steps(d.tokenizer_steps[m]);
-    const std::string tok_out = (out / "tokenizers" / kModalities[m]).string();
-    stages.push_back({"tokenizer_" + kModalities[m], fmt::format("{} tokenizer, {} steps", kModalities[m], n),
+    const std::string tok_out = (out / "tokenizers" / modalities[m]).string();
+    tokenizer_outs.push_back(tok_out);
+    stages.push_back({"tokenizer_" + modalities[m], fmt::format("{} tokenizer, {} steps", modalities[m], n),
                       with_common({"tokenizer", "train", "--resume", "--config", cfg(d.tokenizers[m]), "--set",
                                    "tokenizer.clips=" + clips.string(), "--set", "out=" + tok_out, "--set",
                                    fmt::format("train.steps={}", n), "--set",
@@ -278,19 +282,18 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
                                    fmt::format("tokenizer.val_max_clips={}", d.tokenizer_train_val_clips), "--set",
                                    fmt::format("train.checkpoint_every={}", std::max<int64_t>(1, n / 2))}),
                       {tok_out}, {"curate"}});
-    stages.push_back({"tokenizer_eval_" + kModalities[m], kModalities[m] + " quantization error (val)",
+    stages.push_back({"tokenizer_eval_" + modalities[m], modalities[m] + " quantization error (val)",
                       with_common({"tokenizer", "eval", "--config", cfg(d.tokenizers[m]), "--set", "out=" + tok_out,
                                    "--data", clips.string(), "--split", "val", "--max-clips",
                                    std::to_string(d.tokenizer_eval_clips)}),
-                      {}, {"curate", "tokenizer_" + kModalities[m]}});  // its table is its log
+                      {}, {"curate", "tokenizer_" + modalities[m]}});  // its table is its log
   }
   std::vector<std::string> tokenize_reads{"curate"};
-  for (const auto& m : kModalities) tokenize_reads.push_back("tokenizer_" + m);
+  for (const auto& m : modalities) tokenize_reads.push_back("tokenizer_" + m);
   stages.push_back({"tokenize", "the token database",
                     with_common({"tokenize", "--config", cfg(d.tokenize), "--set", "tokenize.clips=" + clips.string(),
                                  "--set", "out=" + (out / "tokens").string(), "--set",
-                                 fmt::format("tokenize.tokenizers=[{0}/rgb,{0}/depth,{0}/gaze,{0}/cam]",
-                                             (out / "tokenizers").string())}),
+                                 fmt::format("tokenize.tokenizers=[{}]", join(tokenizer_outs, ","))}),
                     {out / "tokens"}, tokenize_reads});
   const int64_t pn = steps(d.pretrain_steps);
   const std::string run = (out / "pretrain").string();
@@ -304,7 +307,7 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
                                  fmt::format("train.checkpoint_every={}", std::max<int64_t>(1, pn / 4))},
                                 d.pretrain_set),
                     {run}, {"tokenize"}});
-  stages.push_back({"eval", "rgb->cam, rgb->gaze, rgb->depth, depth->rgb vs the baselines",
+  stages.push_back({"eval", "the benchmark tasks vs the baselines",
                     with_common({"eval", "--config", cfg(d.eval), "--set", "eval.checkpoint=" + run, "--set",
                                  "eval.clips=" + bench_clips.string(), "--set", "eval.split=" + bench_split, "--set",
                                  fmt::format("eval.max_clips={}", d.eval_clips), "--set",
@@ -312,12 +315,16 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
                                 d.eval_set),
                     {out / "eval"}, {"pretrain", test_set ? "curate_test" : "curate"}});
   const size_t predict_at = stages.size();  // the clip is known once curate has run
-  for (const auto& [c, t] : std::vector<std::pair<std::string, std::string>>{
-           {"rgb", "cam"}, {"rgb", "gaze"}, {"rgb", "depth"}, {"depth", "rgb"}})
+  for (const std::string& task : d.predict_tasks) {
+    const size_t arrow = task.find("->");
+    EGOM2P_CHECK(arrow != std::string::npos && arrow > 0 && arrow + 2 < task.size(), UsageError,
+                 "{}: demo.predict_tasks: '{}': expected conditions->target, e.g. rgb->cam", file, task);
+    const std::string c = task.substr(0, arrow), t = task.substr(arrow + 2);
     stages.push_back({"predict_" + c + "-" + t, c + " -> " + t + " on one clip",
                       {"predict", "--checkpoint", run, "--target", t, "--conditions", c, "--out",
                        (out / "predict" / (c + "-" + t)).string()},
                       {out / "predict" / (c + "-" + t)}, {"curate", "pretrain"}});
+  }
   stages.push_back({"reconstruct", "4D reconstruction of that clip",
                     {"reconstruct", "--checkpoint", run, "--out", (out / "reconstruct").string()},
                     {out / "reconstruct"}, {"curate", "pretrain"}});
@@ -328,7 +335,7 @@ void run_demo(const GlobalOptions& global, const DemoOptions& o) {
   DemoRun report;
   report.out = out.string();
   report.settings = config.dump();
-  report.modalities = kModalities;
+  report.modalities = modalities;
   const auto t_all = std::chrono::steady_clock::now();
   std::set<std::string> ran;  // stages that ran in this invocation: the ones that read them cannot be reused
   for (size_t i = 0; i < stages.size(); ++i) {

@@ -1,8 +1,9 @@
 // `egom2p metrics cam --gt GT.txt --est EST.txt`: camera-tracking metrics of two TUM-format
 // trajectories (`t tx ty tz qx qy qz qw`), associated by nearest timestamp and printed like
 // evo's evo_ape / evo_rpe summaries.
-// `egom2p metrics depth|gaze|video --gt CLIPS --pred CLIPS`: the modality plugin's own metrics
-// (the functions eval uses) on clip folders, e.g. curated ground truth against egom2p predict.
+// `egom2p metrics <modality> --gt CLIPS --pred CLIPS` (a plugin's: `metrics clips --modality M`):
+// the modality's own metrics (the functions eval uses) on clip folders, e.g. curated ground truth
+// against egom2p predict.
 #include "app/cli_common.h"
 
 #include "data/adapters/adapter_util.h"
@@ -12,7 +13,7 @@
 #include "framework/error.h"
 #include "framework/modality.h"
 #include "modalities/cam/cam_metrics.h"
-#include "modalities/rgb/feature_metrics.h"
+#include "framework/text_util.h"
 
 #include <ATen/ATen.h>
 #include <fmt/format.h>
@@ -65,7 +66,7 @@ void run_metrics_cam(const GlobalOptions& global, const MetricsCamOptions& o) {
 struct MetricsClipOptions {
   std::string modality;
   std::string gt, pred;
-  std::string fvd_network, lpips_network;  // video only
+  std::vector<std::string> networks;  // metric=path
   ConfigOptions config;
 };
 
@@ -82,6 +83,22 @@ std::map<std::string, fs::path> clip_folders(const std::string& path) {
   for (const auto& e : fs::directory_iterator(path))
     if (e.is_directory() && fs::exists(e.path() / "meta.yaml")) out[e.path().filename().string()] = e.path();
   EGOM2P_CHECK(!out.empty(), DataError, "{}: neither a clip folder (meta.yaml) nor a folder of clip folders", path);
+  return out;
+}
+
+/// `metric=path` entries for the modality's learned metrics; UsageError for another name.
+MetricNetworks parse_networks(const Modality& modality, const std::vector<std::string>& entries) {
+  MetricNetworks out;
+  const std::vector<std::string> known = modality.metric_networks();
+  for (const std::string& entry : entries) {
+    const size_t eq = entry.find('=');
+    EGOM2P_CHECK(eq != std::string::npos && eq > 0 && eq + 1 < entry.size(), UsageError,
+                 "--network '{}': expected metric=path, e.g. fvd=i3d.pt", entry);
+    const std::string name = entry.substr(0, eq);
+    EGOM2P_CHECK(std::count(known.begin(), known.end(), name), UsageError, "--network {}: {} has no such metric (it has: {})",
+                 name, modality.name(), known.empty() ? "none" : join(known, ", "));
+    out[name] = entry.substr(eq + 1);
+  }
   return out;
 }
 
@@ -112,11 +129,11 @@ void run_metrics_clips(const GlobalOptions& global, const MetricsClipOptions& o)
     fmt::print("  {}:{}\n", names[i], line);
   }
   std::map<std::string, double> mean = modality.metrics(ps, gs);
-  if (!o.fvd_network.empty()) {
-    EGOM2P_CHECK(names.size() >= 2, DataError, "FVD compares sets of clips: {} and {} have 1 clip in common", o.gt, o.pred);
-    mean["fvd"] = rgb::fvd(rgb::FeatureNetwork(o.fvd_network, "FVD network"), ps.values, gs.values);
-  }
-  if (!o.lpips_network.empty()) mean["lpips"] = rgb::lpips(rgb::FeatureNetwork(o.lpips_network, "LPIPS network"), ps.values, gs.values);
+  const MetricNetworks networks = parse_networks(modality, o.networks);
+  for (const auto& [k, v] : modality.network_metrics(ps, gs, networks)) mean[k] = v;
+  for (const auto& kv : networks)  // a set metric (FVD) needs clips to compare
+    EGOM2P_CHECK(mean.count(kv.first), DataError, "{}: not computed on {} and {}: {} clip(s) in common", kv.first, o.gt,
+                 o.pred, names.size());
   std::string line;
   for (const auto& [k, v] : mean) line += fmt::format("  {} {:.6g}", k, v);
   fmt::print("metrics {}: mean over clips:{}\n", o.modality, line);
@@ -136,22 +153,28 @@ void add_cmd_metrics(CLI::App& app, GlobalOptions& global) {
   cam_cmd->add_option("--delta", o->delta, "frames between the poses of an RPE pair")->check(positive_number());
   cam_cmd->callback([&global, o] { run_metrics_cam(global, *o); });
 
-  // The clip-folder metrics: `video` is the rgb modality (PSNR, SSIM).
-  for (const auto& [command, modality, what] :
-       {std::tuple{"depth", "depth", "AbsRel and delta<1.25 after a per-clip disparity scale and shift"},
-        {"gaze", "gaze", "MSE of normalized 2D gaze over valid frames, and per axis"}, {"video", "rgb", "PSNR and SSIM of rgb video"}}) {
+  // The clip-folder metrics: one command per built-in modality without one of its own (cam's
+  // is the trajectory files'), and `clips --modality M` for any (a plugin's too).
+  auto add_clip_command = [&](const std::string& command, const std::string& modality, const std::string& what) {
     auto c = std::make_shared<MetricsClipOptions>();
     c->modality = modality;
-    CLI::App* cmd = metrics->add_subcommand(command, std::string(what) + ", on clip folders");
+    CLI::App* cmd = metrics->add_subcommand(command, what);
+    if (modality.empty()) cmd->add_option("--modality", c->modality, "a registered modality (egom2p modalities)")->required();
     cmd->add_option("--gt", c->gt, "ground-truth clip folder, or a folder of clip folders")->required();
     cmd->add_option("--pred", c->pred, "predicted clip folder(s), matched by clip id")->required();
+    cmd->add_option("--network", c->networks, "metric=path: a learned metric's TorchScript network (rgb: fvd, lpips)");
     add_config_options(*cmd, c->config, false);
-    if (std::string(command) == "video") {
-      cmd->add_option("--fvd-network", c->fvd_network, "TorchScript I3D-like network: [B, T, 3, H, W] in [-1, 1] -> [B, F]");
-      cmd->add_option("--lpips-network", c->lpips_network, "TorchScript LPIPS network: two [B, 3, H, W] -> [B]");
-    }
     cmd->callback([&global, c] { run_metrics_clips(global, *c); });
-  }
+  };
+  auto taken = [&](const std::string& name) {
+    for (const CLI::App* sub : metrics->get_subcommands([](CLI::App*) { return true; }))
+      if (sub->get_name() == name) return true;
+    return false;
+  };
+  for (const std::string& name : ModalityRegistry::global().names())
+    if (!taken(name))
+      add_clip_command(name, name, ModalityRegistry::global().at(name).help + ": its metrics on clip folders");
+  add_clip_command("clips", "", "a modality's metrics on clip folders");
 }
 
 }  // namespace egom2p::app

@@ -204,7 +204,8 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
   if (is_clip) {  // the prediction as a clip of the same id, in a clip-store layout
     ClipMeta meta = clip->meta();
     meta.modalities.clear();
-    if (!meta.depth) meta.depth = DepthNormalization{0.1, 1.0};  // nominal: a predicted depth is relative
+    for (auto it = meta.params.begin(); it != meta.params.end();)  // the target's own, if the source had one
+      it = it->first == o.target ? std::next(it) : meta.params.erase(it);
     ClipWriter w(out / "clips", meta);
     tm.write(w, prediction);
     w.commit();

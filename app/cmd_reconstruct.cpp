@@ -105,12 +105,13 @@ void run_reconstruct(const GlobalOptions& global, const ReconstructOptions& o) {
   at::Tensor inv;
   const at::Tensor valid = depth.valid.to(at::kBool).expand_as(depth.values);
   if (o.depth == "given" || o.metric == "clip") {
-    EGOM2P_CHECK(clip.meta().depth.has_value(), DataError,
+    EGOM2P_CHECK(clip.meta().params.count(depth_mod->name()), DataError,
                  "{}: the clip has no depth normalization; use --metric fit with a depth", o.input);
-    inv = inverse(depth.values.to(at::kDouble), clip.meta().depth->inv_min, clip.meta().depth->inv_max);
+    inv = inverse(depth.values.to(at::kDouble), clip.meta().param(depth_mod->name(), "inv_min", o.input),
+                  clip.meta().param(depth_mod->name(), "inv_max", o.input));
   } else {
-    const auto& n = *clip.meta().depth;
-    const at::Tensor gt_inv = inverse(given_depth.values.to(at::kDouble), n.inv_min, n.inv_max);
+    const at::Tensor gt_inv = inverse(given_depth.values.to(at::kDouble), given_depth.range[0].item<double>(),
+                                      given_depth.range[1].item<double>());
     const at::Tensor gt_valid = given_depth.valid.to(at::kBool).logical_and(gt_inv.gt(0));
     const auto fit = depth::fit_disparity_scale_shift(depth.values, at::where(gt_valid, gt_inv, at::ones_like(gt_inv)).reciprocal(), gt_valid);
     inv = depth.values.to(at::kDouble) * fit.scale + fit.shift;

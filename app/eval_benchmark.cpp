@@ -14,7 +14,6 @@
 #include "framework/token_baselines.h"
 #include "framework/token_store.h"
 #include "framework/tokenizer.h"
-#include "modalities/rgb/feature_metrics.h"
 
 #include <fmt/format.h>
 #include <torch/torch.h>
@@ -114,10 +113,23 @@ void EvalConfig::visit(ConfigVisitor& v) {
   v.key("sweep_steps", sweep_steps, "extra model rows: decoding steps (with each sweep_cfg)").positive();
   v.key("sweep_cfg", sweep_cfg, "extra model rows: guidance weights (with each sweep_steps)");
   v.key("out", out, "report folder; empty = <checkpoint>/eval-<split>");
-  v.key("fvd_network", fvd_network,
-        "TorchScript video feature network for FVD of rgb targets: [B, T, 3, H, W] in [-1, 1] -> [B, F]; empty = none");
-  v.key("lpips_network", lpips_network,
-        "TorchScript LPIPS network for rgb targets: two [B, 3, H, W] in [-1, 1] -> [B]; empty = none");
+  v.key("metric_networks", metric_networks,
+        "TorchScript networks of learned metrics as metric=path (rgb targets: fvd, lpips), e.g. [fvd=i3d.pt]");
+  if (v.reading())
+    for (const std::string& entry : metric_networks) {
+      const size_t eq = entry.find('=');
+      if (eq == std::string::npos || eq == 0 || eq + 1 == entry.size())
+        v.fail("metric_networks", fmt::format("'{}': expected metric=path, e.g. fvd=i3d.pt", entry));
+    }
+}
+
+MetricNetworks EvalConfig::networks() const {
+  MetricNetworks out;
+  for (const std::string& entry : metric_networks) {
+    const size_t eq = entry.find('=');
+    out[entry.substr(0, eq)] = entry.substr(eq + 1);
+  }
+  return out;
 }
 EGOM2P_REGISTER_CONFIG_SECTION(EvalConfig, "eval", "benchmark evaluation of a pretrained model (DESIGN 11)");
 
@@ -221,10 +233,15 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
   EGOM2P_CHECK(!clips_root.empty() && fs::is_directory(clips_root), IoError,
                "{}: no clip store (eval.clips; the token database names '{}')", clips_root, pm.manifest.source);
   const ClipStore store(clips_root);
-  // The learned video metrics (loaded once), added to every row of an rgb target.
-  std::unique_ptr<rgb::FeatureNetwork> fvd_net, lpips_net;
-  if (!c.fvd_network.empty()) fvd_net = std::make_unique<rgb::FeatureNetwork>(c.fvd_network, "FVD network");
-  if (!c.lpips_network.empty()) lpips_net = std::make_unique<rgb::FeatureNetwork>(c.lpips_network, "LPIPS network");
+  const MetricNetworks networks = c.networks();  // the learned metrics, added to every row of a target that has them
+  for (const auto& kv : networks) {
+    std::set<std::string> known;
+    for (const std::string& spec : c.tasks)
+      for (const std::string& m : pm.modality(pm.modality_index(parse_eval_task(spec).target)).metric_networks())
+        known.insert(m);
+    EGOM2P_CHECK(known.count(kv.first), UsageError, "eval.metric_networks: no task's target has the metric '{}' (they have: {})",
+                 kv.first, known.empty() ? "none" : join(std::vector<std::string>(known.begin(), known.end()), ", "));
+  }
   const c10::Device device = pm.model->parameters().front().device();
   models::Generator generator(pm.model);
   const std::unique_ptr<const TokenPriors> priors = c.token_prior ? training_token_priors(pm) : nullptr;
@@ -251,10 +268,7 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
                  via_samples, samples, spec, tm.kind() == ModalityKind::kSequence ? "sequence" : "video");
     const auto score = [&](const ClipSignal& pred, const ClipSignal& gt) {
       std::map<std::string, double> m = tm.metrics(pred, gt);
-      if (tm.name() == "rgb") {
-        if (fvd_net && gt.values.size(0) >= 2) m["fvd"] = rgb::fvd(*fvd_net, pred.values, gt.values);
-        if (lpips_net) m["lpips"] = rgb::lpips(*lpips_net, pred.values, gt.values);
-      }
+      for (const auto& [k, v] : tm.network_metrics(pred, gt, networks)) m[k] = v;
       return m;
     };
     // The modality's metrics clip by clip, for the paired comparison between rows.

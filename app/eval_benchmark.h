@@ -7,6 +7,7 @@
 // any input would do), the training tokens' per-position code prior (a target_ce to beat), and
 // the tokenizer's own reconstruction of the ground truth (the ceiling).
 
+#include "framework/modality.h"
 #include "app/pretrained_model.h"
 #include "framework/config_visitor.h"
 #include "framework/paired_difference.h"
@@ -51,8 +52,9 @@ struct EvalConfig {
   /// The decoding steps of a target: its target_steps entry, else steps.
   int64_t steps_for(const std::string& target) const;
   std::string out;                   // report folder; empty = <checkpoint>/eval-<split>
-  std::string fvd_network;    // TorchScript video feature network (I3D) for FVD of rgb targets
-  std::string lpips_network;  // TorchScript LPIPS network for rgb targets
+  std::vector<std::string> metric_networks;  // metric=path: networks of the targets' learned metrics
+  /// metric_networks as metric -> path.
+  MetricNetworks networks() const;
   void visit(ConfigVisitor& v);
 };
 

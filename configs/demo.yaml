@@ -16,13 +16,14 @@ demo:
               synth.nodepth.recordings=40, synth.nodepth.seconds=10, synth.noisy.recordings=30, synth.noisy.seconds=10]
   # The camera's tokens code its motion (cam_tiny_motion.yaml, S35): with pose tokens on these
   # rooms rgb->cam lost to the unconditional model (S34).
-  tokenizers: [tokenizers/cam_tiny_motion.yaml, tokenizers/gaze_tiny.yaml, tokenizers/rgb_tiny.yaml, tokenizers/depth_tiny.yaml]
-  tokenizer_steps: [1400, 1400, 440, 220] # cam, gaze, depth ~1.5-2 min each, rgb ~4 (all four in bf16): ~9 min with their evals (12 on a slow day)
+  tokenizers: [tokenizers/rgb_tiny.yaml, tokenizers/depth_tiny.yaml, tokenizers/gaze_tiny.yaml, tokenizers/cam_tiny_motion.yaml]
+  tokenizer_steps: [440, 220, 1400, 1400]
   tokenize: tokenize/synth.yaml
   pretrain: pretrain/demo.yaml            # tiny.yaml with the gaze levers
   pretrain_steps: 1300                    # x 32 samples of 128 + 128 tokens: 11.5 min on a quiet machine (14-19 on a slow day); gaze is read only towards the end (S34)
   pretrain_batch: 32
   eval: eval/synth.yaml
+  predict_tasks: [rgb->cam, rgb->gaze, rgb->depth, depth->rgb]
   eval_clips: 96                           # every clip of the 48 test rooms below
   tokenizer_eval_clips: 160                # of ~470 validation clips: each tokenizer's quantization error in the report
   tokenizer_train_val_clips: 16            # the end-of-training check (printed only): 160 cost ~15 s of the 10 minutes

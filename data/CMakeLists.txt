@@ -30,6 +30,7 @@ egom2p_add_library(NAME data UNITY 9
     synth/scene.cpp
     synth/synth.cpp
     text_table.cpp
+    video_curator.cpp
     video_reader.cpp
     video_writer.cpp
   LINK egom2p_framework opencv_core opencv_imgproc

@@ -1,10 +1,9 @@
 #pragma once
-// Curation (DESIGN 4.2): recordings of a dataset layout -> standardized 2 s clips in a clip store.
-// Each recording is planned into clips over the span its streams share, every stream is
-// resampled to the clip time base (DESIGN 4.1), standardized, and written through the modality
-// plugins' write(), so the plugins stay the only owners of their file formats.
+// Curation: recordings of a dataset layout -> standardized 2 s clips in a clip store. Each
+// configured modality curates the recording stream of its name (Modality::curator); the clips are
+// planned over the span those streams share, and each clip window is written by every curator
+// that can fill it, so the modalities stay the only owners of their streams and file formats.
 
-#include "data/standardize.h"
 #include "framework/config_visitor.h"
 #include "framework/dataset_adapter.h"
 
@@ -32,33 +31,29 @@ struct CurateConfig {
   std::vector<std::string> test_recordings;
   int64_t workers = 0;              // recordings in parallel; 0 = runtime.threads
   bool resume = true;               // skip clips that already exist
-  double max_pose_gap_s = 0.2;      // longest trajectory hole interpolated over (TUM mocap has 0.11 s)
-  double max_gaze_gap_s = 0.15;     // longest gaze hole interpolated over (10 Hz sources pass)
   double max_frame_error_s = 0.0625;  // |source frame time - clip frame time|, half of 1/8 s
-  double min_depth_m = 0.05;
-  double max_depth_m = 20.0;
-  DepthFilterOptions depth_filter;  // for recordings with noisy (Kinect) depth
   void visit(ConfigVisitor& v);
 };
 
-/// The clip format every clip gets, from the modality configs.
-struct ClipFormat {
-  int64_t video_frames = 16;
-  double video_fps = 8;
-  int64_t width = 64, height = 64;
-  int64_t stream_frames = 60;
-  double stream_fps = 30;
-  double duration_s() const { return stream_frames / stream_fps; }
+/// How long a clip lasts and how much of a recording it spans, from the configured modalities:
+/// the longest of their clips (frames / fps), and the time from a clip's first sample to its
+/// last ((frames - 1) / fps, the longest).
+struct ClipTiming {
+  double duration_s = 2.0;
+  double span_s = 59.0 / 30.0;
 };
+ClipTiming clip_timing(const std::vector<const Modality*>& modalities);
 
-/// Start times of the clips of a recording: every stride_s over the span all its streams share.
-/// DataError naming the recording when that span is shorter than one clip.
+/// Start times of the clips of a recording: every stride_s over the span all its curated streams
+/// share (`stream_times`: name -> sample times). DataError naming the recording when that span
+/// is shorter than one clip.
 struct ClipPlan {
   double span_start = 0, span_end = 0;
   std::vector<double> starts;
 };
-ClipPlan plan_clips(const Recording& rec, const ClipFormat& format, double stride_s,
-                    const std::vector<double>& video_times);
+ClipPlan plan_clips(const std::string& recording_path,
+                    const std::vector<std::pair<std::string, std::vector<double>>>& stream_times,
+                    const ClipTiming& timing, double stride_s);
 
 /// "train", "val" or "test" for a recording id: explicit lists first, then a seeded hash.
 /// The split of each recording of one dataset (ids in any order; result in the same order):
@@ -82,11 +77,10 @@ struct RecordingReport {
   bool failed() const { return !error.empty(); }
 };
 
-/// Curates one recording into <out>/<dataset>/<split>/. `modalities` maps "rgb", "depth",
-/// "gaze", "cam" to the configured plugins that write them (a missing name is not written).
+/// Curates one recording into <out>/<dataset>/<split>/: each of `modalities` (the configured
+/// plugins) curates the stream of its name, if the recording has one.
 RecordingReport curate_recording(const Recording& rec, const std::string& out_root, const std::string& split,
-                                 const CurateConfig& config, const ClipFormat& format,
-                                 const std::map<std::string, const Modality*>& modalities);
+                                 const CurateConfig& config, const std::vector<const Modality*>& modalities);
 
 /// The clip id of clip `index` of a recording: "<recording>_<index:06d>", with characters that
 /// a clip name cannot hold replaced by '_'.

@@ -57,7 +57,8 @@ std::string shell_quote(const std::string& s) {
 }
 }  // namespace
 
-CurateBenchResult bench_curate(const CurateBenchOptions& options, const ClipFormat& format, const Modality& rgb) {
+CurateBenchResult bench_curate(const CurateBenchOptions& options, const Modality& video) {
+  const SignalShape format = video.signal();
   EGOM2P_CHECK(!options.work_dir.empty(), UsageError, "bench curate: no work folder");
   const fs::path work(options.work_dir);
   fs::create_directories(work);
@@ -76,28 +77,29 @@ CurateBenchResult bench_curate(const CurateBenchOptions& options, const ClipForm
   rec.path = rec_dir.string();
   FrameStream stream;
   stream.video_path = input;
-  rec.rgb = stream;
+  rec.streams[video.name()] = stream;
+  rec.camera = video.name();
   CurateConfig config;
   config.dataset = "bench";
   config.resume = false;
   config.max_frame_error_s = 1.0;  // any input frame rate
   const auto t0 = std::chrono::steady_clock::now();
-  const RecordingReport report = curate_recording(rec, (work / "clips").string(), "train", config, format, {{"rgb", &rgb}});
+  const RecordingReport report = curate_recording(rec, (work / "clips").string(), "train", config, {&video});
   result.egom2p_s = seconds_since(t0);
   EGOM2P_CHECK(!report.failed(), DataError, "bench curate: {}", report.error);
   result.clips = report.clips_written;
-  result.clip_frames = report.clips_written * format.video_frames;
+  result.clip_frames = report.clips_written * format.num_frames;
   result.source_frames = static_cast<int64_t>(read_frame_times(input).size());
 
   // ffmpeg: decode, 8 FPS, scale to cover + centre crop, the same H.264 settings, and a keyframe
   // every clip length (each clip file starts with one).
   const std::string filter = fmt::format("fps={},scale={}:{}:force_original_aspect_ratio=increase:flags=area,crop={}:{}",
-                                         format.video_fps, format.width, format.height, format.width, format.height);
+                                         format.fps, format.width, format.height, format.width, format.height);
   const std::string command = fmt::format(
       "{} -nostdin -hide_banner -loglevel error -y -threads {} -i {} -vf {} -frames:v {} -c:v libx264 -preset {} "
       "-crf {} -g {} -x264-params {} -pix_fmt yuv444p -threads {} {}",
       options.ffmpeg, options.threads, shell_quote(input), shell_quote(filter), result.clip_frames, options.preset,
-      options.crf, format.video_frames, kX264Params, options.threads, shell_quote((work / "ffmpeg_out.mp4").string()));
+      options.crf, format.num_frames, kX264Params, options.threads, shell_quote((work / "ffmpeg_out.mp4").string()));
   std::string output;
   const auto t1 = std::chrono::steady_clock::now();
   const int status = run(command, output);

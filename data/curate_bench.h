@@ -30,6 +30,6 @@ struct CurateBenchResult {
   double ffmpeg_fps() const { return ffmpeg_s > 0 ? source_frames / ffmpeg_s : 0; }
 };
 
-CurateBenchResult bench_curate(const CurateBenchOptions& options, const ClipFormat& format, const Modality& rgb);
+CurateBenchResult bench_curate(const CurateBenchOptions& options, const Modality& video);
 
 }  // namespace egom2p::data

@@ -62,8 +62,7 @@ std::string format_curate_summary(const CurateConfig& config, const CurateSummar
   return out;
 }
 
-CurateSummary curate_dataset(const CurateConfig& config, const ClipFormat& format,
-                             const std::map<std::string, const Modality*>& modalities,
+CurateSummary curate_dataset(const CurateConfig& config, const std::vector<const Modality*>& modalities,
                              const CurateRunOptions& options) {
   EGOM2P_CHECK(!config.input.empty(), UsageError, "curate.input: no dataset folder given (--set curate.input=DIR)");
   const auto adapter = DatasetAdapterRegistry::global().create(config.adapter);
@@ -95,7 +94,7 @@ CurateSummary curate_dataset(const CurateConfig& config, const ClipFormat& forma
       std::exception_ptr error;  // egom2p errors are rethrown as they are (their exit code)
       try {
         const Recording rec = adapter->read(dirs[i]);
-        report = curate_recording(rec, options.out_root, splits[i], config, format, modalities);
+        report = curate_recording(rec, options.out_root, splits[i], config, modalities);
       } catch (const Error& e) {
         report.error = e.what();
         error = std::current_exception();
@@ -137,10 +136,9 @@ CurateSummary curate_dataset(const CurateConfig& config, const ClipFormat& forma
   return summary;
 }
 
-std::vector<CurateSummary> curate_all(const CurateConfig& config, const ClipFormat& format,
-                                      const std::map<std::string, const Modality*>& modalities,
+std::vector<CurateSummary> curate_all(const CurateConfig& config, const std::vector<const Modality*>& modalities,
                                       const CurateRunOptions& options) {
-  if (!config.input_holds_datasets) return {curate_dataset(config, format, modalities, options)};
+  if (!config.input_holds_datasets) return {curate_dataset(config, modalities, options)};
   EGOM2P_CHECK(fs::is_directory(config.input), IoError, "{}: no such folder of datasets", config.input);
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(config.input))
@@ -153,7 +151,7 @@ std::vector<CurateSummary> curate_all(const CurateConfig& config, const ClipForm
     one.input_holds_datasets = false;
     one.dataset = name;
     one.input = (fs::path(config.input) / name).string();
-    out.push_back(curate_dataset(one, format, modalities, options));
+    out.push_back(curate_dataset(one, modalities, options));
   }
   return out;
 }

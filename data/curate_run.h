@@ -27,14 +27,12 @@ struct CurateSummary {
 
 /// Curates every recording the adapter lists under config.input. Errors of single recordings
 /// are collected (the first one rethrown with fail_fast); the summary is written either way.
-CurateSummary curate_dataset(const CurateConfig& config, const ClipFormat& format,
-                             const std::map<std::string, const Modality*>& modalities,
+CurateSummary curate_dataset(const CurateConfig& config, const std::vector<const Modality*>& modalities,
                              const CurateRunOptions& options);
 
 /// curate_dataset for the input, or with config.input_holds_datasets for each subfolder of it
 /// as a dataset of that name (sorted). One summary per dataset.
-std::vector<CurateSummary> curate_all(const CurateConfig& config, const ClipFormat& format,
-                                      const std::map<std::string, const Modality*>& modalities,
+std::vector<CurateSummary> curate_all(const CurateConfig& config, const std::vector<const Modality*>& modalities,
                                       const CurateRunOptions& options);
 
 /// The summary as YAML (what curate_summary.yaml holds).

@@ -1,9 +1,7 @@
 #pragma once
-// The 16-bit code of depth.mkv (DESIGN 4.1): 0 = invalid; v in 1..65535 encodes inverse depth
+// The 16-bit code of depth.mkv: 0 = invalid; v in 1..65535 encodes inverse depth
 // inv = inv_min + (v - 1) / 65534 * (inv_max - inv_min), with [inv_min, inv_max] the clip's
 // range of valid inverse depth (1/m). The normalized signal is x = 2 (v - 1) / 65534 - 1.
-
-#include "framework/clip_store.h"
 
 #include <opencv2/core/mat.hpp>
 
@@ -13,6 +11,12 @@
 namespace egom2p::data {
 
 inline constexpr double kDepthCodeSpan = 65534.0;
+
+/// Per-clip inverse-depth range (1/m) that depth.mkv's 16-bit codes span.
+struct DepthNormalization {
+  double inv_min = 0;
+  double inv_max = 0;
+};
 
 /// Range of the valid (finite, > 0) values of inverse-depth frames (CV_32FC1, 0 = invalid);
 /// DataError when no pixel of the clip is valid.

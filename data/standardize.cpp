@@ -64,8 +64,8 @@ std::vector<Eigen::Matrix4d> resample_poses(const PoseStream& poses, const std::
   return out;
 }
 
-GazeStream resample_gaze(const GazeStream& gaze, const std::vector<double>& targets, double max_gap_s) {
-  GazeStream out;
+PointStream resample_points(const PointStream& gaze, const std::vector<double>& targets, double max_gap_s) {
+  PointStream out;
   const auto& t = gaze.t;
   const Eigen::Vector2d nan(std::nan(""), std::nan(""));
   for (double x : targets) {

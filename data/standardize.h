@@ -32,7 +32,7 @@ std::vector<Eigen::Matrix4d> resample_poses(const PoseStream& poses, const std::
 
 /// Gaze at `targets`: linear between bracketing valid samples at most `max_gap_s` apart;
 /// otherwise the nearest sample's point, marked invalid. Targets outside the span are invalid.
-GazeStream resample_gaze(const GazeStream& gaze, const std::vector<double>& targets, double max_gap_s);
+PointStream resample_points(const PointStream& gaze, const std::vector<double>& targets, double max_gap_s);
 
 // ---- image geometry --------------------------------------------------------------------
 

@@ -28,6 +28,7 @@ egom2p_add_library(NAME framework UNITY 10
     mapped_file.cpp
     lr_schedule.cpp
     modality.cpp
+    recording.cpp
     npy_file.cpp
     pickle.cpp
     pickle_reader.cpp

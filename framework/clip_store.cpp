@@ -11,6 +11,7 @@
 #include <cmath>
 #include <set>
 #include <sstream>
+#include <utility>
 
 namespace egom2p {
 namespace fs = std::filesystem;
@@ -49,22 +50,37 @@ void ClipMeta::validate(const std::string& where) const {
     if (k.width <= 0 || k.height <= 0) fail("intrinsics", "width and height must be positive");
     if (!std::isfinite(k.cx) || !std::isfinite(k.cy)) fail("intrinsics", "cx, cy must be finite");
   }
-  if (modalities.count("depth")) {
-    if (!depth) fail("depth", "a clip with depth needs its normalization (inv_min, inv_max)");
-    if (!(depth->inv_min >= 0 && depth->inv_max >= depth->inv_min) || !std::isfinite(depth->inv_max))
-      fail("depth", fmt::format("need 0 <= inv_min <= inv_max, got {} and {}", depth->inv_min,
-                                depth->inv_max));
+  for (const auto& [name, values] : params) {
+    if (!modalities.count(name)) fail(name, fmt::format("parameters of '{}', which the clip does not have", name));
+    for (const auto& [key, value] : values)
+      if (!std::isfinite(value)) fail(name + "." + key, "must be finite");
   }
 }
 
+double ClipMeta::param(const std::string& modality, const std::string& key, const std::string& where) const {
+  auto it = params.find(modality);
+  if (it == params.end() || !it->second.count(key))
+    throw DataError(fmt::format("{}: meta.yaml: {}.{} missing (the {} file needs it)", where, modality, key, modality));
+  return it->second.at(key);
+}
 
 ClipMeta read_clip_meta(const fs::path& meta_yaml) {
   const std::string file = meta_yaml.string();
   if (!fs::exists(meta_yaml)) throw DataError(fmt::format("{}: missing (not a complete clip)", file));
   const YamlFileParser p(file, "meta");
   const YAML::Node root = p.load();
-  p.check_keys(root, "", {"version", "dataset", "split", "clip_id", "source", "duration_s",
-                          "modalities", "intrinsics", "depth"});
+  std::vector<std::string> params;
+  std::set<std::string> keys{"version", "dataset", "split", "clip_id", "source", "duration_s", "modalities",
+                                "intrinsics"};
+  for (const auto& kv : root.IsMap() ? root : YAML::Node(YAML::NodeType::Map))  // a mapping of its own: a modality's parameters
+    if (kv.second.IsMap() && !keys.count(kv.first.as<std::string>())) params.push_back(kv.first.as<std::string>());
+  keys.insert(params.begin(), params.end());
+  if (const YAML::Node mods = root["modalities"]; mods && mods.IsMap())
+    for (const auto& kv : mods) {
+      const std::string name = kv.first.as<std::string>();
+      if (root[name] && !root[name].IsMap()) p.fail(root[name], name, "expected a mapping of parameter -> number");
+    }
+  p.check_keys(root, "", keys);
   ClipMeta m;
   m.version = p.get<int64_t>(root, "version", "version");
   if (m.version != kClipFormatVersion) m.validate(file);  // the version message, before other keys
@@ -99,10 +115,12 @@ ClipMeta read_clip_meta(const fs::path& meta_yaml) {
                                      p.get<int64_t>(k, "width", "intrinsics.width"),
                                      p.get<int64_t>(k, "height", "intrinsics.height")};
   }
-  if (const YAML::Node d = root["depth"]) {
-    p.check_keys(d, "depth", {"inv_min", "inv_max"});
-    m.depth = DepthNormalization{p.get<double>(d, "inv_min", "depth.inv_min"),
-                                 p.get<double>(d, "inv_max", "depth.inv_max")};
+  for (const std::string& name : params) {
+    const YAML::Node section = root[name];
+    for (const auto& kv : section) {
+      const std::string key = kv.first.as<std::string>();
+      m.params[name][key] = p.get<double>(section, key, name + "." + key);
+    }
   }
   m.validate(file);
   return m;
@@ -115,7 +133,7 @@ std::string exact(double v) { return fmt::format("{}", v); }
 
 std::string format_clip_meta(const ClipMeta& m) {
   std::ostringstream out;
-  out << "# egom2p standardized clip (DESIGN 4.1)\n";
+  out << "# egom2p standardized clip (docs/data-format.md)\n";
   out << "version: " << m.version << "\n";
   out << "dataset: " << m.dataset << "\nsplit: " << m.split << "\nclip_id: " << m.clip_id << "\n";
   out << "source:\n  recording: \"" << m.source_recording << "\"\n  start_s: " << exact(m.source_start_s) << "\n";
@@ -129,8 +147,12 @@ std::string format_clip_meta(const ClipMeta& m) {
         << ", cx: " << exact(k.cx) << ", cy: " << exact(k.cy) << ", width: " << k.width
         << ", height: " << k.height << "}\n";
   }
-  if (m.depth)
-    out << "depth: {inv_min: " << exact(m.depth->inv_min) << ", inv_max: " << exact(m.depth->inv_max) << "}\n";
+  for (const auto& [name, values] : m.params) {
+    out << name << ": {";
+    const char* sep = "";
+    for (const auto& [key, value] : values) out << std::exchange(sep, ", ") << key << ": " << exact(value);
+    out << "}\n";
+  }
   return out.str();
 }
 

@@ -1,5 +1,5 @@
 #pragma once
-// The standardized clip on disk (DESIGN 4.1): <root>/<dataset>/<split>/<clip_id>/ holding
+// The standardized clip on disk (docs/data-format.md): <root>/<dataset>/<split>/<clip_id>/ holding
 // meta.yaml and one file per present modality. Clips are written under a temporary name and
 // renamed when complete, so a clip folder with a meta.yaml is always whole.
 
@@ -27,12 +27,6 @@ struct ClipFile {
   double fps = 0;
 };
 
-/// Per-clip inverse-depth range (1/m) that depth.mkv's 16-bit codes span.
-struct DepthNormalization {
-  double inv_min = 0;
-  double inv_max = 0;
-};
-
 struct ClipMeta {
   int64_t version = kClipFormatVersion;
   std::string dataset, split, clip_id;
@@ -41,7 +35,13 @@ struct ClipMeta {
   double duration_s = 2.0;
   std::map<std::string, ClipFile> modalities;  // present modalities only
   std::optional<PinholeIntrinsics> intrinsics;  // after resize/crop; required with video
-  std::optional<DepthNormalization> depth;      // required with a depth file
+  /// Per modality, the numbers its file needs besides itself (depth: the inverse-depth range
+  /// its codes span), written as a top-level section named after the modality; each modality
+  /// checks its own.
+  std::map<std::string, std::map<std::string, double>> params;
+
+  /// params[modality][key]; DataError naming `where` (a clip) when it is missing.
+  double param(const std::string& modality, const std::string& key, const std::string& where) const;
 
   /// DataError naming `where` (a meta.yaml path) and the field on any inconsistency.
   void validate(const std::string& where) const;

@@ -1,6 +1,7 @@
 #include "framework/modality.h"
 
 #include "framework/clip_signal.h"
+#include "framework/stream_curator.h"
 
 namespace egom2p {
 
@@ -14,6 +15,8 @@ Profile parse_profile(const std::string& name) {
 }
 
 std::string to_string(Profile profile) { return profile == Profile::kTiny ? "tiny" : "base"; }
+
+std::unique_ptr<StreamCurator> Modality::curator(const CurationContext&) const { return nullptr; }
 
 std::vector<std::pair<std::string, ClipSignal>> Modality::baselines(const ClipSignal&) const { return {}; }
 

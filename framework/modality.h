@@ -25,7 +25,9 @@ class Tokenizer;  // framework/tokenizer.h
 
 class Clip;
 class ClipWriter;
-struct ClipSignal;  // framework/clip_signal.h
+struct ClipSignal;       // framework/clip_signal.h
+class StreamCurator;     // framework/stream_curator.h
+struct CurationContext;
 
 /// Size presets (DESIGN 1.1): tiny runs on 2 CPU cores, base is the paper's.
 enum class Profile { kTiny, kBase };
@@ -72,6 +74,9 @@ struct TokenLayout {
   std::string grid_string() const;  // "5x32x32"
 };
 
+/// Networks a modality's learned metrics run on: metric name ("fvd") -> TorchScript file.
+using MetricNetworks = std::map<std::string, std::string>;
+
 /// How loose real footage is read (Modality::read_footage).
 struct FootageOptions {
   double depth_scale = 1000;  // stored depth value per metre (1000: mm, 5000: TUM)
@@ -111,10 +116,26 @@ class Modality {
   /// Writes `signal` (shape signal()) as this modality's file of a clip under construction.
   virtual void write(ClipWriter& clip, const ClipSignal& signal) const = 0;
 
+  /// Curation: what this modality reads of a recording (the stream of its name) and how it
+  /// standardizes a clip window of it into its clip file; nullptr when the recording has no
+  /// such stream (the default: the modality is never curated). DataError naming the recording
+  /// when the stream is of another kind or malformed.
+  virtual std::unique_ptr<StreamCurator> curator(const CurationContext& context) const;
+
   /// Benchmark metrics of predicted against ground-truth signals ([N, ...signal] each; the
   /// ground truth's validity applies), averaged over the N clips: name -> value. The default
   /// has none.
   virtual std::map<std::string, double> metrics(const ClipSignal& prediction, const ClipSignal& ground_truth) const {
+    return {};
+  }
+
+  /// The metrics this modality computes with a network the user supplies (rgb: fvd, lpips);
+  /// the default has none.
+  virtual std::vector<std::string> metric_networks() const { return {}; }
+  /// Those metrics of predicted against ground-truth signals, for the networks given (names
+  /// of metric_networks(); the others are not computed).
+  virtual std::map<std::string, double> network_metrics(const ClipSignal& prediction, const ClipSignal& ground_truth,
+                                                        const MetricNetworks& networks) const {
     return {};
   }
 

@@ -10,6 +10,7 @@
 #include "framework/clip_store.h"
 #include "framework/error.h"
 #include "framework/stream_csv.h"
+#include "framework/stream_curator.h"
 
 #include <ATen/ATen.h>
 
@@ -92,6 +93,7 @@ void SequenceModalityBase::set_profile(Profile profile) {
 
 void SequenceModalityBase::visit_config(ConfigVisitor& v) {
   format_.visit(v);
+  v.key("max_gap_s", max_gap_s_, "longest gap of a recorded stream that curation interpolates over").positive();
   v.section("tokenizer", tokenizer_);
   if (v.reading() && format_.num_frames % tokenizer_.patch_size != 0)
     v.fail("frames", fmt::format("{} samples are not a multiple of tokenizer.patch_size {}",
@@ -156,6 +158,48 @@ void SequenceModalityBase::write(ClipWriter& clip, const ClipSignal& signal) con
     if (csv_has_valid()) table.valid.push_back(ok[i]);
   }
   write_stream_csv(clip.add(name(), name() + ".csv", n, format_.fps), table);
+}
+
+namespace {
+// A sample stream's clip window, linear between samples; a window with a hole is left out.
+class ValueCurator final : public StreamCurator {
+ public:
+  ValueCurator(const SequenceModalityBase& modality, const ValueStream& stream, double max_gap_s)
+      : modality_(modality), stream_(stream), max_gap_s_(max_gap_s) {}
+  std::vector<double> times() const override { return stream_.t; }
+  void write_clip(double start, const StreamCurator*, ClipWriter& clip) override {
+    const ValueStream s = resample_values(stream_, modality_.clip_times(start), max_gap_s_);
+    const auto n = static_cast<int64_t>(s.t.size()), c = static_cast<int64_t>(s.channels.size());
+    at::Tensor values = at::empty({n, c}, at::kFloat);
+    auto v = values.accessor<float, 2>();
+    for (int64_t i = 0; i < n; ++i) {
+      if (!s.valid[static_cast<size_t>(i)])
+        throw WindowUnusable(fmt::format("no valid sample near t = {:.3f} s (gap over {} s)", s.t[static_cast<size_t>(i)], max_gap_s_));
+      for (int64_t k = 0; k < c; ++k) v[i][k] = static_cast<float>(s.values[static_cast<size_t>(i)][static_cast<size_t>(k)]);
+    }
+    modality_.write(clip, {values, at::ones({n}, at::kBool)});
+  }
+
+ private:
+  const SequenceModalityBase& modality_;
+  const ValueStream& stream_;
+  double max_gap_s_;
+};
+}  // namespace
+
+std::vector<double> SequenceModalityBase::clip_times(double start) const {
+  std::vector<double> t;
+  for (int64_t k = 0; k < format_.num_frames; ++k) t.push_back(start + static_cast<double>(k) / format_.fps);
+  return t;
+}
+
+std::unique_ptr<StreamCurator> SequenceModalityBase::curator(const CurationContext& c) const {
+  const ValueStream* s = c.recording.find<ValueStream>(name(), "the " + name() + " modality");
+  if (!s) return nullptr;
+  EGOM2P_CHECK(static_cast<int64_t>(s->channels.size()) == channels_, DataError,
+               "{}: stream '{}' has {} channels ({}), the {} modality reads {}", c.recording.path, name(),
+               s->channels.size(), fmt::join(s->channels, ", "), name(), channels_);
+  return std::make_unique<ValueCurator>(*this, *s, max_gap_s_);
 }
 
 std::shared_ptr<Tokenizer> SequenceModalityBase::make_tokenizer() const { return make_vqvae(); }

@@ -54,6 +54,12 @@ class SequenceModalityBase : public Modality {
   std::shared_ptr<SequenceVqVae> make_vqvae() const;
   const SequenceTokenizerConfig& tokenizer_config() const { return tokenizer_; }
 
+  /// Curation of a sample stream of the recording named like the modality, with as many
+  /// channels: resampled linearly to the clip's times over gaps up to max_gap_s.
+  std::unique_ptr<StreamCurator> curator(const CurationContext& context) const override;
+  /// A clip's sample times from `start` (s): start + k / fps.
+  std::vector<double> clip_times(double start) const;
+
   /// Generic stream file `<name>.csv` (header t,<csv_columns()>[,valid]): values [frames,
   /// channels], valid [frames]; invalid rows read as 0 where the file has NaN.
   ClipSignal read(const Clip& clip) const override;
@@ -72,6 +78,7 @@ class SequenceModalityBase : public Modality {
   int64_t channels_;
   StreamFormat format_;
   SequenceTokenizerConfig tokenizer_;
+  double max_gap_s_ = 0.2;  // longest gap in a recorded stream that curation interpolates over
 };
 
 }  // namespace egom2p::models

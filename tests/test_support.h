@@ -15,6 +15,7 @@
 #include <fstream>
 #include <random>
 #include <string>
+#include <vector>
 #include <sys/wait.h>
 
 namespace egom2p::test {
@@ -79,6 +80,14 @@ inline CommandResult run_command(const std::string& command) {
 /// Runs the built `egom2p` binary with `args` (EGOM2P_BINARY: every test target defines it).
 inline CommandResult egom2p_cli(const std::string& args) {
   return run_command(std::string(EGOM2P_BINARY) + " " + args);
+}
+
+/// The values of a name -> plugin map, in name order (what curation takes).
+template <class Map>
+std::vector<typename Map::mapped_type> values_of(const Map& map) {
+  std::vector<typename Map::mapped_type> out;
+  for (const auto& kv : map) out.push_back(kv.second);
+  return out;
 }
 
 }  // namespace egom2p::test

@@ -6,4 +6,6 @@ base: generic.yaml
 curate:
   adapter: aria_mps
   dataset: aria
-  max_gaze_gap_s: 0.15  # MPS general eye gaze is 10 Hz
+modalities:
+  gaze:
+    max_gap_s: 0.15  # MPS general eye gaze is 10 Hz

@@ -23,5 +23,4 @@ eval:
   sequence_samples: 16  # gaze / cam: the mean of 16 draws (at sample_temperature 1), which squared errors reward
   video_samples: 1      # depth / rgb: one decode
   precision: bf16       # the model under bf16 autocast while decoding, as in pretraining
-  fvd_network: ""    # TorchScript I3D-like network: [B, T, 3, H, W] in [-1, 1] -> [B, F]
-  lpips_network: ""  # TorchScript LPIPS: two [B, 3, H, W] in [-1, 1] -> [B]
+  metric_networks: []  # learned metrics' TorchScript networks as metric=path, e.g. [fvd=i3d.pt, lpips=lpips.pt]

@@ -62,7 +62,7 @@ void drop_duplicate_times(PoseStream& poses, const std::string& path) {
   drop_duplicates(poses.t, path, poses.world_from_cam);
 }
 
-void drop_duplicate_times(GazeStream& gaze, const std::string& path) {
+void drop_duplicate_times(PointStream& gaze, const std::string& path) {
   std::vector<int> valid(gaze.valid.begin(), gaze.valid.end());
   drop_duplicates(gaze.t, path, gaze.point, valid);
   gaze.valid.assign(valid.begin(), valid.end());

@@ -24,7 +24,7 @@ PoseStream read_tum_trajectory(const std::string& path, const geometry::PoseConv
 /// Drops samples whose time equals the previous one (real trajectories have a few, e.g. TUM
 /// fr2/desk), with one warning naming the file; decreasing times stay an error (later check).
 void drop_duplicate_times(PoseStream& poses, const std::string& path);
-void drop_duplicate_times(GazeStream& gaze, const std::string& path);
+void drop_duplicate_times(PointStream& gaze, const std::string& path);
 
 /// One number per line (seconds); '#' comments. Timestamps must increase.
 std::vector<double> read_times_file(const std::string& path);

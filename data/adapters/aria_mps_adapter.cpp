@@ -63,7 +63,7 @@ class AriaMpsAdapter final : public DatasetAdapter {
     Recording rec;
     rec.id = dir.filename().string();
     rec.path = recording_dir;
-    rec.cam = read_trajectory(trajectory->string(), rgb.device_from_camera);
+    rec.streams["cam"] = read_trajectory(trajectory->string(), rgb.device_from_camera);
 
     if (const auto gaze_file = find_in(dir, {"", "eye_gaze"}, {"general_eye_gaze.csv"})) {
       const auto cad = find_cad_table(dir);
@@ -75,7 +75,7 @@ class AriaMpsAdapter final : public DatasetAdapter {
       const Eigen::Matrix4d device_from_cpf =
           slam.device_from_camera * geometry::invert_rigid(aria::read_cpf_from_sensor(cad->string(), "camera-slam-left"));
       const Eigen::Matrix4d rgb_from_cpf = geometry::invert_rigid(rgb.device_from_camera) * device_from_cpf;
-      rec.gaze = read_gaze(gaze_file->string(), rgb, rgb_from_cpf);
+      rec.streams["gaze"] = read_gaze(gaze_file->string(), rgb, rgb_from_cpf);  // in the rgb camera's image
     }
     return rec;
   }
@@ -104,7 +104,7 @@ class AriaMpsAdapter final : public DatasetAdapter {
     return poses;
   }
 
-  static GazeStream read_gaze(const std::string& path, const aria::CameraCalibration& rgb,
+  static PointStream read_gaze(const std::string& path, const aria::CameraCalibration& rgb,
                               const Eigen::Matrix4d& rgb_from_cpf) {
     TextTableOptions options;
     options.allow_text = true;  // session_uid, empty depth
@@ -113,7 +113,7 @@ class AriaMpsAdapter final : public DatasetAdapter {
     const auto yaw = table.column("yaw_rads_cpf");
     const auto pitch = table.column("pitch_rads_cpf");
     const auto depth = table.column("depth_m");
-    GazeStream gaze;
+    PointStream gaze;
     for (size_t i = 0; i < t.size(); ++i) {
       gaze.t.push_back(t[i] * 1e-6);
       const Eigen::Vector3d cpf = aria::cpf_gaze_point(yaw[i], pitch[i], depth[i]);

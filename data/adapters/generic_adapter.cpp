@@ -1,7 +1,8 @@
-// The `generic` dataset layout (DESIGN 4.2; docs/data-format.md): one folder per recording with
+// The `generic` dataset layout (docs/data-format.md): one folder per recording with
 // recording.yaml, a video (video.*) or rgb/ frames + rgb_times.txt, optional depth (a gray16
-// video depth.* or depth/ frames + depth_times.txt), trajectory.csv and gaze.csv. The synthetic
-// generator writes this layout.
+// video depth.* or depth/ frames + depth_times.txt), trajectory.csv, gaze.csv, and any other
+// <name>.csv of timed samples for a plugin modality of that name. The synthetic generator writes
+// this layout.
 #include "data/adapters/adapter_util.h"
 #include "data/standardize.h"
 #include "data/text_table.h"
@@ -94,13 +95,13 @@ FrameStream frames_with_times(const fs::path& dir, const fs::path& times_file, c
   return frames;
 }
 
-GazeStream read_gaze(const std::string& path, const RecordingKeys& keys, const std::optional<PinholeIntrinsics>& k) {
+PointStream read_gaze(const std::string& path, const RecordingKeys& keys, const std::optional<PinholeIntrinsics>& k) {
   TextTableOptions options;
   const TextTable table = read_text_table(path, options);
   const auto has = [&](const std::string& c) {
     return std::find(table.columns.begin(), table.columns.end(), c) != table.columns.end();
   };
-  GazeStream gaze;
+  PointStream gaze;
   gaze.t = table.column("t");
   if (has("dx")) {  // 3D rays in the camera frame
     EGOM2P_CHECK(k.has_value(), DataError, "{}: gaze rays need the camera intrinsics (recording.yaml: intrinsics)", path);
@@ -132,6 +133,36 @@ GazeStream read_gaze(const std::string& path, const RecordingKeys& keys, const s
   return gaze;
 }
 
+// `<name>.csv` (t, channel columns..., optional valid): the sample stream of a plugin modality.
+ValueStream read_samples(const std::string& path) {
+  const TextTable table = read_text_table(path, {});
+  ValueStream s;
+  s.t = table.column("t");
+  const size_t t_col = table.column_index("t");
+  std::optional<size_t> valid_col;
+  for (size_t c = 0; c < table.columns.size(); ++c) {
+    if (table.columns[c] == "valid") valid_col = c;
+    else if (c != t_col) s.channels.push_back(table.columns[c]);
+  }
+  EGOM2P_CHECK(!s.channels.empty(), DataError, "{}: no value columns besides t", path);
+  for (size_t i = 0; i < table.rows.size(); ++i) {
+    std::vector<double> row;
+    bool ok = !valid_col || table.rows[i][*valid_col] != 0;
+    for (size_t c = 0; c < table.columns.size(); ++c) {
+      if (c == t_col || c == valid_col) continue;
+      row.push_back(table.rows[i][c]);
+      ok = ok && std::isfinite(table.rows[i][c]);
+    }
+    s.values.push_back(std::move(row));
+    s.valid.push_back(ok);
+  }
+  check_increasing(s.t, path);
+  return s;
+}
+
+// The stream names the layout gives fixed files; any other <name>.csv is a sample stream.
+const std::vector<std::string> kNamedFiles{"trajectory.csv", "gaze.csv"};
+
 class GenericAdapter final : public DatasetAdapter {
  public:
   std::vector<std::string> list_recordings(const std::string& root) const override {
@@ -151,31 +182,13 @@ class GenericAdapter final : public DatasetAdapter {
     Recording rec;
     rec.id = dir.filename().string();
     rec.path = recording_dir;
-    rec.noisy_depth = keys.noisy_depth;
     if (keys.has_intrinsics) {
       const IntrinsicsKeys& k = keys.intrinsics;
       rec.intrinsics = PinholeIntrinsics{k.fx, k.fy, k.cx, k.cy, k.width, k.height};
     }
 
-    if (auto video = find_video(dir, "video")) {
-      FrameStream rgb;
-      rgb.video_path = video->string();
-      rgb.time_offset = keys.video_time_offset;
-      rec.rgb = rgb;
-    } else if (fs::is_directory(dir / "rgb")) {
-      rec.rgb = frames_with_times(dir / "rgb", dir / "rgb_times.txt", "rgb");
-    }
-    if (auto depth_video = find_video(dir, "depth")) {  // gray16 video (FFV1), e.g. the generator's
-      FrameStream depth;
-      depth.video_path = depth_video->string();
-      depth.time_offset = keys.depth_time_offset;
-      rec.depth = depth;
-      rec.depth->depth_scale = keys.depth_scale;
-    } else if (fs::is_directory(dir / "depth")) {
-      rec.depth = frames_with_times(dir / "depth", dir / "depth_times.txt", "depth");
-      rec.depth->depth_scale = keys.depth_scale;
-    }
-    if ((rec.rgb || rec.depth) && !rec.intrinsics)
+    read_frames(dir, keys, rec);
+    if (!rec.streams.empty() && !rec.intrinsics)
       throw DataError(fmt::format("{}: intrinsics missing: a recording with video needs "
                                   "intrinsics: {{fx, fy, cx, cy, width, height}}", yaml.string()));
 
@@ -200,12 +213,44 @@ class GenericAdapter final : public DatasetAdapter {
       }
       drop_duplicate_times(poses, path);
       check_increasing(poses.t, path);
-      rec.cam = poses;
+      rec.streams["cam"] = poses;
     }
-    if (fs::exists(dir / "gaze.csv")) rec.gaze = read_gaze((dir / "gaze.csv").string(), keys, rec.intrinsics);
-    EGOM2P_CHECK(rec.rgb || rec.depth || rec.cam || rec.gaze, DataError,
-                 "{}: no stream found (video.*, rgb/, depth/, trajectory.csv, gaze.csv)", recording_dir);
+    if (fs::exists(dir / "gaze.csv")) rec.streams["gaze"] = read_gaze((dir / "gaze.csv").string(), keys, rec.intrinsics);
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      const std::string file = entry.path().filename().string();
+      if (entry.path().extension() != ".csv" || std::count(kNamedFiles.begin(), kNamedFiles.end(), file)) continue;
+      rec.streams[entry.path().stem().string()] = read_samples(entry.path().string());
+    }
+    EGOM2P_CHECK(!rec.streams.empty(), DataError,
+                 "{}: no stream found (video.*, rgb/, depth/, trajectory.csv, gaze.csv, <name>.csv)", recording_dir);
     return rec;
+  }
+
+ private:
+  // The colour stream `rgb` (the camera) and the depth stream `depth`.
+  static void read_frames(const fs::path& dir, const RecordingKeys& keys, Recording& rec) {
+    if (auto video = find_video(dir, "video")) {
+      FrameStream rgb;
+      rgb.video_path = video->string();
+      rgb.time_offset = keys.video_time_offset;
+      rec.streams["rgb"] = rgb;
+    } else if (fs::is_directory(dir / "rgb")) {
+      rec.streams["rgb"] = frames_with_times(dir / "rgb", dir / "rgb_times.txt", "rgb");
+    }
+    std::optional<FrameStream> depth;
+    if (auto depth_video = find_video(dir, "depth")) {  // gray16 video (FFV1), e.g. the generator's
+      depth = FrameStream{};
+      depth->video_path = depth_video->string();
+      depth->time_offset = keys.depth_time_offset;
+    } else if (fs::is_directory(dir / "depth")) {
+      depth = frames_with_times(dir / "depth", dir / "depth_times.txt", "depth");
+    }
+    if (depth) {
+      depth->depth_scale = keys.depth_scale;
+      depth->noisy = keys.noisy_depth;
+      rec.streams["depth"] = *depth;
+    }
+    rec.camera = rec.has("rgb") ? "rgb" : rec.has("depth") ? "depth" : "";
   }
 };
 

@@ -67,15 +67,19 @@ class TumRgbdAdapter final : public DatasetAdapter {
     Recording rec;
     rec.id = dir.filename().string();
     rec.path = recording_dir;
-    rec.noisy_depth = true;
-    if (fs::exists(dir / "rgb.txt")) rec.rgb = read_frame_list(dir, "rgb.txt");
+    if (fs::exists(dir / "rgb.txt")) rec.streams["rgb"] = read_frame_list(dir, "rgb.txt");
     if (fs::exists(dir / "depth.txt")) {
-      rec.depth = read_frame_list(dir, "depth.txt");
-      rec.depth->depth_scale = 5000;
+      FrameStream depth = read_frame_list(dir, "depth.txt");
+      depth.depth_scale = 5000;
+      depth.noisy = true;  // Kinect v1
+      rec.streams["depth"] = depth;
     }
-    if (rec.rgb || rec.depth) rec.intrinsics = tum_intrinsics(fs::absolute(dir).string());
+    if (!rec.streams.empty()) {
+      rec.intrinsics = tum_intrinsics(fs::absolute(dir).string());
+      rec.camera = rec.has("rgb") ? "rgb" : "depth";
+    }
     if (fs::exists(dir / "groundtruth.txt"))
-      rec.cam = read_tum_trajectory((dir / "groundtruth.txt").string(), geometry::PoseConvention{});
+      rec.streams["cam"] = read_tum_trajectory((dir / "groundtruth.txt").string(), geometry::PoseConvention{});
     return rec;
   }
 };

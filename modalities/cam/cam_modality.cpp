@@ -8,6 +8,8 @@
 #include "framework/modality.h"
 #include "framework/npy_file.h"
 #include "framework/stream_csv.h"
+#include "framework/stream_curator.h"
+#include "data/standardize.h"
 #include "models/modality_bases.h"
 #include "modalities/cam/cam_metrics.h"
 #include "modalities/cam/cam_motion_coding.h"
@@ -19,12 +21,48 @@
 namespace egom2p::cam {
 namespace {
 
-// The cam modality: camera-to-world poses relative to the first frame, OpenCV axes (DESIGN 4.1).
+// A clip window of a recorded trajectory: interpolated (slerp) at the clip's times, relative to
+// its first pose, as 9-D vectors. A hole longer than max_gap_s leaves cam out of the clip.
+class CamCurator final : public StreamCurator {
+ public:
+  CamCurator(const models::SequenceModalityBase& modality, const PoseStream& stream, double max_gap_s, std::string where)
+      : modality_(modality), stream_(stream), max_gap_s_(max_gap_s), where_(std::move(where)) {}
+  std::vector<double> times() const override { return stream_.t; }
+  void write_clip(double start, const StreamCurator*, ClipWriter& clip) override {
+    std::vector<Eigen::Matrix4d> poses;
+    try {
+      poses = geometry::relative_to_first(data::resample_poses(stream_, modality_.clip_times(start), max_gap_s_, where_));
+    } catch (const DataError& e) {
+      throw WindowUnusable(e.what());
+    }
+    at::Tensor values = at::empty({static_cast<int64_t>(poses.size()), 9}, at::kFloat);
+    for (size_t k = 0; k < poses.size(); ++k) {
+      const geometry::Vector9d nine = geometry::pose_to_9d(poses[k]);
+      for (int c = 0; c < 9; ++c) values[static_cast<int64_t>(k)][c] = static_cast<float>(nine[c]);
+    }
+    modality_.write(clip, {values, at::ones({values.size(0)}, at::kBool)});
+  }
+
+ private:
+  const models::SequenceModalityBase& modality_;
+  const PoseStream& stream_;
+  double max_gap_s_;
+  std::string where_;
+};
+
+// The cam modality: camera-to-world poses relative to the first frame, OpenCV axes.
 // cam.csv stores row-major [R | t]; the signal is the tokenizer's 9-D vector (6D rotation + t).
 class CamModality final : public models::SequenceModalityBase {
  public:
   CamModality() : SequenceModalityBase(/*channels=*/9) { set_profile(Profile::kTiny); }
   std::string name() const override { return "cam"; }
+
+  /// A pose stream `cam` of the recording (OpenCV world-from-camera).
+  std::unique_ptr<StreamCurator> curator(const CurationContext& c) const override {
+    const PoseStream* stream = c.recording.find<PoseStream>(name(), "the cam modality");
+    if (!stream) return nullptr;
+    return std::make_unique<CamCurator>(*this, *stream, max_gap_s_, c.recording.path);
+  }
 
   void visit_config(ConfigVisitor& v) override {
     SequenceModalityBase::visit_config(v);

@@ -2,6 +2,7 @@
 #include "data/footage.h"
 #include "data/signal_images.h"
 #include "data/standardize.h"
+#include "data/video_curator.h"
 #include "data/video_io.h"
 #include "framework/atomic_write.h"
 #include "framework/clip_signal.h"
@@ -21,6 +22,62 @@
 
 namespace egom2p::depth {
 namespace {
+
+/// How curation standardizes depth: `modalities.depth.curate`.
+struct DepthCuration {
+  double min_depth_m = 0.05;
+  double max_depth_m = 20.0;
+  data::DepthFilterOptions filter;  // for recordings with noisy (Kinect) depth
+  void visit(ConfigVisitor& v) {
+    v.key("min_depth_m", min_depth_m, "depth at or below is invalid").at_least(0);
+    v.key("max_depth_m", max_depth_m, "depth above is invalid").positive();
+    if (v.enter("depth_filter", "Kinect-style cleaning of noisy depth (recordings that declare it)")) {
+      v.key("closing_kernel", filter.closing_kernel, "morphological closing kernel, px").in_range(1, 31);
+      v.key("max_hole_px", filter.max_hole_px, "holes larger than this stay invalid").at_least(0);
+      v.key("inpaint_radius", filter.inpaint_radius, "Telea inpainting radius, px").positive();
+      v.key("median_kernel", filter.median_kernel, "median filter, 3 or 5").in_range(3, 5);
+      v.key("bilateral_diameter", filter.bilateral_diameter, "bilateral filter diameter, px").in_range(1, 15);
+      v.key("bilateral_sigma_m", filter.bilateral_sigma_m, "bilateral range sigma, metres").positive();
+      v.key("bilateral_sigma_px", filter.bilateral_sigma_px, "bilateral spatial sigma, px").positive();
+      v.leave();
+    }
+  }
+};
+
+// A depth stream's clip window: metres (cleaned when the stream is noisy), nearest-neighbour
+// resize, inverse depth normalized over the clip's valid range.
+class DepthCurator final : public data::VideoCurator {
+ public:
+  DepthCurator(const Modality& modality, const FrameStream& stream, const VideoFormat& format, double max_error_s,
+               const DepthCuration& c)
+      : VideoCurator(modality.name(), stream, data::PixelLayout::kGray16, format, max_error_s, /*nearest=*/true,
+                     to_metres(stream, c)),
+        modality_(modality), curation_(c) {}
+
+  void write_clip(double start, const StreamCurator*, ClipWriter& clip) override {
+    std::vector<cv::Mat> inverse;
+    for (const cv::Mat& metres : clip_frames(start))
+      inverse.push_back(data::inverse_depth(metres, curation_.min_depth_m, curation_.max_depth_m));
+    ClipSignal signal;
+    try {
+      signal = data::depth_signal(inverse);
+    } catch (const DataError& e) {  // no valid pixel in this window
+      throw WindowUnusable(e.what());
+    }
+    modality_.write(clip, signal);
+  }
+
+ private:
+  static data::FrameSource::Transform to_metres(const FrameStream& stream, const DepthCuration& c) {
+    return [scale = stream.depth_scale, noisy = stream.noisy, filter = c.filter](const cv::Mat& m) {
+      cv::Mat metres = data::depth_to_metres(m, scale, "depth frame");
+      return noisy ? data::clean_kinect_depth(metres, filter) : metres;
+    };
+  }
+
+  const Modality& modality_;
+  DepthCuration curation_;
+};
 
 // The depth modality: inverse depth normalized per clip (DESIGN 4.1), depth.mkv (FFV1 gray16,
 // lossless). The signal is x = 2 (v - 1) / 65534 - 1 in [-1, 1]; code 0 is invalid (mask 0).
@@ -54,8 +111,7 @@ class DepthModality final : public models::VideoModalityBase {
       values[i][0].copy_(codes.sub(1).to(at::kDouble).mul_(2.0 / data::kDepthCodeSpan).sub_(1.0)
                              .clamp_min_(-1.0).mul_(codes.gt(0)).to(at::kFloat));
     }
-    const DepthNormalization& r = *clip.meta().depth;
-    return {values, valid, at::tensor({r.inv_min, r.inv_max}, at::kDouble)};
+    return {values, valid, at::tensor({range(clip.meta(), path, "inv_min"), range(clip.meta(), path, "inv_max")}, at::kDouble)};
   }
 
   ClipSignal read_footage(const std::string& path, const FootageOptions& o) const override {
@@ -107,6 +163,15 @@ class DepthModality final : public models::VideoModalityBase {
   void visit_config(ConfigVisitor& v) override {
     VideoModalityBase::visit_config(v);
     v.key("max_depth", max_depth_, "metres; ground truth beyond it is ignored by the depth metrics").positive();
+    v.section("curate", curation_, "how curation standardizes recorded depth");
+  }
+
+  /// A 16-bit depth video or image list `depth` of the recording (stored value / depth_scale =
+  /// metres).
+  std::unique_ptr<StreamCurator> curator(const CurationContext& c) const override {
+    const FrameStream* stream = c.recording.find<FrameStream>(name(), "the depth modality");
+    if (!stream) return nullptr;
+    return std::make_unique<DepthCurator>(*this, *stream, format_, c.max_frame_error_s, curation_);
   }
 
   /// AbsRel and delta<1.25 (DESIGN 11) per clip, averaged: the prediction's normalized inverse
@@ -168,14 +233,31 @@ class DepthModality final : public models::VideoModalityBase {
 
  private:
   double max_depth_ = 80.0;
+  DepthCuration curation_;
+
+  /// The clip's inverse-depth range bound `key` (meta.yaml `depth: {inv_min, inv_max}`), checked.
+  static double range(const ClipMeta& meta, const std::string& where, const char* key) {
+    const double lo = meta.param("depth", "inv_min", where), hi = meta.param("depth", "inv_max", where);
+    EGOM2P_CHECK(lo >= 0 && hi >= lo, DataError, "{}: meta.yaml: depth: need 0 <= inv_min <= inv_max, got {} and {}", where,
+                 lo, hi);
+    return std::string(key) == "inv_min" ? lo : hi;
+  }
 
   void write(ClipWriter& clip, const ClipSignal& signal) const override {
     const int64_t n = format_.num_frames, h = format_.height, w = format_.width;
     const std::string where = clip.final_dir().string();
     EGOM2P_CHECK(signal.values.defined() && signal.values.sizes() == at::IntArrayRef({n, 1, h, w}),
                  DataError, "{}: depth: expected values [{}, 1, {}, {}]", where, n, h, w);
-    EGOM2P_CHECK(clip.meta().depth.has_value(), DataError,
-                 "{}: depth: set the clip's depth normalization (inv_min, inv_max) before writing", where);
+    // The range the codes span: the signal's own, else one the clip was given, else (a
+    // prediction, which is relative depth) a nominal one.
+    auto& params = clip.meta().params;
+    if (signal.range.defined()) {
+      EGOM2P_CHECK(signal.range.numel() == 2, DataError, "{}: depth: expected a range [2] (inv_min, inv_max)", where);
+      params["depth"] = {{"inv_min", signal.range[0].item<double>()}, {"inv_max", signal.range[1].item<double>()}};
+    } else if (!params.count("depth")) {
+      params["depth"] = {{"inv_min", 0.1}, {"inv_max", 1.0}};
+    }
+    range(clip.meta(), where, "inv_min");
     const at::Tensor values = signal.values.to(at::kDouble).contiguous();
     const at::Tensor valid = signal.valid.defined() ? signal.valid.expand_as(signal.values).to(at::kBool).contiguous()
                                                     : at::ones_like(signal.values, at::kBool);

@@ -1,5 +1,7 @@
 #include "data/clip_streams.h"
 #include "data/signal_images.h"
+#include "data/standardize.h"
+#include "framework/stream_curator.h"
 #include "framework/atomic_write.h"
 #include "framework/clip_signal.h"
 #include "modalities/gaze/gaze_metrics.h"
@@ -14,12 +16,54 @@
 namespace egom2p::gaze {
 namespace {
 
-// The gaze modality: gaze points x, y in [0, 1] with validity (DESIGN 4.1). The stream file is
+// A clip window of recorded gaze: resampled, then carried into the camera stream's crop; a point
+// outside the crop is kept and marked invalid.
+class GazeCurator final : public StreamCurator {
+ public:
+  GazeCurator(const models::SequenceModalityBase& modality, const PointStream& stream, double max_gap_s)
+      : modality_(modality), stream_(stream), max_gap_s_(max_gap_s) {}
+  std::vector<double> times() const override { return stream_.t; }
+  void write_clip(double start, const StreamCurator* camera, ClipWriter& clip) override {
+    const PointStream g = data::resample_points(stream_, modality_.clip_times(start), max_gap_s_);
+    const auto n = static_cast<int64_t>(g.t.size());
+    at::Tensor values = at::empty({n, 2}, at::kFloat);
+    at::Tensor valid = at::empty({n}, at::kBool);
+    for (int64_t k = 0; k < n; ++k) {
+      Eigen::Vector2d p = g.point[static_cast<size_t>(k)];
+      bool ok = g.valid[static_cast<size_t>(k)];
+      if (camera && p.allFinite()) {
+        p = camera->clip_point(p);
+        ok = ok && data::inside_image(p);
+      }
+      values[k][0] = static_cast<float>(p.x());
+      values[k][1] = static_cast<float>(p.y());
+      valid[k] = ok;
+    }
+    modality_.write(clip, {values, valid});
+  }
+
+ private:
+  const models::SequenceModalityBase& modality_;
+  const PointStream& stream_;
+  double max_gap_s_;
+};
+
+// The gaze modality: gaze points x, y in [0, 1] with validity. The stream file is
 // the generic one of the base (gaze.csv, t,x,y,valid); invalid rows stay in the clip, marked.
 class GazeModality final : public models::SequenceModalityBase {
  public:
-  GazeModality() : SequenceModalityBase(/*channels=*/2) { set_profile(Profile::kTiny); }
+  GazeModality() : SequenceModalityBase(/*channels=*/2) {
+    set_profile(Profile::kTiny);
+    max_gap_s_ = 0.15;  // 10 Hz sources (Aria MPS eye gaze) still interpolate
+  }
   std::string name() const override { return "gaze"; }
+
+  /// An image-point stream `gaze` of the recording, normalized to its camera image.
+  std::unique_ptr<StreamCurator> curator(const CurationContext& c) const override {
+    const PointStream* stream = c.recording.find<PointStream>(name(), "the gaze modality");
+    if (!stream) return nullptr;
+    return std::make_unique<GazeCurator>(*this, *stream, max_gap_s_);
+  }
 
  protected:
   std::vector<std::string> csv_columns() const override { return data::gaze_csv_columns(); }

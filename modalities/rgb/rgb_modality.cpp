@@ -1,18 +1,34 @@
 #include "data/footage.h"
 #include "data/signal_images.h"
 #include "data/standardize.h"
+#include "data/video_curator.h"
 #include "data/video_io.h"
 #include "framework/clip_signal.h"
 #include "framework/clip_store.h"
 #include "framework/error.h"
 #include "framework/modality.h"
 #include "models/modality_bases.h"
+#include "modalities/rgb/feature_metrics.h"
 #include "modalities/rgb/rgb_metrics.h"
 
 #include <ATen/ATen.h>
 
 namespace egom2p::rgb {
 namespace {
+
+// The rgb frames of a clip window, nearest its frame times, written as the modality's file.
+class RgbCurator final : public data::VideoCurator {
+ public:
+  RgbCurator(const Modality& modality, const FrameStream& stream, const VideoFormat& format, double max_error_s)
+      : VideoCurator(modality.name(), stream, data::PixelLayout::kRgb8, format, max_error_s, /*nearest=*/false),
+        modality_(modality) {}
+  void write_clip(double start, const StreamCurator*, ClipWriter& clip) override {
+    modality_.write(clip, {data::rgb_tensor(clip_frames(start)), at::ones({format().num_frames}, at::kBool)});
+  }
+
+ private:
+  const Modality& modality_;
+};
 
 // The rgb modality: colour frames of the head-mounted camera, rgb.mp4 (H.264), [-1, 1].
 class RgbModality final : public models::VideoModalityBase {
@@ -29,7 +45,14 @@ class RgbModality final : public models::VideoModalityBase {
                  "slower", "veryslow"});
   }
 
-  /// PSNR and SSIM (DESIGN 11) per frame, averaged over frames and clips.
+  /// A video file or frame list `rgb` of the recording.
+  std::unique_ptr<StreamCurator> curator(const CurationContext& c) const override {
+    const FrameStream* stream = c.recording.find<FrameStream>(name(), "the rgb modality");
+    if (!stream) return nullptr;
+    return std::make_unique<RgbCurator>(*this, *stream, format_, c.max_frame_error_s);
+  }
+
+  /// PSNR and SSIM per frame, averaged over frames and clips.
   std::map<std::string, double> metrics(const ClipSignal& pred, const ClipSignal& gt) const override {
     EGOM2P_CHECK(pred.values.sizes() == gt.values.sizes() && gt.values.dim() == 5, DataError,
                  "rgb metrics: expected [N, {}, 3, {}, {}] prediction and ground truth", format_.num_frames,
@@ -42,6 +65,21 @@ class RgbModality final : public models::VideoModalityBase {
       ssim += e.ssim;
     }
     return {{"psnr", psnr / static_cast<double>(n)}, {"ssim", ssim / static_cast<double>(n)}};
+  }
+
+  /// fvd: an I3D-like network [B, T, 3, H, W] in [-1, 1] -> [B, F] features; lpips: two
+  /// [B, 3, H, W] in [-1, 1] -> [B] distances.
+  std::vector<std::string> metric_networks() const override { return {"fvd", "lpips"}; }
+
+  /// FVD over the clips (N >= 2) and LPIPS over every frame, for the networks given.
+  std::map<std::string, double> network_metrics(const ClipSignal& pred, const ClipSignal& gt,
+                                                const MetricNetworks& networks) const override {
+    std::map<std::string, double> out;
+    if (auto it = networks.find("fvd"); it != networks.end() && gt.values.size(0) >= 2)
+      out["fvd"] = fvd(network(it->second, "FVD network"), pred.values, gt.values);
+    if (auto it = networks.find("lpips"); it != networks.end())
+      out["lpips"] = lpips(network(it->second, "LPIPS network"), pred.values, gt.values);
+    return out;
   }
 
   /// rgb.mp4 (H.264 at the clip's rate).
@@ -105,7 +143,15 @@ class RgbModality final : public models::VideoModalityBase {
   }
 
  private:
+  // A network, loaded on its first use (metrics run on one thread).
+  const FeatureNetwork& network(const std::string& path, const char* role) const {
+    auto& slot = networks_[path];
+    if (!slot) slot = std::make_shared<FeatureNetwork>(path, role);
+    return *slot;
+  }
+
   data::VideoEncodeOptions encode_;
+  mutable std::map<std::string, std::shared_ptr<FeatureNetwork>> networks_;
 };
 
 }  // namespace

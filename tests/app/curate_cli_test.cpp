@@ -505,7 +505,7 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli("metrics depth --gt " + (one / clip_id).string() + " --pred " + pred_clip.string());
   CHECK(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("metrics depth: mean over clips:  abs_rel ") && Contains("delta1"));
-  r = egom2p_cli("metrics video --gt " + one.string() + " --pred " + one.string());
+  r = egom2p_cli("metrics rgb --gt " + one.string() + " --pred " + one.string());
   CHECK(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("metrics rgb: 3 clip(s)") && Contains("psnr 100  ssim 1"));
   r = egom2p_cli("metrics gaze --gt " + one.string() + " --pred " + pred_clip.string());
@@ -520,10 +520,16 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli("metrics depth --gt " + (dir / "no_images").string() + " --pred " + pred_clip.string());
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains("no_images: neither a clip folder (meta.yaml) nor a folder of clip folders"));
-  r = egom2p_cli("metrics video --gt " + (one / clip_id).string() + " --pred " + (one / clip_id).string() +
-                 " --fvd-network " + (dir / "i3d.pt").string());
+  r = egom2p_cli("metrics rgb --gt " + (one / clip_id).string() + " --pred " + (one / clip_id).string() +
+                 " --network fvd=" + (dir / "i3d.pt").string());
   CHECK(r.exit_code == 1);
-  CHECK_THAT(r.output, Contains("FVD compares sets of clips"));
+  CHECK_THAT(r.output, Contains("fvd: not computed on") && Contains("1 clip(s) in common"));
+  r = egom2p_cli("metrics rgb --gt " + one.string() + " --pred " + one.string() + " --network fid=x.pt");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("--network fid: rgb has no such metric (it has: fvd, lpips)"));
+  r = egom2p_cli("metrics clips --modality depth --gt " + (one / clip_id).string() + " --pred " + pred_clip.string());
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("metrics depth: mean over clips:  abs_rel "));
   r = egom2p_cli("predict --checkpoint " + pt + " --input " + (one / clip_id).string() + " --target cam");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("the model has no modality 'cam'"));
@@ -543,8 +549,10 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
     fs::copy(one / clip_id, copy, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
     std::istringstream meta(egom2p::test::read_text(copy / "meta.yaml"));
     std::string kept, line;
+    // A modality's entry ("  depth:") goes with its parameters ("depth: {...}").
+    const std::string params = meta_line.rfind("  ", 0) == 0 ? meta_line.substr(2) + " {" : meta_line;
     while (std::getline(meta, line))
-      if (line.rfind(meta_line, 0) != 0) kept += line + "\n";
+      if (line.rfind(meta_line, 0) != 0 && line.rfind(params, 0) != 0) kept += line + "\n";
     std::ofstream(copy / "meta.yaml") << kept;
     return copy.string();
   };

@@ -23,7 +23,7 @@ using egom2p::test::run_command;
 namespace {
 
 const char* kMinimal =
-    " --set 'demo.tokenizer_steps=[3,3,2,2]' --set demo.pretrain_steps=3 --set demo.pretrain_batch=8"
+    " --set 'demo.tokenizer_steps=[2,2,3,3]' --set demo.pretrain_steps=3 --set demo.pretrain_batch=8"
     " --set demo.eval_clips=2 --set 'demo.synth_set=[synth.full.recordings=7,synth.full.seconds=4,"
     "synth.nogaze.recordings=1,synth.nogaze.seconds=4,synth.nodepth.recordings=1,synth.nodepth.seconds=4,"
     "synth.noisy.recordings=1,synth.noisy.seconds=4]' --set 'demo.test_synth_set=[seed=7007,synth.warmup_s=1,"

@@ -45,7 +45,7 @@ CurateSummary curate(const fs::path& input, const fs::path& out, const std::stri
   CurateRunOptions o;
   o.out_root = out.string();
   o.progress = false;
-  return curate_dataset(c, ClipFormat{}, map, o);
+  return curate_dataset(c, test::values_of(map), o);
 }
 
 }  // namespace
@@ -65,9 +65,9 @@ TEST_CASE("tum_rgbd: the real fr1/xyz ground truth is a trajectory-only recordin
   const auto recs = a->list_recordings((dir / "in").string());
   REQUIRE(recs.size() == 1);
   const Recording rec = a->read(recs[0]);
-  CHECK_FALSE(rec.rgb);
-  REQUIRE(rec.cam);
-  CHECK(rec.cam->t.size() == 3000);
+  CHECK_FALSE(rec.has("rgb"));
+  REQUIRE(rec.has("cam"));
+  CHECK(rec.find<PoseStream>("cam", "test")->t.size() == 3000);
   const CurateSummary s = curate(dir / "in", dir / "clips", "tum_rgbd");
   CHECK(s.failed == 0);
   CHECK(s.clips_written == 15);  // 30.09 s of mocap
@@ -88,7 +88,7 @@ TEST_CASE("tum_rgbd: the real fr2/desk ground truth has a repeated timestamp and
   test::TempDir dir;
   link(dir / "in" / "rgbd_dataset_freiburg2_desk", gt, "groundtruth.txt");
   const Recording rec = adapter("tum_rgbd")->read((dir / "in" / "rgbd_dataset_freiburg2_desk").string());
-  CHECK(rec.cam->t.size() == 20956);  // 20957 rows, one repeats its predecessor's time
+  CHECK(rec.find<PoseStream>("cam", "test")->t.size() == 20956);  // 20957 rows, one repeats its predecessor's time
   const CurateSummary s = curate(dir / "in", dir / "clips", "tum_rgbd");
   REQUIRE(s.failed == 0);
   const RecordingReport& r = s.recordings.at(0);
@@ -121,8 +121,8 @@ TEST_CASE("tum_rgbd: rgb.txt / depth.txt / groundtruth.txt fixture with PNG / 50
   const Recording r = adapter("tum_rgbd")->read(rec.string());
   REQUIRE(r.intrinsics);
   CHECK(r.intrinsics->fx == Approx(520.9));  // freiburg2
-  CHECK(r.depth->depth_scale == 5000);
-  CHECK(r.noisy_depth);
+  CHECK(r.find<FrameStream>("depth", "test")->depth_scale == 5000);
+  CHECK(r.find<FrameStream>("depth", "test")->noisy);
   const CurateSummary s = curate(dir / "in", dir / "clips", "tum_rgbd");
   REQUIRE(s.failed == 0);
   REQUIRE(s.clips_written == 1);
@@ -130,8 +130,8 @@ TEST_CASE("tum_rgbd: rgb.txt / depth.txt / groundtruth.txt fixture with PNG / 50
   const Clip clip = store.open("tum_rgbd", "train", store.clip_ids("tum_rgbd", "train").at(0));
   for (const char* m : {"rgb", "depth", "cam"}) CHECK(clip.has(m));
   // Constant 2 m depth: the hole is filled, inverse depth 0.5 everywhere.
-  CHECK(clip.meta().depth->inv_min == Approx(0.5).epsilon(1e-3));
-  CHECK(clip.meta().depth->inv_max == Approx(0.5).epsilon(1e-3));
+  CHECK(clip.meta().params.at("depth").at("inv_min") == Approx(0.5).epsilon(1e-3));
+  CHECK(clip.meta().params.at("depth").at("inv_max") == Approx(0.5).epsilon(1e-3));
   const auto depth = ModalityRegistry::global().create("depth")->read(clip);
   CHECK(depth.valid.all().item<bool>());
   CHECK_THROWS_WITH(adapter("tum_rgbd")->read((dir / "nothing").string()), Contains("groundtruth.txt"));
@@ -165,22 +165,22 @@ TEST_CASE("aria_mps: ADT gaze projected into its RGB frames lands inside the ima
   link(rec, base + "/factory_calibration_1WM103600M1292.json", "factory_calibration_1WM103600M1292.json");
   link(rec, base + "/cad_extrinsics_T_cpf_sensor_gen1_DVT-L.csv", "cad_extrinsics_T_cpf_sensor_gen1_DVT-L.csv");
   const Recording r = adapter("aria_mps")->read(rec.string());
-  REQUIRE(r.gaze);
-  REQUIRE(r.gaze->t.size() == 6);
-  REQUIRE(r.cam->t.size() == 6);
+  REQUIRE(r.has("gaze"));
+  REQUIRE(r.find<PointStream>("gaze", "test")->t.size() == 6);
+  REQUIRE(r.find<PoseStream>("cam", "test")->t.size() == 6);
   for (size_t i = 0; i < 6; ++i) {
-    CHECK(r.gaze->valid[i]);
-    const Eigen::Vector2d px = r.gaze->point[i] * 1408;  // the ADT RGB frames are 1408 x 1408
+    CHECK(r.find<PointStream>("gaze", "test")->valid[i]);
+    const Eigen::Vector2d px = r.find<PointStream>("gaze", "test")->point[i] * 1408;  // the ADT RGB frames are 1408 x 1408
     CHECK(px.x() > 0);
     CHECK(px.x() < 1408);
     CHECK(px.y() > 0);
     CHECK(px.y() < 1408);
   }
   // The eyes barely move in 0.17 s: consecutive points stay within ~5 % of the image.
-  CHECK((r.gaze->point[5] - r.gaze->point[1]).norm() < 0.05);
+  CHECK((r.find<PointStream>("gaze", "test")->point[5] - r.find<PointStream>("gaze", "test")->point[1]).norm() < 0.05);
   // The RGB camera's trajectory: poses are rotations, timestamps in seconds.
-  CHECK(r.cam->t[0] == Approx(87551.170910));
-  CHECK(r.cam->world_from_cam[0].topLeftCorner<3, 3>().determinant() == Approx(1));
+  CHECK(r.find<PoseStream>("cam", "test")->t[0] == Approx(87551.170910));
+  CHECK(r.find<PoseStream>("cam", "test")->world_from_cam[0].topLeftCorner<3, 3>().determinant() == Approx(1));
   // Too short for a clip: reported with its reason.
   const CurateSummary s = curate(rec, dir / "clips", "aria_mps");
   CHECK_THAT(s.recordings.at(0).error, Contains("shorter than one clip"));
@@ -199,10 +199,10 @@ TEST_CASE("aria_mps: the real MPS trajectory + gaze curate into clips without vi
   link(rec / "eye_gaze", gaze, "general_eye_gaze.csv");
   link(rec, cad, "cad_extrinsics_T_cpf_sensor_gen1_DVT-L.csv");
   const Recording r = adapter("aria_mps")->read(rec.string());
-  CHECK(r.cam->t.size() == 11517);
-  CHECK(r.gaze->t.size() == 123);
+  CHECK(r.find<PoseStream>("cam", "test")->t.size() == 11517);
+  CHECK(r.find<PointStream>("gaze", "test")->t.size() == 123);
   int valid = 0;
-  for (size_t i = 0; i < r.gaze->valid.size(); ++i) valid += r.gaze->valid[i];
+  for (size_t i = 0; i < r.find<PointStream>("gaze", "test")->valid.size(); ++i) valid += r.find<PointStream>("gaze", "test")->valid[i];
   CHECK(valid > 100);
   const CurateSummary s = curate(dir / "in", dir / "clips", "aria_mps");
   REQUIRE(s.failed == 0);
@@ -238,15 +238,15 @@ TEST_CASE("aria_mps: fixture in the published formats with an ideal fisheye", "[
                    "component,tx (m),ty (m),tz (m),Yi,Yj,Yk,Zi,Zj,Zk\ncamera-slam-left,0,0,0,0,1,0,0,0,1\n");
   const Recording r = adapter("aria_mps")->read(rec.string());
   // The RGB camera sits 5 cm along device x: its trajectory is the device's shifted by that.
-  CHECK(r.cam->world_from_cam[0](0, 3) == Approx(0.05));
-  CHECK(r.cam->world_from_cam[100](0, 3) == Approx(0.15));
+  CHECK(r.find<PoseStream>("cam", "test")->world_from_cam[0](0, 3) == Approx(0.05));
+  CHECK(r.find<PoseStream>("cam", "test")->world_from_cam[100](0, 3) == Approx(0.15));
   // yaw 0.2 rad at the default 1 m, seen from the RGB camera 5 cm along x.
   const Eigen::Vector3d p = Eigen::Vector3d(std::tan(0.2), 0, 1).normalized() - Eigen::Vector3d(0.05, 0, 0);
   const double theta = std::atan2(p.x(), p.z());
-  CHECK(r.gaze->valid[0]);
-  CHECK(r.gaze->point[0].x() == Approx((1439.5 + 500 * theta + 0.5) / 2880));
-  CHECK(r.gaze->point[0].y() == Approx(0.5));
-  CHECK_FALSE(r.gaze->valid[3]);  // NaN yaw: kept, marked
+  CHECK(r.find<PointStream>("gaze", "test")->valid[0]);
+  CHECK(r.find<PointStream>("gaze", "test")->point[0].x() == Approx((1439.5 + 500 * theta + 0.5) / 2880));
+  CHECK(r.find<PointStream>("gaze", "test")->point[0].y() == Approx(0.5));
+  CHECK_FALSE(r.find<PointStream>("gaze", "test")->valid[3]);  // NaN yaw: kept, marked
   fs::remove(rec / "cad_extrinsics_T_cpf_sensor.csv");
   CHECK_THROWS_WITH(adapter("aria_mps")->read(rec.string()), Contains("CAD table"));
 }

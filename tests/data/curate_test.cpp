@@ -41,7 +41,7 @@ CurateSummary run(const fs::path& input, const fs::path& out, const std::string&
   o.workers = 2;
   o.progress = false;
   static const Plugins plugins;
-  return curate_dataset(c, ClipFormat{}, plugins.map, o);
+  return curate_dataset(c, test::values_of(plugins.map), o);
 }
 
 std::string quiet_error(const CurateSummary& s) { return s.recordings.empty() ? "" : s.recordings[0].error; }
@@ -156,9 +156,9 @@ TEST_CASE("generic frames + depth PNGs with jittered times: nearest frames, metr
     CHECK((rgb.values[j][0].mean().item<double>() + 1) * 127.5 == Approx(40 + 2 * nearest).margin(1.5));
   }
   // 80 x 60 -> 85 x 64 -> crop 10 px: the clip sees columns ~9.4 .. 69.6 of the source.
-  const DepthNormalization range = *clip.meta().depth;
-  CHECK(1 / range.inv_max == Approx(1.0 + 0.025 * 10).margin(0.03));
-  CHECK(1 / range.inv_min == Approx(1.0 + 0.025 * 69).margin(0.03));
+  const auto& range = clip.meta().params.at("depth");
+  CHECK(1 / range.at("inv_max") == Approx(1.0 + 0.025 * 10).margin(0.03));
+  CHECK(1 / range.at("inv_min") == Approx(1.0 + 0.025 * 69).margin(0.03));
   const ClipSignal depth = plugins["depth"].read(clip);
   CHECK_FALSE(depth.valid[0][0][0][32].item<bool>());  // the invalid top rows stay invalid
   CHECK(depth.valid[0][0][40][32].item<bool>());
@@ -306,6 +306,6 @@ TEST_CASE("bad recordings are reported with their message and skipped", "[unit][
     o.fail_fast = true;
     o.progress = false;
     const Plugins plugins;
-    CHECK_THROWS_WITH(curate_dataset(c, ClipFormat{}, plugins.map, o), Contains("shorter than one clip"));
+    CHECK_THROWS_WITH(curate_dataset(c, test::values_of(plugins.map), o), Contains("shorter than one clip"));
   }
 }

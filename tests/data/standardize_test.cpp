@@ -46,13 +46,13 @@ TEST_CASE("poses resample by timestamps: slerp + lerp, holes and ends are errors
 }
 
 TEST_CASE("gaze resamples linearly, gaps and invalid samples stay marked", "[unit][standardize]") {
-  GazeStream g;
+  PointStream g;
   for (int i = 0; i < 11; ++i) {  // 10 Hz
     g.t.push_back(i * 0.1);
     g.point.push_back({0.1 + 0.05 * i, 0.5});
     g.valid.push_back(i != 5);
   }
-  const GazeStream out = resample_gaze(g, {0.0, 0.05, 0.45, 0.5, 0.7, 1.2}, 0.15);
+  const PointStream out = resample_points(g, {0.0, 0.05, 0.45, 0.5, 0.7, 1.2}, 0.15);
   CHECK(out.valid[0]);
   CHECK(out.point[1].x() == Approx(0.125));
   CHECK(out.valid[1]);

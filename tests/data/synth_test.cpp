@@ -1,5 +1,6 @@
 // The synthetic generator: geometry consistency on curated clips, gaze on the fixated objects,
 // determinism and variation.
+#include "data/depth_codec.h"
 #include "data/curate_run.h"
 #include "data/video_io.h"
 #include "data/synth/render.h"
@@ -71,7 +72,7 @@ TEST_CASE("synth: depth of frame i reprojected with the poses matches frame j's 
   CurateRunOptions ro;
   ro.out_root = (dir / "clips").string();
   ro.progress = false;
-  const auto summaries = curate_all(cc, ClipFormat{}, plugins, ro);
+  const auto summaries = curate_all(cc, test::values_of(plugins), ro);
   REQUIRE(summaries.size() == 1);
   REQUIRE(summaries[0].clips_written == 2);
 
@@ -82,7 +83,8 @@ TEST_CASE("synth: depth of frame i reprojected with the poses matches frame j's 
     const ClipSignal depth = plugins["depth"]->read(clip);
     const ClipSignal cam = plugins["cam"]->read(clip);  // checks rotations and row 0 = identity
     const PinholeIntrinsics k = *clip.meta().intrinsics;
-    const DepthNormalization range = *clip.meta().depth;
+    const data::DepthNormalization range{clip.meta().params.at("depth").at("inv_min"),
+                                         clip.meta().params.at("depth").at("inv_max")};
     auto metres = [&](int frame, int v, int u) {
       if (!depth.valid[frame][0][v][u].item<bool>()) return 0.0;
       const double x = depth.values[frame][0][v][u].item<double>();
@@ -126,19 +128,19 @@ TEST_CASE("synth: valid gaze lands on the fixated object, through gaze.csv and t
   const synth::Job job = synth::plan_jobs(config, 11).at(0);
   synth::write_recording(job, config, dir.path().string());
   const Recording rec = DatasetAdapterRegistry::global().create("generic")->read((dir / job.dataset / job.id).string());
-  REQUIRE(rec.gaze);
+  REQUIRE(rec.has("gaze"));
   const synth::Scene scene = synth::scene_of(job);
   const synth::Motion motion = synth::motion_of(job, scene, config);
   const PinholeIntrinsics k = synth::intrinsics_of(config);
-  REQUIRE(rec.gaze->t.size() == motion.gaze.size());
+  REQUIRE(rec.find<PointStream>("gaze", "test")->t.size() == motion.gaze.size());
   int fixations = 0, on_target = 0, invalid = 0;
   for (size_t i = 0; i < motion.gaze.size(); i += 2) {
     const synth::GazeSample& g = motion.gaze[i];
-    if (!rec.gaze->valid[i]) ++invalid;
-    if (!g.valid || g.object < 0 || g.saccade || !rec.gaze->valid[i]) continue;
+    if (!rec.find<PointStream>("gaze", "test")->valid[i]) ++invalid;
+    if (!g.valid || g.object < 0 || g.saccade || !rec.find<PointStream>("gaze", "test")->valid[i]) continue;
     const synth::Frame f = synth::render(scene, motion.world_from_cam[i], k);
-    const int u = static_cast<int>(rec.gaze->point[i].x() * k.width - 0.5 + 0.5);
-    const int v = static_cast<int>(rec.gaze->point[i].y() * k.height - 0.5 + 0.5);
+    const int u = static_cast<int>(rec.find<PointStream>("gaze", "test")->point[i].x() * k.width - 0.5 + 0.5);
+    const int v = static_cast<int>(rec.find<PointStream>("gaze", "test")->point[i].y() * k.height - 0.5 + 0.5);
     ++fixations;
     if (u >= 0 && u < k.width && v >= 0 && v < k.height && f.object.at<int32_t>(v, u) == g.object) ++on_target;
   }
@@ -215,14 +217,14 @@ TEST_CASE("synth: the noisy variant has Kinect-like holes that curation fills", 
   const synth::Job job = synth::plan_jobs(config, 2).at(0);
   synth::write_recording(job, config, dir.path().string());
   const Recording rec = DatasetAdapterRegistry::global().create("generic")->read((dir / job.dataset / job.id).string());
-  CHECK(rec.noisy_depth);
+  CHECK(rec.find<FrameStream>("depth", "test")->noisy);
   std::vector<std::unique_ptr<Modality>> owned;
   std::map<std::string, const Modality*> plugins;
   for (const char* m : {"rgb", "depth", "cam"}) {
     owned.push_back(ModalityRegistry::global().create(m));
     plugins[m] = owned.back().get();
   }
-  const RecordingReport r = curate_recording(rec, (dir / "clips").string(), "train", CurateConfig{}, ClipFormat{}, plugins);
+  const RecordingReport r = curate_recording(rec, (dir / "clips").string(), "train", CurateConfig{}, test::values_of(plugins));
   REQUIRE(r.clips_written == 1);
   const Clip clip = ClipStore(dir / "clips").open("dataset", "train", r.recording + "_000000");
   const ClipSignal depth = plugins["depth"]->read(clip);

@@ -21,7 +21,7 @@ ClipMeta sample_meta() {
   m.modalities["gaze"] = {"gaze.csv", 60, 30};
   m.modalities["depth"] = {"depth.mkv", 16, 8};
   m.intrinsics = PinholeIntrinsics{55.4256, 55.4256, 31.5, 31.5, 64, 64};
-  m.depth = DepthNormalization{0.125, 2.5};
+  m.params["depth"] = {{"inv_min", 0.125}, {"inv_max", 2.5}};
   return m;
 }
 }  // namespace
@@ -35,7 +35,9 @@ TEST_CASE("clip meta.yaml round-trips exactly and is validated", "[unit][clip]")
   CHECK(back.source_start_s == m.source_start_s);
   CHECK(back.intrinsics->fx == m.intrinsics->fx);
   CHECK(back.intrinsics->width == 64);
-  CHECK(back.depth->inv_max == 2.5);
+  CHECK(back.params.at("depth").at("inv_max") == 2.5);
+  CHECK(back.params.at("depth").at("inv_min") == 0.125);
+  CHECK(back.params.size() == 1);
   CHECK(back.modalities.at("gaze").frames == 60);
   CHECK(back.modalities.at("depth").fps == 8);
 
@@ -50,10 +52,26 @@ TEST_CASE("clip meta.yaml round-trips exactly and is validated", "[unit][clip]")
     CHECK_THROWS_WITH(read_clip_meta(dir / "meta.yaml"), Contains("meta.yaml:") && Contains("durations") &&
                                                             Contains("did you mean"));
   }
-  SECTION("depth without its normalization") {
+  SECTION("a missing parameter is named") {
     ClipMeta bad = m;
-    bad.depth.reset();
-    CHECK_THROWS_WITH(bad.validate("x/meta.yaml"), Contains("x/meta.yaml: depth"));
+    bad.params.clear();
+    CHECK_THROWS_WITH(bad.param("depth", "inv_min", "x"), Contains("x: meta.yaml: depth.inv_min missing"));
+  }
+  SECTION("parameters of a modality the clip lacks") {
+    ClipMeta bad = m;
+    bad.params["rgb"] = {{"gain", 1.0}};
+    CHECK_THROWS_WITH(bad.validate("x/meta.yaml"), Contains("x/meta.yaml: rgb: parameters of 'rgb'"));
+    bad.params.erase("rgb");
+    bad.params["depth"]["inv_max"] = std::numeric_limits<double>::infinity();
+    CHECK_THROWS_WITH(bad.validate("x/meta.yaml"), Contains("depth.inv_max: must be finite"));
+  }
+  SECTION("a parameter section that is not a mapping names its line") {
+    std::string text = format_clip_meta(m);
+    const size_t at = text.find("depth: {");
+    text.replace(at, text.find('\n', at) - at, "depth: [1, 2]");
+    test::write_text(dir / "meta.yaml", text);
+    CHECK_THROWS_WITH(read_clip_meta(dir / "meta.yaml"), Contains("meta.yaml:") && Contains("depth") &&
+                                                            Contains("expected a mapping"));
   }
   SECTION("a bad number") {
     std::string text = format_clip_meta(m);

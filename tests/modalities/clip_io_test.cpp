@@ -65,15 +65,21 @@ TEST_CASE("depth clip I/O is bit-exact in its 16-bit codes, mask kept", "[unit][
   const at::Tensor codes = at::randint(1, 65536, {16, 1, 64, 64}, at::kLong);
   const at::Tensor values = (codes - 1).to(at::kDouble).mul(2.0 / 65534).sub(1).to(at::kFloat);
   const at::Tensor valid = at::rand({16, 1, 64, 64}) > 0.1;
-  ClipMeta meta = meta_for("depth");
-  meta.depth = DepthNormalization{0.2, 3.0};
   auto depth = ModalityRegistry::global().create("depth");
-  {
-    ClipWriter w(dir.path(), meta_for("nodepthrange"));
-    CHECK_THROWS_WITH(depth->write(w, {values, valid}), Contains("normalization"));
+  {  // a range that is not 0 <= inv_min <= inv_max is refused
+    ClipWriter w(dir.path(), meta_for("reversed"));
+    CHECK_THROWS_WITH(depth->write(w, {values, valid, at::tensor({3.0, 0.2}, at::kDouble)}),
+                      Contains("need 0 <= inv_min <= inv_max, got 3 and 0.2"));
   }
-  const Clip clip = write_one(dir, "depth", {values, valid}, meta);
+  {  // no range (a prediction, relative depth): the nominal one
+    ClipWriter w(dir.path(), meta_for("relative"));
+    depth->write(w, {values, valid});
+    CHECK(w.meta().params.at("depth") == std::map<std::string, double>{{"inv_min", 0.1}, {"inv_max", 1.0}});
+  }
+  const Clip clip = write_one(dir, "depth", {values, valid, at::tensor({0.2, 3.0}, at::kDouble)}, meta_for("depth"));
+  CHECK(clip.meta().params.at("depth").at("inv_min") == 0.2);
   const ClipSignal back = depth->read(clip);
+  CHECK(back.range.equal(at::tensor({0.2, 3.0}, at::kDouble)));
   CHECK(back.valid.equal(valid));
   CHECK(back.values.masked_select(valid).equal(values.masked_select(valid)));
   CHECK(back.values.masked_select(valid.logical_not()).abs().max().item<float>() == 0);

@@ -84,6 +84,17 @@ TEST_CASE("FVD and LPIPS run end to end on small TorchScript networks", "[unit][
   CHECK(rgb::lpips(lnet, fake, real, 5) == Approx(0.5 * (fake - real).pow(2).mean().item<double>()).epsilon(1e-5));
   CHECK_THROWS_WITH(rgb::FeatureNetwork((dir.path() / "none.pt").string(), "FVD network"),
                     Contains("none.pt: no such TorchScript FVD network file"));
+
+  // The rgb modality's learned metrics are these, for the networks named; others run none.
+  const auto modality = ModalityRegistry::global().create("rgb");
+  CHECK(modality->metric_networks() == std::vector<std::string>{"fvd", "lpips"});
+  const ClipSignal f{fake, at::ones({6, 4}, at::kBool)}, r{real, at::ones({6, 4}, at::kBool)};
+  const auto both = modality->network_metrics(f, r, {{"fvd", fvd_path}, {"lpips", lpips_path}});
+  CHECK(both.at("fvd") == Approx(expected).epsilon(1e-5));
+  CHECK(both.at("lpips") == Approx(rgb::lpips(lnet, fake, real)).epsilon(1e-6));
+  CHECK(modality->network_metrics(f, r, {{"lpips", lpips_path}}).count("fvd") == 0);
+  CHECK(modality->network_metrics(slice_signals(f, 0, 1), slice_signals(r, 0, 1), {{"fvd", fvd_path}}).empty());
+  CHECK(ModalityRegistry::global().create("depth")->network_metrics(f, r, {{"fvd", fvd_path}}).empty());
 }
 
 TEST_CASE("FVD and LPIPS refuse networks and clips of the wrong shape", "[unit][metrics]") {
