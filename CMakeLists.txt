@@ -16,7 +16,7 @@ option(EGOM2P_BUILD_TESTS "Build the Catch2 tests" ON)
 option(EGOM2P_USE_CCACHE "Use ccache when it is installed" ON)
 option(EGOM2P_UNITY_BUILD "Unity builds of the targets with many heavy sources (faster clean builds)" ON)
 set(EGOM2P_REALDATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/realdata"
-    CACHE PATH "Folder of the real recordings used by tests (DESIGN 4.2b)")
+    CACHE PATH "Folder of the real recordings used by tests (design.md §4.2b)")
 
 include(GNUInstallDirs)
 include(cmake/egom2p_helpers.cmake)

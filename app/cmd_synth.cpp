@@ -1,5 +1,5 @@
 // `egom2p synth --config configs/synth/default.yaml [--out DIR]`: synthetic recordings in the
-// generic layout (DESIGN 4.3); `--preview DIR` writes example frames instead.
+// generic layout (design.md §4.3); `--preview DIR` writes example frames instead.
 #include "app/cli_common.h"
 
 #include "data/synth/synth.h"

@@ -1,4 +1,4 @@
-// `egom2p tokenize --config configs/tokenize/<name>.yaml`: clips -> token database (DESIGN 6);
+// `egom2p tokenize --config configs/tokenize/<name>.yaml`: clips -> token database (design.md §6);
 // `egom2p tokenize --info DB` prints its coverage, `--verify DB` checks every file.
 #include "app/cli_common.h"
 #include "app/tokenizer_setup.h"

@@ -1,5 +1,5 @@
 // `egom2p train --config configs/pretrain/<name>.yaml [--resume] [--init CHECKPOINT]`:
-// multimodal masked pretraining of EgoM2P on a token database (DESIGN 7-9), or post-training
+// multimodal masked pretraining of EgoM2P on a token database (design.md §7-9), or post-training
 // initialised from another run's weights.
 #include "app/cli_common.h"
 #include "app/local_launcher.h"
@@ -121,7 +121,7 @@ void run_pretrain(const GlobalOptions& global, const PretrainOptions& o) {
     if (main) fmt::print("train: initialised from {}\n", p.string());
   }
   const int64_t first_step = trainer.step();
-  // Rank r of W takes samples r, r + W, ... of each micro-batch (DESIGN 7 item 7).
+  // Rank r of W takes samples r, r + W, ... of each micro-batch (design.md §7 item 6).
   BatchLoader loader(stream, micro / world, dist.rank(), world, trainer.step() * train.accumulation);
   const auto to_device = [&](TokenBatch b) {
     for (at::Tensor* t : {&b.input_tokens, &b.input_modality, &b.input_position, &b.input_mask, &b.target_tokens,

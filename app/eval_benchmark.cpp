@@ -131,7 +131,7 @@ MetricNetworks EvalConfig::networks() const {
   }
   return out;
 }
-EGOM2P_REGISTER_CONFIG_SECTION(EvalConfig, "eval", "benchmark evaluation of a pretrained model (DESIGN 11)");
+EGOM2P_REGISTER_CONFIG_SECTION(EvalConfig, "eval", "benchmark evaluation of a pretrained model (design.md §11)");
 
 double EvalConfig::cfg_for(const std::string& target) const {
   for (const std::string& entry : target_cfg) {

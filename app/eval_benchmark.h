@@ -1,5 +1,5 @@
 #pragma once
-// `egom2p eval` (DESIGN 11): the paper's benchmark tasks (conditions -> target, e.g. rgb -> cam)
+// `egom2p eval` (design.md §11): the paper's benchmark tasks (conditions -> target, e.g. rgb -> cam)
 // over N clips of a clip-store split. Each clip's conditions are tokenized, the target decoded by
 // the generator and detokenized, and scored by the target modality's metrics beside the
 // baselines: the modality's naive predictions, the unconditional model (conditioning masked

@@ -1,4 +1,4 @@
-# Checks the include directions of DESIGN 2 by scanning sources (run as a ctest):
+# Checks the include directions of design.md §2 by scanning sources (run as a ctest):
 #   app -> everything; modalities -> models, data, framework; models -> framework;
 #   data -> framework; framework -> none of them. A modality never includes another modality.
 # Usage: cmake -DROOT=<tree> -P check_includes.cmake   (fails listing every violation)

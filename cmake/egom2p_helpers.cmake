@@ -88,7 +88,7 @@ function(egom2p_link_builtin_modalities target)
 endfunction()
 
 # Installs headers, libraries, the executable and a CMake package, so that out-of-tree plugins
-# build with find_package(egom2p) (DESIGN 2).
+# build with find_package(egom2p) (design.md §2).
 function(egom2p_install_package)
   include(CMakePackageConfigHelpers)
   get_property(libs GLOBAL PROPERTY EGOM2P_LIBRARIES)
@@ -113,7 +113,7 @@ function(egom2p_install_package)
           DESTINATION ${cmake_dir})
 endfunction()
 
-# Unity build of `target` (DESIGN 12): its sources compiled `batch` at a time as one TU, so the
+# Unity build of `target` (design.md §12): its sources compiled `batch` at a time as one TU, so the
 # headers they share (<torch/torch.h> and its templates above all) are parsed and instantiated
 # once per batch instead of once per file. On 2 cores the 13 torch-using commands of app/ took
 # 257 s of compiler time one by one and 77 s in two batches. Off with -DEGOM2P_UNITY_BUILD=OFF

@@ -1,5 +1,5 @@
 #pragma once
-// The gaze.csv and cam.csv layouts of a clip (DESIGN 4.1), shared by curation and the gaze/cam
+// The gaze.csv and cam.csv layouts of a clip (design.md §4.1), shared by curation and the gaze/cam
 // plugins so that both write exactly one format.
 
 #include "framework/stream_csv.h"

@@ -1,5 +1,5 @@
 #pragma once
-// 4D reconstruction from depth video and camera poses (DESIGN 10): per-frame points
+// 4D reconstruction from depth video and camera poses (design.md §10): per-frame points
 // back-projected through the clip's pinhole intrinsics and moved into the first frame's world
 // by the camera-to-world pose (OpenCV axes), coloured by the rgb frame, and written as PLY
 // (opens in MeshLab / Open3D).

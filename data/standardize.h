@@ -1,5 +1,5 @@
 #pragma once
-// The standardization steps of curation (DESIGN 4.2), each a function tested on its own:
+// The standardization steps of curation (design.md §4.2), each a function tested on its own:
 // resampling streams to the clip time base, resize + centre crop with intrinsics updated,
 // depth -> inverse depth, Kinect hole filling and denoising, gaze rays -> 2D points.
 

@@ -1,7 +1,7 @@
 #pragma once
 // Video files through FFmpeg (libavformat/libavcodec/libswscale): decoding any container and
 // codec FFmpeg reads into frames with timestamps, and the two encodings of the clip format
-// (DESIGN 4.1): high-quality H.264 for RGB and lossless FFV1 gray16le for depth.
+// (design.md §4.1): high-quality H.264 for RGB and lossless FFV1 gray16le for depth.
 // Headers stay free of libav*; frames are OpenCV matrices.
 
 #include <opencv2/core/mat.hpp>
@@ -70,7 +70,7 @@ std::vector<double> read_frame_times(const std::string& path);
 
 /// For each target time (ascending), the index into `times` (ascending) of the nearest one;
 /// ties go to the even index (round half to even: 8 FPS clip frame j of a 30 FPS source is
-/// round(3.75 j) = 0, 4, 8, 11, 15, 19, 22, ... as DESIGN 4.1 lists).
+/// round(3.75 j) = 0, 4, 8, 11, 15, 19, 22, ... as design.md §4.1 lists).
 std::vector<int64_t> nearest_indices(const std::vector<double>& times,
                                      const std::vector<double>& targets);
 

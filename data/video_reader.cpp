@@ -284,7 +284,7 @@ std::vector<int64_t> nearest_indices(const std::vector<double>& times,
     size_t best = i;
     if (i + 1 < times.size()) {
       const double before = std::abs(times[i] - target), after = std::abs(times[i + 1] - target);
-      // Ties (within rounding) go to the even index, as round-half-even gives DESIGN 4.1's
+      // Ties (within rounding) go to the even index, as round-half-even gives design.md §4.1's
       // pairing of 8 FPS frame j with 30 FPS sample round(3.75 j): 7.5 -> 8, 22.5 -> 22.
       if (std::abs(after - before) <= 1e-9) best = (i % 2 == 0) ? i : i + 1;
       else if (after < before) best = i + 1;

@@ -83,7 +83,7 @@ struct VideoWriter::Impl {
     if (h264) {
       av_opt_set(codec->priv_data, "preset", options.preset.c_str(), 0);
       av_opt_set(codec->priv_data, "crf", std::to_string(options.crf).c_str(), 0);
-      // Same frames, same bytes (DESIGN 12 determinism): measured here, x264's macroblock-tree
+      // Same frames, same bytes (design.md §12 determinism): measured here, x264's macroblock-tree
       // rate control (mbtree) and its lookahead threads give different bits for the same input
       // from one encode to the next within a process; without them output is reproducible.
       av_opt_set(codec->priv_data, "x264-params", kX264Params, 0);

@@ -1,5 +1,5 @@
 #pragma once
-// Nothing half-written (DESIGN 12): outputs go to a temporary name in the same folder, are
+// Nothing half-written (design.md §12): outputs go to a temporary name in the same folder, are
 // flushed to disk, then renamed over the target; an abandoned temporary is removed.
 
 #include <filesystem>

@@ -1,5 +1,5 @@
 #pragma once
-// Collective operations across the ranks of a data-parallel run (DESIGN 9). The base class is a
+// Collective operations across the ranks of a data-parallel run (design.md §9). The base class is a
 // single process, where every operation is the identity. `egom2p::distributed` installs a c10d
 // process group as the process-wide instance, as torch.distributed's default group is: code deep
 // inside a model (the VQ codebook's EMA, count-normalized losses) reaches it without it being
@@ -57,7 +57,7 @@ void set_collectives(std::shared_ptr<Collectives> c);
 /// in a single process it is returned as it is. A collective: every rank calls it.
 at::Tensor data_parallel_count(const at::Tensor& local_count);
 
-/// Rows of a batch gathered from every rank into the order of the global batch (DESIGN 7 item 7:
+/// Rows of a batch gathered from every rank into the order of the global batch (design.md §7 item 6:
 /// rank r holds samples r, r + W, ...). `rows` is [B, ...] with the sample first; returns
 /// [W * B, ...] with global sample j * W + r at row j * W + r. A single process gets `rows` back.
 at::Tensor gather_global_batch(const at::Tensor& rows);

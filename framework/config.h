@@ -1,5 +1,5 @@
 #pragma once
-// The run config (DESIGN 3): the keys every config shares, one section per registered
+// The run config (design.md §3): the keys every config shares, one section per registered
 // modality (`modalities.<name>`), and the top-level sections that commands and plugins
 // register ("train", "synth", ...). Loaded from YAML with layering and `--set` overrides.
 
@@ -14,7 +14,7 @@
 
 namespace egom2p {
 
-/// `runtime:` — how the process uses the machine (DESIGN 12).
+/// `runtime:` — how the process uses the machine (design.md §12).
 struct RuntimeConfig {
   int64_t threads = 0;         // intra-op threads; 0 = all cores / LOCAL_WORLD_SIZE
   std::string device = "cpu";  // torch device string: cpu, cuda, cuda:1

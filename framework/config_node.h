@@ -1,6 +1,6 @@
 #pragma once
 // The config document as a tree that remembers where every value came from, so errors can
-// name file:line:col even after layering (`base:`) and `--set` overrides (DESIGN 3).
+// name file:line:col even after layering (`base:`) and `--set` overrides (design.md §3).
 
 #include "framework/error.h"
 

@@ -35,7 +35,7 @@ void SamplerConfig::visit(ConfigVisitor& v) {
     }
 }
 
-EGOM2P_REGISTER_CONFIG_SECTION(SamplerConfig, "sampler", "multimodal token sampling of pretraining (DESIGN 7)");
+EGOM2P_REGISTER_CONFIG_SECTION(SamplerConfig, "sampler", "multimodal token sampling of pretraining (design.md §7)");
 
 namespace {
 

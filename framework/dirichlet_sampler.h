@@ -1,5 +1,5 @@
 #pragma once
-// The multimodal token sampler of DESIGN 7 (4M / EgoM2P masking): per sample, one Dirichlet
+// The multimodal token sampler of design.md §7 (4M / EgoM2P masking): per sample, one Dirichlet
 // concentration from a mixture, restricted to the modalities the sample has; input and target
 // token budgets split across modalities by Dirichlet draws (floor, remainder by the argmax of
 // further draws, clamped to each modality's count); one random permutation per modality whose
@@ -51,7 +51,7 @@ class DirichletSampler final : public Sampler {
 
   std::vector<ModalitySelection> sample(const std::vector<int64_t>& num_tokens, std::mt19937_64& rng) const override;
 
-  /// The two budgets alone (steps 2-3 of DESIGN 7): {input, target} per modality. A task
+  /// The two budgets alone (steps 2-3 of design.md §7): {input, target} per modality. A task
   /// component is drawn only for a sample that has one of its inputs and one of its targets.
   std::pair<Budget, Budget> budgets(const std::vector<int64_t>& num_tokens, std::mt19937_64& rng) const;
 
@@ -72,7 +72,7 @@ class DirichletSampler final : public Sampler {
   std::vector<double> alpha_weights_, task_weights_;  // as configured (defaults filled in)
 };
 
-/// The probability of drawing each dataset (DESIGN 7 item 1) from their sizes: proportional to
+/// The probability of drawing each dataset (design.md §7 item 1) from their sizes: proportional to
 /// the size, uniform, or proportional to log(1 + size). Empty datasets are never drawn.
 std::vector<double> dataset_probabilities(const std::vector<int64_t>& sizes, const std::string& weighting);
 

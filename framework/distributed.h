@@ -1,5 +1,5 @@
 #pragma once
-// Data-parallel runs on PyTorch's c10d (DESIGN 9): the rank layout comes from the launcher's
+// Data-parallel runs on PyTorch's c10d (design.md §9): the rank layout comes from the launcher's
 // environment like torchrun's (RANK, WORLD_SIZE, LOCAL_RANK, MASTER_ADDR, MASTER_PORT) or
 // slurm's (SLURM_PROCID, SLURM_NTASKS, SLURM_LOCALID); the ranks meet at a TCPStore on the
 // master and form a ProcessGroupGloo (CPU tensors; a CUDA build would use NCCL), which is then

@@ -1,5 +1,5 @@
 #pragma once
-// Error hierarchy with context and exit codes (DESIGN 12). Only main() catches.
+// Error hierarchy with context and exit codes (design.md §12). Only main() catches.
 
 #include <fmt/format.h>
 

@@ -1,5 +1,5 @@
 #pragma once
-// Rotations and poses (DESIGN 4.2, 11; Eigen): quaternion <-> matrix <-> 6D, camera axis
+// Rotations and poses (design.md §4.2, 11; Eigen): quaternion <-> matrix <-> 6D, camera axis
 // conventions, relative-to-first trajectories and Umeyama Sim(3)/SE(3) alignment.
 // Poses are named as in COLMAP: world_from_cam maps a point in the camera frame to the world.
 
@@ -20,13 +20,13 @@ Eigen::Matrix3d rotation_from_quaternion(const Eigen::Vector4d& xyzw);
 Eigen::Vector4d quaternion_from_rotation(const Eigen::Matrix3d& rotation);
 
 /// The 6D rotation representation: first two columns, [r00, r10, r20, r01, r11, r21]
-/// (the order of the camera tokenizer's input, DESIGN 4.1).
+/// (the order of the camera tokenizer's input, design.md §4.1).
 Vector6d rotation_to_6d(const Eigen::Matrix3d& rotation);
 /// Gram-Schmidt back to a rotation: b1 = n(a1), b2 = n(a2 - (b1.a2) b1), b3 = b1 x b2.
 Eigen::Matrix3d rotation_from_6d(const Vector6d& six);
 
 using Vector9d = Eigen::Matrix<double, 9, 1>;
-/// The camera tokenizer's pose vector (DESIGN 4.1): [r00, r10, r20, r01, r11, r21, tx, ty, tz].
+/// The camera tokenizer's pose vector (design.md §4.1): [r00, r10, r20, r01, r11, r21, tx, ty, tz].
 Vector9d pose_to_9d(const Eigen::Matrix4d& pose);
 /// Back to a rigid 4x4 pose, the rotation through rotation_from_6d (Gram-Schmidt).
 Eigen::Matrix4d pose_from_9d(const Vector9d& nine);

@@ -1,5 +1,5 @@
 #pragma once
-// Data-parallel gradient averaging (DESIGN 9) for the shared trainer: the parameters' gradients
+// Data-parallel gradient averaging (design.md §9) for the shared trainer: the parameters' gradients
 // are all-reduced in flattened buckets of about `bucket_mb` each, in reverse registration order
 // (roughly the order backward produces them). With `overlap`, a bucket is sent while backward is
 // still computing the earlier layers: a hook on each parameter copies its finished gradient into

@@ -1,5 +1,5 @@
 #pragma once
-// Learning-rate schedule of every trainer (DESIGN 9): linear warmup, then cosine decay to a
+// Learning-rate schedule of every trainer (design.md §9): linear warmup, then cosine decay to a
 // floor, in steps (or any monotone unit, e.g. tokens seen).
 
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-// The Modality plugin interface (DESIGN 3) and the plain descriptions it gives of its signal
+// The Modality plugin interface (design.md §3) and the plain descriptions it gives of its signal
 // and token layout. Clip I/O, tokenizers and metrics join this interface in later issues; each
 // is a virtual method here, so nothing outside a plugin branches on which modality it is.
 
@@ -29,7 +29,7 @@ struct ClipSignal;       // framework/clip_signal.h
 class StreamCurator;     // framework/stream_curator.h
 struct CurationContext;
 
-/// Size presets (DESIGN 1.1): tiny runs on 2 CPU cores, base is the paper's.
+/// Size presets (design.md §1.1): tiny runs on 2 CPU cores, base is the paper's.
 enum class Profile { kTiny, kBase };
 Profile parse_profile(const std::string& name);  // "tiny" | "base"; UsageError otherwise
 std::string to_string(Profile profile);
@@ -41,7 +41,7 @@ inline const std::vector<std::string>& profile_names() {
 enum class ModalityKind { kVideo, kSequence };
 std::string to_string(ModalityKind kind);
 
-/// The standardized signal of one clip (DESIGN 4.1): frames x channels [x height x width].
+/// The standardized signal of one clip (design.md §4.1): frames x channels [x height x width].
 struct SignalShape {
   int64_t num_frames = 0;
   double fps = 0;
@@ -139,7 +139,7 @@ class Modality {
     return {};
   }
 
-  /// The naive predictions a benchmark reports beside a model (DESIGN 11), for the N clips of
+  /// The naive predictions a benchmark reports beside a model (design.md §11), for the N clips of
   /// `ground_truth` ([N, ...signal]): name -> prediction of the same shape. Each may use what a
   /// trivial method would know (a clip's own mean, the image centre). The default has none.
   virtual std::vector<std::pair<std::string, ClipSignal>> baselines(const ClipSignal& ground_truth) const;

@@ -1,6 +1,6 @@
 #pragma once
 // Loads out-of-tree plugins (shared objects whose static registrars add modalities, adapters,
-// config sections) from --plugin, the config key `plugins:`, or EGOM2P_PLUGINS (DESIGN 2).
+// config sections) from --plugin, the config key `plugins:`, or EGOM2P_PLUGINS (design.md §2).
 
 #include <string>
 #include <vector>

@@ -1,5 +1,5 @@
 #pragma once
-// Process start-up (DESIGN 12): allocator settings, OMP_WAIT_POLICY, threads, device.
+// Process start-up (design.md §12): allocator settings, OMP_WAIT_POLICY, threads, device.
 
 #include <c10/core/Device.h>
 

@@ -1,7 +1,7 @@
 #pragma once
 // `egom2p bench runtime`: a transformer-MLP training step (two linears, GELU, backward, SGD),
 // timed in fp32 and in bf16 autocast, to measure what the runtime settings (threads,
-// allocator, OMP_WAIT_POLICY) do on this machine (DESIGN 12).
+// allocator, OMP_WAIT_POLICY) do on this machine (design.md §12).
 
 #include <cstdint>
 #include <string>
@@ -11,7 +11,7 @@ namespace egom2p {
 struct RuntimeBenchOptions {
   int64_t num_tokens = 2048;   // rows of the activation matrix (batch x sequence)
   int64_t dim = 768;           // model width; the MLP hidden is 4 x dim
-  int64_t num_warmup = 3;      // untimed steps (DESIGN 12: >= 3)
+  int64_t num_warmup = 3;      // untimed steps (design.md §12: >= 3)
   int64_t num_steps = 10;      // timed steps
   bool bf16_autocast = false;  // matmuls in bf16, master weights fp32
 };

@@ -1,5 +1,5 @@
 #pragma once
-// The stream of training samples of DESIGN 7: a dataset drawn by its weighting, a clip of it
+// The stream of training samples of design.md §7: a dataset drawn by its weighting, a clip of it
 // uniformly, the Dirichlet token selection; collated into fixed-size padded batches. Sample k is
 // a pure function of (seed, k), so rank r of W taking samples r, r + W, ... sees exactly its
 // share of the one global stream (2 ranks x batch B = 1 process x batch 2B), and a resumed run

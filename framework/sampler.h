@@ -1,5 +1,5 @@
 #pragma once
-// The Sampler interface (DESIGN 3, 7): chooses which token positions of each modality the
+// The Sampler interface (design.md §3, 7): chooses which token positions of each modality the
 // encoder sees and which the decoder predicts, for one sample.
 
 #include "framework/registry.h"

@@ -1,5 +1,5 @@
 #pragma once
-// The stream files of a clip (gaze.csv, cam.csv, a plugin's <name>.csv; DESIGN 4.1): a header
+// The stream files of a clip (gaze.csv, cam.csv, a plugin's <name>.csv; design.md §4.1): a header
 // `t,<columns>[,valid]` and one row per sample. Written with shortest round-trip numbers, so
 // write -> read is exact.
 

@@ -174,7 +174,7 @@ std::string format_token_manifest(const TokenManifest& m) {
     e << YAML::EndSeq << YAML::EndMap;
   }
   e << YAML::EndSeq << YAML::EndMap;
-  return "# egom2p token database (DESIGN 6); written by egom2p tokenize\n" + std::string(e.c_str()) + "\n";
+  return "# egom2p token database (design.md §6); written by egom2p tokenize\n" + std::string(e.c_str()) + "\n";
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -1,5 +1,5 @@
 #pragma once
-// The token database (DESIGN 6): what `egom2p tokenize` writes and pretraining reads.
+// The token database (design.md §6): what `egom2p tokenize` writes and pretraining reads.
 //
 //   <db>/manifest.yaml                          format version, the tokenizers (codebook, grid,
 //                                               checkpoint and its checksum), datasets, splits,

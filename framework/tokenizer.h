@@ -1,5 +1,5 @@
 #pragma once
-// The Tokenizer interface (DESIGN 3): a torch module that maps a modality's standardized signal
+// The Tokenizer interface (design.md §3): a torch module that maps a modality's standardized signal
 // to discrete tokens and back. Implementations live in models/ (VQ-VAE, video FSQ tokenizer)
 // and are built by their modality's plugin.
 

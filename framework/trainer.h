@@ -1,5 +1,5 @@
 #pragma once
-// The one training loop (DESIGN 9) that the tokenizers and the EgoM2P model use: AdamW with
+// The one training loop (design.md §9) that the tokenizers and the EgoM2P model use: AdamW with
 // parameter groups (no weight decay on biases, norms and embeddings), warmup + cosine schedule,
 // gradient accumulation and clipping, periodic validation, atomic checkpoints (keep the last K,
 // exact resume), a CSV log, a progress bar, and a clean stop on SIGINT / SIGTERM with a final
@@ -29,7 +29,7 @@ struct TrainConfig {
   int64_t steps = 1000;           // optimizer steps
   int64_t batch_size = 64;        // per step, across accumulation and ranks
   int64_t accumulation = 1;       // micro-batches per step
-  double base_lr = 1e-4;          // lr = base_lr * batch_size / 256 (DESIGN 9)
+  double base_lr = 1e-4;          // lr = base_lr * batch_size / 256 (design.md §9)
   double min_lr = 0;
   int64_t warmup_steps = 0;
   double beta1 = 0.9, beta2 = 0.95;
@@ -79,7 +79,7 @@ struct TrainResult {
   double tokens = 0;  // kTokensTerm summed over this run's steps (0 when the step reports none)
 };
 
-/// A model that declares which parameters weight decay must skip (DESIGN 9: the model says so;
+/// A model that declares which parameters weight decay must skip (design.md §9: the model says so;
 /// names are not guessed). Mixed into the model's torch::nn::Module class.
 class DeclaresNoDecay {
  public:

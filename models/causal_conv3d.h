@@ -1,5 +1,5 @@
 #pragma once
-// Causal 3D building blocks of the discrete video tokenizer (DESIGN 5.2, after the Cosmos
+// Causal 3D building blocks of the discrete video tokenizer (design.md §5.2, after the Cosmos
 // tokenizer's layers3d): convolutions that never look at future frames (the past is padded
 // with copies of frame 0), factorized into a spatial (1,3,3) and a temporal (3,1,1) part,
 // per-frame GroupNorm, residual blocks, spatial down/up-sampling, and attention over the pixels

@@ -1,5 +1,5 @@
 #pragma once
-// A per-cell MLP codec, the video tokenizer's `network: cells` beside DESIGN 5.2's conv network (docs/tokenizers.md):
+// A per-cell MLP codec, the video tokenizer's `network: cells` beside design.md §5.2's conv network (docs/tokenizers.md):
 // each latent cell's pixels (the clip Haar-patched as the conv network sees it, then the
 // patches of one cell side by side: temporal x spatial^2 x C values) go through one hidden layer
 // to the FSQ channels, and back. No context crosses cells, so it cannot learn what the conv

@@ -1,5 +1,5 @@
 #pragma once
-// Cosine-similarity vector quantizer with an EMA codebook (DESIGN 5.1; 4M/EgoM2P's
+// Cosine-similarity vector quantizer with an EMA codebook (design.md §5.1; 4M/EgoM2P's
 // CosineSimCodebook): codes are compared by cosine similarity, updated by an exponential moving
 // average of the l2-normalized latents assigned to them, and codes whose EMA usage falls below
 // a threshold are replaced by latents of the batch. Gradients pass straight through.

@@ -1,5 +1,5 @@
 #pragma once
-// Any-to-any inference (DESIGN 10; 4M's generate.py, EgoM2P's Alg. "Inference"): a target
+// Any-to-any inference (design.md §10; 4M's generate.py, EgoM2P's Alg. "Inference"): a target
 // modality's n tokens are decoded over s steps in random order (ROAR); each step runs the model
 // conditioned on the given modalities and, with guidance w != 1, unconditioned (the conditioning
 // modalities masked out) in the same batch, combines the logits as l_u + w (l_c - l_u), and

@@ -95,7 +95,7 @@ at::Tensor smoothed_code_targets(const at::Tensor& vectors, double width) {
   const double r2 = positive.median().item<double>();
   return at::softmax(-d2 / (2 * width * width * r2), 1).to(at::kFloat).contiguous();
 }
-EGOM2P_REGISTER_CONFIG_SECTION(EgoM2PConfig, "model", "the EgoM2P encoder-decoder (DESIGN 8)");
+EGOM2P_REGISTER_CONFIG_SECTION(EgoM2PConfig, "model", "the EgoM2P encoder-decoder (design.md §8)");
 
 EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> modalities)
     : config_(config), modalities_(std::move(modalities)) {
@@ -197,7 +197,7 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
   decoder_norm_ = register_module("decoder_norm", Fp32LayerNorm(d, 1e-6, config.norm_bias));
   const bool context_bias = config.bias || config.context_bias;
   context_proj_ = register_module("context_proj", torch::nn::Linear(torch::nn::LinearOptions(d, d).bias(context_bias)));
-  // Xavier-uniform linears with zero biases (DESIGN 8); the heads were done above.
+  // Xavier-uniform linears with zero biases (design.md §8); the heads were done above.
   for (auto* list : {&encoder_, &decoder_})
     for (auto& block : **list)
       for (auto& p : block->named_parameters()) {
@@ -339,7 +339,7 @@ EgoM2POutput EgoM2PImpl::forward(const TokenBatch& batch) {
     weights.push_back(loss_weight_[m]);
   }
   // No targets at all (cannot happen with positive budgets): a zero that still has a graph.
-  // The mean over them (DESIGN 8), weighted by model.loss_weights when those differ.
+  // The mean over them (design.md §8), weighted by model.loss_weights when those differ.
   const double total = std::accumulate(weights.begin(), weights.end(), 0.0);
   const bool equal = std::adjacent_find(weights.begin(), weights.end(), std::not_equal_to<>()) == weights.end();
   if (losses.empty() || total <= 0) {

@@ -1,5 +1,5 @@
 #pragma once
-// The EgoM2P encoder-decoder (DESIGN 8; 4M's fm.py): per-modality token embeddings, a modality
+// The EgoM2P encoder-decoder (design.md §8; 4M's fm.py): per-modality token embeddings, a modality
 // embedding shared by encoder and decoder, fixed sin-cos positions (1D or 3D, from the modality
 // plugins), pre-norm encoder blocks over the visible input tokens, a decoder that starts from a
 // learned mask token at each target position, attends to the targets of its own modality and to
@@ -23,7 +23,7 @@ struct TokenBatch;  // framework/sample_stream.h
 
 namespace egom2p::models {
 
-/// `model:` — sizes of the encoder-decoder (DESIGN 1.1: tiny D 256, 4 + 4, 4 heads).
+/// `model:` — sizes of the encoder-decoder (design.md §1.1: tiny D 256, 4 + 4, 4 heads).
 struct EgoM2PConfig {
   int64_t dim = 256;
   int64_t encoder_layers = 4;
@@ -36,10 +36,10 @@ struct EgoM2PConfig {
   bool context_bias = false;   // a bias in the context projection (the official models have one)
   int64_t register_tokens = 0;  // learned tokens prepended to every encoder input (4M's registers)
   bool tie_heads = true;       // heads share their modality's token embedding
-  double token_embedding_std = 0.02;  // init of the token embeddings (DESIGN 8: N(0, 0.02))
+  double token_embedding_std = 0.02;  // init of the token embeddings (design.md §8: N(0, 0.02))
   bool code_embeddings = false;  // embeddings and heads also read each code's tokenizer vector
   double dropout = 0;            // residual dropout in every block while training (0: none)
-  // "xavier" (DESIGN 8, 4M) or "mimetic": every attention's key projection starts as a copy of its
+  // "xavier" (design.md §8, 4M) or "mimetic": every attention's key projection starts as a copy of its
   // query projection (docs/pretraining.md, "The model").
   std::string attention_init = "xavier";
   // "gaze=4": that modality's weight in the loss's mean over modalities (default 1 each). The mean
@@ -99,7 +99,7 @@ class EgoM2PImpl : public torch::nn::Module, public DeclaresNoDecay {
 
   const EgoM2PConfig& config() const { return config_; }
   const std::vector<ModalitySpec>& modalities() const { return modalities_; }
-  /// Parameters weight decay must not touch (DESIGN 9): modality embeddings, the mask token,
+  /// Parameters weight decay must not touch (design.md §9): modality embeddings, the mask token,
   /// norms and biases. Token embeddings (tied to the heads) are decayed.
   std::vector<at::Tensor> no_decay_parameters() const override;
 
@@ -142,7 +142,7 @@ TORCH_MODULE(EgoM2P);
 double egom2p_training_flops(const EgoM2PConfig& config, const std::vector<int64_t>& vocab_sizes, int64_t batch,
                              int64_t n_in, int64_t n_tgt, const std::vector<int64_t>& targets);
 
-/// The parameter count the architecture implies (DESIGN 8), for the tests and the printout.
+/// The parameter count the architecture implies (design.md §8), for the tests and the printout.
 /// `code_dims[m]` > 0: modality m has code vectors of that size (model.code_embeddings).
 int64_t egom2p_parameter_formula(const EgoM2PConfig& config, const std::vector<int64_t>& vocab_sizes,
                                  const std::vector<int64_t>& code_dims = {});

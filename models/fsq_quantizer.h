@@ -1,5 +1,5 @@
 #pragma once
-// Finite scalar quantization (DESIGN 5.2; Mentzer et al., as the Cosmos tokenizer uses it): each
+// Finite scalar quantization (design.md §5.2; Mentzer et al., as the Cosmos tokenizer uses it): each
 // latent channel is squashed by tanh to a bounded range and rounded to one of L_i levels; a code
 // is the tuple of levels, its index a mixed-radix number with channel 0 least significant. No
 // codebook to learn, no commitment loss; gradients pass the rounding straight through.

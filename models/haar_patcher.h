@@ -1,5 +1,5 @@
 #pragma once
-// Haar wavelet patching of video (DESIGN 5.2; the Cosmos tokenizer's Patcher3D / UnPatcher3D):
+// Haar wavelet patching of video (design.md §5.2; the Cosmos tokenizer's Patcher3D / UnPatcher3D):
 // frame 0 is repeated so that the first latent frame sees only frame 0 (causality), then each
 // level splits T, H and W into low and high Haar bands (8 bands, band-major channels). Two
 // levels (patch 4): B x 3 x T x H x W -> B x 192 x (T+3)/4 x H/4 x W/4. Orthonormal up to the

@@ -187,6 +187,26 @@ class ValueCurator final : public StreamCurator {
 };
 }  // namespace
 
+std::map<std::string, double> SequenceModalityBase::metrics(const ClipSignal& pred, const ClipSignal& gt) const {
+  EGOM2P_CHECK(pred.values.sizes() == gt.values.sizes() && gt.values.dim() == 3 && gt.values.size(2) == channels_,
+               DataError, "{} metrics: expected [N, {}, {}] prediction and ground truth", name(), format_.num_frames,
+               channels_);
+  const at::Tensor valid = gt.valid.defined() ? gt.valid.to(at::kDouble).reshape({gt.values.size(0), -1, 1})
+                                              : at::ones({gt.values.size(0), gt.values.size(1), 1}, at::kDouble);
+  const at::Tensor frames = valid.sum({1, 2});
+  EGOM2P_CHECK(frames.gt(0).all().item<bool>(), DataError, "{} metrics: a clip has no valid frame", name());
+  const at::Tensor per_clip =
+      ((pred.values.to(at::kDouble) - gt.values.to(at::kDouble)).pow(2) * valid).sum({1, 2}) / (frames * channels_);
+  return {{"mse", per_clip.mean().item<double>()}, {"rmse", per_clip.sqrt().mean().item<double>()}};
+}
+
+std::vector<std::pair<std::string, ClipSignal>> SequenceModalityBase::baselines(const ClipSignal& gt) const {
+  const at::Tensor valid = gt.valid.defined() ? gt.valid.to(at::kFloat).reshape({gt.values.size(0), -1, 1})
+                                              : at::ones({gt.values.size(0), gt.values.size(1), 1});
+  const at::Tensor mean = (gt.values * valid).sum(1, true) / valid.sum(1, true).clamp_min(1);
+  return {{"per-clip mean", {mean.expand(gt.values.sizes()).contiguous(), gt.valid}}};
+}
+
 std::vector<double> SequenceModalityBase::clip_times(double start) const {
   std::vector<double> t;
   for (int64_t k = 0; k < format_.num_frames; ++k) t.push_back(start + static_cast<double>(k) / format_.fps);

@@ -16,7 +16,7 @@ namespace egom2p::models {
 class SequenceVqVae;
 class SignalCoding;
 
-/// Video clip: frames x channels x H x W; profile tiny 64x64, base 256x256 (DESIGN 1.1).
+/// Video clip: frames x channels x H x W; profile tiny 64x64, base 256x256 (design.md §1.1).
 class VideoModalityBase : public Modality {
  public:
   explicit VideoModalityBase(int64_t channels) : channels_(channels) {}
@@ -27,7 +27,7 @@ class VideoModalityBase : public Modality {
   SignalShape signal() const override;
   TokenLayout layout() const override;
   at::Tensor posemb(int64_t dim) const override;  // 3D sin-cos over the latent grid
-  /// The discrete video tokenizer (DESIGN 5.2), or the configured TorchScript pair.
+  /// The discrete video tokenizer (design.md §5.2), or the configured TorchScript pair.
   std::shared_ptr<Tokenizer> make_tokenizer() const override;
   const VideoTokenizerConfig& tokenizer_config() const { return tokenizer_; }
 
@@ -37,7 +37,7 @@ class VideoModalityBase : public Modality {
   VideoTokenizerConfig tokenizer_;
 };
 
-/// Stream clip: 60 samples x channels at 30 FPS -> 30 tokens of 256 codes (DESIGN 5.1).
+/// Stream clip: 60 samples x channels at 30 FPS -> 30 tokens of 256 codes (design.md §5.1).
 class SequenceModalityBase : public Modality {
  public:
   explicit SequenceModalityBase(int64_t channels) : channels_(channels) {}
@@ -49,7 +49,7 @@ class SequenceModalityBase : public Modality {
   TokenLayout layout() const override;
   at::Tensor posemb(int64_t dim) const override;  // 1D sin-cos over the tokens
 
-  /// The Transformer VQ-VAE of this stream under the current config (DESIGN 5.1).
+  /// The Transformer VQ-VAE of this stream under the current config (design.md §5.1).
   std::shared_ptr<Tokenizer> make_tokenizer() const override;
   std::shared_ptr<SequenceVqVae> make_vqvae() const;
   const SequenceTokenizerConfig& tokenizer_config() const { return tokenizer_; }
@@ -59,6 +59,12 @@ class SequenceModalityBase : public Modality {
   std::unique_ptr<StreamCurator> curator(const CurationContext& context) const override;
   /// A clip's sample times from `start` (s): start + k / fps.
   std::vector<double> clip_times(double start) const;
+
+  /// MSE over the valid frames of every channel (mean over channels), averaged over the clips,
+  /// and its root: what a stream plugin without metrics of its own is scored by.
+  std::map<std::string, double> metrics(const ClipSignal& prediction, const ClipSignal& ground_truth) const override;
+  /// The clip's own mean: every frame at the mean of its valid frames.
+  std::vector<std::pair<std::string, ClipSignal>> baselines(const ClipSignal& ground_truth) const override;
 
   /// Generic stream file `<name>.csv` (header t,<csv_columns()>[,valid]): values [frames,
   /// channels], valid [frames]; invalid rows read as 0 where the file has NaN.

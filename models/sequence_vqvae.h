@@ -1,5 +1,5 @@
 #pragma once
-// The Transformer VQ-VAE of the gaze and camera streams (DESIGN 5.1): Conv1d patching (kernel =
+// The Transformer VQ-VAE of the gaze and camera streams (design.md §5.1): Conv1d patching (kernel =
 // stride = patch_size: 60 samples -> 30 tokens), fixed 1D sin-cos positions, pre-norm
 // transformer blocks, a residual tanh MLP, a 1x1 projection to the code space, the cosine EMA
 // quantizer, and a mirrored decoder ending in a linear map back to the channels.

@@ -1,5 +1,5 @@
 #pragma once
-// Fixed sin-cos positional embeddings (DESIGN 8), temperature 1e4.
+// Fixed sin-cos positional embeddings (design.md §8), temperature 1e4.
 
 #include <ATen/core/Tensor.h>
 

@@ -1,5 +1,5 @@
 #pragma once
-// Structural similarity as scikit-image computes it with gaussian_weights=True (DESIGN 11):
+// Structural similarity as scikit-image computes it with gaussian_weights=True (design.md §11):
 // Gaussian window sigma 1.5 with 11 taps, sample covariances (N / (N - 1), N = 121),
 // C1 = (0.01 R)^2, C2 = (0.03 R)^2, the mean taken over pixels at least 5 from the border (where
 // the window fits, which is why no padding mode matters). Differentiable: the video tokenizer

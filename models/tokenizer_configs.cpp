@@ -8,7 +8,7 @@ namespace egom2p::models {
 
 VideoTokenizerConfig VideoTokenizerConfig::for_profile(Profile profile) {
   VideoTokenizerConfig c;
-  // A 64000-way head is infeasible on CPU at tiny size (DESIGN 1.1): tiny uses 1000 codes.
+  // A 64000-way head is infeasible on CPU at tiny size (design.md §1.1): tiny uses 1000 codes.
   if (profile == Profile::kTiny) {
     c.fsq_levels = {8, 5, 5, 5};
     c.channels = 64;

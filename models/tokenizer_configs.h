@@ -1,5 +1,5 @@
 #pragma once
-// Config sections of the tokenizers, and the token grids they imply (DESIGN 1.1, 5).
+// Config sections of the tokenizers, and the token grids they imply (design.md §1.1, 5).
 // The networks themselves arrive with the tokenizer issues; these structs fix the keys
 // and the layout arithmetic every later stage relies on.
 
@@ -13,7 +13,7 @@
 
 namespace egom2p::models {
 
-/// Discrete video tokenizer, Cosmos DV style (DESIGN 5.2): causal temporal compression,
+/// Discrete video tokenizer, Cosmos DV style (design.md §5.2): causal temporal compression,
 /// spatial compression, FSQ quantization.
 struct VideoTokenizerConfig {
   int64_t temporal_compression = 4;                 // latent frames = 1 + ceil((T-1)/4)
@@ -31,7 +31,7 @@ struct VideoTokenizerConfig {
   int64_t decoder_blocks = 3;                 // res blocks per level (decoder)
   int64_t z_channels = 16;                    // latent width before the 1x1 conv to FSQ
   std::vector<int64_t> attention_resolutions{32};  // latent sides whose levels attend
-  // Loss of our own training (DESIGN 5.2).
+  // Loss of our own training (design.md §5.2).
   double l1_weight = 1.0;
   double ssim_weight = 0.2;       // structural term: 1 - SSIM
   double gradient_weight = 0.0;   // L1 of the spatial image gradients
@@ -75,7 +75,7 @@ struct CosmosWindow {
 };
 std::vector<CosmosWindow> cosmos_windows(int64_t frames);
 
-/// Transformer VQ-VAE for short streams (DESIGN 5.1): Conv1d patching, cosine-sim codebook.
+/// Transformer VQ-VAE for short streams (design.md §5.1): Conv1d patching, cosine-sim codebook.
 struct SequenceTokenizerConfig {
   int64_t patch_size = 2;       // Conv1d kernel = stride: 60 samples -> 30 tokens
   int64_t codebook_size = 256;  // codes
@@ -98,7 +98,7 @@ struct SequenceTokenizerConfig {
   std::vector<int64_t> grid(const StreamFormat& format) const;
 };
 
-/// Largest codebook the token database stores (uint16 on disk, DESIGN 6).
+/// Largest codebook the token database stores (uint16 on disk, design.md §6).
 inline constexpr int64_t kMaxCodebookSize = 65536;
 
 }  // namespace egom2p::models

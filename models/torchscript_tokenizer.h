@@ -1,6 +1,6 @@
 #pragma once
 // A pretrained video tokenizer supplied as a TorchScript encoder / decoder pair, as Cosmos
-// distributes them (`encoder.jit`, `decoder.jit`; DESIGN 5.2). Checked at load: both files load,
+// distributes them (`encoder.jit`, `decoder.jit`; design.md §5.2). Checked at load: both files load,
 // their operators run, and a probe clip comes back with the token grid and frame size the
 // modality's config expects. Inference only: it cannot be trained here.
 

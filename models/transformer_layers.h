@@ -1,8 +1,8 @@
 #pragma once
-// The blocks of the EgoM2P encoder-decoder (DESIGN 8): pre-norm attention and MLP blocks with
+// The blocks of the EgoM2P encoder-decoder (design.md §8): pre-norm attention and MLP blocks with
 // LayerNorm (eps 1e-6, bias optional), multi-head attention taking an additive mask, SwiGLU (no
 // biases, hidden int(2 * 4D / 3)) or GELU MLPs. Norms and softmax run in fp32 even under bf16
-// autocast (this CPU's bf16 elementwise kernels are slow, DESIGN 12); matmuls follow autocast.
+// autocast (this CPU's bf16 elementwise kernels are slow, design.md §12); matmuls follow autocast.
 
 #include <torch/nn/module.h>
 #include <torch/nn/modules/container/modulelist.h>

@@ -1,5 +1,5 @@
 #pragma once
-// The discrete video tokenizer (DESIGN 5.2, the Cosmos DV design): Haar patching, a causal
+// The discrete video tokenizer (design.md §5.2, the Cosmos DV design): Haar patching, a causal
 // factorized-3D conv encoder with spatial downsampling and a mid block with spatial and causal
 // temporal attention, a 1x1 projection to the FSQ channels, FSQ, and the mirrored decoder.
 // Signals are the video modalities' [B, T, C, H, W] in [-1, 1]; tokens are [B, t * h * w]

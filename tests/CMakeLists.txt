@@ -24,7 +24,7 @@ function(egom2p_add_test)
   if(ARG_TORCH_PCH)  # most of the target's sources include <torch/torch.h>
     egom2p_use_torch_pch(${target})
   endif()
-  if(ARG_UNITY)  # sources per unity batch (DESIGN 12): Catch2 names its cases with __COUNTER__
+  if(ARG_UNITY)  # sources per unity batch (design.md §12): Catch2 names its cases with __COUNTER__
     egom2p_unity_build(${target} ${ARG_UNITY})
   endif()
   target_compile_definitions(${target} PRIVATE
@@ -50,6 +50,7 @@ egom2p_add_test(NAME framework UNITY 9
     framework/log_test.cpp
     framework/paired_difference_test.cpp
     framework/progress_bar_test.cpp
+    framework/recording_test.cpp
     framework/registry_test.cpp
     framework/runtime_test.cpp
     framework/sampler_test.cpp
@@ -87,7 +88,7 @@ egom2p_add_test(NAME data UNITY 3
 
 egom2p_add_test(NAME curate UNITY 4
   SRCS data/curate_test.cpp data/adapters_test.cpp data/synth_test.cpp data/reconstruction_test.cpp
-  LINK egom2p_data opencv_imgcodecs)
+  LINK egom2p_data egom2p_models opencv_imgcodecs)
 egom2p_link_builtin_modalities(test_curate)
 
 # File by file: with `using namespace egom2p` in one file, the c10 headers that the next one
@@ -109,7 +110,7 @@ add_dependencies(test_cli egom2p)
 egom2p_add_test(NAME demo SLOW SRCS app/demo_test.cpp LINK egom2p_framework)
 add_dependencies(test_demo egom2p)
 
-# Include directions (DESIGN 2): the real tree must pass, and a planted violation must fail,
+# Include directions (design.md §2): the real tree must pass, and a planted violation must fail,
 # so the checker itself is tested.
 add_test(NAME layout/check_includes
   COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/check_includes.cmake)
@@ -124,7 +125,8 @@ set_tests_properties(layout/check_includes_rejects_violation PROPERTIES WILL_FAI
 # Budget: ~90 s on 2 cores (install + configure + one torch-including TU).
 add_test(NAME plugins/out_of_tree_imu
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plugins/run_plugin_test.sh
-          ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plugin_test ${CMAKE_CURRENT_SOURCE_DIR}/plugins/imu)
+          ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plugin_test ${CMAKE_CURRENT_SOURCE_DIR}/plugins/imu
+          ${PROJECT_SOURCE_DIR})
 set_tests_properties(plugins/out_of_tree_imu PROPERTIES LABELS slow TIMEOUT 600
                      ENVIRONMENT "${EGOM2P_TEST_ENV}")
 

@@ -48,7 +48,7 @@ inline void write_text(const std::filesystem::path& p, const std::string& text) 
 /// The file's text, or "" when it is missing.
 inline std::string read_text(const std::filesystem::path& p) { return egom2p::read_file_or_empty(p); }
 
-/// A file of the real-data folder (DESIGN 4.2b), or "" after a WARN when it is missing;
+/// A file of the real-data folder (../shared/realdata), or "" after a WARN when it is missing;
 /// under CI=true a missing folder FAILs instead.
 inline std::string realdata(const std::string& relative) {
   const std::filesystem::path p = std::filesystem::path(EGOM2P_REALDATA_DIR) / relative;

@@ -1,6 +1,6 @@
 # Curate recordings in the `generic` layout (docs/data-format.md) into 2 s clips:
 #   egom2p curate --config configs/curate/generic.yaml --set curate.input=path/to/recordings
-# Clips go to <out>/<curate.dataset>/<split>/<clip_id>/ (DESIGN 4.1); the clip size comes from
+# Clips go to <out>/<curate.dataset>/<split>/<clip_id>/ (design.md §4.1); the clip size comes from
 # the profile (tiny: 64 x 64, base: 256 x 256) or modalities.rgb.height/width.
 base: ../default.yaml
 out: runs/clips

@@ -1,4 +1,4 @@
-# The paper's four benchmark tasks on the synthetic validation split (DESIGN 11), beside the
+# The paper's four benchmark tasks on the synthetic validation split (design.md §11), beside the
 # baselines: static camera, centre gaze, per-clip mean depth, the mean frame, the unconditional
 # model, the model given another recording's input (eval.other_conditions: whether it reads its
 # own), and the tokenizer's own reconstruction (the ceiling).
@@ -12,12 +12,7 @@ eval:
   batch: 8
   steps: 0            # 1 for gaze / cam, 6 for video
   cfg: 2.0
-  # Chosen on S22's tuning rooms (runs/tune_clips, not the test rooms) for the demo's model
-  # (docs/tiny-model-findings.md, S35): camera ATE 0.1153 / 0.1165 / 0.1292 at guidance 1 / 2 / 3
-  # (the unconditional model 0.1233), gaze MSE 0.02036 / 0.02139 at 1 / 2 (0.02096). Guidance
-  # amplifies a reading as weak as these past where it helps. A model with pose camera tokens did
-  # best at cam=3.0 (0.180 against 0.217 at 2); depth was worse at 3.
-  target_cfg: [cam=1.0, gaze=1.0]
+  target_cfg: [cam=1.0, gaze=1.0]  # the streams at guidance 1: the demo's model reads them too weakly for more (docs/results.md)
   temperature: 0.01
   top_p: 0.8
   sequence_samples: 16  # gaze / cam: the mean of 16 draws (at sample_temperature 1), which squared errors reward

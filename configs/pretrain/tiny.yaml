@@ -1,12 +1,8 @@
-# EgoM2P pretraining, CPU size (profile tiny, DESIGN 1.1): D 256, 4 + 4 layers, 4 heads,
+# EgoM2P pretraining, CPU size (profile tiny, design.md §1.1): D 256, 4 + 4 layers, 4 heads,
 # budgets 128 / 128 tokens, bf16 autocast. On the token database of configs/tokenize/synth.yaml.
-# Two settings differ from the paper's, for a 10-minute CPU budget (docs/tiny-model-findings.md,
-# "The first runs"): token embeddings N(0, 1) with untied heads (at N(0, 0.02) the fixed
-# positions swamp the token content, and in 300 steps the model does not learn to read its inputs:
-# cam->cam 4.84 -> 1.29 nats), and budgets of 128 (twice the steps, and a 30-token modality is
-# often split between input and target, so its own tokens are learned as context). A third:
-# `attention_init: mimetic` (each attention's keys start as its queries; docs/pretraining.md): on
-# the demo's data, 0.04-0.24 nats lower validation loss for every modality at two seeds.
+# Three settings differ from the paper's, for a CPU budget of minutes (docs/results.md): token
+# embeddings N(0, 1) with untied heads (at N(0, 0.02) the fixed positions swamp the token
+# content), budgets of 128 (twice the steps per minute), and the mimetic attention start.
 #   egom2p train --config configs/pretrain/tiny.yaml [--resume]
 base: ../default.yaml
 out: runs/pretrain/tiny

@@ -1,4 +1,4 @@
-# Synthetic egocentric recordings for the demo, tests and benchmarks (DESIGN 4.3):
+# Synthetic egocentric recordings for the demo, tests and benchmarks (design.md §4.3):
 #   egom2p synth --config configs/synth/default.yaml --out runs/synth
 # writes runs/synth/<variant>/<recording>/ in the generic layout; then
 #   egom2p curate --config configs/curate/synth.yaml

@@ -1,4 +1,4 @@
-# Token database of the synthetic clips (DESIGN 6), through the four tiny tokenizers as
+# Token database of the synthetic clips (design.md §6), through the four tiny tokenizers as
 # `egom2p tokenizer train --config configs/tokenizers/<m>_tiny.yaml` leaves them.
 #   egom2p tokenize --config configs/tokenize/synth.yaml
 #   egom2p tokenize --info runs/tokens

@@ -1,9 +1,7 @@
 # The demo's camera tokenizer: cam_tiny.yaml with tokens that code the camera's motion from frame
 # to frame instead of its pose relative to the clip's first frame (docs/tokenizers.md, "What a
 # camera token codes"). A model that draws its 30 camera tokens in one step then draws one
-# continuous trajectory; with pose tokens its draws jumped between trajectories at token
-# boundaries, and the demo's rgb->cam lost to the unconditional model once the data had 8x the
-# rooms (docs/tiny-model-findings.md, S34 and S35).
+# continuous trajectory, where pose tokens' draws jump between trajectories (docs/results.md).
 #   egom2p tokenizer train --config configs/tokenizers/cam_tiny_motion.yaml
 base: cam_tiny.yaml
 out: runs/tokenizers/cam_tiny_motion

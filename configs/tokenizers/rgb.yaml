@@ -1,4 +1,4 @@
-# RGB video tokenizer at the paper's size (DESIGN 5.2: Cosmos DV4x8x8, 16 x 256 x 256 ->
+# RGB video tokenizer at the paper's size (design.md §5.2: Cosmos DV4x8x8, 16 x 256 x 256 ->
 # 5 x 32 x 32 tokens of 64000 FSQ codes; ~46M encoder / ~66M decoder parameters). GPU-sized.
 # With Cosmos' released TorchScript pair instead of training:
 #   --set modalities.rgb.tokenizer.torchscript_encoder=encoder.jit

@@ -1,4 +1,4 @@
-# RGB video tokenizer, CPU size (profile tiny, DESIGN 1.1 / 5.2): 16 frames of 64 x 64 ->
+# RGB video tokenizer, CPU size (profile tiny, design.md §1.1 / 5.2): 16 frames of 64 x 64 ->
 # 5 x 8 x 8 tokens of FSQ [8, 5, 5, 5] = 1000 codes; a narrow Cosmos-DV network.
 #   egom2p tokenizer train --config configs/tokenizers/rgb_tiny.yaml
 #   egom2p tokenizer eval  --config configs/tokenizers/rgb_tiny.yaml

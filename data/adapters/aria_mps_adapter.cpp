@@ -1,4 +1,4 @@
-// Project Aria MPS (DESIGN 4.2): closed_loop_trajectory.csv (T_world_device, device =
+// Project Aria MPS (design.md §4.2): closed_loop_trajectory.csv (T_world_device, device =
 // camera-slam-left, microsecond timestamps), general_eye_gaze.csv (yaw/pitch in the Central Pupil
 // Frame), the device calibration (online_calibration.jsonl or a factory *calibration*.json) and
 // the CAD table of sensor poses relative to the CPF (cad_extrinsics*.csv). Files are found in the

@@ -1,4 +1,4 @@
-// TUM RGB-D (DESIGN 4.2): rgb.txt and depth.txt (`timestamp filename`), groundtruth.txt
+// TUM RGB-D (design.md §4.2): rgb.txt and depth.txt (`timestamp filename`), groundtruth.txt
 // (`timestamp tx ty tz qx qy qz qw`, world_from_cam of the colour camera's optical frame, metres),
 // depth PNG uint16 / 5000 = metres (Kinect v1: noisy, cleaned by curation). Any of the three
 // may be missing; a trajectory-only folder is a valid recording. Intrinsics: the published

@@ -1,5 +1,5 @@
 #pragma once
-// Hands and objects near the camera (DESIGN 4.3): now and then the wearer raises a hand holding a
+// Hands and objects near the camera (design.md §4.3): now and then the wearer raises a hand holding a
 // small, distinctly coloured object into the lower part of the view and looks at it, as egocentric
 // gaze does during manipulation. The object moves with the head (it is held), so it is generated
 // in camera coordinates and added to the scene per frame.

@@ -1,6 +1,6 @@
 #pragma once
 // A head-mounted camera that walks and turns the way heads do, and eye gaze that fixates the
-// scene's salient objects (DESIGN 4.3): walking with bob and sway between waypoints, pauses that
+// scene's salient objects (design.md §4.3): walking with bob and sway between waypoints, pauses that
 // look around, fast yaw turns led by the eyes, glances down at surfaces; fixations on visible
 // salient objects (near the image centre more often) joined by saccades, smooth pursuit while
 // moving, and invalid stretches (blinks, tracking loss); with `handling`, now and then an object

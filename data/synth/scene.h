@@ -1,5 +1,5 @@
 #pragma once
-// Procedural indoor scenes for the synthetic generator (DESIGN 4.3): a room (floor, ceiling,
+// Procedural indoor scenes for the synthetic generator (design.md §4.3): a room (floor, ceiling,
 // walls with procedural textures), furniture-like boxes and cylinders along the walls, small
 // salient objects in distinct colours on their tops and on the floor, and a few point lights.
 // World frame: y up, floor at y = 0, the room spans [0, size.x] x [0, size.y] x [0, size.z].

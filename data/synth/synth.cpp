@@ -50,7 +50,7 @@ void SynthConfig::visit(ConfigVisitor& v) {
       .in_range(0.0, 600.0);
   v.key("handling", handling,
         "share of the time a hand holds a small coloured object in the lower part of the view, which the gaze "
-        "then mostly fixates (DESIGN 4.3: hands/objects near the camera; 0: never)")
+        "then mostly fixates (design.md §4.3: hands/objects near the camera; 0: never)")
       .in_range(0.0, 0.9);
   v.key("depth_min_m", depth_min_m,
         "the depth sensor's near limit in metres: nearer pixels are written invalid (0), as a time-of-flight or "

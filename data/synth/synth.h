@@ -1,5 +1,5 @@
 #pragma once
-// `egom2p synth` (DESIGN 4.3): deterministic synthetic egocentric recordings in the `generic`
+// `egom2p synth` (design.md §4.3): deterministic synthetic egocentric recordings in the `generic`
 // layout: per recording a procedural room, a walking head-mounted camera with exact poses,
 // salient-object gaze, rendered RGB and metric depth at 30 FPS. Dataset variants mirror the
 // paper's Table 1 coverage (missing modalities, noisy depth) and differ in size.

@@ -1,5 +1,5 @@
 #pragma once
-// Camera-tracking metrics (DESIGN 11, evo's formulas): ATE after Umeyama Sim(3) / SE(3) / no
+// Camera-tracking metrics (design.md §11, evo's formulas): ATE after Umeyama Sim(3) / SE(3) / no
 // alignment of the estimated positions to ground truth, and RTE / RRE over pose pairs (i, i +
 // delta) of E = (Q_i^-1 Q_i+d)^-1 (P_i^-1 P_i+d) with P the aligned estimate: |t_E| and the
 // rotation angle of R_E in degrees. Public free functions for tests, `egom2p metrics` and eval.

@@ -121,7 +121,7 @@ class CamModality final : public models::SequenceModalityBase {
     return {values, at::ones({format_.num_frames}, at::kBool)};
   }
 
-  /// ATE / RTE / RRE per clip, averaged over clips: Sim(3)-aligned (DESIGN 11) and, with the
+  /// ATE / RTE / RRE per clip, averaged over clips: Sim(3)-aligned (design.md §11) and, with the
   /// suffix `_unaligned`, as estimated (how the static baseline is judged, and the model beside it).
   std::map<std::string, double> metrics(const ClipSignal& pred, const ClipSignal& gt) const override {
     EGOM2P_CHECK(pred.values.sizes() == gt.values.sizes() && pred.values.dim() == 3, DataError,

@@ -5,8 +5,8 @@
 //
 // Why: a pose code says where the camera is after everything since the first frame, so a model
 // that draws each token on its own draws each position from its own distribution of whole
-// trajectories, and neighbouring positions of one draw jump between them (docs/tiny-model-findings.md,
-// S34). A motion code says how the camera moves at that moment, which is what a short stretch of
+// trajectories, and neighbouring positions of one draw jump between them (docs/results.md).
+// A motion code says how the camera moves at that moment, which is what a short stretch of
 // video shows; any sequence of motions integrates to one continuous trajectory.
 
 #include "models/sequence_vqvae.h"

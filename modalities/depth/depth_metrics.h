@@ -1,5 +1,5 @@
 #pragma once
-// Video-depth metrics (DESIGN 11, the DepthCrafter benchmark): the prediction is a relative
+// Video-depth metrics (design.md §11, the DepthCrafter benchmark): the prediction is a relative
 // disparity; one least-squares scale and shift per sequence maps it onto the ground truth's
 // disparity (1 / depth) over the valid pixels (1e-3 < gt < max depth); depth = 1 / max(s p + t,
 // 1e-3); AbsRel = mean |d - g| / g and delta<1.25 = mean(max(d / g, g / d) < 1.25), per frame,

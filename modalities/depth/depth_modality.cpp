@@ -79,7 +79,7 @@ class DepthCurator final : public data::VideoCurator {
   DepthCuration curation_;
 };
 
-// The depth modality: inverse depth normalized per clip (DESIGN 4.1), depth.mkv (FFV1 gray16,
+// The depth modality: inverse depth normalized per clip (design.md §4.1), depth.mkv (FFV1 gray16,
 // lossless). The signal is x = 2 (v - 1) / 65534 - 1 in [-1, 1]; code 0 is invalid (mask 0).
 class DepthModality final : public models::VideoModalityBase {
  public:
@@ -174,7 +174,7 @@ class DepthModality final : public models::VideoModalityBase {
     return std::make_unique<DepthCurator>(*this, *stream, format_, c.max_frame_error_s, curation_);
   }
 
-  /// AbsRel and delta<1.25 (DESIGN 11) per clip, averaged: the prediction's normalized inverse
+  /// AbsRel and delta<1.25 (design.md §11) per clip, averaged: the prediction's normalized inverse
   /// depth is the disparity, aligned per clip; ground truth back in metres through its range.
   std::map<std::string, double> metrics(const ClipSignal& pred, const ClipSignal& gt) const override {
     EGOM2P_CHECK(pred.values.sizes() == gt.values.sizes() && gt.values.dim() == 5, DataError,

@@ -1,5 +1,5 @@
 #pragma once
-// Gaze metrics (DESIGN 11): MSE of 2D points normalized to [0, 1] over valid frames.
+// Gaze metrics (design.md §11): MSE of 2D points normalized to [0, 1] over valid frames.
 
 #include <ATen/core/Tensor.h>
 

@@ -1,5 +1,5 @@
 #pragma once
-// Learned video metrics (DESIGN 11) on networks the user supplies as TorchScript:
+// Learned video metrics (design.md §11) on networks the user supplies as TorchScript:
 // FVD = the Frechet distance between Gaussians fitted to a feature network's embeddings of the
 // real and the generated clips (I3D in the paper; covariances with n - 1), and LPIPS = a
 // network's perceptual distance of each generated frame to its real one, averaged.

@@ -1,5 +1,5 @@
 #pragma once
-// Video-synthesis metrics (DESIGN 11): PSNR = 20 log10(255 / sqrt(mse)) and scikit-image's
+// Video-synthesis metrics (design.md §11): PSNR = 20 log10(255 / sqrt(mse)) and scikit-image's
 // Gaussian SSIM (models/ssim.h), per frame on the 0..255 scale, in float, then averaged.
 // Frames are the rgb signal's [-1, 1] values (mapped by (x + 1) * 127.5, clamped).
 

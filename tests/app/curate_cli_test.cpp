@@ -213,7 +213,7 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
     CHECK(reader.info().height == 64);
     CHECK(egom2p::data::read_frame_times((e.path() / "rgb.mp4").string()).size() == 16);
   }
-  // Real footage (DESIGN 4.2b): without the real-data folder these parts are skipped (realdata
+  // Real footage (the shared real-data folder, README): without the real-data folder these parts are skipped (realdata
   // warns, or fails under CI=true), the synthetic ones still run.
   const std::string video = egom2p::test::realdata("video/adl_P11_16frames_mjpeg.avi");
   const std::string colour = egom2p::test::realdata("rgbd/open3d_single_pairs/TUM_color.png");

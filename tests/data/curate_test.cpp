@@ -6,6 +6,7 @@
 #include "framework/geometry.h"
 #include "framework/log.h"
 #include "framework/modality.h"
+#include "models/modality_bases.h"
 #include "tests/data/recording_fixture.h"
 
 #include <ATen/ATen.h>
@@ -165,6 +166,71 @@ TEST_CASE("generic frames + depth PNGs with jittered times: nearest frames, metr
   // Left is nearer: larger inverse depth, so a larger normalized value.
   CHECK(depth.values[5][0][40][2].item<double>() > depth.values[5][0][40][60].item<double>());
   CHECK(depth.values[5][0][40][0].item<double>() == Approx(1.0).margin(1e-4));
+}
+
+namespace {
+// A stream plugin of `channels` values, as an out-of-tree one derives it.
+class ValuesModality final : public models::SequenceModalityBase {
+ public:
+  explicit ValuesModality(int64_t channels) : SequenceModalityBase(channels) { set_profile(Profile::kTiny); }
+  std::string name() const override { return "vals"; }
+};
+}  // namespace
+
+TEST_CASE("a plugin's value stream <name>.csv of the generic layout curates into its clips", "[unit][curate]") {
+  test::TempDir dir;
+  const fs::path rec = dir / "in" / "walk";
+  fs::create_directories(rec);
+  test::write_text(rec / "recording.yaml", "depth_scale: 1000\n");
+  // a = 1 + 2 t, b = 3 - t, c = t^2 at 50 Hz over 6 s, with no samples in (3.0, 3.5).
+  std::string csv = "t,a,b,c\n";
+  for (int i = 0; i <= 300; ++i) {
+    const double t = i / 50.0;
+    if (t > 3.0 + 1e-9 && t < 3.5 - 1e-9) continue;
+    csv += fmt::format("{},{},{},{}\n", t, 1 + 2 * t, 3 - t, t * t);
+  }
+  test::write_text(rec / "vals.csv", csv);
+  const ValuesModality vals(3);
+  CurateConfig c;
+  c.input = (dir / "in").string();
+  c.dataset = "walks";
+  c.val_fraction = 0;
+  CurateRunOptions o;
+  o.out_root = (dir / "clips").string();
+  o.progress = false;
+  const CurateSummary s = curate_dataset(c, {&vals}, o);
+  REQUIRE(s.recordings.size() == 1);
+  const RecordingReport& r = s.recordings[0];
+  INFO(r.error);
+  // Clips at 0, 2 and 4 s; the one at 2 s spans the 0.5 s hole (more than max_gap_s 0.2): left out.
+  CHECK(r.clips_written == 2);
+  CHECK(r.windows_empty == 1);
+  CHECK(r.modalities_dropped.at("vals") == 1);
+  REQUIRE_FALSE(r.notes.empty());
+  CHECK_THAT(r.notes[0], Contains("walk_000001: vals dropped: no valid sample near t = 3.0"));
+  const Clip clip = ClipStore(dir / "clips").open("walks", "train", "walk_000002");
+  const ClipSignal signal = vals.read(clip);
+  REQUIRE(signal.values.sizes() == at::IntArrayRef({60, 3}));
+  for (int k : {0, 1, 17, 59}) {  // t = 4 + k / 30: a and b linear, exact; c linear between 50 Hz samples
+    const double t = 4 + k / 30.0;
+    CHECK(signal.values[k][0].item<double>() == Approx(1 + 2 * t).epsilon(1e-6));
+    CHECK(signal.values[k][1].item<double>() == Approx(3 - t).epsilon(1e-6));
+    CHECK(signal.values[k][2].item<double>() == Approx(t * t).margin(0.02 * 0.02 / 4 + 1e-6));
+  }
+  CHECK(clip.meta().duration_s == 2.0);
+  CHECK_FALSE(clip.meta().intrinsics);  // no video: no camera
+
+  // A plugin of another channel count refuses the stream, naming its columns.
+  const ValuesModality four(4);
+  c.dataset = "four";
+  const CurateSummary bad = curate_dataset(c, {&four}, o);
+  CHECK_THAT(bad.recordings.at(0).error, Contains("stream 'vals' has 3 channels (a, b, c), the vals modality reads 4"));
+  // A recording none of whose streams is curated.
+  fs::remove(rec / "vals.csv");
+  test::write_text(rec / "other.csv", "t,x\n0,1\n");
+  c.dataset = "none";
+  const CurateSummary none = curate_dataset(c, {&vals}, o);
+  CHECK_THAT(none.recordings.at(0).error, Contains("none of its streams (other) is one the configured modalities (vals) curate"));
 }
 
 TEST_CASE("clips are split by recording, never one recording in two splits", "[unit][curate]") {

@@ -23,7 +23,7 @@ Eigen::Matrix4d pose_at(double t) {
 }
 }  // namespace
 
-TEST_CASE("clip times follow DESIGN 4.1", "[unit][standardize]") {
+TEST_CASE("clip times follow design.md §4.1", "[unit][standardize]") {
   const auto t = clip_times(10, 60, 30);
   CHECK(t.size() == 60);
   CHECK(t[0] == 10);

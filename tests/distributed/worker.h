@@ -1,5 +1,5 @@
 #pragma once
-// The ranks of the distributed tests are this test executable run again (DESIGN 12: real
+// The ranks of the distributed tests are this test executable run again (design.md §12: real
 // processes on loopback, no mock of c10d). A worker reads its part from the environment:
 //   EGOM2P_DIST_WORKER   egom2p | vqvae: what it trains
 //   EGOM2P_DIST_OUT      its run folder (rank 0 writes checkpoints and model.pt there)

@@ -1,6 +1,6 @@
 #include "framework/registry.h"
 
-#include <catch2/catch.hpp>
+#include "tests/test_support.h"  // c10 logging before Catch: Catch keeps CHECK in a unity batch
 
 using namespace egom2p;
 

@@ -1,4 +1,4 @@
-// Statistical tests of the multimodal sampler (DESIGN 7). Fixed seeds; each tolerance is a few
+// Statistical tests of the multimodal sampler (design.md §7). Fixed seeds; each tolerance is a few
 // standard errors of the estimate it bounds, stated where it is used.
 #include "framework/config_node.h"
 #include "framework/config_reader.h"

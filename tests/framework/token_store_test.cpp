@@ -1,4 +1,4 @@
-// The token database format (DESIGN 6): round trip, resumption, and a clear error naming the
+// The token database format (design.md §6): round trip, resumption, and a clear error naming the
 // file for each kind of damage (flipped byte, truncation, other version, other tokenizer).
 #include "framework/crc32c.h"
 #include "framework/error.h"

@@ -66,7 +66,7 @@ TEST_CASE("Builtin modalities: config keys change the layout", "[modalities]") {
   CHECK_THROWS_WITH(config.modality("imu"), Catch::Contains("unknown modality 'imu'"));
 }
 
-// The naive predictions eval reports (DESIGN 11), each scored by its modality's own metrics.
+// The naive predictions eval reports (design.md §11), each scored by its modality's own metrics.
 TEST_CASE("Builtin modalities: baselines are the static camera, centre gaze, mean depth, mean frame", "[modalities]") {
   at::manual_seed(0);
   auto baseline = [](const std::string& name, const ClipSignal& gt) {

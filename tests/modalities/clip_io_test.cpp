@@ -1,4 +1,4 @@
-// write -> read of every built-in modality through its plugin (DESIGN 4.1 files).
+// write -> read of every built-in modality through its plugin (design.md §4.1 files).
 #include "framework/clip_dataset.h"
 #include "framework/clip_signal.h"
 #include "framework/clip_store.h"

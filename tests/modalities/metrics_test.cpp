@@ -1,6 +1,8 @@
 // Camera and gaze metrics on hand-made inputs with known answers, and on the real TUM files.
 #include "data/adapters/adapter_util.h"
+#include "framework/clip_signal.h"
 #include "framework/error.h"
+#include "models/modality_bases.h"
 #include "modalities/cam/cam_metrics.h"
 #include "modalities/depth/depth_metrics.h"
 #include "modalities/gaze/gaze_metrics.h"
@@ -183,4 +185,36 @@ TEST_CASE("rgb metrics: PSNR of a known offset, SSIM of identical frames", "[uni
   CHECK(off.psnr == Approx(20 * std::log10(255.0 / 10)).epsilon(1e-4));
   CHECK(off.ssim < 1.0);
   CHECK(off.ssim > 0.9);
+}
+
+namespace {
+class PlainStream final : public models::SequenceModalityBase {
+ public:
+  PlainStream() : SequenceModalityBase(2) { set_profile(Profile::kTiny); }
+  std::string name() const override { return "plain"; }
+};
+}  // namespace
+
+TEST_CASE("a stream plugin without metrics of its own: MSE and RMSE over valid frames, the clip mean baseline",
+          "[unit][metrics]") {
+  const PlainStream m;
+  // Clip 0 off by 0.1 in both channels except an invalid frame off by 5; clip 1 off by 0.3 in one.
+  at::Tensor gt = at::rand({2, 60, 2});
+  at::Tensor pred = gt.clone();
+  pred[0] += 0.1;
+  pred[0][7] += 5;
+  pred[1].select(1, 0) += 0.3;
+  at::Tensor valid = at::ones({2, 60}, at::kBool);
+  valid[0][7] = false;
+  const auto r = m.metrics({pred, {}}, {gt, valid});
+  CHECK(r.at("mse") == Approx((0.01 + 0.09 / 2) / 2).epsilon(1e-5));
+  CHECK(r.at("rmse") == Approx((0.1 + std::sqrt(0.045)) / 2).epsilon(1e-5));
+  CHECK_THROWS_WITH(m.metrics({pred, {}}, {gt, at::zeros({2, 60}, at::kBool)}), Contains("a clip has no valid frame"));
+  CHECK_THROWS_WITH(m.metrics({pred.narrow(2, 0, 1), {}}, {gt, valid}), Contains("expected [N, 60, 2]"));
+  const auto baselines = m.baselines({gt, valid});
+  REQUIRE(baselines.size() == 1);
+  CHECK(baselines[0].first == "per-clip mean");
+  const at::Tensor mean0 = gt[0].index({valid[0]}).mean(0);
+  CHECK(baselines[0].second.values[0][30].allclose(mean0));
+  CHECK(baselines[0].second.values[1][0].allclose(gt[1].mean(0)));
 }

@@ -1,4 +1,4 @@
-// Any-to-any decoding (DESIGN 10): schedules, ROAR coverage, CFG, top-p / top-k, the
+// Any-to-any decoding (design.md §10): schedules, ROAR coverage, CFG, top-p / top-k, the
 // unconditional pass, determinism.
 #include "models/egom2p_generator.h"
 #include "models/sincos_posemb.h"

@@ -1,4 +1,4 @@
-// The EgoM2P encoder-decoder (DESIGN 8): attention structure, padding, the loss, parameter counts
+// The EgoM2P encoder-decoder (design.md §8): attention structure, padding, the loss, parameter counts
 // and weight-decay groups.
 #include "framework/config_node.h"
 #include "framework/config_reader.h"
@@ -275,7 +275,7 @@ TEST_CASE("EgoM2P: parameter counts follow the formula; heads tied or not", "[un
   c.bias = true;
   CHECK(count_parameters(*small_model(c)) == egom2p_parameter_formula(c, {11, 7}));
 
-  // The base model (DESIGN 8), counted by hand: D 768, SwiGLU hidden int(2 * 4 * 768 / 3) = 2048.
+  // The base model (design.md §8), counted by hand: D 768, SwiGLU hidden int(2 * 4 * 768 / 3) = 2048.
   const int64_t d = 768, h = 2048;
   const int64_t enc = 2 * d + 4 * d * d + 3 * d * h, dec = 4 * d + 8 * d * d + 3 * d * h;
   const int64_t emb = (64000 + 64000 + 256 + 256) * d + 4 * d;
@@ -284,7 +284,7 @@ TEST_CASE("EgoM2P: parameter counts follow the formula; heads tied or not", "[un
   base.dim = 768;
   base.encoder_layers = base.decoder_layers = base.heads = 12;
   CHECK(egom2p_parameter_formula(base, {64000, 64000, 256, 256}) == base_tied);
-  CHECK(base_tied == Approx(298e6).epsilon(0.01));  // DESIGN 8: ~298M tied, ~400M untied
+  CHECK(base_tied == Approx(298e6).epsilon(0.01));  // design.md §8: ~298M tied, ~400M untied
   base.tie_heads = false;
   CHECK(egom2p_parameter_formula(base, {64000, 64000, 256, 256}) == base_tied + (64000 + 64000 + 256 + 256) * d);
   // And the module really has that many (built once: ~1.2 GB of fp32).

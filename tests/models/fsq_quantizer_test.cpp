@@ -23,7 +23,7 @@ TEST_CASE("fsq: index -> code -> index round trip over every index of both level
   }
 }
 
-TEST_CASE("fsq: the check values of DESIGN 5.2", "[unit][fsq]") {
+TEST_CASE("fsq: the check values of design.md §5.2", "[unit][fsq]") {
   FsqQuantizer q(std::vector<int64_t>{8, 8, 8, 5, 5, 5});
   CHECK(q->codebook_size() == 64000);
   CHECK(q->forward(torch::zeros({6})).indices.item<int64_t>() == 32036);

@@ -236,7 +236,7 @@ TEST_CASE("video tokenizer: the base (DV4x8x8) size has the reference's paramete
     (k.rfind("enc", 0) == 0 || k.rfind("quant_conv", 0) == 0 ? encoder : decoder) += p.value().numel();
   }
   INFO("encoder " << encoder << ", decoder " << decoder);
-  // DESIGN 5.2: ~46M encoder, ~66M decoder parameters (Cosmos DV4x8x8).
+  // design.md §5.2: ~46M encoder, ~66M decoder parameters (Cosmos DV4x8x8).
   CHECK(encoder == Approx(46e6).epsilon(0.15));
   CHECK(decoder == Approx(66e6).epsilon(0.15));
 }

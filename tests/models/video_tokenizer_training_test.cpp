@@ -63,7 +63,7 @@ TEST_CASE("a small video tokenizer trained briefly on a few clips reconstructs t
   const at::Tensor tokens = tok.encode(x, {});
   const at::Tensor rec = tok.decode(tokens);
   const double mse = (rec - x).pow(2).mean().item<double>();
-  // The baseline: each clip's mean frame, repeated (DESIGN 11's mean-frame baseline).
+  // The baseline: each clip's mean frame, repeated (design.md §11's mean-frame baseline).
   const double baseline = (x.mean(1, true).expand_as(x) - x).pow(2).mean().item<double>();
   const double used = static_cast<double>(std::get<0>(at::_unique(tokens)).numel());
   INFO("tokenized MSE " << mse << " vs mean-frame MSE " << baseline << ", codes used " << used);
