@@ -44,6 +44,7 @@ add_subdirectory(framework)
 add_subdirectory(models)
 add_subdirectory(data)
 add_subdirectory(modalities)
+add_subdirectory(pipeline)
 add_subdirectory(app)
 
 if(EGOM2P_BUILD_TESTS)

@@ -2,28 +2,18 @@
 # precompiled header, ~10 s less per TU on 2 cores; the others would only pay ~6 s to load it.
 add_library(egom2p_app_torch OBJECT
   cmd_bench.cpp
-  bench_video_tokenizer.cpp
   cmd_bench_train.cpp
   cmd_bench_predict.cpp
   cmd_eval.cpp
   cmd_export.cpp
   cmd_import.cpp
-  official_egom2p_run.cpp
-  official_tokenizer_run.cpp
-  official_cosmos_run.cpp
   cmd_tokenizer_files.cpp
-  eval_benchmark.cpp
   cmd_predict.cpp
   cmd_reconstruct.cpp
   cmd_tokenize.cpp
   cmd_tokenizer.cpp
-  cmd_train.cpp
-  pretrain_setup.cpp
-  panel_video.cpp
-  pretrained_model.cpp
-  tokenizer_reconstructions.cpp
-  tokenizer_setup.cpp)
-target_link_libraries(egom2p_app_torch PUBLIC egom2p_framework egom2p_models egom2p_data egom2p_modality_cam
+  cmd_train.cpp)
+target_link_libraries(egom2p_app_torch PUBLIC egom2p_pipeline egom2p_framework egom2p_models egom2p_data egom2p_modality_cam
                       egom2p_modality_depth egom2p_modality_rgb CLI11::CLI11 yaml-cpp)
 egom2p_use_torch_pch(egom2p_app_torch)
 egom2p_unity_build(egom2p_app_torch 7)
@@ -32,11 +22,9 @@ add_executable(egom2p
   main.cpp
   cli_common.cpp
   cmd_bench_tokens.cpp
-  bench_sources.cpp
   cmd_config.cpp
   cmd_curate.cpp
   cmd_demo.cpp
-  demo_report.cpp
   cmd_metrics.cpp
   cmd_modalities.cpp
   cmd_synth.cpp

@@ -6,7 +6,10 @@
 #include <string>
 #include <vector>
 
+namespace egom2p::pipeline {}  // namespace egom2p::pipeline
+
 namespace egom2p::app {
+using namespace egom2p::pipeline;
 
 /// Option checks whose message says what was wanted: CLI11's PositiveNumber and
 /// NonNegativeNumber print their range up to DBL_MAX ("not in range 0.000000 to 1797...").

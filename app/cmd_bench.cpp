@@ -2,8 +2,8 @@
 // measures a training step under the runtime settings of the config, `curate` the video path
 // of curation against the ffmpeg CLI, `synth` the synthetic generator, `tokenizer` a tokenizer's
 // encode / decode throughput (video: fp32 against bf16, app/bench_video_tokenizer.h).
-#include "app/bench_video_tokenizer.h"
 #include "app/cli_common.h"
+#include "pipeline/bench_video_tokenizer.h"
 
 #include "data/curate_bench.h"
 #include "data/synth/render.h"
@@ -12,10 +12,10 @@
 #include "framework/config.h"
 #include "framework/modality.h"
 #include "framework/module_io.h"
-#include "models/modality_bases.h"
-#include "models/sequence_vqvae.h"
 #include "framework/runtime.h"
 #include "framework/runtime_bench.h"
+#include "models/modality_bases.h"
+#include "models/sequence_vqvae.h"
 
 #include <fmt/format.h>
 
@@ -36,14 +36,13 @@ void run_runtime(const GlobalOptions& global, const BenchRuntimeOptions& o) {
   init_runtime(config.runtime, config.seed, config.out);
   fmt::print("bench runtime: {}\n", describe_runtime());
   fmt::print("bench runtime: MLP step {} tokens x {} -> {} -> {}, {} timed steps after {} warm-up\n",
-             o.bench.num_tokens, o.bench.dim, 4 * o.bench.dim, o.bench.dim, o.bench.num_steps,
-             o.bench.num_warmup);
+             o.bench.num_tokens, o.bench.dim, 4 * o.bench.dim, o.bench.dim, o.bench.num_steps, o.bench.num_warmup);
   for (const bool bf16 : {false, true}) {
     RuntimeBenchOptions b = o.bench;
     b.bf16_autocast = bf16;
     const RuntimeBenchResult r = bench_mlp_step(b);
-    fmt::print("bench runtime: {:<13} {:8.1f} ms/step {:7.1f} GFLOP/s\n",
-               bf16 ? "bf16 autocast" : "fp32", r.ms_per_step, r.gflops);
+    fmt::print("bench runtime: {:<13} {:8.1f} ms/step {:7.1f} GFLOP/s\n", bf16 ? "bf16 autocast" : "fp32",
+               r.ms_per_step, r.gflops);
   }
 }
 
@@ -62,10 +61,10 @@ void run_curate(const GlobalOptions& global, BenchCurateOptions o) {
   const Modality& rgb = config.modality("rgb");
   const SignalShape format = rgb.signal();
   o.bench.work_dir = temporary_sibling(std::filesystem::temp_directory_path() / "egom2p-bench-curate").string();
-  fmt::print("bench curate: {}, clips {} frames {}x{} at {} FPS, H.264 crf {} preset {}, {} codec thread(s)\n",
-             o.bench.input.empty() ? fmt::format("generated 640x480 30 FPS video, {} s", o.bench.seconds) : o.bench.input,
-             format.num_frames, format.width, format.height, format.fps, o.bench.crf, o.bench.preset,
-             o.bench.threads);
+  fmt::print(
+      "bench curate: {}, clips {} frames {}x{} at {} FPS, H.264 crf {} preset {}, {} codec thread(s)\n",
+      o.bench.input.empty() ? fmt::format("generated 640x480 30 FPS video, {} s", o.bench.seconds) : o.bench.input,
+      format.num_frames, format.width, format.height, format.fps, o.bench.crf, o.bench.preset, o.bench.threads);
   const data::CurateBenchResult r = data::bench_curate(o.bench, rgb);
   fmt::print("bench curate: egom2p {:8.1f} source frames/s ({} frames -> {} clips, {:.2f} s)\n", r.egom2p_fps(),
              r.source_frames, r.clips, r.egom2p_s);
@@ -105,19 +104,22 @@ void run_synth(const GlobalOptions& global, const BenchSynthOptions& o) {
   const int64_t n = std::min<int64_t>(150, static_cast<int64_t>(motion.world_from_cam.size()));
   for (int64_t i = 0; i < n; ++i) data::synth::render(scene, motion.world_from_cam[static_cast<size_t>(i)], k);
   const double render_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  fmt::print("bench synth: render  {:8.0f} frames/s on one thread ({:.2f} ms/frame)\n", n / render_s, 1e3 * render_s / n);
+  fmt::print("bench synth: render  {:8.0f} frames/s on one thread ({:.2f} ms/frame)\n", n / render_s,
+             1e3 * render_s / n);
   const std::string out = temporary_sibling(std::filesystem::temp_directory_path() / "egom2p-bench-synth").string();
-  const data::synth::SynthSummary s = data::synth::synthesize(synth, static_cast<uint64_t>(config.seed), out, workers, false);
+  const data::synth::SynthSummary s =
+      data::synth::synthesize(synth, static_cast<uint64_t>(config.seed), out, workers, false);
   std::error_code ec;
   std::filesystem::remove_all(out, ec);
-  fmt::print("bench synth: total   {:8.0f} frames/s, {:.2f} recordings/s ({} frames rendered, encoded, written in {:.2f} s)\n",
-             s.frames / s.seconds, s.recordings_written / s.seconds, s.frames, s.seconds);
+  fmt::print(
+      "bench synth: total   {:8.0f} frames/s, {:.2f} recordings/s ({} frames rendered, encoded, written in {:.2f} s)\n",
+      s.frames / s.seconds, s.recordings_written / s.seconds, s.frames, s.seconds);
 }
 
 struct BenchTokenizerOptions {
   ConfigOptions config;
   std::string modality = "cam";
-  int64_t batch = 0;  // 0: 256 stream clips or 1 video clip
+  int64_t batch = 0;    // 0: 256 stream clips or 1 video clip
   int64_t repeats = 0;  // 0: 5 for streams, 2 for video
   VideoTokenizerBenchOptions video;
 };
@@ -171,8 +173,8 @@ void add_cmd_bench(CLI::App& app, GlobalOptions& global) {
   CLI::App* bench = app.add_subcommand("bench", "throughput and latency numbers of a stage");
   bench->require_subcommand(1);
   auto o = std::make_shared<BenchRuntimeOptions>();
-  CLI::App* runtime = bench->add_subcommand(
-      "runtime", "an MLP training step in fp32 and bf16 under the config's runtime settings");
+  CLI::App* runtime =
+      bench->add_subcommand("runtime", "an MLP training step in fp32 and bf16 under the config's runtime settings");
   add_config_options(*runtime, o->config, /*file_required=*/false);
   runtime->add_option("--tokens", o->bench.num_tokens, "rows per step")->check(positive_number());
   runtime->add_option("--dim", o->bench.dim, "model width")->check(positive_number());
@@ -200,10 +202,12 @@ void add_cmd_bench(CLI::App& app, GlobalOptions& global) {
 
   auto k = std::make_shared<BenchTokenizerOptions>();
   CLI::App* tokenizer = bench->add_subcommand(
-      "tokenizer", "encode and decode clips/s of a tokenizer; video: fp32 and bf16, peak memory, bf16's distance to fp32");
+      "tokenizer",
+      "encode and decode clips/s of a tokenizer; video: fp32 and bf16, peak memory, bf16's distance to fp32");
   add_config_options(*tokenizer, k->config, /*file_required=*/false);
   tokenizer->add_option("--modality", k->modality, "cam, gaze, rgb, depth, or a plugin's modality");
-  tokenizer->add_option("--batch", k->batch, "clips per call (default 256 stream clips, 1 video clip)")->check(positive_number());
+  tokenizer->add_option("--batch", k->batch, "clips per call (default 256 stream clips, 1 video clip)")
+      ->check(positive_number());
   tokenizer->add_option("--input", k->video.input, "video: footage to encode (default: a random clip)");
   tokenizer->add_option("--tokenizer", k->video.tokenizer,
                         "video: a tokenizer folder (import cosmos, tokenizer train) instead of the config's network "

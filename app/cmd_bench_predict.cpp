@@ -3,8 +3,8 @@
 // classifier-free guidance: the conditioning modality's tokenization, the model's decoding, the
 // target's detokenization, and their sum. The clip comes from the run's clip store.
 #include "app/cli_common.h"
-#include "app/eval_benchmark.h"
-#include "app/pretrained_model.h"
+#include "pipeline/eval_benchmark.h"
+#include "pipeline/pretrained_model.h"
 
 #include "framework/clip_signal.h"
 #include "framework/clip_store.h"
@@ -89,8 +89,7 @@ void run_bench_predict(const GlobalOptions& global, const BenchPredictOptions& o
         for (int64_t r = 0; r <= o.repeats; ++r) {  // r = 0 warms up
           const auto t0 = Clock::now();
           models::ClipTokens conditions(static_cast<size_t>(pm.num_modalities()));
-          for (const auto& [m, s] : inputs)
-            conditions[static_cast<size_t>(m)] = pm.encode_clip(m, s);
+          for (const auto& [m, s] : inputs) conditions[static_cast<size_t>(m)] = pm.encode_clip(m, s);
           const double tok = seconds_since(t0);
           models::GenerationOptions g;
           g.steps = steps, g.cfg = cfg;
@@ -104,14 +103,14 @@ void run_bench_predict(const GlobalOptions& global, const BenchPredictOptions& o
           best_tok = std::min(best_tok, tok), best_model = std::min(best_model, model);
           best_detok = std::min(best_detok, detok), best_total = std::min(best_total, tok + model + detok);
         }
-        fmt::print("{:<12} {:>6} {:>5g} {:>11.4f} {:>9.4f} {:>12.4f} {:>9.4f}\n", task.name, steps, cfg, best_tok, best_model,
-                   best_detok, best_total);
+        fmt::print("{:<12} {:>6} {:>5g} {:>11.4f} {:>9.4f} {:>12.4f} {:>9.4f}\n", task.name, steps, cfg, best_tok,
+                   best_model, best_detok, best_total);
         if (cfg == 2.0 && steps == 1) one_step = best_total;
         if (cfg == 2.0 && steps > most) most = steps, most_steps = best_total;
       }
     if (one_step > 0 && most > 1)
-      fmt::print("bench predict: {}: 1 step is {:.1f}x faster than {} steps (cfg 2)\n", task.name, most_steps / one_step,
-                 most);
+      fmt::print("bench predict: {}: 1 step is {:.1f}x faster than {} steps (cfg 2)\n", task.name,
+                 most_steps / one_step, most);
   }
 }
 
@@ -119,7 +118,8 @@ void run_bench_predict(const GlobalOptions& global, const BenchPredictOptions& o
 
 void add_bench_predict(CLI::App& bench, GlobalOptions& global) {
   auto o = std::make_shared<BenchPredictOptions>();
-  CLI::App* cmd = bench.add_subcommand("predict", "inference latency per clip and task vs decoding steps, with and without CFG");
+  CLI::App* cmd =
+      bench.add_subcommand("predict", "inference latency per clip and task vs decoding steps, with and without CFG");
   add_config_options(*cmd, o->config, false);
   cmd->add_option("--checkpoint", o->checkpoint, "pretraining run folder (config.yaml + model.pt)")->required();
   cmd->add_option("--clips", o->clips, "clip store (default: the token database's source)");

@@ -1,7 +1,7 @@
 // `egom2p bench tokendb` and `egom2p bench sampler`: the token database's write and random-read
 // throughput with the memory it takes, and the rate of sampling + collation of training batches.
-#include "app/bench_sources.h"
 #include "app/cli_common.h"
+#include "pipeline/bench_sources.h"
 
 #include "framework/config.h"
 #include "framework/dirichlet_sampler.h"
@@ -51,13 +51,14 @@ void run_tokendb(const GlobalOptions& global, const BenchTokenDbOptions& o) {
       if (bench_has(d, m, num_mod)) per_unit += (num_datasets - d) * mods[static_cast<size_t>(m)].layout.num_tokens();
   const int64_t units = (*target + per_unit - 1) / per_unit;
   fs::remove_all(o.out);
-  fmt::print("bench tokendb: {} modalities ({}), {} datasets, >= {} tokens into {}\n", num_mod,
-             [&] {
-               std::string s;
-               for (const auto& m : mods) s += (s.empty() ? "" : ", ") + m.name + " " + m.layout.grid_string();
-               return s;
-             }(),
-             num_datasets, *target, o.out);
+  fmt::print(
+      "bench tokendb: {} modalities ({}), {} datasets, >= {} tokens into {}\n", num_mod,
+      [&] {
+        std::string s;
+        for (const auto& m : mods) s += (s.empty() ? "" : ", ") + m.name + " " + m.layout.grid_string();
+        return s;
+      }(),
+      num_datasets, *target, o.out);
 
   // Write: random tokens, chunk by chunk, as egom2p tokenize would.
   const auto t0 = std::chrono::steady_clock::now();
@@ -122,14 +123,15 @@ void run_tokendb(const GlobalOptions& global, const BenchTokenDbOptions& o) {
   }
   const double read_s = seconds_since(t2);
   const MemoryUsage end = memory_usage();
-  fmt::print("bench tokendb: opened in {:.3f} s; {} random clips (cold, shards checked on first use) in {:.2f} s: "
-             "{:.0f} samples/s, {:.1f} M tokens/s\n",
-             open_s, o.samples, read_s, static_cast<double>(o.samples) / read_s,
-             static_cast<double>(tokens_read) / 1e6 / read_s);
-  fmt::print("bench tokendb: peak RSS {} ({} after writing; {} at start: the executable and LibTorch), RSS now {} "
-             "({} private, {} file-backed)\n",
-             mb(end.peak_rss), mb(after_write.peak_rss), mb(baseline.rss), mb(end.rss), mb(end.rss_anon),
-             mb(end.rss_file));
+  fmt::print(
+      "bench tokendb: opened in {:.3f} s; {} random clips (cold, shards checked on first use) in {:.2f} s: "
+      "{:.0f} samples/s, {:.1f} M tokens/s\n",
+      open_s, o.samples, read_s, static_cast<double>(o.samples) / read_s,
+      static_cast<double>(tokens_read) / 1e6 / read_s);
+  fmt::print(
+      "bench tokendb: peak RSS {} ({} after writing; {} at start: the executable and LibTorch), RSS now {} "
+      "({} private, {} file-backed)\n",
+      mb(end.peak_rss), mb(after_write.peak_rss), mb(baseline.rss), mb(end.rss), mb(end.rss_anon), mb(end.rss_file));
   fmt::print("bench tokendb: peak RSS grew {} over the start for a {} database ({:.1f} % of its size)\n",
              mb(end.peak_rss - baseline.rss), mb(bytes),
              100.0 * static_cast<double>(end.peak_rss - baseline.rss) / static_cast<double>(bytes));
@@ -189,7 +191,9 @@ void add_bench_tokens(CLI::App& bench, GlobalOptions& global) {
       ->capture_default_str();
   tokendb->add_option("--tokens", d->tokens, "at least this many tokens (1e8, 100M)")->capture_default_str();
   tokendb->add_option("--samples", d->samples, "random clips read")->check(positive_number())->capture_default_str();
-  tokendb->add_option("--shard-clips", d->shard_clips, "clips per shard")->check(positive_number())->capture_default_str();
+  tokendb->add_option("--shard-clips", d->shard_clips, "clips per shard")
+      ->check(positive_number())
+      ->capture_default_str();
   tokendb->add_flag("--keep", d->keep, "keep the database");
   tokendb->callback([&global, d] { run_tokendb(global, *d); });
 

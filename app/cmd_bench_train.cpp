@@ -3,10 +3,10 @@
 // machine's matmul peak measured in the same run; and the sampler's rate against what the
 // trainer consumes. With --nproc N: the same steps on 1 process and on N data-parallel processes
 // (1 thread each, batch per process), and the scaling efficiency.
-#include "app/bench_sources.h"
 #include "app/cli_common.h"
 #include "app/local_launcher.h"
-#include "app/pretrain_setup.h"
+#include "pipeline/bench_sources.h"
+#include "pipeline/pretrain_setup.h"
 
 #include "framework/autocast_scope.h"
 #include "framework/collectives.h"
@@ -143,13 +143,15 @@ void run_train_bench(const GlobalOptions& global, const BenchTrainOptions& o) {
     const Timing t = bench.time_steps(optimizer, batches, o.warmup, bf16, nullptr);
     const double step_s = t.seconds / static_cast<double>(o.steps);
     const double gflops = t.flops / t.seconds / 1e9;
-    fmt::print("bench train: {}: {:.3f} s/step, {:.0f} tokens/s, {:.1f} model GFLOP/s = {:.1f} % of the {} matmul "
-               "peak ({:.1f} GFLOP/s, 2048^3 measured now)\n",
-               precision, step_s, t.tokens / t.seconds, gflops, 100.0 * gflops / peak, precision, peak);
-    fmt::print("bench train: {}: the trainer consumes {:.1f} samples/s; the sampler makes {:.0f} samples/s on one "
-               "thread ({:.0f}x)\n",
-               precision, static_cast<double>(batch) / step_s, sample_rate,
-               sample_rate / (static_cast<double>(batch) / step_s));
+    fmt::print(
+        "bench train: {}: {:.3f} s/step, {:.0f} tokens/s, {:.1f} model GFLOP/s = {:.1f} % of the {} matmul "
+        "peak ({:.1f} GFLOP/s, 2048^3 measured now)\n",
+        precision, step_s, t.tokens / t.seconds, gflops, 100.0 * gflops / peak, precision, peak);
+    fmt::print(
+        "bench train: {}: the trainer consumes {:.1f} samples/s; the sampler makes {:.0f} samples/s on one "
+        "thread ({:.0f}x)\n",
+        precision, static_cast<double>(batch) / step_s, sample_rate,
+        sample_rate / (static_cast<double>(batch) / step_s));
   }
 }
 
@@ -176,7 +178,8 @@ void run_scaling_bench(const GlobalOptions& global, const BenchTrainOptions& o) 
     if (o.precision != "both" && o.precision != precision) continue;
     Timing t = bench.time_steps(optimizer, batches, o.warmup, precision == "bf16", reducer.get());
     if (dist.distributed()) {  // all ranks' tokens over the slowest rank's time
-      std::vector<at::Tensor> tokens{at::tensor({t.tokens}, at::kDouble)}, seconds{at::tensor({t.seconds}, at::kDouble)};
+      std::vector<at::Tensor> tokens{at::tensor({t.tokens}, at::kDouble)},
+          seconds{at::tensor({t.seconds}, at::kDouble)};
       dist.all_reduce_sum(tokens);
       dist.all_reduce_max(seconds);
       t.tokens = tokens[0].item<double>();
@@ -203,10 +206,11 @@ void run_scaling_bench(const GlobalOptions& global, const BenchTrainOptions& o) 
   std::string precision;
   double rate = 0;
   while (in >> precision >> rate)
-    fmt::print("bench train: {}: {} processes: {:.0f} tokens/s vs {:.0f} on 1 process: speed-up {:.2f}x, scaling "
-               "efficiency {:.0f} %\n",
-               precision, o.nproc, rate, rates[precision], rate / rates[precision],
-               100.0 * rate / (static_cast<double>(o.nproc) * rates[precision]));
+    fmt::print(
+        "bench train: {}: {} processes: {:.0f} tokens/s vs {:.0f} on 1 process: speed-up {:.2f}x, scaling "
+        "efficiency {:.0f} %\n",
+        precision, o.nproc, rate, rates[precision], rate / rates[precision],
+        100.0 * rate / (static_cast<double>(o.nproc) * rates[precision]));
   std::error_code ec;
   std::filesystem::remove(result, ec);
 }
@@ -229,8 +233,10 @@ void add_bench_train(CLI::App& bench, GlobalOptions& global) {
       ->check(positive_number())
       ->capture_default_str();
   cmd->callback([&global, o] {
-    if (o->nproc > 1 || launch_env().world_size > 1) run_scaling_bench(global, *o);  // the launcher or a rank
-    else run_train_bench(global, *o);
+    if (o->nproc > 1 || launch_env().world_size > 1)
+      run_scaling_bench(global, *o);  // the launcher or a rank
+    else
+      run_train_bench(global, *o);
   });
 }
 

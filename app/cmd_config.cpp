@@ -14,8 +14,8 @@ void add_cmd_config(CLI::App& app, GlobalOptions& global) {
   CLI::App* config = app.add_subcommand("config", "work with config files");
   config->require_subcommand(1);
   auto options = std::make_shared<ConfigOptions>();
-  CLI::App* check = config->add_subcommand(
-      "check", "validate a config; print it fully resolved (defaults, base files, --set)");
+  CLI::App* check =
+      config->add_subcommand("check", "validate a config; print it fully resolved (defaults, base files, --set)");
   add_config_options(*check, *options, /*file_required=*/true);
   check->callback([&global, options] {
     apply_global_options(global);

@@ -1,8 +1,8 @@
 // `egom2p eval --config configs/eval/<benchmark>.yaml [--set eval.checkpoint=RUN]`: the paper's
 // benchmark tasks on a split, beside the baselines, as markdown tables plus JSON and CSV.
 #include "app/cli_common.h"
-#include "app/eval_benchmark.h"
-#include "app/pretrained_model.h"
+#include "pipeline/eval_benchmark.h"
+#include "pipeline/pretrained_model.h"
 
 #include "framework/atomic_write.h"
 #include "framework/config.h"
@@ -34,7 +34,8 @@ void run_eval(const GlobalOptions& global, const ConfigOptions& options) {
   fs::create_directories(out);
   const std::string tables = format_eval_tables(results);
   const std::string store = results.empty() ? "" : " of " + results.front().clip_store;
-  write_file_atomic(out / "eval.md", "# egom2p eval: " + ec.checkpoint + " on split " + ec.split + store + "\n\n" + tables);
+  write_file_atomic(out / "eval.md",
+                    "# egom2p eval: " + ec.checkpoint + " on split " + ec.split + store + "\n\n" + tables);
   write_file_atomic(out / "eval.json", eval_results_json(results, ec, seed));
   write_file_atomic(out / "eval.csv", eval_results_csv(results));
   fmt::print("{}eval: tables, JSON and CSV in {}\n", tables, out.string());
@@ -44,7 +45,8 @@ void run_eval(const GlobalOptions& global, const ConfigOptions& options) {
 
 void add_cmd_eval(CLI::App& app, GlobalOptions& global) {
   auto o = std::make_shared<ConfigOptions>();
-  CLI::App* cmd = app.add_subcommand("eval", "benchmark tasks (rgb->cam, rgb->gaze, rgb->depth, depth->rgb) against baselines");
+  CLI::App* cmd =
+      app.add_subcommand("eval", "benchmark tasks (rgb->cam, rgb->gaze, rgb->depth, depth->rgb) against baselines");
   add_config_options(*cmd, *o, false);
   cmd->get_option("--config")->required();
   cmd->callback([&global, o] { run_eval(global, *o); });

@@ -12,8 +12,8 @@
 #include "framework/config.h"
 #include "framework/error.h"
 #include "framework/modality.h"
-#include "modalities/cam/cam_metrics.h"
 #include "framework/text_util.h"
+#include "modalities/cam/cam_metrics.h"
 
 #include <ATen/ATen.h>
 #include <fmt/format.h>
@@ -32,8 +32,13 @@ struct MetricsCamOptions {
 
 void print_stats(const std::string& title, const cam::ErrorStats& s) {
   fmt::print("{}\n", title);
-  for (const auto& [name, value] : {std::pair{"max", s.max}, {"mean", s.mean}, {"median", s.median}, {"min", s.min},
-                                    {"rmse", s.rmse}, {"sse", s.sse}, {"std", s.std}})
+  for (const auto& [name, value] : {std::pair{"max", s.max},
+                                    {"mean", s.mean},
+                                    {"median", s.median},
+                                    {"min", s.min},
+                                    {"rmse", s.rmse},
+                                    {"sse", s.sse},
+                                    {"std", s.std}})
     fmt::print("{:>10}  {:.6f}\n", name, value);
   fmt::print("{:>10}  {}\n", "pairs", s.count);
 }
@@ -95,8 +100,9 @@ MetricNetworks parse_networks(const Modality& modality, const std::vector<std::s
     EGOM2P_CHECK(eq != std::string::npos && eq > 0 && eq + 1 < entry.size(), UsageError,
                  "--network '{}': expected metric=path, e.g. fvd=i3d.pt", entry);
     const std::string name = entry.substr(0, eq);
-    EGOM2P_CHECK(std::count(known.begin(), known.end(), name), UsageError, "--network {}: {} has no such metric (it has: {})",
-                 name, modality.name(), known.empty() ? "none" : join(known, ", "));
+    EGOM2P_CHECK(std::count(known.begin(), known.end(), name), UsageError,
+                 "--network {}: {} has no such metric (it has: {})", name, modality.name(),
+                 known.empty() ? "none" : join(known, ", "));
     out[name] = entry.substr(eq + 1);
   }
   return out;
@@ -125,7 +131,8 @@ void run_metrics_clips(const GlobalOptions& global, const MetricsClipOptions& o)
   fmt::print("metrics {}: {} clip(s)\n", o.modality, names.size());
   for (size_t i = 0; i < names.size() && names.size() > 1; ++i) {
     std::string line;
-    for (const auto& [k, v] : modality.metrics(stack_signals({p[i]}), stack_signals({g[i]}))) line += fmt::format("  {} {:.6g}", k, v);
+    for (const auto& [k, v] : modality.metrics(stack_signals({p[i]}), stack_signals({g[i]})))
+      line += fmt::format("  {} {:.6g}", k, v);
     fmt::print("  {}:{}\n", names[i], line);
   }
   std::map<std::string, double> mean = modality.metrics(ps, gs);
@@ -145,11 +152,14 @@ void add_cmd_metrics(CLI::App& app, GlobalOptions& global) {
   CLI::App* metrics = app.add_subcommand("metrics", "benchmark metrics on files");
   metrics->require_subcommand(1);
   auto o = std::make_shared<MetricsCamOptions>();
-  CLI::App* cam_cmd = metrics->add_subcommand("cam", "ATE / RTE / RRE of an estimated trajectory against ground truth (TUM format)");
+  CLI::App* cam_cmd =
+      metrics->add_subcommand("cam", "ATE / RTE / RRE of an estimated trajectory against ground truth (TUM format)");
   cam_cmd->add_option("--gt", o->gt, "ground-truth trajectory, `t tx ty tz qx qy qz qw`")->required();
   cam_cmd->add_option("--est", o->est, "estimated trajectory, same format")->required();
-  cam_cmd->add_option("--align", o->align, "sim3 (scale too), se3, or none")->check(CLI::IsMember({"sim3", "se3", "none"}));
-  cam_cmd->add_option("--max-dt", o->max_dt, "largest timestamp difference of an associated pair, s")->check(positive_number());
+  cam_cmd->add_option("--align", o->align, "sim3 (scale too), se3, or none")
+      ->check(CLI::IsMember({"sim3", "se3", "none"}));
+  cam_cmd->add_option("--max-dt", o->max_dt, "largest timestamp difference of an associated pair, s")
+      ->check(positive_number());
   cam_cmd->add_option("--delta", o->delta, "frames between the poses of an RPE pair")->check(positive_number());
   cam_cmd->callback([&global, o] { run_metrics_cam(global, *o); });
 
@@ -159,7 +169,8 @@ void add_cmd_metrics(CLI::App& app, GlobalOptions& global) {
     auto c = std::make_shared<MetricsClipOptions>();
     c->modality = modality;
     CLI::App* cmd = metrics->add_subcommand(command, what);
-    if (modality.empty()) cmd->add_option("--modality", c->modality, "a registered modality (egom2p modalities)")->required();
+    if (modality.empty())
+      cmd->add_option("--modality", c->modality, "a registered modality (egom2p modalities)")->required();
     cmd->add_option("--gt", c->gt, "ground-truth clip folder, or a folder of clip folders")->required();
     cmd->add_option("--pred", c->pred, "predicted clip folder(s), matched by clip id")->required();
     cmd->add_option("--network", c->networks, "metric=path: a learned metric's TorchScript network (rgb: fvd, lpips)");

@@ -16,16 +16,15 @@ struct ModalitiesOptions {
 
 void print_table(Config& config, const std::string& heading) {
   fmt::print("{}\n", heading);
-  fmt::print("  {:<8} {:<8} {:<12} {:>3} {:>10} {:<8} {:>6} {:>7}  {}\n", "name", "kind",
-             "frames@fps", "ch", "size", "grid", "tokens", "codes", "loaded from");
+  fmt::print("  {:<8} {:<8} {:<12} {:>3} {:>10} {:<8} {:>6} {:>7}  {}\n", "name", "kind", "frames@fps", "ch", "size",
+             "grid", "tokens", "codes", "loaded from");
   for (const auto& m : config.modalities()) {
     const SignalShape s = m->signal();
     const TokenLayout l = m->layout();
     const std::string size = s.height ? fmt::format("{}x{}", s.height, s.width) : "-";
-    fmt::print("  {:<8} {:<8} {:<12} {:>3} {:>10} {:<8} {:>6} {:>7}  {}\n", m->name(),
-               to_string(m->kind()), fmt::format("{}@{:g}", s.num_frames, s.fps), s.channels, size,
-               l.grid_string(), l.num_tokens(), l.codebook_size,
-               ModalityRegistry::global().at(m->name()).origin);
+    fmt::print("  {:<8} {:<8} {:<12} {:>3} {:>10} {:<8} {:>6} {:>7}  {}\n", m->name(), to_string(m->kind()),
+               fmt::format("{}@{:g}", s.num_frames, s.fps), s.channels, size, l.grid_string(), l.num_tokens(),
+               l.codebook_size, ModalityRegistry::global().at(m->name()).origin);
   }
 }
 
@@ -47,8 +46,7 @@ void run(const GlobalOptions& global, const ModalitiesOptions& options) {
     print_table(config, fmt::format("profile {}:", config.profile));
   }
   fmt::print("\n");
-  for (const auto* e : ModalityRegistry::global().entries())
-    fmt::print("  {:<8} {}\n", e->name, e->help);
+  for (const auto* e : ModalityRegistry::global().entries()) fmt::print("  {:<8} {}\n", e->name, e->help);
 }
 
 }  // namespace

@@ -8,10 +8,10 @@
 // a clip folder (for `egom2p metrics`), and a visualization (the target over / beside the
 // conditioning video).
 #include "app/cli_common.h"
-#include "app/official_tokenizer_run.h"
-#include "app/panel_video.h"
-#include "app/pretrain_setup.h"
-#include "app/pretrained_model.h"
+#include "pipeline/official_tokenizer_run.h"
+#include "pipeline/panel_video.h"
+#include "pipeline/pretrain_setup.h"
+#include "pipeline/pretrained_model.h"
 
 #include "framework/autocast_scope.h"
 #include "framework/clip_signal.h"
@@ -43,12 +43,12 @@ struct PredictOptions {
   std::string footage_modality = "rgb";
   FootageOptions footage;
   models::GenerationOptions generation;
-  int64_t steps = 0;  // 0: 1 for sequences, 6 for video
+  int64_t steps = 0;             // 0: 1 for sequences, 6 for video
   std::vector<std::string> via;  // decoded on the way to the target, in order
   int64_t samples = 1;           // > 1: the mean of that many draws
   double sample_temperature = 1.0;
-  int64_t via_samples = 1;       // decodes of the way per prediction, shared by the draws
-  bool bf16 = true;              // the model's matmuls under bf16 autocast
+  int64_t via_samples = 1;                // decodes of the way per prediction, shared by the draws
+  bool bf16 = true;                       // the model's matmuls under bf16 autocast
   std::vector<std::string> input_tokens;  // "rgb=FILE.npz": a condition given as tokens
   bool save_logits = false;
 };
@@ -98,8 +98,8 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
   if (is_clip) clip = Clip::open(o.input);
   if (o.conditions.empty() && !is_clip && !o.input.empty()) o.conditions = {o.footage_modality};
   for (const std::string& name : o.conditions)
-    EGOM2P_CHECK(name != o.target, UsageError, "{} is both a condition and the target (--conditions, --footage-modality)",
-                 name);
+    EGOM2P_CHECK(name != o.target, UsageError,
+                 "{} is both a condition and the target (--conditions, --footage-modality)", name);
   for (const std::string& name : o.via)
     EGOM2P_CHECK(name != o.target && std::find(o.conditions.begin(), o.conditions.end(), name) == o.conditions.end(),
                  UsageError, "--via {}: a modality on the way is neither a condition nor the target", name);
@@ -155,8 +155,7 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
   // One decode on the way is a single prediction's; several are draws, averaged over.
   const models::GenerationOptions single = o.generation;
   if (o.samples > 1) o.generation = models::averaged_draw_options(o.generation, o.sample_temperature);
-  const std::vector<models::ChainStep> via =
-      pm.chain_steps(o.via, o.via_samples > 1 ? o.generation : single, o.steps);
+  const std::vector<models::ChainStep> via = pm.chain_steps(o.via, o.via_samples > 1 ? o.generation : single, o.steps);
   models::Generator generator(pm.model);
   const auto t1 = Clock::now();
   at::Tensor codes;
@@ -167,16 +166,18 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
   const double t_generate = seconds_since(t1);
   std::vector<std::string> all_conditions = o.conditions;
   all_conditions.insert(all_conditions.end(), given.begin(), given.end());
-  const std::string stem = is_clip ? clip->meta().clip_id
-                           : !o.input.empty() ? fs::path(o.input).stem().string()
-                                              : fs::path(o.input_tokens.front().substr(o.input_tokens.front().find('=') + 1)).stem().string();
+  const std::string stem =
+      is_clip ? clip->meta().clip_id
+      : !o.input.empty()
+          ? fs::path(o.input).stem().string()
+          : fs::path(o.input_tokens.front().substr(o.input_tokens.front().find('=') + 1)).stem().string();
   const fs::path out = o.out.empty() ? fs::path("predictions") / (stem + "-" + o.target) : fs::path(o.out);
   fs::create_directories(out);
   std::vector<std::string> written = write_token_outputs(out, pm, target, codes, generator, o.save_logits);
   auto summary = [&] {
-    fmt::print("predict: {} from {} of {} ({} token{}, {} step{}, cfg {:g}{}{})\n", o.target, join(all_conditions, " + "),
-               o.input.empty() ? join(o.input_tokens, ", ") : o.input, codes.size(1), codes.size(1) == 1 ? "" : "s",
-               o.generation.steps, o.generation.steps == 1 ? "" : "s", o.generation.cfg,
+    fmt::print("predict: {} from {} of {} ({} token{}, {} step{}, cfg {:g}{}{})\n", o.target,
+               join(all_conditions, " + "), o.input.empty() ? join(o.input_tokens, ", ") : o.input, codes.size(1),
+               codes.size(1) == 1 ? "" : "s", o.generation.steps, o.generation.steps == 1 ? "" : "s", o.generation.cfg,
                o.via.empty() ? "" : ", via " + join(o.via, " -> "),
                o.samples > 1 ? fmt::format(", mean of {} draws", o.samples) : "");
   };
@@ -224,8 +225,8 @@ void run_predict(const GlobalOptions& global, PredictOptions o) {
     written.push_back((out / "visualization.mp4").string());
   }
   summary();
-  fmt::print("predict: tokenize {:.3f} s, model {:.3f} s, detokenize {:.3f} s: {:.3f} s in all\n", t_tokenize, t_generate,
-             t_detokenize, t_tokenize + t_generate + t_detokenize);
+  fmt::print("predict: tokenize {:.3f} s, model {:.3f} s, detokenize {:.3f} s: {:.3f} s in all\n", t_tokenize,
+             t_generate, t_detokenize, t_tokenize + t_generate + t_detokenize);
   for (const auto& w : written) fmt::print("predict: wrote {}\n", w);
 }
 
@@ -237,9 +238,10 @@ void add_cmd_predict(CLI::App& app, GlobalOptions& global) {
   add_config_options(*cmd, o->config, false);
   cmd->add_option("--checkpoint", o->checkpoint, "pretraining run folder (config.yaml + model.pt)")->required();
   cmd->add_option("--input", o->input, "a clip folder, or footage: a video file, an image folder, one image");
-  cmd->add_option("--input-tokens", o->input_tokens,
-                  "a condition as token ids, modality=FILE: an .npz (its arr_0, e.g. the official int32 [5, 32, 32] rgb "
-                  "tokens) or .npy, in any shape of the modality's token count (repeatable)");
+  cmd->add_option(
+      "--input-tokens", o->input_tokens,
+      "a condition as token ids, modality=FILE: an .npz (its arr_0, e.g. the official int32 [5, 32, 32] rgb "
+      "tokens) or .npy, in any shape of the modality's token count (repeatable)");
   cmd->add_flag("--save-logits", o->save_logits,
                 "also write the first decoding step's conditional logits: logits.npy [N, V] fp32, rows in position "
                 "order (logits_positions.npy)");
@@ -248,12 +250,14 @@ void add_cmd_predict(CLI::App& app, GlobalOptions& global) {
       ->check(CLI::IsMember({"egom2p", "official"}));
   cmd->add_option("--target", o->target, "the modality to predict (cam, gaze, depth, rgb)")->required();
   cmd->add_option("--out", o->out, "output folder (default predictions/<clip>-<target>)");
-  cmd->add_option("--conditions", o->conditions, "conditioning modalities (default: all others the clip has)")->delimiter(',');
+  cmd->add_option("--conditions", o->conditions, "conditioning modalities (default: all others the clip has)")
+      ->delimiter(',');
   cmd->add_option("--footage-modality", o->footage_modality, "what loose footage is (rgb or depth)");
   cmd->add_flag("--grey-depth", o->footage.grey_depth,
                 "depth footage is an 8-bit grey video of normalized depth (the official EgoM2P depth videos, e.g. "
                 "dep2rgb_holo.mp4), read as the official pipeline reads it");
-  cmd->add_option("--steps", o->steps, "decoding steps (default 1 for gaze / cam, 6 for video)")->check(non_negative_number());
+  cmd->add_option("--steps", o->steps, "decoding steps (default 1 for gaze / cam, 6 for video)")
+      ->check(non_negative_number());
   cmd->add_option("--cfg", o->generation.cfg, "classifier-free guidance w (1 = none)");
   cmd->add_option("--top-p", o->generation.top_p, "nucleus sampling mass (1 = off)");
   cmd->add_option("--top-k", o->generation.top_k, "keep the k most likely codes (0 = off)");

@@ -5,7 +5,7 @@
 // with the clip's intrinsics, placed by the camera pose of that instant, coloured by the rgb
 // frame, and written as PLY, with a fused cloud of all frames.
 #include "app/cli_common.h"
-#include "app/pretrained_model.h"
+#include "pipeline/pretrained_model.h"
 
 #include "data/reconstruction.h"
 #include "data/signal_images.h"
@@ -17,12 +17,12 @@
 #include "framework/modality.h"
 #include "framework/runtime.h"
 #include "framework/tokenizer.h"
-#include "models/egom2p_generator.h"
 #include "modalities/depth/depth_metrics.h"
+#include "models/egom2p_generator.h"
 
 #include <fmt/format.h>
-#include <opencv2/core.hpp>
 #include <torch/torch.h>
+#include <opencv2/core.hpp>
 
 #include <chrono>
 #include <filesystem>
@@ -49,8 +49,10 @@ void run_reconstruct(const GlobalOptions& global, const ReconstructOptions& o) {
   EGOM2P_CHECK(clip.meta().intrinsics.has_value(), DataError, "{}: the clip has no intrinsics", o.input);
   EGOM2P_CHECK(clip.has("rgb"), DataError, "{}: the clip has no rgb to reconstruct from", o.input);
   const bool need_given_depth = o.depth == "given" || o.metric == "fit";
-  EGOM2P_CHECK(!need_given_depth || clip.has("depth"), DataError, "{}: the clip has no depth (needed by --depth given / "
-               "--metric fit)", o.input);
+  EGOM2P_CHECK(!need_given_depth || clip.has("depth"), DataError,
+               "{}: the clip has no depth (needed by --depth given / "
+               "--metric fit)",
+               o.input);
   EGOM2P_CHECK(o.cam == "predict" || clip.has("cam"), DataError, "{}: the clip has no cam (--cam given)", o.input);
   const Config& mods = runtime_config;  // the modality formats, when nothing is predicted
   torch::NoGradGuard no_grad;
@@ -101,7 +103,9 @@ void run_reconstruct(const GlobalOptions& global, const ReconstructOptions& o) {
   const SignalShape ds = depth_mod->signal(), cs = cam_mod->signal();
 
   // Metric depth per pixel: the clip's normalization, or one scale and shift fitted in disparity.
-  auto inverse = [](const at::Tensor& normalized, double lo, double hi) { return (normalized + 1) * 0.5 * (hi - lo) + lo; };
+  auto inverse = [](const at::Tensor& normalized, double lo, double hi) {
+    return (normalized + 1) * 0.5 * (hi - lo) + lo;
+  };
   at::Tensor inv;
   const at::Tensor valid = depth.valid.to(at::kBool).expand_as(depth.values);
   if (o.depth == "given" || o.metric == "clip") {
@@ -113,10 +117,12 @@ void run_reconstruct(const GlobalOptions& global, const ReconstructOptions& o) {
     const at::Tensor gt_inv = inverse(given_depth.values.to(at::kDouble), given_depth.range[0].item<double>(),
                                       given_depth.range[1].item<double>());
     const at::Tensor gt_valid = given_depth.valid.to(at::kBool).logical_and(gt_inv.gt(0));
-    const auto fit = depth::fit_disparity_scale_shift(depth.values, at::where(gt_valid, gt_inv, at::ones_like(gt_inv)).reciprocal(), gt_valid);
+    const auto fit = depth::fit_disparity_scale_shift(
+        depth.values, at::where(gt_valid, gt_inv, at::ones_like(gt_inv)).reciprocal(), gt_valid);
     inv = depth.values.to(at::kDouble) * fit.scale + fit.shift;
   }
-  const at::Tensor metres = at::where(valid.logical_and(inv.gt(1e-3)), inv.clamp_min(1e-3).reciprocal(), at::zeros_like(inv)).to(at::kFloat);
+  const at::Tensor metres =
+      at::where(valid.logical_and(inv.gt(1e-3)), inv.clamp_min(1e-3).reciprocal(), at::zeros_like(inv)).to(at::kFloat);
 
   const at::Tensor cam_values = cam.values.to(at::kDouble).contiguous();
   fs::create_directories(o.out);
@@ -135,11 +141,12 @@ void run_reconstruct(const GlobalOptions& global, const ReconstructOptions& o) {
   }
   data::write_ply((fs::path(o.out) / "fused.ply").string(), fused);
   const double t_points = seconds_since(t1);
-  fmt::print("reconstruct: {} ({} depth, {} camera, metric by {}): {} frames, {} points fused\n", o.input, o.depth, o.cam,
-             o.depth == "given" ? "the clip" : o.metric, ds.num_frames, fused.size());
-  fmt::print("reconstruct: prediction {:.3f} s (rgb tokenization + model + detokenization), points {:.3f} s: {:.3f} s "
-             "for the 2 s clip\n", t_predict, t_points,
-             t_predict + t_points);
+  fmt::print("reconstruct: {} ({} depth, {} camera, metric by {}): {} frames, {} points fused\n", o.input, o.depth,
+             o.cam, o.depth == "given" ? "the clip" : o.metric, ds.num_frames, fused.size());
+  fmt::print(
+      "reconstruct: prediction {:.3f} s (rgb tokenization + model + detokenization), points {:.3f} s: {:.3f} s "
+      "for the 2 s clip\n",
+      t_predict, t_points, t_predict + t_points);
   fmt::print("reconstruct: PLY files in {} (fused.ply, frame_NN.ply)\n", o.out);
 }
 
@@ -147,14 +154,18 @@ void run_reconstruct(const GlobalOptions& global, const ReconstructOptions& o) {
 
 void add_cmd_reconstruct(CLI::App& app, GlobalOptions& global) {
   auto o = std::make_shared<ReconstructOptions>();
-  CLI::App* cmd = app.add_subcommand("reconstruct", "4D reconstruction of a clip: per-frame and fused coloured point clouds (PLY)");
+  CLI::App* cmd =
+      app.add_subcommand("reconstruct", "4D reconstruction of a clip: per-frame and fused coloured point clouds (PLY)");
   add_config_options(*cmd, o->config, false);
   cmd->add_option("--checkpoint", o->checkpoint, "pretraining run folder (needed unless depth and cam are given)");
   cmd->add_option("--input", o->input, "a clip folder (with rgb and intrinsics)")->required();
   cmd->add_option("--out", o->out, "output folder")->required();
-  cmd->add_option("--depth", o->depth, "predict (from rgb) or given (the clip's)")->check(CLI::IsMember({"predict", "given"}));
-  cmd->add_option("--cam", o->cam, "predict (from rgb) or given (the clip's)")->check(CLI::IsMember({"predict", "given"}));
-  cmd->add_option("--metric", o->metric, "predicted depth made metric by the clip's normalization or a fit to its depth")
+  cmd->add_option("--depth", o->depth, "predict (from rgb) or given (the clip's)")
+      ->check(CLI::IsMember({"predict", "given"}));
+  cmd->add_option("--cam", o->cam, "predict (from rgb) or given (the clip's)")
+      ->check(CLI::IsMember({"predict", "given"}));
+  cmd->add_option("--metric", o->metric,
+                  "predicted depth made metric by the clip's normalization or a fit to its depth")
       ->check(CLI::IsMember({"clip", "fit"}));
   cmd->add_option("--stride", o->stride, "every n-th pixel in each direction")->check(positive_number());
   cmd->add_option("--depth-steps", o->depth_steps, "decoding steps of the depth prediction")->check(positive_number());

@@ -50,7 +50,8 @@ void run_synth(const GlobalOptions& global, SynthOptions o) {
 
 void add_cmd_synth(CLI::App& app, GlobalOptions& global) {
   auto o = std::make_shared<SynthOptions>();
-  CLI::App* cmd = app.add_subcommand("synth", "synthetic egocentric recordings (generic layout) for the demo and tests");
+  CLI::App* cmd =
+      app.add_subcommand("synth", "synthetic egocentric recordings (generic layout) for the demo and tests");
   add_config_options(*cmd, o->config, /*file_required=*/false);
   cmd->get_option("--config")->required();
   cmd->add_option("--out", o->out, "output folder (overrides the config's `out`)");

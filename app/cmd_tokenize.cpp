@@ -1,7 +1,7 @@
 // `egom2p tokenize --config configs/tokenize/<name>.yaml`: clips -> token database (design.md §6);
 // `egom2p tokenize --info DB` prints its coverage, `--verify DB` checks every file.
 #include "app/cli_common.h"
-#include "app/tokenizer_setup.h"
+#include "pipeline/tokenizer_setup.h"
 
 #include "framework/config.h"
 #include "framework/error.h"
@@ -82,7 +82,8 @@ void run_tokenize(const ConfigOptions& o) {
              s.seconds, s.chunks_written, s.chunks_existing, tokens);
   std::string split;
   for (size_t k = 0; k < bindings.size(); ++k)
-    split += fmt::format("{}{} {:.1f} + {:.1f}", k ? ", " : "", bindings[k].info.name, s.read_seconds[k], s.encode_seconds[k]);
+    split += fmt::format("{}{} {:.1f} + {:.1f}", k ? ", " : "", bindings[k].info.name, s.read_seconds[k],
+                         s.encode_seconds[k]);
   fmt::print("tokenize: seconds reading clips + encoding, per modality: {}\n", split);
   fmt::print("tokenize: database in {}\n", config.out);
 }

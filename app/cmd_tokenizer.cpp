@@ -3,12 +3,12 @@
 // table: camera ATE / RTE / RRE, gaze MSE) with codebook usage.
 #include "app/cli_common.h"
 #include "app/local_launcher.h"
-#include "app/tokenizer_reconstructions.h"
-#include "app/tokenizer_setup.h"
+#include "pipeline/tokenizer_reconstructions.h"
+#include "pipeline/tokenizer_setup.h"
 
-#include "framework/clip_dataset.h"
 #include "framework/atomic_write.h"
 #include "framework/autocast_scope.h"
+#include "framework/clip_dataset.h"
 #include "framework/collectives.h"
 #include "framework/config.h"
 #include "framework/distributed.h"
@@ -66,7 +66,8 @@ std::map<std::string, double> evaluate(const Modality& modality, Tokenizer& tok,
   ClipSignal rec{at::cat(recs), data.signal.valid};
   if (reconstruction) *reconstruction = rec.values;
   std::map<std::string, double> m = modality.metrics(rec, data.signal);
-  m["codes_used"] = static_cast<double>(std::get<0>(at::_unique(all)).numel()) / static_cast<double>(tok.codebook_size());
+  m["codes_used"] =
+      static_cast<double>(std::get<0>(at::_unique(all)).numel()) / static_cast<double>(tok.codebook_size());
   return m;
 }
 
@@ -117,27 +118,31 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
   }
   if (main)
     fmt::print("tokenizer train: {} on {} clips ({} val), {} tokens x {} codes, {} parameters\n", data.modality,
-             clips.size(), val.size(), s.modality->layout().grid_string(), s.tokenizer->codebook_size(),
-             count_parameters(*s.tokenizer));
+               clips.size(), val.size(), s.modality->layout().grid_string(), s.tokenizer->codebook_size(),
+               count_parameters(*s.tokenizer));
   s.tokenizer->fit_normalization(clips.signal.values, clips.signal.valid);
   Trainer trainer(train, *s.tokenizer, s.config.out, GradientSync{dc.bucket_mb, dc.overlap});
   if (o.resume) {
     const auto from = trainer.resume();
-    if (main) fmt::print("tokenizer train: {}\n", from ? fmt::format("resumed at step {}", *from) : "no checkpoint, starting fresh");
+    if (main)
+      fmt::print("tokenizer train: {}\n",
+                 from ? fmt::format("resumed at step {}", *from) : "no checkpoint, starting fresh");
   }
   const uint64_t seed = static_cast<uint64_t>(s.config.seed);
   auto tok = s.tokenizer;
   const bool bf16 = data.train_precision == "bf16";
-  EGOM2P_CHECK(!bf16 || s.rc.device.is_cpu(), UsageError, "tokenizer.train_precision bf16 is CPU autocast; use fp32 on {}",
-               s.rc.device.str());
+  EGOM2P_CHECK(!bf16 || s.rc.device.is_cpu(), UsageError,
+               "tokenizer.train_precision bf16 is CPU autocast; use fp32 on {}", s.rc.device.str());
   const TrainResult r = trainer.fit(
       [&](int64_t step, int64_t m) {
-        auto gen = at::detail::createCPUGenerator(seed * 1000003u + static_cast<uint64_t>(step * train.accumulation + m));
+        auto gen =
+            at::detail::createCPUGenerator(seed * 1000003u + static_cast<uint64_t>(step * train.accumulation + m));
         // The micro-batch of the global batch; rank r of W takes its samples r, r + W, ...
         const at::Tensor idx = at::randint(clips.size(), {micro}, gen, at::kLong).slice(0, dist.rank(), micro, world);
         tok->set_training_progress(static_cast<double>(step) / static_cast<double>(train.steps));
         AutocastScope autocast(bf16);
-        const TokenizerLoss l = tok->loss(clips.signal.values.index_select(0, idx), clips.signal.valid.index_select(0, idx));
+        const TokenizerLoss l =
+            tok->loss(clips.signal.values.index_select(0, idx), clips.signal.valid.index_select(0, idx));
         LossTerms terms{{"loss", l.total}, {"reconstruction", l.reconstruction}};
         if (l.commitment.defined()) terms["commitment"] = l.commitment;  // FSQ has none
         for (const auto& [k, v] : l.stats) terms[k] = at::scalar_tensor(v);
@@ -162,7 +167,7 @@ struct EvalOptions {
   int64_t max_clips = 0;  // 0: all
   std::vector<std::string> footage;
   FootageOptions footage_options;
-  std::string write_dir;   // empty: write nothing
+  std::string write_dir;  // empty: write nothing
   int64_t write_clips = 4;
 };
 
@@ -178,7 +183,8 @@ void run_eval(const GlobalOptions& global, const EvalOptions& o) {
   apply_global_options(global);
   Setup s = setup(load_config(o.config.file, o.config.overrides));
   const auto& data = s.config.section<TokenizerDataConfig>("tokenizer");
-  const std::string path = o.checkpoint.empty() ? (fs::path(s.config.out) / kTokenizerWeightsFile).string() : o.checkpoint;
+  const std::string path =
+      o.checkpoint.empty() ? (fs::path(s.config.out) / kTokenizerWeightsFile).string() : o.checkpoint;
   const bool pretrained = s.tokenizer->parameters().empty();  // a TorchScript pair brings its own weights
   if (!pretrained) {
     EGOM2P_CHECK(fs::exists(path), IoError, "{}: no tokenizer weights (train first, or pass --checkpoint)", path);
@@ -202,7 +208,8 @@ void run_eval(const GlobalOptions& global, const EvalOptions& o) {
       const std::string& path = o.footage[k];
       const ClipSignal one = s.modality->read_footage(path, o.footage_options);
       ClipTensors clip;
-      clip.signal = {one.values.unsqueeze(0), one.valid.unsqueeze(0), one.range.defined() ? one.range.unsqueeze(0) : at::Tensor()};
+      clip.signal = {one.values.unsqueeze(0), one.valid.unsqueeze(0),
+                     one.range.defined() ? one.range.unsqueeze(0) : at::Tensor()};
       clip.ids = {path};
       at::Tensor rec;
       fmt::print("tokenizer eval: {} on {}: {}\n", data.modality, path,
@@ -223,7 +230,8 @@ void run_eval(const GlobalOptions& global, const EvalOptions& o) {
   for (const auto& [k, v] : m) fmt::print("{:>12}  {:.6g}\n", k, v);
   if (!o.write_dir.empty()) {  // the first clips of the evaluated ones, under <dataset>/<split>/<clip>
     const int64_t n = std::min(o.write_clips, clips.size());
-    for (int64_t i = 0; i < n; ++i) write_one(*s.modality, clips, rec, i, fs::path(o.write_dir) / clips.ids[static_cast<size_t>(i)]);
+    for (int64_t i = 0; i < n; ++i)
+      write_one(*s.modality, clips, rec, i, fs::path(o.write_dir) / clips.ids[static_cast<size_t>(i)]);
     fmt::print("tokenizer eval: wrote {} reconstruction{} under {}\n", n, n == 1 ? "" : "s", o.write_dir);
   }
 }
@@ -254,9 +262,10 @@ void add_cmd_tokenizer(CLI::App& app, GlobalOptions& global) {
                    "centre-cropped and resized to the profile, one clip each");
   eval->add_option("--depth-scale", e->footage_options.depth_scale, "stored depth per metre of --footage depth images")
       ->capture_default_str();
-  eval->add_option("--write", e->write_dir,
-                   "write reconstructions into this folder: the modality's files per clip (a video: also side_by_side.mp4, "
-                   "input | reconstruction)");
+  eval->add_option(
+      "--write", e->write_dir,
+      "write reconstructions into this folder: the modality's files per clip (a video: also side_by_side.mp4, "
+      "input | reconstruction)");
   eval->add_option("--write-clips", e->write_clips, "how many of the evaluated clips --write writes (the first ones)")
       ->check(positive_number())
       ->capture_default_str();

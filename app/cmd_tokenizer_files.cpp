@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "app/cli_common.h"
-#include "app/official_tokenizer_run.h"
+#include "pipeline/official_tokenizer_run.h"
 
 namespace egom2p::app {
 namespace {
@@ -28,10 +28,8 @@ std::pair<double, double> parse_size(const std::string& text, const char* option
 
 void run_encode(const GlobalOptions& global, TokenizerFileOptions o) {
   apply_global_options(global);
-  if (!o.pixels.empty())
-    std::tie(o.footage.pixel_width, o.footage.pixel_height) = parse_size(o.pixels, "--pixels");
-  if (!o.crop.empty())
-    std::tie(o.footage.crop_width, o.footage.crop_height) = parse_size(o.crop, "--crop");
+  if (!o.pixels.empty()) std::tie(o.footage.pixel_width, o.footage.pixel_height) = parse_size(o.pixels, "--pixels");
+  if (!o.crop.empty()) std::tie(o.footage.crop_width, o.footage.crop_height) = parse_size(o.crop, "--crop");
   fmt::print("tokenizer encode: {}\n", encode_file(o.tokenizer, o.input, o.out, o.footage));
 }
 
@@ -44,13 +42,10 @@ void run_decode(const GlobalOptions& global, const TokenizerFileOptions& o) {
 
 void add_tokenizer_file_commands(CLI::App& tokenizer, GlobalOptions& global) {
   auto e = std::make_shared<TokenizerFileOptions>();
-  CLI::App* enc =
-      tokenizer.add_subcommand("encode",
-                               "one signal file -> its tokens as an .npz (arr_0), as the "
-                               "official token files");
-  enc->add_option("--tokenizer", e->tokenizer,
-                  "tokenizer folder (egom2p import vqvae, tokenizer train)")
-      ->required();
+  CLI::App* enc = tokenizer.add_subcommand("encode",
+                                           "one signal file -> its tokens as an .npz (arr_0), as the "
+                                           "official token files");
+  enc->add_option("--tokenizer", e->tokenizer, "tokenizer folder (egom2p import vqvae, tokenizer train)")->required();
   enc->add_option("--input", e->input,
                   "the signal: cam .npy [60, 4, 4] world-from-camera poses or [60, 9] 9-D poses; "
                   "gaze .npy [60, 2] "
@@ -60,12 +55,10 @@ void add_tokenizer_file_commands(CLI::App& tokenizer, GlobalOptions& global) {
                   "tokenizer takes the clip at its own size and length)")
       ->required();
   enc->add_option("--out", e->out, "the token file to write (.npz)")->required();
-  enc->add_option(
-      "--pixels", e->pixels,
-      "gaze in pixels of an image of this size, WIDTHxHEIGHT (the official example: 896x504)");
-  enc->add_option(
-      "--crop", e->crop,
-      "with --pixels: the centred crop gaze is normalized to (the official example: 480x480)");
+  enc->add_option("--pixels", e->pixels,
+                  "gaze in pixels of an image of this size, WIDTHxHEIGHT (the official example: 896x504)");
+  enc->add_option("--crop", e->crop,
+                  "with --pixels: the centred crop gaze is normalized to (the official example: 480x480)");
   enc->add_flag("--grey-depth", e->footage.grey_depth,
                 "depth: the input is an 8-bit grey video of normalized depth (the official EgoM2P depth videos, "
                 "e.g. dep2rgb_holo.mp4), tokenized as the official pipeline does");

@@ -1,193 +1,26 @@
-// `egom2p train --config configs/pretrain/<name>.yaml [--resume] [--init CHECKPOINT]`:
-// multimodal masked pretraining of EgoM2P on a token database (design.md §7-9), or post-training
-// initialised from another run's weights.
+// `egom2p train --config configs/pretrain/<name>.yaml [--resume] [--init RUN] [--nproc N]`:
+// multimodal masked pretraining of EgoM2P (pipeline/pretrain_run.h), in N local processes with
+// --nproc.
 #include "app/cli_common.h"
 #include "app/local_launcher.h"
-#include "app/pretrain_setup.h"
-
-#include "framework/atomic_write.h"
-#include "framework/autocast_scope.h"
-#include "framework/collectives.h"
-#include "framework/dirichlet_sampler.h"
+#include "framework/config.h"
 #include "framework/distributed.h"
-#include "framework/error.h"
-#include "framework/log.h"
-#include "framework/module_io.h"
-#include "framework/runtime.h"
-#include "framework/sample_stream.h"
-#include "framework/token_baselines.h"
-#include "framework/trainer.h"
-
-#include <fmt/format.h>
-#include <torch/torch.h>
-
-#include <algorithm>
-#include <cmath>
-#include <filesystem>
+#include "pipeline/pretrain_run.h"
 
 namespace egom2p::app {
 namespace {
-namespace fs = std::filesystem;
 
 struct PretrainOptions {
   ConfigOptions config;
-  bool resume = false;
-  std::string init;
+  PretrainRequest request;
   int64_t nproc = 1;
 };
 
-void run_pretrain(const GlobalOptions& global, const PretrainOptions& o) {
+void run_train(const GlobalOptions& global, const PretrainOptions& o) {
   apply_global_options(global);
   Config config = load_config(o.config.file, o.config.overrides);
-  const auto& dc = config.section<DistributedConfig>("distributed");
-  if (should_launch_ranks(o.nproc)) return run_local_ranks(o.nproc, dc);
-  const RunContext rc = init_runtime(config.runtime, config.seed, config.out);
-  init_distributed(dc, launch_env(), rc.device);
-  Collectives& dist = collectives();
-  const bool main = dist.is_main();
-  const int64_t world = dist.world_size();
-  const auto& pre = config.section<PretrainConfig>("pretrain");
-  auto& train = config.section<TrainConfig>("train");
-  const auto& sc = config.section<SamplerConfig>("sampler");
-  const int64_t per_step = tokens_per_step(config);
-  if (pre.total_tokens > 0) train.steps = (pre.total_tokens + per_step - 1) / per_step;
-  if (pre.warmup_tokens > 0) train.warmup_steps = (pre.warmup_tokens + per_step - 1) / per_step;
-
-  // Everything that can be wrong is checked before the first step.
-  const TokenDatabase db(pre.tokens, pre.train_split);
-  auto any_clips = [](const TokenDatabase& d) {
-    for (int64_t n : d.dataset_sizes())
-      if (n > 0) return true;
-    return false;
-  };
-  EGOM2P_CHECK(any_clips(db), DataError, "{}: no clips in split '{}' (pretrain.train_split)", pre.tokens,
-               pre.train_split);
-  TokenDatabase val_db(pre.tokens, pre.val_split);
-  const bool has_val = any_clips(val_db);
-  if (!has_val && main) log::warn("{}: no clips in split '{}'; validating on '{}'", pre.tokens, pre.val_split, pre.train_split);
-  const TokenDatabase& val_source = has_val ? val_db : db;
-  models::EgoM2P model = build_model(config, db);
-  EGOM2P_CHECK(rc.device.is_cpu() || pre.precision == "fp32", UsageError,
-               "pretrain.precision bf16 is CPU autocast here; use fp32 on {}", rc.device.str());
-  model->to(rc.device);
-  const DirichletSampler sampler(sc, db.manifest().modality_names());
-  const SampleStream stream(db, sampler, static_cast<uint64_t>(config.seed));
-  const SampleStream val_stream(val_source, sampler, static_cast<uint64_t>(config.seed) + 1);
-  const bool bf16 = pre.precision == "bf16";
-  std::vector<int64_t> vocab, code_dims;
-  for (const auto& m : model->modalities()) {
-    vocab.push_back(m.vocab_size);
-    code_dims.push_back(m.code_vectors.defined() ? m.code_vectors.size(1) : 0);
-  }
-  models::EgoM2PConfig untied = model->config();
-  untied.tie_heads = !untied.tie_heads;
-  if (main)
-    fmt::print("train: EgoM2P D {}, {} + {} layers, {} heads, {} MLP: {} parameters ({} with {} heads)\n",
-             model->config().dim, model->config().encoder_layers, model->config().decoder_layers, model->config().heads,
-             model->config().mlp, count_parameters(*model), models::egom2p_parameter_formula(untied, vocab, code_dims),
-             untied.tie_heads ? "tied" : "untied");
-  std::string sizes;
-  for (size_t d = 0; d < db.dataset_sizes().size(); ++d)
-    sizes += fmt::format("{}{} {}", d ? ", " : "", db.manifest().datasets[d].name, db.dataset_sizes()[d]);
-  const int64_t micro = train.batch_size / train.accumulation;
-  EGOM2P_CHECK(micro % world == 0, UsageError,
-               "train.batch_size: {} samples per micro-batch (batch_size / accumulation) do not split over {} ranks",
-               micro, world);
-  if (main)
-    fmt::print("train: {} ({}), {} steps x {} samples x {} tokens ({:.3g} tokens), {}{}\n", pre.tokens, sizes,
-               train.steps, train.batch_size, sc.input_budget + sc.target_budget,
-               static_cast<double>(train.steps * per_step), pre.precision,
-               world > 1 ? fmt::format(", {} ranks x {} samples per micro-batch", world, micro / world) : "");
-  std::map<std::string, TokenBaseline> baselines;
-  if (main) {
-    std::vector<TokenLayout> layouts;
-    for (const auto& m : db.manifest().modalities) layouts.push_back(m.layout);
-    const std::vector<TokenBaseline> b = token_baselines(db, val_source, layouts);
-    for (size_t m = 0; m < layouts.size(); ++m) baselines[db.manifest().modalities[m].name] = b[m];
-  }
-
-  if (main) {
-    fs::create_directories(config.out);
-    write_file_atomic(fs::path(config.out) / "config.yaml", config.dump());
-  }
-  Trainer trainer(train, *model, config.out, GradientSync{dc.bucket_mb, dc.overlap});
-  if (o.resume) {
-    const auto from = trainer.resume();
-    if (main) fmt::print("train: {}\n", from ? fmt::format("resumed at step {}", *from) : "no checkpoint, starting fresh");
-  }
-  if (!o.init.empty() && trainer.step() == 0) {  // post-training: weights only, a fresh schedule
-    const fs::path p = fs::is_directory(o.init) ? fs::path(o.init) / "model.pt" : fs::path(o.init);
-    load_module(*model, p.string());
-    if (main) fmt::print("train: initialised from {}\n", p.string());
-  }
-  const int64_t first_step = trainer.step();
-  // Rank r of W takes samples r, r + W, ... of each micro-batch (design.md §7 item 6).
-  BatchLoader loader(stream, micro / world, dist.rank(), world, trainer.step() * train.accumulation);
-  const auto to_device = [&](TokenBatch b) {
-    for (at::Tensor* t : {&b.input_tokens, &b.input_modality, &b.input_position, &b.input_mask, &b.target_tokens,
-                          &b.target_modality, &b.target_position, &b.target_mask})
-      *t = t->to(rc.device);
-    return b;
-  };
-  const TrainResult r = trainer.fit(
-      [&](int64_t, int64_t) {
-        const TokenBatch batch = to_device(loader.next());
-        AutocastScope autocast(bf16);
-        const models::EgoM2POutput out = model->forward(batch);
-        LossTerms terms{{"loss", out.loss}};
-        // Every modality with targets somewhere in the global batch has a term on every rank.
-        for (const auto& [name, ce] : out.per_modality) terms["loss_" + name] = ce.detach();
-        // Real (unpadded) input + target tokens, for the progress bar's tokens/s.
-        terms[kTokensTerm] = batch.input_mask.sum() + batch.target_mask.sum();
-        return terms;
-      },
-      [&](int64_t step) {
-        torch::NoGradGuard no_grad;
-        model->eval();
-        // The ranks share the validation batches and add up their per-modality means.
-        const auto& specs = model->modalities();
-        const auto nm = static_cast<int64_t>(specs.size());
-        // [sum; count; sum of squares] of the per-batch means, per modality: the mean and its
-        // standard error over batches (a handful of batches is a noisy estimate; it says how noisy).
-        std::vector<at::Tensor> totals{at::zeros({3, nm}, at::kDouble)};
-        for (int64_t i = dist.rank(); i < pre.val_batches; i += world) {
-          const TokenBatch batch = to_device(val_stream.batch(i, micro));
-          AutocastScope autocast(bf16);
-          const auto out = model->forward(batch);
-          for (int64_t k = 0; k < nm; ++k) {
-            auto it = out.per_modality.find(specs[static_cast<size_t>(k)].name);
-            if (it == out.per_modality.end()) continue;
-            const double ce = it->second.item<double>();
-            totals[0][0][k] += ce;
-            totals[0][1][k] += 1;
-            totals[0][2][k] += ce * ce;
-          }
-        }
-        dist.all_reduce_sum(totals);
-        std::map<std::string, double> m;
-        std::string line;
-        for (int64_t k = 0; k < nm; ++k) {
-          const double n = totals[0][1][k].item<double>();
-          if (n <= 0) continue;
-          const std::string& name = specs[static_cast<size_t>(k)].name;
-          const double mean = totals[0][0][k].item<double>() / n;
-          const double var = n > 1 ? std::max(0.0, (totals[0][2][k].item<double>() - n * mean * mean) / (n - 1)) : 0.0;
-          m["val_loss_" + name] = mean;
-          const TokenBaseline b = baselines.count(name) ? baselines.at(name) : TokenBaseline{};
-          line += fmt::format("{}{} {:.4f}{} (unigram {:.4f}, per position {:.4f})", line.empty() ? "" : ", ", name, mean,
-                              n > 1 ? fmt::format(" +- {:.3f}", std::sqrt(var / n)) : "", b.unigram, b.per_position);
-        }
-        if (main) fmt::print("train: step {}: val {}\n", step, line);
-        return m;
-      });
-  if (!main) return;
-  const fs::path final_path = fs::path(config.out) / "model.pt";
-  save_module(*model, final_path.string());
-  fmt::print("train: {} steps ({} this run) in {:.1f} s ({:.0f} tokens/s without padding, {:.0f} with){}\n",
-             r.steps_done, r.steps_done - first_step, r.seconds, r.tokens / r.seconds,
-             static_cast<double>(r.steps_done - first_step) * static_cast<double>(per_step) / r.seconds,
-             r.interrupted ? " (stopped by a signal)" : "");
-  fmt::print("train: weights in {}\n", final_path.string());
+  if (should_launch_ranks(o.nproc)) return run_local_ranks(o.nproc, config.section<DistributedConfig>("distributed"));
+  run_pretrain(config, o.request);
 }
 
 }  // namespace
@@ -197,10 +30,11 @@ void add_cmd_train(CLI::App& app, GlobalOptions& global) {
   CLI::App* cmd = app.add_subcommand("train", "multimodal masked pretraining of EgoM2P on a token database");
   add_config_options(*cmd, o->config, false);
   cmd->get_option("--config")->required();
-  cmd->add_flag("--resume", o->resume, "continue from the newest checkpoint in `out`");
-  cmd->add_option("--init", o->init, "initialise the weights from a run folder's model.pt or a checkpoint (post-training)");
+  cmd->add_flag("--resume", o->request.resume, "continue from the newest checkpoint in `out`");
+  cmd->add_option("--init", o->request.init,
+                  "initialise the weights from a run folder's model.pt or a checkpoint (post-training)");
   add_nproc_option(*cmd, o->nproc);
-  cmd->callback([&global, o] { run_pretrain(global, *o); });
+  cmd->callback([&global, o] { run_train(global, *o); });
 }
 
 }  // namespace egom2p::app

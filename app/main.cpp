@@ -13,9 +13,7 @@
 
 namespace {
 
-std::string version_string() {
-  return fmt::format("egom2p {} (LibTorch {})", EGOM2P_VERSION, TORCH_VERSION);
-}
+std::string version_string() { return fmt::format("egom2p {} (LibTorch {})", EGOM2P_VERSION, TORCH_VERSION); }
 
 void print_error(const std::string& what) { std::fprintf(stderr, "egom2p: error: %s\n", what.c_str()); }
 

@@ -1,6 +1,6 @@
 # Checks the include directions of design.md §2 by scanning sources (run as a ctest):
 #   app -> everything; modalities -> models, data, framework; models -> framework;
-#   data -> framework; framework -> none of them. A modality never includes another modality.
+#   data -> framework; pipeline -> models, data, framework; framework -> none of them. A modality never includes another modality.
 # Usage: cmake -DROOT=<tree> -P check_includes.cmake   (fails listing every violation)
 if(NOT ROOT)
   message(FATAL_ERROR "check_includes: pass -DROOT=<source tree>")
@@ -10,10 +10,11 @@ set(allowed_framework "framework")
 set(allowed_models "framework;models")
 set(allowed_data "framework;data")
 set(allowed_modalities "framework;models;data;modalities")
+set(allowed_pipeline "framework;models;data;pipeline")
 
 set(violations "")
 set(checked 0)
-foreach(area framework models data modalities)
+foreach(area framework models data modalities pipeline)
   file(GLOB_RECURSE files "${ROOT}/${area}/*.h" "${ROOT}/${area}/*.cpp")
   foreach(f ${files})
     math(EXPR checked "${checked} + 1")

@@ -96,7 +96,7 @@ function(egom2p_install_package)
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(TARGETS egom2p RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  foreach(dir framework models data)
+  foreach(dir framework models data pipeline)
     install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/
             DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/egom2p/${dir}
             FILES_MATCHING PATTERN "*.h")

@@ -12,7 +12,7 @@ const std::vector<std::string>& gaze_csv_columns() {
 }
 
 const std::vector<std::string>& cam_csv_columns() {
-  static const std::vector<std::string> names{"r00", "r01", "r02", "tx", "r10", "r11",
+  static const std::vector<std::string> names{"r00", "r01", "r02", "tx",  "r10", "r11",
                                               "r12", "ty",  "r20", "r21", "r22", "tz"};
   return names;
 }
@@ -40,8 +40,8 @@ std::vector<Eigen::Matrix4d> cam_poses(const StreamTable& table, const std::stri
     const Eigen::Matrix3d rot = p.topLeftCorner<3, 3>();
     const double error = (rot.transpose() * rot - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
     EGOM2P_CHECK(error < 1e-4 && rot.determinant() > 0, DataError,
-                 "{}: row {} (t = {}): not a rotation (|R^T R - I| = {:.2g}, det {:.4f})", where,
-                 i, table.t[i], error, rot.determinant());
+                 "{}: row {} (t = {}): not a rotation (|R^T R - I| = {:.2g}, det {:.4f})", where, i, table.t[i], error,
+                 rot.determinant());
     if (i == 0)
       EGOM2P_CHECK((p - Eigen::Matrix4d::Identity()).cwiseAbs().maxCoeff() < 1e-6, DataError,
                    "{}: row 0 must be the identity (poses are relative to the clip's first sample)", where);

@@ -28,9 +28,9 @@ void CurateConfig::visit(ConfigVisitor& v) {
   v.key("test_recordings", test_recordings, "recording ids always in test");
   v.key("workers", workers, "recordings curated in parallel; 0 = runtime.threads").at_least(0);
   v.key("resume", resume, "skip clips that are already complete");
-  v.key("max_frame_error_s", max_frame_error_s, "largest |frame time - clip frame time| (else the video is dropped)").positive();
-  if (v.reading() && val_fraction + test_fraction > 1)
-    v.fail("val_fraction", "val_fraction + test_fraction exceed 1");
+  v.key("max_frame_error_s", max_frame_error_s, "largest |frame time - clip frame time| (else the video is dropped)")
+      .positive();
+  if (v.reading() && val_fraction + test_fraction > 1) v.fail("val_fraction", "val_fraction + test_fraction exceed 1");
 }
 
 EGOM2P_REGISTER_CONFIG_SECTION(CurateConfig, "curate", "recordings -> standardized clips (egom2p curate)");
@@ -241,7 +241,8 @@ RecordingReport curate_recording(const Recording& rec, const std::string& out_ro
     for (const auto& m : written) ++report.modalities_written[m];
   }
   if (report.clips_written + report.clips_existing == 0)
-    report.error = report.notes.empty() ? "no clip could be written" : "no clip could be written: " + report.notes.front();
+    report.error =
+        report.notes.empty() ? "no clip could be written" : "no clip could be written: " + report.notes.front();
   return report;
 }
 

@@ -20,17 +20,17 @@ namespace egom2p::data {
 
 /// `curate:` config section.
 struct CurateConfig {
-  std::string adapter = "generic";  // a registered DatasetAdapter
-  std::string input;                // dataset root (or one recording folder)
-  std::string dataset = "dataset";  // dataset name in the clip store
+  std::string adapter = "generic";    // a registered DatasetAdapter
+  std::string input;                  // dataset root (or one recording folder)
+  std::string dataset = "dataset";    // dataset name in the clip store
   bool input_holds_datasets = false;  // each subfolder of input is a dataset named after it
-  double stride_s = 2.0;            // clip start spacing; < 2 s overlaps clips
-  double val_fraction = 0.1;        // recordings (not clips) per split, by a seeded hash of the id
+  double stride_s = 2.0;              // clip start spacing; < 2 s overlaps clips
+  double val_fraction = 0.1;          // recordings (not clips) per split, by a seeded hash of the id
   double test_fraction = 0.0;
-  std::vector<std::string> val_recordings;   // explicit assignments win over the hash
+  std::vector<std::string> val_recordings;  // explicit assignments win over the hash
   std::vector<std::string> test_recordings;
-  int64_t workers = 0;              // recordings in parallel; 0 = runtime.threads
-  bool resume = true;               // skip clips that already exist
+  int64_t workers = 0;                // recordings in parallel; 0 = runtime.threads
+  bool resume = true;                 // skip clips that already exist
   double max_frame_error_s = 0.0625;  // |source frame time - clip frame time|, half of 1/8 s
   void visit(ConfigVisitor& v);
 };
@@ -68,12 +68,12 @@ struct RecordingReport {
   std::string recording;
   std::string split;
   int64_t clips_written = 0;
-  int64_t clips_existing = 0;   // skipped because complete (resume)
+  int64_t clips_existing = 0;                         // skipped because complete (resume)
   std::map<std::string, int64_t> modalities_written;  // per modality, clips that have it
   std::map<std::string, int64_t> modalities_dropped;  // per modality, clips it was left out of
-  int64_t windows_empty = 0;       // clip windows where no modality was usable (not written)
-  std::vector<std::string> notes;  // dropped modalities and why (first few)
-  std::string error;               // non-empty: the recording failed
+  int64_t windows_empty = 0;                          // clip windows where no modality was usable (not written)
+  std::vector<std::string> notes;                     // dropped modalities and why (first few)
+  std::string error;                                  // non-empty: the recording failed
   bool failed() const { return !error.empty(); }
 };
 

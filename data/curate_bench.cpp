@@ -6,10 +6,10 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <sys/wait.h>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <sys/wait.h>
 
 namespace egom2p::data {
 namespace fs = std::filesystem;
@@ -32,8 +32,8 @@ void generate_video(const std::string& path, double seconds, int threads) {
   for (int i = 0; i < n; ++i) {
     for (int y = 0; y < 480; ++y)
       for (int x = 0; x < 640; ++x)
-        frame.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>((x + 2 * i) ^ y), static_cast<uchar>(y + i),
-                                              static_cast<uchar>((x * y) >> 8));
+        frame.at<cv::Vec3b>(y, x) =
+            cv::Vec3b(static_cast<uchar>((x + 2 * i) ^ y), static_cast<uchar>(y + i), static_cast<uchar>((x * y) >> 8));
     cv::circle(frame, {320 + static_cast<int>(200 * std::sin(i * 0.05)), 240}, 40, {255, 255, 255}, -1);
     writer.write(frame);
   }
@@ -93,8 +93,9 @@ CurateBenchResult bench_curate(const CurateBenchOptions& options, const Modality
 
   // ffmpeg: decode, 8 FPS, scale to cover + centre crop, the same H.264 settings, and a keyframe
   // every clip length (each clip file starts with one).
-  const std::string filter = fmt::format("fps={},scale={}:{}:force_original_aspect_ratio=increase:flags=area,crop={}:{}",
-                                         format.fps, format.width, format.height, format.width, format.height);
+  const std::string filter =
+      fmt::format("fps={},scale={}:{}:force_original_aspect_ratio=increase:flags=area,crop={}:{}", format.fps,
+                  format.width, format.height, format.width, format.height);
   const std::string command = fmt::format(
       "{} -nostdin -hide_banner -loglevel error -y -threads {} -i {} -vf {} -frames:v {} -c:v libx264 -preset {} "
       "-crf {} -g {} -x264-params {} -pix_fmt yuv444p -threads {} {}",

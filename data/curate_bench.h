@@ -10,10 +10,10 @@
 namespace egom2p::data {
 
 struct CurateBenchOptions {
-  std::string input;        // a video file; empty: a generated 640x480 30 FPS test video
-  double seconds = 20;      // length of the generated video
-  std::string work_dir;     // scratch folder (removed afterwards)
-  int threads = 1;          // codec threads on both sides
+  std::string input;     // a video file; empty: a generated 640x480 30 FPS test video
+  double seconds = 20;   // length of the generated video
+  std::string work_dir;  // scratch folder (removed afterwards)
+  int threads = 1;       // codec threads on both sides
   std::string ffmpeg = "ffmpeg";
   int64_t crf = 10;
   std::string preset = "medium";
@@ -24,7 +24,7 @@ struct CurateBenchResult {
   int64_t clip_frames = 0;    // frames written (16 per clip)
   int64_t clips = 0;
   double egom2p_s = 0;
-  double ffmpeg_s = 0;        // 0 when ffmpeg could not run
+  double ffmpeg_s = 0;  // 0 when ffmpeg could not run
   std::string ffmpeg_error;
   double egom2p_fps() const { return egom2p_s > 0 ? source_frames / egom2p_s : 0; }
   double ffmpeg_fps() const { return ffmpeg_s > 0 ? source_frames / ffmpeg_s : 0; }

@@ -142,7 +142,8 @@ std::vector<CurateSummary> curate_all(const CurateConfig& config, const std::vec
   EGOM2P_CHECK(fs::is_directory(config.input), IoError, "{}: no such folder of datasets", config.input);
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(config.input))
-    if (e.is_directory() && is_valid_clip_name(e.path().filename().string())) names.push_back(e.path().filename().string());
+    if (e.is_directory() && is_valid_clip_name(e.path().filename().string()))
+      names.push_back(e.path().filename().string());
   std::sort(names.begin(), names.end());
   EGOM2P_CHECK(!names.empty(), DataError, "{}: no dataset folders", config.input);
   std::vector<CurateSummary> out;

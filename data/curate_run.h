@@ -11,8 +11,8 @@
 namespace egom2p::data {
 
 struct CurateRunOptions {
-  std::string out_root;   // clip store root (the config's `out`)
-  uint64_t seed = 0;      // split assignment
+  std::string out_root;  // clip store root (the config's `out`)
+  uint64_t seed = 0;     // split assignment
   int64_t workers = 1;
   bool fail_fast = false;
   bool progress = true;

@@ -52,8 +52,7 @@ cv::Mat decode_inverse_depth(const cv::Mat& codes, const DepthNormalization& ran
     const uint16_t* in = codes.ptr<uint16_t>(r);
     float* out = inv.ptr<float>(r);
     for (int c = 0; c < codes.cols; ++c)
-      out[c] = in[c] == 0 ? 0.0f
-                          : static_cast<float>(range.inv_min + (in[c] - 1) / kDepthCodeSpan * span);
+      out[c] = in[c] == 0 ? 0.0f : static_cast<float>(range.inv_min + (in[c] - 1) / kDepthCodeSpan * span);
   }
   return inv;
 }

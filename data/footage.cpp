@@ -36,7 +36,8 @@ std::vector<cv::Mat> npy_frames(const std::string& path, PixelLayout layout) {
   a = a.contiguous();
   std::vector<cv::Mat> frames;
   for (int64_t i = 0; i < a.size(0); ++i)
-    frames.push_back(cv::Mat(static_cast<int>(a.size(1)), static_cast<int>(a.size(2)), CV_8UC3, a[i].data_ptr()).clone());
+    frames.push_back(
+        cv::Mat(static_cast<int>(a.size(1)), static_cast<int>(a.size(2)), CV_8UC3, a[i].data_ptr()).clone());
   return frames;
 }
 
@@ -100,8 +101,12 @@ std::vector<cv::Mat> pick_evenly(const std::vector<cv::Mat>& frames, int64_t cou
   const int64_t n = static_cast<int64_t>(frames.size());
   std::vector<cv::Mat> out;
   for (int64_t i = 0; i < count; ++i) {
-    const int64_t k = n >= count ? (count == 1 ? 0 : static_cast<int64_t>(std::llround(static_cast<double>(i) * static_cast<double>(n - 1) / static_cast<double>(count - 1))))
-                                 : i * n / count;
+    const int64_t k =
+        n >= count
+            ? (count == 1 ? 0
+                          : static_cast<int64_t>(std::llround(static_cast<double>(i) * static_cast<double>(n - 1) /
+                                                              static_cast<double>(count - 1))))
+            : i * n / count;
     out.push_back(frames[static_cast<size_t>(k)]);
   }
   return out;

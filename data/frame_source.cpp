@@ -44,13 +44,13 @@ const cv::Mat& FrameSource::get(int64_t index) {
                  "{}: decodes more frames than its {} packets", stream_.video_path, times_.size());
     const double expected = times_[static_cast<size_t>(frame.index)] - stream_.time_offset;
     EGOM2P_CHECK(std::abs(frame.t - expected) < 1e-3, DataError,
-                 "{}: frame {} decodes at t = {:.4f} s but its packet says {:.4f} s", stream_.video_path,
-                 frame.index, frame.t, expected);
+                 "{}: frame {} decodes at t = {:.4f} s but its packet says {:.4f} s", stream_.video_path, frame.index,
+                 frame.t, expected);
     if (frame.index == index) return cache_[index] = transform_(frame.image);
     if (!frame.image.empty()) cache_[frame.index] = transform_(frame.image);  // a later clip's
     frame.image = cv::Mat();
-    EGOM2P_CHECK(frame.index < index, DataError, "{}: frame {} requested after it was passed",
-                 stream_.video_path, index);
+    EGOM2P_CHECK(frame.index < index, DataError, "{}: frame {} requested after it was passed", stream_.video_path,
+                 index);
   }
   throw DataError(fmt::format("{}: frame {} requested, the video ended first", stream_.video_path, index));
 }
@@ -64,7 +64,10 @@ cv::Mat read_image(const std::string& path, PixelLayout layout) {
   } else {
     EGOM2P_CHECK(m.channels() == 1 && m.depth() == CV_16U, DataError,
                  "{}: depth PNG must be 16-bit single channel, got {}-bit with {} channel(s)", path,
-                 m.depth() == CV_8U ? 8 : m.depth() == CV_16U ? 16 : 32, m.channels());
+                 m.depth() == CV_8U    ? 8
+                 : m.depth() == CV_16U ? 16
+                                       : 32,
+                 m.channels());
   }
   return m;
 }
@@ -75,7 +78,8 @@ cv::Size frame_size(const FrameStream& s, PixelLayout layout) {
     return {static_cast<int>(reader.info().width), static_cast<int>(reader.info().height)};
   }
   EGOM2P_CHECK(!s.frame_paths.empty(), DataError, "frame stream without frames");
-  const cv::Mat m = cv::imread(s.frame_paths[0], layout == PixelLayout::kRgb8 ? cv::IMREAD_COLOR : cv::IMREAD_UNCHANGED);
+  const cv::Mat m =
+      cv::imread(s.frame_paths[0], layout == PixelLayout::kRgb8 ? cv::IMREAD_COLOR : cv::IMREAD_UNCHANGED);
   EGOM2P_CHECK(!m.empty(), DataError, "{}: not a readable image", s.frame_paths[0]);
   return m.size();
 }

@@ -37,7 +37,6 @@ class FrameSource {
   void release_before(int64_t index) { cache_.erase(cache_.begin(), cache_.lower_bound(index)); }
 
  private:
-
   FrameStream stream_;
   PixelLayout layout_;
   Transform transform_;

@@ -4,9 +4,9 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <limits>
 #include <numeric>
 
@@ -37,7 +37,7 @@ std::vector<double> ticks(double lo, double hi, int n) {
 }  // namespace
 
 cv::Scalar plot_colour(size_t i) {
-  static const cv::Scalar palette[] = {{31, 119, 180}, {255, 127, 14}, {44, 160, 44}, {214, 39, 40},
+  static const cv::Scalar palette[] = {{31, 119, 180},  {255, 127, 14}, {44, 160, 44},   {214, 39, 40},
                                        {148, 103, 189}, {140, 86, 75},  {227, 119, 194}, {127, 127, 127}};
   return palette[i % (sizeof(palette) / sizeof(palette[0]))];
 }
@@ -90,8 +90,10 @@ cv::Mat line_plot(const std::vector<PlotSeries>& series, const PlotOptions& o) {
     // A non-finite point is a gap: the line is drawn in pieces between gaps.
     std::vector<std::vector<cv::Point>> pieces(1);
     for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
-      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) pieces.back().push_back(px(s.x[i], s.y[i]) - area.tl());
-      else if (!pieces.back().empty()) pieces.emplace_back();
+      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i]))
+        pieces.back().push_back(px(s.x[i], s.y[i]) - area.tl());
+      else if (!pieces.back().empty())
+        pieces.emplace_back();
     }
     if (pieces.front().empty()) continue;
     for (const auto& line : pieces) {

@@ -15,8 +15,10 @@ namespace egom2p::data {
 cv::Mat rgb_image(const at::Tensor& frame) {
   EGOM2P_CHECK(frame.dim() == 3 && frame.size(0) == 3, DataError, "rgb image: expected [3, H, W], got {} dims",
                frame.dim());
-  const at::Tensor hwc = ((frame.to(at::kFloat) + 1) * 127.5).round().clamp(0, 255).to(at::kByte).permute({1, 2, 0}).contiguous();
-  return cv::Mat(static_cast<int>(hwc.size(0)), static_cast<int>(hwc.size(1)), CV_8UC3, hwc.data_ptr<uint8_t>()).clone();
+  const at::Tensor hwc =
+      ((frame.to(at::kFloat) + 1) * 127.5).round().clamp(0, 255).to(at::kByte).permute({1, 2, 0}).contiguous();
+  return cv::Mat(static_cast<int>(hwc.size(0)), static_cast<int>(hwc.size(1)), CV_8UC3, hwc.data_ptr<uint8_t>())
+      .clone();
 }
 
 cv::Mat depth_colour_image(const at::Tensor& frame, const at::Tensor& valid) {
@@ -36,7 +38,8 @@ cv::Mat depth_colour_image(const at::Tensor& frame, const at::Tensor& valid) {
 }
 
 cv::Mat gray16_image(const at::Tensor& frame) {
-  const at::Tensor g = ((frame.to(at::kDouble).squeeze(0) + 1) * 32767.5).round().clamp(0, 65535).to(at::kInt).contiguous();
+  const at::Tensor g =
+      ((frame.to(at::kDouble).squeeze(0) + 1) * 32767.5).round().clamp(0, 65535).to(at::kInt).contiguous();
   cv::Mat out(static_cast<int>(g.size(0)), static_cast<int>(g.size(1)), CV_16UC1);
   const int32_t* p = g.data_ptr<int32_t>();
   for (int r = 0; r < out.rows; ++r)

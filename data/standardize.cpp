@@ -30,16 +30,16 @@ std::vector<double> clip_times(double start, int64_t count, double fps) {
 void check_increasing(const std::vector<double>& t, const std::string& what) {
   for (size_t i = 0; i < t.size(); ++i) {
     EGOM2P_CHECK(std::isfinite(t[i]), DataError, "{}: timestamp {} is not finite", what, i);
-    EGOM2P_CHECK(i == 0 || t[i] > t[i - 1], DataError,
-                 "{}: timestamps not increasing at sample {} ({} after {})", what, i, t[i], t[i - 1]);
+    EGOM2P_CHECK(i == 0 || t[i] > t[i - 1], DataError, "{}: timestamps not increasing at sample {} ({} after {})", what,
+                 i, t[i], t[i - 1]);
   }
 }
 
 std::vector<Eigen::Matrix4d> resample_poses(const PoseStream& poses, const std::vector<double>& targets,
                                             double max_gap_s, const std::string& what) {
   const auto& t = poses.t;
-  EGOM2P_CHECK(t.size() == poses.world_from_cam.size(), DataError, "{}: {} times for {} poses", what,
-               t.size(), poses.world_from_cam.size());
+  EGOM2P_CHECK(t.size() == poses.world_from_cam.size(), DataError, "{}: {} times for {} poses", what, t.size(),
+               poses.world_from_cam.size());
   EGOM2P_CHECK(t.size() >= 2, DataError, "{}: a trajectory needs at least 2 poses, has {}", what, t.size());
   std::vector<Eigen::Matrix4d> out;
   out.reserve(targets.size());
@@ -49,8 +49,8 @@ std::vector<Eigen::Matrix4d> resample_poses(const PoseStream& poses, const std::
     const size_t i = bracket(t, x);
     const double gap = t[i + 1] - t[i];
     EGOM2P_CHECK(gap <= max_gap_s + kTimeEps, DataError,
-                 "{}: gap of {:.3f} s in the trajectory at t = {:.4f} s (at most {:.3f} s interpolated)",
-                 what, gap, t[i], max_gap_s);
+                 "{}: gap of {:.3f} s in the trajectory at t = {:.4f} s (at most {:.3f} s interpolated)", what, gap,
+                 t[i], max_gap_s);
     const double a = std::clamp((x - t[i]) / gap, 0.0, 1.0);
     const Eigen::Matrix4d& p0 = poses.world_from_cam[i];
     const Eigen::Matrix4d& p1 = poses.world_from_cam[i + 1];
@@ -162,7 +162,10 @@ Eigen::Vector2d CropResize::apply_normalized(const Eigen::Vector2d& p) const {
 cv::Mat depth_to_metres(const cv::Mat& stored, double depth_scale, const std::string& what) {
   EGOM2P_CHECK(stored.channels() == 1 && stored.depth() == CV_16U, DataError,
                "{}: depth must be a 16-bit single-channel image, got {}-bit with {} channel(s)", what,
-               stored.depth() == CV_8U ? 8 : stored.depth() == CV_16U ? 16 : 32, stored.channels());
+               stored.depth() == CV_8U    ? 8
+               : stored.depth() == CV_16U ? 16
+                                          : 32,
+               stored.channels());
   EGOM2P_CHECK(depth_scale > 0, DataError, "{}: depth_scale must be positive", what);
   cv::Mat metres;
   stored.convertTo(metres, CV_32F, 1.0 / depth_scale);

@@ -71,22 +71,20 @@ cv::Mat inverse_depth(const cv::Mat& metres, double min_m, double max_m);
 /// remaining holes of at most max_hole_px pixels inpainted (Telea), then a median and a
 /// bilateral filter on the valid pixels. Larger holes stay invalid.
 struct DepthFilterOptions {
-  int64_t closing_kernel = 5;    // px, odd
-  int64_t max_hole_px = 400;     // larger invalid regions are not invented
-  double inpaint_radius = 5;     // px
-  int64_t median_kernel = 5;     // 3 or 5 (OpenCV's float median)
+  int64_t closing_kernel = 5;  // px, odd
+  int64_t max_hole_px = 400;   // larger invalid regions are not invented
+  double inpaint_radius = 5;   // px
+  int64_t median_kernel = 5;   // 3 or 5 (OpenCV's float median)
   int64_t bilateral_diameter = 5;
-  double bilateral_sigma_m = 0.05;     // range sigma, metres
-  double bilateral_sigma_px = 3;       // spatial sigma
+  double bilateral_sigma_m = 0.05;  // range sigma, metres
+  double bilateral_sigma_px = 3;    // spatial sigma
 };
 cv::Mat clean_kinect_depth(const cv::Mat& metres, const DepthFilterOptions& options);
 
 // ---- gaze ------------------------------------------------------------------------------
 
 /// Whether a normalized point lies on the image ([0, 1] x [0, 1]; NaN is not).
-inline bool inside_image(const Eigen::Vector2d& p) {
-  return p.x() >= 0 && p.x() <= 1 && p.y() >= 0 && p.y() <= 1;
-}
+inline bool inside_image(const Eigen::Vector2d& p) { return p.x() >= 0 && p.x() <= 1 && p.y() >= 0 && p.y() <= 1; }
 
 /// A normalized point (x = (u + 0.5) / width, y likewise) of a pixel; valid when inside.
 struct GazePoint {

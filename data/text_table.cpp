@@ -41,8 +41,8 @@ std::vector<std::string> split(const std::string& line, char delimiter) {
 size_t TextTable::column_index(const std::string& name) const {
   for (size_t i = 0; i < columns.size(); ++i)
     if (columns[i] == name) return i;
-  throw DataError(fmt::format("{}: missing column '{}'{}; the header has: {}", path, name,
-                              did_you_mean(name, columns), join(columns, ", ")));
+  throw DataError(fmt::format("{}: missing column '{}'{}; the header has: {}", path, name, did_you_mean(name, columns),
+                              join(columns, ", ")));
 }
 
 std::vector<double> TextTable::column(const std::string& name) const {
@@ -73,14 +73,13 @@ TextTable read_text_table(const std::string& path, const TextTableOptions& optio
       header_pending = false;
       continue;
     }
-    const size_t expected = !table.columns.empty() ? table.columns.size()
-                                                   : static_cast<size_t>(options.min_columns);
+    const size_t expected = !table.columns.empty() ? table.columns.size() : static_cast<size_t>(options.min_columns);
     if (cells.size() < expected)
-      throw DataError(fmt::format("{}:{}: {} cells, expected {}{}", path, line_no, cells.size(),
-                                  expected, table.columns.empty() ? "" : " (one per header column)"));
+      throw DataError(fmt::format("{}:{}: {} cells, expected {}{}", path, line_no, cells.size(), expected,
+                                  table.columns.empty() ? "" : " (one per header column)"));
     if (!table.columns.empty() && cells.size() > table.columns.size())
-      throw DataError(fmt::format("{}:{}: {} cells, but the header names {} columns", path,
-                                  line_no, cells.size(), table.columns.size()));
+      throw DataError(fmt::format("{}:{}: {} cells, but the header names {} columns", path, line_no, cells.size(),
+                                  table.columns.size()));
     std::vector<double> row(cells.size());
     for (size_t j = 0; j < cells.size(); ++j) {
       if (parse_number(cells[j], row[j])) continue;
@@ -89,15 +88,13 @@ TextTable read_text_table(const std::string& path, const TextTableOptions& optio
         continue;
       }
       const std::string col = j < table.columns.size() ? " ('" + table.columns[j] + "')" : "";
-      throw DataError(fmt::format("{}:{}: column {}{}: '{}' is not a number", path, line_no,
-                                  j + 1, col, cells[j]));
+      throw DataError(fmt::format("{}:{}: column {}{}: '{}' is not a number", path, line_no, j + 1, col, cells[j]));
     }
     table.rows.push_back(std::move(row));
     table.lines.push_back(line_no);
   }
   if (in.bad()) throw IoError(fmt::format("{}: read error", path));
-  if (header_pending)
-    throw DataError(fmt::format("{}: empty file, expected a header line and rows", path));
+  if (header_pending) throw DataError(fmt::format("{}: empty file, expected a header line and rows", path));
   return table;
 }
 

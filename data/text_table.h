@@ -9,11 +9,11 @@
 namespace egom2p::data {
 
 struct TextTableOptions {
-  bool has_header = true;    // first non-comment line names the columns
-  char comment = '#';        // lines starting with it (after spaces) are skipped
-  char delimiter = 0;        // 0: ',' when the first data line has one, else whitespace
-  int64_t min_columns = 0;   // rows with fewer cells are errors
-  bool allow_text = false;   // keep non-numeric cells as NaN instead of failing (e.g. uids)
+  bool has_header = true;   // first non-comment line names the columns
+  char comment = '#';       // lines starting with it (after spaces) are skipped
+  char delimiter = 0;       // 0: ',' when the first data line has one, else whitespace
+  int64_t min_columns = 0;  // rows with fewer cells are errors
+  bool allow_text = false;  // keep non-numeric cells as NaN instead of failing (e.g. uids)
 };
 
 struct TextTable {

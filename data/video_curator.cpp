@@ -19,7 +19,8 @@ VideoCurator::VideoCurator(std::string name, const FrameStream& stream, PixelLay
     return c.apply(to_metric ? to_metric(m) : m, nearest);
   });
   if (!nearest && !to_metric)  // a video file resizes while decoding; the crop is what is left
-    source_->decode_at(crop_.resized_width(), crop_.resized_height(), [c = crop_](const cv::Mat& m) { return c.crop(m); });
+    source_->decode_at(crop_.resized_width(), crop_.resized_height(),
+                       [c = crop_](const cv::Mat& m) { return c.crop(m); });
 }
 
 std::vector<double> VideoCurator::frame_times(double start) const {
@@ -41,8 +42,9 @@ std::vector<cv::Mat> VideoCurator::clip_frames(double start) {
   for (size_t j = 0; j < targets.size(); ++j) {
     const double error = std::abs(source_->times()[static_cast<size_t>(indices[j])] - targets[j]);
     if (error > max_error_s_ + kEps)
-      throw WindowUnusable(fmt::format("no frame near t = {:.3f} s (nearest {:.3f} s away, at most {:.3f} s): too sparse",
-                                       targets[j], error, max_error_s_));
+      throw WindowUnusable(
+          fmt::format("no frame near t = {:.3f} s (nearest {:.3f} s away, at most {:.3f} s): too sparse", targets[j],
+                      error, max_error_s_));
   }
   std::vector<cv::Mat> frames;
   for (int64_t i : indices) frames.push_back(source_->get(i));
@@ -54,7 +56,8 @@ PinholeIntrinsics VideoCurator::clip_intrinsics(const PinholeIntrinsics& recordi
   // Intrinsics are given for their own image size; first brought to the stream's.
   PinholeIntrinsics k = recording;
   if (k.width != crop_.src_width || k.height != crop_.src_height) {
-    const double sx = static_cast<double>(crop_.src_width) / k.width, sy = static_cast<double>(crop_.src_height) / k.height;
+    const double sx = static_cast<double>(crop_.src_width) / k.width,
+                 sy = static_cast<double>(crop_.src_height) / k.height;
     k = {k.fx * sx, k.fy * sy, (k.cx + 0.5) * sx - 0.5, (k.cy + 0.5) * sy - 0.5, crop_.src_width, crop_.src_height};
   }
   return crop_.apply(k);

@@ -25,7 +25,9 @@ class VideoCurator : public StreamCurator {
   std::vector<double> times() const override { return source_->times(); }
   void prepare(const std::vector<double>& clip_starts) override;
   bool maps_image() const override { return true; }
-  Eigen::Vector2d clip_point(const Eigen::Vector2d& normalized) const override { return crop_.apply_normalized(normalized); }
+  Eigen::Vector2d clip_point(const Eigen::Vector2d& normalized) const override {
+    return crop_.apply_normalized(normalized);
+  }
   PinholeIntrinsics clip_intrinsics(const PinholeIntrinsics& recording) const override;
 
  protected:

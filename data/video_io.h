@@ -20,8 +20,8 @@ struct VideoInfo {
   std::string path;
   std::string codec;
   int64_t width = 0, height = 0;
-  double header_fps = 0;       // 0 when the container gives none
-  int64_t header_frames = 0;   // 0 when the container gives none
+  double header_fps = 0;      // 0 when the container gives none
+  int64_t header_frames = 0;  // 0 when the container gives none
   double header_duration_s = 0;
 };
 
@@ -71,8 +71,7 @@ std::vector<double> read_frame_times(const std::string& path);
 /// For each target time (ascending), the index into `times` (ascending) of the nearest one;
 /// ties go to the even index (round half to even: 8 FPS clip frame j of a 30 FPS source is
 /// round(3.75 j) = 0, 4, 8, 11, 15, 19, 22, ... as design.md §4.1 lists).
-std::vector<int64_t> nearest_indices(const std::vector<double>& times,
-                                     const std::vector<double>& targets);
+std::vector<int64_t> nearest_indices(const std::vector<double>& times, const std::vector<double>& targets);
 
 /// Frame-accurate selection by time with one decoding pass: for each target time (ascending,
 /// seconds on the stream's clock) the frame nearest to it, passed through `transform` (e.g. a
@@ -82,16 +81,15 @@ struct SelectedFrames {
   std::vector<cv::Mat> images;  // one per target
   std::vector<double> frame_t;  // time of the chosen frame, per target
 };
-SelectedFrames select_frames(const std::string& path, PixelLayout layout,
-                             const std::vector<double>& targets, double max_error_s,
-                             const std::function<cv::Mat(const cv::Mat&)>& transform = {});
+SelectedFrames select_frames(const std::string& path, PixelLayout layout, const std::vector<double>& targets,
+                             double max_error_s, const std::function<cv::Mat(const cv::Mat&)>& transform = {});
 
 /// Encoder settings. H.264 (libx264, yuv444p by default) for RGB; FFV1 gray16le (lossless) for depth.
 struct VideoEncodeOptions {
   enum class Codec { kH264, kFfv1Gray16 };
   Codec codec = Codec::kH264;
   double fps = 8;
-  int64_t crf = 10;                  // H.264 quality: 0 lossless .. 51; 10 is visually lossless
+  int64_t crf = 10;               // H.264 quality: 0 lossless .. 51; 10 is visually lossless
   std::string preset = "medium";  // x264 speed/size trade-off
   bool full_chroma = true;        // H.264: yuv444p (High 4:4:4); false: yuv420p for old players
   bool faststart = true;          // .mp4: index (moov) before the data, readable while streaming
@@ -106,8 +104,7 @@ extern const char* const kX264Params;
 /// The file appears at `path` only after finish() (temporary name + rename).
 class VideoWriter {
  public:
-  VideoWriter(const std::string& path, int64_t width, int64_t height,
-              const VideoEncodeOptions& options);
+  VideoWriter(const std::string& path, int64_t width, int64_t height, const VideoEncodeOptions& options);
   ~VideoWriter();  // without finish(): the temporary is removed
   VideoWriter(const VideoWriter&) = delete;
   VideoWriter& operator=(const VideoWriter&) = delete;
@@ -124,12 +121,10 @@ class VideoWriter {
 
 /// The frames at `indices` (ascending decoding positions, repeats allowed) in one decoding pass,
 /// each passed through `transform` once; DataError when the file has fewer frames.
-std::vector<cv::Mat> read_frames_at(const std::string& path, PixelLayout layout,
-                                    const std::vector<int64_t>& indices,
+std::vector<cv::Mat> read_frames_at(const std::string& path, PixelLayout layout, const std::vector<int64_t>& indices,
                                     const std::function<cv::Mat(const cv::Mat&)>& transform = {});
 
 /// Convenience: a whole clip at once.
-void write_video(const std::string& path, const std::vector<cv::Mat>& frames,
-                 const VideoEncodeOptions& options);
+void write_video(const std::string& path, const std::vector<cv::Mat>& frames, const VideoEncodeOptions& options);
 
 }  // namespace egom2p::data

@@ -55,8 +55,8 @@ struct VideoReader::Impl {
   }
 
   [[noreturn]] void corrupt(const std::string& what, int err) const {
-    throw DataError(fmt::format("{}: corrupt or truncated video: {} {}: {}{}", info.path, what,
-                                position(), libav::error_string(err), libav::log_suffix()));
+    throw DataError(fmt::format("{}: corrupt or truncated video: {} {}: {}{}", info.path, what, position(),
+                                libav::error_string(err), libav::log_suffix()));
   }
 
   void open(const std::string& path, int threads) {
@@ -67,12 +67,12 @@ struct VideoReader::Impl {
       throw DataError(fmt::format("{}: empty file, expected a video", path));
     int err = avformat_open_input(&format, path.c_str(), nullptr, nullptr);
     if (err < 0)
-      throw DataError(fmt::format("{}: not a readable video: {}{}", path, libav::error_string(err),
-                                  libav::log_suffix()));
+      throw DataError(
+          fmt::format("{}: not a readable video: {}{}", path, libav::error_string(err), libav::log_suffix()));
     err = avformat_find_stream_info(format, nullptr);
     if (err < 0)
-      throw DataError(fmt::format("{}: cannot read stream info: {}{}", path,
-                                  libav::error_string(err), libav::log_suffix()));
+      throw DataError(
+          fmt::format("{}: cannot read stream info: {}{}", path, libav::error_string(err), libav::log_suffix()));
     const AVCodec* decoder = nullptr;
     stream_index = av_find_best_stream(format, AVMEDIA_TYPE_VIDEO, -1, -1, &decoder, 0);
     if (stream_index < 0 || !decoder)
@@ -88,8 +88,7 @@ struct VideoReader::Impl {
     codec->err_recognition |= AV_EF_EXPLODE;
     err = avcodec_open2(codec, decoder, nullptr);
     if (err < 0)
-      throw DataError(fmt::format("{}: cannot open the {} decoder: {}", path, decoder->name,
-                                  libav::error_string(err)));
+      throw DataError(fmt::format("{}: cannot open the {} decoder: {}", path, decoder->name, libav::error_string(err)));
     packet = av_packet_alloc();
     frame = av_frame_alloc();
     info.codec = decoder->name;
@@ -104,8 +103,7 @@ struct VideoReader::Impl {
       info.header_duration_s = format->duration / double(AV_TIME_BASE);
     const std::string demuxer = format->iformat->name;
     index_is_exact = demuxer.find("mp4") != std::string::npos || demuxer.find("mov") != std::string::npos;
-    if (info.width <= 0 || info.height <= 0)
-      throw DataError(fmt::format("{}: video stream has no frame size", path));
+    if (info.width <= 0 || info.height <= 0) throw DataError(fmt::format("{}: video stream has no frame size", path));
   }
 
   double frame_time(const AVFrame* f) {
@@ -125,8 +123,8 @@ struct VideoReader::Impl {
     const int w = out_width > 0 ? static_cast<int>(out_width) : f->width;
     const int h = out_height > 0 ? static_cast<int>(out_height) : f->height;
     const int flags = (w < f->width || h < f->height) ? SWS_AREA : SWS_BICUBIC;
-    sws = sws_getCachedContext(sws, f->width, f->height, static_cast<AVPixelFormat>(f->format), w, h, target,
-                               flags, nullptr, nullptr, nullptr);
+    sws = sws_getCachedContext(sws, f->width, f->height, static_cast<AVPixelFormat>(f->format), w, h, target, flags,
+                               nullptr, nullptr, nullptr);
     if (!sws)
       throw DataError(fmt::format("{}: cannot convert pixel format {} {}", info.path,
                                   av_get_pix_fmt_name(static_cast<AVPixelFormat>(f->format)), position()));
@@ -143,12 +141,14 @@ struct VideoReader::Impl {
       if (err == 0) {
         out.index = frames_decoded;
         out.t = frame_time(frame);
-        if (layout != PixelLayout::kNone && want_pixels) convert(frame, out.image);
-        else out.image = cv::Mat();
+        if (layout != PixelLayout::kNone && want_pixels)
+          convert(frame, out.image);
+        else
+          out.image = cv::Mat();
         av_frame_unref(frame);
         if (out.t <= last_t)
-          log::warn("{}: frame {} has time {:.4f} s, not after the previous {:.4f} s", info.path,
-                    frames_decoded, out.t, last_t);
+          log::warn("{}: frame {} has time {:.4f} s, not after the previous {:.4f} s", info.path, frames_decoded, out.t,
+                    last_t);
         last_t = out.t;
         ++frames_decoded;
         return true;
@@ -191,10 +191,10 @@ struct VideoReader::Impl {
       throw DataError(fmt::format("{}: no frame could be decoded{}", info.path, libav::log_suffix()));
     if (info.header_frames > 0 && info.header_frames != frames_decoded) {
       if (index_is_exact && frames_decoded < info.header_frames)
-        throw DataError(fmt::format("{}: truncated video: its index lists {} frames, {} decode",
-                                    info.path, info.header_frames, frames_decoded));
-      log::warn("{}: header says {} frames, {} decode (timestamps are used, not the header)",
-                info.path, info.header_frames, frames_decoded);
+        throw DataError(fmt::format("{}: truncated video: its index lists {} frames, {} decode", info.path,
+                                    info.header_frames, frames_decoded));
+      log::warn("{}: header says {} frames, {} decode (timestamps are used, not the header)", info.path,
+                info.header_frames, frames_decoded);
     }
   }
 };
@@ -226,8 +226,7 @@ std::vector<double> VideoReader::packet_times() {
   return times;
 }
 
-VideoReader::VideoReader(const std::string& path, PixelLayout layout, int threads)
-    : impl_(std::make_unique<Impl>()) {
+VideoReader::VideoReader(const std::string& path, PixelLayout layout, int threads) : impl_(std::make_unique<Impl>()) {
   impl_->layout = layout;
   impl_->open(path, threads);
 }
@@ -273,8 +272,7 @@ std::vector<double> read_frame_times(const std::string& path) {
   return times;
 }
 
-std::vector<int64_t> nearest_indices(const std::vector<double>& times,
-                                     const std::vector<double>& targets) {
+std::vector<int64_t> nearest_indices(const std::vector<double>& times, const std::vector<double>& targets) {
   EGOM2P_CHECK(!times.empty(), DataError, "nearest_indices: no frame times");
   std::vector<int64_t> out;
   out.reserve(targets.size());
@@ -286,16 +284,17 @@ std::vector<int64_t> nearest_indices(const std::vector<double>& times,
       const double before = std::abs(times[i] - target), after = std::abs(times[i + 1] - target);
       // Ties (within rounding) go to the even index, as round-half-even gives design.md §4.1's
       // pairing of 8 FPS frame j with 30 FPS sample round(3.75 j): 7.5 -> 8, 22.5 -> 22.
-      if (std::abs(after - before) <= 1e-9) best = (i % 2 == 0) ? i : i + 1;
-      else if (after < before) best = i + 1;
+      if (std::abs(after - before) <= 1e-9)
+        best = (i % 2 == 0) ? i : i + 1;
+      else if (after < before)
+        best = i + 1;
     }
     out.push_back(static_cast<int64_t>(best));
   }
   return out;
 }
 
-std::vector<cv::Mat> read_frames_at(const std::string& path, PixelLayout layout,
-                                    const std::vector<int64_t>& indices,
+std::vector<cv::Mat> read_frames_at(const std::string& path, PixelLayout layout, const std::vector<int64_t>& indices,
                                     const std::function<cv::Mat(const cv::Mat&)>& transform) {
   std::vector<cv::Mat> out(indices.size());
   if (indices.empty()) return out;
@@ -315,12 +314,10 @@ std::vector<cv::Mat> read_frames_at(const std::string& path, PixelLayout layout,
   return out;
 }
 
-SelectedFrames select_frames(const std::string& path, PixelLayout layout,
-                             const std::vector<double>& targets, double max_error_s,
-                             const std::function<cv::Mat(const cv::Mat&)>& transform) {
+SelectedFrames select_frames(const std::string& path, PixelLayout layout, const std::vector<double>& targets,
+                             double max_error_s, const std::function<cv::Mat(const cv::Mat&)>& transform) {
   for (size_t k = 1; k < targets.size(); ++k)
-    EGOM2P_CHECK(targets[k] >= targets[k - 1], DataError,
-                 "{}: select_frames needs ascending target times", path);
+    EGOM2P_CHECK(targets[k] >= targets[k - 1], DataError, "{}: select_frames needs ascending target times", path);
   // Times from the packets (no decoding), the nearest frame per target by nearest_indices'
   // rule, then one decoding pass that converts only the chosen frames.
   const std::vector<double> times = read_frame_times(path);

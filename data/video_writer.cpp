@@ -65,8 +65,7 @@ struct VideoWriter::Impl {
     int err = avformat_alloc_output_context2(&format, container, nullptr, temp.c_str());
     if (err < 0) fail("cannot create the container", err);
 
-    const AVCodec* encoder = h264 ? avcodec_find_encoder_by_name("libx264")
-                                  : avcodec_find_encoder(AV_CODEC_ID_FFV1);
+    const AVCodec* encoder = h264 ? avcodec_find_encoder_by_name("libx264") : avcodec_find_encoder(AV_CODEC_ID_FFV1);
     if (!encoder && h264) encoder = avcodec_find_encoder(AV_CODEC_ID_H264);
     EGOM2P_CHECK(encoder, IoError, "{}: this FFmpeg has no {} encoder", path, h264 ? "H.264" : "FFV1");
     stream = avformat_new_stream(format, nullptr);
@@ -137,15 +136,14 @@ struct VideoWriter::Impl {
     EGOM2P_CHECK(!finished, DataError, "{}: write() after finish()", path);
     const bool h264 = options.codec == VideoEncodeOptions::Codec::kH264;
     const int expected_type = h264 ? CV_8UC3 : CV_16UC1;
-    EGOM2P_CHECK(image.rows == height && image.cols == width && image.type() == expected_type,
-                 DataError, "{}: frame {} is {}x{} type {}, expected {}x{} {}", path, frames,
-                 image.cols, image.rows, image.type(), width, height, h264 ? "RGB8" : "gray16");
+    EGOM2P_CHECK(image.rows == height && image.cols == width && image.type() == expected_type, DataError,
+                 "{}: frame {} is {}x{} type {}, expected {}x{} {}", path, frames, image.cols, image.rows, image.type(),
+                 width, height, h264 ? "RGB8" : "gray16");
     int err = av_frame_make_writable(frame);
     if (err < 0) fail("frame buffer", err);
     if (h264) {
-      sws = sws_getCachedContext(sws, codec->width, codec->height, AV_PIX_FMT_RGB24, codec->width,
-                                 codec->height, yuv_format, SWS_BICUBIC | SWS_ACCURATE_RND,
-                                 nullptr, nullptr, nullptr);
+      sws = sws_getCachedContext(sws, codec->width, codec->height, AV_PIX_FMT_RGB24, codec->width, codec->height,
+                                 yuv_format, SWS_BICUBIC | SWS_ACCURATE_RND, nullptr, nullptr, nullptr);
       const uint8_t* planes[4] = {image.data, nullptr, nullptr, nullptr};
       const int strides[4] = {static_cast<int>(image.step[0]), 0, 0, 0};
       sws_scale(sws, planes, strides, 0, codec->height, frame->data, frame->linesize);
@@ -175,8 +173,7 @@ struct VideoWriter::Impl {
   }
 };
 
-VideoWriter::VideoWriter(const std::string& path, int64_t width, int64_t height,
-                         const VideoEncodeOptions& options)
+VideoWriter::VideoWriter(const std::string& path, int64_t width, int64_t height, const VideoEncodeOptions& options)
     : impl_(std::make_unique<Impl>()) {
   impl_->path = path;
   impl_->width = width;
@@ -191,8 +188,7 @@ void VideoWriter::write(const cv::Mat& image) { impl_->write(image); }
 void VideoWriter::finish() { impl_->finish(); }
 int64_t VideoWriter::frames_written() const { return impl_->frames; }
 
-void write_video(const std::string& path, const std::vector<cv::Mat>& frames,
-                 const VideoEncodeOptions& options) {
+void write_video(const std::string& path, const std::vector<cv::Mat>& frames, const VideoEncodeOptions& options) {
   EGOM2P_CHECK(!frames.empty(), DataError, "{}: no frames to write", path);
   VideoWriter writer(path, frames.front().cols, frames.front().rows, options);
   for (const cv::Mat& f : frames) writer.write(f);

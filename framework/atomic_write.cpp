@@ -20,15 +20,12 @@ void fsync_path(const fs::path& p, bool directory) {
   ::close(fd);
 }
 
-fs::path parent_or_dot(const fs::path& p) {
-  return p.has_parent_path() ? p.parent_path() : fs::path(".");
-}
+fs::path parent_or_dot(const fs::path& p) { return p.has_parent_path() ? p.parent_path() : fs::path("."); }
 
 void ensure_parent(const fs::path& path) {
   std::error_code ec;
   fs::create_directories(parent_or_dot(path), ec);
-  if (ec) throw IoError(fmt::format("{}: cannot create folder: {}", parent_or_dot(path).string(),
-                                    ec.message()));
+  if (ec) throw IoError(fmt::format("{}: cannot create folder: {}", parent_or_dot(path).string(), ec.message()));
 }
 
 }  // namespace
@@ -36,8 +33,7 @@ void ensure_parent(const fs::path& path) {
 fs::path temporary_sibling(const fs::path& path) {
   static std::atomic<int> counter{0};
   const fs::path name = path.filename();
-  return parent_or_dot(path) /
-         fmt::format(".{}.tmp-{}-{}", name.string(), ::getpid(), counter.fetch_add(1));
+  return parent_or_dot(path) / fmt::format(".{}.tmp-{}-{}", name.string(), ::getpid(), counter.fetch_add(1));
 }
 
 void write_file_atomic(const fs::path& path, std::string_view data) {
@@ -50,8 +46,7 @@ AtomicFile::AtomicFile(fs::path path) : path_(std::move(path)) {
   ensure_parent(path_);
   temp_ = temporary_sibling(path_);
   out_.open(temp_, std::ios::binary | std::ios::trunc);
-  if (!out_)
-    throw IoError(fmt::format("{}: cannot create: {}", temp_.string(), std::strerror(errno)));
+  if (!out_) throw IoError(fmt::format("{}: cannot create: {}", temp_.string(), std::strerror(errno)));
 }
 
 AtomicFile::~AtomicFile() {

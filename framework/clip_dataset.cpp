@@ -7,13 +7,13 @@
 
 #include <ATen/ATen.h>
 #include <ATen/Parallel.h>
-#include <algorithm>
 #include <fmt/ranges.h>
+#include <algorithm>
 
 namespace egom2p {
 
-ClipTensors load_clip_tensors(const std::string& root, const Modality& modality, const std::vector<std::string>& datasets,
-                              const std::string& split, int64_t max_clips) {
+ClipTensors load_clip_tensors(const std::string& root, const Modality& modality,
+                              const std::vector<std::string>& datasets, const std::string& split, int64_t max_clips) {
   const ClipStore store(root);
   const std::vector<std::string> names = datasets.empty() ? store.datasets() : datasets;
   std::vector<std::pair<std::string, std::string>> having;  // dataset, clip id

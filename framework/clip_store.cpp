@@ -28,8 +28,7 @@ void ClipMeta::validate(const std::string& where) const {
     throw DataError(fmt::format("{}: {}: {}", where, key, msg));
   };
   if (version != kClipFormatVersion)
-    fail("version", fmt::format("clip format {} is not the {} this build reads{}", version,
-                                kClipFormatVersion,
+    fail("version", fmt::format("clip format {} is not the {} this build reads{}", version, kClipFormatVersion,
                                 version > kClipFormatVersion ? " (written by a newer egom2p)" : ""));
   for (const auto& [key, value] : {std::pair{"dataset", &dataset}, {"split", &split}, {"clip_id", &clip_id}})
     if (!is_valid_clip_name(*value))
@@ -70,9 +69,10 @@ ClipMeta read_clip_meta(const fs::path& meta_yaml) {
   const YamlFileParser p(file, "meta");
   const YAML::Node root = p.load();
   std::vector<std::string> params;
-  std::set<std::string> keys{"version", "dataset", "split", "clip_id", "source", "duration_s", "modalities",
-                                "intrinsics"};
-  for (const auto& kv : root.IsMap() ? root : YAML::Node(YAML::NodeType::Map))  // a mapping of its own: a modality's parameters
+  std::set<std::string> keys{"version", "dataset",    "split",      "clip_id",
+                             "source",  "duration_s", "modalities", "intrinsics"};
+  for (const auto& kv :
+       root.IsMap() ? root : YAML::Node(YAML::NodeType::Map))  // a mapping of its own: a modality's parameters
     if (kv.second.IsMap() && !keys.count(kv.first.as<std::string>())) params.push_back(kv.first.as<std::string>());
   keys.insert(params.begin(), params.end());
   if (const YAML::Node mods = root["modalities"]; mods && mods.IsMap())
@@ -100,20 +100,18 @@ ClipMeta read_clip_meta(const fs::path& meta_yaml) {
     const std::string name = kv.first.as<std::string>();
     const std::string key = "modalities." + name;
     p.check_keys(kv.second, key, {"file", "frames", "fps"});
-    m.modalities[name] = ClipFile{p.get<std::string>(kv.second, "file", key + ".file"),
-                                  p.get<int64_t>(kv.second, "frames", key + ".frames"),
-                                  p.get<double>(kv.second, "fps", key + ".fps")};
+    m.modalities[name] =
+        ClipFile{p.get<std::string>(kv.second, "file", key + ".file"),
+                 p.get<int64_t>(kv.second, "frames", key + ".frames"), p.get<double>(kv.second, "fps", key + ".fps")};
   }
   if (const YAML::Node k = root["intrinsics"]) {
     p.check_keys(k, "intrinsics", {"model", "fx", "fy", "cx", "cy", "width", "height"});
     const std::string model = p.get<std::string>(k, "model", "intrinsics.model");
     if (model != "pinhole") p.fail(k["model"], "intrinsics.model", "'" + model + "': only 'pinhole' is known");
-    m.intrinsics = PinholeIntrinsics{p.get<double>(k, "fx", "intrinsics.fx"),
-                                     p.get<double>(k, "fy", "intrinsics.fy"),
-                                     p.get<double>(k, "cx", "intrinsics.cx"),
-                                     p.get<double>(k, "cy", "intrinsics.cy"),
-                                     p.get<int64_t>(k, "width", "intrinsics.width"),
-                                     p.get<int64_t>(k, "height", "intrinsics.height")};
+    m.intrinsics = PinholeIntrinsics{
+        p.get<double>(k, "fx", "intrinsics.fx"),        p.get<double>(k, "fy", "intrinsics.fy"),
+        p.get<double>(k, "cx", "intrinsics.cx"),        p.get<double>(k, "cy", "intrinsics.cy"),
+        p.get<int64_t>(k, "width", "intrinsics.width"), p.get<int64_t>(k, "height", "intrinsics.height")};
   }
   for (const std::string& name : params) {
     const YAML::Node section = root[name];
@@ -143,9 +141,8 @@ std::string format_clip_meta(const ClipMeta& m) {
     out << "  " << name << ": {file: " << f.file << ", frames: " << f.frames << ", fps: " << exact(f.fps) << "}\n";
   if (m.intrinsics) {
     const PinholeIntrinsics& k = *m.intrinsics;
-    out << "intrinsics: {model: pinhole, fx: " << exact(k.fx) << ", fy: " << exact(k.fy)
-        << ", cx: " << exact(k.cx) << ", cy: " << exact(k.cy) << ", width: " << k.width
-        << ", height: " << k.height << "}\n";
+    out << "intrinsics: {model: pinhole, fx: " << exact(k.fx) << ", fy: " << exact(k.fy) << ", cx: " << exact(k.cx)
+        << ", cy: " << exact(k.cy) << ", width: " << k.width << ", height: " << k.height << "}\n";
   }
   for (const auto& [name, values] : m.params) {
     out << name << ": {";
@@ -162,8 +159,8 @@ Clip Clip::open(const fs::path& dir) {
   clip.meta_ = read_clip_meta(dir / "meta.yaml");
   for (const auto& [name, f] : clip.meta_.modalities)
     if (!fs::exists(dir / f.file))
-      throw DataError(fmt::format("{}: meta.yaml lists {} for '{}', but the file is missing",
-                                  dir.string(), f.file, name));
+      throw DataError(
+          fmt::format("{}: meta.yaml lists {} for '{}', but the file is missing", dir.string(), f.file, name));
   return clip;
 }
 
@@ -172,8 +169,7 @@ const ClipFile& Clip::entry(const std::string& modality) const {
   if (it == meta_.modalities.end()) {
     std::vector<std::string> present;
     for (const auto& kv : meta_.modalities) present.push_back(kv.first);
-    throw DataError(fmt::format("{}: clip has no '{}' (it has: {})", dir_.string(), modality,
-                                join(present, ", ")));
+    throw DataError(fmt::format("{}: clip has no '{}' (it has: {})", dir_.string(), modality, join(present, ", ")));
   }
   return it->second;
 }
@@ -181,7 +177,8 @@ const ClipFile& Clip::entry(const std::string& modality) const {
 fs::path Clip::file(const std::string& modality) const { return dir_ / entry(modality).file; }
 
 ClipWriter::ClipWriter(const fs::path& root, ClipMeta meta) : root_(root), meta_(std::move(meta)) {
-  for (const auto& [key, value] : {std::pair{"dataset", &meta_.dataset}, {"split", &meta_.split}, {"clip_id", &meta_.clip_id}})
+  for (const auto& [key, value] :
+       {std::pair{"dataset", &meta_.dataset}, {"split", &meta_.split}, {"clip_id", &meta_.clip_id}})
     EGOM2P_CHECK(is_valid_clip_name(*value), DataError, "clip {}: '{}' is not a valid name", key, *value);
   fs::create_directories(final_dir().parent_path());
   dir_ = std::make_unique<AtomicDir>(final_dir());
@@ -214,8 +211,7 @@ std::vector<std::string> subfolders(const fs::path& dir) {
   if (!fs::is_directory(dir, ec)) return names;
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
-    if (e.is_directory() && is_valid_clip_name(name) && name.find(".tmp-") == std::string::npos)
-      names.push_back(name);
+    if (e.is_directory() && is_valid_clip_name(name) && name.find(".tmp-") == std::string::npos) names.push_back(name);
   }
   std::sort(names.begin(), names.end());
   return names;
@@ -224,9 +220,7 @@ std::vector<std::string> subfolders(const fs::path& dir) {
 
 std::vector<std::string> ClipStore::datasets() const { return subfolders(root_); }
 
-std::vector<std::string> ClipStore::splits(const std::string& dataset) const {
-  return subfolders(root_ / dataset);
-}
+std::vector<std::string> ClipStore::splits(const std::string& dataset) const { return subfolders(root_ / dataset); }
 
 std::vector<std::string> ClipStore::clip_ids(const std::string& dataset, const std::string& split) const {
   std::vector<std::string> ids;
@@ -235,13 +229,11 @@ std::vector<std::string> ClipStore::clip_ids(const std::string& dataset, const s
   return ids;
 }
 
-fs::path ClipStore::clip_dir(const std::string& dataset, const std::string& split,
-                             const std::string& clip_id) const {
+fs::path ClipStore::clip_dir(const std::string& dataset, const std::string& split, const std::string& clip_id) const {
   return root_ / dataset / split / clip_id;
 }
 
-bool ClipStore::contains(const std::string& dataset, const std::string& split,
-                         const std::string& clip_id) const {
+bool ClipStore::contains(const std::string& dataset, const std::string& split, const std::string& clip_id) const {
   return fs::exists(clip_dir(dataset, split, clip_id) / "meta.yaml");
 }
 

@@ -33,7 +33,7 @@ struct ClipMeta {
   std::string source_recording;  // the recording the clip was cut from
   double source_start_s = 0;     // clip t = 0 in the recording's time
   double duration_s = 2.0;
-  std::map<std::string, ClipFile> modalities;  // present modalities only
+  std::map<std::string, ClipFile> modalities;   // present modalities only
   std::optional<PinholeIntrinsics> intrinsics;  // after resize/crop; required with video
   /// Per modality, the numbers its file needs besides itself (depth: the inverse-depth range
   /// its codes span), written as a top-level section named after the modality; each modality
@@ -84,8 +84,7 @@ class ClipWriter {
   ClipMeta& meta() { return meta_; }
   const ClipMeta& meta() const { return meta_; }
   /// Declares a modality's file and returns where to write it.
-  std::filesystem::path add(const std::string& modality, const std::string& file, int64_t frames,
-                            double fps);
+  std::filesystem::path add(const std::string& modality, const std::string& file, int64_t frames, double fps);
   /// Final folder of the clip.
   std::filesystem::path final_dir() const;
   void commit();
@@ -108,8 +107,7 @@ class ClipStore {
   std::vector<std::string> clip_ids(const std::string& dataset, const std::string& split) const;
   std::filesystem::path clip_dir(const std::string& dataset, const std::string& split,
                                  const std::string& clip_id) const;
-  bool contains(const std::string& dataset, const std::string& split,
-                const std::string& clip_id) const;
+  bool contains(const std::string& dataset, const std::string& split, const std::string& clip_id) const;
   Clip open(const std::string& dataset, const std::string& split, const std::string& clip_id) const;
 
  private:

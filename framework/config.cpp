@@ -17,7 +17,8 @@ namespace fs = std::filesystem;
 template class Registry<ConfigSection>;
 
 void RuntimeConfig::visit(ConfigVisitor& v) {
-  v.key("threads", threads, "intra-op threads; 0 = all cores (divided by LOCAL_WORLD_SIZE, the ranks on this machine)").at_least(0);
+  v.key("threads", threads, "intra-op threads; 0 = all cores (divided by LOCAL_WORLD_SIZE, the ranks on this machine)")
+      .at_least(0);
   v.key("device", device, "torch device: cpu, cuda, cuda:N").non_empty();
   if (v.reading()) {
     try {
@@ -27,15 +28,12 @@ void RuntimeConfig::visit(ConfigVisitor& v) {
       v.fail("device", fmt::format("'{}' is not a device; expected cpu, cuda or cuda:N", device));
     }
   }
-  v.key("tune_allocator", tune_allocator,
-        "glibc malloc keeps big blocks (4-6x faster training steps)");
+  v.key("tune_allocator", tune_allocator, "glibc malloc keeps big blocks (4-6x faster training steps)");
 }
 
 Config::Config() {
-  for (const auto* entry : ModalityRegistry::global().entries())
-    modalities_.push_back(entry->factory());
-  for (const auto* entry : ConfigSectionRegistry::global().entries())
-    sections_.emplace(entry->name, entry->factory());
+  for (const auto* entry : ModalityRegistry::global().entries()) modalities_.push_back(entry->factory());
+  for (const auto* entry : ConfigSectionRegistry::global().entries()) sections_.emplace(entry->name, entry->factory());
   for (auto& m : modalities_) m->set_profile(parse_profile(profile));
 }
 
@@ -62,9 +60,7 @@ void Config::visit(ConfigVisitor& v) {
     v.leave();
   }
   for (auto& [name, section] : sections_) {
-    const bool written =
-        std::find(written_sections_.begin(), written_sections_.end(), name) !=
-        written_sections_.end();
+    const bool written = std::find(written_sections_.begin(), written_sections_.end(), name) != written_sections_.end();
     if (v.reading() || written) v.section(name, *section);
   }
 }

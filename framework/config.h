@@ -48,9 +48,9 @@ class Config {
   Config& operator=(Config&&) noexcept;
   ~Config();
 
-  int64_t seed = 0;                  // drives every RNG of a run
-  std::string out = "runs/egom2p";   // output folder
-  std::string profile = "tiny";      // size preset: tiny (CPU) or base (the paper)
+  int64_t seed = 0;                 // drives every RNG of a run
+  std::string out = "runs/egom2p";  // output folder
+  std::string profile = "tiny";     // size preset: tiny (CPU) or base (the paper)
   RuntimeConfig runtime;
   std::vector<std::string> plugins;  // shared objects loaded before the rest is read
 
@@ -86,9 +86,8 @@ Config load_config(const std::string& file, const std::vector<std::string>& over
 }  // namespace egom2p
 
 /// Registers a top-level config section `name` read into struct `Struct`.
-#define EGOM2P_REGISTER_CONFIG_SECTION(Struct, name, help)                          \
-  static const ::egom2p::Registrar<::egom2p::ConfigSection> EGOM2P_REGISTRY_CONCAT( \
-      egom2p_section_registrar_, __LINE__)(name, help, [] {                         \
-    return std::unique_ptr<::egom2p::ConfigSection>(                                \
-        std::make_unique<::egom2p::ConfigSectionOf<Struct>>());                     \
+#define EGOM2P_REGISTER_CONFIG_SECTION(Struct, name, help)                                                    \
+  static const ::egom2p::Registrar<::egom2p::ConfigSection> EGOM2P_REGISTRY_CONCAT(egom2p_section_registrar_, \
+                                                                                   __LINE__)(name, help, [] { \
+    return std::unique_ptr<::egom2p::ConfigSection>(std::make_unique<::egom2p::ConfigSectionOf<Struct>>());   \
   })

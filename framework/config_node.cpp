@@ -38,8 +38,7 @@ ConfigNode convert(const YAML::Node& node, const std::string& file) {
       out.type = ConfigNode::Type::kMap;
       for (const auto& kv : node) {
         const SourceLocation key_where = location_of(kv.first.Mark(), file);
-        if (!kv.first.IsScalar())
-          throw ConfigError(key_where, "", "map keys must be plain names");
+        if (!kv.first.IsScalar()) throw ConfigError(key_where, "", "map keys must be plain names");
         const std::string key = kv.first.Scalar();
         if (out.find(key)) throw ConfigError(key_where, key, "duplicate key");
         ConfigNode value = convert(kv.second, file);
@@ -53,12 +52,11 @@ ConfigNode convert(const YAML::Node& node, const std::string& file) {
   return out;
 }
 
-std::string read_text(const std::string& path, const SourceLocation& referenced_from,
-                      const std::string& key) {
+std::string read_text(const std::string& path, const SourceLocation& referenced_from, const std::string& key) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    const std::string what = fs::exists(path) ? "cannot read config file '" + path + "'"
-                                              : "config file '" + path + "' does not exist";
+    const std::string what =
+        fs::exists(path) ? "cannot read config file '" + path + "'" : "config file '" + path + "' does not exist";
     if (referenced_from.file.empty()) throw ConfigError({path, 0, 0}, key, what);
     throw ConfigError(referenced_from, key, what);
   }
@@ -85,8 +83,7 @@ ConfigNode load_layered(const std::string& path, std::vector<std::string>& chain
 
   ConfigNode doc = parse_config_text(text, path);
   if (doc.type == ConfigNode::Type::kNull) doc.type = ConfigNode::Type::kMap;  // empty file
-  if (!doc.is_map())
-    throw ConfigError(doc.where, "", "a config file must be a map of keys, got " + doc.describe());
+  if (!doc.is_map()) throw ConfigError(doc.where, "", "a config file must be a map of keys, got " + doc.describe());
 
   ConfigNode merged;
   merged.type = ConfigNode::Type::kMap;
@@ -98,8 +95,7 @@ ConfigNode load_layered(const std::string& path, std::vector<std::string>& chain
     } else if (base->type == ConfigNode::Type::kSequence) {
       for (const auto& item : base->items) bases.push_back(&item);
     } else {
-      throw ConfigError(base->where, "base", "expected a file name or a list of them, got " +
-                                                 base->describe());
+      throw ConfigError(base->where, "base", "expected a file name or a list of them, got " + base->describe());
     }
     for (const ConfigNode* b : bases) {
       if (b->type != ConfigNode::Type::kScalar)
@@ -108,8 +104,7 @@ ConfigNode load_layered(const std::string& path, std::vector<std::string>& chain
       merge_config(merged, load_layered(target.lexically_normal().string(), chain, b->where));
     }
     auto& m = doc.map;
-    m.erase(std::remove_if(m.begin(), m.end(), [](const auto& kv) { return kv.first == "base"; }),
-            m.end());
+    m.erase(std::remove_if(m.begin(), m.end(), [](const auto& kv) { return kv.first == "base"; }), m.end());
   }
   merge_config(merged, doc);
   chain.pop_back();
@@ -132,10 +127,14 @@ ConfigNode* ConfigNode::find(const std::string& key) {
 
 std::string ConfigNode::describe() const {
   switch (type) {
-    case Type::kNull: return "nothing (null)";
-    case Type::kScalar: return "'" + scalar + "'";
-    case Type::kSequence: return "a list";
-    case Type::kMap: return "a map";
+    case Type::kNull:
+      return "nothing (null)";
+    case Type::kScalar:
+      return "'" + scalar + "'";
+    case Type::kSequence:
+      return "a list";
+    case Type::kMap:
+      return "a map";
   }
   return "?";
 }
@@ -171,8 +170,7 @@ void merge_config(ConfigNode& base, const ConfigNode& over) {
 void apply_config_override(ConfigNode& root, const std::string& assignment) {
   const SourceLocation where{"--set " + assignment, 0, 0};
   const auto eq = assignment.find('=');
-  if (eq == std::string::npos)
-    throw ConfigError(where, assignment, "expected key=value (e.g. runtime.threads=4)");
+  if (eq == std::string::npos) throw ConfigError(where, assignment, "expected key=value (e.g. runtime.threads=4)");
   const std::string path = assignment.substr(0, eq);
   std::vector<std::string> parts;
   std::string part;
@@ -196,8 +194,7 @@ void apply_config_override(ConfigNode& root, const std::string& assignment) {
   std::string walked;
   for (size_t i = 0; i < parts.size(); ++i) {
     walked += (i ? "." : "") + parts[i];
-    if (!node->is_map())
-      throw ConfigError(where, walked, "cannot set a key inside " + node->describe());
+    if (!node->is_map()) throw ConfigError(where, walked, "cannot set a key inside " + node->describe());
     ConfigNode* child = node->find(parts[i]);
     if (!child) {
       ConfigNode fresh;
@@ -211,8 +208,8 @@ void apply_config_override(ConfigNode& root, const std::string& assignment) {
       merge_config(*child, value);
       if (!value.is_map()) *child = value;
     } else if (child->type != ConfigNode::Type::kMap) {
-      throw ConfigError(where, walked, "is " + child->describe() + " (set at " +
-                                           child->where.to_string() + "), not a section");
+      throw ConfigError(where, walked,
+                        "is " + child->describe() + " (set at " + child->where.to_string() + "), not a section");
     }
     node = child;
   }

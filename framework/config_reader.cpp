@@ -41,16 +41,13 @@ bool to_bool(const ConfigNode& n, const std::string& key) {
   type_error(n, key, kExpected);
 }
 
-std::string read_string(const ConfigNode& n, const std::string& key) {
-  return scalar(n, key, "a string").scalar;
-}
+std::string read_string(const ConfigNode& n, const std::string& key) { return scalar(n, key, "a string").scalar; }
 
 template <class T, class F>
 std::vector<T> to_list(const ConfigNode& n, const std::string& key, F item) {
   if (n.type != ConfigNode::Type::kSequence) type_error(n, key, "a list (e.g. [1, 2])");
   std::vector<T> out;
-  for (size_t i = 0; i < n.items.size(); ++i)
-    out.push_back(item(n.items[i], fmt::format("{}[{}]", key, i)));
+  for (size_t i = 0; i < n.items.size(); ++i) out.push_back(item(n.items[i], fmt::format("{}[{}]", key, i)));
   return out;
 }
 
@@ -86,28 +83,20 @@ FieldCheck<double> ConfigReader::key(std::string_view name, double& value, std::
 FieldCheck<bool> ConfigReader::key(std::string_view name, bool& value, std::string_view) {
   return declare(name, value, to_bool);
 }
-FieldCheck<std::string> ConfigReader::key(std::string_view name, std::string& value,
-                                          std::string_view) {
+FieldCheck<std::string> ConfigReader::key(std::string_view name, std::string& value, std::string_view) {
   return declare(name, value, read_string);
 }
-FieldCheck<std::vector<int64_t>> ConfigReader::key(std::string_view name,
-                                                   std::vector<int64_t>& value, std::string_view) {
-  return declare(name, value, [](const ConfigNode& n, const std::string& k) {
-    return to_list<int64_t>(n, k, to_int);
-  });
+FieldCheck<std::vector<int64_t>> ConfigReader::key(std::string_view name, std::vector<int64_t>& value,
+                                                   std::string_view) {
+  return declare(name, value, [](const ConfigNode& n, const std::string& k) { return to_list<int64_t>(n, k, to_int); });
 }
-FieldCheck<std::vector<double>> ConfigReader::key(std::string_view name,
-                                                  std::vector<double>& value, std::string_view) {
-  return declare(name, value, [](const ConfigNode& n, const std::string& k) {
-    return to_list<double>(n, k, to_real);
-  });
+FieldCheck<std::vector<double>> ConfigReader::key(std::string_view name, std::vector<double>& value, std::string_view) {
+  return declare(name, value, [](const ConfigNode& n, const std::string& k) { return to_list<double>(n, k, to_real); });
 }
-FieldCheck<std::vector<std::string>> ConfigReader::key(std::string_view name,
-                                                       std::vector<std::string>& value,
+FieldCheck<std::vector<std::string>> ConfigReader::key(std::string_view name, std::vector<std::string>& value,
                                                        std::string_view) {
-  return declare(name, value, [](const ConfigNode& n, const std::string& k) {
-    return to_list<std::string>(n, k, read_string);
-  });
+  return declare(name, value,
+                 [](const ConfigNode& n, const std::string& k) { return to_list<std::string>(n, k, read_string); });
 }
 
 void ConfigReader::fail(std::string_view key, const std::string& message) const {
@@ -138,15 +127,13 @@ bool ConfigReader::enter(std::string_view name, std::string_view) {
 void ConfigReader::check_unknown(const Frame& frame) const {
   if (!frame.node) return;
   for (const auto& [key, value] : frame.node->map) {
-    if (std::find(frame.declared.begin(), frame.declared.end(), key) != frame.declared.end())
-      continue;
+    if (std::find(frame.declared.begin(), frame.declared.end(), key) != frame.declared.end()) continue;
     const std::string full = frame.path.empty() ? key : frame.path + "." + key;
     std::string hint = did_you_mean(key, frame.declared);
     if (hint.empty()) {
       std::vector<std::string> sorted = frame.declared;
       std::sort(sorted.begin(), sorted.end());
-      hint = "; known keys" + (frame.path.empty() ? std::string() : " of " + frame.path) + ": " +
-             join(sorted, ", ");
+      hint = "; known keys" + (frame.path.empty() ? std::string() : " of " + frame.path) + ": " + join(sorted, ", ");
     }
     throw ConfigError(value.key_where, full, "unknown key" + hint);
   }

@@ -22,12 +22,10 @@ class ConfigReader final : public ConfigVisitor {
   FieldCheck<int64_t> key(std::string_view name, int64_t& value, std::string_view doc) override;
   FieldCheck<double> key(std::string_view name, double& value, std::string_view doc) override;
   FieldCheck<bool> key(std::string_view name, bool& value, std::string_view doc) override;
-  FieldCheck<std::string> key(std::string_view name, std::string& value,
-                              std::string_view doc) override;
+  FieldCheck<std::string> key(std::string_view name, std::string& value, std::string_view doc) override;
   FieldCheck<std::vector<int64_t>> key(std::string_view name, std::vector<int64_t>& value,
                                        std::string_view doc) override;
-  FieldCheck<std::vector<double>> key(std::string_view name, std::vector<double>& value,
-                                      std::string_view doc) override;
+  FieldCheck<std::vector<double>> key(std::string_view name, std::vector<double>& value, std::string_view doc) override;
   FieldCheck<std::vector<std::string>> key(std::string_view name, std::vector<std::string>& value,
                                            std::string_view doc) override;
 

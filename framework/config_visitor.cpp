@@ -44,8 +44,7 @@ FieldCheck<T>& FieldCheck<T>::at_least(double lo) {
   if (!reader_) return *this;
   each([&](const auto& v, const std::string& where) {
     if constexpr (std::is_arithmetic_v<std::decay_t<decltype(v)>>) {
-      if (static_cast<double>(v) < lo)
-        fail(fmt::format("must be >= {}, got {}{}", lo, show(v), where));
+      if (static_cast<double>(v) < lo) fail(fmt::format("must be >= {}, got {}{}", lo, show(v), where));
     }
   });
   return *this;
@@ -56,8 +55,7 @@ FieldCheck<T>& FieldCheck<T>::at_most(double hi) {
   if (!reader_) return *this;
   each([&](const auto& v, const std::string& where) {
     if constexpr (std::is_arithmetic_v<std::decay_t<decltype(v)>>) {
-      if (static_cast<double>(v) > hi)
-        fail(fmt::format("must be <= {}, got {}{}", hi, show(v), where));
+      if (static_cast<double>(v) > hi) fail(fmt::format("must be <= {}, got {}{}", hi, show(v), where));
     }
   });
   return *this;
@@ -68,8 +66,7 @@ FieldCheck<T>& FieldCheck<T>::positive() {
   if (!reader_) return *this;
   each([&](const auto& v, const std::string& where) {
     if constexpr (std::is_arithmetic_v<std::decay_t<decltype(v)>>) {
-      if (!(static_cast<double>(v) > 0))
-        fail(fmt::format("must be > 0, got {}{}", show(v), where));
+      if (!(static_cast<double>(v) > 0)) fail(fmt::format("must be > 0, got {}{}", show(v), where));
     }
   });
   return *this;

@@ -24,13 +24,8 @@ template <class T>
 class FieldCheck {
  public:
   /// `where` is the value's position when `present`, else that of the enclosing section.
-  FieldCheck(const T* value, const ConfigVisitor* reader, std::string key, SourceLocation where,
-             bool present)
-      : value_(value),
-        reader_(reader),
-        key_(std::move(key)),
-        where_(std::move(where)),
-        present_(present) {}
+  FieldCheck(const T* value, const ConfigVisitor* reader, std::string key, SourceLocation where, bool present)
+      : value_(value), reader_(reader), key_(std::move(key)), where_(std::move(where)), present_(present) {}
 
   FieldCheck& at_least(double lo);
   FieldCheck& at_most(double hi);
@@ -61,14 +56,12 @@ class ConfigVisitor {
   virtual FieldCheck<int64_t> key(std::string_view name, int64_t& value, std::string_view doc) = 0;
   virtual FieldCheck<double> key(std::string_view name, double& value, std::string_view doc) = 0;
   virtual FieldCheck<bool> key(std::string_view name, bool& value, std::string_view doc) = 0;
-  virtual FieldCheck<std::string> key(std::string_view name, std::string& value,
-                                      std::string_view doc) = 0;
+  virtual FieldCheck<std::string> key(std::string_view name, std::string& value, std::string_view doc) = 0;
   virtual FieldCheck<std::vector<int64_t>> key(std::string_view name, std::vector<int64_t>& value,
                                                std::string_view doc) = 0;
   virtual FieldCheck<std::vector<double>> key(std::string_view name, std::vector<double>& value,
                                               std::string_view doc) = 0;
-  virtual FieldCheck<std::vector<std::string>> key(std::string_view name,
-                                                   std::vector<std::string>& value,
+  virtual FieldCheck<std::vector<std::string>> key(std::string_view name, std::vector<std::string>& value,
                                                    std::string_view doc) = 0;
 
   /// A nested section: `s.visit(*this)` runs inside it.

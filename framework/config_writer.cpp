@@ -30,9 +30,7 @@ void comment(YAML::Emitter& out, std::string_view doc) {
 
 }  // namespace
 
-ConfigWriter::ConfigWriter() : impl_(std::make_unique<Impl>()) {
-  impl_->out << YAML::BeginMap;
-}
+ConfigWriter::ConfigWriter() : impl_(std::make_unique<Impl>()) { impl_->out << YAML::BeginMap; }
 ConfigWriter::~ConfigWriter() = default;
 
 FieldCheck<int64_t> ConfigWriter::key(std::string_view name, int64_t& value, std::string_view doc) {
@@ -50,21 +48,18 @@ FieldCheck<bool> ConfigWriter::key(std::string_view name, bool& value, std::stri
   comment(impl_->out, doc);
   return no_check(value);
 }
-FieldCheck<std::string> ConfigWriter::key(std::string_view name, std::string& value,
-                                          std::string_view doc) {
+FieldCheck<std::string> ConfigWriter::key(std::string_view name, std::string& value, std::string_view doc) {
   impl_->out << YAML::Key << std::string(name) << YAML::Value << YAML::DoubleQuoted << value;
   comment(impl_->out, doc);
   return no_check(value);
 }
-FieldCheck<std::vector<int64_t>> ConfigWriter::key(std::string_view name,
-                                                   std::vector<int64_t>& value,
+FieldCheck<std::vector<int64_t>> ConfigWriter::key(std::string_view name, std::vector<int64_t>& value,
                                                    std::string_view doc) {
   impl_->out << YAML::Key << std::string(name) << YAML::Value << YAML::Flow << value;
   comment(impl_->out, doc);
   return no_check(value);
 }
-FieldCheck<std::vector<double>> ConfigWriter::key(std::string_view name,
-                                                  std::vector<double>& value,
+FieldCheck<std::vector<double>> ConfigWriter::key(std::string_view name, std::vector<double>& value,
                                                   std::string_view doc) {
   std::vector<std::string> texts;
   for (double v : value) texts.push_back(real_text(v));
@@ -72,8 +67,7 @@ FieldCheck<std::vector<double>> ConfigWriter::key(std::string_view name,
   comment(impl_->out, doc);
   return no_check(value);
 }
-FieldCheck<std::vector<std::string>> ConfigWriter::key(std::string_view name,
-                                                       std::vector<std::string>& value,
+FieldCheck<std::vector<std::string>> ConfigWriter::key(std::string_view name, std::vector<std::string>& value,
                                                        std::string_view doc) {
   impl_->out << YAML::Key << std::string(name) << YAML::Value << YAML::Flow << value;
   comment(impl_->out, doc);
@@ -91,16 +85,15 @@ bool ConfigWriter::enter(std::string_view name, std::string_view doc) {
   return true;
 }
 
-void ConfigWriter::leave() {
-  impl_->out << YAML::EndMap;
-}
+void ConfigWriter::leave() { impl_->out << YAML::EndMap; }
 
 namespace {
 
 // path -> the value's YAML text (scalars, and flow sequences as their elements joined).
 void flatten(const YAML::Node& node, const std::string& path, std::map<std::string, std::string>& out) {
   if (node.IsMap()) {
-    for (const auto& kv : node) flatten(kv.second, path.empty() ? kv.first.Scalar() : path + "." + kv.first.Scalar(), out);
+    for (const auto& kv : node)
+      flatten(kv.second, path.empty() ? kv.first.Scalar() : path + "." + kv.first.Scalar(), out);
   } else if (node.IsSequence()) {
     std::string text = "[";
     for (size_t i = 0; i < node.size(); ++i) text += (i ? ", " : "") + YAML::Dump(node[i]);

@@ -29,8 +29,7 @@ extern template class Registry<DatasetAdapter>;
 
 /// Registers a DatasetAdapter subclass under `name` (the value of `curate.adapter`); the last
 /// line of an adapter's .cpp, in-tree or in a plugin.
-#define EGOM2P_REGISTER_DATASET_ADAPTER(Class, name, help)                             \
-  static const ::egom2p::Registrar<::egom2p::DatasetAdapter> EGOM2P_REGISTRY_CONCAT(   \
-      egom2p_adapter_registrar_, __LINE__)(name, help, [] {                            \
-    return std::unique_ptr<::egom2p::DatasetAdapter>(std::make_unique<Class>());       \
-  })
+#define EGOM2P_REGISTER_DATASET_ADAPTER(Class, name, help)                                                     \
+  static const ::egom2p::Registrar<::egom2p::DatasetAdapter> EGOM2P_REGISTRY_CONCAT(egom2p_adapter_registrar_, \
+                                                                                    __LINE__)(                 \
+      name, help, [] { return std::unique_ptr<::egom2p::DatasetAdapter>(std::make_unique<Class>()); })

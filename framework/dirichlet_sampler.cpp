@@ -20,7 +20,8 @@ void SamplerConfig::visit(ConfigVisitor& v) {
   v.key("dataset_weighting", dataset_weighting, "how a sample's dataset is drawn: by size, uniform, or by log size")
       .one_of({"size", "uniform", "log_size"});
   v.key("tasks", tasks,
-        "extra mixture components 'in+...->target+...' ('*' = every modality; ',' also separates), e.g. rgb->* (4M's rgb2all)");
+        "extra mixture components 'in+...->target+...' ('*' = every modality; ',' also separates), e.g. rgb->* (4M's "
+        "rgb2all)");
   v.key("task_weights", task_weights, "probability weight of each task, on the scale of alpha_weights; empty = 1 each")
       .at_least(0);
   if (v.reading() && !alpha_weights.empty() && alpha_weights.size() != alphas.size())
@@ -75,10 +76,9 @@ SamplerTask parse_sampler_task(const std::string& spec, const std::vector<std::s
 DirichletSampler::DirichletSampler(const SamplerConfig& config, const std::vector<std::string>& modality_names)
     : config_(config) {
   EGOM2P_CHECK(!config_.alphas.empty(), UsageError, "sampler.alphas: empty");
-  alpha_weights_ = config_.alpha_weights.empty() ? std::vector<double>(config_.alphas.size(), 1.0)
-                                                 : config_.alpha_weights;
-  task_weights_ = config_.task_weights.empty() ? std::vector<double>(config_.tasks.size(), 1.0)
-                                               : config_.task_weights;
+  alpha_weights_ =
+      config_.alpha_weights.empty() ? std::vector<double>(config_.alphas.size(), 1.0) : config_.alpha_weights;
+  task_weights_ = config_.task_weights.empty() ? std::vector<double>(config_.tasks.size(), 1.0) : config_.task_weights;
   EGOM2P_CHECK(task_weights_.size() == config_.tasks.size(), UsageError,
                "sampler.task_weights: {} weights for {} tasks", task_weights_.size(), config_.tasks.size());
   const double alpha_total = std::accumulate(alpha_weights_.begin(), alpha_weights_.end(), 0.0);
@@ -86,7 +86,8 @@ DirichletSampler::DirichletSampler(const SamplerConfig& config, const std::vecto
   EGOM2P_CHECK(alpha_weights_.size() == config_.alphas.size() && alpha_total + task_total > 0, UsageError,
                "sampler.alpha_weights: one non-negative weight per alpha, not all zero unless a task has weight");
   // A tasks-only mixture still draws each task's alpha from `alphas`: uniformly when unweighted.
-  const std::vector<double> alpha_pick = alpha_total > 0 ? alpha_weights_ : std::vector<double>(config_.alphas.size(), 1.0);
+  const std::vector<double> alpha_pick =
+      alpha_total > 0 ? alpha_weights_ : std::vector<double>(config_.alphas.size(), 1.0);
   pick_alpha_ = std::discrete_distribution<size_t>(alpha_pick.begin(), alpha_pick.end());
   EGOM2P_CHECK(config_.tasks.empty() || !modality_names.empty(), UsageError,
                "sampler.tasks needs the modality names (a sampler built without them)");
@@ -131,7 +132,8 @@ Budget DirichletSampler::split(int64_t budget, double alpha, const std::vector<i
   return b;
 }
 
-std::pair<Budget, Budget> DirichletSampler::budgets(const std::vector<int64_t>& num_tokens, std::mt19937_64& rng) const {
+std::pair<Budget, Budget> DirichletSampler::budgets(const std::vector<int64_t>& num_tokens,
+                                                    std::mt19937_64& rng) const {
   std::discrete_distribution<size_t> pick = pick_alpha_;  // operator() is non-const: a copy per draw
   const SamplerTask* task = nullptr;
   if (!tasks_.empty()) {

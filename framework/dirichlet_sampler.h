@@ -8,7 +8,6 @@
 // "rgb2all" mixtures): components whose inputs and targets are restricted to named modalities.
 
 #include "framework/config_visitor.h"
-#include "framework/sampler.h"
 
 #include <cstdint>
 #include <random>
@@ -18,10 +17,10 @@ namespace egom2p {
 
 /// `sampler:` — budgets and the Dirichlet mixture.
 struct SamplerConfig {
-  int64_t input_budget = 256;   // tokens the encoder sees per sample (paper: 2048)
-  int64_t target_budget = 256;  // tokens the decoder predicts per sample (paper: 2048)
+  int64_t input_budget = 256;                        // tokens the encoder sees per sample (paper: 2048)
+  int64_t target_budget = 256;                       // tokens the decoder predicts per sample (paper: 2048)
   std::vector<double> alphas{0.01, 0.1, 1.0, 10.0};  // symmetric concentrations of the mixture
-  std::vector<double> alpha_weights;                  // their probabilities; empty = uniform
+  std::vector<double> alpha_weights;                 // their probabilities; empty = uniform
   std::string dataset_weighting = "size";            // size | uniform | log_size
   // Extra mixture components "in+...->target+..." ("*" = every modality; "," also separates, but
   // needs quotes inside a YAML list); a task's alpha is drawn
@@ -29,6 +28,12 @@ struct SamplerConfig {
   std::vector<std::string> tasks;
   std::vector<double> task_weights;  // empty = 1 each
   void visit(ConfigVisitor& v);
+};
+
+/// Token positions of one modality in one sample; input and target never overlap.
+struct ModalitySelection {
+  std::vector<int64_t> input;   // positions visible to the encoder
+  std::vector<int64_t> target;  // positions the decoder predicts
 };
 
 /// One component of the mixture: which modalities may be input and which may be targets.
@@ -44,12 +49,14 @@ SamplerTask parse_sampler_task(const std::string& spec, const std::vector<std::s
 /// Tokens per modality of one split; sums to at most the budget, each entry at most its count.
 using Budget = std::vector<int64_t>;
 
-class DirichletSampler final : public Sampler {
+class DirichletSampler {
  public:
   /// `modality_names` (the token database's order) are needed only when config.tasks is set.
   explicit DirichletSampler(const SamplerConfig& config, const std::vector<std::string>& modality_names = {});
 
-  std::vector<ModalitySelection> sample(const std::vector<int64_t>& num_tokens, std::mt19937_64& rng) const override;
+  /// num_tokens[m]: tokens modality m has in this sample (0 = missing, so never selected). The
+  /// generator is the caller's, derived from the run seed.
+  std::vector<ModalitySelection> sample(const std::vector<int64_t>& num_tokens, std::mt19937_64& rng) const;
 
   /// The two budgets alone (steps 2-3 of design.md §7): {input, target} per modality. A task
   /// component is drawn only for a sample that has one of its inputs and one of its targets.

@@ -41,7 +41,8 @@ int64_t parse_count(const char* name, const char* value, int64_t min) {
 }
 
 /// A c10d collective's failure (a Gloo timeout, a closed connection), as our error.
-[[noreturn]] void rethrow(const std::string& what, int64_t rank, int64_t world, double timeout_s, const std::exception& e) {
+[[noreturn]] void rethrow(const std::string& what, int64_t rank, int64_t world, double timeout_s,
+                          const std::exception& e) {
   const auto* c10 = dynamic_cast<const c10::Error*>(&e);
   throw DistributedError(fmt::format(
       "rank {} of {}: {} failed: another rank died, hung for more than distributed.timeout_s = {} s, or ran a "
@@ -115,7 +116,8 @@ class GlooCollectives final : public Collectives {
   std::unique_ptr<Work> all_reduce(std::vector<at::Tensor>& tensors, c10d::ReduceOp op, const std::string& what) {
     c10d::AllreduceOptions o;
     o.reduceOp = op;
-    if (tensors.size() == 1 && tensors[0].is_contiguous()) return start(what, [&] { return group_->allreduce(tensors, o); });
+    if (tensors.size() == 1 && tensors[0].is_contiguous())
+      return start(what, [&] { return group_->allreduce(tensors, o); });
     std::vector<at::Tensor> flat;
     for (const at::Tensor& t : tensors) flat.push_back(t.reshape({-1}).to(tensors[0].scalar_type()));
     auto packed = std::make_shared<std::vector<at::Tensor>>(std::vector<at::Tensor>{at::cat(flat)});
@@ -208,7 +210,7 @@ void init_distributed(const DistributedConfig& config, const LaunchEnv& env, c10
                                                  : c10d::ProcessGroupGloo::createDefaultDevice());
     options->threads = 2;
     group = c10::make_intrusive<c10d::ProcessGroupGloo>(store, static_cast<int>(env.rank),
-                                                         static_cast<int>(env.world_size), options);
+                                                        static_cast<int>(env.world_size), options);
   } catch (const std::exception& e) {
     const auto* c10 = dynamic_cast<const c10::Error*>(&e);
     throw DistributedError(fmt::format("rank {} of {}: cannot join the rendezvous at {}:{} within {} s: {}", env.rank,

@@ -71,7 +71,7 @@ class DistributedError : public Error {
 
 /// Throws `type` with a fmt-formatted message when `cond` is false (user mistakes only;
 /// broken internal invariants use TORCH_CHECK / TORCH_INTERNAL_ASSERT).
-#define EGOM2P_CHECK(cond, type, ...)               \
-  do {                                              \
+#define EGOM2P_CHECK(cond, type, ...)                  \
+  do {                                                 \
     if (!(cond)) throw type(fmt::format(__VA_ARGS__)); \
   } while (false)

@@ -11,8 +11,7 @@ namespace egom2p::geometry {
 Eigen::Matrix3d rotation_from_quaternion(const Eigen::Vector4d& xyzw) {
   const double norm = xyzw.norm();
   EGOM2P_CHECK(std::isfinite(norm) && norm > 1e-12, DataError,
-               "quaternion ({}, {}, {}, {}) is not a rotation (norm {})", xyzw[0], xyzw[1],
-               xyzw[2], xyzw[3], norm);
+               "quaternion ({}, {}, {}, {}) is not a rotation (norm {})", xyzw[0], xyzw[1], xyzw[2], xyzw[3], norm);
   const Eigen::Quaterniond q(xyzw[3], xyzw[0], xyzw[1], xyzw[2]);  // Eigen takes w first
   return q.normalized().toRotationMatrix();
 }
@@ -45,24 +44,30 @@ Eigen::Matrix3d rotation_from_6d(const Vector6d& six) {
 }
 
 Eigen::Matrix3d opencv_from_axes(const std::string& axes) {
-  EGOM2P_CHECK(axes.size() == 3, DataError,
-               "camera axes '{}': expected three letters from R L U D F B (OpenCV is RDF)", axes);
+  EGOM2P_CHECK(axes.size() == 3, DataError, "camera axes '{}': expected three letters from R L U D F B (OpenCV is RDF)",
+               axes);
   // Each letter's direction in OpenCV's frame (x right, y down, z forward).
   auto direction = [&](char c) -> Eigen::Vector3d {
     switch (c) {
-      case 'R': return {1, 0, 0};
-      case 'L': return {-1, 0, 0};
-      case 'D': return {0, 1, 0};
-      case 'U': return {0, -1, 0};
-      case 'F': return {0, 0, 1};
-      case 'B': return {0, 0, -1};
+      case 'R':
+        return {1, 0, 0};
+      case 'L':
+        return {-1, 0, 0};
+      case 'D':
+        return {0, 1, 0};
+      case 'U':
+        return {0, -1, 0};
+      case 'F':
+        return {0, 0, 1};
+      case 'B':
+        return {0, 0, -1};
     }
     throw DataError(fmt::format("camera axes '{}': '{}' is not one of R L U D F B", axes, c));
   };
   Eigen::Matrix3d m;
   for (int i = 0; i < 3; ++i) m.col(i) = direction(axes[i]);
-  EGOM2P_CHECK(std::abs(std::abs(m.determinant()) - 1) < 1e-9, DataError,
-               "camera axes '{}' name the same axis twice", axes);
+  EGOM2P_CHECK(std::abs(std::abs(m.determinant()) - 1) < 1e-9, DataError, "camera axes '{}' name the same axis twice",
+               axes);
   return m;
 }
 
@@ -80,14 +85,10 @@ Eigen::Matrix4d to_opencv_world_from_cam(const Eigen::Matrix4d& pose, const Pose
   // world' = W world; cam_src = M^-1 cam_cv, so R' = W R M^-1 and t' = W t (scaled).
   const Eigen::Matrix3d cv_from_src = opencv_from_axes(c.camera_axes);
   Eigen::Matrix4d out = Eigen::Matrix4d::Identity();
-  out.topLeftCorner<3, 3>() =
-      c.world_change * world_from_src.topLeftCorner<3, 3>() * cv_from_src.transpose();
-  out.topRightCorner<3, 1>() =
-      c.metres_per_unit * (c.world_change * world_from_src.topRightCorner<3, 1>());
+  out.topLeftCorner<3, 3>() = c.world_change * world_from_src.topLeftCorner<3, 3>() * cv_from_src.transpose();
+  out.topRightCorner<3, 1>() = c.metres_per_unit * (c.world_change * world_from_src.topRightCorner<3, 1>());
   const Eigen::Matrix3d r = out.topLeftCorner<3, 3>();
-  EGOM2P_CHECK((r * r.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
-                   r.determinant() > 0,
-               DataError,
+  EGOM2P_CHECK((r * r.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6 && r.determinant() > 0, DataError,
                "pose conversion (camera axes {}) does not give a rotation: the world change and "
                "the camera axes differ in handedness",
                c.camera_axes);
@@ -105,8 +106,7 @@ std::vector<Eigen::Matrix4d> relative_to_first(const std::vector<Eigen::Matrix4d
 }
 
 Sim3 umeyama_alignment(const Eigen::Matrix3Xd& src, const Eigen::Matrix3Xd& dst, bool with_scale) {
-  EGOM2P_CHECK(src.cols() == dst.cols(), DataError, "alignment: {} source vs {} target points",
-               src.cols(), dst.cols());
+  EGOM2P_CHECK(src.cols() == dst.cols(), DataError, "alignment: {} source vs {} target points", src.cols(), dst.cols());
   EGOM2P_CHECK(src.cols() >= 3, DataError, "alignment needs >= 3 points, got {}", src.cols());
   const double n = static_cast<double>(src.cols());
   const Eigen::Vector3d mu_x = src.rowwise().mean(), mu_y = dst.rowwise().mean();

@@ -38,10 +38,10 @@ Eigen::Matrix3d opencv_from_axes(const std::string& axes);
 
 /// How a source states its poses.
 struct PoseConvention {
-  std::string camera_axes = "RDF";  // axes of the camera frame (see opencv_from_axes)
-  bool world_from_cam = true;       // false: the source stores cam_from_world
+  std::string camera_axes = "RDF";                             // axes of the camera frame (see opencv_from_axes)
+  bool world_from_cam = true;                                  // false: the source stores cam_from_world
   Eigen::Matrix3d world_change = Eigen::Matrix3d::Identity();  // target world <- source world
-  double metres_per_unit = 1.0;     // translation unit (0.001 for millimetres)
+  double metres_per_unit = 1.0;                                // translation unit (0.001 for millimetres)
 };
 
 /// A source pose (4x4) -> world_from_cam with OpenCV camera axes, in metres. DataError when the

@@ -83,8 +83,10 @@ void GradientReducer::on_gradient(size_t i, const at::Tensor& grad) {
   const at::Tensor& before = params_[i].grad();
   Bucket& b = *buckets_[bucket_of_[i]];
   at::Tensor slot = b.flat[0].narrow(0, static_cast<int64_t>(offset_of_[i]), params_[i].numel());
-  if (before.defined()) slot.copy_((before + grad).reshape({-1}));
-  else slot.copy_(grad.reshape({-1}));
+  if (before.defined())
+    slot.copy_((before + grad).reshape({-1}));
+  else
+    slot.copy_(grad.reshape({-1}));
   filled_[i] = true;
   if (--b.missing == 0) launch_ready();
 }
@@ -93,9 +95,7 @@ void GradientReducer::launch_ready() {
   while (next_launch_ < buckets_.size() && buckets_[next_launch_]->missing == 0) launch(next_launch_++);
 }
 
-void GradientReducer::launch(size_t b) {
-  buckets_[b]->work = collectives().all_reduce_sum_async(buckets_[b]->flat);
-}
+void GradientReducer::launch(size_t b) { buckets_[b]->work = collectives().all_reduce_sum_async(buckets_[b]->flat); }
 
 void GradientReducer::finish() {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -116,8 +116,10 @@ void GradientReducer::finish() {
       if (filled_[i]) continue;
       at::Tensor slot = buckets_[b]->flat[0].narrow(0, static_cast<int64_t>(offset_of_[i]), params_[i].numel());
       const at::Tensor& g = params_[i].grad();
-      if (g.defined()) slot.copy_(g.reshape({-1}));
-      else slot.zero_();
+      if (g.defined())
+        slot.copy_(g.reshape({-1}));
+      else
+        slot.zero_();
       filled_[i] = true;
     }
     buckets_[b]->missing = 0;
@@ -137,11 +139,14 @@ void GradientReducer::finish() {
       grad = at::Tensor();
       continue;
     }
-    const at::Tensor mean = buckets_[bucket_of_[i]]->flat[0]
+    const at::Tensor mean = buckets_[bucket_of_[i]]
+                                ->flat[0]
                                 .narrow(0, static_cast<int64_t>(offset_of_[i]), params_[i].numel())
                                 .view(params_[i].sizes());
-    if (grad.defined()) grad.copy_(mean);
-    else grad = mean.clone();
+    if (grad.defined())
+      grad.copy_(mean);
+    else
+      grad = mean.clone();
   }
   sending_ = false;
   filled_.clear();

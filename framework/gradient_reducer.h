@@ -49,8 +49,8 @@ class GradientReducer {
   std::vector<std::vector<size_t>> bucket_params_;
   std::vector<std::unique_ptr<Bucket>> buckets_;
   std::vector<size_t> bucket_of_, offset_of_;  // per parameter
-  std::vector<unsigned> hooks_;               // per parameter, with overlap
-  std::vector<bool> filled_;                  // per parameter: its gradient is in its bucket
+  std::vector<unsigned> hooks_;                // per parameter, with overlap
+  std::vector<bool> filled_;                   // per parameter: its gradient is in its bucket
   bool overlap_ = true;
   bool sending_ = false;  // inside the last micro-batch's backward
   size_t next_launch_ = 0;

@@ -17,10 +17,14 @@ Sink& sink() {
 
 const char* prefix(Level l) {
   switch (l) {
-    case Level::kError: return "error: ";
-    case Level::kWarn: return "warning: ";
-    case Level::kDebug: return "debug: ";
-    case Level::kInfo: break;
+    case Level::kError:
+      return "error: ";
+    case Level::kWarn:
+      return "warning: ";
+    case Level::kDebug:
+      return "debug: ";
+    case Level::kInfo:
+      break;
   }
   return "";
 }

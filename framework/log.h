@@ -36,8 +36,8 @@ void info(fmt::format_string<A...> f, A&&... args) {
 }  // namespace egom2p::log
 
 /// Debug logging whose arguments are not evaluated below the debug threshold.
-#define EGOM2P_DEBUG(...)                                                      \
-  do {                                                                         \
-    if (::egom2p::log::enabled(::egom2p::log::Level::kDebug))                  \
+#define EGOM2P_DEBUG(...)                                                           \
+  do {                                                                              \
+    if (::egom2p::log::enabled(::egom2p::log::Level::kDebug))                       \
       ::egom2p::log::write(::egom2p::log::Level::kDebug, fmt::format(__VA_ARGS__)); \
   } while (false)

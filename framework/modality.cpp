@@ -10,8 +10,8 @@ template class Registry<Modality>;
 Profile parse_profile(const std::string& name) {
   if (name == "tiny") return Profile::kTiny;
   if (name == "base") return Profile::kBase;
-  throw UsageError(fmt::format("unknown profile '{}'{}; expected tiny or base", name,
-                               did_you_mean(name, profile_names())));
+  throw UsageError(
+      fmt::format("unknown profile '{}'{}; expected tiny or base", name, did_you_mean(name, profile_names())));
 }
 
 std::string to_string(Profile profile) { return profile == Profile::kTiny ? "tiny" : "base"; }
@@ -32,9 +32,7 @@ std::shared_ptr<Tokenizer> Modality::make_tokenizer() const {
   throw UsageError(fmt::format("modality '{}' has no tokenizer", name()));
 }
 
-std::string to_string(ModalityKind kind) {
-  return kind == ModalityKind::kVideo ? "video" : "sequence";
-}
+std::string to_string(ModalityKind kind) { return kind == ModalityKind::kVideo ? "video" : "sequence"; }
 
 void VideoFormat::visit(ConfigVisitor& v) {
   v.key("frames", num_frames, "frames per 2 s clip").at_least(1);

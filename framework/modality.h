@@ -25,8 +25,8 @@ class Tokenizer;  // framework/tokenizer.h
 
 class Clip;
 class ClipWriter;
-struct ClipSignal;       // framework/clip_signal.h
-class StreamCurator;     // framework/stream_curator.h
+struct ClipSignal;    // framework/clip_signal.h
+class StreamCurator;  // framework/stream_curator.h
 struct CurationContext;
 
 /// Size presets (design.md §1.1): tiny runs on 2 CPU cores, base is the paper's.
@@ -175,8 +175,6 @@ extern template class Registry<Modality>;
 }  // namespace egom2p
 
 /// Registers a Modality subclass; the last line of a plugin's .cpp.
-#define EGOM2P_REGISTER_MODALITY(Class, name, help)                              \
-  static const ::egom2p::Registrar<::egom2p::Modality> EGOM2P_REGISTRY_CONCAT(    \
-      egom2p_modality_registrar_, __LINE__)(name, help, [] {                     \
-    return std::unique_ptr<::egom2p::Modality>(std::make_unique<Class>());       \
-  })
+#define EGOM2P_REGISTER_MODALITY(Class, name, help)                                                                  \
+  static const ::egom2p::Registrar<::egom2p::Modality> EGOM2P_REGISTRY_CONCAT(egom2p_modality_registrar_, __LINE__)( \
+      name, help, [] { return std::unique_ptr<::egom2p::Modality>(std::make_unique<Class>()); })

@@ -21,14 +21,11 @@ struct NpyHeader {
 };
 
 /// The value after `'key':` in the header's dict literal, up to the next top-level comma.
-std::string header_field(const std::string& header, const std::string& key,
-                         const std::string& source) {
+std::string header_field(const std::string& header, const std::string& key, const std::string& source) {
   const size_t k = header.find("'" + key + "'");
-  EGOM2P_CHECK(k != std::string::npos, DataError, "{}: .npy header has no '{}' ({})", source, key,
-               header);
+  EGOM2P_CHECK(k != std::string::npos, DataError, "{}: .npy header has no '{}' ({})", source, key, header);
   size_t p = header.find(':', k);
-  EGOM2P_CHECK(p != std::string::npos, DataError, "{}: .npy header: '{}' has no value", source,
-               key);
+  EGOM2P_CHECK(p != std::string::npos, DataError, "{}: .npy header: '{}' has no value", source, key);
   ++p;
   while (p < header.size() && header[p] == ' ') ++p;
   size_t end = p;
@@ -54,18 +51,15 @@ constexpr NpyType kNpyTypes[] = {
 
 c10::ScalarType descr_type(std::string d, const std::string& source, c10::ScalarType& stored) {
   if (d.size() >= 2 && (d.front() == '\'' || d.front() == '"')) d = d.substr(1, d.size() - 2);
-  EGOM2P_CHECK(d.size() >= 2 && d[0] != '>', DataError,
-               "{}: dtype '{}' (big-endian arrays are not read)", source, d);
+  EGOM2P_CHECK(d.size() >= 2 && d[0] != '>', DataError, "{}: dtype '{}' (big-endian arrays are not read)", source, d);
   const std::string code = d.substr(1);
   for (const NpyType& e : kNpyTypes)
     if (code == e.code) return stored = e.stored, e.out;
-  throw DataError(fmt::format(
-      "{}: dtype '{}' is not read (bool, u1, i1, i2, u2, i4, u4, i8, f2, f4, f8)", source, d));
+  throw DataError(fmt::format("{}: dtype '{}' is not read (bool, u1, i1, i2, u2, i4, u4, i8, f2, f4, f8)", source, d));
 }
 
 std::vector<int64_t> parse_shape(const std::string& s, const std::string& source) {
-  EGOM2P_CHECK(s.size() >= 2 && s.front() == '(' && s.back() == ')', DataError,
-               "{}: .npy shape '{}'", source, s);
+  EGOM2P_CHECK(s.size() >= 2 && s.front() == '(' && s.back() == ')', DataError, "{}: .npy shape '{}'", source, s);
   std::vector<int64_t> shape;
   std::string num;
   for (char c : s.substr(1)) {
@@ -86,8 +80,7 @@ NpyHeader parse_header(const std::string& header, const std::string& source) {
   NpyHeader h;
   h.dtype = descr_type(header_field(header, "descr", source), source, h.stored);
   const std::string fortran = header_field(header, "fortran_order", source);
-  EGOM2P_CHECK(fortran == "True" || fortran == "False", DataError, "{}: fortran_order '{}'", source,
-               fortran);
+  EGOM2P_CHECK(fortran == "True" || fortran == "False", DataError, "{}: fortran_order '{}'", source, fortran);
   h.fortran = fortran == "True";
   h.shape = parse_shape(header_field(header, "shape", source), source);
   return h;
@@ -96,8 +89,7 @@ NpyHeader parse_header(const std::string& header, const std::string& source) {
 /// The descr numpy writes for a dtype: '|' for single bytes, little-endian '<' otherwise.
 std::string descr_of(c10::ScalarType t) {
   for (const NpyType& e : kNpyTypes)
-    if (e.stored == t && e.out == t)
-      return (c10::elementSize(t) == 1 ? "|" : "<") + std::string(e.code);
+    if (e.stored == t && e.out == t) return (c10::elementSize(t) == 1 ? "|" : "<") + std::string(e.code);
   throw IoError(fmt::format(".npy: tensors of type {} are not written", c10::toString(t)));
 }
 
@@ -107,16 +99,14 @@ at::Tensor parse_npy(std::string_view bytes, const std::string& source) {
   EGOM2P_CHECK(bytes.size() >= 10 && std::memcmp(bytes.data(), "\x93NUMPY", 6) == 0, DataError,
                "{}: not a .npy file (no \\x93NUMPY magic)", source);
   const auto major = static_cast<unsigned char>(bytes[6]);
-  EGOM2P_CHECK(major >= 1 && major <= 3, DataError, "{}: .npy version {} (1 to 3 are read)", source,
-               major);
+  EGOM2P_CHECK(major >= 1 && major <= 3, DataError, "{}: .npy version {} (1 to 3 are read)", source, major);
   const size_t len_size = major == 1 ? 2 : 4;
   EGOM2P_CHECK(bytes.size() >= 8 + len_size, DataError, "{}: truncated .npy header", source);
   size_t header_len = 0;
   for (size_t i = 0; i < len_size; ++i)
     header_len |= static_cast<size_t>(static_cast<unsigned char>(bytes[8 + i])) << (8 * i);
   const size_t data_at = 8 + len_size + header_len;
-  EGOM2P_CHECK(data_at <= bytes.size(), DataError, "{}: truncated .npy header ({} bytes claimed)",
-               source, header_len);
+  EGOM2P_CHECK(data_at <= bytes.size(), DataError, "{}: truncated .npy header ({} bytes claimed)", source, header_len);
   const NpyHeader h = parse_header(std::string(bytes.substr(8 + len_size, header_len)), source);
   int64_t numel = 1;
   for (int64_t d : h.shape) {
@@ -125,14 +115,12 @@ at::Tensor parse_npy(std::string_view bytes, const std::string& source) {
   }
   const auto item = static_cast<int64_t>(c10::elementSize(h.stored));
   EGOM2P_CHECK(static_cast<int64_t>(bytes.size() - data_at) == numel * item, DataError,
-               "{}: .npy data is {} bytes, its header (shape [{}], {}) needs {}", source,
-               bytes.size() - data_at, fmt::join(h.shape, ", "), c10::toString(h.stored),
-               numel * item);
+               "{}: .npy data is {} bytes, its header (shape [{}], {}) needs {}", source, bytes.size() - data_at,
+               fmt::join(h.shape, ", "), c10::toString(h.stored), numel * item);
   std::vector<int64_t> stored_shape = h.shape;
   if (h.fortran) std::reverse(stored_shape.begin(), stored_shape.end());
   at::Tensor t = at::empty(stored_shape, at::TensorOptions().dtype(h.stored));
-  if (numel > 0)
-    std::memcpy(t.data_ptr(), bytes.data() + data_at, static_cast<size_t>(numel * item));
+  if (numel > 0) std::memcpy(t.data_ptr(), bytes.data() + data_at, static_cast<size_t>(numel * item));
   if (h.stored != h.dtype) {  // unsigned 16 / 32 bits: reinterpret, then widen without sign
     const int64_t bits = item * 8;
     t = t.to(h.dtype).bitwise_and((int64_t{1} << bits) - 1);
@@ -150,8 +138,8 @@ std::string format_npy(const at::Tensor& tensor) {
   std::string shape;
   for (int64_t d : t.sizes()) shape += (shape.empty() ? "" : ", ") + std::to_string(d);
   if (t.dim() == 1) shape += ",";
-  std::string header = fmt::format("{{'descr': '{}', 'fortran_order': False, 'shape': ({}), }}",
-                                   descr_of(t.scalar_type()), shape);
+  std::string header =
+      fmt::format("{{'descr': '{}', 'fortran_order': False, 'shape': ({}), }}", descr_of(t.scalar_type()), shape);
   // numpy pads the header with spaces so that the data starts on a 64-byte boundary.
   const size_t total = 10 + header.size() + 1;
   header.append((64 - total % 64) % 64, ' ');
@@ -170,9 +158,7 @@ at::Tensor read_npy(const std::string& path) {
   return parse_npy(read_file(path), path);
 }
 
-void write_npy(const std::string& path, const at::Tensor& tensor) {
-  write_file_atomic(path, format_npy(tensor));
-}
+void write_npy(const std::string& path, const at::Tensor& tensor) { write_file_atomic(path, format_npy(tensor)); }
 
 std::map<std::string, at::Tensor> read_npz(const std::string& path) {
   EGOM2P_CHECK(std::filesystem::is_regular_file(path), IoError, "{}: no such file", path);
@@ -181,8 +167,7 @@ std::map<std::string, at::Tensor> read_npz(const std::string& path) {
   std::map<std::string, at::Tensor> out;
   for (const ZipEntry& e : zip.entries()) {
     std::string name = e.name;
-    if (name.size() > 4 && name.compare(name.size() - 4, 4, ".npy") == 0)
-      name.resize(name.size() - 4);
+    if (name.size() > 4 && name.compare(name.size() - 4, 4, ".npy") == 0) name.resize(name.size() - 4);
     out[name] = parse_npy(zip.read(e), path + ": " + e.name);
   }
   return out;
@@ -194,8 +179,7 @@ at::Tensor read_npz_array(const std::string& path, const std::string& name) {
   if (it != arrays.end()) return it->second;
   std::string names;
   for (const auto& [n, a] : arrays) names += (names.empty() ? "" : ", ") + n;
-  throw DataError(
-      fmt::format("{}: no array '{}' (it has: {})", path, name, names.empty() ? "none" : names));
+  throw DataError(fmt::format("{}: no array '{}' (it has: {})", path, name, names.empty() ? "none" : names));
 }
 
 void write_npz(const std::string& path, const std::map<std::string, at::Tensor>& arrays) {

@@ -16,9 +16,9 @@ struct PickleValue::Node {
   Kind kind = Kind::kNone;
   int64_t i = 0;
   double d = 0;
-  std::string s;                   // str, bytes; global module
-  std::string name;                // global name
-  std::vector<PickleValue> items;  // tuple, list; object: {class, args, state}
+  std::string s;                                             // str, bytes; global module
+  std::string name;                                          // global name
+  std::vector<PickleValue> items;                            // tuple, list; object: {class, args, state}
   std::vector<std::pair<PickleValue, PickleValue>> entries;  // dict
   at::Tensor tensor;
   int depth = 0;  // nesting below this node, bounded so that nothing recurses without limit

@@ -62,8 +62,7 @@ class PickleValue {
   const std::vector<PickleValue>& items() const;  // tuple or list
   /// Appends to a list (DataError when it would contain itself or nest too deep).
   void append(PickleValue v);
-  const std::vector<std::pair<PickleValue, PickleValue>>& entries()
-      const;  // dict, in insertion order
+  const std::vector<std::pair<PickleValue, PickleValue>>& entries() const;  // dict, in insertion order
   void set_item(PickleValue key, PickleValue value);
   /// Dict lookup by string key; null when absent.
   const PickleValue* get(std::string_view key) const;
@@ -95,8 +94,7 @@ struct UnpickleHooks {
 };
 
 /// Unpickles `data`; `source` names it in errors ("checkpoint.pth: archive/data.pkl").
-PickleValue unpickle(std::string_view data, const std::string& source,
-                     const UnpickleHooks& hooks = {});
+PickleValue unpickle(std::string_view data, const std::string& source, const UnpickleHooks& hooks = {});
 
 /// Writes values as protocol 2 (as torch.save does); tensors go out through a persistent-id
 /// callback that returns the id to store (torch: a storage reference tuple).

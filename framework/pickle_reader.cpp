@@ -21,8 +21,7 @@ class Unpickler {
  private:
   bool step(unsigned char op);
   const char* take(size_t n) {
-    if (n > data_.size() - pos_)
-      throw DataError(fmt::format("truncated ({} more bytes needed)", n));
+    if (n > data_.size() - pos_) throw DataError(fmt::format("truncated ({} more bytes needed)", n));
     const char* p = data_.data() + pos_;
     pos_ += n;
     return p;
@@ -36,8 +35,7 @@ class Unpickler {
   }
   std::string line() {
     const size_t end = data_.find('\n', pos_);
-    if (end == std::string_view::npos)
-      throw DataError("truncated (a text field has no end of line)");
+    if (end == std::string_view::npos) throw DataError("truncated (a text field has no end of line)");
     std::string s(data_.substr(pos_, end - pos_));
     pos_ = end + 1;
     return s;
@@ -47,8 +45,7 @@ class Unpickler {
     return std::string(take(static_cast<size_t>(n)), static_cast<size_t>(n));
   }
   PickleValue pop() {
-    if (stack_.empty() || (!marks_.empty() && stack_.size() <= marks_.back()))
-      throw DataError("stack underflow");
+    if (stack_.empty() || (!marks_.empty() && stack_.size() <= marks_.back())) throw DataError("stack underflow");
     PickleValue v = stack_.back();
     stack_.pop_back();
     return v;
@@ -112,8 +109,7 @@ PickleValue latin1_bytes(const std::string& utf8) {
     if (c < 0x80) {
       out.push_back(static_cast<char>(c));
     } else if ((c & 0xE0) == 0xC0 && i + 1 < utf8.size() && c <= 0xC3) {
-      out.push_back(
-          static_cast<char>(((c & 0x1F) << 6) | (static_cast<unsigned char>(utf8[++i]) & 0x3F)));
+      out.push_back(static_cast<char>(((c & 0x1F) << 6) | (static_cast<unsigned char>(utf8[++i]) & 0x3F)));
     } else {
       throw DataError("_codecs.encode of a character beyond latin-1");
     }
@@ -123,9 +119,8 @@ PickleValue latin1_bytes(const std::string& utf8) {
 
 void Unpickler::reduce(PickleValue callable, PickleValue args) {
   if (!args.is(K::kTuple)) throw DataError("REDUCE arguments are not a tuple");
-  if (callable.is(K::kGlobal) && callable.class_name() == "_codecs.encode" &&
-      args.items().size() == 2 && args.items()[0].is(K::kString) &&
-      args.items()[1].is(K::kString) && args.items()[1].as_string() == "latin1")
+  if (callable.is(K::kGlobal) && callable.class_name() == "_codecs.encode" && args.items().size() == 2 &&
+      args.items()[0].is(K::kString) && args.items()[1].is(K::kString) && args.items()[1].as_string() == "latin1")
     return push(latin1_bytes(args.items()[0].as_string()));
   if (hooks_.reduce) {
     PickleValue v = hooks_.reduce(callable, args);
@@ -160,8 +155,7 @@ PickleValue Unpickler::run() {
   while (!stopped_) {
     op_offset_ = pos_;
     opcode_ = static_cast<unsigned char>(*take(1));
-    if (!step(opcode_))
-      throw DataError(fmt::format("unknown or unsupported opcode 0x{:02x}", opcode_));
+    if (!step(opcode_)) throw DataError(fmt::format("unknown or unsupported opcode 0x{:02x}", opcode_));
   }
   if (stack_.size() != 1 || !marks_.empty()) throw DataError("STOP with a malformed stack");
   return stack_.back();
@@ -389,8 +383,7 @@ bool Unpickler::step(unsigned char op) {
     }
     case 0x93: {  // STACK_GLOBAL
       const PickleValue name = pop(), module = pop();
-      if (!name.is(K::kString) || !module.is(K::kString))
-        throw DataError("STACK_GLOBAL of non-strings");
+      if (!name.is(K::kString) || !module.is(K::kString)) throw DataError("STACK_GLOBAL of non-strings");
       push(PickleValue::global(module.as_string(), name.as_string()));
       return true;
     }
@@ -431,8 +424,8 @@ PickleValue unpickle(std::string_view data, const std::string& source, const Unp
   try {
     return u.run();
   } catch (const DataError& e) {
-    throw DataError(fmt::format("{}: bad pickle at byte {} (opcode 0x{:02x}): {}", source,
-                                u.offset(), u.opcode(), e.what()));
+    throw DataError(
+        fmt::format("{}: bad pickle at byte {} (opcode 0x{:02x}): {}", source, u.offset(), u.opcode(), e.what()));
   }
 }
 

@@ -5,7 +5,6 @@
 #include "framework/error.h"
 #include "framework/log.h"
 #include "framework/modality.h"
-#include "framework/sampler.h"
 
 #include <dlfcn.h>
 
@@ -29,8 +28,7 @@ std::vector<std::string>& loaded() {
 void load_plugin(const std::string& path) {
   std::lock_guard<std::mutex> lock(g_mutex);
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec))
-    throw UsageError(fmt::format("plugin '{}': no such file", path));
+  if (!fs::is_regular_file(path, ec)) throw UsageError(fmt::format("plugin '{}': no such file", path));
   const std::string canonical = fs::canonical(path).string();
   for (const auto& p : loaded())
     if (p == canonical) return;
@@ -63,7 +61,6 @@ std::vector<std::string> loaded_plugins() {
 void check_registries() {
   ModalityRegistry::global().check();
   DatasetAdapterRegistry::global().check();
-  SamplerRegistry::global().check();
   ConfigSectionRegistry::global().check();
 }
 

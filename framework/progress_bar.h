@@ -15,7 +15,7 @@ struct ProgressBarOptions {
   std::string label = "progress";  // "<stage>" shown first
   std::string unit = "it";         // what one step counts ("clips", "steps")
   FILE* stream = stderr;
-  int tty = -1;  // 1 = redraw in place, 0 = plain lines, -1 = ask isatty(stream)
+  int tty = -1;                   // 1 = redraw in place, 0 = plain lines, -1 = ask isatty(stream)
   std::function<double()> clock;  // seconds; default steady_clock (tests inject one)
 };
 

@@ -40,13 +40,13 @@ class Registry {
     try {
       std::string origin = shared_object_of(anchor);
       if (!is_valid_registry_name(name)) {
-        problems_.push_back(fmt::format("{} name '{}' (from {}) must match [a-z0-9_]+",
-                                        T::kRegistryName, name, origin));
+        problems_.push_back(
+            fmt::format("{} name '{}' (from {}) must match [a-z0-9_]+", T::kRegistryName, name, origin));
         return;
       }
       if (const Entry* prior = find(name)) {
-        problems_.push_back(fmt::format("{} '{}' registered twice: by {} and by {}",
-                                        T::kRegistryName, name, prior->origin, origin));
+        problems_.push_back(
+            fmt::format("{} '{}' registered twice: by {} and by {}", T::kRegistryName, name, prior->origin, origin));
         return;
       }
       entries_.push_back({std::move(name), std::move(help), std::move(origin), std::move(factory)});
@@ -69,8 +69,8 @@ class Registry {
   const Entry& at(const std::string& name) const {
     if (const Entry* e = find(name)) return *e;
     const auto known = names();
-    throw UsageError(fmt::format("unknown {} '{}'{}; registered: {}", T::kRegistryName, name,
-                                 did_you_mean(name, known), known.empty() ? "none" : join(known, ", ")));
+    throw UsageError(fmt::format("unknown {} '{}'{}; registered: {}", T::kRegistryName, name, did_you_mean(name, known),
+                                 known.empty() ? "none" : join(known, ", ")));
   }
 
   std::unique_ptr<T> create(const std::string& name, Args... args) const {

@@ -14,9 +14,9 @@
 
 #include <cerrno>
 #include <cstdlib>
-#include <fstream>
-#include <filesystem>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <thread>
 
@@ -71,9 +71,8 @@ RunContext init_runtime(const RuntimeConfig& runtime, int64_t seed, const std::s
   // and `--nproc` set LOCAL_WORLD_SIZE), so that N local ranks do not oversubscribe the cores.
   int64_t local_ranks = 1;
   if (const char* v = std::getenv("LOCAL_WORLD_SIZE")) local_ranks = std::max<int64_t>(1, std::atoll(v));
-  ctx.num_threads = runtime.threads > 0
-                        ? runtime.threads
-                        : std::max<int64_t>(1, std::thread::hardware_concurrency() / local_ranks);
+  ctx.num_threads =
+      runtime.threads > 0 ? runtime.threads : std::max<int64_t>(1, std::thread::hardware_concurrency() / local_ranks);
   set_threads(ctx.num_threads);
   {  // `seed` drives every RNG of the run, LibTorch's default generator (weight init) included
     at::Generator generator = at::detail::getDefaultCPUGenerator();
@@ -82,8 +81,7 @@ RunContext init_runtime(const RuntimeConfig& runtime, int64_t seed, const std::s
   }
   ctx.device = c10::Device(runtime.device);
   if (ctx.device.is_cuda() && !at::hasCUDA())
-    throw UsageError(fmt::format("runtime.device is '{}' but this LibTorch build has no CUDA",
-                                 runtime.device));
+    throw UsageError(fmt::format("runtime.device is '{}' but this LibTorch build has no CUDA", runtime.device));
   return ctx;
 }
 
@@ -109,8 +107,7 @@ std::string describe_runtime() {
   dl_iterate_phdr(collect_blas, &blas);
   const char* wait = std::getenv("OMP_WAIT_POLICY");
   return fmt::format("threads {}, BLAS {}, OMP_WAIT_POLICY {}, malloc {}", at::get_num_threads(),
-                     blas.empty() ? "?" : blas, wait ? wait : "unset",
-                     g_allocator_tuned ? "tuned" : "default");
+                     blas.empty() ? "?" : blas, wait ? wait : "unset", g_allocator_tuned ? "tuned" : "default");
 }
 
 }  // namespace egom2p

@@ -31,8 +31,7 @@ RuntimeBenchResult bench_mlp_step(const RuntimeBenchOptions& o) {
   for (int64_t i = 0; i < o.num_warmup; ++i) step();
   const auto t0 = std::chrono::steady_clock::now();
   for (int64_t i = 0; i < o.num_steps; ++i) step();
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   RuntimeBenchResult r;
   r.ms_per_step = 1e3 * seconds / std::max<int64_t>(1, o.num_steps);

@@ -96,8 +96,13 @@ TokenBatch SampleStream::batch(int64_t step, int64_t batch_size, int64_t rank, i
 
 BatchLoader::BatchLoader(const SampleStream& stream, int64_t batch_size, int64_t rank, int64_t world,
                          int64_t first_step, int64_t depth)
-    : stream_(stream), batch_size_(batch_size), rank_(rank), world_(world), step_(first_step),
-      depth_(std::max<int64_t>(1, depth)), thread_([this] { run(); }) {}
+    : stream_(stream),
+      batch_size_(batch_size),
+      rank_(rank),
+      world_(world),
+      step_(first_step),
+      depth_(std::max<int64_t>(1, depth)),
+      thread_([this] { run(); }) {}
 
 BatchLoader::~BatchLoader() {
   {

@@ -31,16 +31,16 @@ class TokenSource {
 
 struct TokenSample {
   int64_t dataset = 0, clip = 0;
-  std::vector<at::Tensor> tokens;             // per modality (undefined = missing)
-  std::vector<ModalitySelection> selection;   // per modality
+  std::vector<at::Tensor> tokens;            // per modality (undefined = missing)
+  std::vector<ModalitySelection> selection;  // per modality
 };
 
 /// Fixed-size batch: inputs first, then padding (mask false, token 0, modality -1).
 struct TokenBatch {
   at::Tensor input_tokens, input_modality, input_position, input_mask;      // [B, input_budget]
   at::Tensor target_tokens, target_modality, target_position, target_mask;  // [B, target_budget]
-  at::Tensor present;  // [B, M] bool: the clip has the modality
-  at::Tensor dataset;  // [B] int64
+  at::Tensor present;                                                       // [B, M] bool: the clip has the modality
+  at::Tensor dataset;                                                       // [B] int64
 };
 
 /// Per sample: its selected input tokens (modality order, then the selection's order) and

@@ -12,11 +12,18 @@ namespace {
 
 double suffix_multiplier(char c) {
   switch (c) {
-    case 'k': case 'K': return 1e3;
-    case 'M': return 1e6;
-    case 'B': case 'G': return 1e9;
-    case 'T': return 1e12;
-    default: return 0;
+    case 'k':
+    case 'K':
+      return 1e3;
+    case 'M':
+      return 1e6;
+    case 'B':
+    case 'G':
+      return 1e9;
+    case 'T':
+      return 1e12;
+    default:
+      return 0;
   }
 }
 
@@ -32,8 +39,7 @@ std::optional<double> parse_with_suffix(std::string_view text) {
     if (s.empty()) return std::nullopt;
   }
   for (char c : s) {
-    if (!(std::isdigit(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '+' ||
-          c == 'e' || c == 'E'))
+    if (!(std::isdigit(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '+' || c == 'e' || c == 'E'))
       return std::nullopt;  // strtod would also take "inf", "nan", hex floats
   }
   char* end = nullptr;

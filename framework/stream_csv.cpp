@@ -25,15 +25,14 @@ double decimal_of_float(float f) {
 }
 
 void write_stream_csv(const std::filesystem::path& path, const StreamTable& table) {
-  EGOM2P_CHECK(table.rows.size() == table.t.size(), DataError, "{}: {} times for {} rows",
-               path.string(), table.t.size(), table.rows.size());
-  EGOM2P_CHECK(table.valid.empty() || table.valid.size() == table.t.size(), DataError,
-               "{}: {} valid flags for {} rows", path.string(), table.valid.size(), table.t.size());
+  EGOM2P_CHECK(table.rows.size() == table.t.size(), DataError, "{}: {} times for {} rows", path.string(),
+               table.t.size(), table.rows.size());
+  EGOM2P_CHECK(table.valid.empty() || table.valid.size() == table.t.size(), DataError, "{}: {} valid flags for {} rows",
+               path.string(), table.valid.size(), table.t.size());
   std::string text = "t," + join(table.columns, ",") + (table.valid.empty() ? "" : ",valid") + "\n";
   for (size_t i = 0; i < table.rows.size(); ++i) {
-    EGOM2P_CHECK(table.rows[i].size() == table.columns.size(), DataError,
-                 "{}: row {} has {} values for {} columns", path.string(), i, table.rows[i].size(),
-                 table.columns.size());
+    EGOM2P_CHECK(table.rows[i].size() == table.columns.size(), DataError, "{}: row {} has {} values for {} columns",
+                 path.string(), i, table.rows[i].size(), table.columns.size());
     text += number(table.t[i]);
     for (double v : table.rows[i]) text += "," + number(v);
     if (!table.valid.empty()) text += table.valid[i] ? ",1" : ",0";
@@ -42,8 +41,8 @@ void write_stream_csv(const std::filesystem::path& path, const StreamTable& tabl
   write_file_atomic(path, text);
 }
 
-StreamTable read_stream_csv(const std::filesystem::path& path, const std::vector<std::string>& columns,
-                            bool with_valid, size_t expected_rows) {
+StreamTable read_stream_csv(const std::filesystem::path& path, const std::vector<std::string>& columns, bool with_valid,
+                            size_t expected_rows) {
   const std::string file = path.string();
   std::ifstream in(path);
   if (!in) throw DataError(fmt::format("{}: cannot open", file));
@@ -71,8 +70,8 @@ StreamTable read_stream_csv(const std::filesystem::path& path, const std::vector
     while (std::getline(ss, cell, ',')) cells.push_back(cell);
     if (!line.empty() && line.back() == ',') cells.push_back("");
     if (cells.size() != header.size())
-      throw DataError(fmt::format("{}:{}: {} cells, expected {} ({})", file, line_no, cells.size(),
-                                  header.size(), expected_header));
+      throw DataError(fmt::format("{}:{}: {} cells, expected {} ({})", file, line_no, cells.size(), header.size(),
+                                  expected_header));
     std::vector<double> values(cells.size());
     for (size_t j = 0; j < cells.size(); ++j)
       if (!parse_number(cells[j], values[j]))
@@ -85,15 +84,14 @@ StreamTable read_stream_csv(const std::filesystem::path& path, const std::vector
       valid = v == 1;
       table.valid.push_back(valid);
     }
-    if (!std::isfinite(values[0]))
-      throw DataError(fmt::format("{}:{}: column 't': not finite", file, line_no));
+    if (!std::isfinite(values[0])) throw DataError(fmt::format("{}:{}: column 't': not finite", file, line_no));
     if (!table.t.empty() && values[0] <= table.t.back())
-      throw DataError(fmt::format("{}:{}: t = {} does not increase (previous {})", file, line_no,
-                                  values[0], table.t.back()));
+      throw DataError(
+          fmt::format("{}:{}: t = {} does not increase (previous {})", file, line_no, values[0], table.t.back()));
     for (size_t j = 1; j <= columns.size(); ++j)
       if (!std::isfinite(values[j]) && valid)
-        throw DataError(fmt::format("{}:{}: column '{}': {} in a {} row", file, line_no, header[j],
-                                    cells[j], with_valid ? "valid" : "(every row must be finite)"));
+        throw DataError(fmt::format("{}:{}: column '{}': {} in a {} row", file, line_no, header[j], cells[j],
+                                    with_valid ? "valid" : "(every row must be finite)"));
     table.t.push_back(values[0]);
     table.rows.emplace_back(values.begin() + 1, values.begin() + 1 + static_cast<long>(columns.size()));
   }

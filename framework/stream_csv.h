@@ -26,7 +26,7 @@ void write_stream_csv(const std::filesystem::path& path, const StreamTable& tabl
 /// Reads a stream file whose header must be exactly t,<columns>[,valid] (with_valid) and which
 /// must have `expected_rows` rows (0: any). Errors name file:line and the column; t must
 /// increase; NaN is accepted only where with_valid and valid == 0.
-StreamTable read_stream_csv(const std::filesystem::path& path, const std::vector<std::string>& columns,
-                            bool with_valid, size_t expected_rows);
+StreamTable read_stream_csv(const std::filesystem::path& path, const std::vector<std::string>& columns, bool with_valid,
+                            size_t expected_rows);
 
 }  // namespace egom2p

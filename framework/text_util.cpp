@@ -56,8 +56,10 @@ std::string join(const std::vector<std::string>& items, std::string_view separat
 std::vector<std::string> split_string(const std::string& text, char separator) {
   std::vector<std::string> out(1);
   for (const char c : text) {
-    if (c == separator) out.emplace_back();
-    else out.back() += c;
+    if (c == separator)
+      out.emplace_back();
+    else
+      out.back() += c;
   }
   return out;
 }

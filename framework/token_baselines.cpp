@@ -75,10 +75,11 @@ TokenBaseline TokenPriors::cross_entropy(size_t m, const at::Tensor& tokens) con
   const at::Tensor keys = cell_keys(tokens.to(at::kLong).reshape({-1, c.positions}), v);
   // The training count of each token's (position, code) cell, 0 where there is none.
   const at::Tensor at_cell = at::searchsorted(c.cells, keys).clamp_max(c.cells.numel() - 1);
-  const at::Tensor cell_count = at::where(c.cells.index_select(0, at_cell).eq(keys), c.cell_counts.index_select(0, at_cell),
-                                          at::zeros({}, at::kDouble));
+  const at::Tensor cell_count = at::where(c.cells.index_select(0, at_cell).eq(keys),
+                                          c.cell_counts.index_select(0, at_cell), at::zeros({}, at::kDouble));
   const at::Tensor code_p = c.unigram.index_select(0, keys.remainder(v));
-  const at::Tensor position_p = (cell_count + vd * code_p) / (c.position_counts.index_select(0, keys.div(v, "floor")) + vd);
+  const at::Tensor position_p =
+      (cell_count + vd * code_p) / (c.position_counts.index_select(0, keys.div(v, "floor")) + vd);
   return {-code_p.log().mean().item<double>(), -position_p.log().mean().item<double>()};
 }
 

@@ -24,8 +24,8 @@ std::vector<uint16_t> encode_clips(const TokenizerBinding& b, const std::vector<
   torch::NoGradGuard no_grad;
   const int64_t n_tok = b.info.layout.num_tokens();
   const int64_t codes = b.info.layout.codebook_size;
-  const c10::Device device = b.tokenizer->parameters().empty() ? c10::Device(c10::kCPU)
-                                                               : b.tokenizer->parameters().front().device();
+  const c10::Device device =
+      b.tokenizer->parameters().empty() ? c10::Device(c10::kCPU) : b.tokenizer->parameters().front().device();
   std::vector<uint16_t> out;
   out.reserve(clips.size() * static_cast<size_t>(n_tok));
   const auto batch = static_cast<size_t>(options.batch_size);
@@ -43,8 +43,8 @@ std::vector<uint16_t> encode_clips(const TokenizerBinding& b, const std::vector<
     }
     const at::Tensor tokens =
         b.tokenizer->encode(at::stack(values).to(device), at::stack(valid).to(device)).to(at::kCPU).contiguous();
-    TORCH_CHECK(tokens.dim() == 2 && tokens.size(0) == static_cast<int64_t>(n) && tokens.size(1) == n_tok,
-                b.info.name, " tokenizer returned ", tokens.sizes(), " tokens for ", n, " clips of ", n_tok);
+    TORCH_CHECK(tokens.dim() == 2 && tokens.size(0) == static_cast<int64_t>(n) && tokens.size(1) == n_tok, b.info.name,
+                " tokenizer returned ", tokens.sizes(), " tokens for ", n, " clips of ", n_tok);
     const auto lo = tokens.min().item<int64_t>(), hi = tokens.max().item<int64_t>();
     TORCH_CHECK(lo >= 0 && hi < codes, b.info.name, " tokenizer returned codes in [", lo, ", ", hi,
                 "], outside its codebook of ", codes);
@@ -100,8 +100,9 @@ TokenizeSummary tokenize_clip_store(const std::string& clip_root, const std::str
   for (const Work& w : work) {
     int64_t chunk = 0;
     for (size_t first = 0; first < w.ids.size(); first += chunk_size, ++chunk) {
-      const std::vector<std::string> ids(w.ids.begin() + static_cast<std::ptrdiff_t>(first),
-                                         w.ids.begin() + static_cast<std::ptrdiff_t>(std::min(first + chunk_size, w.ids.size())));
+      const std::vector<std::string> ids(
+          w.ids.begin() + static_cast<std::ptrdiff_t>(first),
+          w.ids.begin() + static_cast<std::ptrdiff_t>(std::min(first + chunk_size, w.ids.size())));
       if (writer.has_chunk(w.dataset, w.split, chunk, ids)) {
         ++summary.chunks_existing;
       } else {

@@ -24,15 +24,15 @@ struct TokenizerBinding {
 struct TokenizeOptions {
   std::vector<std::string> datasets;  // empty: every dataset of the store
   std::vector<std::string> splits{"train", "val"};
-  int64_t batch_size = 16;   // clips per encode call
+  int64_t batch_size = 16;  // clips per encode call
   int64_t shard_clips = 4096;
-  int64_t workers = 1;       // clip-reading threads
+  int64_t workers = 1;  // clip-reading threads
   bool progress = true;
 };
 
 struct TokenizeSummary {
   int64_t clips = 0, chunks_written = 0, chunks_existing = 0;
-  std::vector<int64_t> tokens;  // per binding
+  std::vector<int64_t> tokens;                       // per binding
   std::vector<double> read_seconds, encode_seconds;  // per binding: reading clips, the tokenizer
   double seconds = 0;
 };

@@ -13,9 +13,9 @@ namespace egom2p {
 
 /// What a tokenizer's own training step returns; `total` is what the optimizer minimizes.
 struct TokenizerLoss {
-  at::Tensor total;           // scalar
-  at::Tensor reconstruction;  // scalar, detached
-  at::Tensor commitment;      // scalar, detached; undefined for quantizers without one (FSQ)
+  at::Tensor total;                     // scalar
+  at::Tensor reconstruction;            // scalar, detached
+  at::Tensor commitment;                // scalar, detached; undefined for quantizers without one (FSQ)
   std::map<std::string, double> stats;  // logged: codebook usage, perplexity, codes replaced
 };
 

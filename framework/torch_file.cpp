@@ -20,62 +20,57 @@ struct StorageType {
   const char* name;
   c10::ScalarType dtype;
 };
-constexpr StorageType kStorageTypes[] = {
-    {"FloatStorage", at::kFloat},       {"DoubleStorage", at::kDouble}, {"HalfStorage", at::kHalf},
-    {"BFloat16Storage", at::kBFloat16}, {"LongStorage", at::kLong},     {"IntStorage", at::kInt},
-    {"ShortStorage", at::kShort},       {"CharStorage", at::kChar},     {"ByteStorage", at::kByte},
-    {"BoolStorage", at::kBool}};
+constexpr StorageType kStorageTypes[] = {{"FloatStorage", at::kFloat}, {"DoubleStorage", at::kDouble},
+                                         {"HalfStorage", at::kHalf},   {"BFloat16Storage", at::kBFloat16},
+                                         {"LongStorage", at::kLong},   {"IntStorage", at::kInt},
+                                         {"ShortStorage", at::kShort}, {"CharStorage", at::kChar},
+                                         {"ByteStorage", at::kByte},   {"BoolStorage", at::kBool}};
 
 c10::ScalarType storage_dtype(const std::string& storage_class) {
   for (const StorageType& t : kStorageTypes)
     if (storage_class == std::string("torch.") + t.name) return t.dtype;
-  throw DataError(fmt::format(
-      "storage of type {} (supported: float32, float64, float16, bfloat16, int64, int32, int16, "
-      "int8, uint8, bool)",
-      storage_class));
+  throw DataError(
+      fmt::format("storage of type {} (supported: float32, float64, float16, bfloat16, int64, int32, int16, "
+                  "int8, uint8, bool)",
+                  storage_class));
 }
 
 std::string storage_class(c10::ScalarType dtype) {
   for (const StorageType& t : kStorageTypes)
     if (t.dtype == dtype) return t.name;
-  throw IoError(
-      fmt::format("torch file: tensors of type {} are not written", c10::toString(dtype)));
+  throw IoError(fmt::format("torch file: tensors of type {} are not written", c10::toString(dtype)));
 }
 
 /// The archive's top folder ("archive/", "checkpoint-main/"): every torch zip has one.
 std::string archive_prefix(const ZipReader& zip) {
-  EGOM2P_CHECK(!zip.entries().empty(), DataError, "{}: an empty zip archive (not a PyTorch file)",
-               zip.path());
+  EGOM2P_CHECK(!zip.entries().empty(), DataError, "{}: an empty zip archive (not a PyTorch file)", zip.path());
   const std::string& first = zip.entries().front().name;
   const size_t slash = first.find('/');
   EGOM2P_CHECK(slash != std::string::npos, DataError,
-               "{}: not a PyTorch file (zip entry '{}' is not inside the archive's folder)",
-               zip.path(), first);
+               "{}: not a PyTorch file (zip entry '{}' is not inside the archive's folder)", zip.path(), first);
   return first.substr(0, slash + 1);
 }
 
 std::vector<int64_t> int_list(const PickleValue& v, const char* what) {
   std::vector<int64_t> out;
   for (const PickleValue& x : v.items()) out.push_back(x.as_int());
-  for (int64_t x : out)
-    EGOM2P_CHECK(x >= 0, DataError, "tensor {} has a negative entry {}", what, x);
+  for (int64_t x : out) EGOM2P_CHECK(x >= 0, DataError, "tensor {} has a negative entry {}", what, x);
   return out;
 }
 
 /// _rebuild_tensor_v2(storage, offset, size, stride, ...): a view of the storage, bounds checked.
 PickleValue rebuild_tensor(const PickleValue& args) {
   const auto& a = args.items();
-  EGOM2P_CHECK(a.size() >= 4 && a[0].is(K::kTensor), DataError,
-               "_rebuild_tensor_v2 with {} arguments", args.describe());
+  EGOM2P_CHECK(a.size() >= 4 && a[0].is(K::kTensor), DataError, "_rebuild_tensor_v2 with {} arguments",
+               args.describe());
   const at::Tensor& storage = a[0].as_tensor();
   const int64_t offset = a[1].as_int();
   const std::vector<int64_t> size = int_list(a[2], "size"), stride = int_list(a[3], "stride");
-  EGOM2P_CHECK(size.size() == stride.size(), DataError, "tensor of {} sizes and {} strides",
-               size.size(), stride.size());
+  EGOM2P_CHECK(size.size() == stride.size(), DataError, "tensor of {} sizes and {} strides", size.size(),
+               stride.size());
   int64_t last = offset, numel = 1;
   for (size_t i = 0; i < size.size(); ++i) {
-    EGOM2P_CHECK(size[i] < (int64_t{1} << 40) && stride[i] < (int64_t{1} << 40), DataError,
-                 "implausible tensor size");
+    EGOM2P_CHECK(size[i] < (int64_t{1} << 40) && stride[i] < (int64_t{1} << 40), DataError, "implausible tensor size");
     numel *= size[i];
     if (size[i] > 0) last += (size[i] - 1) * stride[i];
   }
@@ -100,12 +95,9 @@ PickleValue ordered_dict(const PickleValue& args) {
 PickleValue torch_reduce(const PickleValue& callable, const PickleValue& args) {
   if (!callable.is(K::kGlobal)) return {};
   const std::string name = callable.class_name();
-  if (name == "torch._utils._rebuild_tensor_v2" || name == "torch._utils._rebuild_tensor")
-    return rebuild_tensor(args);
-  if (name == "torch._utils._rebuild_parameter" ||
-      name == "torch._utils._rebuild_parameter_with_state") {
-    EGOM2P_CHECK(!args.items().empty() && args.items()[0].is(K::kTensor), DataError, "{} of {}",
-                 name, args.describe());
+  if (name == "torch._utils._rebuild_tensor_v2" || name == "torch._utils._rebuild_tensor") return rebuild_tensor(args);
+  if (name == "torch._utils._rebuild_parameter" || name == "torch._utils._rebuild_parameter_with_state") {
+    EGOM2P_CHECK(!args.items().empty() && args.items()[0].is(K::kTensor), DataError, "{} of {}", name, args.describe());
     return args.items()[0];
   }
   if (name == "torch._tensor._rebuild_from_type_v2") {  // (func, type, func_args, state)
@@ -134,8 +126,8 @@ class StorageLoader {
     const auto item = static_cast<int64_t>(c10::elementSize(dtype));
     const auto bytes = static_cast<int64_t>(entry->size);
     EGOM2P_CHECK(numel >= 0 && bytes >= numel * item && bytes <= (int64_t{1} << 40), DataError,
-                 "storage {} holds {} bytes, {} elements of {} need {}", key, bytes, numel,
-                 c10::toString(dtype), numel * item);
+                 "storage {} holds {} bytes, {} elements of {} need {}", key, bytes, numel, c10::toString(dtype),
+                 numel * item);
     // Read straight into the tensor's memory: a 1.6 GB checkpoint is not copied twice.
     at::Tensor raw = at::empty({bytes}, at::TensorOptions().dtype(at::kByte));
     zip_.read_into(*entry, raw.data_ptr());
@@ -178,13 +170,11 @@ PickleValue read_torch_pickle(const std::string& path, const std::string& pickle
   const std::string prefix = archive_prefix(zip);
   if (const ZipEntry* order = zip.find(prefix + "byteorder")) {
     const std::string value = zip.read(*order);
-    EGOM2P_CHECK(value == "little", DataError,
-                 "{}: byte order '{}' (only little-endian files are read)", path, value);
+    EGOM2P_CHECK(value == "little", DataError, "{}: byte order '{}' (only little-endian files are read)", path, value);
   }
   const std::string source = path + ": " + prefix + pickle_name;
-  EGOM2P_CHECK(zip.find(prefix + pickle_name), DataError,
-               "{}: no {} in the archive (not a {} file)", path, prefix + pickle_name,
-               pickle_name == "data.pkl" ? "torch.save" : "TorchScript");
+  EGOM2P_CHECK(zip.find(prefix + pickle_name), DataError, "{}: no {} in the archive (not a {} file)", path,
+               prefix + pickle_name, pickle_name == "data.pkl" ? "torch.save" : "TorchScript");
   const std::string data = zip.read(prefix + pickle_name);
   // TorchScript keeps the constants' storages in constants/, every other pickle's in data/.
   StorageLoader storages(zip, prefix + (pickle_name == "constants.pkl" ? "constants/" : "data/"));
@@ -204,8 +194,7 @@ void write_torch_file(const std::string& path, const PickleValue& root) {
     auto it = keys.find(s.unsafeGetStorageImpl());
     if (it == keys.end()) {
       it = keys.emplace(s.unsafeGetStorageImpl(), std::to_string(keys.size())).first;
-      storages.emplace_back(it->second,
-                            std::string(static_cast<const char*>(s.data()), s.nbytes()));
+      storages.emplace_back(it->second, std::string(static_cast<const char*>(s.data()), s.nbytes()));
     }
     const auto item = static_cast<int64_t>(c10::elementSize(t.scalar_type()));
     return PickleValue::tuple({PickleValue::string("storage"),
@@ -224,8 +213,7 @@ void write_torch_file(const std::string& path, const PickleValue& root) {
 PickleValue make_namespace(const std::vector<std::pair<std::string, PickleValue>>& fields) {
   PickleValue state = PickleValue::dict();
   for (const auto& [name, value] : fields) state.set_item(PickleValue::string(name), value);
-  PickleValue ns =
-      PickleValue::object(PickleValue::global("argparse", "Namespace"), PickleValue::tuple({}));
+  PickleValue ns = PickleValue::object(PickleValue::global("argparse", "Namespace"), PickleValue::tuple({}));
   ns.set_state(state);
   return ns;
 }

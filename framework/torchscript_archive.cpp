@@ -58,10 +58,10 @@ ScriptArchive read_script_archive(const std::string& path) {
   out.path = path;
   const std::vector<std::string> records = torch_archive_records(path);
   const auto has = [&](const std::string& r) { return std::find(records.begin(), records.end(), r) != records.end(); };
-  EGOM2P_CHECK(has("data.pkl") && (has("constants.pkl") || std::any_of(records.begin(), records.end(), [](const auto& r) {
-                 return r.rfind("code/", 0) == 0;
-               })),
-               DataError, "{}: not a TorchScript archive (torch.jit.save writes data.pkl, constants.pkl and code/)", path);
+  EGOM2P_CHECK(
+      has("data.pkl") && (has("constants.pkl") || std::any_of(records.begin(), records.end(),
+                                                              [](const auto& r) { return r.rfind("code/", 0) == 0; })),
+      DataError, "{}: not a TorchScript archive (torch.jit.save writes data.pkl, constants.pkl and code/)", path);
   const PickleValue root = read_torch_pickle(path, "data.pkl");
   EGOM2P_CHECK(is_script_module(root), DataError, "{}: the archive's data.pkl holds {}, not a scripted module", path,
                root.describe());

@@ -161,7 +161,8 @@ std::vector<std::string> Trainer::checkpoints() const {
   if (!fs::is_directory(impl_->checkpoint_root(), ec)) return out;
   for (const auto& e : fs::directory_iterator(impl_->checkpoint_root())) {
     const std::string name = e.path().filename().string();
-    if (e.is_directory() && name.rfind("step_", 0) == 0 && fs::exists(e.path() / "state.txt")) out.push_back(e.path().string());
+    if (e.is_directory() && name.rfind("step_", 0) == 0 && fs::exists(e.path() / "state.txt"))
+      out.push_back(e.path().string());
   }
   std::sort(out.begin(), out.end());  // step_%010d sorts by step
   return out;
@@ -224,7 +225,8 @@ std::optional<int64_t> Trainer::resume() {
     throw DataError(fmt::format("{}: cannot load the checkpoint (another model or config?): {}", dir.string(),
                                 e.what_without_backtrace()));
   } catch (const DataError& e) {  // load_module: a tensor of another name or shape
-    throw DataError(fmt::format("{}: cannot load the checkpoint (another model or config?): {}", dir.string(), e.what()));
+    throw DataError(
+        fmt::format("{}: cannot load the checkpoint (another model or config?): {}", dir.string(), e.what()));
   }
   step_ = step;
   // Log rows written after this checkpoint belong to the lost part of the run.
@@ -303,7 +305,8 @@ TrainResult Trainer::fit(const TrainStepFn& step_fn, const ValidateFn& validate,
       auto it = terms.find(k);
       csv << "," << (it == terms.end() ? std::string() : fmt::format("{:.6g}", it->second));
     }
-    csv << "," << fmt::format("{:.3f}", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()) << "\n";
+    csv << "," << fmt::format("{:.3f}", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count())
+        << "\n";
     csv.flush();
   };
   m.model.train();
@@ -337,7 +340,8 @@ TrainResult Trainer::fit(const TrainStepFn& step_fn, const ValidateFn& validate,
       stop = reduce_terms(dist, terms, tokens, stop);
     }
     result.tokens += tokens;
-    EGOM2P_CHECK(std::isfinite(terms["loss"]), DataError, "training diverged at step {}: loss {}", step_, terms["loss"]);
+    EGOM2P_CHECK(std::isfinite(terms["loss"]), DataError, "training diverged at step {}: loss {}", step_,
+                 terms["loss"]);
     if (c.clip_grad > 0) terms["grad_norm"] = torch::nn::utils::clip_grad_norm_(params, c.clip_grad);
     m.optimizer->step();
     ++step_;

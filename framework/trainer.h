@@ -26,20 +26,20 @@ namespace egom2p {
 
 /// `train:` keys shared by every trainer.
 struct TrainConfig {
-  int64_t steps = 1000;           // optimizer steps
-  int64_t batch_size = 64;        // per step, across accumulation and ranks
-  int64_t accumulation = 1;       // micro-batches per step
-  double base_lr = 1e-4;          // lr = base_lr * batch_size / 256 (design.md §9)
+  int64_t steps = 1000;      // optimizer steps
+  int64_t batch_size = 64;   // per step, across accumulation and ranks
+  int64_t accumulation = 1;  // micro-batches per step
+  double base_lr = 1e-4;     // lr = base_lr * batch_size / 256 (design.md §9)
   double min_lr = 0;
   int64_t warmup_steps = 0;
   double beta1 = 0.9, beta2 = 0.95;
   double weight_decay = 0.05;
-  double clip_grad = 1.0;         // global norm; 0 = off
+  double clip_grad = 1.0;  // global norm; 0 = off
   int64_t log_every = 10;
-  int64_t val_every = 0;          // 0 = only at the end
+  int64_t val_every = 0;  // 0 = only at the end
   int64_t checkpoint_every = 500;
   int64_t keep_checkpoints = 3;
-  bool tensorboard = true;        // event files in <run>/tensorboard/
+  bool tensorboard = true;  // event files in <run>/tensorboard/
   void visit(ConfigVisitor& v);
   double peak_lr() const { return base_lr * static_cast<double>(batch_size) / 256.0; }
 };
@@ -71,8 +71,8 @@ using TrainStepFn = std::function<LossTerms(int64_t step, int64_t micro)>;
 using ValidateFn = std::function<std::map<std::string, double>(int64_t step)>;
 
 struct TrainResult {
-  int64_t steps_done = 0;   // total steps of the run, including resumed ones
-  bool interrupted = false;  // stopped by SIGINT / SIGTERM (a checkpoint was written)
+  int64_t steps_done = 0;                    // total steps of the run, including resumed ones
+  bool interrupted = false;                  // stopped by SIGINT / SIGTERM (a checkpoint was written)
   std::map<std::string, double> last_train;  // loss terms of the last step
   std::map<std::string, double> last_val;
   double seconds = 0;

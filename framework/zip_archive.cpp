@@ -21,20 +21,17 @@ constexpr size_t kAlign = 64;  // torch.save aligns each entry's data (mmap-frie
 /// Little-endian reads bounded by the mapping: DataError past its end.
 class Bytes {
  public:
-  Bytes(const unsigned char* data, size_t size, const std::string& path)
-      : data_(data), size_(size), path_(path) {}
+  Bytes(const unsigned char* data, size_t size, const std::string& path) : data_(data), size_(size), path_(path) {}
   void need(uint64_t offset, uint64_t n, const char* what) const {
     if (offset > size_ || n > size_ - offset)
-      throw DataError(
-          fmt::format("{}: truncated zip archive ({} at byte {} runs past the end, {} bytes)",
-                      path_, what, offset, size_));
+      throw DataError(fmt::format("{}: truncated zip archive ({} at byte {} runs past the end, {} bytes)", path_, what,
+                                  offset, size_));
   }
   template <class T>
   T get(uint64_t offset, const char* what) const {
     need(offset, sizeof(T), what);
     T v = 0;
-    for (size_t i = 0; i < sizeof(T); ++i)
-      v |= static_cast<T>(static_cast<T>(data_[offset + i]) << (8 * i));
+    for (size_t i = 0; i < sizeof(T); ++i) v |= static_cast<T>(static_cast<T>(data_[offset + i]) << (8 * i));
     return v;
   }
   const unsigned char* at(uint64_t offset) const { return data_ + offset; }
@@ -56,16 +53,15 @@ uint64_t find_end_record(const Bytes& b, const std::string& path) {
 }
 
 /// Replaces the 0xFFFFFFFF fields of a central header by their zip64 extra values.
-void apply_zip64_extra(const Bytes& b, uint64_t extra, uint16_t extra_len, ZipEntry& e,
-                       bool big_size, bool big_comp, bool big_offset) {
+void apply_zip64_extra(const Bytes& b, uint64_t extra, uint16_t extra_len, ZipEntry& e, bool big_size, bool big_comp,
+                       bool big_offset) {
   for (uint64_t p = extra; p + 4 <= extra + extra_len;) {
     const auto id = b.get<uint16_t>(p, "extra field"), len = b.get<uint16_t>(p + 2, "extra field");
     if (id == 0x0001) {
       uint64_t q = p + 4;
       const uint64_t end = q + len;
       auto next = [&](uint64_t& field) {
-        if (q + 8 > end)
-          throw DataError(fmt::format("entry {}: zip64 extra field too short", e.name));
+        if (q + 8 > end) throw DataError(fmt::format("entry {}: zip64 extra field too short", e.name));
         field = b.get<uint64_t>(q, "zip64 field");
         q += 8;
       };
@@ -79,8 +75,7 @@ void apply_zip64_extra(const Bytes& b, uint64_t extra, uint16_t extra_len, ZipEn
 }
 
 /// Inflates raw deflate data into exactly `size` bytes at `out`.
-void inflate_raw(const unsigned char* data, uint64_t n, unsigned char* out, uint64_t size,
-                 const std::string& where) {
+void inflate_raw(const unsigned char* data, uint64_t n, unsigned char* out, uint64_t size, const std::string& where) {
   z_stream z{};
   EGOM2P_CHECK(inflateInit2(&z, -MAX_WBITS) == Z_OK, DataError, "{}: cannot start inflate", where);
   z.next_in = const_cast<unsigned char*>(data);
@@ -90,8 +85,8 @@ void inflate_raw(const unsigned char* data, uint64_t n, unsigned char* out, uint
   const int rc = inflate(&z, Z_FINISH);
   const uint64_t produced = z.total_out;
   inflateEnd(&z);
-  EGOM2P_CHECK(rc == Z_STREAM_END && produced == size, DataError,
-               "{}: corrupt deflate data ({} of {} bytes inflated)", where, produced, size);
+  EGOM2P_CHECK(rc == Z_STREAM_END && produced == size, DataError, "{}: corrupt deflate data ({} of {} bytes inflated)",
+               where, produced, size);
 }
 
 uint32_t crc_of(const void* data, size_t size) {
@@ -113,8 +108,7 @@ bool looks_like_zip(const std::string& path) {
   return in.read(magic, 4) && std::memcmp(magic, "PK\x03\x04", 4) == 0;
 }
 
-ZipReader::ZipReader(const std::string& path)
-    : path_(path), file_(std::make_shared<MappedFile>(path)) {
+ZipReader::ZipReader(const std::string& path) : path_(path), file_(std::make_shared<MappedFile>(path)) {
   read_central_directory();
 }
 
@@ -124,8 +118,7 @@ void ZipReader::read_central_directory() {
   const Bytes b(file_->data(), file_->size(), path_);
   const uint64_t end = find_end_record(b, path_);
   uint64_t count = b.get<uint16_t>(end + 10, "end record");
-  uint64_t cd_size = b.get<uint32_t>(end + 12, "end record"),
-           cd_offset = b.get<uint32_t>(end + 16, "end record");
+  uint64_t cd_size = b.get<uint32_t>(end + 12, "end record"), cd_offset = b.get<uint32_t>(end + 16, "end record");
   if ((count == 0xFFFF || cd_size == 0xFFFFFFFF || cd_offset == 0xFFFFFFFF) && end >= 20 &&
       b.get<uint32_t>(end - 20, "zip64 locator") == kLocator64Sig) {
     const uint64_t end64 = b.get<uint64_t>(end - 12, "zip64 locator");
@@ -136,9 +129,8 @@ void ZipReader::read_central_directory() {
     cd_offset = b.get<uint64_t>(end64 + 48, "zip64 end record");
   }
   b.need(cd_offset, cd_size, "central directory");
-  EGOM2P_CHECK(count <= cd_size / 46, DataError,
-               "{}: corrupt zip archive ({} entries in a {}-byte directory)", path_, count,
-               cd_size);
+  EGOM2P_CHECK(count <= cd_size / 46, DataError, "{}: corrupt zip archive ({} entries in a {}-byte directory)", path_,
+               count, cd_size);
   uint64_t p = cd_offset;
   for (uint64_t i = 0; i < count; ++i) {
     EGOM2P_CHECK(b.get<uint32_t>(p, "central header") == kCentralSig, DataError,
@@ -154,8 +146,8 @@ void ZipReader::read_central_directory() {
     e.local_header = b.get<uint32_t>(p + 42, "central header");
     b.need(p + 46, static_cast<uint64_t>(name_len) + extra_len + comment_len, "entry name");
     e.name.assign(reinterpret_cast<const char*>(b.at(p + 46)), name_len);
-    apply_zip64_extra(b, p + 46 + name_len, extra_len, e, e.size == 0xFFFFFFFF,
-                      e.compressed_size == 0xFFFFFFFF, e.local_header == 0xFFFFFFFF);
+    apply_zip64_extra(b, p + 46 + name_len, extra_len, e, e.size == 0xFFFFFFFF, e.compressed_size == 0xFFFFFFFF,
+                      e.local_header == 0xFFFFFFFF);
     entries_.push_back(std::move(e));
     p += 46 + name_len + extra_len + comment_len;
   }
@@ -177,22 +169,19 @@ void ZipReader::read_into(const ZipEntry& e, void* out) const {
   b.need(data, e.compressed_size, e.name.c_str());
   EGOM2P_CHECK(e.size <= (uint64_t{1} << 40), DataError, "{}: implausible size {}", where, e.size);
   if (e.method == 0) {
-    EGOM2P_CHECK(e.compressed_size == e.size, DataError, "{}: stored entry of {} bytes claims {}",
-                 where, e.compressed_size, e.size);
+    EGOM2P_CHECK(e.compressed_size == e.size, DataError, "{}: stored entry of {} bytes claims {}", where,
+                 e.compressed_size, e.size);
     if (e.size > 0) std::memcpy(out, b.at(data), e.size);
   } else if (e.method == 8) {
     inflate_raw(b.at(data), e.compressed_size, static_cast<unsigned char*>(out), e.size, where);
   } else {
-    throw DataError(
-        fmt::format("{}: compression method {} (expected 0 stored or 8 deflate)", where, e.method));
+    throw DataError(fmt::format("{}: compression method {} (expected 0 stored or 8 deflate)", where, e.method));
   }
-  EGOM2P_CHECK(crc_of(out, e.size) == e.crc32, DataError,
-               "{}: CRC mismatch (the archive is corrupt)", where);
+  EGOM2P_CHECK(crc_of(out, e.size) == e.crc32, DataError, "{}: CRC mismatch (the archive is corrupt)", where);
 }
 
 std::string ZipReader::read(const ZipEntry& e) const {
-  EGOM2P_CHECK(e.size <= (uint64_t{1} << 40), DataError, "{}: entry {}: implausible size {}", path_,
-               e.name, e.size);
+  EGOM2P_CHECK(e.size <= (uint64_t{1} << 40), DataError, "{}: entry {}: implausible size {}", path_, e.name, e.size);
   std::string out(e.size, '\0');
   read_into(e, out.data());
   return out;
@@ -204,9 +193,7 @@ std::string ZipReader::read(std::string_view name) const {
   return read(*e);
 }
 
-void ZipWriter::add(std::string name, std::string data) {
-  entries_.emplace_back(std::move(name), std::move(data));
-}
+void ZipWriter::add(std::string name, std::string data) { entries_.emplace_back(std::move(name), std::move(data)); }
 
 namespace {
 void put16(std::string& s, uint64_t v) {
@@ -218,8 +205,8 @@ void put32(std::string& s, uint64_t v) {
 }  // namespace
 
 void ZipWriter::write(const std::string& path) const {
-  EGOM2P_CHECK(entries_.size() < 0xFFFF, IoError, "{}: {} entries (zip64 writing is not supported)",
-               path, entries_.size());
+  EGOM2P_CHECK(entries_.size() < 0xFFFF, IoError, "{}: {} entries (zip64 writing is not supported)", path,
+               entries_.size());
   AtomicFile file(path);
   std::ofstream& out = file.stream();
   std::string central;
@@ -246,8 +233,7 @@ void ZipWriter::write(const std::string& path) const {
     put16(central, 20), put16(central, 20), put16(central, 0), put16(central, 0), put16(central, 0),
         put16(central, 0x21);
     put32(central, crc), put32(central, data.size()), put32(central, data.size());
-    put16(central, name.size()), put16(central, 0), put16(central, 0), put16(central, 0),
-        put16(central, 0);
+    put16(central, name.size()), put16(central, 0), put16(central, 0), put16(central, 0), put16(central, 0);
     put32(central, 0), put32(central, offset);
     central += name;
     offset += local.size() + data.size();

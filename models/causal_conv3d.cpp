@@ -14,9 +14,9 @@ at::Tensor to_channels_last_video(const at::Tensor& x) { return x.permute({0, 2,
 at::Tensor from_channels_last_video(const at::Tensor& x) { return x.permute({0, 4, 1, 2, 3}).contiguous(); }
 
 FrameConvImpl::FrameConvImpl(int64_t in, int64_t out, int64_t kernel, int64_t stride, bool pad) {
-  conv_ = register_module("conv", torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, kernel)
-                                                        .stride(stride)
-                                                        .padding(pad ? kernel / 2 : 0)));
+  conv_ = register_module(
+      "conv",
+      torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, kernel).stride(stride).padding(pad ? kernel / 2 : 0)));
 }
 
 at::Tensor FrameConvImpl::forward(const at::Tensor& x) {

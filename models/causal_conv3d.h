@@ -38,7 +38,7 @@ class CausalTimeConvImpl : public torch::nn::Module {
  public:
   CausalTimeConvImpl(int64_t in, int64_t out, int64_t kernel = 3);
   at::Tensor forward(const at::Tensor& x);  // [B, T, H, W, C]
-  void zero_();  // weight and bias to zero
+  void zero_();                             // weight and bias to zero
 
  private:
   int64_t kernel_;

@@ -30,7 +30,9 @@ at::Tensor cells_to_bands(const at::Tensor& cells, int64_t side) {
                "cell codec: expected [B, t, h, w, K * {}] cells", side * side);
   const int64_t b = cells.size(0), t = cells.size(1), h = cells.size(2), w = cells.size(3),
                 k = cells.size(4) / (side * side);
-  return cells.reshape({b, t, h, w, k, side, side}).permute({0, 4, 1, 2, 5, 3, 6}).reshape({b, k, t, h * side, w * side});
+  return cells.reshape({b, t, h, w, k, side, side})
+      .permute({0, 4, 1, 2, 5, 3, 6})
+      .reshape({b, k, t, h * side, w * side});
 }
 
 }  // namespace egom2p::models

@@ -1,11 +1,10 @@
 #pragma once
-// A per-cell MLP codec, the video tokenizer's `network: cells` beside design.md §5.2's conv network (docs/tokenizers.md):
-// each latent cell's pixels (the clip Haar-patched as the conv network sees it, then the
-// patches of one cell side by side: temporal x spatial^2 x C values) go through one hidden layer
-// to the FSQ channels, and back. No context crosses cells, so it cannot learn what the conv
-// network learns in a long run; on CPU budgets it learns in a few hundred steps what the conv
-// network does not: each cell's colour (measured: 23.0 dB with the colour kept against 21.5 dB
-// grey at 200 steps on the demo's clips).
+// A per-cell MLP codec, the video tokenizer's `network: cells` beside design.md §5.2's conv network
+// (docs/tokenizers.md): each latent cell's pixels (the clip Haar-patched as the conv network sees it, then the patches
+// of one cell side by side: temporal x spatial^2 x C values) go through one hidden layer to the FSQ channels, and back.
+// No context crosses cells, so it cannot learn what the conv network learns in a long run; on CPU budgets it learns in
+// a few hundred steps what the conv network does not: each cell's colour (measured: 23.0 dB with the colour kept
+// against 21.5 dB grey at 200 steps on the demo's clips).
 
 #include <torch/nn/module.h>
 #include <torch/nn/modules/linear.h>

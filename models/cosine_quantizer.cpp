@@ -9,7 +9,9 @@
 
 namespace egom2p::models {
 namespace {
-at::Tensor l2n(const at::Tensor& x) { return torch::nn::functional::normalize(x, torch::nn::functional::NormalizeFuncOptions().dim(-1).eps(1e-12)); }
+at::Tensor l2n(const at::Tensor& x) {
+  return torch::nn::functional::normalize(x, torch::nn::functional::NormalizeFuncOptions().dim(-1).eps(1e-12));
+}
 }  // namespace
 
 CosineQuantizerImpl::CosineQuantizerImpl(const CosineQuantizerOptions& o) : options_(o) {
@@ -57,7 +59,8 @@ int64_t CosineQuantizerImpl::replace_dead(const at::Tensor& flat, int64_t batch)
   // Candidates: the latents of the global batch in its own order, so that W ranks pick exactly
   // what one process with the whole batch picks; rank 0 draws and the others take its draw.
   const at::Tensor pool = gather_global_batch(flat.view({batch, -1, options_.dim})).view({-1, options_.dim});
-  std::vector<at::Tensor> pick{torch::randint(pool.size(0), {n}, torch::TensorOptions().dtype(torch::kLong).device(flat.device()))};
+  std::vector<at::Tensor> pick{
+      torch::randint(pool.size(0), {n}, torch::TensorOptions().dtype(torch::kLong).device(flat.device()))};
   collectives().broadcast(pick, 0);
   const at::Tensor which = dead.nonzero().squeeze(1);
   embed_.index_copy_(0, which, pool.index_select(0, pick[0]));

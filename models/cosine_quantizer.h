@@ -23,9 +23,9 @@ struct CosineQuantizerOptions {
 };
 
 struct QuantizerOutput {
-  at::Tensor quantized;   // [..., dim]: z + sg[q - z] (straight-through)
-  at::Tensor indices;     // [...] int64
-  at::Tensor commitment;  // scalar: beta * MSE(sg[q], z)
+  at::Tensor quantized;        // [..., dim]: z + sg[q - z] (straight-through)
+  at::Tensor indices;          // [...] int64
+  at::Tensor commitment;       // scalar: beta * MSE(sg[q], z)
   int64_t codes_replaced = 0;  // dead codes re-seeded in this call (training only)
   double perplexity = 0;       // exp(entropy) of this batch's code histogram
   double usage = 0;            // fraction of codes used in this batch
@@ -46,7 +46,7 @@ class CosineQuantizerImpl : public torch::nn::Module {
   at::Tensor assign(const at::Tensor& z) const;
 
   const CosineQuantizerOptions& options() const { return options_; }
-  at::Tensor codebook() const { return embed_; }        // [K, dim] (EMA state, not normalized)
+  at::Tensor codebook() const { return embed_; }             // [K, dim] (EMA state, not normalized)
   at::Tensor cluster_size() const { return cluster_size_; }  // [K] EMA usage
   /// Codes whose EMA usage is at least the dead threshold.
   double live_fraction() const;

@@ -27,8 +27,8 @@ CosmosConvImpl::CosmosConvImpl(const CosmosConvOptions& o) : o_(o) {
   EGOM2P_CHECK(o.time_kernel > 1 || o.time_stride == 1, UsageError, "cosmos conv: time stride without a time kernel");
   EGOM2P_CHECK(o.time_kernel == 1 || (o.padding == 0 && o.stride == 1), UsageError,
                "cosmos conv: a time kernel pads and strides in time only");
-  conv3d_ = register_module(
-      "conv3d", torch::nn::Conv3d(torch::nn::Conv3dOptions(o.in, o.out, {o.time_kernel, o.space_kernel, o.space_kernel})));
+  conv3d_ = register_module("conv3d", torch::nn::Conv3d(torch::nn::Conv3dOptions(
+                                          o.in, o.out, {o.time_kernel, o.space_kernel, o.space_kernel})));
 }
 
 at::Tensor CosmosConvImpl::forward(const at::Tensor& x) {
@@ -41,14 +41,16 @@ at::Tensor CosmosConvImpl::forward(const at::Tensor& x) {
     // through oneDNN's convolution, measured 2-4x faster here than at::linear in fp32.
     const at::Tensor frames = x.reshape({b * t, h, wd, c}).permute({0, 3, 1, 2});
     const at::Tensor y = at::conv2d(frames, w.squeeze(2), bias, {o_.stride, o_.stride}, {o_.padding, o_.padding})
-                             .permute({0, 2, 3, 1}).contiguous();
+                             .permute({0, 2, 3, 1})
+                             .contiguous();
     return y.view({b, t, y.size(1), y.size(2), y.size(3)});
   }
   // (k, 1, 1): time is the conv2d's height, the pixels its width.
   const at::Tensor padded = repeat_first_frame(x, o_.time_kernel - o_.time_stride);
   const at::Tensor seq = padded.reshape({b, padded.size(1), h * wd, c}).permute({0, 3, 1, 2});
   const at::Tensor y = at::conv2d(seq, w.view({o_.out, o_.in, o_.time_kernel, 1}), bias, {o_.time_stride, 1})
-                           .permute({0, 2, 3, 1}).contiguous();
+                           .permute({0, 2, 3, 1})
+                           .contiguous();
   return y.view({b, y.size(1), h, wd, o_.out});
 }
 
@@ -66,7 +68,9 @@ at::Tensor CosmosNormImpl::forward(const at::Tensor& x) {
   const int64_t b = x.size(0), t = x.size(1), h = x.size(2), w = x.size(3), c = x.size(4);
   const at::Tensor frames = x.to(at::kFloat).reshape({b * t, h, w, c}).permute({0, 3, 1, 2});
   return at::group_norm(frames, 1, norm_->weight, norm_->bias, 1e-6)
-      .permute({0, 2, 3, 1}).contiguous().view({b, t, h, w, c});
+      .permute({0, 2, 3, 1})
+      .contiguous()
+      .view({b, t, h, w, c});
 }
 
 CosmosResBlockImpl::CosmosResBlockImpl(int64_t in, int64_t out) {

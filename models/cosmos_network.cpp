@@ -54,11 +54,12 @@ std::pair<bool, bool> CosmosLayout::upsamples(int64_t level) const {
 void CosmosLayout::validate() const {
   EGOM2P_CHECK(levels() >= 1 && channels > 0 && num_res_blocks >= 1 && z_channels > 0 && in_channels > 0, UsageError,
                "cosmos: channels, channels_mult, num_res_blocks, z_channels must be positive");
-  for (const int64_t m : channels_mult) EGOM2P_CHECK(m > 0, UsageError, "cosmos: channel multiplier {} is not positive", m);
-  EGOM2P_CHECK(spatial_steps() >= 0 && spatial_steps() <= levels() && temporal_steps() >= 0 &&
-                   temporal_steps() <= levels(),
-               UsageError, "cosmos: compression {}x{} with patch {} and {} levels is not a Cosmos layout",
-               temporal_compression, spatial_compression, patch_size, levels());
+  for (const int64_t m : channels_mult)
+    EGOM2P_CHECK(m > 0, UsageError, "cosmos: channel multiplier {} is not positive", m);
+  EGOM2P_CHECK(
+      spatial_steps() >= 0 && spatial_steps() <= levels() && temporal_steps() >= 0 && temporal_steps() <= levels(),
+      UsageError, "cosmos: compression {}x{} with patch {} and {} levels is not a Cosmos layout", temporal_compression,
+      spatial_compression, patch_size, levels());
 }
 
 CosmosLevelImpl::CosmosLevelImpl(int64_t in, int64_t out, int64_t blocks, bool attends) {

@@ -16,16 +16,16 @@ namespace egom2p::models {
 
 /// The settings the Cosmos network is built from (the official DV config's keys).
 struct CosmosLayout {
-  int64_t in_channels = 3;                   // video channels (the patcher multiplies by patch^3)
-  int64_t channels = 128;                    // base width
+  int64_t in_channels = 3;  // video channels (the patcher multiplies by patch^3)
+  int64_t channels = 128;   // base width
   std::vector<int64_t> channels_mult{2, 4, 4};
-  int64_t num_res_blocks = 2;                // per encoder level; the decoder has one more
+  int64_t num_res_blocks = 2;  // per encoder level; the decoder has one more
   int64_t z_channels = 16;
-  std::vector<int64_t> attn_resolutions{32}; // nominal sides (from `resolution`) whose levels attend
-  int64_t resolution = 1024;                 // the nominal input side the attention sides refer to
-  int64_t patch_size = 4;                    // Haar patch per axis (time, height, width)
+  std::vector<int64_t> attn_resolutions{32};  // nominal sides (from `resolution`) whose levels attend
+  int64_t resolution = 1024;                  // the nominal input side the attention sides refer to
+  int64_t patch_size = 4;                     // Haar patch per axis (time, height, width)
   int64_t spatial_compression = 8, temporal_compression = 4;
-  bool legacy_mode = false;                  // the decoder's older choice of temporal up-sampling levels
+  bool legacy_mode = false;  // the decoder's older choice of temporal up-sampling levels
 
   int64_t levels() const { return static_cast<int64_t>(channels_mult.size()); }
   int64_t band_channels() const { return in_channels * patch_size * patch_size * patch_size; }

@@ -16,7 +16,9 @@ CosmosTokenizer::CosmosTokenizer(const VideoTokenizerOptions& o) : options_(o) {
   EGOM2P_CHECK(net_channels_ == o.channels || (o.channels == 1 && net_channels_ == 3), UsageError,
                "cosmos tokenizer: input_channels {} for a {}-channel modality (1 -> 3 replicates)", net_channels_,
                o.channels);
-  const auto align = [](int64_t side) { return (side + kCosmosSpatialAlign - 1) / kCosmosSpatialAlign * kCosmosSpatialAlign; };
+  const auto align = [](int64_t side) {
+    return (side + kCosmosSpatialAlign - 1) / kCosmosSpatialAlign * kCosmosSpatialAlign;
+  };
   padded_h_ = align(o.height);
   padded_w_ = align(o.width);
   pad_top_ = (padded_h_ - o.height) >> 1;
@@ -40,10 +42,9 @@ CosmosTokenizer::CosmosTokenizer(const VideoTokenizerOptions& o) : options_(o) {
 
 at::Tensor CosmosTokenizer::signal_input(const at::Tensor& x, const at::Tensor& mask) const {
   const VideoTokenizerOptions& o = options_;
-  EGOM2P_CHECK(x.dim() == 5 && x.size(1) == o.frames && x.size(2) == o.channels && x.size(3) == o.height &&
-                   x.size(4) == o.width,
-               DataError, "cosmos tokenizer: expected [B, {}, {}, {}, {}] input", o.frames, o.channels, o.height,
-               o.width);
+  EGOM2P_CHECK(
+      x.dim() == 5 && x.size(1) == o.frames && x.size(2) == o.channels && x.size(3) == o.height && x.size(4) == o.width,
+      DataError, "cosmos tokenizer: expected [B, {}, {}, {}, {}] input", o.frames, o.channels, o.height, o.width);
   at::Tensor in = x.to(at::kFloat);
   if (mask.defined()) in = torch::where(video_mask(mask, x), in, torch::zeros_like(in));
   if (net_channels_ == o.channels) return in;
@@ -57,7 +58,8 @@ at::Tensor CosmosTokenizer::window_input(const at::Tensor& x, const CosmosWindow
   at::Tensor clip = x.narrow(1, w.start, w.frames);  // [B, n, C, H, W]
   const int64_t last = w.frames - 1;
   clip = at::cat({clip.narrow(1, 0, 1).expand({-1, w.pad_front, -1, -1, -1}), clip,
-                  clip.narrow(1, last, 1).expand({-1, w.pad_back, -1, -1, -1})}, 1);
+                  clip.narrow(1, last, 1).expand({-1, w.pad_back, -1, -1, -1})},
+                 1);
   const int64_t bottom = padded_h_ - options_.height - pad_top_, right = padded_w_ - options_.width - pad_left_;
   if (pad_top_ + bottom + pad_left_ + right > 0)  // black: uint8 0 is -1
     clip = F::pad(clip, F::PadFuncOptions({pad_left_, right, pad_top_, bottom}).value(-1.0));

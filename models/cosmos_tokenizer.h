@@ -43,11 +43,12 @@ class CosmosTokenizer final : public Tokenizer {
 
  private:
   at::Tensor signal_input(const at::Tensor& x, const at::Tensor& mask) const;  // [B, T, net C, H, W]
-  at::Tensor window_latents(const at::Tensor& in, const CosmosWindow& w);  // [B, t, h, w, q] before FSQ
-  at::Tensor codes_of_tokens(const at::Tensor& tokens) const;              // [B, n] -> [B, t, h, w, q]
-  at::Tensor decoded_video(const at::Tensor& codes);  // one window's codes -> [B, net C, T', H', W']
+  at::Tensor window_latents(const at::Tensor& in, const CosmosWindow& w);      // [B, t, h, w, q] before FSQ
+  at::Tensor codes_of_tokens(const at::Tensor& tokens) const;                  // [B, n] -> [B, t, h, w, q]
+  at::Tensor decoded_video(const at::Tensor& codes);      // one window's codes -> [B, net C, T', H', W']
   at::Tensor reconstruct_video(const at::Tensor& codes);  // whole clip -> [B, net C, T, H, W]
-  at::Tensor reconstruct(const at::Tensor& codes);        // whole clip -> the signal [B, T, C, H, W]  // codes [B, t, h, w, q] of the whole clip -> signal
+  at::Tensor reconstruct(const at::Tensor& codes);  // whole clip -> the signal [B, T, C, H, W]  // codes [B, t, h, w,
+                                                    // q] of the whole clip -> signal
 
   VideoTokenizerOptions options_;
   int64_t net_channels_, pad_top_, pad_left_, padded_h_, padded_w_, patch_levels_;

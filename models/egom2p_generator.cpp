@@ -24,7 +24,8 @@ std::vector<int64_t> decoding_schedule(int64_t n, int64_t steps, const std::stri
   }
   cumulative.back() = n;
   std::vector<int64_t> per_step;
-  for (int64_t k = 0; k < steps; ++k) per_step.push_back(cumulative[static_cast<size_t>(k) + 1] - cumulative[static_cast<size_t>(k)]);
+  for (int64_t k = 0; k < steps; ++k)
+    per_step.push_back(cumulative[static_cast<size_t>(k) + 1] - cumulative[static_cast<size_t>(k)]);
   // A step of zero tokens (cosine, few tokens) would be wasted: take one from the largest step.
   for (auto& v : per_step)
     if (v == 0) {
@@ -67,7 +68,8 @@ at::Tensor official_top_p_filter(const at::Tensor& logits, double p) {
   const auto [sorted, order] = logits.sort(-1, /*descending=*/true);
   const at::Tensor cumulative = at::softmax(sorted, -1).cumsum(-1);
   at::Tensor drop_sorted = cumulative > p;
-  drop_sorted.narrow(-1, 1, drop_sorted.size(-1) - 1).copy_(drop_sorted.narrow(-1, 0, drop_sorted.size(-1) - 1).clone());
+  drop_sorted.narrow(-1, 1, drop_sorted.size(-1) - 1)
+      .copy_(drop_sorted.narrow(-1, 0, drop_sorted.size(-1) - 1).clone());
   drop_sorted.narrow(-1, 0, 1).fill_(false);
   const at::Tensor drop = drop_sorted.gather(-1, order.argsort(int64_t{-1}));
   return logits.masked_fill(drop, -std::numeric_limits<float>::infinity());
@@ -134,8 +136,8 @@ std::vector<ClipTokens> Generator::repeated(const std::vector<ClipTokens>& condi
   return out;
 }
 
-at::Tensor Generator::decode(const std::vector<ClipTokens>& conditions, int64_t target, const GenerationOptions& options,
-                             int64_t draws) {
+at::Tensor Generator::decode(const std::vector<ClipTokens>& conditions, int64_t target,
+                             const GenerationOptions& options, int64_t draws) {
   EGOM2P_CHECK(draws >= 1, UsageError, "decoding samples {}: must be at least 1", draws);
   // Over several steps each draw sees its own decoded tokens: decode the repeated clips. In one
   // step every draw of a clip runs the same forward pass: run it once, sample `draws` times.
@@ -168,14 +170,17 @@ at::Tensor Generator::decode(const std::vector<ClipTokens>& conditions, int64_t 
   for (int64_t k = 0; k < options.steps; ++k) {
     const int64_t take = per_step[static_cast<size_t>(k)];
     std::vector<at::Generator> step_gens;
-    const std::vector<std::vector<int64_t>> chosen = step_positions(options, k, take, done, order, decoded, n, step_gens);
+    const std::vector<std::vector<int64_t>> chosen =
+        step_positions(options, k, take, done, order, decoded, n, step_gens);
     last_steps_.push_back(chosen);
     const TokenBatch batch = step_batch(conditions, target, tokens, decoded, chosen, false);
-    at::Tensor logits = model_->forward(batch).logits[static_cast<size_t>(target)].to(at::kFloat).view({clips, take, -1});
+    at::Tensor logits =
+        model_->forward(batch).logits[static_cast<size_t>(target)].to(at::kFloat).view({clips, take, -1});
     if (k == 0) first_step_logits_ = logits.clone();
     if (guided) {  // the unconditional pass: the target's decoded tokens alone as inputs
       const TokenBatch u = step_batch(conditions, target, tokens, decoded, chosen, true);
-      const at::Tensor lu = model_->forward(u).logits[static_cast<size_t>(target)].to(at::kFloat).view({clips, take, -1});
+      const at::Tensor lu =
+          model_->forward(u).logits[static_cast<size_t>(target)].to(at::kFloat).view({clips, take, -1});
       logits = guided_logits(logits, lu, options.cfg);
     }
     const double t = options.temperature_schedule == "linear"
@@ -207,7 +212,8 @@ at::Tensor Generator::decode(const std::vector<ClipTokens>& conditions, int64_t 
 }
 
 std::vector<std::vector<int64_t>> Generator::step_positions(const GenerationOptions& options, int64_t k, int64_t take,
-                                                            int64_t done, const std::vector<std::vector<int64_t>>& order,
+                                                            int64_t done,
+                                                            const std::vector<std::vector<int64_t>>& order,
                                                             const std::vector<std::vector<int64_t>>& decoded, int64_t n,
                                                             std::vector<at::Generator>& gens) const {
   std::vector<std::vector<int64_t>> chosen(order.size());
@@ -233,7 +239,8 @@ at::Tensor Generator::chain(std::vector<ClipTokens> conditions, const std::vecto
     const at::Tensor codes = decode(conditions, step.modality, step.options, via_draws);
     // From here on each chain is a clip of its own: chain v of clip c in row v * clips + c.
     if (via_draws > 1) conditions = repeated(conditions, via_draws), via_draws = 1;
-    for (size_t c = 0; c < conditions.size(); ++c) conditions[c][static_cast<size_t>(step.modality)] = codes[static_cast<int64_t>(c)];
+    for (size_t c = 0; c < conditions.size(); ++c)
+      conditions[c][static_cast<size_t>(step.modality)] = codes[static_cast<int64_t>(c)];
   }
   return decode(conditions, target, options, via_draws * target_draws);  // via_draws is 1 after any step
 }

@@ -17,13 +17,13 @@
 namespace egom2p::models {
 
 struct GenerationOptions {
-  int64_t steps = 1;                     // 1 for gaze / cam, 3-6 for video (Ego's evaluation)
-  std::string schedule = "linear";       // tokens per step: linear | cosine
-  double cfg = 2.0;                      // w: 1 = no guidance (and no unconditional pass)
+  int64_t steps = 1;                // 1 for gaze / cam, 3-6 for video (Ego's evaluation)
+  std::string schedule = "linear";  // tokens per step: linear | cosine
+  double cfg = 2.0;                 // w: 1 = no guidance (and no unconditional pass)
   double temperature = 0.01;
   std::string temperature_schedule = "constant";  // constant | linear (T (1 - k / s) at step k)
-  double top_p = 0.8;                    // 1 = off
-  int64_t top_k = 0;                     // 0 = off
+  double top_p = 0.8;                             // 1 = off
+  int64_t top_k = 0;                              // 0 = off
   uint64_t seed = 0;
   // egom2p: one shuffled order per clip, draws from the generator's own stream. official: the
   // official GenerationSampler's (egom2p/models/generate.py): step sizes largest first, and at

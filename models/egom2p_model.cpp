@@ -26,10 +26,12 @@ void EgoM2PConfig::visit(ConfigVisitor& v) {
   v.key("mlp", mlp, "MLP kind: swiglu (no biases, EgoM2P) or gelu").one_of({"swiglu", "gelu"});
   v.key("bias", bias, "biases in attention and GELU-MLP linears");
   v.key("norm_bias", norm_bias, "LayerNorms with a bias (as the official GELU models have)");
-  v.key("context_bias", context_bias, "a bias in the projection of the encoder output the decoder reads (as the official models have)");
+  v.key("context_bias", context_bias,
+        "a bias in the projection of the encoder output the decoder reads (as the official models have)");
   v.key("register_tokens", register_tokens, "learned tokens prepended to every encoder input, attended to like inputs")
       .in_range(int64_t{0}, int64_t{1024});
-  v.key("tie_heads", tie_heads, "output heads share their modality's encoder token embedding (false: heads of their own, the official layout)");
+  v.key("tie_heads", tie_heads,
+        "output heads share their modality's encoder token embedding (false: heads of their own, the official layout)");
   v.key("token_embedding_std", token_embedding_std, "std of the normal init of the token embeddings").positive();
   v.key("code_embeddings", code_embeddings,
         "each code's embedding adds a learned projection of its tokenizer vector (FSQ levels, VQ codebook), and the "
@@ -39,8 +41,7 @@ void EgoM2PConfig::visit(ConfigVisitor& v) {
         "starts out on the tokens that resemble the query (the same position, the same code) and a small model "
         "learns to read its inputs in fewer steps")
       .one_of({"xavier", "mimetic"});
-  v.key("dropout", dropout, "dropout on each block's residual branches while training (0: none)")
-      .in_range(0.0, 0.9);
+  v.key("dropout", dropout, "dropout on each block's residual branches while training (0: none)").in_range(0.0, 0.9);
   v.key("loss_weights", loss_weights,
         "modality=w entries (e.g. [gaze=4]): a modality's weight in the loss's mean over modalities, default 1; the "
         "mean gives every modality with targets an equal share of the gradient, whatever share of the samples "
@@ -85,7 +86,8 @@ at::Tensor smoothed_code_targets(const at::Tensor& vectors, double width) {
   const at::Tensor v = vectors.to(at::kDouble);
   const at::Tensor d2 = (v.pow(2).sum(1, true) + v.pow(2).sum(1).unsqueeze(0) - 2 * v.mm(v.t())).clamp_min(0);
   const int64_t n = v.size(0);
-  const at::Tensor others = d2.masked_fill(at::eye(n, d2.options().dtype(at::kBool)), std::numeric_limits<double>::infinity());
+  const at::Tensor others =
+      d2.masked_fill(at::eye(n, d2.options().dtype(at::kBool)), std::numeric_limits<double>::infinity());
   // The median nearest-code distance sets the scale: a code's neighbours share its target
   // whatever the quantizer's units (unit-norm VQ codes, FSQ levels). Duplicate codes (distance 0)
   // are skipped so that they cannot make the scale 0.
@@ -105,7 +107,8 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
                "model.attention_init: '{}' (expected xavier or mimetic)", config.attention_init);
   // The index of the modality a model.<key> entry names, or a UsageError that lists the model's.
   const auto modality_named = [&](const char* key, const std::string& entry, const std::string& name) {
-    const auto it = std::find_if(modalities_.begin(), modalities_.end(), [&](const ModalitySpec& m) { return m.name == name; });
+    const auto it =
+        std::find_if(modalities_.begin(), modalities_.end(), [&](const ModalitySpec& m) { return m.name == name; });
     const auto names = [&] {  // for the message only: built when the check fails
       std::vector<std::string> all;
       for (const ModalitySpec& m : modalities_) all.push_back(m.name);
@@ -140,12 +143,14 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
   token_embeddings_ = register_module("token_embeddings", torch::nn::ModuleList());
   heads_ = register_module("heads", torch::nn::ModuleList());
   for (const ModalitySpec& m : modalities_) {
-    TORCH_CHECK(m.posemb.dim() == 2 && m.posemb.size(1) == d, "EgoM2P: ", m.name, " positions are ",
-                m.posemb.sizes(), ", expected [n, ", d, "]");
+    TORCH_CHECK(m.posemb.dim() == 2 && m.posemb.size(1) == d, "EgoM2P: ", m.name, " positions are ", m.posemb.sizes(),
+                ", expected [n, ", d, "]");
     const bool codes = config.code_embeddings && m.code_vectors.defined();
     torch::nn::Embedding emb(m.vocab_size, d);
-    if (codes) torch::nn::init::zeros_(emb->weight);
-    else torch::nn::init::normal_(emb->weight, 0.0, config.token_embedding_std);
+    if (codes)
+      torch::nn::init::zeros_(emb->weight);
+    else
+      torch::nn::init::normal_(emb->weight, 0.0, config.token_embedding_std);
     token_embeddings_->push_back(emb);
     token_embedding_.push_back(emb);
     if (!config.tie_heads) {
@@ -165,18 +170,20 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
       const at::Tensor standardized = (v - v.mean(0)) / v.std(0).clamp_min(1e-6);
       const int64_t dc = v.size(1);
       code_vectors_.back() = register_buffer("code_vectors_" + m.name, standardized.contiguous());
-      code_in_.back() = register_module("code_in_" + m.name, torch::nn::Linear(torch::nn::LinearOptions(dc, d).bias(false)));
+      code_in_.back() =
+          register_module("code_in_" + m.name, torch::nn::Linear(torch::nn::LinearOptions(dc, d).bias(false)));
       // Each embedding dimension starts with the std a learned embedding would have.
-      torch::nn::init::normal_(code_in_.back()->weight, 0.0, config.token_embedding_std / std::sqrt(static_cast<double>(dc)));
+      torch::nn::init::normal_(code_in_.back()->weight, 0.0,
+                               config.token_embedding_std / std::sqrt(static_cast<double>(dc)));
       if (!config.tie_heads) {
-        code_out_.back() = register_module("code_out_" + m.name, torch::nn::Linear(torch::nn::LinearOptions(d, dc).bias(false)));
+        code_out_.back() =
+            register_module("code_out_" + m.name, torch::nn::Linear(torch::nn::LinearOptions(d, dc).bias(false)));
         // Zero: the head starts as the plain one (a random projection onto unit-variance vectors
         // gives logits of std ~7 at D 256, and the first steps blew up).
         torch::nn::init::zeros_(code_out_.back()->weight);
       }
     }
-    modality_embedding_.push_back(
-        register_parameter("modality_embedding_" + m.name, torch::randn({d}) * 0.02));
+    modality_embedding_.push_back(register_parameter("modality_embedding_" + m.name, torch::randn({d}) * 0.02));
     posemb_.push_back(register_buffer("posemb_" + m.name, m.posemb.to(at::kFloat).contiguous()));
   }
   mask_token_ = register_parameter("mask_token", torch::randn({d}) * 0.02);
@@ -201,8 +208,10 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
   for (auto* list : {&encoder_, &decoder_})
     for (auto& block : **list)
       for (auto& p : block->named_parameters()) {
-        if (p.value().dim() == 2) torch::nn::init::xavier_uniform_(p.value());
-        else if (p.key().find("bias") != std::string::npos) torch::nn::init::zeros_(p.value());
+        if (p.value().dim() == 2)
+          torch::nn::init::xavier_uniform_(p.value());
+        else if (p.key().find("bias") != std::string::npos)
+          torch::nn::init::zeros_(p.value());
       }
   torch::nn::init::xavier_uniform_(context_proj_->weight);
   if (context_bias) torch::nn::init::zeros_(context_proj_->bias);
@@ -251,18 +260,20 @@ at::Tensor EgoM2PImpl::head_logits(size_t m, const at::Tensor& h) {
 at::Tensor EgoM2PImpl::embed(const at::Tensor& tokens, const at::Tensor& modality, const at::Tensor& position,
                              bool decoder) {
   const at::Tensor flat_tokens = tokens.reshape({-1}), flat_pos = position.reshape({-1});
-  return per_modality_rows(modality, static_cast<int64_t>(modalities_.size()), config_.dim, [&](int64_t m, const at::Tensor& idx) {
-    const at::Tensor pos = posemb_[m].index_select(0, flat_pos.index_select(0, idx)) + modality_embedding_[m];
-    if (decoder) return mask_token_ + pos;
-    return embedding_table(static_cast<size_t>(m)).index_select(0, flat_tokens.index_select(0, idx)) + pos;
-  });
+  return per_modality_rows(
+      modality, static_cast<int64_t>(modalities_.size()), config_.dim, [&](int64_t m, const at::Tensor& idx) {
+        const at::Tensor pos = posemb_[m].index_select(0, flat_pos.index_select(0, idx)) + modality_embedding_[m];
+        if (decoder) return mask_token_ + pos;
+        return embedding_table(static_cast<size_t>(m)).index_select(0, flat_tokens.index_select(0, idx)) + pos;
+      });
 }
 
 at::Tensor EgoM2PImpl::positional(const at::Tensor& modality, const at::Tensor& position) {
   const at::Tensor flat_pos = position.reshape({-1});
-  return per_modality_rows(modality, static_cast<int64_t>(modalities_.size()), config_.dim, [&](int64_t m, const at::Tensor& idx) {
-    return posemb_[m].index_select(0, flat_pos.index_select(0, idx)) + modality_embedding_[m];
-  });
+  return per_modality_rows(modality, static_cast<int64_t>(modalities_.size()), config_.dim,
+                           [&](int64_t m, const at::Tensor& idx) {
+                             return posemb_[m].index_select(0, flat_pos.index_select(0, idx)) + modality_embedding_[m];
+                           });
 }
 
 EgoM2PImpl::Context EgoM2PImpl::encode(const TokenBatch& batch) {
@@ -361,8 +372,8 @@ double egom2p_training_flops(const EgoM2PConfig& c, const std::vector<int64_t>& 
   const double ni = static_cast<double>(n_in), nt = static_cast<double>(n_tgt);
   const double enc = ni * (4 * d * d + mlp) + 2 * ni * ni * d;  // linears; QK^T and AV
   const double dec = nt * (4 * d * d + 2 * d * d + mlp) + ni * 2 * d * d + 2 * nt * nt * d + 2 * nt * ni * d;
-  double macs = static_cast<double>(batch) *
-                (static_cast<double>(c.encoder_layers) * enc + static_cast<double>(c.decoder_layers) * dec + ni * d * d);
+  double macs = static_cast<double>(batch) * (static_cast<double>(c.encoder_layers) * enc +
+                                              static_cast<double>(c.decoder_layers) * dec + ni * d * d);
   for (size_t m = 0; m < vocab_sizes.size() && m < targets.size(); ++m)
     macs += static_cast<double>(targets[m]) * d * static_cast<double>(vocab_sizes[m]);
   return 6.0 * macs;

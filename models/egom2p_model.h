@@ -30,15 +30,15 @@ struct EgoM2PConfig {
   int64_t decoder_layers = 4;
   int64_t heads = 4;
   double mlp_ratio = 4.0;
-  std::string mlp = "swiglu";  // swiglu (no biases) | gelu
-  bool bias = false;           // attention / GELU-MLP biases
-  bool norm_bias = false;      // LayerNorm biases (the official GELU models)
-  bool context_bias = false;   // a bias in the context projection (the official models have one)
-  int64_t register_tokens = 0;  // learned tokens prepended to every encoder input (4M's registers)
-  bool tie_heads = true;       // heads share their modality's token embedding
+  std::string mlp = "swiglu";         // swiglu (no biases) | gelu
+  bool bias = false;                  // attention / GELU-MLP biases
+  bool norm_bias = false;             // LayerNorm biases (the official GELU models)
+  bool context_bias = false;          // a bias in the context projection (the official models have one)
+  int64_t register_tokens = 0;        // learned tokens prepended to every encoder input (4M's registers)
+  bool tie_heads = true;              // heads share their modality's token embedding
   double token_embedding_std = 0.02;  // init of the token embeddings (design.md §8: N(0, 0.02))
-  bool code_embeddings = false;  // embeddings and heads also read each code's tokenizer vector
-  double dropout = 0;            // residual dropout in every block while training (0: none)
+  bool code_embeddings = false;       // embeddings and heads also read each code's tokenizer vector
+  double dropout = 0;                 // residual dropout in every block while training (0: none)
   // "xavier" (design.md §8, 4M) or "mimetic": every attention's key projection starts as a copy of its
   // query projection (docs/pretraining.md, "The model").
   std::string attention_init = "xavier";
@@ -67,7 +67,10 @@ at::Tensor smoothed_code_targets(const at::Tensor& vectors, double width);
 /// What the model knows of one modality: its vocabulary and token positions.
 struct ModalitySpec {
   ModalitySpec(std::string name, int64_t vocab_size, at::Tensor posemb, at::Tensor code_vectors = {})
-      : name(std::move(name)), vocab_size(vocab_size), posemb(std::move(posemb)), code_vectors(std::move(code_vectors)) {}
+      : name(std::move(name)),
+        vocab_size(vocab_size),
+        posemb(std::move(posemb)),
+        code_vectors(std::move(code_vectors)) {}
   std::string name;
   int64_t vocab_size = 0;
   at::Tensor posemb;  // [num_tokens, dim] fixed sin-cos positions (Modality::posemb)
@@ -77,11 +80,11 @@ struct ModalitySpec {
 };
 
 struct EgoM2POutput {
-  at::Tensor loss;                         // scalar: mean over modalities with targets (loss_weights)
+  at::Tensor loss;  // scalar: mean over modalities with targets (loss_weights)
   // Cross-entropy of each modality with targets against its true codes (with code_smoothing the
   // loss uses the smoothed targets; this stays the plain CE, comparable across runs).
   std::map<std::string, at::Tensor> per_modality;
-  std::vector<at::Tensor> logits;          // per modality: [n_m, V_m] at its target positions (batch-major order)
+  std::vector<at::Tensor> logits;  // per modality: [n_m, V_m] at its target positions (batch-major order)
 };
 
 class EgoM2PImpl : public torch::nn::Module, public DeclaresNoDecay {
@@ -122,10 +125,10 @@ class EgoM2PImpl : public torch::nn::Module, public DeclaresNoDecay {
   std::vector<torch::nn::Embedding> token_embedding_;
   std::vector<torch::nn::Linear> head_;
   // With code_embeddings, per modality that has code vectors (else undefined / null):
-  std::vector<at::Tensor> code_vectors_;          // buffers [V_m, d_m], standardized per dimension
+  std::vector<at::Tensor> code_vectors_;               // buffers [V_m, d_m], standardized per dimension
   std::vector<torch::nn::Linear> code_in_, code_out_;  // d_m -> D into the table; D -> d_m for the head
-  std::vector<at::Tensor> modality_embedding_;  // [D] each
-  std::vector<at::Tensor> posemb_;             // buffers [n_m, D]
+  std::vector<at::Tensor> modality_embedding_;         // [D] each
+  std::vector<at::Tensor> posemb_;                     // buffers [n_m, D]
   at::Tensor mask_token_;
   at::Tensor register_tokens_;  // [R, D], undefined without registers
   torch::nn::ModuleList encoder_, decoder_;

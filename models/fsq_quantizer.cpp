@@ -4,7 +4,6 @@
 
 #include <ATen/ATen.h>
 
-
 namespace egom2p::models {
 
 FsqQuantizerImpl::FsqQuantizerImpl(std::vector<int64_t> levels) : levels_(std::move(levels)) {
@@ -22,7 +21,8 @@ FsqQuantizerImpl::FsqQuantizerImpl(std::vector<int64_t> levels) : levels_(std::m
   // the outer levels; even L: levels sit at half-integers before the shift.
   const at::Tensor l32 = at::tensor(levels_, at::kInt);
   const at::Tensor half_l = (l32 - 1) * (1 + 1e-3) / 2;
-  const at::Tensor offset = at::where(l32.remainder(2) == 0, at::scalar_tensor(0.5), at::scalar_tensor(0.0)).to(at::kFloat);
+  const at::Tensor offset =
+      at::where(l32.remainder(2) == 0, at::scalar_tensor(0.5), at::scalar_tensor(0.0)).to(at::kFloat);
   levels_t_ = register_buffer("levels", at::tensor(levels_, at::kLong));
   basis_ = register_buffer("basis", at::tensor(basis, at::kLong));
   half_width_ = register_buffer("half_width", at::tensor(half_width));
@@ -31,9 +31,7 @@ FsqQuantizerImpl::FsqQuantizerImpl(std::vector<int64_t> levels) : levels_(std::m
   shift_ = register_buffer("shift", (offset / half_l).atanh());
 }
 
-at::Tensor FsqQuantizerImpl::bound(const at::Tensor& z) const {
-  return at::tanh(z + shift_) * half_l_ - offset_;
-}
+at::Tensor FsqQuantizerImpl::bound(const at::Tensor& z) const { return at::tanh(z + shift_) * half_l_ - offset_; }
 
 FsqQuantizerImpl::Output FsqQuantizerImpl::forward(const at::Tensor& z) const {
   EGOM2P_CHECK(z.dim() >= 1 && z.size(-1) == static_cast<int64_t>(levels_.size()), DataError,
@@ -52,9 +50,9 @@ at::Tensor FsqQuantizerImpl::indices_of(const at::Tensor& codes) const {
 }
 
 at::Tensor FsqQuantizerImpl::codes_of(const at::Tensor& indices) const {
-  EGOM2P_CHECK(indices.numel() == 0 || (indices.min().item<int64_t>() >= 0 &&
-                                        indices.max().item<int64_t>() < codebook_size_),
-               DataError, "fsq: token outside [0, {})", codebook_size_);
+  EGOM2P_CHECK(
+      indices.numel() == 0 || (indices.min().item<int64_t>() >= 0 && indices.max().item<int64_t>() < codebook_size_),
+      DataError, "fsq: token outside [0, {})", codebook_size_);
   const at::Tensor digits = indices.unsqueeze(-1).div(basis_, "floor").remainder(levels_t_);
   return (digits.to(at::kFloat) - half_width_) / half_width_;
 }

@@ -36,8 +36,8 @@ class FsqQuantizerImpl : public torch::nn::Module {
 
   std::vector<int64_t> levels_;
   int64_t codebook_size_ = 1;
-  at::Tensor levels_t_, basis_, half_width_;   // buffers [C] (int64, int64, float: L // 2)
-  at::Tensor half_l_, offset_, shift_;         // buffers [C] float
+  at::Tensor levels_t_, basis_, half_width_;  // buffers [C] (int64, int64, float: L // 2)
+  at::Tensor half_l_, offset_, shift_;        // buffers [C] float
 };
 TORCH_MODULE(FsqQuantizer);
 

@@ -46,9 +46,7 @@ SignalShape VideoModalityBase::signal() const {
   return {format_.num_frames, format_.fps, channels_, format_.height, format_.width};
 }
 
-TokenLayout VideoModalityBase::layout() const {
-  return {tokenizer_.grid(format_), tokenizer_.codebook_size()};
-}
+TokenLayout VideoModalityBase::layout() const { return {tokenizer_.grid(format_), tokenizer_.codebook_size()}; }
 
 at::Tensor VideoModalityBase::posemb(int64_t dim) const {
   const auto g = tokenizer_.grid(format_);
@@ -96,21 +94,15 @@ void SequenceModalityBase::visit_config(ConfigVisitor& v) {
   v.key("max_gap_s", max_gap_s_, "longest gap of a recorded stream that curation interpolates over").positive();
   v.section("tokenizer", tokenizer_);
   if (v.reading() && format_.num_frames % tokenizer_.patch_size != 0)
-    v.fail("frames", fmt::format("{} samples are not a multiple of tokenizer.patch_size {}",
-                                 format_.num_frames, tokenizer_.patch_size));
+    v.fail("frames", fmt::format("{} samples are not a multiple of tokenizer.patch_size {}", format_.num_frames,
+                                 tokenizer_.patch_size));
 }
 
-SignalShape SequenceModalityBase::signal() const {
-  return {format_.num_frames, format_.fps, channels_, 0, 0};
-}
+SignalShape SequenceModalityBase::signal() const { return {format_.num_frames, format_.fps, channels_, 0, 0}; }
 
-TokenLayout SequenceModalityBase::layout() const {
-  return {tokenizer_.grid(format_), tokenizer_.codebook_size};
-}
+TokenLayout SequenceModalityBase::layout() const { return {tokenizer_.grid(format_), tokenizer_.codebook_size}; }
 
-at::Tensor SequenceModalityBase::posemb(int64_t dim) const {
-  return sincos_1d(tokenizer_.grid(format_)[0], dim);
-}
+at::Tensor SequenceModalityBase::posemb(int64_t dim) const { return sincos_1d(tokenizer_.grid(format_)[0], dim); }
 
 std::vector<std::string> SequenceModalityBase::csv_columns() const {
   std::vector<std::string> names;
@@ -119,8 +111,8 @@ std::vector<std::string> SequenceModalityBase::csv_columns() const {
 }
 
 ClipSignal SequenceModalityBase::read(const Clip& clip) const {
-  const StreamTable table = read_stream_csv(clip.file(name()), csv_columns(), csv_has_valid(),
-                                            static_cast<size_t>(format_.num_frames));
+  const StreamTable table =
+      read_stream_csv(clip.file(name()), csv_columns(), csv_has_valid(), static_cast<size_t>(format_.num_frames));
   const int64_t n = format_.num_frames;
   at::Tensor values = at::zeros({n, channels_}, at::kFloat);
   at::Tensor valid = at::ones({n}, at::kBool);
@@ -174,8 +166,10 @@ class ValueCurator final : public StreamCurator {
     auto v = values.accessor<float, 2>();
     for (int64_t i = 0; i < n; ++i) {
       if (!s.valid[static_cast<size_t>(i)])
-        throw WindowUnusable(fmt::format("no valid sample near t = {:.3f} s (gap over {} s)", s.t[static_cast<size_t>(i)], max_gap_s_));
-      for (int64_t k = 0; k < c; ++k) v[i][k] = static_cast<float>(s.values[static_cast<size_t>(i)][static_cast<size_t>(k)]);
+        throw WindowUnusable(
+            fmt::format("no valid sample near t = {:.3f} s (gap over {} s)", s.t[static_cast<size_t>(i)], max_gap_s_));
+      for (int64_t k = 0; k < c; ++k)
+        v[i][k] = static_cast<float>(s.values[static_cast<size_t>(i)][static_cast<size_t>(k)]);
     }
     modality_.write(clip, {values, at::ones({n}, at::kBool)});
   }

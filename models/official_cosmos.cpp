@@ -3,9 +3,9 @@
 #include "framework/error.h"
 #include "models/official_egom2p.h"
 
-#include <torch/torch.h>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <torch/torch.h>
 
 #include <cmath>
 #include <set>
@@ -54,7 +54,8 @@ int64_t attention_resolution(CosmosLayout l, const std::vector<bool>& enc, const
     l.resolution = r;
     bool fits = true;
     for (int64_t i = 0; i < l.levels(); ++i)
-      fits = fits && l.encoder_attends(i) == enc[static_cast<size_t>(i)] && l.decoder_attends(i) == dec[static_cast<size_t>(i)];
+      fits = fits && l.encoder_attends(i) == enc[static_cast<size_t>(i)] &&
+             l.decoder_attends(i) == dec[static_cast<size_t>(i)];
     if (fits) return r;
   }
   throw DataError(fmt::format("{}: attention at levels {} (encoder) / {} (decoder) is no Cosmos layout", source,
@@ -72,14 +73,16 @@ int64_t parameters_of(const ScriptArchive& a) {
 CosmosLayout encoder_layout(const ScriptArchive& enc, std::vector<int64_t>& fsq_levels) {
   CosmosLayout l;
   const at::Tensor& conv_in = tensor(enc, "encoder.conv_in.0.conv3d.weight", "encoder");
-  if (const at::Tensor* p = enc.find("encoder.patcher3d.patch_size_buffer")) l.patch_size = p->flatten()[0].item<int64_t>();
+  if (const at::Tensor* p = enc.find("encoder.patcher3d.patch_size_buffer"))
+    l.patch_size = p->flatten()[0].item<int64_t>();
   if (const at::Tensor* w = enc.find("encoder.patcher3d.wavelets"))
     EGOM2P_CHECK(w->numel() == 2 && std::abs(w->flatten()[0].item<double>() - 0.70710678) < 1e-6, DataError,
                  "{}: a patcher with the filter {} (only the Haar patcher of the DV tokenizers, 0.7071, is supported)",
                  enc.path, w->flatten()[0].item<double>());
   const int64_t bands = l.patch_size * l.patch_size * l.patch_size;
   EGOM2P_CHECK(conv_in.dim() == 5 && conv_in.size(1) % bands == 0, DataError,
-               "{}: encoder.conv_in.0 takes {} channels, not a multiple of the {} Haar bands", enc.path, conv_in.size(1), bands);
+               "{}: encoder.conv_in.0 takes {} channels, not a multiple of the {} Haar bands", enc.path,
+               conv_in.size(1), bands);
   l.in_channels = conv_in.size(1) / bands;
   l.channels = conv_in.size(0);
   const int64_t levels = count_indexed(enc, "encoder.down.", ".block.0.conv1.0.conv3d.weight");
@@ -87,9 +90,10 @@ CosmosLayout encoder_layout(const ScriptArchive& enc, std::vector<int64_t>& fsq_
   l.num_res_blocks = count_indexed(enc, "encoder.down.0.block.", ".conv1.0.conv3d.weight");
   l.channels_mult.clear();
   for (int64_t i = 0; i < levels; ++i) {
-    const int64_t width = tensor(enc, fmt::format("encoder.down.{}.block.0.conv1.0.conv3d.weight", i), "encoder").size(0);
-    EGOM2P_CHECK(width % l.channels == 0, DataError, "{}: level {} is {} wide, not a multiple of {}", enc.path, i, width,
-                 l.channels);
+    const int64_t width =
+        tensor(enc, fmt::format("encoder.down.{}.block.0.conv1.0.conv3d.weight", i), "encoder").size(0);
+    EGOM2P_CHECK(width % l.channels == 0, DataError, "{}: level {} is {} wide, not a multiple of {}", enc.path, i,
+                 width, l.channels);
     l.channels_mult.push_back(width / l.channels);
   }
   l.z_channels = tensor(enc, "encoder.conv_out.1.conv3d.weight", "encoder").size(0);
@@ -119,10 +123,11 @@ void check_decoder(const ScriptArchive& dec, const ScriptArchive& enc, const Cos
   expect("decoder.conv_in.0.conv3d.weight", 1, l.z_channels);
   expect("decoder.conv_out.1.conv3d.weight", 0, l.band_channels());
   EGOM2P_CHECK(count_indexed(dec, "decoder.up.", ".block.0.conv1.0.conv3d.weight") == l.levels(), DataError,
-               "{}: decoder levels differ from {}'s {}: the encoder and decoder are not one tokenizer", dec.path, enc.path,
-               l.levels());
+               "{}: decoder levels differ from {}'s {}: the encoder and decoder are not one tokenizer", dec.path,
+               enc.path, l.levels());
   for (int64_t i = 0; i < l.levels(); ++i)
-    expect(fmt::format("decoder.up.{}.block.0.conv1.0.conv3d.weight", i), 0, l.channels * l.channels_mult[static_cast<size_t>(i)]);
+    expect(fmt::format("decoder.up.{}.block.0.conv1.0.conv3d.weight", i), 0,
+           l.channels * l.channels_mult[static_cast<size_t>(i)]);
   const int64_t blocks = count_indexed(dec, "decoder.up.0.block.", ".conv1.0.conv3d.weight");
   EGOM2P_CHECK(blocks == l.num_res_blocks + 1, DataError,
                "{}: decoder levels have {} blocks; a Cosmos decoder has the encoder's {} + 1", dec.path, blocks,

@@ -28,7 +28,6 @@ OfficialCosmos describe_official_cosmos(const ScriptArchive& encoder, const Scri
 
 /// Copies the archives' tensors into `tokenizer` under their own names; a DataError lists the
 /// missing, unexpected and wrongly shaped tensors by name.
-void load_official_cosmos_state(CosmosTokenizer& tokenizer, const ScriptArchive& encoder,
-                                const ScriptArchive& decoder);
+void load_official_cosmos_state(CosmosTokenizer& tokenizer, const ScriptArchive& encoder, const ScriptArchive& decoder);
 
 }  // namespace egom2p::models

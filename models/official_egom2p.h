@@ -28,8 +28,7 @@ struct StateMismatch {
 };
 
 /// The tensor `key` of a state dict; DataError naming `source` and the key when it is absent.
-const at::Tensor& state_tensor(const StateDict& state, const std::string& key,
-                               const std::string& source);
+const at::Tensor& state_tensor(const StateDict& state, const std::string& key, const std::string& source);
 
 /// A state dict (an OrderedDict of tensors) out of a checkpoint's pickle; DataError naming
 /// `source`.
@@ -49,8 +48,7 @@ struct OfficialModel {
   };
   std::vector<Modality> modalities;  // the official order (sorted names)
 };
-OfficialModel describe_official_model(const PickleValue& args, const StateDict& state,
-                                      const std::string& source);
+OfficialModel describe_official_model(const PickleValue& args, const StateDict& state, const std::string& source);
 
 /// Copies the official tensors into `model` (built from describe_official_model's config). A
 /// DataError lists every missing and unexpected key by name, and a tensor of another shape.

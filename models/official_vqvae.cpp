@@ -14,18 +14,16 @@ namespace {
 using K = PickleValue::Kind;
 
 // egom2p/utils/data_constants.py: the camera tokenizer's standardization of its 9-D input.
-const std::vector<double> kCamMean = {
-    0.9330503976511908,    0.004411310479848365,  -0.004745505205447648,
-    -0.004031105018382311, 0.9670221745404669,    0.01229744056849661,
-    0.0025366981809852238, -0.002534521133857395, 0.03687088469884694};
+const std::vector<double> kCamMean = {0.9330503976511908,    0.004411310479848365,  -0.004745505205447648,
+                                      -0.004031105018382311, 0.9670221745404669,    0.01229744056849661,
+                                      0.0025366981809852238, -0.002534521133857395, 0.03687088469884694};
 const std::vector<double> kCamStd = {0.22410282941424692, 0.15409594854789294, 0.23538762722445528,
                                      0.151592393482513,   0.09890854498671052, 0.17871060521456542,
                                      0.16229749698697332, 0.11305994570310635, 0.22450155613920986};
 
 const PickleValue& arg(const PickleValue& args, const char* name, const std::string& source) {
   const PickleValue* v = args.attribute(name);
-  EGOM2P_CHECK(v, DataError,
-               "{}: the checkpoint's args ({}) have no '{}' (not an official tokenizer checkpoint)",
+  EGOM2P_CHECK(v, DataError, "{}: the checkpoint's args ({}) have no '{}' (not an official tokenizer checkpoint)",
                source, args.describe(), name);
   return *v;
 }
@@ -71,27 +69,21 @@ int64_t count_blocks(const StateDict& state, const std::string& side) {
 
 }  // namespace
 
-OfficialVqVae describe_official_vqvae(const PickleValue& args, const StateDict& state,
-                                      const std::string& source) {
+OfficialVqVae describe_official_vqvae(const PickleValue& args, const StateDict& state, const std::string& source) {
   OfficialVqVae out;
   out.domain = arg(args, "domain", source).as_string();
-  EGOM2P_CHECK(
-      out.domain == "cam" || out.domain == "gaze", DataError,
-      "{}: a tokenizer of domain '{}' (the official camera and gaze tokenizers are cam and gaze)",
-      source, out.domain);
+  EGOM2P_CHECK(out.domain == "cam" || out.domain == "gaze", DataError,
+               "{}: a tokenizer of domain '{}' (the official camera and gaze tokenizers are cam and gaze)", source,
+               out.domain);
   const std::string quantizer = arg(args, "quantizer_type", source).as_string();
   EGOM2P_CHECK(quantizer == "lucid" && arg(args, "norm_codes", source).as_bool(), DataError,
                "{}: quantizer '{}'{} (only the cosine lucid quantizer of the official tokenizers "
                "is supported)",
-               source, quantizer,
-               arg(args, "norm_codes", source).as_bool() ? "" : " without norm_codes");
-  EGOM2P_CHECK(arg(args, "num_codebooks", source).as_int() == 1, DataError,
-               "{}: {} codebooks (one is supported)", source,
-               arg(args, "num_codebooks", source).as_int());
-  const at::Tensor& conv =
-      state_tensor(state, "encoder.conv.weight", source);  // [dim, channels, patch]
-  EGOM2P_CHECK(conv.dim() == 3, DataError,
-               "{}: encoder.conv.weight is [{}], expected [dim, channels, patch]", source,
+               source, quantizer, arg(args, "norm_codes", source).as_bool() ? "" : " without norm_codes");
+  EGOM2P_CHECK(arg(args, "num_codebooks", source).as_int() == 1, DataError, "{}: {} codebooks (one is supported)",
+               source, arg(args, "num_codebooks", source).as_int());
+  const at::Tensor& conv = state_tensor(state, "encoder.conv.weight", source);  // [dim, channels, patch]
+  EGOM2P_CHECK(conv.dim() == 3, DataError, "{}: encoder.conv.weight is [{}], expected [dim, channels, patch]", source,
                fmt::join(conv.sizes(), ", "));
   SequenceTokenizerConfig& c = out.config;
   c.layout = "official";
@@ -99,28 +91,27 @@ OfficialVqVae describe_official_vqvae(const PickleValue& args, const StateDict& 
   out.channels = conv.size(1);
   c.patch_size = conv.size(2);
   EGOM2P_CHECK(c.patch_size == arg(args, "temporal_downsampling", source).as_int(), DataError,
-               "{}: encoder.conv's kernel {} differs from args.temporal_downsampling {}", source,
-               c.patch_size, arg(args, "temporal_downsampling", source).as_int());
+               "{}: encoder.conv's kernel {} differs from args.temporal_downsampling {}", source, c.patch_size,
+               arg(args, "temporal_downsampling", source).as_int());
   out.frames = arg(args, "num_frames", source).as_int();
   c.codebook_size = arg(args, "codebook_size", source).as_int();
   c.code_dim = arg(args, "latent_dim", source).as_int();
   c.num_layers = count_blocks(state, "encoder");
   EGOM2P_CHECK(c.num_layers > 0 && c.num_layers == count_blocks(state, "decoder"), DataError,
-               "{}: {} encoder and {} decoder blocks (expected the same, at least one)", source,
-               c.num_layers, count_blocks(state, "decoder"));
+               "{}: {} encoder and {} decoder blocks (expected the same, at least one)", source, c.num_layers,
+               count_blocks(state, "decoder"));
   c.num_heads = std::max<int64_t>(1, c.dim / 64);  // the official 768-wide ones have 12 heads of 64
   c.normalize = true;
   const bool cam = out.domain == "cam";
-  EGOM2P_CHECK(out.channels == (cam ? 9 : 2), DataError,
-               "{}: a {} tokenizer of {} channels (expected {})", source, out.domain, out.channels,
-               cam ? 9 : 2);
+  EGOM2P_CHECK(out.channels == (cam ? 9 : 2), DataError, "{}: a {} tokenizer of {} channels (expected {})", source,
+               out.domain, out.channels, cam ? 9 : 2);
   out.mean = cam ? kCamMean : std::vector<double>{0.5, 0.5};
   out.std = cam ? kCamStd : std::vector<double>{0.5, 0.5};
   return out;
 }
 
-void load_official_vqvae_state(SequenceVqVae& model, const OfficialVqVae& info,
-                               const StateDict& state, const std::string& source) {
+void load_official_vqvae_state(SequenceVqVae& model, const OfficialVqVae& info, const StateDict& state,
+                               const std::string& source) {
   torch::NoGradGuard no_grad;
   std::set<std::string> unused;
   for (const auto& [key, t] : state) unused.insert(key);
@@ -132,9 +123,8 @@ void load_official_vqvae_state(SequenceVqVae& model, const OfficialVqVae& info,
     unused.erase(key);
     const std::vector<int64_t> shape = vqvae_official_shape(project, t);
     if (it->second.sizes().vec() != shape)
-      return wrong.push_back(fmt::format("{} is [{}], expected [{}]", key,
-                                         fmt::join(it->second.sizes(), ", "),
-                                         fmt::join(shape, ", ")));
+      return wrong.push_back(
+          fmt::format("{} is [{}], expected [{}]", key, fmt::join(it->second.sizes(), ", "), fmt::join(shape, ", ")));
     t.copy_(it->second.reshape(t.sizes()));
   };
   for (auto& p : model.named_parameters()) take(p.key(), p.value(), vqvae_official_key(p.key()));
@@ -145,19 +135,16 @@ void load_official_vqvae_state(SequenceVqVae& model, const OfficialVqVae& info,
       const auto dec = state.find("decoder.position_embeddings");
       if (dec != state.end()) {
         unused.erase(dec->first);
-        EGOM2P_CHECK(
-            dec->second.sizes() == b.value().unsqueeze(0).sizes() &&
-                (dec->second[0] - b.value()).abs().max().item<double>() == 0,
-            DataError,
-            "{}: the decoder's position embeddings differ from the encoder's (one table here)",
-            source);
+        EGOM2P_CHECK(dec->second.sizes() == b.value().unsqueeze(0).sizes() &&
+                         (dec->second[0] - b.value()).abs().max().item<double>() == 0,
+                     DataError, "{}: the decoder's position embeddings differ from the encoder's (one table here)",
+                     source);
       }
       continue;
     }
     take(b.key(), b.value(), vqvae_official_key(b.key()));
   }
-  StateMismatch{missing, {unused.begin(), unused.end()}, wrong}.check(source,
-                                                                      "the tokenizer network");
+  StateMismatch{missing, {unused.begin(), unused.end()}, wrong}.check(source, "the tokenizer network");
   model.set_normalization(torch::tensor(info.mean, torch::kDouble).to(torch::kFloat),
                           torch::tensor(info.std, torch::kDouble).to(torch::kFloat));
 }
@@ -179,8 +166,7 @@ std::vector<std::pair<std::string, at::Tensor>> official_vqvae_state(SequenceVqV
     put(vqvae_official_key(b.key()), b.value());
   }
   put("quantize._codebook.initted", torch::ones({1}));
-  std::stable_sort(out.begin(), out.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   return out;
 }
 

@@ -24,13 +24,12 @@ struct OfficialVqVae {
 };
 
 /// DataError naming `source` for a checkpoint of another quantizer or network, or without args.
-OfficialVqVae describe_official_vqvae(const PickleValue& args, const StateDict& state,
-                                      const std::string& source);
+OfficialVqVae describe_official_vqvae(const PickleValue& args, const StateDict& state, const std::string& source);
 
 /// Copies the official tensors (and the standardization) into `model`; a DataError lists missing
 /// and unexpected keys by name.
-void load_official_vqvae_state(SequenceVqVae& model, const OfficialVqVae& info,
-                               const StateDict& state, const std::string& source);
+void load_official_vqvae_state(SequenceVqVae& model, const OfficialVqVae& info, const StateDict& state,
+                               const std::string& source);
 
 /// The model's tensors under the official names and shapes: what VQVAE.load_state_dict(strict=True)
 /// takes.

@@ -24,7 +24,8 @@ TransformerBlockImpl::TransformerBlockImpl(int64_t dim, int64_t heads) : heads_(
 at::Tensor TransformerBlockImpl::forward(const at::Tensor& x) {
   const int64_t b = x.size(0), n = x.size(1), d = x.size(2), hd = d / heads_;
   const at::Tensor qkv = qkv_(norm1_(x)).view({b, n, 3, heads_, hd}).permute({2, 0, 3, 1, 4});
-  const at::Tensor attn = torch::softmax(qkv[0].matmul(qkv[1].transpose(-2, -1)) / std::sqrt(static_cast<double>(hd)), -1);
+  const at::Tensor attn =
+      torch::softmax(qkv[0].matmul(qkv[1].transpose(-2, -1)) / std::sqrt(static_cast<double>(hd)), -1);
   at::Tensor y = x + proj_(attn.matmul(qkv[2]).transpose(1, 2).reshape({b, n, d}));
   return y + fc2_(F::gelu(fc1_(norm2_(y))));
 }
@@ -55,9 +56,11 @@ SequenceVqVae::SequenceVqVae(const SequenceVqVaeOptions& o) : options_(o) {
                o.frames, c.patch_size);
   EGOM2P_CHECK(c.signal_weight == 0 || o.coding, UsageError,
                "tokenizer.signal_weight {}: only a modality that codes something other than its signal has a "
-               "decoded signal to weigh (modalities.cam.token_coding: motion)", c.signal_weight);
+               "decoded signal to weigh (modalities.cam.token_coding: motion)",
+               c.signal_weight);
   num_tokens_ = o.frames / c.patch_size;
-  patch_ = register_module("patch", torch::nn::Conv1d(torch::nn::Conv1dOptions(o.channels, c.dim, c.patch_size).stride(c.patch_size)));
+  patch_ = register_module(
+      "patch", torch::nn::Conv1d(torch::nn::Conv1dOptions(o.channels, c.dim, c.patch_size).stride(c.patch_size)));
   encoder_ = register_module("encoder", torch::nn::ModuleList());
   decoder_ = register_module("decoder", torch::nn::ModuleList());
   for (int64_t i = 0; i < c.num_layers; ++i) {
@@ -145,8 +148,11 @@ at::Tensor SequenceVqVae::reconstruct_standardized(const at::Tensor& codes) {
   }
   h = h + dec_mlp2_(torch::tanh(dec_mlp1_(dec_norm_(h))));
   // The official out_proj's outputs are channel-major within a token: 'b nt (c pt) -> b (nt pt) c'.
-  return to_signal_(h).to(torch::kFloat).view({b, num_tokens_, options_.channels, options_.config.patch_size})
-      .transpose(2, 3).reshape({b, options_.frames, options_.channels});
+  return to_signal_(h)
+      .to(torch::kFloat)
+      .view({b, num_tokens_, options_.channels, options_.config.patch_size})
+      .transpose(2, 3)
+      .reshape({b, options_.frames, options_.channels});
 }
 
 SequenceVqVae::Forward SequenceVqVae::forward(const at::Tensor& x, const at::Tensor& mask) {

@@ -42,11 +42,11 @@ class SignalCoding {
 };
 
 struct SequenceVqVaeOptions {
-  int64_t channels = 2;    // 2 gaze, 9 camera
-  int64_t frames = 60;     // samples per clip
+  int64_t channels = 2;  // 2 gaze, 9 camera
+  int64_t frames = 60;   // samples per clip
   SequenceTokenizerConfig config;
   double decay = 0.99, dead_threshold = 2.0, beta = 1.0;
-  bool masked_loss = false;  // gaze: only valid entries count
+  bool masked_loss = false;                    // gaze: only valid entries count
   std::shared_ptr<const SignalCoding> coding;  // null: the signal is coded as it is
 };
 
@@ -82,7 +82,7 @@ class SequenceVqVae final : public Tokenizer {
 
  private:
   at::Tensor latents(const at::Tensor& x, const at::Tensor& mask);  // [B, tokens, code_dim]
-  at::Tensor reconstruct_standardized(const at::Tensor& codes);      // [B, tokens, code_dim] -> [B, frames, C]
+  at::Tensor reconstruct_standardized(const at::Tensor& codes);     // [B, tokens, code_dim] -> [B, frames, C]
   at::Tensor standardize(const at::Tensor& x) const { return (x - mean_) / std_; }
   at::Tensor coded(const at::Tensor& x) const { return options_.coding ? options_.coding->to_coded(x) : x; }
   /// A standardized reconstruction of the coded signal -> the signal (decode's output).
@@ -100,7 +100,7 @@ class SequenceVqVae final : public Tokenizer {
   torch::nn::Linear from_code_{nullptr}, dec_mlp1_{nullptr}, dec_mlp2_{nullptr}, to_signal_{nullptr};
   torch::nn::LayerNorm enc_norm_{nullptr}, dec_norm_{nullptr};
   CosineQuantizer quantizer_{nullptr};
-  at::Tensor posemb_;  // buffer [tokens, dim]
+  at::Tensor posemb_;      // buffer [tokens, dim]
   at::Tensor mean_, std_;  // buffers [C]: the standardization
 };
 

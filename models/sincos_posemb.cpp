@@ -18,8 +18,7 @@ at::Tensor interleaved_axis(const at::Tensor& positions, int64_t c, double tempe
 }  // namespace
 
 at::Tensor sincos_1d(int64_t n, int64_t dim, double temperature) {
-  TORCH_CHECK(n >= 0 && dim > 0 && dim % 2 == 0, "sincos_1d: need n >= 0 and an even dim, got ",
-              n, ", ", dim);
+  TORCH_CHECK(n >= 0 && dim > 0 && dim % 2 == 0, "sincos_1d: need n >= 0 and an even dim, got ", n, ", ", dim);
   const auto opts = at::TensorOptions().dtype(at::kDouble);
   const at::Tensor p = at::arange(n, opts);
   const at::Tensor k = at::arange(dim / 2, opts);
@@ -29,12 +28,10 @@ at::Tensor sincos_1d(int64_t n, int64_t dim, double temperature) {
 }
 
 at::Tensor sincos_3d(int64_t t, int64_t h, int64_t w, int64_t dim, double temperature) {
-  TORCH_CHECK(t > 0 && h > 0 && w > 0 && dim >= 6, "sincos_3d: bad grid ", t, "x", h, "x", w,
-              " or dim ", dim);
+  TORCH_CHECK(t > 0 && h > 0 && w > 0 && dim >= 6, "sincos_3d: bad grid ", t, "x", h, "x", w, " or dim ", dim);
   const int64_t c = 2 * (dim / 6);
   const auto opts = at::TensorOptions().dtype(at::kDouble);
-  const auto grid = at::meshgrid({at::arange(t, opts), at::arange(h, opts), at::arange(w, opts)},
-                                 "ij");
+  const auto grid = at::meshgrid({at::arange(t, opts), at::arange(h, opts), at::arange(w, opts)}, "ij");
   at::Tensor out = at::zeros({t * h * w, dim}, opts);
   for (int axis = 0; axis < 3; ++axis) {
     out.narrow(1, axis * c, c).copy_(interleaved_axis(grid[axis].reshape({-1}), c, temperature));

@@ -21,13 +21,9 @@ VideoTokenizerConfig VideoTokenizerConfig::for_profile(Profile profile) {
 }
 
 void VideoTokenizerConfig::visit(ConfigVisitor& v) {
-  v.key("temporal_compression", temporal_compression, "frames per latent frame (causal)")
-      .at_least(1);
-  v.key("spatial_compression", spatial_compression, "pixels per latent cell, per side")
-      .at_least(1);
-  v.key("fsq_levels", fsq_levels, "FSQ levels per latent channel; codebook = product")
-      .non_empty()
-      .at_least(2);
+  v.key("temporal_compression", temporal_compression, "frames per latent frame (causal)").at_least(1);
+  v.key("spatial_compression", spatial_compression, "pixels per latent cell, per side").at_least(1);
+  v.key("fsq_levels", fsq_levels, "FSQ levels per latent channel; codebook = product").non_empty().at_least(2);
   v.key("input_channels", input_channels,
         "channels the network sees: 0 = the modality's own; depth may replicate its 1 channel to 3")
       .at_least(0);
@@ -39,8 +35,11 @@ void VideoTokenizerConfig::visit(ConfigVisitor& v) {
       .one_of({"conv", "cells", "cosmos"});
   v.key("cell_hidden", cell_hidden, "hidden units of the cells network").at_least(1);
   v.key("channels", channels, "network width at the first level (conv)").at_least(1);
-  v.key("channel_mult", channel_mult, "width multiplier per level; one spatial 2x down per level after the first, "
-        "until the spatial compression is reached").non_empty().at_least(1);
+  v.key("channel_mult", channel_mult,
+        "width multiplier per level; one spatial 2x down per level after the first, "
+        "until the spatial compression is reached")
+      .non_empty()
+      .at_least(1);
   v.key("encoder_blocks", encoder_blocks, "residual blocks per encoder level").at_least(1);
   v.key("decoder_blocks", decoder_blocks, "residual blocks per decoder level (cosmos: encoder_blocks + 1)").at_least(1);
   v.key("z_channels", z_channels, "latent width before the 1x1 projection to the FSQ channels").at_least(1);
@@ -59,9 +58,11 @@ void VideoTokenizerConfig::visit(ConfigVisitor& v) {
   v.key("perceptual_weight", perceptual_weight, "weight of the perceptual feature loss").at_least(0);
   v.key("encode_precision", encode_precision,
         "fp32 | bf16: the encoder under bf16 autocast (tokens differ from fp32's where a latent sits on an "
-        "FSQ rounding boundary; every stage encodes through the same setting); training follows tokenizer.train_precision")
+        "FSQ rounding boundary; every stage encodes through the same setting); training follows "
+        "tokenizer.train_precision")
       .one_of({"fp32", "bf16"});
-  v.key("decode_precision", decode_precision, "fp32 | bf16: the decoder under bf16 autocast (norms and softmax stay fp32)")
+  v.key("decode_precision", decode_precision,
+        "fp32 | bf16: the decoder under bf16 autocast (norms and softmax stay fp32)")
       .one_of({"fp32", "bf16"});
   v.key("torchscript_encoder", torchscript_encoder,
         "a pretrained TorchScript encoder ([B, C, T, H, W] -> indices [B, t, h, w], e.g. Cosmos' encoder.jit); "
@@ -77,11 +78,11 @@ void VideoTokenizerConfig::visit(ConfigVisitor& v) {
       v.fail("network", e.what());
     }
   } else if (v.reading() && (temporal_compression < 2 || (temporal_compression & (temporal_compression - 1))))
-    v.fail("temporal_compression", fmt::format("{} is not a power of two >= 2 (it is the Haar patch size)",
-                                               temporal_compression));
-  if (v.reading() && network != "cosmos" && (spatial_compression % temporal_compression != 0 ||
-                      spatial_compression / temporal_compression >
-                          (int64_t{1} << (static_cast<int64_t>(channel_mult.size()) - 1))))
+    v.fail("temporal_compression",
+           fmt::format("{} is not a power of two >= 2 (it is the Haar patch size)", temporal_compression));
+  if (v.reading() && network != "cosmos" &&
+      (spatial_compression % temporal_compression != 0 ||
+       spatial_compression / temporal_compression > (int64_t{1} << (static_cast<int64_t>(channel_mult.size()) - 1))))
     v.fail("spatial_compression",
            fmt::format("{} must be the patch size {} times 2^k with k < the {} levels of channel_mult",
                        spatial_compression, temporal_compression, channel_mult.size()));
@@ -113,7 +114,8 @@ std::vector<CosmosWindow> cosmos_windows(int64_t frames) {
   std::vector<CosmosWindow> out;
   for (int64_t start = 0; start < frames; start += kCosmosWindowFrames) {
     CosmosWindow w{start, std::min(kCosmosWindowFrames, frames - start)};
-    const int64_t pad = (w.frames - 1) % kCosmosTemporalAlign == 0 ? 0 : kCosmosTemporalAlign - (w.frames - 1) % kCosmosTemporalAlign;
+    const int64_t pad =
+        (w.frames - 1) % kCosmosTemporalAlign == 0 ? 0 : kCosmosTemporalAlign - (w.frames - 1) % kCosmosTemporalAlign;
     w.pad_front = pad >> 1;
     w.pad_back = pad - w.pad_front;
     out.push_back(w);
@@ -155,12 +157,10 @@ SequenceTokenizerConfig SequenceTokenizerConfig::for_profile(Profile profile) {
 
 void SequenceTokenizerConfig::visit(ConfigVisitor& v) {
   v.key("patch_size", patch_size, "samples per token (Conv1d kernel and stride)").at_least(1);
-  v.key("codebook_size", codebook_size, "codes in the cosine-sim codebook")
-      .in_range(2, kMaxCodebookSize);
+  v.key("codebook_size", codebook_size, "codes in the cosine-sim codebook").in_range(2, kMaxCodebookSize);
   v.key("code_dim", code_dim, "dimension of the code space").at_least(1);
   v.key("dim", dim, "transformer width").at_least(1);
-  v.key("num_layers", num_layers, "transformer blocks in the encoder and in the decoder")
-      .at_least(1);
+  v.key("num_layers", num_layers, "transformer blocks in the encoder and in the decoder").at_least(1);
   v.key("num_heads", num_heads, "attention heads").at_least(1);
   v.key("normalize", normalize,
         "standardize each channel by the training clips' mean and std (stored with the weights); "

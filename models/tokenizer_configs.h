@@ -16,26 +16,26 @@ namespace egom2p::models {
 /// Discrete video tokenizer, Cosmos DV style (design.md §5.2): causal temporal compression,
 /// spatial compression, FSQ quantization.
 struct VideoTokenizerConfig {
-  int64_t temporal_compression = 4;                 // latent frames = 1 + ceil((T-1)/4)
-  int64_t spatial_compression = 8;                  // per side, after padding to 16
+  int64_t temporal_compression = 4;                   // latent frames = 1 + ceil((T-1)/4)
+  int64_t spatial_compression = 8;                    // per side, after padding to 16
   std::vector<int64_t> fsq_levels{8, 8, 8, 5, 5, 5};  // codebook = product (64000)
   // Network (Cosmos DV sizes by default; tiny is smaller). "conv": the Cosmos DV network;
   // "cells": a per-cell MLP codec (models/cell_codec.h), which learns each cell's colour within
   // a CPU budget where the conv network does not (docs/tokenizers.md).
   std::string network = "conv";
-  int64_t cell_hidden = 512;                  // the cell codec's hidden units
-  int64_t input_channels = 0;                 // 0: the modality's channels; depth may use 3 (replicated)
-  int64_t channels = 128;                     // width of the first level
-  std::vector<int64_t> channel_mult{2, 4, 4}; // width per level = channels * mult
-  int64_t encoder_blocks = 2;                 // res blocks per level (encoder)
-  int64_t decoder_blocks = 3;                 // res blocks per level (decoder)
-  int64_t z_channels = 16;                    // latent width before the 1x1 conv to FSQ
+  int64_t cell_hidden = 512;                       // the cell codec's hidden units
+  int64_t input_channels = 0;                      // 0: the modality's channels; depth may use 3 (replicated)
+  int64_t channels = 128;                          // width of the first level
+  std::vector<int64_t> channel_mult{2, 4, 4};      // width per level = channels * mult
+  int64_t encoder_blocks = 2;                      // res blocks per level (encoder)
+  int64_t decoder_blocks = 3;                      // res blocks per level (decoder)
+  int64_t z_channels = 16;                         // latent width before the 1x1 conv to FSQ
   std::vector<int64_t> attention_resolutions{32};  // latent sides whose levels attend
   // Loss of our own training (design.md §5.2).
   double l1_weight = 1.0;
-  double ssim_weight = 0.2;       // structural term: 1 - SSIM
-  double gradient_weight = 0.0;   // L1 of the spatial image gradients
-  std::string perceptual_network; // TorchScript feature network (optional): L2 of its features
+  double ssim_weight = 0.2;        // structural term: 1 - SSIM
+  double gradient_weight = 0.0;    // L1 of the spatial image gradients
+  std::string perceptual_network;  // TorchScript feature network (optional): L2 of its features
   double perceptual_weight = 0.1;
   // Encoding (tokenize, and eval / predict's conditions): "bf16" runs the encoder's convolutions
   // and matmuls under bf16 autocast, ~2x faster here; FSQ rounds in fp32 either way.
@@ -83,9 +83,9 @@ struct SequenceTokenizerConfig {
   int64_t dim = 768;            // transformer width
   int64_t num_layers = 12;      // transformer blocks (encoder; the decoder mirrors it)
   int64_t num_heads = 12;
-  bool normalize = true;         // standardize each channel by the training clips' mean / std
-  double velocity_weight = 0.0;  // weight of an MSE on frame-to-frame differences (0 = off)
-  double signal_weight = 0.0;    // with a coding (the camera's motion): weight of an MSE of the decoded signal
+  bool normalize = true;                // standardize each channel by the training clips' mean / std
+  double velocity_weight = 0.0;         // weight of an MSE on frame-to-frame differences (0 = off)
+  double signal_weight = 0.0;           // with a coding (the camera's motion): weight of an MSE of the decoded signal
   double codebook_updates_until = 1.0;  // fraction of the training steps that update the codebook
   // egom2p | official: the official EgoM2P tokenizer's network (egom2p/vq/models/cam_transformer.py:
   // no norm after the blocks, a residual tanh MLP of 4x width, the decoder's output channel-major,

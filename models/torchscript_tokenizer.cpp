@@ -19,9 +19,7 @@ struct TorchScriptTokenizer::Modules {
 
 namespace {
 
-torch::jit::Module load_script(const std::string& path, const char* role) {
-  return load_torchscript(path, role);
-}
+torch::jit::Module load_script(const std::string& path, const char* role) { return load_torchscript(path, role); }
 
 // The encoder's indices: a tensor, or the first element of a tuple (Cosmos returns (indices, codes)).
 at::Tensor indices_of(const c10::IValue& out, const std::string& path) {
@@ -83,9 +81,10 @@ at::Tensor TorchScriptTokenizer::encode(const at::Tensor& x, const at::Tensor& m
 at::Tensor TorchScriptTokenizer::decode(const at::Tensor& tokens) {
   const TorchScriptTokenizerOptions& o = options_;
   const int64_t n = o.grid[0] * o.grid[1] * o.grid[2];
-  EGOM2P_CHECK(tokens.dim() == 2 && tokens.size(1) == n, DataError, "torchscript tokenizer: expected [B, {}] tokens", n);
-  const at::Tensor video = run(modules_->decoder, tokens.view({tokens.size(0), o.grid[0], o.grid[1], o.grid[2]}),
-                               o.decoder_path, "decoder");
+  EGOM2P_CHECK(tokens.dim() == 2 && tokens.size(1) == n, DataError, "torchscript tokenizer: expected [B, {}] tokens",
+               n);
+  const at::Tensor video =
+      run(modules_->decoder, tokens.view({tokens.size(0), o.grid[0], o.grid[1], o.grid[2]}), o.decoder_path, "decoder");
   EGOM2P_CHECK(video.dim() == 5 && video.size(0) == tokens.size(0) && video.size(1) == modules_->net_channels &&
                    video.size(2) >= o.frames && video.size(3) == o.height && video.size(4) == o.width,
                DataError, "{}: the decoder returned [{}], expected [{}, {}, >= {}, {}, {}]", o.decoder_path,
@@ -96,16 +95,18 @@ at::Tensor TorchScriptTokenizer::decode(const at::Tensor& tokens) {
 }
 
 TokenizerLoss TorchScriptTokenizer::loss(const at::Tensor&, const at::Tensor&) {
-  throw UsageError(fmt::format("{}: a TorchScript tokenizer is pretrained and inference-only; train the "
-                               "built-in tokenizer instead (leave torchscript_encoder empty)",
-                               options_.encoder_path));
+  throw UsageError(
+      fmt::format("{}: a TorchScript tokenizer is pretrained and inference-only; train the "
+                  "built-in tokenizer instead (leave torchscript_encoder empty)",
+                  options_.encoder_path));
 }
 
 namespace {
 
 class TorchScriptFeatures final : public FeatureNetwork {
  public:
-  TorchScriptFeatures(torch::jit::Module module, std::string path) : module_(std::move(module)), path_(std::move(path)) {
+  TorchScriptFeatures(torch::jit::Module module, std::string path)
+      : module_(std::move(module)), path_(std::move(path)) {
     for (auto p : module_.parameters()) p.set_requires_grad(false);
   }
   at::Tensor features(const at::Tensor& images) override {

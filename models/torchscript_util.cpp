@@ -16,9 +16,10 @@ torch::jit::Module load_torchscript(const std::string& path, const std::string& 
     m.eval();
     return m;
   } catch (const c10::Error& e) {
-    throw DataError(fmt::format("{}: cannot load as a TorchScript {} (an archive of a newer PyTorch, or "
-                                "operators this LibTorch lacks?): {}",
-                                path, role, e.what_without_backtrace()));
+    throw DataError(
+        fmt::format("{}: cannot load as a TorchScript {} (an archive of a newer PyTorch, or "
+                    "operators this LibTorch lacks?): {}",
+                    path, role, e.what_without_backtrace()));
   }
 }
 

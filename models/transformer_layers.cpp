@@ -72,7 +72,8 @@ at::Tensor AttentionImpl::forward(const at::Tensor& x, const at::Tensor& context
   const double scale = 1.0 / std::sqrt(static_cast<double>(dh));
   const int64_t nk = k.size(2);
   const int64_t rows = std::max<int64_t>(1, kInferenceScoreBlock / std::max<int64_t>(1, b * heads_ * nk));
-  if (at::GradMode::is_enabled() || rows >= nq) return proj_(attend(q, k, v, mask, scale).transpose(1, 2).reshape({b, nq, d}));
+  if (at::GradMode::is_enabled() || rows >= nq)
+    return proj_(attend(q, k, v, mask, scale).transpose(1, 2).reshape({b, nq, d}));
   std::vector<at::Tensor> blocks;
   for (int64_t r = 0; r < nq; r += rows) {
     const int64_t n = std::min(rows, nq - r);
@@ -83,9 +84,7 @@ at::Tensor AttentionImpl::forward(const at::Tensor& x, const at::Tensor& context
   return proj_(at::cat(blocks, 2).transpose(1, 2).reshape({b, nq, d}));
 }
 
-at::Tensor AttentionImpl::query_weight() const {
-  return cross_ ? q_->weight : qkv_->weight.narrow(0, 0, dim_);
-}
+at::Tensor AttentionImpl::query_weight() const { return cross_ ? q_->weight : qkv_->weight.narrow(0, 0, dim_); }
 
 at::Tensor AttentionImpl::key_weight() const {
   return cross_ ? kv_->weight.narrow(0, 0, dim_) : qkv_->weight.narrow(0, dim_, dim_);

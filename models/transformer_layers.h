@@ -74,9 +74,9 @@ struct BlockOptions {
   int64_t dim = 256, heads = 4;
   double mlp_ratio = 4.0;
   std::string mlp = "swiglu";
-  bool bias = false;  // attention and GELU-MLP linears
+  bool bias = false;       // attention and GELU-MLP linears
   bool norm_bias = false;  // LayerNorm biases
-  double dropout = 0;  // on each residual branch's output, in training only (0: none)
+  double dropout = 0;      // on each residual branch's output, in training only (0: none)
 };
 
 /// x += Attn(LN x); x += MLP(LN x) (each branch through dropout while training).

@@ -49,14 +49,18 @@ VideoTokenizer::VideoTokenizer(const VideoTokenizerOptions& o) : options_(o) {
   const VideoTokenizerConfig& c = o.config;
   net_channels_ = c.input_channels > 0 ? c.input_channels : o.channels;
   EGOM2P_CHECK(net_channels_ == o.channels || o.channels == 1, UsageError,
-               "video tokenizer: input_channels {} needs a 1-channel modality to replicate (it has {})",
-               net_channels_, o.channels);
+               "video tokenizer: input_channels {} needs a 1-channel modality to replicate (it has {})", net_channels_,
+               o.channels);
   padded_h_ = (o.height + 15) / 16 * 16;
   padded_w_ = (o.width + 15) / 16 * 16;
   levels_ = c.patch_levels();
   grid_ = c.grid(VideoFormat{o.frames, 8.0, o.height, o.width});
   const int64_t patch = int64_t{1} << levels_;
-  const int64_t downs = [&] { int64_t d = 0; while ((patch << d) < c.spatial_compression) ++d; return d; }();
+  const int64_t downs = [&] {
+    int64_t d = 0;
+    while ((patch << d) < c.spatial_compression) ++d;
+    return d;
+  }();
   const int64_t bands = net_channels_ << (3 * levels_);  // C * 8^levels
   const int64_t q = static_cast<int64_t>(c.fsq_levels.size());
   if (c.network == "cells") {
@@ -102,10 +106,9 @@ VideoTokenizer::VideoTokenizer(const VideoTokenizerOptions& o) : options_(o) {
 
 at::Tensor VideoTokenizer::latents(const at::Tensor& x, const at::Tensor& mask) {
   const VideoTokenizerOptions& o = options_;
-  EGOM2P_CHECK(x.dim() == 5 && x.size(1) == o.frames && x.size(2) == o.channels && x.size(3) == o.height &&
-                   x.size(4) == o.width,
-               DataError, "video tokenizer: expected [B, {}, {}, {}, {}] input", o.frames, o.channels, o.height,
-               o.width);
+  EGOM2P_CHECK(
+      x.dim() == 5 && x.size(1) == o.frames && x.size(2) == o.channels && x.size(3) == o.height && x.size(4) == o.width,
+      DataError, "video tokenizer: expected [B, {}, {}, {}, {}] input", o.frames, o.channels, o.height, o.width);
   at::Tensor in = x;
   if (mask.defined()) in = torch::where(video_mask(mask, x), x, torch::zeros_like(x));
   in = in.permute({0, 2, 1, 3, 4});  // [B, C, T, H, W]
@@ -179,7 +182,8 @@ TokenizerLoss video_reconstruction_loss(const VideoTokenizerConfig& c, const at:
   const at::Tensor rec = valid.defined() ? torch::where(valid, reconstruction, target) : reconstruction;
   // While training, the valid count of the whole data-parallel batch (this rank's share of it).
   const auto valid_count = [&] { return training ? data_parallel_count(valid.sum()) : valid.sum(); };
-  const double count = valid.defined() ? std::max<double>(1.0, valid_count().item<double>()) : static_cast<double>(x.numel());
+  const double count =
+      valid.defined() ? std::max<double>(1.0, valid_count().item<double>()) : static_cast<double>(x.numel());
   const at::Tensor l1 = (rec - target).abs().sum() / count;
   at::Tensor total = c.l1_weight * l1;
   TokenizerLoss l;

@@ -58,7 +58,7 @@ class VideoTokenizer final : public Tokenizer {
 
  private:
   at::Tensor latents(const at::Tensor& x, const at::Tensor& mask);  // [B, t, h, w, fsq channels]
-  at::Tensor reconstruct(const at::Tensor& codes);                   // [B, t, h, w, fsq channels] -> signal
+  at::Tensor reconstruct(const at::Tensor& codes);                  // [B, t, h, w, fsq channels] -> signal
 
   VideoTokenizerOptions options_;
   int64_t net_channels_, padded_h_, padded_w_, levels_;

@@ -14,9 +14,15 @@ patterns=(
   '\bissues? #?[0-9]+\b'
   '\bDESIGN [0-9]|shared/DESIGN'
 )
-# Text the project writes; fixtures, the license and this script are not prose of the product.
-mapfile -t files < <(git ls-files -- '*.md' '*.yaml' '*.h' '*.cpp' '*.cmake' '*.txt' '*.sh' '*.py' \
-                     ':!:tests/fixtures/**' ':!:scripts/check_history.sh')
+# Text the project writes; test fixtures and this script are not prose of the product. Outside a
+# git work tree (a folder of files), every such file under the root.
+if git -C . rev-parse --is-inside-work-tree > /dev/null 2>&1 && [[ $(git rev-parse --show-toplevel) == "$PWD" ]]; then
+  mapfile -t files < <(git ls-files -- '*.md' '*.yaml' '*.h' '*.cpp' '*.cmake' '*.txt' '*.sh' '*.py' \
+                       ':!:tests/fixtures/**' ':!:scripts/check_history.sh')
+else
+  mapfile -t files < <(find . -type f \( -name '*.md' -o -name '*.yaml' -o -name '*.h' -o -name '*.cpp' \) | sort)
+fi
+[[ ${#files[@]} -gt 0 ]] || { echo "check_history: no files under $root" >&2; exit 2; }
 status=0
 for p in "${patterns[@]}"; do
   if grep -nIE -- "$p" "${files[@]}"; then status=1; fi

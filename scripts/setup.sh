@@ -14,8 +14,9 @@ packages=(
   libeigen3-dev libopencv-dev
   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev ffmpeg
   libyaml-cpp-dev libfmt-dev catch2 libcli11-dev zlib1g-dev
-  # for tests only: they check that files egom2p exports load in PyTorch (/usr/bin/python3)
-  python3-torch python3-numpy
+  # for tests only: they check that files egom2p exports load in PyTorch (/usr/bin/python3),
+  # and that the sources are formatted
+  python3-torch python3-numpy clang-format
 )
 
 missing=()

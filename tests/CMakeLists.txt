@@ -100,6 +100,10 @@ egom2p_add_test(NAME modalities
        egom2p_modality_depth)
 egom2p_link_builtin_modalities(test_modalities)
 
+# The pipeline's stages, called as a library (no executable).
+egom2p_add_test(NAME pipeline SRCS pipeline/demo_stages_test.cpp LINK egom2p_pipeline)
+egom2p_link_builtin_modalities(test_pipeline)
+
 egom2p_add_test(NAME cli UNITY 2
   SRCS app/cli_test.cpp app/curate_cli_test.cpp app/official_cli_test.cpp app/cosmos_cli_test.cpp
   LINK egom2p_framework egom2p_data)
@@ -120,6 +124,19 @@ add_test(NAME layout/check_includes_rejects_violation
 set_tests_properties(layout/check_includes layout/check_includes_rejects_violation
                      PROPERTIES LABELS unit)
 set_tests_properties(layout/check_includes_rejects_violation PROPERTIES WILL_FAIL TRUE)
+
+# The sources are clang-formatted (skipped without clang-format, except under CI=true).
+add_test(NAME layout/clang_format COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_format.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(layout/clang_format PROPERTIES LABELS unit SKIP_RETURN_CODE 77)
+
+# The repository speaks of the product only (scripts/check_history.sh), and the checker catches a
+# planted history label.
+add_test(NAME layout/check_history COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_history.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME layout/check_history_rejects_label
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_history.sh ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/history_label)
+set_tests_properties(layout/check_history layout/check_history_rejects_label PROPERTIES LABELS unit)
+set_tests_properties(layout/check_history_rejects_label PROPERTIES
+                     PASS_REGULAR_EXPRESSION "The camera wins since S[3]5.*speak of the project's history")
 
 # Out-of-tree plugin built against the installed package, loaded by the installed binary.
 # Budget: ~90 s on 2 cores (install + configure + one torch-including TU).

@@ -1,11 +1,11 @@
 #include "data/adapters/aria_calibration.h"
 
 #include "data/adapters/adapter_util.h"
-#include "framework/text_util.h"
 #include "framework/error.h"
+#include "framework/text_util.h"
 
-#include <Eigen/Geometry>
 #include <yaml-cpp/yaml.h>
+#include <Eigen/Geometry>
 
 #include <cmath>
 #include <fstream>
@@ -17,9 +17,12 @@ namespace egom2p::data::aria {
 namespace {
 // Resolution the Gen1 calibration parameters refer to (the JSON does not carry it).
 void native_size(const std::string& label, int64_t& w, int64_t& h) {
-  if (label == "camera-rgb") w = h = 2880;
-  else if (label.rfind("camera-slam", 0) == 0) w = 640, h = 480;
-  else w = 640, h = 480;
+  if (label == "camera-rgb")
+    w = h = 2880;
+  else if (label.rfind("camera-slam", 0) == 0)
+    w = 640, h = 480;
+  else
+    w = 640, h = 480;
 }
 }  // namespace
 
@@ -49,8 +52,8 @@ CameraCalibration read_camera_calibration(const std::string& path, const std::st
     out.label = l;
     try {
       const std::string model = cam["Projection"]["Name"].as<std::string>();
-      EGOM2P_CHECK(model == "FisheyeRadTanThinPrism", DataError, "{}: {} uses the {} model, expected FisheyeRadTanThinPrism",
-                   path, label, model);
+      EGOM2P_CHECK(model == "FisheyeRadTanThinPrism", DataError,
+                   "{}: {} uses the {} model, expected FisheyeRadTanThinPrism", path, label, model);
       const auto params = cam["Projection"]["Params"].as<std::vector<double>>();
       EGOM2P_CHECK(params.size() == FisheyeRadTanThinPrism::kNumParams, DataError,
                    "{}: {} has {} projection parameters, expected 15", path, label, params.size());
@@ -94,8 +97,8 @@ Eigen::Matrix4d read_cpf_from_sensor(const std::string& cad_csv, const std::stri
       EGOM2P_CHECK(parse_number(cells[j], r[j]), DataError, "{}:{}: column {}: '{}' is not a number", cad_csv, line_no,
                    j + 1, cells[j]);
     const Eigen::Vector3d y(r[4], r[5], r[6]), z(r[7], r[8], r[9]);
-    EGOM2P_CHECK(std::abs(y.norm() - 1) < 1e-3 && std::abs(z.norm() - 1) < 1e-3 && std::abs(y.dot(z)) < 1e-3,
-                 DataError, "{}:{}: Y and Z axes of {} are not orthonormal", cad_csv, line_no, component);
+    EGOM2P_CHECK(std::abs(y.norm() - 1) < 1e-3 && std::abs(z.norm() - 1) < 1e-3 && std::abs(y.dot(z)) < 1e-3, DataError,
+                 "{}:{}: Y and Z axes of {} are not orthonormal", cad_csv, line_no, component);
     Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
     pose.block<3, 1>(0, 0) = y.cross(z);
     pose.block<3, 1>(0, 1) = y;

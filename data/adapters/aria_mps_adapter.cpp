@@ -69,11 +69,14 @@ class AriaMpsAdapter final : public DatasetAdapter {
       const auto cad = find_cad_table(dir);
       EGOM2P_CHECK(cad, DataError,
                    "{}: eye gaze needs the CPF: put the Aria CAD table (cad_extrinsics_T_cpf_sensor*.csv) "
-                   "in the recording folder", recording_dir);
-      const aria::CameraCalibration slam = aria::read_camera_calibration(calibration_file->string(), "camera-slam-left");
+                   "in the recording folder",
+                   recording_dir);
+      const aria::CameraCalibration slam =
+          aria::read_camera_calibration(calibration_file->string(), "camera-slam-left");
       // device_from_cpf = device_from_slam_left (calibrated) * slam_left_from_cpf (CAD).
       const Eigen::Matrix4d device_from_cpf =
-          slam.device_from_camera * geometry::invert_rigid(aria::read_cpf_from_sensor(cad->string(), "camera-slam-left"));
+          slam.device_from_camera *
+          geometry::invert_rigid(aria::read_cpf_from_sensor(cad->string(), "camera-slam-left"));
       const Eigen::Matrix4d rgb_from_cpf = geometry::invert_rigid(rgb.device_from_camera) * device_from_cpf;
       rec.streams["gaze"] = read_gaze(gaze_file->string(), rgb, rgb_from_cpf);  // in the rgb camera's image
     }
@@ -105,7 +108,7 @@ class AriaMpsAdapter final : public DatasetAdapter {
   }
 
   static PointStream read_gaze(const std::string& path, const aria::CameraCalibration& rgb,
-                              const Eigen::Matrix4d& rgb_from_cpf) {
+                               const Eigen::Matrix4d& rgb_from_cpf) {
     TextTableOptions options;
     options.allow_text = true;  // session_uid, empty depth
     const TextTable table = read_text_table(path, options);

@@ -89,9 +89,8 @@ FrameStream frames_with_times(const fs::path& dir, const fs::path& times_file, c
   frames.frame_paths = list_images(dir);
   frames.t = read_times_file(times_file.string());
   EGOM2P_CHECK(!frames.frame_paths.empty(), DataError, "{}: no png/jpg {} frames", dir.string(), what);
-  EGOM2P_CHECK(frames.frame_paths.size() == frames.t.size(), DataError,
-               "{}: {} times for {} {} frames in {}", times_file.string(), frames.t.size(),
-               frames.frame_paths.size(), what, dir.string());
+  EGOM2P_CHECK(frames.frame_paths.size() == frames.t.size(), DataError, "{}: {} times for {} {} frames in {}",
+               times_file.string(), frames.t.size(), frames.frame_paths.size(), what, dir.string());
   return frames;
 }
 
@@ -104,7 +103,8 @@ PointStream read_gaze(const std::string& path, const RecordingKeys& keys, const 
   PointStream gaze;
   gaze.t = table.column("t");
   if (has("dx")) {  // 3D rays in the camera frame
-    EGOM2P_CHECK(k.has_value(), DataError, "{}: gaze rays need the camera intrinsics (recording.yaml: intrinsics)", path);
+    EGOM2P_CHECK(k.has_value(), DataError, "{}: gaze rays need the camera intrinsics (recording.yaml: intrinsics)",
+                 path);
     const auto dx = table.column("dx"), dy = table.column("dy"), dz = table.column("dz");
     const std::vector<double> depth = has("depth") ? table.column("depth") : std::vector<double>(dx.size(), NAN);
     const Eigen::Matrix3d to_cv = geometry::opencv_from_axes(keys.gaze.ray_axes);
@@ -141,8 +141,10 @@ ValueStream read_samples(const std::string& path) {
   const size_t t_col = table.column_index("t");
   std::optional<size_t> valid_col;
   for (size_t c = 0; c < table.columns.size(); ++c) {
-    if (table.columns[c] == "valid") valid_col = c;
-    else if (c != t_col) s.channels.push_back(table.columns[c]);
+    if (table.columns[c] == "valid")
+      valid_col = c;
+    else if (c != t_col)
+      s.channels.push_back(table.columns[c]);
   }
   EGOM2P_CHECK(!s.channels.empty(), DataError, "{}: no value columns besides t", path);
   for (size_t i = 0; i < table.rows.size(); ++i) {
@@ -189,8 +191,10 @@ class GenericAdapter final : public DatasetAdapter {
 
     read_frames(dir, keys, rec);
     if (!rec.streams.empty() && !rec.intrinsics)
-      throw DataError(fmt::format("{}: intrinsics missing: a recording with video needs "
-                                  "intrinsics: {{fx, fy, cx, cy, width, height}}", yaml.string()));
+      throw DataError(
+          fmt::format("{}: intrinsics missing: a recording with video needs "
+                      "intrinsics: {{fx, fy, cx, cy, width, height}}",
+                      yaml.string()));
 
     if (fs::exists(dir / "trajectory.csv")) {
       const std::string path = (dir / "trajectory.csv").string();
@@ -215,7 +219,8 @@ class GenericAdapter final : public DatasetAdapter {
       check_increasing(poses.t, path);
       rec.streams["cam"] = poses;
     }
-    if (fs::exists(dir / "gaze.csv")) rec.streams["gaze"] = read_gaze((dir / "gaze.csv").string(), keys, rec.intrinsics);
+    if (fs::exists(dir / "gaze.csv"))
+      rec.streams["gaze"] = read_gaze((dir / "gaze.csv").string(), keys, rec.intrinsics);
     for (const auto& entry : fs::directory_iterator(dir)) {
       const std::string file = entry.path().filename().string();
       if (entry.path().extension() != ".csv" || std::count(kNamedFiles.begin(), kNamedFiles.end(), file)) continue;

@@ -38,8 +38,8 @@ FrameStream read_frame_list(const fs::path& dir, const std::string& list) {
     std::istringstream ss(line);
     double t = 0;
     std::string file;
-    EGOM2P_CHECK(static_cast<bool>(ss >> t >> file), DataError, "{}:{}: expected 'timestamp filename', got '{}'",
-                 path, line_no, line);
+    EGOM2P_CHECK(static_cast<bool>(ss >> t >> file), DataError, "{}:{}: expected 'timestamp filename', got '{}'", path,
+                 line_no, line);
     frames.t.push_back(t);
     frames.frame_paths.push_back((dir / file).string());
   }

@@ -5,9 +5,9 @@
 
 namespace egom2p::data::synth {
 namespace {
-constexpr double kRaiseSeconds = 0.3;    // to bring the hand up from below the image, or lower it
-constexpr double kMeanEpisode = 2.75;    // seconds: durations are uniform in 1.5-4
-constexpr double kBelowView = 0.35;      // metres lower than the rest position: out of the image
+constexpr double kRaiseSeconds = 0.3;  // to bring the hand up from below the image, or lower it
+constexpr double kMeanEpisode = 2.75;  // seconds: durations are uniform in 1.5-4
+constexpr double kBelowView = 0.35;    // metres lower than the rest position: out of the image
 }  // namespace
 
 HandlingEpisodes::HandlingEpisodes(double fraction, double fps, uint64_t seed)
@@ -50,7 +50,8 @@ HeldObject HandlingEpisodes::step() {
   const double drift = drift_phase_ + 2.0 * elapsed_;
   h.in_view = true;
   h.up = raise >= 1.0;
-  h.in_cam = rest_ + Eigen::Vector3d(0.02 * std::sin(drift), 0.01 * std::sin(1.7 * drift) + (1 - raise) * kBelowView, 0);
+  h.in_cam =
+      rest_ + Eigen::Vector3d(0.02 * std::sin(drift), 0.01 * std::sin(1.7 * drift) + (1 - raise) * kBelowView, 0);
   h.albedo = albedo_;
   return h;
 }

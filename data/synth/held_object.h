@@ -14,8 +14,8 @@
 namespace egom2p::data::synth {
 
 struct HeldObject {
-  bool in_view = false;  // the hand is raised, or being raised or lowered: it is rendered
-  bool up = false;       // fully raised: the gaze may fixate the object
+  bool in_view = false;                              // the hand is raised, or being raised or lowered: it is rendered
+  bool up = false;                                   // fully raised: the gaze may fixate the object
   Eigen::Vector3d in_cam = Eigen::Vector3d::Zero();  // the object's centre, OpenCV camera axes, metres
   Eigen::Vector3f albedo = Eigen::Vector3f::Zero();  // the object's colour (linear RGB)
 

@@ -41,7 +41,8 @@ cv::Mat kinect_noise(const cv::Mat& depth, uint64_t seed) {
   }
   const int blobs = 1 + static_cast<int>(rng() % 3);
   for (int k = 0; k < blobs; ++k) {
-    const cv::Point c(static_cast<int>(rng() % static_cast<uint64_t>(out.cols)), static_cast<int>(rng() % static_cast<uint64_t>(out.rows)));
+    const cv::Point c(static_cast<int>(rng() % static_cast<uint64_t>(out.cols)),
+                      static_cast<int>(rng() % static_cast<uint64_t>(out.rows)));
     cv::circle(out, c, 1 + static_cast<int>(rng() % 3), 0.0, -1);
   }
   return out;

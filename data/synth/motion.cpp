@@ -21,8 +21,8 @@ double yaw_of(const Eigen::Vector3d& d) { return std::atan2(d.x(), d.z()); }
 double pitch_of(const Eigen::Vector3d& d) { return std::atan2(d.y(), std::hypot(d.x(), d.z())); }
 
 // Whether `target` is seen from pose: in front, inside the (slightly widened) image, unoccluded.
-bool visible(const Scene& scene, const Eigen::Matrix4d& pose, const PinholeIntrinsics& k,
-             const Eigen::Vector3d& target, int32_t object, double margin) {
+bool visible(const Scene& scene, const Eigen::Matrix4d& pose, const PinholeIntrinsics& k, const Eigen::Vector3d& target,
+             int32_t object, double margin) {
   const Eigen::Vector3d c = (pose.inverse() * target.homogeneous()).head<3>();
   if (c.z() < 0.2) return false;
   const double u = k.fx * c.x() / c.z() + k.cx, v = k.fy * c.y() / c.z() + k.cy;
@@ -102,7 +102,8 @@ Motion simulate_motion(const Scene& scene, int64_t frames, double fps, const Pin
     if (walking) walk_phase += 2 * kPi * step_hz * dt;
     const double bob = walking ? 0.025 * std::sin(walk_phase) : 0.0;
     const double sway = walking ? 0.012 * std::sin(0.5 * walk_phase) : 0.0;
-    const Eigen::Vector3d eye(pos.x() + sway * std::cos(body_yaw), eye_height + bob, pos.y() - sway * std::sin(body_yaw));
+    const Eigen::Vector3d eye(pos.x() + sway * std::cos(body_yaw), eye_height + bob,
+                              pos.y() - sway * std::sin(body_yaw));
 
     // ---- gaze: fixations on visible salient objects or the held one, saccades, blinks ----
     const Eigen::Matrix4d current = head_pose(eye, head_yaw, head_pitch, head_roll);
@@ -122,8 +123,9 @@ Motion simulate_motion(const Scene& scene, int64_t frames, double fps, const Pin
       }
     } else {
       fixation_left -= dt;
-      const bool lost_target = (gaze.object >= 0 && !visible(scene, current, k, gaze.target, gaze.object, 0.05 * k.width)) ||
-                               (gaze.object == kHeldObject && !held.up);
+      const bool lost_target =
+          (gaze.object >= 0 && !visible(scene, current, k, gaze.target, gaze.object, 0.05 * k.width)) ||
+          (gaze.object == kHeldObject && !held.up);
       if (fixation_left <= 0 || lost_target) {
         // Next target: visible salient objects, weighted toward the image centre and toward the
         // walking direction (the eyes lead head turns).
@@ -133,17 +135,20 @@ Motion simulate_motion(const Scene& scene, int64_t frames, double fps, const Pin
         for (int32_t id : salient) {
           const Eigen::Vector3d c = scene.objects[static_cast<size_t>(id)].center.cast<double>();
           const Eigen::Matrix4d wide = head_pose(eye, 0.5 * (head_yaw + body_yaw), head_pitch, 0);
-          if (!visible(scene, current, k, c, id, 0.02 * k.width) && !visible(scene, wide, k, c, id, 0.02 * k.width)) continue;
+          if (!visible(scene, current, k, c, id, 0.02 * k.width) && !visible(scene, wide, k, c, id, 0.02 * k.width))
+            continue;
           const Eigen::Vector3d d = (c - eye).normalized();
           const Eigen::Vector3d view = current.block<3, 1>(0, 2);
           const double off_centre = std::acos(std::clamp(d.dot(view), -1.0, 1.0));
-          const double off_heading = std::acos(std::clamp(Eigen::Vector3d(d.x(), 0, d.z()).normalized().dot(heading), -1.0, 1.0));
-          weights.push_back(std::exp(-off_centre * off_centre / (2 * 0.35 * 0.35)) + 0.5 * std::exp(-off_heading * off_heading / 0.2));
+          const double off_heading =
+              std::acos(std::clamp(Eigen::Vector3d(d.x(), 0, d.z()).normalized().dot(heading), -1.0, 1.0));
+          weights.push_back(std::exp(-off_centre * off_centre / (2 * 0.35 * 0.35)) +
+                            0.5 * std::exp(-off_heading * off_heading / 0.2));
           candidates.push_back(id);
         }
         saccade_from = gaze.target;
         if (gaze.object == kHeldObject) gaze.object = -1;  // not pursued any more: it may be going down
-        if (held.up && u(rng) < 0.85) {  // mostly the object in hand
+        if (held.up && u(rng) < 0.85) {                    // mostly the object in hand
           saccade_to = held.in_world(current);
           saccade_object = kHeldObject;
         } else if (!candidates.empty() && u(rng) < 0.9) {
@@ -152,12 +157,14 @@ Motion simulate_motion(const Scene& scene, int64_t frames, double fps, const Pin
           const Object& ob = scene.objects[static_cast<size_t>(saccade_object)];
           saccade_to = ob.center.cast<double>();
         } else {  // no salient object in view: a surface point near the image centre
-          const Eigen::Vector3d view = current.block<3, 3>(0, 0) * Eigen::Vector3d(0.2 * (u(rng) - 0.5), 0.2 * (u(rng) - 0.5), 1);
+          const Eigen::Vector3d view =
+              current.block<3, 3>(0, 0) * Eigen::Vector3d(0.2 * (u(rng) - 0.5), 0.2 * (u(rng) - 0.5), 1);
           const Hit hit = scene.intersect(eye.cast<float>(), view.cast<float>());
           saccade_to = eye + (hit.object >= 0 ? hit.t : 2.0) * view;
           saccade_object = -1;
         }
-        fixation_left = 0.25 + 0.7 * u(rng) + (saccade_object == kHeldObject ? 0.6 : 0.0);  // longer on the object in hand
+        fixation_left =
+            0.25 + 0.7 * u(rng) + (saccade_object == kHeldObject ? 0.6 : 0.0);  // longer on the object in hand
         saccade_left = 0.05;
       }
     }
@@ -185,8 +192,10 @@ Motion simulate_motion(const Scene& scene, int64_t frames, double fps, const Pin
     head_pitch += follow * (pitch_goal - head_pitch);
     head_roll = walking ? 0.02 * std::sin(0.5 * walk_phase) : 0.0;
 
-    m.world_from_cam.push_back(head_pose(eye, head_yaw, head_pitch + (walking ? 0.01 * std::sin(walk_phase) : 0.0), head_roll));
-    if (gaze.object == kHeldObject) gaze.target = held.in_world(m.world_from_cam.back());  // pursuit: it moves with the head
+    m.world_from_cam.push_back(
+        head_pose(eye, head_yaw, head_pitch + (walking ? 0.01 * std::sin(walk_phase) : 0.0), head_roll));
+    if (gaze.object == kHeldObject)
+      gaze.target = held.in_world(m.world_from_cam.back());  // pursuit: it moves with the head
     m.gaze.push_back(gaze);
     m.held.push_back(held);
   }

@@ -48,8 +48,8 @@ bool recording_matches(const std::filesystem::path& dir, const Job& job, const S
   if (!written || !written.IsMap()) return false;
   for (const RecordingSetting& s : recording_settings(job, config)) {
     const YAML::Node was_node = written[s.key];
-    const std::string was = was_node ? was_node.as<std::string>()
-                                     : (s.absent_means.empty() ? std::string("(missing)") : s.absent_means);
+    const std::string was =
+        was_node ? was_node.as<std::string>() : (s.absent_means.empty() ? std::string("(missing)") : s.absent_means);
     if (was != s.value)
       throw UsageError(fmt::format(
           "{}: this finished recording has {} {}, the config asks for {}; synth.resume keeps finished recordings, so "

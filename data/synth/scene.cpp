@@ -44,7 +44,8 @@ Eigen::Vector3f Material::shade(const Eigen::Vector2f& uv) const {
     case Texture::kTiles: {
       const float fu = u - std::floor(u), fv = v - std::floor(v);
       if (fu < 0.05f || fv < 0.05f) return albedo2;
-      return albedo * (0.85f + 0.15f * hash01(static_cast<int32_t>(std::floor(u)), static_cast<int32_t>(std::floor(v)), seed));
+      return albedo *
+             (0.85f + 0.15f * hash01(static_cast<int32_t>(std::floor(u)), static_cast<int32_t>(std::floor(v)), seed));
     }
     case Texture::kStripes:
       return (std::sin(u * 6.2831853f) > 0.3f) ? albedo : albedo2;
@@ -131,7 +132,7 @@ Hit Scene::intersect(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t
         ln[enter_axis] = enter_sign;
         best.normal = Eigen::Vector3f(c * ln.x() + s * ln.z(), ln.y(), -s * ln.x() + c * ln.z());
         const Eigen::Vector3f lp = lo + t0 * ld;
-        best.uv = enter_axis == 0 ? Eigen::Vector2f(lp.z(), lp.y())
+        best.uv = enter_axis == 0   ? Eigen::Vector2f(lp.z(), lp.y())
                   : enter_axis == 1 ? Eigen::Vector2f(lp.x(), lp.z())
                                     : Eigen::Vector2f(lp.x(), lp.y());
         break;
@@ -211,8 +212,12 @@ Eigen::Vector3f hsv(float h, float s, float v) {
   const float c = v * s, x = c * (1 - std::abs(std::fmod(h * 6, 2.0f) - 1)), m = v - c;
   Eigen::Vector3f rgb;
   const int k = static_cast<int>(h * 6) % 6;
-  rgb = k == 0 ? Eigen::Vector3f(c, x, 0) : k == 1 ? Eigen::Vector3f(x, c, 0) : k == 2 ? Eigen::Vector3f(0, c, x)
-      : k == 3 ? Eigen::Vector3f(0, x, c) : k == 4 ? Eigen::Vector3f(x, 0, c) : Eigen::Vector3f(c, 0, x);
+  rgb = k == 0   ? Eigen::Vector3f(c, x, 0)
+        : k == 1 ? Eigen::Vector3f(x, c, 0)
+        : k == 2 ? Eigen::Vector3f(0, c, x)
+        : k == 3 ? Eigen::Vector3f(0, x, c)
+        : k == 4 ? Eigen::Vector3f(x, 0, c)
+                 : Eigen::Vector3f(c, 0, x);
   return rgb + Eigen::Vector3f::Constant(m);
 }
 
@@ -231,7 +236,8 @@ Material random_material(std::mt19937_64& rng, bool muted) {
   const float hue = u(rng);
   m.albedo = hsv(hue, muted ? 0.15f + 0.35f * u(rng) : 0.55f, 0.3f + 0.45f * u(rng));
   m.albedo2 = m.albedo * (0.4f + 0.3f * u(rng));
-  const Texture kinds[] = {Texture::kSolid, Texture::kChecker, Texture::kPlanks, Texture::kTiles, Texture::kStripes, Texture::kNoise};
+  const Texture kinds[] = {Texture::kSolid, Texture::kChecker, Texture::kPlanks,
+                           Texture::kTiles, Texture::kStripes, Texture::kNoise};
   m.texture = kinds[rng() % 6];
   m.scale = 0.2f + 0.8f * u(rng);
   m.seed = static_cast<uint32_t>(rng());
@@ -330,9 +336,9 @@ Scene generate_scene(uint64_t seed, double salient_scale) {
 
   const int lights = 2 + static_cast<int>(rng() % 2);
   for (int l = 0; l < lights; ++l)
-    s.lights.push_back({Eigen::Vector3f(s.size.x() * (0.2f + 0.6f * u(rng)), s.size.y() - 0.2f,
-                                        s.size.z() * (0.2f + 0.6f * u(rng))),
-                        0.7f + 0.6f * u(rng)});
+    s.lights.push_back(
+        {Eigen::Vector3f(s.size.x() * (0.2f + 0.6f * u(rng)), s.size.y() - 0.2f, s.size.z() * (0.2f + 0.6f * u(rng))),
+         0.7f + 0.6f * u(rng)});
   s.ambient = 0.18f + 0.12f * u(rng);
   return s;
 }

@@ -16,11 +16,11 @@ namespace egom2p::data::synth {
 enum class Texture : uint8_t { kSolid, kChecker, kPlanks, kTiles, kStripes, kNoise };
 
 struct Material {
-  Eigen::Vector3f albedo{0.7f, 0.7f, 0.7f};  // linear RGB
+  Eigen::Vector3f albedo{0.7f, 0.7f, 0.7f};   // linear RGB
   Eigen::Vector3f albedo2{0.5f, 0.5f, 0.5f};  // second colour of the pattern
   Texture texture = Texture::kSolid;
-  float scale = 1.0f;  // pattern period, metres
-  uint32_t seed = 0;   // per-surface variation of the pattern
+  float scale = 1.0f;                                      // pattern period, metres
+  uint32_t seed = 0;                                       // per-surface variation of the pattern
   Eigen::Vector3f shade(const Eigen::Vector2f& uv) const;  // albedo at surface coordinates
 };
 
@@ -46,12 +46,12 @@ struct Hit {
   int32_t object = -1;
   Eigen::Vector3f normal = Eigen::Vector3f::Zero();
   Eigen::Vector2f uv = Eigen::Vector2f::Zero();  // surface coordinates, metres
-  int face = 0;  // room: 0 floor, 1 ceiling, 2..5 walls
+  int face = 0;                                  // room: 0 floor, 1 ceiling, 2..5 walls
 };
 
 struct Scene {
   Eigen::Vector3f size{5, 2.7f, 5};
-  std::vector<Object> objects;  // objects[0] is the room
+  std::vector<Object> objects;       // objects[0] is the room
   std::vector<Material> room_faces;  // floor, ceiling, 4 walls
   std::vector<Light> lights;
   float ambient = 0.25f;

@@ -160,9 +160,10 @@ int64_t write_recording(const Job& job, const SynthConfig& c, const std::string&
       const Frame f = render(with_held_object(scene, motion.held[static_cast<size_t>(i)], pose), pose, k);
       if (rgb) rgb->write(f.rgb);
       if (depth) {
-        const cv::Mat metres = v.noisy_depth ? kinect_noise(f.depth, mix(job.seed ^ static_cast<uint64_t>(i))) : f.depth;
+        const cv::Mat metres =
+            v.noisy_depth ? kinect_noise(f.depth, mix(job.seed ^ static_cast<uint64_t>(i))) : f.depth;
         cv::Mat mm;
-        metres.convertTo(mm, CV_16U, 1000.0);  // saturates at 65.535 m; 0 stays invalid
+        metres.convertTo(mm, CV_16U, 1000.0);                        // saturates at 65.535 m; 0 stays invalid
         if (c.depth_min_m > 0) mm.setTo(0, metres < c.depth_min_m);  // too near for the sensor: no return
         depth->write(mm);
       }
@@ -170,7 +171,8 @@ int64_t write_recording(const Job& job, const SynthConfig& c, const std::string&
     if (v.cam) {  // stored in OpenGL axes, as many capture tools do; curation converts it
       const Eigen::Matrix4d gl = pose * gl_from_cv;
       const Eigen::Quaterniond q(Eigen::Matrix3d(gl.topLeftCorner<3, 3>()));
-      trajectory += fmt::format("{},{},{},{},{},{},{},{}\n", t, gl(0, 3), gl(1, 3), gl(2, 3), q.x(), q.y(), q.z(), q.w());
+      trajectory +=
+          fmt::format("{},{},{},{},{},{},{},{}\n", t, gl(0, 3), gl(1, 3), gl(2, 3), q.x(), q.y(), q.z(), q.w());
     }
     if (v.gaze) {
       const GazeSample& g = motion.gaze[static_cast<size_t>(i)];
@@ -188,9 +190,9 @@ int64_t write_recording(const Job& job, const SynthConfig& c, const std::string&
   if (depth) depth->finish();
   if (v.cam) write_file_atomic(tmp / "trajectory.csv", trajectory);
   if (v.gaze) write_file_atomic(tmp / "gaze.csv", gaze);
-  std::string meta = fmt::format("seed: {}\nvariant: {}\nseconds: {}\n{}room: [{}, {}, {}]\nobjects:\n", job.seed,
-                                 job.dataset, v.seconds, settings_line(job, c), scene.size.x(), scene.size.y(),
-                                 scene.size.z());
+  std::string meta =
+      fmt::format("seed: {}\nvariant: {}\nseconds: {}\n{}room: [{}, {}, {}]\nobjects:\n", job.seed, job.dataset,
+                  v.seconds, settings_line(job, c), scene.size.x(), scene.size.y(), scene.size.z());
   for (size_t i = 1; i < scene.objects.size(); ++i) {
     const Object& o = scene.objects[i];
     meta += fmt::format("  - {{id: {}, name: {}, salient: {}, center: [{:.3f}, {:.3f}, {:.3f}]}}\n", i, o.name,
@@ -219,8 +221,8 @@ void warn_unplanned_recordings(const std::vector<Job>& jobs, const std::string& 
       }
   }
   if (extra > 0)
-    log::warn("synth: {} recordings in {} are not in this config (e.g. {}); curation reads every recording there", extra,
-              out_root, example.string());
+    log::warn("synth: {} recordings in {} are not in this config (e.g. {}); curation reads every recording there",
+              extra, out_root, example.string());
 }
 }  // namespace
 
@@ -249,9 +251,10 @@ SynthSummary synthesize(const SynthConfig& config, uint64_t seed, const std::str
       if (!recording_matches(dir, jobs[i], config)) ++unchecked;
     }
   if (unchecked > 0)
-    log::warn("synth: kept {} finished recordings in {} written before synth.yaml recorded their settings; they were "
-              "not compared with this config",
-              unchecked, out_root);
+    log::warn(
+        "synth: kept {} finished recordings in {} written before synth.yaml recorded their settings; they were "
+        "not compared with this config",
+        unchecked, out_root);
   warn_unplanned_recordings(jobs, out_root);
   std::mutex mutex;
   if (std::min<int64_t>(workers, static_cast<int64_t>(jobs.size())) > 1) cv::setNumThreads(1);

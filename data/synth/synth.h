@@ -29,13 +29,13 @@ struct SynthConfig {
   int64_t width = 80, height = 64;  // rendered size; curation crops the clip size from it
   double fps = 30;
   double hfov_deg = 80;
-  int64_t crf = 12;      // H.264 quality of video.mp4
+  int64_t crf = 12;          // H.264 quality of video.mp4
   double salient_scale = 1;  // size of the salient objects the gaze fixates (1: half-sizes 6-13 cm)
   double warmup_s = 0;       // simulated, not rendered, before each recording's first frame
   double handling = 0;       // share of the time an object is held in view (0: never)
   double depth_min_m = 0;    // the depth sensor's near limit: nearer pixels are invalid (0: none)
-  int64_t workers = 0;   // recordings in parallel; 0 = runtime.threads
-  bool resume = true;    // finished recordings are kept
+  int64_t workers = 0;       // recordings in parallel; 0 = runtime.threads
+  bool resume = true;        // finished recordings are kept
   Variant full{8, 30};
   Variant nogaze{4, 30, true, true, false, true};
   Variant nodepth{4, 20, true, false, true, true};

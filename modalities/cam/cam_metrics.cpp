@@ -17,9 +17,7 @@ Alignment parse_alignment(const std::string& name) {
   throw UsageError(fmt::format("unknown alignment '{}' (expected sim3, se3 or none)", name));
 }
 
-std::string to_string(Alignment a) {
-  return a == Alignment::kSim3 ? "sim3" : a == Alignment::kSE3 ? "se3" : "none";
-}
+std::string to_string(Alignment a) { return a == Alignment::kSim3 ? "sim3" : a == Alignment::kSE3 ? "se3" : "none"; }
 
 ErrorStats error_stats(const std::vector<double>& e) {
   ErrorStats s;
@@ -30,8 +28,8 @@ ErrorStats error_stats(const std::vector<double>& e) {
   const double n = static_cast<double>(e.size());
   s.min = sorted.front();
   s.max = sorted.back();
-  s.median = sorted.size() % 2 ? sorted[sorted.size() / 2]
-                               : 0.5 * (sorted[sorted.size() / 2 - 1] + sorted[sorted.size() / 2]);
+  s.median =
+      sorted.size() % 2 ? sorted[sorted.size() / 2] : 0.5 * (sorted[sorted.size() / 2 - 1] + sorted[sorted.size() / 2]);
   s.mean = std::accumulate(e.begin(), e.end(), 0.0) / n;
   for (double x : e) {
     s.sse += x * x;

@@ -27,10 +27,10 @@ struct ErrorStats {
 ErrorStats error_stats(const std::vector<double>& errors);
 
 struct TrajectoryErrors {
-  geometry::Sim3 alignment;          // estimate -> ground truth
-  std::vector<double> ate_m;         // per pose
-  std::vector<double> rte_m;         // per pair
-  std::vector<double> rre_deg;       // per pair
+  geometry::Sim3 alignment;     // estimate -> ground truth
+  std::vector<double> ate_m;    // per pose
+  std::vector<double> rte_m;    // per pair
+  std::vector<double> rre_deg;  // per pair
   ErrorStats ate, rte, rre;
 };
 

@@ -1,5 +1,6 @@
 #include "data/clip_streams.h"
 #include "data/signal_images.h"
+#include "data/standardize.h"
 #include "framework/atomic_write.h"
 #include "framework/clip_signal.h"
 #include "framework/clip_store.h"
@@ -9,14 +10,13 @@
 #include "framework/npy_file.h"
 #include "framework/stream_csv.h"
 #include "framework/stream_curator.h"
-#include "data/standardize.h"
-#include "models/modality_bases.h"
 #include "modalities/cam/cam_metrics.h"
 #include "modalities/cam/cam_motion_coding.h"
+#include "models/modality_bases.h"
 
 #include <ATen/ATen.h>
-#include <Eigen/Geometry>
 #include <fmt/format.h>
+#include <Eigen/Geometry>
 
 namespace egom2p::cam {
 namespace {
@@ -25,13 +25,15 @@ namespace {
 // its first pose, as 9-D vectors. A hole longer than max_gap_s leaves cam out of the clip.
 class CamCurator final : public StreamCurator {
  public:
-  CamCurator(const models::SequenceModalityBase& modality, const PoseStream& stream, double max_gap_s, std::string where)
+  CamCurator(const models::SequenceModalityBase& modality, const PoseStream& stream, double max_gap_s,
+             std::string where)
       : modality_(modality), stream_(stream), max_gap_s_(max_gap_s), where_(std::move(where)) {}
   std::vector<double> times() const override { return stream_.t; }
   void write_clip(double start, const StreamCurator*, ClipWriter& clip) override {
     std::vector<Eigen::Matrix4d> poses;
     try {
-      poses = geometry::relative_to_first(data::resample_poses(stream_, modality_.clip_times(start), max_gap_s_, where_));
+      poses =
+          geometry::relative_to_first(data::resample_poses(stream_, modality_.clip_times(start), max_gap_s_, where_));
     } catch (const DataError& e) {
       throw WindowUnusable(e.what());
     }
@@ -96,7 +98,8 @@ class CamModality final : public models::SequenceModalityBase {
     };
     const Eigen::Matrix4d first = pose(0);
     EGOM2P_CHECK(std::abs(first.topLeftCorner<3, 3>().determinant() - 1.0) < 1e-3, DataError,
-                 "{}: the first pose's rotation is not one (determinant {})", path, first.topLeftCorner<3, 3>().determinant());
+                 "{}: the first pose's rotation is not one (determinant {})", path,
+                 first.topLeftCorner<3, 3>().determinant());
     const Eigen::Matrix4d inv = first.inverse();
     at::Tensor values = at::empty({n, 9}, at::kFloat);
     auto v = values.accessor<float, 2>();
@@ -109,8 +112,8 @@ class CamModality final : public models::SequenceModalityBase {
 
   ClipSignal read(const Clip& clip) const override {
     const auto path = clip.file("cam");
-    const StreamTable table = read_stream_csv(path, data::cam_csv_columns(), false,
-                                              static_cast<size_t>(format_.num_frames));
+    const StreamTable table =
+        read_stream_csv(path, data::cam_csv_columns(), false, static_cast<size_t>(format_.num_frames));
     const auto poses = data::cam_poses(table, path.string());
     at::Tensor values = at::empty({format_.num_frames, 9}, at::kFloat);
     auto v = values.accessor<float, 2>();
@@ -161,8 +164,8 @@ class CamModality final : public models::SequenceModalityBase {
     for (const auto& [t, pose] : poses(signal)) {
       const Eigen::Quaterniond q(pose.topLeftCorner<3, 3>());
       const Eigen::Vector3d p = pose.topRightCorner<3, 1>();
-      tum += fmt::format("{:.6f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f}\n", t, p.x(), p.y(), p.z(), q.x(), q.y(),
-                         q.z(), q.w());
+      tum += fmt::format("{:.6f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f}\n", t, p.x(), p.y(), p.z(), q.x(),
+                         q.y(), q.z(), q.w());
       csv += fmt::format("{:.6f}", t);
       for (int r = 0; r < 4; ++r)
         for (int c = 0; c < 4; ++c) csv += fmt::format(",{:.9f}", pose(r, c));
@@ -192,9 +195,9 @@ class CamModality final : public models::SequenceModalityBase {
 
   void write(ClipWriter& clip, const ClipSignal& signal) const override {
     const int64_t n = format_.num_frames;
-    EGOM2P_CHECK(signal.values.defined() && signal.values.dim() == 2 && signal.values.size(0) == n &&
-                     signal.values.size(1) == 9,
-                 DataError, "{}: cam: expected values [{}, 9]", clip.final_dir().string(), n);
+    EGOM2P_CHECK(
+        signal.values.defined() && signal.values.dim() == 2 && signal.values.size(0) == n && signal.values.size(1) == 9,
+        DataError, "{}: cam: expected values [{}, 9]", clip.final_dir().string(), n);
     const at::Tensor values = signal.values.to(at::kFloat).contiguous();
     auto v = values.accessor<float, 2>();
     std::vector<double> t;
@@ -230,4 +233,5 @@ class CamModality final : public models::SequenceModalityBase {
 }  // namespace
 }  // namespace egom2p::cam
 
-EGOM2P_REGISTER_MODALITY(egom2p::cam::CamModality, "cam", "camera trajectory, 60 x 9 at 30 FPS: 6D rotation + translation");
+EGOM2P_REGISTER_MODALITY(egom2p::cam::CamModality, "cam",
+                         "camera trajectory, 60 x 9 at 30 FPS: 6D rotation + translation");

@@ -18,8 +18,8 @@ at::Tensor identity_nine(const at::Tensor& like) {
 }
 
 void check_nine(const at::Tensor& x, const char* what) {
-  EGOM2P_CHECK(x.dim() == 3 && x.size(2) == 9 && x.size(1) >= 1, DataError, "cam motion coding: expected {} [B, T, 9], got [{}]",
-               what, fmt::join(x.sizes(), ", "));
+  EGOM2P_CHECK(x.dim() == 3 && x.size(2) == 9 && x.size(1) >= 1, DataError,
+               "cam motion coding: expected {} [B, T, 9], got [{}]", what, fmt::join(x.sizes(), ", "));
 }
 
 }  // namespace

@@ -10,8 +10,8 @@
 #include "framework/error.h"
 #include "framework/modality.h"
 #include "framework/npy_file.h"
-#include "models/modality_bases.h"
 #include "modalities/depth/depth_metrics.h"
+#include "models/modality_bases.h"
 
 #include <ATen/ATen.h>
 #include <fmt/format.h>
@@ -52,7 +52,8 @@ class DepthCurator final : public data::VideoCurator {
                const DepthCuration& c)
       : VideoCurator(modality.name(), stream, data::PixelLayout::kGray16, format, max_error_s, /*nearest=*/true,
                      to_metres(stream, c)),
-        modality_(modality), curation_(c) {}
+        modality_(modality),
+        curation_(c) {}
 
   void write_clip(double start, const StreamCurator*, ClipWriter& clip) override {
     std::vector<cv::Mat> inverse;
@@ -97,33 +98,40 @@ class DepthModality final : public models::VideoModalityBase {
     const std::string path = clip.file("depth").string();
     const auto frames = data::read_video(path, data::PixelLayout::kGray16);
     const int64_t n = format_.num_frames, h = format_.height, w = format_.width;
-    EGOM2P_CHECK(static_cast<int64_t>(frames.size()) == n, DataError, "{}: {} frames, expected {}",
-                 path, frames.size(), n);
+    EGOM2P_CHECK(static_cast<int64_t>(frames.size()) == n, DataError, "{}: {} frames, expected {}", path, frames.size(),
+                 n);
     at::Tensor values = at::empty({n, 1, h, w}, at::kFloat);
     at::Tensor valid = at::empty({n, 1, h, w}, at::kBool);
     for (int64_t i = 0; i < n; ++i) {
       const cv::Mat& m = frames[static_cast<size_t>(i)].image;
-      EGOM2P_CHECK(m.rows == h && m.cols == w, DataError, "{}: frame {} is {}x{}, expected {}x{}",
-                   path, i, m.cols, m.rows, w, h);
+      EGOM2P_CHECK(m.rows == h && m.cols == w, DataError, "{}: frame {} is {}x{}, expected {}x{}", path, i, m.cols,
+                   m.rows, w, h);
       const at::Tensor codes = at::from_blob(m.data, {h, w}, {static_cast<int64_t>(m.step[0]) / 2, 1}, at::kShort)
-                                   .to(at::kInt).bitwise_and(0xFFFF);  // uint16 stored as int16
+                                   .to(at::kInt)
+                                   .bitwise_and(0xFFFF);  // uint16 stored as int16
       valid[i][0].copy_(codes.gt(0));
-      values[i][0].copy_(codes.sub(1).to(at::kDouble).mul_(2.0 / data::kDepthCodeSpan).sub_(1.0)
-                             .clamp_min_(-1.0).mul_(codes.gt(0)).to(at::kFloat));
+      values[i][0].copy_(codes.sub(1)
+                             .to(at::kDouble)
+                             .mul_(2.0 / data::kDepthCodeSpan)
+                             .sub_(1.0)
+                             .clamp_min_(-1.0)
+                             .mul_(codes.gt(0))
+                             .to(at::kFloat));
     }
-    return {values, valid, at::tensor({range(clip.meta(), path, "inv_min"), range(clip.meta(), path, "inv_max")}, at::kDouble)};
+    return {values, valid,
+            at::tensor({range(clip.meta(), path, "inv_min"), range(clip.meta(), path, "inv_max")}, at::kDouble)};
   }
 
   ClipSignal read_footage(const std::string& path, const FootageOptions& o) const override {
-    if (o.grey_depth)
-      return grey_signal(data::read_footage(path, data::PixelLayout::kRgb8));
+    if (o.grey_depth) return grey_signal(data::read_footage(path, data::PixelLayout::kRgb8));
     const std::string ext = std::filesystem::path(path).extension().string();
     if (ext == ".npy" || ext == ".npz") return grey_signal(relative_depth_frames(path));
-    std::vector<cv::Mat> frames = data::pick_evenly(data::read_footage(path, data::PixelLayout::kGray16), format_.num_frames);
+    std::vector<cv::Mat> frames =
+        data::pick_evenly(data::read_footage(path, data::PixelLayout::kGray16), format_.num_frames);
     const auto plan = data::CropResize::plan(frames[0].cols, frames[0].rows, format_.width, format_.height);
     for (cv::Mat& f : frames)
-      f = data::inverse_depth(plan.apply(data::depth_to_metres(f, o.depth_scale, path), /*nearest=*/true), o.min_depth_m,
-                              o.max_depth_m);
+      f = data::inverse_depth(plan.apply(data::depth_to_metres(f, o.depth_scale, path), /*nearest=*/true),
+                              o.min_depth_m, o.max_depth_m);
     return data::depth_signal(frames);
   }
 
@@ -147,7 +155,8 @@ class DepthModality final : public models::VideoModalityBase {
     EGOM2P_CHECK(at::isFloatingType(d.scalar_type()) && d.dim() == 3 && d.numel() > 0, DataError,
                  "{}: expected a float depth array [T, H, W], got {} [{}]", path, c10::toString(d.scalar_type()),
                  fmt::join(d.sizes(), ", "));
-    EGOM2P_CHECK(at::isfinite(d).all().item<bool>(), DataError, "{}: the depth array holds NaN or infinite values", path);
+    EGOM2P_CHECK(at::isfinite(d).all().item<bool>(), DataError, "{}: the depth array holds NaN or infinite values",
+                 path);
     const at::Tensor lo = d.min(), hi = d.max();
     const at::Tensor grey = ((d - lo) / (hi - lo)).nan_to_num(0).clamp(0, 1).mul(255).to(at::kByte).contiguous();
     std::vector<cv::Mat> frames;
@@ -238,16 +247,16 @@ class DepthModality final : public models::VideoModalityBase {
   /// The clip's inverse-depth range bound `key` (meta.yaml `depth: {inv_min, inv_max}`), checked.
   static double range(const ClipMeta& meta, const std::string& where, const char* key) {
     const double lo = meta.param("depth", "inv_min", where), hi = meta.param("depth", "inv_max", where);
-    EGOM2P_CHECK(lo >= 0 && hi >= lo, DataError, "{}: meta.yaml: depth: need 0 <= inv_min <= inv_max, got {} and {}", where,
-                 lo, hi);
+    EGOM2P_CHECK(lo >= 0 && hi >= lo, DataError, "{}: meta.yaml: depth: need 0 <= inv_min <= inv_max, got {} and {}",
+                 where, lo, hi);
     return std::string(key) == "inv_min" ? lo : hi;
   }
 
   void write(ClipWriter& clip, const ClipSignal& signal) const override {
     const int64_t n = format_.num_frames, h = format_.height, w = format_.width;
     const std::string where = clip.final_dir().string();
-    EGOM2P_CHECK(signal.values.defined() && signal.values.sizes() == at::IntArrayRef({n, 1, h, w}),
-                 DataError, "{}: depth: expected values [{}, 1, {}, {}]", where, n, h, w);
+    EGOM2P_CHECK(signal.values.defined() && signal.values.sizes() == at::IntArrayRef({n, 1, h, w}), DataError,
+                 "{}: depth: expected values [{}, 1, {}, {}]", where, n, h, w);
     // The range the codes span: the signal's own, else one the clip was given, else (a
     // prediction, which is relative depth) a nominal one.
     auto& params = clip.meta().params;
@@ -282,4 +291,5 @@ class DepthModality final : public models::VideoModalityBase {
 }  // namespace
 }  // namespace egom2p::depth
 
-EGOM2P_REGISTER_MODALITY(egom2p::depth::DepthModality, "depth", "depth video, 16 frames of per-clip normalized inverse depth");
+EGOM2P_REGISTER_MODALITY(egom2p::depth::DepthModality, "depth",
+                         "depth video, 16 frames of per-clip normalized inverse depth");

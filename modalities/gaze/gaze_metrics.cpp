@@ -20,8 +20,8 @@ std::pair<at::Tensor, double> squared_errors(const at::Tensor& pred, const at::T
   const double frames = m.sum().item<double>();
   EGOM2P_CHECK(frames > 0, DataError, "gaze mse: no valid frame");
   // Invalid entries may hold NaN: zero them before they meet the mask.
-  const at::Tensor diff = at::where(m.expand_as(pred) > 0, pred.to(at::kDouble) - gt.to(at::kDouble),
-                                    at::zeros({}, at::kDouble));
+  const at::Tensor diff =
+      at::where(m.expand_as(pred) > 0, pred.to(at::kDouble) - gt.to(at::kDouble), at::zeros({}, at::kDouble));
   return {diff * diff * m, frames};
 }
 

@@ -1,13 +1,13 @@
 #include "data/clip_streams.h"
 #include "data/signal_images.h"
 #include "data/standardize.h"
-#include "framework/stream_curator.h"
 #include "framework/atomic_write.h"
 #include "framework/clip_signal.h"
-#include "modalities/gaze/gaze_metrics.h"
-#include "framework/modality.h"
 #include "framework/error.h"
+#include "framework/modality.h"
 #include "framework/npy_file.h"
+#include "framework/stream_curator.h"
+#include "modalities/gaze/gaze_metrics.h"
 #include "models/modality_bases.h"
 
 #include <ATen/ATen.h>
@@ -85,11 +85,12 @@ class GazeModality final : public models::SequenceModalityBase {
                  "{}: gaze footage is an .npy of [{}, 2] points", path, format_.num_frames);
     at::Tensor g = read_npy(path).to(at::kDouble);
     const int64_t n = format_.num_frames;
-    EGOM2P_CHECK(g.dim() == 2 && g.size(0) == n && g.size(1) == 2, DataError, "{}: gaze of shape [{}], expected [{}, 2]",
-                 path, fmt::join(g.sizes(), ", "), n);
+    EGOM2P_CHECK(g.dim() == 2 && g.size(0) == n && g.size(1) == 2, DataError,
+                 "{}: gaze of shape [{}], expected [{}, 2]", path, fmt::join(g.sizes(), ", "), n);
     EGOM2P_CHECK((o.pixel_width > 0) == (o.pixel_height > 0), UsageError, "{}: give both pixel width and height", path);
     if (o.pixel_width > 0) {
-      const double cw = o.crop_width > 0 ? o.crop_width : o.pixel_width, ch = o.crop_height > 0 ? o.crop_height : o.pixel_height;
+      const double cw = o.crop_width > 0 ? o.crop_width : o.pixel_width,
+                   ch = o.crop_height > 0 ? o.crop_height : o.pixel_height;
       const at::Tensor size = at::tensor({o.pixel_width, o.pixel_height}, at::kDouble);
       const at::Tensor crop = at::tensor({cw, ch}, at::kDouble);
       g = (g - (size - crop) / 2) / crop;  // pixels -> the centred crop's [0, 1]
@@ -131,4 +132,5 @@ class GazeModality final : public models::SequenceModalityBase {
 }  // namespace
 }  // namespace egom2p::gaze
 
-EGOM2P_REGISTER_MODALITY(egom2p::gaze::GazeModality, "gaze", "2D eye gaze, 60 x 2 at 30 FPS, normalized image coordinates");
+EGOM2P_REGISTER_MODALITY(egom2p::gaze::GazeModality, "gaze",
+                         "2D eye gaze, 60 x 2 at 30 FPS, normalized image coordinates");

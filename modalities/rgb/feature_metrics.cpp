@@ -3,8 +3,8 @@
 #include "framework/error.h"
 #include "models/torchscript_util.h"
 
-#include <Eigen/Eigenvalues>
 #include <torch/script.h>
+#include <Eigen/Eigenvalues>
 
 #include <cmath>
 #include <limits>
@@ -43,10 +43,12 @@ double frechet_distance(const Eigen::VectorXd& mu1, const Eigen::MatrixXd& cov1,
 
 void gaussian_statistics(const at::Tensor& features, Eigen::VectorXd& mean, Eigen::MatrixXd& cov) {
   EGOM2P_CHECK(features.dim() == 2 && features.size(0) >= 2, DataError,
-               "FVD: features of at least 2 clips are needed (got {} rows)", features.dim() == 2 ? features.size(0) : 0);
+               "FVD: features of at least 2 clips are needed (got {} rows)",
+               features.dim() == 2 ? features.size(0) : 0);
   const at::Tensor f = features.to(at::kDouble).contiguous();
   const int64_t n = f.size(0), d = f.size(1);
-  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> x(f.data_ptr<double>(), n, d);
+  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> x(f.data_ptr<double>(),
+                                                                                                   n, d);
   mean = x.colwise().mean().transpose();
   const Eigen::MatrixXd centred = x.rowwise() - mean.transpose();
   cov = centred.transpose() * centred / static_cast<double>(n - 1);

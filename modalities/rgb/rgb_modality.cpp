@@ -7,9 +7,9 @@
 #include "framework/clip_store.h"
 #include "framework/error.h"
 #include "framework/modality.h"
-#include "models/modality_bases.h"
 #include "modalities/rgb/feature_metrics.h"
 #include "modalities/rgb/rgb_metrics.h"
+#include "models/modality_bases.h"
 
 #include <ATen/ATen.h>
 
@@ -38,11 +38,9 @@ class RgbModality final : public models::VideoModalityBase {
 
   void visit_config(ConfigVisitor& v) override {
     VideoModalityBase::visit_config(v);
-    v.key("crf", encode_.crf, "H.264 quality of rgb.mp4 (0 lossless .. 51; 10 visually lossless)")
-        .in_range(0, 51);
+    v.key("crf", encode_.crf, "H.264 quality of rgb.mp4 (0 lossless .. 51; 10 visually lossless)").in_range(0, 51);
     v.key("preset", encode_.preset, "x264 speed/size preset of rgb.mp4")
-        .one_of({"ultrafast", "superfast", "veryfast", "faster", "fast", "medium", "slow",
-                 "slower", "veryslow"});
+        .one_of({"ultrafast", "superfast", "veryfast", "faster", "fast", "medium", "slow", "slower", "veryslow"});
   }
 
   /// A video file or frame list `rgb` of the recording.
@@ -105,7 +103,8 @@ class RgbModality final : public models::VideoModalityBase {
   }
 
   ClipSignal read_footage(const std::string& path, const FootageOptions&) const override {
-    std::vector<cv::Mat> frames = data::pick_evenly(data::read_footage(path, data::PixelLayout::kRgb8), format_.num_frames);
+    std::vector<cv::Mat> frames =
+        data::pick_evenly(data::read_footage(path, data::PixelLayout::kRgb8), format_.num_frames);
     const auto plan = data::CropResize::plan(frames[0].cols, frames[0].rows, format_.width, format_.height);
     for (cv::Mat& f : frames) f = plan.apply(f, /*nearest=*/false);
     return {data::rgb_tensor(frames), at::ones({format_.num_frames}, at::kBool)};
@@ -115,13 +114,13 @@ class RgbModality final : public models::VideoModalityBase {
     const std::string path = clip.file("rgb").string();
     const auto frames = data::read_video(path, data::PixelLayout::kRgb8);
     const int64_t n = format_.num_frames, h = format_.height, w = format_.width;
-    EGOM2P_CHECK(static_cast<int64_t>(frames.size()) == n, DataError, "{}: {} frames, expected {}",
-                 path, frames.size(), n);
+    EGOM2P_CHECK(static_cast<int64_t>(frames.size()) == n, DataError, "{}: {} frames, expected {}", path, frames.size(),
+                 n);
     at::Tensor values = at::empty({n, 3, h, w}, at::kFloat);
     for (int64_t i = 0; i < n; ++i) {
       const cv::Mat& m = frames[static_cast<size_t>(i)].image;
-      EGOM2P_CHECK(m.rows == h && m.cols == w, DataError, "{}: frame {} is {}x{}, expected {}x{}",
-                   path, i, m.cols, m.rows, w, h);
+      EGOM2P_CHECK(m.rows == h && m.cols == w, DataError, "{}: frame {} is {}x{}, expected {}x{}", path, i, m.cols,
+                   m.rows, w, h);
       const at::Tensor hwc = at::from_blob(m.data, {h, w, 3}, {static_cast<int64_t>(m.step[0]), 3, 1}, at::kByte);
       values[i].copy_(hwc.permute({2, 0, 1}).to(at::kFloat).div_(127.5).sub_(1.0));
     }
@@ -130,10 +129,10 @@ class RgbModality final : public models::VideoModalityBase {
 
   void write(ClipWriter& clip, const ClipSignal& signal) const override {
     const int64_t n = format_.num_frames, h = format_.height, w = format_.width;
-    EGOM2P_CHECK(signal.values.defined() && signal.values.sizes() == at::IntArrayRef({n, 3, h, w}),
-                 DataError, "{}: rgb: expected values [{}, 3, {}, {}]", clip.final_dir().string(), n, h, w);
-    const at::Tensor bytes = signal.values.add(1.0).mul(127.5).round().clamp(0, 255).to(at::kByte)
-                                 .permute({0, 2, 3, 1}).contiguous();
+    EGOM2P_CHECK(signal.values.defined() && signal.values.sizes() == at::IntArrayRef({n, 3, h, w}), DataError,
+                 "{}: rgb: expected values [{}, 3, {}, {}]", clip.final_dir().string(), n, h, w);
+    const at::Tensor bytes =
+        signal.values.add(1.0).mul(127.5).round().clamp(0, 255).to(at::kByte).permute({0, 2, 3, 1}).contiguous();
     std::vector<cv::Mat> frames;
     for (int64_t i = 0; i < n; ++i)
       frames.push_back(cv::Mat(static_cast<int>(h), static_cast<int>(w), CV_8UC3, bytes[i].data_ptr()).clone());

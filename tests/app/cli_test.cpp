@@ -25,8 +25,8 @@ TEST_CASE("CLI: --version, --help, and a missing subcommand", "[app][cli]") {
 TEST_CASE("CLI: modalities lists the four built-ins with their layouts", "[app][cli]") {
   auto r = egom2p_cli("modalities --profile base");
   REQUIRE(r.exit_code == 0);
-  for (const char* line : {"rgb      video    16@8", "depth    video    16@8", "gaze     sequence 60@30",
-                           "cam      sequence 60@30"})
+  for (const char* line :
+       {"rgb      video    16@8", "depth    video    16@8", "gaze     sequence 60@30", "cam      sequence 60@30"})
     CHECK_THAT(r.output, Catch::Contains(line));
   CHECK_THAT(r.output, Catch::Contains("5x32x32") && Catch::Contains("64000"));
   r = egom2p_cli("modalities --profile tiny");
@@ -41,10 +41,10 @@ TEST_CASE("CLI: config check prints the resolved config", "[app][cli]") {
   auto r = egom2p_cli("config check " + good + " --set runtime.threads=1");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
-  CHECK_THAT(r.output, Catch::Contains("seed: 11"));          // the file over its base
+  CHECK_THAT(r.output, Catch::Contains("seed: 11"));               // the file over its base
   CHECK_THAT(r.output, Catch::Contains("out: \"runs/layered\""));  // from the base
-  CHECK_THAT(r.output, Catch::Contains("threads: 1"));         // --set over both
-  CHECK_THAT(r.output, Catch::Contains("codebook_size: 512"));  // base's modality key
+  CHECK_THAT(r.output, Catch::Contains("threads: 1"));             // --set over both
+  CHECK_THAT(r.output, Catch::Contains("codebook_size: 512"));     // base's modality key
   CHECK_THAT(r.output, Catch::Contains("height: 128"));
 }
 
@@ -67,7 +67,8 @@ TEST_CASE("CLI: broken configs give file:line:col: key: message and exit 2", "[a
       {"fsq_level_too_small.yaml",
        "fsq_level_too_small.yaml:4:19: modalities.rgb.tokenizer.fsq_levels: must be >= 2, got 1 (item 1)"},
       {"invalid_yaml.yaml", "invalid_yaml.yaml:2:1: <root>: invalid YAML"},
-      {"bad_profile.yaml", "bad_profile.yaml:1:10: profile: must be one of tiny, base, got 'tinny'; did you mean 'tiny'?"},
+      {"bad_profile.yaml",
+       "bad_profile.yaml:1:10: profile: must be one of tiny, base, got 'tinny'; did you mean 'tiny'?"},
       {"unknown_modality.yaml", "unknown_modality.yaml:2:3: modalities.gzae: unknown key; did you mean 'gaze'?"},
       {"bad_device.yaml", "bad_device.yaml:2:11: runtime.device: 'gpu0' is not a device"},
       {"../good/layered.yaml --set seed.x=3", "--set seed.x=3: seed: is '11' (set at "},
@@ -79,8 +80,8 @@ TEST_CASE("CLI: broken configs give file:line:col: key: message and exit 2", "[a
     const auto r = egom2p_cli(fmt::format("config check {}{}", kBroken, c.args));
     INFO(c.args << "\n" << r.output);
     CHECK(r.exit_code == 2);
-    CHECK_THAT(r.output, Catch::Contains(std::string("egom2p: error: ") +
-                                         (c.expected[0] == '-' ? "" : kBroken) + c.expected));
+    CHECK_THAT(r.output,
+               Catch::Contains(std::string("egom2p: error: ") + (c.expected[0] == '-' ? "" : kBroken) + c.expected));
   }
 }
 
@@ -99,8 +100,7 @@ TEST_CASE("CLI: a missing config file or plugin is named, exit 2", "[app][cli]")
 
 TEST_CASE("CLI: every shipped config under configs/ is valid", "[app][cli]") {
   int checked = 0;
-  for (const auto& e :
-       std::filesystem::recursive_directory_iterator(std::string(EGOM2P_SOURCE_DIR) + "/configs")) {
+  for (const auto& e : std::filesystem::recursive_directory_iterator(std::string(EGOM2P_SOURCE_DIR) + "/configs")) {
     if (e.path().extension() != ".yaml") continue;
     const auto r = egom2p_cli("config check " + e.path().string());
     INFO(e.path() << "\n" << r.output);
@@ -121,7 +121,11 @@ TEST_CASE("CLI: bench train prints fp32 and bf16 speeds against the matmul peak,
   CHECK_THAT(r.output, Catch::Contains("EgoM2P D 48, 1 + 1 layers"));
   CHECK_THAT(r.output, Catch::Contains("batch 2 x (24 + 16) tokens"));
   for (const char* p : {"fp32", "bf16"}) {
-    CHECK_THAT(r.output, Catch::Matches(fmt::format(R"([\s\S]*{}: [0-9.]+ s/step, [0-9]+ tokens/s, [0-9.]+ model GFLOP/s = [0-9.]+ % of the {} matmul peak[\s\S]*)", p, p)));
+    CHECK_THAT(
+        r.output,
+        Catch::Matches(fmt::format(
+            R"([\s\S]*{}: [0-9.]+ s/step, [0-9]+ tokens/s, [0-9.]+ model GFLOP/s = [0-9.]+ % of the {} matmul peak[\s\S]*)",
+            p, p)));
     CHECK_THAT(r.output, Catch::Contains(fmt::format("{}: the trainer consumes", p)));
   }
   r = egom2p_cli(small + " --precision fp32");
@@ -144,7 +148,10 @@ TEST_CASE("CLI: bench train prints fp32 and bf16 speeds against the matmul peak,
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.output, Catch::Contains("fp32: 1 process x 1 thread x 2 samples") &&
                            Catch::Contains("fp32: 2 processes x 1 thread x 2 samples"));
-  CHECK_THAT(r.output, Catch::Matches(R"([\s\S]*fp32: 2 processes: [0-9]+ tokens/s vs [0-9]+ on 1 process: speed-up [0-9.]+x, scaling efficiency [0-9]+ %[\s\S]*)"));
+  CHECK_THAT(
+      r.output,
+      Catch::Matches(
+          R"([\s\S]*fp32: 2 processes: [0-9]+ tokens/s vs [0-9]+ on 1 process: speed-up [0-9.]+x, scaling efficiency [0-9]+ %[\s\S]*)"));
   r = egom2p_cli(small + " --set sampler.input_budget=0");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Catch::Contains("input_budget"));

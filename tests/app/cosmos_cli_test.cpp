@@ -50,7 +50,8 @@ TEST_CASE("An imported Cosmos tokenizer encodes and decodes video files as the o
   write_npy((tmp / "clip.npy").string(), official("dv4x8x8_input"));
   const std::string tok = " --tokenizer " + (tmp / "rgb").string();
   REQUIRE(egom2p_cli("tokenizer encode" + tok + " --input " + (tmp / "clip.npy").string() + " --out " +
-                     (tmp / "ids.npz").string()).exit_code == 0);
+                     (tmp / "ids.npz").string())
+              .exit_code == 0);
   const at::Tensor ids = ids_of(tmp / "ids.npz");
   CHECK(ids.scalar_type() == at::kInt);
   write_npy((tmp / "float.npy").string(), official("dv4x8x8_input").to(at::kFloat));
@@ -66,7 +67,8 @@ TEST_CASE("An imported Cosmos tokenizer encodes and decodes video files as the o
   CHECK(at::equal(ids, official("dv4x8x8_ids")));
   SECTION("decode: the official uint8 frames (a level apart at most where x * 255 + 0.5 sits on an integer)") {
     REQUIRE(egom2p_cli("tokenizer decode" + tok + " --input " + (tmp / "ids.npz").string() + " --out " +
-                       (tmp / "frames.npy").string()).exit_code == 0);
+                       (tmp / "frames.npy").string())
+                .exit_code == 0);
     const at::Tensor frames = read_npy((tmp / "frames.npy").string());
     const at::Tensor expected = official("dv4x8x8_frames");
     REQUIRE(frames.sizes() == expected.sizes());
@@ -74,25 +76,30 @@ TEST_CASE("An imported Cosmos tokenizer encodes and decodes video files as the o
     CHECK(diff.max().item<int>() <= 1);
     CHECK(diff.gt(0).to(at::kDouble).mean().item<double>() < 1e-3);
     REQUIRE(egom2p_cli("tokenizer decode" + tok + " --input " + (tmp / "ids.npz").string() + " --out " +
-                       (tmp / "frames.mp4").string()).exit_code == 0);
+                       (tmp / "frames.mp4").string())
+                .exit_code == 0);
     CHECK(fs::file_size(tmp / "frames.mp4") > 1000);
   }
   SECTION("depth: the official grey depth video's ids") {
     REQUIRE(import_pair(enc, dec, tmp / "depth", "depth").exit_code == 0);
     write_npy((tmp / "grey.npy").string(), official("depth_grey"));
     REQUIRE(egom2p_cli("tokenizer encode --tokenizer " + (tmp / "depth").string() + " --grey-depth --input " +
-                       (tmp / "grey.npy").string() + " --out " + (tmp / "depth.npz").string()).exit_code == 0);
+                       (tmp / "grey.npy").string() + " --out " + (tmp / "depth.npz").string())
+                .exit_code == 0);
     CHECK(at::equal(ids_of(tmp / "depth.npz"), official("depth_ids")));
     // The float depth array itself, as legacy_depth_video_cli.py reads DepthCrafter's output.
     write_npy((tmp / "depth.npy").string(), official("depth_input"));
     REQUIRE(egom2p_cli("tokenizer encode --tokenizer " + (tmp / "depth").string() + " --input " +
-                       (tmp / "depth.npy").string() + " --out " + (tmp / "from_array.npz").string()).exit_code == 0);
+                       (tmp / "depth.npy").string() + " --out " + (tmp / "from_array.npz").string())
+                .exit_code == 0);
     CHECK(at::equal(ids_of(tmp / "from_array.npz"), official("depth_ids")));
     // Decoded depth as decode_tok_vid writes it: the mean of the decoder's uint8 channels, truncated.
     REQUIRE(egom2p_cli("tokenizer decode --tokenizer " + (tmp / "depth").string() + " --input " +
-                       (tmp / "depth.npz").string() + " --out " + (tmp / "depth_frames.npy").string()).exit_code == 0);
+                       (tmp / "depth.npz").string() + " --out " + (tmp / "depth_frames.npy").string())
+                .exit_code == 0);
     REQUIRE(egom2p_cli("tokenizer decode" + tok + " --input " + (tmp / "depth.npz").string() + " --out " +
-                       (tmp / "depth_as_rgb.npy").string()).exit_code == 0);
+                       (tmp / "depth_as_rgb.npy").string())
+                .exit_code == 0);
     const at::Tensor grey = read_npy((tmp / "depth_frames.npy").string());
     const at::Tensor channels = read_npy((tmp / "depth_as_rgb.npy").string()).to(at::kDouble);
     REQUIRE(grey.sizes() == at::IntArrayRef({16, 64, 64, 3}));
@@ -117,8 +124,9 @@ TEST_CASE("An imported Cosmos tokenizer encodes and decodes video files as the o
   }
   SECTION("the real H2O clip (H.264) at 256 x 256: the ids of its frames in the official pipeline") {
     const std::string clip = realdata("egom2p_examples/rgb2dep_h2o.mp4");
-    REQUIRE(egom2p_cli("tokenizer encode" + tok + " --input " + clip + " --out " + (tmp / "h2o.npz").string())
-                .exit_code == 0);
+    REQUIRE(
+        egom2p_cli("tokenizer encode" + tok + " --input " + clip + " --out " + (tmp / "h2o.npz").string()).exit_code ==
+        0);
     const at::Tensor h2o = ids_of(tmp / "h2o.npz");
     REQUIRE(h2o.sizes() == at::IntArrayRef({5, 32, 32}));
     CHECK(at::equal(h2o, official("h2o_ids")));
@@ -135,7 +143,8 @@ TEST_CASE("import cosmos refuses other networks, mismatched pairs and broken arc
     CHECK(r.output.find(message) != std::string::npos);
     CHECK_FALSE(fs::exists(out));
   };
-  refused(import_pair(cosmos_file("other.jit"), dec, out), "not a Cosmos DV encoder (no tensor encoder.conv_in.0.conv3d.weight");
+  refused(import_pair(cosmos_file("other.jit"), dec, out),
+          "not a Cosmos DV encoder (no tensor encoder.conv_in.0.conv3d.weight");
   refused(import_pair(enc, cosmos_file("dv8x16x16/decoder.jit"), out), "the encoder and decoder are not one tokenizer");
   refused(import_pair(dec, enc, out), "not a Cosmos DV encoder");
   const std::string checkpoint = std::string(EGOM2P_SOURCE_DIR) + "/tests/fixtures/official/vqvae_cam.pth";
@@ -145,8 +154,8 @@ TEST_CASE("import cosmos refuses other networks, mismatched pairs and broken arc
   const auto truncated = import_pair((tmp / "truncated.jit").string(), dec, out);
   refused(truncated, "truncated.jit");
   refused(import_pair((tmp / "missing.jit").string(), dec, out), "missing.jit: no such TorchScript file");
-  const auto usage = egom2p_cli("import cosmos --encoder " + enc + " --decoder " + dec + " --modality cam --out " +
-                                out.string());
+  const auto usage =
+      egom2p_cli("import cosmos --encoder " + enc + " --decoder " + dec + " --modality cam --out " + out.string());
   CHECK(usage.exit_code == 2);
 }
 
@@ -159,18 +168,21 @@ TEST_CASE("The official model with imported Cosmos tokenizers predicts depth fro
   REQUIRE(import_pair(enc, dec, tmp / "rgb").exit_code == 0);
   REQUIRE(import_pair(enc, dec, tmp / "depth", "depth").exit_code == 0);
   const std::string model = std::string(EGOM2P_SOURCE_DIR) + "/tests/fixtures/official/egom2p_swiglu.pth";
-  const auto imported = egom2p_cli("import egom2p --checkpoint " + model + " --out " + (tmp / "run").string() +
-                                   " --tokenizer rgb=" + (tmp / "rgb").string() + " --tokenizer depth=" +
-                                   (tmp / "depth").string());
+  const auto imported =
+      egom2p_cli("import egom2p --checkpoint " + model + " --out " + (tmp / "run").string() +
+                 " --tokenizer rgb=" + (tmp / "rgb").string() + " --tokenizer depth=" + (tmp / "depth").string());
   INFO(imported.output);
   REQUIRE(imported.exit_code == 0);
   const std::string clip = realdata("egom2p_examples/rgb2dep_h2o.mp4");
-  const std::string decode = " --target depth --steps 3 --sampling official --fp32 --checkpoint " + (tmp / "run").string();
-  const auto direct = egom2p_cli("predict --input " + clip + " --conditions rgb" + decode + " --out " + (tmp / "a").string());
+  const std::string decode =
+      " --target depth --steps 3 --sampling official --fp32 --checkpoint " + (tmp / "run").string();
+  const auto direct =
+      egom2p_cli("predict --input " + clip + " --conditions rgb" + decode + " --out " + (tmp / "a").string());
   INFO(direct.output);
   REQUIRE(direct.exit_code == 0);
   REQUIRE(egom2p_cli("tokenizer encode --tokenizer " + (tmp / "rgb").string() + " --input " + clip + " --out " +
-                     (tmp / "rgb.npz").string()).exit_code == 0);
+                     (tmp / "rgb.npz").string())
+              .exit_code == 0);
   const auto from_tokens = egom2p_cli("predict --input-tokens rgb=" + (tmp / "rgb.npz").string() + decode + " --out " +
                                       (tmp / "b").string());
   INFO(from_tokens.output);
@@ -183,40 +195,45 @@ TEST_CASE("The official model with imported Cosmos tokenizers predicts depth fro
   CHECK(fs::exists(tmp / "b" / "depth_colour.mp4"));
   SECTION("depth -> rgb from the real HoloAssist grey depth video, read as the official pipeline reads it") {
     const std::string holo = realdata("egom2p_examples/dep2rgb_holo.mp4");
-    const std::string to_rgb = " --target rgb --steps 2 --sampling official --fp32 --checkpoint " + (tmp / "run").string();
+    const std::string to_rgb =
+        " --target rgb --steps 2 --sampling official --fp32 --checkpoint " + (tmp / "run").string();
     REQUIRE(egom2p_cli("predict --input " + holo + " --footage-modality depth --grey-depth" + to_rgb + " --out " +
-                       (tmp / "c").string()).exit_code == 0);
+                       (tmp / "c").string())
+                .exit_code == 0);
     REQUIRE(egom2p_cli("tokenizer encode --tokenizer " + (tmp / "depth").string() + " --grey-depth --input " + holo +
-                       " --out " + (tmp / "holo.npz").string()).exit_code == 0);
+                       " --out " + (tmp / "holo.npz").string())
+                .exit_code == 0);
     REQUIRE(egom2p_cli("predict --input-tokens depth=" + (tmp / "holo.npz").string() + to_rgb + " --out " +
-                       (tmp / "d").string()).exit_code == 0);
+                       (tmp / "d").string())
+                .exit_code == 0);
     CHECK(at::equal(ids_of(tmp / "c" / "tokens.npz"), ids_of(tmp / "d" / "tokens.npz")));
     CHECK(fs::exists(tmp / "c" / "rgb.mp4"));
   }
 }
 
-TEST_CASE("Base profile: curated clips tokenize and evaluate through the imported official model and Cosmos", "[cosmos]") {
+TEST_CASE("Base profile: curated clips tokenize and evaluate through the imported official model and Cosmos",
+          "[cosmos]") {
   TempDir tmp;
   const std::string root = EGOM2P_SOURCE_DIR;
   REQUIRE(egom2p_cli("synth --config " + root + "/configs/synth/base.yaml --out " + (tmp / "synth").string() +
                      " --set synth.full.recordings=1 --set synth.full.seconds=4.5 --set synth.nogaze.recordings=0"
                      " --set synth.nodepth.recordings=0 --set synth.noisy.recordings=0")
               .exit_code == 0);
-  REQUIRE(egom2p_cli("curate --config " + root + "/configs/curate/synth.yaml --set profile=base --set curate.input=" +
-                     (tmp / "synth").string() + " --set out=" + (tmp / "clips").string() +
-                     " --set curate.val_fraction=0 --set curate.stride_s=2")
+  REQUIRE(egom2p_cli("curate --config " + root +
+                     "/configs/curate/synth.yaml --set profile=base --set curate.input=" + (tmp / "synth").string() +
+                     " --set out=" + (tmp / "clips").string() + " --set curate.val_fraction=0 --set curate.stride_s=2")
               .exit_code == 0);
   const std::string enc = cosmos_file("dv4x8x8_320/encoder.jit"), dec = cosmos_file("dv4x8x8_320/decoder.jit");
   REQUIRE(import_pair(enc, dec, tmp / "rgb").exit_code == 0);
   REQUIRE(import_pair(enc, dec, tmp / "depth", "depth").exit_code == 0);
   REQUIRE(egom2p_cli("import egom2p --checkpoint " + root + "/tests/fixtures/official/egom2p_swiglu.pth --out " +
-                     (tmp / "run").string() + " --tokenizer rgb=" + (tmp / "rgb").string() + " --tokenizer depth=" +
-                     (tmp / "depth").string())
+                     (tmp / "run").string() + " --tokenizer rgb=" + (tmp / "rgb").string() +
+                     " --tokenizer depth=" + (tmp / "depth").string())
               .exit_code == 0);
-  const auto tokenized = egom2p_cli("tokenize --config " + root + "/configs/tokenize/official.yaml --set tokenize.clips=" +
-                                    (tmp / "clips").string() + " --set out=" + (tmp / "tokens").string() +
-                                    " --set tokenize.tokenizers=[" + (tmp / "rgb").string() + "," +
-                                    (tmp / "depth").string() + "] --set tokenize.splits=[train]");
+  const auto tokenized = egom2p_cli(
+      "tokenize --config " + root + "/configs/tokenize/official.yaml --set tokenize.clips=" + (tmp / "clips").string() +
+      " --set out=" + (tmp / "tokens").string() + " --set tokenize.tokenizers=[" + (tmp / "rgb").string() + "," +
+      (tmp / "depth").string() + "] --set tokenize.splits=[train]");
   INFO(tokenized.output);
   REQUIRE(tokenized.exit_code == 0);
   // The database's rgb tokens of the first clip are what `tokenizer encode` makes of its rgb.mp4.
@@ -224,15 +241,17 @@ TEST_CASE("Base profile: curated clips tokenize and evaluate through the importe
   REQUIRE(db.dataset_sizes() == std::vector<int64_t>{2});
   const std::string clip = (tmp / "clips" / "synth_full" / "train" / db.clip_id(0, 0)).string();
   REQUIRE(egom2p_cli("tokenizer encode --tokenizer " + (tmp / "rgb").string() + " --input " + clip + "/rgb.mp4 --out " +
-                     (tmp / "rgb.npz").string()).exit_code == 0);
+                     (tmp / "rgb.npz").string())
+              .exit_code == 0);
   const int64_t rgb = db.manifest().modality_index("rgb");
   CHECK(at::equal(db.tokens(0, 0)[static_cast<size_t>(rgb)].to(at::kLong),
                   ids_of(tmp / "rgb.npz").flatten().to(at::kLong)));
-  const auto evaluated = egom2p_cli("eval --config " + root + "/configs/eval/official.yaml --set eval.checkpoint=" +
-                                    (tmp / "run").string() + " --set eval.clips=" + (tmp / "clips").string() +
-                                    " --set eval.split=train --set 'eval.tasks=[rgb->depth]' --set eval.max_clips=1"
-                                    " --set eval.unconditional=false --set eval.other_conditions=false --set eval.out=" +
-                                    (tmp / "eval").string());
+  const auto evaluated = egom2p_cli(
+      "eval --config " + root + "/configs/eval/official.yaml --set eval.checkpoint=" + (tmp / "run").string() +
+      " --set eval.clips=" + (tmp / "clips").string() +
+      " --set eval.split=train --set 'eval.tasks=[rgb->depth]' --set eval.max_clips=1"
+      " --set eval.unconditional=false --set eval.other_conditions=false --set eval.out=" +
+      (tmp / "eval").string());
   INFO(evaluated.output);
   REQUIRE(evaluated.exit_code == 0);
   CHECK(evaluated.output.find("rgb->depth (1 clips)") != std::string::npos);

@@ -8,9 +8,9 @@
 #include <regex>
 #include <sstream>
 
+using Catch::Matchers::Contains;
 using egom2p::test::egom2p_cli;
 using egom2p::test::run_command;
-using Catch::Matchers::Contains;
 namespace fs = std::filesystem;
 
 namespace {
@@ -23,8 +23,9 @@ TEST_CASE("CLI: egom2p curate writes clips and a summary, resumes, reports failu
   fixture.seconds = 4.5;
   fixture.write(dir / "in" / "walk_a");
   fixture.write(dir / "in" / "walk_b");
-  const std::string args = fmt::format("curate --config {} --set curate.input={} --set out={} --set curate.val_fraction=0 -q",
-                                       kConfig, (dir / "in").string(), (dir / "clips").string());
+  const std::string args =
+      fmt::format("curate --config {} --set curate.input={} --set out={} --set curate.val_fraction=0 -q", kConfig,
+                  (dir / "in").string(), (dir / "clips").string());
   auto r = egom2p_cli(args);
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
@@ -41,8 +42,8 @@ TEST_CASE("CLI: egom2p curate writes clips and a summary, resumes, reports failu
   fixture.write(dir / "in" / "walk_c");
   r = egom2p_cli(args);
   CHECK(r.exit_code == 1);
-  CHECK_THAT(r.output, Contains("skipped walk_c") && Contains("shorter than one clip") &&
-                           Contains("1 of 3 recordings failed"));
+  CHECK_THAT(r.output,
+             Contains("skipped walk_c") && Contains("shorter than one clip") && Contains("1 of 3 recordings failed"));
   CHECK_THAT(egom2p::test::read_text(dir / "clips" / "generic" / "curate_summary.yaml"),
              Contains("recordings_failed: 1"));
   r = egom2p_cli(args + " --fail-fast --set curate.workers=1");
@@ -70,8 +71,9 @@ TEST_CASE("CLI: bench curate prints egom2p and ffmpeg frames/s and their ratio",
 TEST_CASE("CLI: egom2p synth writes generic recordings that egom2p curate turns into clips", "[app][cli][synth]") {
   egom2p::test::TempDir dir;
   const std::string synth_config = std::string(EGOM2P_SOURCE_DIR) + "/configs/synth/default.yaml";
-  const std::string small = " --set synth.full.recordings=1 --set synth.full.seconds=4.5 --set synth.nogaze.recordings=1"
-                            " --set synth.nogaze.seconds=2.5 --set synth.nodepth.recordings=0 --set synth.noisy.recordings=0";
+  const std::string small =
+      " --set synth.full.recordings=1 --set synth.full.seconds=4.5 --set synth.nogaze.recordings=1"
+      " --set synth.nogaze.seconds=2.5 --set synth.nodepth.recordings=0 --set synth.noisy.recordings=0";
   auto r = egom2p_cli("synth --config " + synth_config + " --out " + (dir / "synth").string() + small);
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
@@ -122,22 +124,27 @@ TEST_CASE("CLI: metrics cam prints evo-style APE / RPE summaries of two TUM file
 TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues", "[app][cli][tokenizer]") {
   egom2p::test::TempDir dir;
   const std::string root = EGOM2P_SOURCE_DIR;
-  const std::string synth = " --set synth.full.recordings=2 --set synth.full.seconds=6.5 --set synth.nogaze.recordings=0"
-                            " --set synth.nodepth.recordings=0 --set synth.noisy.recordings=0";
-  REQUIRE(egom2p_cli("synth --config " + root + "/configs/synth/default.yaml --out " + (dir / "synth").string() + synth).exit_code == 0);
-  REQUIRE(egom2p_cli("curate --config " + root + "/configs/curate/synth.yaml --set curate.input=" + (dir / "synth").string() +
-                     " --set out=" + (dir / "clips").string() + " --set curate.val_recordings=[rec0001] --set curate.val_fraction=0"
+  const std::string synth =
+      " --set synth.full.recordings=2 --set synth.full.seconds=6.5 --set synth.nogaze.recordings=0"
+      " --set synth.nodepth.recordings=0 --set synth.noisy.recordings=0";
+  REQUIRE(egom2p_cli("synth --config " + root + "/configs/synth/default.yaml --out " + (dir / "synth").string() + synth)
+              .exit_code == 0);
+  REQUIRE(egom2p_cli("curate --config " + root + "/configs/curate/synth.yaml --set curate.input=" +
+                     (dir / "synth").string() + " --set out=" + (dir / "clips").string() +
+                     " --set curate.val_recordings=[rec0001] --set curate.val_fraction=0"
                      " --set curate.stride_s=2")
               .exit_code == 0);
-  const std::string args = "--config " + root + "/configs/tokenizers/gaze_tiny.yaml --set tokenizer.clips=" +
-                           (dir / "clips").string() + " --set out=" + (dir / "tok").string() +
-                           " --set train.steps=12 --set train.checkpoint_every=6 --set train.val_every=0 --set train.log_every=3";
+  const std::string args =
+      "--config " + root + "/configs/tokenizers/gaze_tiny.yaml --set tokenizer.clips=" + (dir / "clips").string() +
+      " --set out=" + (dir / "tok").string() +
+      " --set train.steps=12 --set train.checkpoint_every=6 --set train.val_every=0 --set train.log_every=3";
   auto r = egom2p_cli("tokenizer train " + args);
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("gaze on 3 clips (3 val)") && Contains("12 steps") && Contains("mse"));
   CHECK(fs::exists(dir / "tok" / "tokenizer.pt"));
-  CHECK_THAT(egom2p::test::read_text(dir / "tok" / "train_log.csv"), Contains("codes_replaced") && Contains("perplexity"));
+  CHECK_THAT(egom2p::test::read_text(dir / "tok" / "train_log.csv"),
+             Contains("codes_replaced") && Contains("perplexity"));
   r = egom2p_cli("tokenizer train " + args + " --set train.steps=15 --resume");
   CHECK(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("resumed at step 12") && Contains("15 steps"));
@@ -158,7 +165,7 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   for (const auto& e : fs::directory_iterator(dir / "rec_gaze" / "synth_full" / "val")) {
     ++gaze_folders;
     const std::string csv = egom2p::test::read_text(e.path() / "gaze.csv");
-    CHECK(std::count(csv.begin(), csv.end(), '\n') == 61);  // the header and 60 samples
+    CHECK(std::count(csv.begin(), csv.end(), '\n') == 61);   // the header and 60 samples
     CHECK_FALSE(fs::exists(e.path() / "side_by_side.mp4"));  // a stream has no frames to put side by side
   }
   CHECK(gaze_folders == 2);
@@ -180,23 +187,28 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   // Weights of another tokenizer, and no weights at all, are refused with the file named.
   r = egom2p_cli("tokenizer eval " + args + " --set tokenizer.modality=cam");
   CHECK(r.exit_code == 1);
-  CHECK_THAT(r.output, Contains("tokenizer.pt: not weights of this model / config: 'norm_mean' is [2] in the file, [9] here"));
+  CHECK_THAT(r.output,
+             Contains("tokenizer.pt: not weights of this model / config: 'norm_mean' is [2] in the file, [9] here"));
   r = egom2p_cli("tokenizer eval " + args + " --checkpoint " + (dir / "none.pt").string());
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains("none.pt: no tokenizer weights"));
 
   // The video tokenizer on the same clips (a narrow network, a few steps), then on real footage.
-  const std::string rgb = "--config " + root + "/configs/tokenizers/rgb_tiny.yaml --set tokenizer.clips=" +
-                          (dir / "clips").string() + " --set out=" + (dir / "rgb").string() +
+  const std::string rgb = "--config " + root +
+                          "/configs/tokenizers/rgb_tiny.yaml --set tokenizer.clips=" + (dir / "clips").string() +
+                          " --set out=" + (dir / "rgb").string() +
                           " --set modalities.rgb.tokenizer.channels=8 --set train.steps=2 --set train.batch_size=2"
                           " --set train.val_every=0 --set train.checkpoint_every=2";
   r = egom2p_cli("tokenizer train " + rgb);
   REQUIRE(r.exit_code == 0);
-  CHECK_THAT(r.output, Contains("rgb on 3 clips (3 val), 5x8x8 tokens x 1000 codes") && Contains("psnr") && Contains("ssim"));
-  REQUIRE_THAT(egom2p::test::read_text(dir / "rgb" / "config.yaml"), Contains("train_precision: \"bf16\""));  // rgb_tiny's
+  CHECK_THAT(r.output,
+             Contains("rgb on 3 clips (3 val), 5x8x8 tokens x 1000 codes") && Contains("psnr") && Contains("ssim"));
+  REQUIRE_THAT(egom2p::test::read_text(dir / "rgb" / "config.yaml"),
+               Contains("train_precision: \"bf16\""));  // rgb_tiny's
   for (const auto& [set, error] : std::vector<std::pair<std::string, std::string>>{
            {"tokenizer.train_precision=fp16", "tokenizer.train_precision: must be one of fp32, bf16, got 'fp16'"},
-           {"modalities.rgb.tokenizer.encode_precision=half", "modalities.rgb.tokenizer.encode_precision: must be one of fp32, bf16, got 'half'"}}) {
+           {"modalities.rgb.tokenizer.encode_precision=half",
+            "modalities.rgb.tokenizer.encode_precision: must be one of fp32, bf16, got 'half'"}}) {
     r = egom2p_cli("tokenizer train " + rgb + " --set " + set);
     INFO(set << "\n" << r.output);
     CHECK(r.exit_code == 2);
@@ -230,15 +242,16 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
     // Two footage of one name would write one folder: refused before anything is read or written.
     fs::create_directories(dir / "copy");
     fs::copy_file(colour, dir / "copy" / "TUM_color.png");
-    r = egom2p_cli("tokenizer eval " + rgb + " --footage " + colour + " --footage " + (dir / "copy" / "TUM_color.png").string() +
-                   " --write " + (dir / "rec_same").string());
+    r = egom2p_cli("tokenizer eval " + rgb + " --footage " + colour + " --footage " +
+                   (dir / "copy" / "TUM_color.png").string() + " --write " + (dir / "rec_same").string());
     CHECK(r.exit_code == 2);
     CHECK_THAT(r.output, Contains("would both be written to " + (dir / "rec_same" / "TUM_color").string()) &&
                              Contains("expected files of different names"));
     CHECK_FALSE(fs::exists(dir / "rec_same"));
   }
-  const std::string depth = "--config " + root + "/configs/tokenizers/depth_tiny.yaml --set tokenizer.clips=" +
-                            (dir / "clips").string() + " --set out=" + (dir / "depth").string() +
+  const std::string depth = "--config " + root +
+                            "/configs/tokenizers/depth_tiny.yaml --set tokenizer.clips=" + (dir / "clips").string() +
+                            " --set out=" + (dir / "depth").string() +
                             " --set modalities.depth.tokenizer.channels=8 --set train.steps=2 --set train.batch_size=2"
                             " --set train.val_every=0";
   r = egom2p_cli("tokenizer train " + depth);
@@ -262,9 +275,10 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
 
   // The three tokenizers' run folders -> a token database; --info, --verify; a rerun resumes.
   const std::string db = (dir / "tokens").string();
-  const std::string tokenize = "tokenize --config " + root + "/configs/tokenize/synth.yaml --set tokenize.clips=" +
-                               (dir / "clips").string() + " --set out=" + db + " --set tokenize.tokenizers=[" +
-                               (dir / "rgb").string() + "," + (dir / "depth").string() + "," + (dir / "tok").string() + "]";
+  const std::string tokenize = "tokenize --config " + root +
+                               "/configs/tokenize/synth.yaml --set tokenize.clips=" + (dir / "clips").string() +
+                               " --set out=" + db + " --set tokenize.tokenizers=[" + (dir / "rgb").string() + "," +
+                               (dir / "depth").string() + "," + (dir / "tok").string() + "]";
   r = egom2p_cli(tokenize);
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
@@ -290,7 +304,8 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli(tokenize);
   CHECK(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("0 chunks written, 2 already complete"));
-  egom2p::test::write_text(rgb_config, std::regex_replace(rgb_yaml, std::regex("encode_precision: \"bf16\""), "encode_precision: \"fp32\""));
+  egom2p::test::write_text(
+      rgb_config, std::regex_replace(rgb_yaml, std::regex("encode_precision: \"bf16\""), "encode_precision: \"fp32\""));
   r = egom2p_cli(tokenize);
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains(db + "/manifest.yaml: the database was made with other tokenizers: modality 0"));
@@ -301,15 +316,18 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains(db + "/manifest.yaml: the database was made with other tokenizers: modality 2"));
   // Configuration mistakes, each before anything is written.
-  const std::string tokenize_cfg = "tokenize --config " + root + "/configs/tokenize/synth.yaml --set tokenize.clips=" +
-                                   (dir / "clips").string() + " --set out=" + (dir / "tokens2").string();
-  r = egom2p_cli(tokenize_cfg + " --set tokenize.tokenizers=[" + (dir / "rgb").string() + "," + (dir / "rgb").string() + "]");
+  const std::string tokenize_cfg = "tokenize --config " + root +
+                                   "/configs/tokenize/synth.yaml --set tokenize.clips=" + (dir / "clips").string() +
+                                   " --set out=" + (dir / "tokens2").string();
+  r = egom2p_cli(tokenize_cfg + " --set tokenize.tokenizers=[" + (dir / "rgb").string() + "," + (dir / "rgb").string() +
+                 "]");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("tokenize.tokenizers: two tokenizers for 'rgb'"));
   r = egom2p_cli(tokenize_cfg + " --set tokenize.tokenizers=[]");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("tokenize.tokenizers: empty"));
-  r = egom2p_cli(tokenize_cfg + " --set tokenize.tokenizers=[" + (dir / "rgb").string() + "] --set tokenize.datasets=[nope]");
+  r = egom2p_cli(tokenize_cfg + " --set tokenize.tokenizers=[" + (dir / "rgb").string() +
+                 "] --set tokenize.datasets=[nope]");
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains("no dataset 'nope' (it has: synth_full)"));
   r = egom2p_cli("tokenize --info " + (dir / "nowhere").string());
@@ -336,7 +354,8 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   // model.loss_weights: a malformed entry is refused when the config is read, an unknown name
   // when the model knows its modalities; neither trains.
   for (const auto& [set, error] : std::vector<std::pair<std::string, std::string>>{
-           {"'model.loss_weights=[gaze=-1]'", "model.loss_weights: 'gaze=-1': expected modality=w with w >= 0, e.g. gaze=4"},
+           {"'model.loss_weights=[gaze=-1]'",
+            "model.loss_weights: 'gaze=-1': expected modality=w with w >= 0, e.g. gaze=4"},
            {"'model.loss_weights=[eye=2]'", "model.loss_weights: 'eye=2' names no modality of the model"}}) {
     r = egom2p_cli(train + " --set out=" + (dir / "pt_weights").string() + " --set train.steps=1 --set " + set);
     INFO(set << "\n" << r.output);
@@ -347,13 +366,15 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   // model.code_embeddings reads each tokenizer's code vectors: refused while the database's gaze
   // tokens come from weights retrained since; on a database of the current tokenizers it trains,
   // and the model loads again (its vectors from the same tokenizers) for predict.
-  r = egom2p_cli(train + " --set out=" + (dir / "pt_codes").string() + " --set train.steps=2 --set model.code_embeddings=true");
+  r = egom2p_cli(train + " --set out=" + (dir / "pt_codes").string() +
+                 " --set train.steps=2 --set model.code_embeddings=true");
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains("the gaze tokenizer is") && Contains("its code vectors would not match the tokens"));
   const std::string db_now = (dir / "tokens_now").string();
-  REQUIRE(egom2p_cli(std::regex_replace(tokenize, std::regex("out=" + db + " "), "out=" + db_now + " ")).exit_code == 0);
-  r = egom2p_cli(std::regex_replace(train, std::regex("tokens=" + db + " "), "tokens=" + db_now + " ") + " --set out=" +
-                 (dir / "pt_codes").string() + " --set train.steps=2 --set model.code_embeddings=true");
+  REQUIRE(egom2p_cli(std::regex_replace(tokenize, std::regex("out=" + db + " "), "out=" + db_now + " ")).exit_code ==
+          0);
+  r = egom2p_cli(std::regex_replace(train, std::regex("tokens=" + db + " "), "tokens=" + db_now + " ") +
+                 " --set out=" + (dir / "pt_codes").string() + " --set train.steps=2 --set model.code_embeddings=true");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("2 steps (2 this run) in"));
@@ -368,15 +389,16 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   // their baselines, the tables in three formats. (Gaze was retrained since: refused below.)
   const std::string eval = "eval --config " + root + "/configs/eval/synth.yaml --set eval.checkpoint=" + pt +
                            " --set eval.max_clips=2 --set eval.batch=2 --set eval.split=train";
-  r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->depth,depth->rgb]' --set eval.sweep_steps=[2] --set eval.sweep_cfg=[1.0]"
-                        " --set 'eval.target_cfg=[depth=2.5]'");
+  r = egom2p_cli(eval +
+                 " --set 'eval.tasks=[rgb->depth,depth->rgb]' --set eval.sweep_steps=[2] --set eval.sweep_cfg=[1.0]"
+                 " --set 'eval.target_cfg=[depth=2.5]'");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
-  for (const char* row : {"### rgb->depth (2 clips)", "### depth->rgb (2 clips)", "| EgoM2P (steps 6, cfg 2.5) |",
-                          "| EgoM2P (steps 6, cfg 2) |",
-                          "| EgoM2P (steps 2, cfg 1) |", "| EgoM2P unconditional |", "| per-clip mean depth |",
-                          "| mean frame |", "| tokenizer (ground-truth tokens, the ceiling) |",
-                          "| per-position code prior (training tokens) | - | - |", "abs_rel", "delta1", "psnr", "ssim"})
+  for (const char* row :
+       {"### rgb->depth (2 clips)", "### depth->rgb (2 clips)", "| EgoM2P (steps 6, cfg 2.5) |",
+        "| EgoM2P (steps 6, cfg 2) |", "| EgoM2P (steps 2, cfg 1) |", "| EgoM2P unconditional |",
+        "| per-clip mean depth |", "| mean frame |", "| tokenizer (ground-truth tokens, the ceiling) |",
+        "| per-position code prior (training tokens) | - | - |", "abs_rel", "delta1", "psnr", "ssim"})
     CHECK_THAT(r.output, Contains(row));
   // The control: the first row's decoding from the other clip's conditions.
   CHECK_THAT(r.output, Contains("| EgoM2P (steps 6, cfg 2.5), another ") && Contains("'s rgb |") &&
@@ -395,13 +417,14 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.output, !Contains("per-position code prior"));
   CHECK_THAT(r.output, Contains("), another ") && Contains("'s rgb |"));  // a chain's control: rgb, then its way
-  CHECK_THAT(r.output, Contains("### rgb->gaze->depth (2 clips)") && Contains("| EgoM2P (steps 6, cfg 2, mean of 2) |") &&
+  CHECK_THAT(r.output, Contains("### rgb->gaze->depth (2 clips)") &&
+                           Contains("| EgoM2P (steps 6, cfg 2, mean of 2) |") &&
                            Contains("| EgoM2P unconditional (mean of 2) |") &&
                            Contains("Paired with EgoM2P (steps 6, cfg 2, mean of 2) on the same clips"));
   // Beside the chain's unconditional row, the direct one: depth decoded without gaze on the way.
   CHECK_THAT(r.output, Contains("| EgoM2P unconditional, depth directly (mean of 2) |"));
-  CHECK_THAT(egom2p::test::read_text(dir / "eval_via" / "eval.csv"), Contains(",abs_rel_minus_first,") &&
-                                                                        Contains(",abs_rel_minus_first_ci95,"));
+  CHECK_THAT(egom2p::test::read_text(dir / "eval_via" / "eval.csv"),
+             Contains(",abs_rel_minus_first,") && Contains(",abs_rel_minus_first_ci95,"));
   CHECK_THAT(egom2p::test::read_text(dir / "eval_via" / "eval.json"),
              Contains("\"video_samples\": 2") && Contains("\"via_samples\": 1") &&
                  Contains("\"minus_first\": {\"abs_rel\": {\"mean\": "));
@@ -414,24 +437,28 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   // The run's top-level seed picks the draws: the same seed gives the same table, another seed
   // other draws (the mean of 2 draws at the sampling temperature).
   const auto drawn_abs_rel = [&](const std::string& seed, const std::string& out) {
-    const auto run = egom2p_cli(eval + " --set 'eval.tasks=[rgb->depth]' --set eval.video_samples=2 --set seed=" + seed +
-                                " --set eval.other_conditions=false --set eval.out=" + (dir / out).string());
+    const auto run =
+        egom2p_cli(eval + " --set 'eval.tasks=[rgb->depth]' --set eval.video_samples=2 --set seed=" + seed +
+                   " --set eval.other_conditions=false --set eval.out=" + (dir / out).string());
     INFO(run.output);
     REQUIRE(run.exit_code == 0);
     const std::string csv = egom2p::test::read_text(dir / out / "eval.csv");
     std::smatch m;
-    REQUIRE(std::regex_search(csv, m, std::regex(R"re(rgb->depth,2,"EgoM2P \(steps 6, cfg 2, mean of 2\)",abs_rel,([^\n]+))re")));
+    REQUIRE(std::regex_search(
+        csv, m, std::regex(R"re(rgb->depth,2,"EgoM2P \(steps 6, cfg 2, mean of 2\)",abs_rel,([^\n]+))re")));
     return m[1].str();
   };
   const std::string seed0 = drawn_abs_rel("0", "eval_seed0");
   CHECK(drawn_abs_rel("0", "eval_seed0_again") == seed0);
   CHECK(drawn_abs_rel("1", "eval_seed1") != seed0);
-  CHECK_THAT(egom2p::test::read_text(dir / "eval_seed1" / "eval.json"), Contains("\"precision\": \"bf16\", \"sampling\": \"egom2p\", \"seed\": 1}"));
+  CHECK_THAT(egom2p::test::read_text(dir / "eval_seed1" / "eval.json"),
+             Contains("\"precision\": \"bf16\", \"sampling\": \"egom2p\", \"seed\": 1}"));
   // The draws of the way must share the target's draws evenly.
   r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->gaze->depth]' --set eval.video_samples=2 --set eval.via_samples=3");
   INFO(r.output);
   CHECK(r.exit_code == 2);
-  CHECK_THAT(r.output, Contains("eval.via_samples 3 does not divide the 2 draws of task rgb->gaze->depth (video_samples)"));
+  CHECK_THAT(r.output,
+             Contains("eval.via_samples 3 does not divide the 2 draws of task rgb->gaze->depth (video_samples)"));
   // Training tokens that cannot be read (an index file gone): the prior row is left out, with a
   // warning that names the file; the rest of the evaluation runs.
   const fs::path index = fs::path(db) / "synth_full" / "train" / "index-00000.bin";
@@ -470,8 +497,8 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   const fs::path one = fs::path(dir / "clips" / "synth_full" / "train");
   const std::string clip_id = fs::directory_iterator(one)->path().filename().string();
   const std::string pred = (dir / "pred").string();
-  r = egom2p_cli("predict --checkpoint " + pt + " --input " + (one / clip_id).string() + " --target depth --out " + pred +
-                 " --conditions rgb --steps 2");
+  r = egom2p_cli("predict --checkpoint " + pt + " --input " + (one / clip_id).string() + " --target depth --out " +
+                 pred + " --conditions rgb --steps 2");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("predict: depth from rgb of ") && Contains("(320 tokens, 2 steps, cfg 2)") &&
@@ -494,7 +521,8 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("--via-samples 3 does not divide --samples 4: expected a divisor"));
   CHECK_FALSE(fs::exists(dir / "pred_via3"));
-  r = egom2p_cli("predict --checkpoint " + pt + " --input " + (one / clip_id).string() + " --target depth --conditions rgb --via rgb");
+  r = egom2p_cli("predict --checkpoint " + pt + " --input " + (one / clip_id).string() +
+                 " --target depth --conditions rgb --via rgb");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("--via rgb: a modality on the way is neither a condition nor the target"));
   r = egom2p_cli("predict --checkpoint " + pt + " --input " + (one / clip_id).string() + " --target depth --samples 0");
@@ -511,7 +539,8 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli("metrics gaze --gt " + one.string() + " --pred " + pred_clip.string());
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains(pred_clip.string() + ": the clip has no gaze"));
-  r = egom2p_cli("predict --checkpoint " + pt + " --input " + (one / clip_id).string() + " --target depth --conditions depth");
+  r = egom2p_cli("predict --checkpoint " + pt + " --input " + (one / clip_id).string() +
+                 " --target depth --conditions depth");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("depth is both a condition and the target"));
   r = egom2p_cli("predict --checkpoint " + pt + " --input " + (dir / "nowhere.mp4").string() + " --target depth");
@@ -534,7 +563,8 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("the model has no modality 'cam'"));
   const std::string rec = (dir / "rec").string();
-  r = egom2p_cli("reconstruct --input " + (one / clip_id).string() + " --out " + rec + " --depth given --cam given --stride 2");
+  r = egom2p_cli("reconstruct --input " + (one / clip_id).string() + " --out " + rec +
+                 " --depth given --cam given --stride 2");
   CHECK(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("16 frames, 16384 points fused") && Contains("s for the 2 s clip"));
   CHECK(fs::exists(fs::path(rec) / "fused.ply"));
@@ -596,14 +626,17 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   r = egom2p_cli(train + " --set out=" + (dir / "post").string() + " --set train.steps=2 --init " + pt);
   CHECK(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("initialised from " + pt + "/model.pt") && Contains("2 steps (2 this run) in"));
-  r = egom2p_cli(train + " --set out=" + (dir / "post2").string() + " --set model.dim=24 --set model.heads=4 --init " + pt);
+  r = egom2p_cli(train + " --set out=" + (dir / "post2").string() + " --set model.dim=24 --set model.heads=4 --init " +
+                 pt);
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains("model.pt: not weights of this model / config"));
   // Killed (SIGKILL, no chance to clean up) after its second checkpoint; --resume continues.
   const std::string killed = (dir / "killed").string();
   egom2p::test::write_text(dir / "kill.sh", std::string(EGOM2P_BINARY) + " " + train + " --set out=" + killed +
                                                 " --set train.steps=100000 > /dev/null 2>&1 &\npid=$!\n"
-                                                "while [ ! -d " + killed + "/checkpoints/step_0000000004 ]; do sleep 0.05; done\n"
+                                                "while [ ! -d " +
+                                                killed +
+                                                "/checkpoints/step_0000000004 ]; do sleep 0.05; done\n"
                                                 "kill -9 $pid\nwait $pid\nexit 0\n");
   REQUIRE(run_command("bash " + (dir / "kill.sh").string()).exit_code == 0);
   r = egom2p_cli(train + " --set out=" + killed + " --set train.steps=30 --resume");
@@ -637,7 +670,8 @@ TEST_CASE("CLI: bench tokenizer prints encode and decode clips/s", "[app][cli][t
   // Video: fp32 and bf16 with the same weights, and bf16 against fp32.
   CHECK_THAT(r.output, Contains("random clips of 16x64x64") && Contains("fp32: encode") && Contains("bf16: encode") &&
                            Contains("peak resident") && Contains("of the tokens equal"));
-  r = egom2p_cli("bench tokenizer --modality rgb --repeats 1 --precision fp32 --set modalities.rgb.tokenizer.channels=8");
+  r = egom2p_cli(
+      "bench tokenizer --modality rgb --repeats 1 --precision fp32 --set modalities.rgb.tokenizer.channels=8");
   CHECK(r.exit_code == 0);
   CHECK_THAT(r.output, !Contains("bf16: encode"));
   CHECK(egom2p_cli("bench tokenizer --modality imu").exit_code == 2);

@@ -47,12 +47,26 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
   const auto first = run_command(demo(out));
   INFO(first.output);
   REQUIRE(first.exit_code == 0);
-  for (const char* path :
-       {"synth", "clips/synth_full/val", "test_synth", "test_clips/synth_full/test", "tokenizers/cam/tokenizer.pt", "tokenizers/gaze/tokenizer.pt",
-        "tokenizers/rgb/tokenizer.pt", "tokenizers/depth/tokenizer.pt", "tokens/manifest.yaml", "pretrain/model.pt",
-        "pretrain/train_log.csv", "eval/eval.md", "eval/eval.json", "predict/rgb-cam/cam_tum.txt",
-        "predict/rgb-gaze/gaze.csv", "predict/rgb-depth/visualization.mp4", "predict/depth-rgb/visualization.mp4",
-        "reconstruct/fused.ply", "report.md", "report.html"})
+  for (const char* path : {"synth",
+                           "clips/synth_full/val",
+                           "test_synth",
+                           "test_clips/synth_full/test",
+                           "tokenizers/cam/tokenizer.pt",
+                           "tokenizers/gaze/tokenizer.pt",
+                           "tokenizers/rgb/tokenizer.pt",
+                           "tokenizers/depth/tokenizer.pt",
+                           "tokens/manifest.yaml",
+                           "pretrain/model.pt",
+                           "pretrain/train_log.csv",
+                           "eval/eval.md",
+                           "eval/eval.json",
+                           "predict/rgb-cam/cam_tum.txt",
+                           "predict/rgb-gaze/gaze.csv",
+                           "predict/rgb-depth/visualization.mp4",
+                           "predict/depth-rgb/visualization.mp4",
+                           "reconstruct/fused.ply",
+                           "report.md",
+                           "report.html"})
     CHECK(fs::exists(out / path));
   // Every picture the report shows exists and is in both files; the tables are filled.
   const std::string md = read_text(out / "report.md"), html = read_text(out / "report.html");
@@ -64,9 +78,9 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
     CHECK(html.find("src=\"" + png + "\"") != std::string::npos);
   }
   CHECK(pictures == 8);  // losses, trajectory, gaze, 4 prediction stills, point cloud
-  for (const char* text : {"| cam | ate_m", "| gaze | codes_used", "rgb->cam (2 clips)", "rgb->gaze (2 clips)",
-                           "rgb->depth (2 clips)", "depth->rgb (2 clips)", "static camera", "EgoM2P unconditional",
-                           "points, `reconstruct/fused.ply`"})
+  for (const char* text :
+       {"| cam | ate_m", "| gaze | codes_used", "rgb->cam (2 clips)", "rgb->gaze (2 clips)", "rgb->depth (2 clips)",
+        "depth->rgb (2 clips)", "static camera", "EgoM2P unconditional", "points, `reconstruct/fused.ply`"})
     CHECK(md.find(text) != std::string::npos);
   CHECK(html.find("<table>") != std::string::npos);
   // The benchmark ran on the held-out test recordings: their two clips, not the val split's.
@@ -113,8 +127,8 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
   REQUIRE(fourth.exit_code == 0);
   CHECK(fourth.output.find("[13/21] tokenize               reused") != std::string::npos);
   CHECK(fourth.output.find("[14/21] pretrain               its command line or config differs from the earlier run's: "
-                           "starting it from scratch (removed " + (out / "pretrain").string() + ")") !=
-        std::string::npos);
+                           "starting it from scratch (removed " +
+                           (out / "pretrain").string() + ")") != std::string::npos);
   const std::string pretrain_log = read_text(out / "logs" / "pretrain.log");
   CHECK(pretrain_log.find("resumed") == std::string::npos);
   CHECK(read_text(out / "pretrain" / "config.yaml").find("\n  steps: 4  #") != std::string::npos);
@@ -144,15 +158,15 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
 
   // Another rgb tokenizer: the other three tokenizers are reused (no stage they read ran); what
   // reads the rgb tokenizer starts from scratch.
-  const std::string other_rgb = with_eval + " --set 'demo.tokenizer_steps=[3,3,3,2]'";
+  const std::string other_rgb = with_eval + " --set 'demo.tokenizer_steps=[3,2,3,3]'";
   const auto seventh = run_command(demo(out, other_rgb));
   INFO(seventh.output);
   REQUIRE(seventh.exit_code == 0);
-  for (const char* reused : {"[ 5/21] tokenizer_cam          reused", "[ 8/21] tokenizer_eval_gaze    reused",
-                             "[11/21] tokenizer_depth        reused"})
+  for (const char* reused : {"[ 7/21] tokenizer_depth        reused", "[10/21] tokenizer_eval_gaze    reused",
+                             "[11/21] tokenizer_cam          reused"})
     CHECK(seventh.output.find(reused) != std::string::npos);
-  CHECK(seventh.output.find("[ 9/21] tokenizer_rgb          its command line or config differs") != std::string::npos);
-  CHECK(seventh.output.find("[10/21] tokenizer_eval_rgb     tokenizer_rgb, which it reads, ran again") !=
+  CHECK(seventh.output.find("[ 5/21] tokenizer_rgb          its command line or config differs") != std::string::npos);
+  CHECK(seventh.output.find("[ 6/21] tokenizer_eval_rgb     tokenizer_rgb, which it reads, ran again") !=
         std::string::npos);
   CHECK(seventh.output.find("[13/21] tokenize               tokenizer_rgb, which it reads, ran again") !=
         std::string::npos);
@@ -165,8 +179,8 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
   INFO(eighth.output);
   REQUIRE(eighth.exit_code == 0);
   CHECK(eighth.output.find("[16/21] predict_rgb-cam        the earlier run did not record its command line: starting "
-                           "it from scratch (removed " + (out / "predict" / "rgb-cam").string() + ")") !=
-        std::string::npos);
+                           "it from scratch (removed " +
+                           (out / "predict" / "rgb-cam").string() + ")") != std::string::npos);
   CHECK(eighth.output.find("[17/21] predict_rgb-gaze       reused") != std::string::npos);
   CHECK(fs::exists(out / "predict" / "rgb-cam" / "cam_tum.txt"));
 
@@ -196,11 +210,20 @@ TEST_CASE("demo: a failing stage names itself, its log and its command; a bad ke
   const auto bad_key = run_command(demo(dir / "a", " --set 'demo.tokenizer_steps=[3,3]'"));
   CHECK(bad_key.exit_code == 2);
   CHECK(bad_key.output.find("demo.tokenizer_steps") != std::string::npos);
-  const auto three = run_command(demo(dir / "a", " --set 'demo.tokenizer_steps=[3,3,2]'"
-                                                 " --set 'demo.tokenizers=[tokenizers/cam_tiny.yaml,"
-                                                 "tokenizers/gaze_tiny.yaml,tokenizers/rgb_tiny.yaml]'"));
+  const auto three = run_command(demo(dir / "a",
+                                      " --set 'demo.tokenizer_steps=[3,3,2]'"
+                                      " --set 'demo.tokenizers=[tokenizers/cam_tiny.yaml,"
+                                      "tokenizers/gaze_tiny.yaml,tokenizers/rgb_tiny.yaml]'"));
   CHECK(three.exit_code == 2);
-  CHECK(three.output.find("demo.tokenizers: expected the 4 tokenizers cam, gaze, rgb, depth") != std::string::npos);
+  CHECK(three.output.find("demo.predict_tasks: 'rgb->depth' names depth, which no tokenizer of demo.tokenizers codes "
+                          "(they code: cam, gaze, rgb)") != std::string::npos);
+  const auto twice =
+      run_command(demo(dir / "a",
+                       " --set 'demo.tokenizer_steps=[3,3]'"
+                       " --set 'demo.tokenizers=[tokenizers/cam_tiny.yaml,tokenizers/cam_tiny_motion.yaml]'"));
+  CHECK(twice.exit_code == 2);
+  CHECK(twice.output.find("demo.tokenizers: two tokenizers of cam (tokenizers/cam_tiny_motion.yaml)") !=
+        std::string::npos);
   const auto no_val = run_command(demo(dir / "a", " --set demo.tokenizer_train_val_clips=0"));
   CHECK(no_val.exit_code == 2);
   CHECK(no_val.output.find("demo.tokenizer_train_val_clips: must be > 0, got 0") != std::string::npos);

@@ -10,8 +10,8 @@
 #include "tests/test_support.h"
 
 #include <ATen/ATen.h>
-#include <Eigen/Geometry>
 #include <fmt/format.h>
+#include <Eigen/Geometry>
 #include <opencv2/imgcodecs.hpp>
 
 using namespace egom2p;
@@ -21,7 +21,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::unique_ptr<DatasetAdapter> adapter(const std::string& name) { return DatasetAdapterRegistry::global().create(name); }
+std::unique_ptr<DatasetAdapter> adapter(const std::string& name) {
+  return DatasetAdapterRegistry::global().create(name);
+}
 
 // A recording folder of symlinks to real files (never copies of them).
 void link(const fs::path& dir, const std::string& real, const std::string& name) {
@@ -82,7 +84,8 @@ TEST_CASE("tum_rgbd: the real fr1/xyz ground truth is a trajectory-only recordin
   CHECK(travel < 1.0);
 }
 
-TEST_CASE("tum_rgbd: the real fr2/desk ground truth has a repeated timestamp and mocap gaps", "[unit][adapters][realdata]") {
+TEST_CASE("tum_rgbd: the real fr2/desk ground truth has a repeated timestamp and mocap gaps",
+          "[unit][adapters][realdata]") {
   const std::string gt = test::realdata("trajectories/tum_fr2_desk_groundtruth.txt");
   if (gt.empty()) return;
   test::TempDir dir;
@@ -107,9 +110,10 @@ TEST_CASE("tum_rgbd: rgb.txt / depth.txt / groundtruth.txt fixture with PNG / 50
   const double t0 = 1311868164.0;
   for (int i = 0; i < 75; ++i) {  // 2.5 s at 30 Hz; depth 10 ms after colour, as TUM's
     const double t = t0 + i / 30.0;
-    cv::imwrite((rec / "rgb" / fmt::format("{:.6f}.png", t)).string(), cv::Mat(48, 64, CV_8UC3, cv::Scalar(10, 20, 30 + i)));
+    cv::imwrite((rec / "rgb" / fmt::format("{:.6f}.png", t)).string(),
+                cv::Mat(48, 64, CV_8UC3, cv::Scalar(10, 20, 30 + i)));
     cv::Mat d(48, 64, CV_16U, cv::Scalar(5000 * 2));  // 2 m
-    d(cv::Rect(10, 10, 2, 2)) = 0;                      // a Kinect hole
+    d(cv::Rect(10, 10, 2, 2)) = 0;                    // a Kinect hole
     cv::imwrite((rec / "depth" / fmt::format("{:.6f}.png", t + 0.01)).string(), d);
     rgb_txt += fmt::format("{:.6f} rgb/{:.6f}.png\n", t, t);
     depth_txt += fmt::format("{:.6f} depth/{:.6f}.png\n", t + 0.01, t + 0.01);
@@ -144,12 +148,13 @@ TEST_CASE("aria: CAD table, calibration JSON and the CPF gaze direction", "[unit
   const Eigen::Matrix4d cpf_from_rgb = aria::read_cpf_from_sensor(cad, "camera-rgb");
   CHECK(cpf_from_rgb(0, 3) == Approx(0.058250));
   CHECK((cpf_from_rgb.topLeftCorner<3, 3>().transpose() * cpf_from_rgb.topLeftCorner<3, 3>() -
-         Eigen::Matrix3d::Identity()).norm() < 1e-5);
+         Eigen::Matrix3d::Identity())
+            .norm() < 1e-5);
   const auto rgb = aria::read_camera_calibration(calib, "camera-rgb");
   CHECK(rgb.model.params()[0] == Approx(1221.882015735315));
   CHECK(rgb.width == 2880);
-  CHECK_THROWS_WITH(aria::read_camera_calibration(calib, "camera-xyz"), Contains("no camera 'camera-xyz'") &&
-                                                                         Contains("camera-rgb"));
+  CHECK_THROWS_WITH(aria::read_camera_calibration(calib, "camera-xyz"),
+                    Contains("no camera 'camera-xyz'") && Contains("camera-rgb"));
   CHECK_THROWS_WITH(aria::read_camera_calibration(calib, "camera-et-left"), Contains("KannalaBrandtK3"));
   const Eigen::Vector3d g = aria::cpf_gaze_point(std::atan(0.5), 0, 2.0);
   CHECK((g - Eigen::Vector3d(0.5, 0, 1).normalized() * 2).norm() < 1e-12);
@@ -170,7 +175,8 @@ TEST_CASE("aria_mps: ADT gaze projected into its RGB frames lands inside the ima
   REQUIRE(r.find<PoseStream>("cam", "test")->t.size() == 6);
   for (size_t i = 0; i < 6; ++i) {
     CHECK(r.find<PointStream>("gaze", "test")->valid[i]);
-    const Eigen::Vector2d px = r.find<PointStream>("gaze", "test")->point[i] * 1408;  // the ADT RGB frames are 1408 x 1408
+    const Eigen::Vector2d px =
+        r.find<PointStream>("gaze", "test")->point[i] * 1408;  // the ADT RGB frames are 1408 x 1408
     CHECK(px.x() > 0);
     CHECK(px.x() < 1408);
     CHECK(px.y() > 0);
@@ -202,7 +208,8 @@ TEST_CASE("aria_mps: the real MPS trajectory + gaze curate into clips without vi
   CHECK(r.find<PoseStream>("cam", "test")->t.size() == 11517);
   CHECK(r.find<PointStream>("gaze", "test")->t.size() == 123);
   int valid = 0;
-  for (size_t i = 0; i < r.find<PointStream>("gaze", "test")->valid.size(); ++i) valid += r.find<PointStream>("gaze", "test")->valid[i];
+  for (size_t i = 0; i < r.find<PointStream>("gaze", "test")->valid.size(); ++i)
+    valid += r.find<PointStream>("gaze", "test")->valid[i];
   CHECK(valid > 100);
   const CurateSummary s = curate(dir / "in", dir / "clips", "aria_mps");
   REQUIRE(s.failed == 0);
@@ -220,20 +227,22 @@ TEST_CASE("aria_mps: the real MPS trajectory + gaze curate into clips without vi
 TEST_CASE("aria_mps: fixture in the published formats with an ideal fisheye", "[unit][adapters]") {
   test::TempDir dir;
   const fs::path rec = dir / "rec";
-  std::string traj = "graph_uid,tracking_timestamp_us,utc_timestamp_ns,tx_world_device,ty_world_device,tz_world_device,"
-                     "qx_world_device,qy_world_device,qz_world_device,qw_world_device\n";
-  for (int i = 0; i < 2500; ++i)
-    traj += fmt::format("uid,{},0,{},0,0,0,0,0,1\n", 1000000 + i * 1000, 0.001 * i);
+  std::string traj =
+      "graph_uid,tracking_timestamp_us,utc_timestamp_ns,tx_world_device,ty_world_device,tz_world_device,"
+      "qx_world_device,qy_world_device,qz_world_device,qw_world_device\n";
+  for (int i = 0; i < 2500; ++i) traj += fmt::format("uid,{},0,{},0,0,0,0,0,1\n", 1000000 + i * 1000, 0.001 * i);
   test::write_text(rec / "closed_loop_trajectory.csv", traj);
   std::string gaze = "tracking_timestamp_us,yaw_rads_cpf,pitch_rads_cpf,depth_m,session_uid\n";
   for (int i = 0; i < 25; ++i) gaze += fmt::format("{},{},0,,s\n", 1000000 + i * 100000, i == 3 ? "nan" : "0.2");
   test::write_text(rec / "general_eye_gaze.csv", gaze);
   auto camera = [](const char* label, double tx) {
-    return fmt::format(R"({{"Label": "{}", "Projection": {{"Name": "FisheyeRadTanThinPrism", "Params": [500, 1439.5, 1439.5, 0,0,0,0,0,0, 0,0, 0,0,0,0]}}, "T_Device_Camera": {{"Translation": [{}, 0, 0], "UnitQuaternion": [1, [0, 0, 0]]}}}})",
-                       label, tx);
+    return fmt::format(
+        R"({{"Label": "{}", "Projection": {{"Name": "FisheyeRadTanThinPrism", "Params": [500, 1439.5, 1439.5, 0,0,0,0,0,0, 0,0, 0,0,0,0]}}, "T_Device_Camera": {{"Translation": [{}, 0, 0], "UnitQuaternion": [1, [0, 0, 0]]}}}})",
+        label, tx);
   };
-  test::write_text(rec / "device_calibration.json",
-                   fmt::format(R"({{"CameraCalibrations": [{}, {}]}})", camera("camera-slam-left", 0), camera("camera-rgb", 0.05)));
+  test::write_text(
+      rec / "device_calibration.json",
+      fmt::format(R"({{"CameraCalibrations": [{}, {}]}})", camera("camera-slam-left", 0), camera("camera-rgb", 0.05)));
   test::write_text(rec / "cad_extrinsics_T_cpf_sensor.csv",
                    "component,tx (m),ty (m),tz (m),Yi,Yj,Yk,Zi,Zj,Zk\ncamera-slam-left,0,0,0,0,1,0,0,0,1\n");
   const Recording r = adapter("aria_mps")->read(rec.string());

@@ -87,11 +87,13 @@ TEST_CASE("a 5 s recording curates into standardized clips", "[unit][curate]") {
     for (int k = 0; k < 60; ++k) {
       geometry::Vector9d nine;
       for (int i = 0; i < 9; ++i) nine[i] = cam.values[k][i].item<double>();
-      const Eigen::Matrix4d expected = geometry::invert_rigid(first) * test::FixtureRecording::gl_pose(start + k / 30.0) * flip;
+      const Eigen::Matrix4d expected =
+          geometry::invert_rigid(first) * test::FixtureRecording::gl_pose(start + k / 30.0) * flip;
       CHECK((geometry::pose_from_9d(nine) - expected).cwiseAbs().maxCoeff() < 1e-5);
     }
     CHECK((geometry::pose_from_9d(geometry::Vector9d(cam.values[0].to(at::kDouble).data_ptr<double>())) -
-           Eigen::Matrix4d::Identity()).norm() < 1e-6);
+           Eigen::Matrix4d::Identity())
+              .norm() < 1e-6);
     // Forward in OpenCV is +z: walking along OpenGL -z shows as +z motion in the first camera's frame.
     CHECK(cam.values[59][8].item<double>() > 1.0);
 
@@ -134,10 +136,11 @@ TEST_CASE("generic frames + depth PNGs with jittered times: nearest frames, metr
   for (int i = 0; i < 66; ++i) {  // 2.2 s at ~30 FPS with +-4 ms jitter (a variable frame rate)
     const double t = i / 30.0 + ((i * 7) % 5 - 2) * 0.002;
     times.push_back(t);
-    cv::imwrite((rec / "rgb" / fmt::format("{:06d}.png", i)).string(), cv::Mat(60, 80, CV_8UC3, cv::Scalar(90, 128, 40 + 2 * i)));
+    cv::imwrite((rec / "rgb" / fmt::format("{:06d}.png", i)).string(),
+                cv::Mat(60, 80, CV_8UC3, cv::Scalar(90, 128, 40 + 2 * i)));
     cv::Mat d(60, 80, CV_16U);
     for (int x = 0; x < 80; ++x) d.col(x).setTo(1000 + 25 * x);  // 1.0 .. 2.975 m, left to right
-    d(cv::Rect(0, 0, 80, 4)) = 0;                                 // invalid rows at the top
+    d(cv::Rect(0, 0, 80, 4)) = 0;                                // invalid rows at the top
     cv::imwrite((rec / "depth" / fmt::format("{:06d}.png", i)).string(), d);
     rgb_times += fmt::format("{}\n", t);
     depth_times += fmt::format("{}\n", t + 0.001);
@@ -230,7 +233,8 @@ TEST_CASE("a plugin's value stream <name>.csv of the generic layout curates into
   test::write_text(rec / "other.csv", "t,x\n0,1\n");
   c.dataset = "none";
   const CurateSummary none = curate_dataset(c, {&vals}, o);
-  CHECK_THAT(none.recordings.at(0).error, Contains("none of its streams (other) is one the configured modalities (vals) curate"));
+  CHECK_THAT(none.recordings.at(0).error,
+             Contains("none of its streams (other) is one the configured modalities (vals) curate"));
 }
 
 TEST_CASE("clips are split by recording, never one recording in two splits", "[unit][curate]") {
@@ -325,7 +329,8 @@ TEST_CASE("bad recordings are reported with their message and skipped", "[unit][
     fs::create_directories(in / "r" / "depth");
     std::string times;
     for (int i = 0; i < 75; ++i) {
-      cv::imwrite((in / "r" / "depth" / fmt::format("{:06d}.png", i)).string(), cv::Mat(96, 128, CV_8U, cv::Scalar(100)));
+      cv::imwrite((in / "r" / "depth" / fmt::format("{:06d}.png", i)).string(),
+                  cv::Mat(96, 128, CV_8U, cv::Scalar(100)));
       times += fmt::format("{}\n", i / 30.0);
     }
     test::write_text(in / "r" / "rgb_times.txt", times);
@@ -347,7 +352,8 @@ TEST_CASE("bad recordings are reported with their message and skipped", "[unit][
     const std::string tree = test::realdata("video/opencv_samples_tree.avi");
     if (tree.empty()) return;
     fs::create_directories(in / "tree");
-    test::write_text(in / "tree" / "recording.yaml", "intrinsics: {fx: 300, fy: 300, cx: 159.5, cy: 119.5, width: 320, height: 240}\n");
+    test::write_text(in / "tree" / "recording.yaml",
+                     "intrinsics: {fx: 300, fy: 300, cx: 159.5, cy: 119.5, width: 320, height: 240}\n");
     fs::create_symlink(tree, in / "tree" / "video.avi");
     std::vector<std::string> warnings;
     log::set_sink([&](log::Level level, std::string_view line) {

@@ -6,8 +6,8 @@
 #include "data/video_io.h"
 #include "tests/test_support.h"
 
-#include <Eigen/Geometry>
 #include <fmt/format.h>
+#include <Eigen/Geometry>
 
 #include <cmath>
 #include <string>

@@ -1,5 +1,5 @@
-#include "data/fisheye_camera.h"
 #include "data/standardize.h"
+#include "data/fisheye_camera.h"
 #include "framework/error.h"
 #include "framework/geometry.h"
 #include "tests/test_support.h"
@@ -79,7 +79,8 @@ TEST_CASE("resize + centre crop updates intrinsics and normalized points consist
   CHECK((n2.y() * 64 - 0.5) == Approx(px2.y()).margin(1e-9));
   // Pixels: a bright dot at a known spot lands where the intrinsics say.
   cv::Mat img = cv::Mat::zeros(480, 640, CV_8UC3);
-  cv::circle(img, {static_cast<int>(std::lround(px.x())), static_cast<int>(std::lround(px.y()))}, 8, {255, 255, 255}, -1);
+  cv::circle(img, {static_cast<int>(std::lround(px.x())), static_cast<int>(std::lround(px.y()))}, 8, {255, 255, 255},
+             -1);
   const cv::Mat small = c.apply(img, false);
   CHECK(small.size() == cv::Size(64, 64));
   cv::Point peak;
@@ -96,14 +97,15 @@ TEST_CASE("depth: stored units -> metres -> inverse depth with an invalid mask",
   const cv::Mat m = depth_to_metres(stored, 5000, "d.png");
   CHECK(m.at<float>(0, 1) == Approx(1.0));
   const cv::Mat inv = inverse_depth(m, 0.1, 10);
-  CHECK(inv.at<float>(0, 0) == 0);       // hole
+  CHECK(inv.at<float>(0, 0) == 0);  // hole
   CHECK(inv.at<float>(0, 2) == Approx(0.5));
-  CHECK(inv.at<float>(0, 3) == 0);       // 13.1 m: beyond max
+  CHECK(inv.at<float>(0, 3) == 0);  // 13.1 m: beyond max
   CHECK_THROWS_WITH(depth_to_metres(cv::Mat::zeros(2, 2, CV_8U), 1000, "d8.png"),
                     Contains("d8.png") && Contains("16-bit") && Contains("8-bit"));
 }
 
-TEST_CASE("Kinect cleaning fills small holes of real depth, keeps large ones, denoises", "[unit][standardize][realdata]") {
+TEST_CASE("Kinect cleaning fills small holes of real depth, keeps large ones, denoises",
+          "[unit][standardize][realdata]") {
   const std::string path = test::realdata("rgbd/open3d_single_pairs/TUM_depth.png");
   if (path.empty()) return;
   const cv::Mat stored = cv::imread(path, cv::IMREAD_UNCHANGED);
@@ -132,7 +134,7 @@ TEST_CASE("Kinect cleaning fills small holes of real depth, keeps large ones, de
       error += std::abs(clean.at<float>(p) - metres.at<float>(p));
     }
   CHECK(filled >= 38);
-  CHECK(error / filled < 0.05);  // within 5 cm of the true surface
+  CHECK(error / filled < 0.05);           // within 5 cm of the true surface
   CHECK(clean.at<float>(240, 340) == 0);  // the big hole is not invented
   // Denoising changes valid pixels only slightly.
   cv::Mat both = (metres > 0) & (clean > 0);

@@ -1,10 +1,10 @@
 // The synthetic generator: geometry consistency on curated clips, gaze on the fixated objects,
 // determinism and variation.
-#include "data/depth_codec.h"
-#include "data/curate_run.h"
-#include "data/video_io.h"
-#include "data/synth/render.h"
 #include "data/synth/synth.h"
+#include "data/curate_run.h"
+#include "data/depth_codec.h"
+#include "data/synth/render.h"
+#include "data/video_io.h"
 #include "framework/clip_signal.h"
 #include "framework/clip_store.h"
 #include "framework/config_node.h"
@@ -224,7 +224,8 @@ TEST_CASE("synth: the noisy variant has Kinect-like holes that curation fills", 
     owned.push_back(ModalityRegistry::global().create(m));
     plugins[m] = owned.back().get();
   }
-  const RecordingReport r = curate_recording(rec, (dir / "clips").string(), "train", CurateConfig{}, test::values_of(plugins));
+  const RecordingReport r =
+      curate_recording(rec, (dir / "clips").string(), "train", CurateConfig{}, test::values_of(plugins));
   REQUIRE(r.clips_written == 1);
   const Clip clip = ClipStore(dir / "clips").open("dataset", "train", r.recording + "_000000");
   const ClipSignal depth = plugins["depth"]->read(clip);
@@ -334,7 +335,8 @@ TEST_CASE("synth: warmup_s starts each recording that much later into the same w
   synth::SynthConfig c = tiny_render_config();
   synth::synthesize(c, 3, dir.path().string(), 1, false);
   c.warmup_s = 1;
-  CHECK_THROWS_WITH(synth::synthesize(c, 3, dir.path().string(), 1, false), Catch::Contains("warmup_s 0, the config asks for 1"));
+  CHECK_THROWS_WITH(synth::synthesize(c, 3, dir.path().string(), 1, false),
+                    Catch::Contains("warmup_s 0, the config asks for 1"));
 }
 
 TEST_CASE("synth: with handling, an object held low in view comes and goes, and the gaze follows it", "[unit][synth]") {
@@ -353,8 +355,8 @@ TEST_CASE("synth: with handling, an object held low in view comes and goes, and 
     episodes += m.held[i].in_view && (i == 0 || !m.held[i - 1].in_view);
     if (m.gaze[i].object == synth::kHeldObject) REQUIRE(m.held[i].up);  // never fixated while out of reach
   }
-  INFO(in_view << " of " << m.held.size() << " frames in view, " << up << " up, " << on_held << " fixated, "
-               << episodes << " episodes");
+  INFO(in_view << " of " << m.held.size() << " frames in view, " << up << " up, " << on_held << " fixated, " << episodes
+               << " episodes");
   CHECK(episodes >= 4);
   CHECK(in_view > 0.2 * m.held.size());
   CHECK(in_view < 0.7 * m.held.size());
@@ -379,7 +381,8 @@ TEST_CASE("synth: with handling, an object held low in view comes and goes, and 
   REQUIRE(checked >= 5);
   CHECK(on_target == checked);
   // Out of view, the scene is the room alone; at 0 the hand never comes up.
-  CHECK(synth::with_held_object(scene, synth::HeldObject{}, m.world_from_cam[0]).objects.size() == scene.objects.size());
+  CHECK(synth::with_held_object(scene, synth::HeldObject{}, m.world_from_cam[0]).objects.size() ==
+        scene.objects.size());
   config.handling = 0;
   for (const auto& h : synth::motion_of(job, scene, config).held) REQUIRE_FALSE(h.in_view);
   synth::SynthConfig bad;
@@ -387,7 +390,8 @@ TEST_CASE("synth: with handling, an object held low in view comes and goes, and 
                     Catch::StartsWith("s.yaml:1:11: handling"));
 }
 
-TEST_CASE("synth: depth_min_m writes pixels nearer than the sensor's limit invalid and leaves the rest", "[unit][synth]") {
+TEST_CASE("synth: depth_min_m writes pixels nearer than the sensor's limit invalid and leaves the rest",
+          "[unit][synth]") {
   test::TempDir dir;
   synth::SynthConfig c = tiny_render_config();
   c.handling = 0.9;  // a hand up within the 2 s, about 40 cm away: pixels nearer than 0.5 m

@@ -21,8 +21,7 @@ std::vector<cv::Mat> gradient_frames(int n, int w, int h) {
     cv::Mat m(h, w, CV_8UC3);
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x)
-        m.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>((x * 4 + f * 9) % 256),
-                                          static_cast<uchar>((y * 4) % 256),
+        m.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>((x * 4 + f * 9) % 256), static_cast<uchar>((y * 4) % 256),
                                           static_cast<uchar>((128 + f * 16) % 256));
     frames.push_back(m);
   }
@@ -89,13 +88,12 @@ TEST_CASE("select_frames picks the frame nearest each target time in one pass", 
   write_video(path, gradient_frames(60, 32, 32), options);
   const std::vector<double> targets{0.0, 0.125, 0.25, 0.375, 1.875};
   int transformed = 0;
-  const SelectedFrames sel = select_frames(path, PixelLayout::kRgb8, targets, 1.0 / 60 + 1e-6,
-                                           [&](const cv::Mat& m) {
-                                             ++transformed;
-                                             cv::Mat half;
-                                             cv::resize(m, half, {16, 16});
-                                             return half;
-                                           });
+  const SelectedFrames sel = select_frames(path, PixelLayout::kRgb8, targets, 1.0 / 60 + 1e-6, [&](const cv::Mat& m) {
+    ++transformed;
+    cv::Mat half;
+    cv::resize(m, half, {16, 16});
+    return half;
+  });
   REQUIRE(sel.images.size() == targets.size());
   // 0.125 s * 30 = frame 3.75 -> 4; 0.375 -> 11.25 -> 11; 1.875 -> 56.25 -> 56.
   CHECK(sel.frame_t[1] == Approx(4 / 30.0));
@@ -116,9 +114,7 @@ TEST_CASE("select_frames picks the frame nearest each target time in one pass", 
 
 TEST_CASE("bad video files are clear errors naming the file", "[unit][video]") {
   test::TempDir dir;
-  SECTION("missing") {
-    CHECK_THROWS_AS(VideoReader((dir / "none.mp4").string(), PixelLayout::kRgb8), IoError);
-  }
+  SECTION("missing") { CHECK_THROWS_AS(VideoReader((dir / "none.mp4").string(), PixelLayout::kRgb8), IoError); }
   SECTION("empty") {
     test::write_text(dir / "empty.mp4", "");
     CHECK_THROWS_WITH(VideoReader((dir / "empty.mp4").string(), PixelLayout::kRgb8),
@@ -158,8 +154,7 @@ TEST_CASE("bad video files are clear errors naming the file", "[unit][video]") {
   }
   SECTION("garbage") {
     test::write_text(dir / "noise.avi", std::string(4096, 'x'));
-    CHECK_THROWS_WITH(read_video((dir / "noise.avi").string(), PixelLayout::kRgb8),
-                      Contains("noise.avi"));
+    CHECK_THROWS_WITH(read_video((dir / "noise.avi").string(), PixelLayout::kRgb8), Contains("noise.avi"));
   }
   SECTION("odd size for H.264") {
     VideoEncodeOptions options;
@@ -182,8 +177,7 @@ TEST_CASE("real file whose header lies: tree.avi says 444 frames, 68 decode", "[
   // Irregular gaps: the nominal 15 FPS would be 0.0667 s apart.
   CHECK(times[1] - times[0] > 0.5);
   // At 8 FPS this video has no frame near most clip times.
-  CHECK_THROWS_WITH(select_frames(path, PixelLayout::kRgb8, {0.125, 0.25}, 0.0625),
-                    Contains("too sparse"));
+  CHECK_THROWS_WITH(select_frames(path, PixelLayout::kRgb8, {0.125, 0.25}, 0.0625), Contains("too sparse"));
 }
 
 TEST_CASE("real MJPEG AVI decodes all 16 egocentric frames", "[unit][video][realdata]") {

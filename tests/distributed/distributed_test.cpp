@@ -6,10 +6,10 @@
 
 #include <torch/torch.h>
 
-#include <csignal>
-#include <filesystem>
 #include <algorithm>
 #include <chrono>
+#include <csignal>
+#include <filesystem>
 #include <map>
 #include <sstream>
 
@@ -53,7 +53,9 @@ std::vector<std::string> split(const std::string& line) {
   return out;
 }
 
-std::string log_of(const fs::path& out, int rank) { return test::read_text(out / ("rank" + std::to_string(rank) + ".log")); }
+std::string log_of(const fs::path& out, int rank) {
+  return test::read_text(out / ("rank" + std::to_string(rank) + ".log"));
+}
 
 /// Largest difference between two lists of tensors the workers saved (save_flat).
 double max_difference(const fs::path& a, const fs::path& b) {
@@ -174,7 +176,8 @@ TEST_CASE("Distributed: a rank that dies or hangs stops the other with an error;
 namespace {
 
 /// Every tensor of a LibTorch module archive, by its dotted path (submodules are sub-archives).
-void flatten(torch::serialize::InputArchive& archive, const std::string& prefix, std::map<std::string, at::Tensor>& out) {
+void flatten(torch::serialize::InputArchive& archive, const std::string& prefix,
+             std::map<std::string, at::Tensor>& out) {
   for (const std::string& key : archive.keys()) {
     at::Tensor t;
     if (archive.try_read(key, t)) {
@@ -231,7 +234,8 @@ TEST_CASE("CLI: egom2p train --nproc 2 trains the weights of --nproc 1, and a ba
         " --set train.steps=4 --set train.batch_size=4 --set train.accumulation=2 --set runtime.threads=1"
         " --set model.dim=48 --set model.encoder_layers=1 --set model.decoder_layers=1 --set pretrain.precision=fp32"
         " --set pretrain.val_batches=2 --set pretrain.total_tokens=0 --set pretrain.warmup_tokens=0"
-        " --set train.warmup_steps=1 --set train.tensorboard=false " + extra);
+        " --set train.warmup_steps=1 --set train.tensorboard=false " +
+        extra);
   };
   const auto one = train("one", "--nproc 1");
   INFO(one.output);
@@ -256,9 +260,10 @@ TEST_CASE("CLI: egom2p train --nproc 2 trains the weights of --nproc 1, and a ba
     CHECK(odd.output.find("do not split over 2 ranks") != std::string::npos);
   }
   SECTION("WORLD_SIZE without a master") {
-    const auto bad = test::run_command("env WORLD_SIZE=2 RANK=0 " + bin + " train --config " EGOM2P_SOURCE_DIR
-                                       "/configs/pretrain/tiny.yaml --set pretrain.tokens=" + (dir / "db").string() +
-                                       " --set out=" + (dir / "bad").string());
+    const auto bad =
+        test::run_command("env WORLD_SIZE=2 RANK=0 " + bin +
+                          " train --config " EGOM2P_SOURCE_DIR "/configs/pretrain/tiny.yaml --set pretrain.tokens=" +
+                          (dir / "db").string() + " --set out=" + (dir / "bad").string());
     CHECK(bad.exit_code == 2);
     CHECK(bad.output.find("needs MASTER_ADDR and MASTER_PORT") != std::string::npos);
   }

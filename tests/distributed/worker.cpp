@@ -132,7 +132,9 @@ void run_vqvae() {
     auto gen = at::detail::createCPUGenerator(static_cast<uint64_t>(1000 + step * t.accumulation + m));
     const at::Tensor idx = at::randint(x.size(0), {micro}, gen, at::kLong).slice(0, collectives().rank(), micro, world);
     const TokenizerLoss l = tok.loss(x.index_select(0, idx), valid.index_select(0, idx));
-    return LossTerms{{"loss", l.total}, {"reconstruction", l.reconstruction}, {"commitment", l.commitment},
+    return LossTerms{{"loss", l.total},
+                     {"reconstruction", l.reconstruction},
+                     {"commitment", l.commitment},
                      {"codes_replaced", at::scalar_tensor(l.stats.at("codes_replaced"))}};
   });
 }
@@ -145,9 +147,12 @@ int run_distributed_worker(const std::string& scenario) {
     DistributedConfig dc;
     dc.timeout_s = static_cast<double>(env_int("EGOM2P_DIST_TIMEOUT_S", 30));
     init_distributed(dc, launch_env(), c10::kCPU);
-    if (scenario == "egom2p") run_egom2p();
-    else if (scenario == "vqvae") run_vqvae();
-    else throw UsageError("unknown worker scenario " + scenario);
+    if (scenario == "egom2p")
+      run_egom2p();
+    else if (scenario == "vqvae")
+      run_vqvae();
+    else
+      throw UsageError("unknown worker scenario " + scenario);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "worker: error: %s\n", e.what());
@@ -171,7 +176,8 @@ int spawn_worker(const std::map<std::string, std::string>& env, const std::strin
 }
 
 int wait_worker(int pid, double timeout_s) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int64_t>(timeout_s * 1000));
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int64_t>(timeout_s * 1000));
   while (std::chrono::steady_clock::now() < deadline) {
     int status = 0;
     if (::waitpid(pid, &status, WNOHANG) == pid)

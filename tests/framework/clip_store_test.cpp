@@ -49,8 +49,8 @@ TEST_CASE("clip meta.yaml round-trips exactly and is validated", "[unit][clip]")
   }
   SECTION("an unknown key names its line") {
     test::write_text(dir / "meta.yaml", format_clip_meta(m) + "durations: 3\n");
-    CHECK_THROWS_WITH(read_clip_meta(dir / "meta.yaml"), Contains("meta.yaml:") && Contains("durations") &&
-                                                            Contains("did you mean"));
+    CHECK_THROWS_WITH(read_clip_meta(dir / "meta.yaml"),
+                      Contains("meta.yaml:") && Contains("durations") && Contains("did you mean"));
   }
   SECTION("a missing parameter is named") {
     ClipMeta bad = m;
@@ -70,8 +70,8 @@ TEST_CASE("clip meta.yaml round-trips exactly and is validated", "[unit][clip]")
     const size_t at = text.find("depth: {");
     text.replace(at, text.find('\n', at) - at, "depth: [1, 2]");
     test::write_text(dir / "meta.yaml", text);
-    CHECK_THROWS_WITH(read_clip_meta(dir / "meta.yaml"), Contains("meta.yaml:") && Contains("depth") &&
-                                                            Contains("expected a mapping"));
+    CHECK_THROWS_WITH(read_clip_meta(dir / "meta.yaml"),
+                      Contains("meta.yaml:") && Contains("depth") && Contains("expected a mapping"));
   }
   SECTION("a bad number") {
     std::string text = format_clip_meta(m);
@@ -114,7 +114,13 @@ TEST_CASE("clips are written atomically and listed by dataset and split", "[unit
   CHECK_THROWS_WITH(clip.file("rgb"), Contains("no 'rgb'") && Contains("depth, gaze"));
   fs::remove(clip.dir() / "gaze.csv");
   CHECK_THROWS_WITH(Clip::open(clip.dir()), Contains("gaze.csv") && Contains("missing"));
-  CHECK_THROWS_AS(ClipWriter(dir.path(), [] { auto m = sample_meta(); m.clip_id = "../x"; return m; }()), DataError);
+  CHECK_THROWS_AS(ClipWriter(dir.path(),
+                             [] {
+                               auto m = sample_meta();
+                               m.clip_id = "../x";
+                               return m;
+                             }()),
+                  DataError);
 }
 
 TEST_CASE("stream CSVs round-trip exactly and reject malformed files", "[unit][clip]") {

@@ -107,8 +107,7 @@ TEST_CASE("ConfigReader: errors name file, line, column and key", "[framework][c
 
 TEST_CASE("ConfigReader: a required key must be written", "[framework][config]") {
   NeedsPath n;
-  const std::string what =
-      config_error([&] { ConfigReader::read(parse_config_text("{}", "n.yaml"), n); });
+  const std::string what = config_error([&] { ConfigReader::read(parse_config_text("{}", "n.yaml"), n); });
   CHECK_THAT(what, Catch::Contains("path: missing required key"));
   ConfigReader::read(parse_config_text("path: a.mp4", "n.yaml"), n);
   CHECK(n.path == "a.mp4");
@@ -132,8 +131,7 @@ TEST_CASE("ConfigWriter::changed_keys: the keys that differ from a reference, do
   const std::string reference = ConfigWriter::write(defaults);
   CHECK(ConfigWriter::changed_keys(reference, reference).empty());
   Toy toy = read_toy("lr: 3e-4\ninner:\n  weights: [1, 2.5]\n");
-  CHECK(ConfigWriter::changed_keys(ConfigWriter::write(toy), reference) ==
-        "inner.weights: [1.0, 2.5]\nlr: 0.0003\n");
+  CHECK(ConfigWriter::changed_keys(ConfigWriter::write(toy), reference) == "inner.weights: [1.0, 2.5]\nlr: 0.0003\n");
   // A doc edit changes the dump's text, not the keys; a key the reference lacks is listed.
   std::string edited = reference;
   edited.replace(edited.find("# learning rate"), 15, "# the step size");
@@ -162,8 +160,7 @@ TEST_CASE("load_config_file: base layering merges maps and replaces scalars", "[
   CHECK_THAT(what, Catch::Contains("common/base.yaml:2:5: lr: must be > 0"));
 }
 
-TEST_CASE("load_config_file: cycles and missing bases are errors at the base key",
-          "[framework][config]") {
+TEST_CASE("load_config_file: cycles and missing bases are errors at the base key", "[framework][config]") {
   TempDir dir;
   write_text(dir / "a.yaml", "base: b.yaml\n");
   write_text(dir / "b.yaml", "count: 1\nbase: [a.yaml]\n");
@@ -189,8 +186,7 @@ TEST_CASE("apply_config_override: sets nested keys and rejects bad paths", "[fra
 
   CHECK_THAT(config_error([&] { apply_config_override(root, "count"); }),
              Catch::Contains("--set count: count: expected key=value"));
-  CHECK_THAT(config_error([&] { apply_config_override(root, "inner..n=1"); }),
-             Catch::Contains("empty key segment"));
+  CHECK_THAT(config_error([&] { apply_config_override(root, "inner..n=1"); }), Catch::Contains("empty key segment"));
   CHECK_THAT(config_error([&] { apply_config_override(root, "count.x=1"); }),
              Catch::Contains("--set count.x=1: count: is '1' (set at toy.yaml:1:8), not a section"));
   ConfigNode typo = root;

@@ -5,8 +5,8 @@
 #include "framework/error.h"
 #include "framework/gradient_reducer.h"
 
-#include <catch2/catch.hpp>
 #include <torch/torch.h>
+#include <catch2/catch.hpp>
 
 #include <map>
 
@@ -52,8 +52,8 @@ TEST_CASE("launch_env reads torchrun's and slurm's variables", "[unit][distribut
     CHECK(e.launcher == "none");
   }
   SECTION("torchrun") {
-    const LaunchEnv e = env_of({{"RANK", "3"}, {"WORLD_SIZE", "4"}, {"LOCAL_RANK", "1"}, {"MASTER_ADDR", "node7"},
-                                {"MASTER_PORT", "29501"}});
+    const LaunchEnv e = env_of(
+        {{"RANK", "3"}, {"WORLD_SIZE", "4"}, {"LOCAL_RANK", "1"}, {"MASTER_ADDR", "node7"}, {"MASTER_PORT", "29501"}});
     CHECK(e.launcher == "torchrun");
     CHECK(e.rank == 3);
     CHECK(e.world_size == 4);
@@ -62,8 +62,11 @@ TEST_CASE("launch_env reads torchrun's and slurm's variables", "[unit][distribut
     CHECK(e.master_port == 29501);
   }
   SECTION("slurm, and torchrun's names win when both are set") {
-    const std::map<std::string, std::string> slurm{{"SLURM_PROCID", "5"}, {"SLURM_NTASKS", "8"}, {"SLURM_LOCALID", "1"},
-                                                   {"MASTER_ADDR", "n0"}, {"MASTER_PORT", "1234"}};
+    const std::map<std::string, std::string> slurm{{"SLURM_PROCID", "5"},
+                                                   {"SLURM_NTASKS", "8"},
+                                                   {"SLURM_LOCALID", "1"},
+                                                   {"MASTER_ADDR", "n0"},
+                                                   {"MASTER_PORT", "1234"}};
     const LaunchEnv e = env_of(slurm);
     CHECK(e.launcher == "slurm");
     CHECK(e.rank == 5);
@@ -139,7 +142,8 @@ TEST_CASE("The gradient reducer averages accumulated gradients, sent from hooks 
   set_collectives(nullptr);
 }
 
-TEST_CASE("The gradient reducer refuses a bad bucket size, no trainable parameter, mixed dtypes", "[unit][distributed]") {
+TEST_CASE("The gradient reducer refuses a bad bucket size, no trainable parameter, mixed dtypes",
+          "[unit][distributed]") {
   auto error = [](std::vector<at::Tensor> params, double bucket_mb) -> std::string {
     try {
       GradientReducer reducer(std::move(params), bucket_mb, true);

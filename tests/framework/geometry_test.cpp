@@ -1,5 +1,5 @@
-#include "framework/error.h"
 #include "framework/geometry.h"
+#include "framework/error.h"
 
 #include <catch2/catch.hpp>
 
@@ -23,8 +23,7 @@ Eigen::Matrix4d pose(const Eigen::Matrix3d& r, const Eigen::Vector3d& t) {
 }
 
 bool is_rotation(const Eigen::Matrix3d& r) {
-  return (r * r.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-9 &&
-         std::abs(r.determinant() - 1) < 1e-9;
+  return (r * r.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-9 && std::abs(r.determinant() - 1) < 1e-9;
 }
 
 }  // namespace
@@ -103,8 +102,7 @@ TEST_CASE("geometry: units and handedness of the world", "[framework][geometry]"
   PoseConvention mm;
   mm.metres_per_unit = 0.001;
   const Eigen::Matrix4d p = pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(1000, -500, 250));
-  CHECK((to_opencv_world_from_cam(p, mm).topRightCorner<3, 1>() - Eigen::Vector3d(1, -0.5, 0.25))
-            .norm() < 1e-12);
+  CHECK((to_opencv_world_from_cam(p, mm).topRightCorner<3, 1>() - Eigen::Vector3d(1, -0.5, 0.25)).norm() < 1e-12);
   // A left-handed camera frame needs a left-handed world change to give a rotation.
   PoseConvention unity;
   unity.camera_axes = "RUF";

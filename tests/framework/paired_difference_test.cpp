@@ -1,6 +1,6 @@
 // The paired comparison eval prints under each benchmark table.
-#include "framework/error.h"
 #include "framework/paired_difference.h"
+#include "framework/error.h"
 
 #include <catch2/catch.hpp>
 
@@ -24,7 +24,8 @@ TEST_CASE("paired difference: mean and 95 % interval of b - a by hand", "[unit][
   CHECK(paired_difference({1, 2}, {1, 2}, 1.0).half_width == 0.0);
 }
 
-TEST_CASE("paired difference: NaN pairs are skipped, a single pair has no interval, bad lengths throw", "[unit][stats]") {
+TEST_CASE("paired difference: NaN pairs are skipped, a single pair has no interval, bad lengths throw",
+          "[unit][stats]") {
   const PairedDifference d = paired_difference({1, NAN, 3}, {2, 5, 4});
   CHECK(d.n == 2);
   CHECK(d.mean == Approx(1.0));
@@ -37,7 +38,8 @@ TEST_CASE("paired difference: NaN pairs are skipped, a single pair has no interv
   CHECK_THROWS_AS(paired_difference({}, {}), UsageError);
 }
 
-TEST_CASE("partners of other groups: another group's item, from half the list away; one group falls back", "[unit][stats]") {
+TEST_CASE("partners of other groups: another group's item, from half the list away; one group falls back",
+          "[unit][stats]") {
   // Two recordings of three clips each: every clip gets a clip of the other recording, and the
   // search starts half the list (3) away.
   const std::vector<int64_t> p = partners_of_other_groups({"a", "a", "a", "b", "b", "b"});

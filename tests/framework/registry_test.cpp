@@ -27,8 +27,10 @@ struct Sized : Widget {
 
 TEST_CASE("Registry: creates by name and lists names sorted", "[framework][registry]") {
   Registry<Widget> r;
-  r.add("small", "one", [] { return std::make_unique<Small>(); }, &kAnchor);
-  r.add("alpha", "two", [] { return std::make_unique<Small>(); }, &kAnchor);
+  r.add(
+      "small", "one", [] { return std::make_unique<Small>(); }, &kAnchor);
+  r.add(
+      "alpha", "two", [] { return std::make_unique<Small>(); }, &kAnchor);
   CHECK(r.create("small")->size() == 1);
   CHECK(r.names() == std::vector<std::string>{"alpha", "small"});
   CHECK(r.contains("alpha"));
@@ -40,14 +42,17 @@ TEST_CASE("Registry: creates by name and lists names sorted", "[framework][regis
 
 TEST_CASE("Registry: factories with arguments", "[framework][registry]") {
   Registry<Widget, int> r;
-  r.add("sized", "", [](int n) { return std::make_unique<Sized>(n); }, &kAnchor);
+  r.add(
+      "sized", "", [](int n) { return std::make_unique<Sized>(n); }, &kAnchor);
   CHECK(r.create("sized", 7)->size() == 7);
 }
 
 TEST_CASE("Registry: an unknown name lists the registered ones", "[framework][registry]") {
   Registry<Widget> r;
-  r.add("gaze", "", [] { return std::make_unique<Small>(); }, &kAnchor);
-  r.add("cam", "", [] { return std::make_unique<Small>(); }, &kAnchor);
+  r.add(
+      "gaze", "", [] { return std::make_unique<Small>(); }, &kAnchor);
+  r.add(
+      "cam", "", [] { return std::make_unique<Small>(); }, &kAnchor);
   try {
     r.create("gzae");
     FAIL("no error");
@@ -58,9 +63,12 @@ TEST_CASE("Registry: an unknown name lists the registered ones", "[framework][re
 
 TEST_CASE("Registry: duplicates and bad names are reported by check()", "[framework][registry]") {
   Registry<Widget> r;
-  r.add("small", "", [] { return std::make_unique<Small>(); }, &kAnchor);
-  r.add("small", "", [] { return std::make_unique<Small>(); }, &kAnchor);  // never throws here
-  r.add("Bad-Name", "", [] { return std::make_unique<Small>(); }, &kAnchor);
+  r.add(
+      "small", "", [] { return std::make_unique<Small>(); }, &kAnchor);
+  r.add(
+      "small", "", [] { return std::make_unique<Small>(); }, &kAnchor);  // never throws here
+  r.add(
+      "Bad-Name", "", [] { return std::make_unique<Small>(); }, &kAnchor);
   CHECK(r.names() == std::vector<std::string>{"small"});
   try {
     r.check();

@@ -1,10 +1,10 @@
-#include "framework/config.h"
 #include "framework/runtime.h"
+#include "framework/config.h"
 
 #include <ATen/Context.h>
 #include <ATen/Parallel.h>
-#include <catch2/catch.hpp>
 #include <malloc.h>
+#include <catch2/catch.hpp>
 
 #include <cstdlib>
 #include <cstring>

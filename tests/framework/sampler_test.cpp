@@ -54,8 +54,8 @@ double share_variance(double alpha, int k) { return (k - 1.0) / (k * k * (k * al
 TEST_CASE("sampler: input shares follow the Dirichlet mixture (budgets below every count)", "[unit][sampler]") {
   const std::vector<int64_t> counts{1000, 1000, 1000, 1000};
   const int n = 4000;
-  for (const std::vector<double>& alphas : {std::vector<double>{0.01}, std::vector<double>{10.0},
-                                            std::vector<double>{0.01, 0.1, 1.0, 10.0}}) {
+  for (const std::vector<double>& alphas :
+       {std::vector<double>{0.01}, std::vector<double>{10.0}, std::vector<double>{0.01, 0.1, 1.0, 10.0}}) {
     DirichletSampler s(config(200, 100, alphas));
     std::mt19937_64 rng(42);
     std::vector<double> sum(4, 0), sum2(4, 0);
@@ -110,7 +110,7 @@ TEST_CASE("sampler: missing modalities are never selected, inputs and targets ne
     int64_t n_in = 0, n_tgt = 0;
     for (size_t m = 0; m < 4; ++m) {
       std::set<int64_t> in(sel[m].input.begin(), sel[m].input.end()), all = in;
-      CHECK(in.size() == sel[m].input.size());  // distinct
+      CHECK(in.size() == sel[m].input.size());                            // distinct
       for (const int64_t p : sel[m].target) CHECK(all.insert(p).second);  // no overlap with the input
       for (const int64_t p : all) CHECK((p >= 0 && p < counts[m]));
       n_in += static_cast<int64_t>(sel[m].input.size());

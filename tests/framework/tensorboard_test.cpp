@@ -1,7 +1,7 @@
 // TensorBoard event files: golden bytes of the TFRecord framing and the Event protos. The golden
 // records were computed independently of this code (bitwise CRC-32C, struct packing by hand).
-#include "framework/crc32c.h"
 #include "framework/tensorboard.h"
+#include "framework/crc32c.h"
 #include "tests/test_support.h"
 
 #include <cstring>

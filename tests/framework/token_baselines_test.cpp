@@ -1,6 +1,6 @@
 // The yardsticks beside pretraining's validation loss: unigram and per-position code statistics.
-#include "framework/sample_stream.h"
 #include "framework/token_baselines.h"
+#include "framework/sample_stream.h"
 #include "tests/test_support.h"
 
 #include <ATen/ATen.h>
@@ -27,8 +27,7 @@ class RowsSource final : public TokenSource {
 
 }  // namespace
 
-TEST_CASE("token baselines: unigram and per-position cross-entropies equal the hand-computed ones",
-          "[unit][tokendb]") {
+TEST_CASE("token baselines: unigram and per-position cross-entropies equal the hand-computed ones", "[unit][tokendb]") {
   // 3 codes, 2 positions. Training clips [0, 1] and [0, 2]; the validation clip [0, 1].
   const RowsSource train({{0, 1}, {0, 2}}), val({{0, 1}});
   const std::vector<TokenLayout> layouts{{{2}, 3}, {{4}, 5}};
@@ -66,7 +65,8 @@ TEST_CASE("token priors: score any tokens of a modality, one clip or a batch", "
   const at::Tensor batch = at::tensor(std::vector<int64_t>{0, 2, 1, 1}, at::kLong).view({2, 2});
   const TokenBaseline two = priors.cross_entropy(0, batch);
   CHECK(two.per_position ==
-        Approx(-(std::log(23.0 / 35) + std::log(13.0 / 35) + std::log(6.0 / 35) + std::log(13.0 / 35)) / 4).epsilon(1e-12));
+        Approx(-(std::log(23.0 / 35) + std::log(13.0 / 35) + std::log(6.0 / 35) + std::log(13.0 / 35)) / 4)
+            .epsilon(1e-12));
   CHECK(two.unigram == Approx(-(std::log(3.0 / 7) + 3 * std::log(2.0 / 7)) / 4).epsilon(1e-12));
   // No training tokens of modality 1: no prior. A clip of the wrong length is refused.
   CHECK(std::isnan(priors.cross_entropy(1, at::zeros({4}, at::kLong)).per_position));

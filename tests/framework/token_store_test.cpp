@@ -1,9 +1,9 @@
 // The token database format (design.md §6): round trip, resumption, and a clear error naming the
 // file for each kind of damage (flipped byte, truncation, other version, other tokenizer).
+#include "framework/token_store.h"
 #include "framework/crc32c.h"
 #include "framework/error.h"
 #include "framework/sample_stream.h"
-#include "framework/token_store.h"
 #include "tests/test_support.h"
 
 #include <ATen/ATen.h>
@@ -205,10 +205,15 @@ TEST_CASE("token database: damage gives a clear error naming the file", "[unit][
                Contains(manifest_path(db) + ": the database was made with other tokenizers: modality 1 was tokenized "
                                             "as 'seq' (256 codes, grid 5, tokenizer seq.pt [crc32c:00000002])"));
     const TokenDatabase t(db, "train");
-    CHECK_THAT(error_of([&] { t.require("vid", {{5, 8, 8}, 1000}); }),
+    CHECK_THAT(error_of([&] {
+                 t.require("vid", {{5, 8, 8}, 1000});
+               }),
                Contains(manifest_path(db) + ": 'vid' was tokenized with 1000 codes on a 2x2x2 grid; the config "
                                             "expects 1000 codes on 5x8x8"));
-    CHECK_THAT(error_of([&] { t.require("gaze", {{30}, 256}); }), Contains("no modality 'gaze' (the database has: vid, seq)"));
+    CHECK_THAT(error_of([&] {
+                 t.require("gaze", {{30}, 256});
+               }),
+               Contains("no modality 'gaze' (the database has: vid, seq)"));
     CHECK_NOTHROW(t.require("seq", {{5}, 256}));
   }
   SECTION("a shard of another layout than the manifest says") {

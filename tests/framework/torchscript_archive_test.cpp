@@ -58,7 +58,8 @@ TEST_CASE("The constants pickle's tensors come from constants/", "[torchscript]"
   REQUIRE(constants.is(PickleValue::Kind::kTuple));
   bool two = false;
   for (const PickleValue& c : constants.items())
-    if (c.is(PickleValue::Kind::kTensor) && c.as_tensor().numel() == 1 && c.as_tensor().item<double>() == 2.0) two = true;
+    if (c.is(PickleValue::Kind::kTensor) && c.as_tensor().numel() == 1 && c.as_tensor().item<double>() == 2.0)
+      two = true;
   CHECK(two);
 }
 

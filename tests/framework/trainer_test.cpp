@@ -90,10 +90,12 @@ TEST_CASE("trainer: a run stopped by a signal and resumed equals an uninterrupte
     torch::manual_seed(7);
     Trainer t(small_config(), *b, (dir / "b").string());
     auto fn = regression(b);
-    const TrainResult r = t.fit([&](int64_t step, int64_t micro) {
-      if (step == 11 && micro == 1) std::raise(SIGINT);  // as a user's Ctrl-C
-      return fn(step, micro);
-    }, {}, false);
+    const TrainResult r = t.fit(
+        [&](int64_t step, int64_t micro) {
+          if (step == 11 && micro == 1) std::raise(SIGINT);  // as a user's Ctrl-C
+          return fn(step, micro);
+        },
+        {}, false);
     CHECK(r.interrupted);
     CHECK(r.steps_done == 12);
     clear_stop_request();
@@ -122,10 +124,13 @@ TEST_CASE("trainer: loss goes down, validation runs, a wrong checkpoint is a cle
   c.val_every = 20;
   int validations = 0;
   Trainer t(c, *net, dir.path().string());
-  const TrainResult r = t.fit(regression(net), [&](int64_t) {
-    ++validations;
-    return std::map<std::string, double>{{"val", 1.0}};
-  }, false);
+  const TrainResult r = t.fit(
+      regression(net),
+      [&](int64_t) {
+        ++validations;
+        return std::map<std::string, double>{{"val", 1.0}};
+      },
+      false);
   CHECK(validations == 3);  // steps 20, 40 and the end
   CHECK(r.last_train.at("mse") < 0.05);
   struct OtherImpl : torch::nn::Module {
@@ -145,11 +150,13 @@ TEST_CASE("trainer: a tokens term is counted for the rate, not logged as a loss"
   c.tensorboard = false;
   Trainer t(c, *net, dir.path().string());
   const TrainStepFn base = regression(net);
-  const TrainResult r = t.fit([&](int64_t step, int64_t micro) {
-    LossTerms terms = base(step, micro);
-    terms[kTokensTerm] = torch::tensor(static_cast<double>(10 * step + micro));
-    return terms;
-  }, {}, false);
+  const TrainResult r = t.fit(
+      [&](int64_t step, int64_t micro) {
+        LossTerms terms = base(step, micro);
+        terms[kTokensTerm] = torch::tensor(static_cast<double>(10 * step + micro));
+        return terms;
+      },
+      {}, false);
   // sum over steps 0..3 and micro 0..1 of 10 * step + micro
   CHECK(r.tokens == Approx(2 * 10 * (0 + 1 + 2 + 3) + 4 * 1));
   CHECK(r.last_train.count(kTokensTerm) == 0);

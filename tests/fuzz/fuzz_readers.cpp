@@ -58,7 +58,8 @@ bool read_case(const std::string& data, const std::string& path, bool npy) {
     const auto has_entry = [&](const std::string& tail) {
       const egom2p::ZipReader zip(path);
       for (const auto& e : zip.entries())
-        if (e.name.size() >= tail.size() && e.name.compare(e.name.size() - tail.size(), tail.size(), tail) == 0) return true;
+        if (e.name.size() >= tail.size() && e.name.compare(e.name.size() - tail.size(), tail.size(), tail) == 0)
+          return true;
       return false;
     };
     if (egom2p::looks_like_zip(path) && egom2p::ZipReader(path).find("arr_0.npy")) {
@@ -86,8 +87,7 @@ int main(int argc, char** argv) {
   }
   const long cases = std::atol(argv[1]);
   const std::string scratch =
-      (std::filesystem::temp_directory_path() / ("egom2p-fuzz-" + std::to_string(getpid())))
-          .string();
+      (std::filesystem::temp_directory_path() / ("egom2p-fuzz-" + std::to_string(getpid()))).string();
   std::mt19937_64 rng(20261224);
   long total = 0, failed = 0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -116,8 +116,7 @@ int main(int argc, char** argv) {
   }
   std::remove(scratch.c_str());
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf(
-      "fuzz_readers: %ld cases over %d seed files in %.1f s, %ld not ending in a clear error\n",
-      total, argc - 2, s, failed);
+  std::printf("fuzz_readers: %ld cases over %d seed files in %.1f s, %ld not ending in a clear error\n", total,
+              argc - 2, s, failed);
   return failed == 0 ? 0 : 1;
 }

@@ -12,8 +12,7 @@ TEST_CASE("Builtin modalities: rgb, depth, gaze, cam are registered", "[modaliti
   const auto names = ModalityRegistry::global().names();
   CHECK(names == std::vector<std::string>{"cam", "depth", "gaze", "rgb"});
   CHECK_NOTHROW(ModalityRegistry::global().check());
-  CHECK_THAT(ModalityRegistry::global().at("gaze").origin,
-             Catch::Contains("libegom2p_modality_gaze.so"));
+  CHECK_THAT(ModalityRegistry::global().at("gaze").origin, Catch::Contains("libegom2p_modality_gaze.so"));
 }
 
 TEST_CASE("Builtin modalities: layouts of the tiny and base profiles", "[modalities]") {
@@ -54,8 +53,8 @@ TEST_CASE("Builtin modalities: layouts of the tiny and base profiles", "[modalit
 }
 
 TEST_CASE("Builtin modalities: config keys change the layout", "[modalities]") {
-  Config config = load_config("", {"modalities.rgb.height=128", "modalities.rgb.width=128",
-                                   "modalities.gaze.tokenizer.codebook_size=512"});
+  Config config = load_config(
+      "", {"modalities.rgb.height=128", "modalities.rgb.width=128", "modalities.gaze.tokenizer.codebook_size=512"});
   CHECK(config.modality("rgb").layout().grid == std::vector<int64_t>{5, 16, 16});
   CHECK(config.modality("gaze").layout().codebook_size == 512);
   CHECK(config.modality("depth").layout().grid == std::vector<int64_t>{5, 8, 8});

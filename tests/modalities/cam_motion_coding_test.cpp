@@ -1,10 +1,10 @@
 // The camera's motion coding (modalities.cam.token_coding: motion) on trajectories with known motions.
+#include "modalities/cam/cam_motion_coding.h"
 #include "framework/config.h"
 #include "framework/error.h"
 #include "framework/geometry.h"
 #include "framework/modality.h"
 #include "framework/tokenizer.h"
-#include "modalities/cam/cam_motion_coding.h"
 
 #include <ATen/ATen.h>
 #include <Eigen/Geometry>
@@ -44,9 +44,10 @@ std::vector<Eigen::Matrix4d> curvy_walk(int n) {
 
 }  // namespace
 
-TEST_CASE("cam motion coding: poses -> motions -> poses is the identity, and the first motion of a relative "
-          "trajectory is zero",
-          "[unit][cam]") {
+TEST_CASE(
+    "cam motion coding: poses -> motions -> poses is the identity, and the first motion of a relative "
+    "trajectory is zero",
+    "[unit][cam]") {
   const egom2p::cam::MotionCoding coding(30);
   const at::Tensor poses = nine_of(curvy_walk(60));
   const at::Tensor motions = coding.to_coded(poses);
@@ -72,8 +73,8 @@ TEST_CASE("cam motion coding: a constant motion is a constant code, and integrat
   const egom2p::cam::MotionCoding coding(rate);
   const at::Tensor motions = coding.to_coded(nine_of(poses));
   // r00 - 1, r20 (= -sin), and t_z as rates; every other entry 0.
-  const at::Tensor expected = at::tensor({std::cos(step) - 1, 0.0, -std::sin(step), 0.0, 0.0, 0.0, 0.0, 0.0, speed / rate},
-                                         at::kDouble) * rate;
+  const at::Tensor expected =
+      at::tensor({std::cos(step) - 1, 0.0, -std::sin(step), 0.0, 0.0, 0.0, 0.0, 0.0, speed / rate}, at::kDouble) * rate;
   for (int64_t i = 1; i <= 60; ++i) CHECK((motions[0][i] - expected).abs().max().item<double>() < 1e-9);
   at::Tensor constant = expected.expand({1, 61, 9}).clone();
   constant[0][0].zero_();

@@ -26,8 +26,7 @@ ClipMeta meta_for(const std::string& id) {
   return m;
 }
 
-Clip write_one(const test::TempDir& dir, const std::string& modality, const ClipSignal& signal,
-               ClipMeta meta) {
+Clip write_one(const test::TempDir& dir, const std::string& modality, const ClipSignal& signal, ClipMeta meta) {
   auto m = ModalityRegistry::global().create(modality);
   ClipWriter w(dir.path(), std::move(meta));
   m->write(w, signal);
@@ -45,9 +44,10 @@ TEST_CASE("rgb clip I/O: [16,3,64,64] in [-1,1] within H.264 tolerance", "[unit]
   const at::Tensor x = at::linspace(-1, 1, 64).view({1, 1, 1, 64});
   const at::Tensor f = at::arange(16).view({16, 1, 1, 1}).to(at::kFloat) / 16;
   const std::vector<int64_t> full{16, 1, 64, 64};
-  at::Tensor values = at::cat({(x + f + y * 0).sin().expand(full), y.expand(full) * 0.8,
-                               ((x * y - f).cos() - 0.5).expand(full)}, 1)
-                          .clamp(-1, 1).contiguous();
+  at::Tensor values =
+      at::cat({(x + f + y * 0).sin().expand(full), y.expand(full) * 0.8, ((x * y - f).cos() - 0.5).expand(full)}, 1)
+          .clamp(-1, 1)
+          .contiguous();
   const Clip clip = write_one(dir, "rgb", {values, {}}, meta_for("rgb"));
   CHECK(clip.entry("rgb").file == "rgb.mp4");
   CHECK(clip.entry("rgb").frames == 16);
@@ -155,6 +155,7 @@ TEST_CASE("load_clip_tensors reads clips on several threads in the store's order
     CHECK(some.ids[static_cast<size_t>(k)] == fmt::format("test/train/c{:02d}", 3 * k));
     CHECK(some.signal.values[k][30][0].item<double>() == Approx(0.15 * k));
   }
-  CHECK_THROWS_WITH(load_clip_tensors(dir.path().string(), *gaze, {}, "val"), Contains("no 'gaze' clips in split 'val'"));
+  CHECK_THROWS_WITH(load_clip_tensors(dir.path().string(), *gaze, {}, "val"),
+                    Contains("no 'gaze' clips in split 'val'"));
   at::set_num_threads(threads);
 }

@@ -1,12 +1,12 @@
+#include "modalities/rgb/feature_metrics.h"
 #include "framework/clip_signal.h"
 #include "framework/config.h"
 #include "framework/modality.h"
-#include "modalities/rgb/feature_metrics.h"
 #include "tests/test_support.h"
 
-#include <catch2/catch.hpp>
 #include <torch/script.h>
 #include <torch/torch.h>
+#include <catch2/catch.hpp>
 
 using namespace egom2p;
 using Catch::Contains;
@@ -108,16 +108,18 @@ TEST_CASE("FVD and LPIPS refuse networks and clips of the wrong shape", "[unit][
   };
   const at::Tensor clips = torch::rand({3, 2, 3, 4, 4}) * 2 - 1;
   // Features of 3 dimensions instead of [B, F].
-  const rgb::FeatureNetwork unflat(save("Unflat", "def forward(self, x):\n  return x.mean(dim=[3, 4])\n"), "FVD network");
+  const rgb::FeatureNetwork unflat(save("Unflat", "def forward(self, x):\n  return x.mean(dim=[3, 4])\n"),
+                                   "FVD network");
   CHECK_THROWS_WITH(rgb::fvd(unflat, clips, clips, 4), Contains("FVD network: expected [B, F] features, got 3 dims"));
   // One clip gives no covariance.
-  const rgb::FeatureNetwork means(save("Means", "def forward(self, x):\n  return x.mean(dim=[1, 3, 4])\n"), "FVD network");
+  const rgb::FeatureNetwork means(save("Means", "def forward(self, x):\n  return x.mean(dim=[1, 3, 4])\n"),
+                                  "FVD network");
   CHECK_THROWS_WITH(rgb::fvd(means, clips.narrow(0, 0, 1), clips, 4),
                     Contains("FVD: features of at least 2 clips are needed (got 1 rows)"));
   CHECK(rgb::fvd(means, clips, clips, 4) == Approx(0).margin(1e-9));
   // LPIPS: clips of two shapes, and a network that returns one distance for a whole batch.
-  const rgb::FeatureNetwork pairs(save("Pairs", "def forward(self, a, b):\n  return ((a - b) ** 2).mean(dim=[1, 2, 3])\n"),
-                                  "LPIPS network");
+  const rgb::FeatureNetwork pairs(
+      save("Pairs", "def forward(self, a, b):\n  return ((a - b) ** 2).mean(dim=[1, 2, 3])\n"), "LPIPS network");
   CHECK_THROWS_WITH(rgb::lpips(pairs, clips, clips.narrow(1, 0, 1), 4),
                     Contains("LPIPS: expected generated and real clips of one [N, T, 3, H, W] shape"));
   const rgb::FeatureNetwork total(save("Total", "def forward(self, a, b):\n  return ((a - b) ** 2).mean()\n"),

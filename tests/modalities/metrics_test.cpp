@@ -2,11 +2,11 @@
 #include "data/adapters/adapter_util.h"
 #include "framework/clip_signal.h"
 #include "framework/error.h"
-#include "models/modality_bases.h"
 #include "modalities/cam/cam_metrics.h"
 #include "modalities/depth/depth_metrics.h"
 #include "modalities/gaze/gaze_metrics.h"
 #include "modalities/rgb/rgb_metrics.h"
+#include "models/modality_bases.h"
 #include "tests/test_support.h"
 
 #include <ATen/ATen.h>
@@ -61,8 +61,8 @@ TEST_CASE("cam metrics: known per-step errors give the expected RTE and RRE", "[
   const auto gt = walk(40);
   // Each estimated step carries an extra 0.5 degree about z and 2 cm along the camera's x.
   const double extra = 0.5 * M_PI / 180;
-  const Eigen::Matrix4d err = pose(Eigen::AngleAxisd(extra, Eigen::Vector3d::UnitZ()).toRotationMatrix(),
-                                   Eigen::Vector3d(0.02, 0, 0));
+  const Eigen::Matrix4d err =
+      pose(Eigen::AngleAxisd(extra, Eigen::Vector3d::UnitZ()).toRotationMatrix(), Eigen::Vector3d(0.02, 0, 0));
   std::vector<Eigen::Matrix4d> est{gt[0]};
   for (size_t i = 1; i < gt.size(); ++i) est.push_back(est.back() * (geometry::invert_rigid(gt[i - 1]) * gt[i]) * err);
   const cam::TrajectoryErrors e = cam::trajectory_errors(gt, est, cam::Alignment::kNone);
@@ -116,8 +116,8 @@ TEST_CASE("cam metrics: real TUM fr1/xyz RGBDSLAM estimate against its ground tr
 TEST_CASE("gaze mse: only valid frames count", "[unit][metrics]") {
   at::Tensor gt = at::full({2, 4, 2}, 0.5);
   at::Tensor pred = gt.clone();
-  pred[0][1][0] = 0.6;                // error 0.1 in x on a valid frame
-  pred[1][2][1] = std::nanf("");      // garbage on an invalid frame
+  pred[0][1][0] = 0.6;            // error 0.1 in x on a valid frame
+  pred[1][2][1] = std::nanf("");  // garbage on an invalid frame
   at::Tensor valid = at::ones({2, 4}, at::kBool);
   valid[1][2] = false;
   CHECK(gaze::mse(pred, gt, valid) == Approx(0.01 / 14));
@@ -136,7 +136,7 @@ TEST_CASE("gaze mse: only valid frames count", "[unit][metrics]") {
 TEST_CASE("depth metrics: the per-sequence alignment recovers a known scale and shift exactly", "[unit][metrics]") {
   at::manual_seed(0);
   const at::Tensor gt = at::rand({4, 1, 8, 8}, at::kDouble) * 4 + 1;  // metres
-  const at::Tensor disparity = (gt.reciprocal() - 0.3) / 2.5;           // 2.5 p + 0.3 = 1 / gt
+  const at::Tensor disparity = (gt.reciprocal() - 0.3) / 2.5;         // 2.5 p + 0.3 = 1 / gt
   const at::Tensor valid = at::ones({4, 1, 8, 8}, at::kBool);
   const depth::ScaleShift a = depth::fit_disparity_scale_shift(disparity, gt, valid);
   CHECK(a.scale == Approx(2.5).epsilon(1e-12));

@@ -65,7 +65,8 @@ TEST_CASE("cosine quantizer: a dead code is replaced by a latent of the batch", 
   const QuantizerOutput out = q->forward(z);
   CHECK(out.codes_replaced == 1);
   const auto code2 = q->codebook()[2];
-  const bool is_latent = torch::allclose(code2, torch::tensor({0.8f, 0.6f})) || torch::allclose(code2, torch::tensor({0.0f, 1.0f}));
+  const bool is_latent =
+      torch::allclose(code2, torch::tensor({0.8f, 0.6f})) || torch::allclose(code2, torch::tensor({0.0f, 1.0f}));
   CHECK(is_latent);
   CHECK(q->cluster_size()[2].item<double>() == Approx(0.5));  // reset to the threshold
 }
@@ -87,7 +88,7 @@ TEST_CASE("cosine quantizer: a frozen codebook neither moves nor re-seeds, yet p
   CHECK(out.indices.equal(torch::tensor({0, 1}, torch::kLong)));
   out.quantized.sum().backward();
   CHECK(torch::allclose(z.grad(), torch::ones_like(z)));  // straight-through as before
-  q->set_update_codebook(true);  // updated again: the EMA moves code 0, code 2 is re-seeded
+  q->set_update_codebook(true);                           // updated again: the EMA moves code 0, code 2 is re-seeded
   CHECK(q->forward(torch::tensor({{4.0f, 3.0f}, {0.0f, 7.0f}})).codes_replaced == 1);
   CHECK_FALSE(torch::equal(q->codebook()[0], before[0]));
 }
@@ -115,7 +116,8 @@ TEST_CASE("cosine quantizer: training on clustered data uses every code", "[unit
   torch::manual_seed(3);  // before the codebook's random init too: the run is fixed whatever ran before
   CosineQuantizer q(o);
   q->train();
-  const auto centres = torch::nn::functional::normalize(torch::randn({16, 8}), torch::nn::functional::NormalizeFuncOptions().dim(1));
+  const auto centres =
+      torch::nn::functional::normalize(torch::randn({16, 8}), torch::nn::functional::NormalizeFuncOptions().dim(1));
   double perplexity = 0;
   for (int step = 0; step < 60; ++step) {
     const auto which = torch::randint(16, {512}, torch::kLong);

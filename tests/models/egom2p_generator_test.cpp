@@ -4,8 +4,8 @@
 #include "models/sincos_posemb.h"
 
 #include <ATen/CPUGeneratorImpl.h>
-#include <catch2/catch.hpp>
 #include <torch/torch.h>
+#include <catch2/catch.hpp>
 
 #include <numeric>
 #include <set>
@@ -105,8 +105,10 @@ TEST_CASE("generator: every position decoded once; the unconditional pass sees n
   CHECK(g.last_steps()[0][0].size() == 5);
 }
 
-TEST_CASE("generator: the target cross-entropy is the teacher-forced CE of every position; unconditioned it "
-          "ignores the conditions", "[unit][generator]") {
+TEST_CASE(
+    "generator: the target cross-entropy is the teacher-forced CE of every position; unconditioned it "
+    "ignores the conditions",
+    "[unit][generator]") {
   EgoM2P model = one_layer_model();
   Generator g(model);
   const auto cond = conditions();
@@ -125,11 +127,13 @@ TEST_CASE("generator: the target cross-entropy is the teacher-forced CE of every
   // Unconditioned, the batch is the same whatever the conditions: the same number exactly. A
   // random small model reacts to its conditions only slightly (here ~1e-5 nats), but it does.
   CHECK(g.target_cross_entropy(other, 1, truth, true) == g.target_cross_entropy(cond, 1, truth, true));
-  CHECK(std::abs(g.target_cross_entropy(other, 1, truth, false) - g.target_cross_entropy(cond, 1, truth, false)) > 1e-8);
+  CHECK(std::abs(g.target_cross_entropy(other, 1, truth, false) - g.target_cross_entropy(cond, 1, truth, false)) >
+        1e-8);
   CHECK_THROWS(g.target_cross_entropy(cond, 1, truth.view({1, 10}), false));
 }
 
-TEST_CASE("generator: samples are independent decodes of each clip, one of them equals generate()", "[unit][generator]") {
+TEST_CASE("generator: samples are independent decodes of each clip, one of them equals generate()",
+          "[unit][generator]") {
   Generator g(one_layer_model());
   const auto cond = conditions();
   GenerationOptions o;
@@ -171,9 +175,9 @@ TEST_CASE("generator: chained generation decodes each step in order, each joinin
   c.dim = 24;
   c.encoder_layers = c.decoder_layers = 1;
   c.heads = 2;
-  Generator g(EgoM2P(c, std::vector<ModalitySpec>{{"vid", 11, sincos_3d(2, 2, 2, 24)},
-                                                   {"a", 7, sincos_1d(5, 24)},
-                                                   {"b", 9, sincos_1d(4, 24)}}));
+  Generator g(
+      EgoM2P(c, std::vector<ModalitySpec>{
+                    {"vid", 11, sincos_3d(2, 2, 2, 24)}, {"a", 7, sincos_1d(5, 24)}, {"b", 9, sincos_1d(4, 24)}}));
   std::vector<ClipTokens> cond{{at::arange(8, at::kLong) % 11, at::Tensor(), at::Tensor()},
                                {(at::arange(8, at::kLong) * 3) % 11, at::Tensor(), at::Tensor()}};
   GenerationOptions o;

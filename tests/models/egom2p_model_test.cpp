@@ -1,17 +1,17 @@
 // The EgoM2P encoder-decoder (design.md §8): attention structure, padding, the loss, parameter counts
 // and weight-decay groups.
+#include "models/egom2p_model.h"
 #include "framework/config_node.h"
 #include "framework/config_reader.h"
 #include "framework/error.h"
 #include "framework/module_io.h"
 #include "framework/sample_stream.h"
 #include "framework/trainer.h"
-#include "models/egom2p_model.h"
 #include "models/sincos_posemb.h"
 
-#include <catch2/catch.hpp>
 #include <fmt/format.h>
 #include <torch/torch.h>
+#include <catch2/catch.hpp>
 
 #include <cmath>
 #include <set>
@@ -68,7 +68,7 @@ TEST_CASE("EgoM2P: a modality's predictions ignore the other modality's targets"
   b.target_tokens.masked_fill_(seq, 6);
   b.target_position.masked_fill_(seq, 4);
   const auto oa = model->forward(a), ob = model->forward(b);
-  CHECK(same(oa.logits[0], ob.logits[0]));            // "vid" unchanged
+  CHECK(same(oa.logits[0], ob.logits[0]));              // "vid" unchanged
   CHECK_FALSE(same(oa.logits[1], ob.logits[1], 1e-4));  // "seq" did change (the check can fail)
   // The input side does reach the decoder: another visible token changes "vid" predictions.
   TokenBatch c = a;
@@ -184,7 +184,8 @@ TEST_CASE("EgoM2P: model.loss_weights weight each modality's mean cross-entropy 
   double w = 0;
   CHECK(parse_loss_weight("gaze=0.5", name, w));
   CHECK((name == "gaze" && w == 0.5));
-  for (const char* bad : {"gaze", "=2", "gaze=", "gaze=-1", "gaze=2x", "gaze=nan"}) CHECK_FALSE(parse_loss_weight(bad, name, w));
+  for (const char* bad : {"gaze", "=2", "gaze=", "gaze=-1", "gaze=2x", "gaze=nan"})
+    CHECK_FALSE(parse_loss_weight(bad, name, w));
 }
 
 TEST_CASE("EgoM2P: smoothed code targets spread over the nearest codes by the median spacing", "[unit][egom2p]") {
@@ -204,7 +205,8 @@ TEST_CASE("EgoM2P: smoothed code targets spread over the nearest codes by the me
   // Narrow: nearly the true code alone. A duplicate pair does not make the scale 0.
   CHECK(smoothed_code_targets(v, 0.1)[1][1].item<double>() > 0.999);
   const at::Tensor dup = at::tensor({0.0, 0.0, 1.0, 2.0}, at::kDouble).unsqueeze(1);
-  CHECK(smoothed_code_targets(dup, 1.0)[0][0].item<double>() == Approx(smoothed_code_targets(dup, 1.0)[0][1].item<double>()));
+  CHECK(smoothed_code_targets(dup, 1.0)[0][0].item<double>() ==
+        Approx(smoothed_code_targets(dup, 1.0)[0][1].item<double>()));
   CHECK(smoothed_code_targets(dup, 1.0).isfinite().all().item<bool>());
   CHECK_THROWS_WITH(smoothed_code_targets(at::zeros({3, 2}), 1.0), Catch::Contains("all 3 code vectors are equal"));
   CHECK_THROWS_WITH(smoothed_code_targets(at::zeros({1, 2}), 1.0), Catch::Contains("expected [V >= 2, d]"));
@@ -216,7 +218,8 @@ TEST_CASE("EgoM2P: model.code_smoothing trains a modality on the smoothed target
   const TokenBatch x = batch();
   const at::Tensor vectors = at::arange(7, at::kFloat).unsqueeze(1);  // "seq" codes on a line
   const auto specs = [&](const EgoM2PConfig& c) {
-    return std::vector<ModalitySpec>{{"vid", 11, sincos_3d(2, 2, 2, c.dim), {}}, {"seq", 7, sincos_1d(5, c.dim), vectors}};
+    return std::vector<ModalitySpec>{{"vid", 11, sincos_3d(2, 2, 2, c.dim), {}},
+                                     {"seq", 7, sincos_1d(5, c.dim), vectors}};
   };
   EgoM2PConfig c = small_config();
   torch::manual_seed(3);
@@ -248,7 +251,8 @@ TEST_CASE("EgoM2P: model.code_smoothing trains a modality on the smoothed target
   CHECK(c.reads_code_vectors("vid"));
   c.code_embeddings = false;
   c.code_smoothing = {"gaze=1"};
-  CHECK_THROWS_WITH(EgoM2P(c, specs(c)), Catch::Contains("model.code_smoothing: 'gaze=1' names no modality of the model (vid, seq)"));
+  CHECK_THROWS_WITH(EgoM2P(c, specs(c)),
+                    Catch::Contains("model.code_smoothing: 'gaze=1' names no modality of the model (vid, seq)"));
   c.code_smoothing = {"vid=1"};
   CHECK_THROWS_WITH(EgoM2P(c, specs(c)), Catch::Contains("the tokenizer of vid gives no code vectors"));
   c.code_smoothing = {"seq=1"};  // a table of the wrong size
@@ -290,9 +294,9 @@ TEST_CASE("EgoM2P: parameter counts follow the formula; heads tied or not", "[un
   // And the module really has that many (built once: ~1.2 GB of fp32).
   base.tie_heads = true;
   EgoM2P big(base, std::vector<ModalitySpec>{{"rgb", 64000, sincos_3d(5, 32, 32, d)},
-                    {"depth", 64000, sincos_3d(5, 32, 32, d)},
-                    {"gaze", 256, sincos_1d(30, d)},
-                    {"cam", 256, sincos_1d(30, d)}});
+                                             {"depth", 64000, sincos_3d(5, 32, 32, d)},
+                                             {"gaze", 256, sincos_1d(30, d)},
+                                             {"cam", 256, sincos_1d(30, d)}});
   CHECK(count_parameters(*big) == base_tied);
 }
 
@@ -328,11 +332,11 @@ TEST_CASE("EgoM2P: code embeddings start from the tokenizer's code vectors, tied
     c.token_embedding_std = 1.0;  // as the tiny config: at 0.02 the codes barely move the logits
     torch::manual_seed(5);
     EgoM2P model(c, std::vector<ModalitySpec>{{"vid", 11, sincos_3d(2, 2, 2, c.dim), {}},
-                                               {"seq", 7, sincos_1d(5, c.dim), vectors}});
+                                              {"seq", 7, sincos_1d(5, c.dim), vectors}});
     // Only "seq" has vectors: one projection in (tied) or in and out (untied).
     CHECK(count_parameters(*model) == egom2p_parameter_formula(c, {11, 7}, {0, 3}));
-    CHECK(count_parameters(*model) == egom2p_parameter_formula(small_config(), {11, 7}) +
-                                          (tie ? 0 : (11 + 7) * 24) + 3 * 24 * (tie ? 1 : 2));
+    CHECK(count_parameters(*model) ==
+          egom2p_parameter_formula(small_config(), {11, 7}) + (tie ? 0 : (11 + 7) * 24) + 3 * 24 * (tie ? 1 : 2));
     model->eval();
     torch::NoGradGuard no_grad;
     TokenSample a = sample({0, 1}, {2, 3}, {0}, {1, 2});
@@ -352,7 +356,7 @@ TEST_CASE("EgoM2P: code embeddings start from the tokenizer's code vectors, tied
   // Without code_embeddings the vectors are ignored, and so is their count.
   EgoM2PConfig plain = small_config();
   EgoM2P ignored(plain, std::vector<ModalitySpec>{{"vid", 11, sincos_3d(2, 2, 2, plain.dim), {}},
-                                                   {"seq", 7, sincos_1d(5, plain.dim), vectors}});
+                                                  {"seq", 7, sincos_1d(5, plain.dim), vectors}});
   CHECK(count_parameters(*ignored) == egom2p_parameter_formula(plain, {11, 7}, {0, 3}));
   // A table of the wrong size is refused, naming the modality.
   EgoM2PConfig c = small_config();

@@ -59,8 +59,11 @@ TEST_CASE("EgoM2P: a tiny model overfits one fixed batch", "[unit][egom2p_traini
   egom2p::test::TempDir dir;
   Trainer trainer(train_config(150), *m, dir.path().string());
   const double first = m->forward(fixed).loss.item<double>();
-  const TrainResult r = trainer.fit([&](int64_t, int64_t) { return LossTerms{{"loss", m->forward(fixed).loss}}; },
-                                    {}, false);
+  const TrainResult r = trainer.fit(
+      [&](int64_t, int64_t) {
+        return LossTerms{{"loss", m->forward(fixed).loss}};
+      },
+      {}, false);
   INFO("loss " << first << " -> " << r.last_train.at("loss"));
   CHECK(first > 2.0);  // ~ln 16 at the start
   CHECK(r.last_train.at("loss") < 0.05);

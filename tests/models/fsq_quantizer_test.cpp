@@ -6,7 +6,8 @@
 using namespace egom2p::models;
 
 TEST_CASE("fsq: index -> code -> index round trip over every index of both level sets", "[unit][fsq]") {
-  for (const std::vector<int64_t>& levels : {std::vector<int64_t>{8, 8, 8, 5, 5, 5}, std::vector<int64_t>{8, 5, 5, 5}}) {
+  for (const std::vector<int64_t>& levels :
+       {std::vector<int64_t>{8, 8, 8, 5, 5, 5}, std::vector<int64_t>{8, 5, 5, 5}}) {
     FsqQuantizer q(levels);
     const at::Tensor all = torch::arange(q->codebook_size(), torch::kLong);
     const at::Tensor codes = q->codes_of(all);
@@ -15,7 +16,8 @@ TEST_CASE("fsq: index -> code -> index round trip over every index of both level
     // Quantizing a code's own pre-image gives the code back: atanh inverts the bound.
     const at::Tensor half_width = torch::tensor(std::vector<float>(levels.begin(), levels.end())).div(2).floor();
     const at::Tensor half_l = (torch::tensor(std::vector<float>(levels.begin(), levels.end())) - 1) * (1 + 1e-3) / 2;
-    const at::Tensor offset = torch::tensor(std::vector<float>(levels.begin(), levels.end())).remainder(2).eq(0).to(torch::kFloat) * 0.5;
+    const at::Tensor offset =
+        torch::tensor(std::vector<float>(levels.begin(), levels.end())).remainder(2).eq(0).to(torch::kFloat) * 0.5;
     const at::Tensor z = torch::atanh((codes * half_width + offset) / half_l) - torch::atanh(offset / half_l);
     const auto out = q->forward(z);
     CHECK(out.indices.equal(all));
@@ -37,8 +39,8 @@ TEST_CASE("fsq: straight-through gradient of the rounding", "[unit][fsq]") {
   // d code / dz = d bound / dz / (L // 2) = half_l (1 - tanh^2(z + shift)) / (L // 2): rounding passes 1.
   const double h8 = 7 * 1.001 / 2, h5 = 4 * 1.001 / 2, s8 = std::atanh(0.5 / h8);
   const at::Tensor zd = z.detach().to(torch::kDouble);
-  const at::Tensor expect = torch::stack({h8 * (1 - torch::tanh(zd.select(1, 0) + s8).pow(2)) / 4,
-                                          h5 * (1 - torch::tanh(zd.select(1, 1)).pow(2)) / 2}, 1);
+  const at::Tensor expect = torch::stack(
+      {h8 * (1 - torch::tanh(zd.select(1, 0) + s8).pow(2)) / 4, h5 * (1 - torch::tanh(zd.select(1, 1)).pow(2)) / 2}, 1);
   CHECK(torch::allclose(z.grad().to(torch::kDouble), expect, 1e-5, 1e-6));
 }
 

@@ -160,8 +160,10 @@ TEST_CASE("A cosmos config that is no Cosmos layout is refused naming the settin
 
 TEST_CASE("Archives of a newer PyTorch's layout import to the same ids and video", "[cosmos]") {
   test::TempDir tmp;
-  const std::string enc = test::repack_as_newer_torch(cosmos_fixture("dv4x8x8/encoder.jit"), (tmp / "encoder.jit").string());
-  const std::string dec = test::repack_as_newer_torch(cosmos_fixture("dv4x8x8/decoder.jit"), (tmp / "decoder.jit").string());
+  const std::string enc =
+      test::repack_as_newer_torch(cosmos_fixture("dv4x8x8/encoder.jit"), (tmp / "encoder.jit").string());
+  const std::string dec =
+      test::repack_as_newer_torch(cosmos_fixture("dv4x8x8/decoder.jit"), (tmp / "decoder.jit").string());
   CHECK(read_script_archive(enc).version == "10");
   check_network("dv4x8x8", import_cosmos(enc, dec, 8, 4));
 }
@@ -185,7 +187,9 @@ ScriptArchive with(ScriptArchive a, const std::string& name, const at::Tensor& v
 TEST_CASE("Archives that are no Cosmos DV pair are refused naming the tensor", "[cosmos]") {
   const ScriptArchive enc = read_script_archive(cosmos_fixture("dv4x8x8/encoder.jit"));
   const ScriptArchive dec = read_script_archive(cosmos_fixture("dv4x8x8/decoder.jit"));
-  const auto describe = [](const ScriptArchive& e, const ScriptArchive& d) { return describe_official_cosmos(e, d, 8, 4); };
+  const auto describe = [](const ScriptArchive& e, const ScriptArchive& d) {
+    return describe_official_cosmos(e, d, 8, 4);
+  };
   CHECK_NOTHROW(describe(enc, dec));
   CHECK_THROWS_WITH(describe(with(enc, "encoder.patcher3d.wavelets", at::ones({2})), dec),
                     Catch::Contains("only the Haar patcher"));
@@ -233,7 +237,8 @@ TEST_CASE("A Cosmos tokenizer refuses inputs and settings it cannot take", "[cos
   CHECK_THROWS_WITH(CosmosTokenizer(o), Catch::Contains("input_channels 1 for a 3-channel modality"));
   o.config.input_channels = 0;
   CosmosTokenizer tok(o);
-  CHECK_THROWS_WITH(tok.encode(torch::zeros({1, 16, 3, 32, 48}), {}), Catch::Contains("expected [B, 16, 3, 32, 32] input"));
+  CHECK_THROWS_WITH(tok.encode(torch::zeros({1, 16, 3, 32, 48}), {}),
+                    Catch::Contains("expected [B, 16, 3, 32, 32] input"));
   CHECK_THROWS_WITH(tok.decode(torch::zeros({1, 7}, torch::kLong)), Catch::Contains("expected [B, 80] tokens"));
   VideoTokenizerConfig c;
   c.network = "cosmos";

@@ -51,8 +51,7 @@ int64_t index_of(const EgoM2P& model, const std::string& name) {
 }
 
 /// The model's logits for `target` at `positions` (no decoded tokens yet), conditioned on `inputs`.
-at::Tensor first_step_logits(EgoM2P& model,
-                             const std::vector<std::pair<std::string, at::Tensor>>& inputs,
+at::Tensor first_step_logits(EgoM2P& model, const std::vector<std::pair<std::string, at::Tensor>>& inputs,
                              const std::string& target, const at::Tensor& positions) {
   torch::NoGradGuard no_grad;
   ClipTokens conditions(model->modalities().size());
@@ -60,11 +59,9 @@ at::Tensor first_step_logits(EgoM2P& model,
     conditions[static_cast<size_t>(index_of(model, name))] = tokens.reshape({-1}).to(at::kLong);
   const int64_t t = index_of(model, target);
   const int64_t n = model->modalities()[static_cast<size_t>(t)].posemb.size(0);
-  std::vector<int64_t> chosen(positions.data_ptr<int64_t>(),
-                              positions.data_ptr<int64_t>() + positions.numel());
+  std::vector<int64_t> chosen(positions.data_ptr<int64_t>(), positions.data_ptr<int64_t>() + positions.numel());
   Generator gen(model);
-  const TokenBatch batch =
-      gen.step_batch({conditions}, t, at::zeros({1, n}, at::kLong), {{}}, {chosen}, false);
+  const TokenBatch batch = gen.step_batch({conditions}, t, at::zeros({1, n}, at::kLong), {{}}, {chosen}, false);
   return model->forward(batch).logits[static_cast<size_t>(t)];
 }
 
@@ -102,24 +99,22 @@ TEST_CASE("The imported official model's logits equal the official forward's", "
   const auto out = read_npz(fixture("egom2p_outputs.npz"));
   const at::Tensor rgb = out.at("rgb_tokens");
   SECTION("rgb -> cam, the first of 3 steps") {
-    const at::Tensor logits =
-        first_step_logits(m.model, {{"rgb", rgb}}, "cam", out.at("rgb2cam_positions"));
+    const at::Tensor logits = first_step_logits(m.model, {{"rgb", rgb}}, "cam", out.at("rgb2cam_positions"));
     const at::Tensor expected = out.at("rgb2cam_logits");
     REQUIRE(logits.sizes() == expected.sizes());
     CHECK((logits - expected).abs().max().item<double>() < 1e-4);
     CHECK(expected.abs().max().item<double>() > 0.1);  // not a trivially small output
   }
   SECTION("rgb -> depth, the first of 3 steps (1707 positions)") {
-    const at::Tensor logits =
-        first_step_logits(m.model, {{"rgb", rgb}}, "depth", out.at("rgb2depth_positions"));
+    const at::Tensor logits = first_step_logits(m.model, {{"rgb", rgb}}, "depth", out.at("rgb2depth_positions"));
     const at::Tensor expected = out.at("rgb2depth_logits");
     REQUIRE(logits.sizes() == expected.sizes());
     CHECK((logits - expected).abs().max().item<double>() < 1e-4);
   }
   SECTION("gaze -> cam with the GELU model (biases, LayerNorm biases)") {
     Imported g = import_fixture("egom2p_gelu.pth");
-    const at::Tensor logits = first_step_logits(g.model, {{"gaze", out.at("gaze_tokens")}}, "cam",
-                                                out.at("gaze2cam_positions"));
+    const at::Tensor logits =
+        first_step_logits(g.model, {{"gaze", out.at("gaze_tokens")}}, "cam", out.at("gaze2cam_positions"));
     const at::Tensor expected = out.at("gaze2cam_logits");
     REQUIRE(logits.sizes() == expected.sizes());
     CHECK((logits - expected).abs().max().item<double>() < 1e-4);
@@ -135,8 +130,7 @@ TEST_CASE("This project's fixed positions are the official ones", "[official]") 
   CHECK((sincos_1d(30, 192) - seq).abs().max().item<double>() < 1e-5);
 }
 
-TEST_CASE("Official model names follow the official sizes, and other layouts are refused",
-          "[official]") {
+TEST_CASE("Official model names follow the official sizes, and other layouts are refused", "[official]") {
   EgoM2PConfig c;
   c.dim = 768, c.heads = 12, c.encoder_layers = 12, c.decoder_layers = 12;
   c.tie_heads = false, c.context_bias = true;
@@ -151,46 +145,35 @@ TEST_CASE("Official model names follow the official sizes, and other layouts are
   CHECK_THROWS_AS(official_model_name(tied), UsageError);
   EgoM2PConfig narrow = c;
   narrow.dim = 256, narrow.heads = 4;
-  CHECK_THROWS_WITH(official_model_name(narrow),
-                    Catch::Contains("width 256 is none of the official sizes"));
+  CHECK_THROWS_WITH(official_model_name(narrow), Catch::Contains("width 256 is none of the official sizes"));
   EgoM2PConfig half = c;
   half.norm_bias = false;  // a GELU model without LayerNorm biases is no official one
   CHECK_THROWS_AS(official_model_name(half), UsageError);
 }
 
-TEST_CASE(
-    "An official checkpoint without the model's name, or of a variant not supported, is refused",
-    "[official]") {
+TEST_CASE("An official checkpoint without the model's name, or of a variant not supported, is refused", "[official]") {
   const std::string path = fixture("egom2p_gelu.pth");
   const PickleValue root = read_torch_pickle(path);
   const StateDict state = state_dict_of(*root.get("model"), path);
   const PickleValue no_args = make_namespace({{"in_domains", PickleValue::list()}});
-  CHECK_THROWS_WITH(describe_official_model(no_args, state, path),
-                    Catch::Contains("name no model (args.model"));
+  CHECK_THROWS_WITH(describe_official_model(no_args, state, path), Catch::Contains("name no model (args.model"));
   const PickleValue qknorm =
       make_namespace({{"model", PickleValue::string("egom2p_base_12e_12d_swiglu_qknorm_nobias")}});
-  CHECK_THROWS_WITH(describe_official_model(qknorm, state, path),
-                    Catch::Contains("qk-norm and causal-decoder"));
-  const PickleValue other =
-      make_namespace({{"model", PickleValue::string("fm_base_12e_12d_swiglu_nobias")}});
-  CHECK_THROWS_WITH(describe_official_model(other, state, path),
-                    Catch::Contains("is not an official EgoM2P name"));
+  CHECK_THROWS_WITH(describe_official_model(qknorm, state, path), Catch::Contains("qk-norm and causal-decoder"));
+  const PickleValue other = make_namespace({{"model", PickleValue::string("fm_base_12e_12d_swiglu_nobias")}});
+  CHECK_THROWS_WITH(describe_official_model(other, state, path), Catch::Contains("is not an official EgoM2P name"));
   StateDict one_sided = state;
   for (auto it = one_sided.begin(); it != one_sided.end();)
-    it = it->first.rfind("decoder_embeddings.tok_gaze.", 0) == 0 ? one_sided.erase(it)
-                                                                 : std::next(it);
-  CHECK_THROWS_WITH(
-      describe_official_model(*root.get("args"), one_sided, path),
-      Catch::Contains(
-          "encoder modalities [tok_cam, tok_gaze] and decoder modalities [tok_cam] differ"));
+    it = it->first.rfind("decoder_embeddings.tok_gaze.", 0) == 0 ? one_sided.erase(it) : std::next(it);
+  CHECK_THROWS_WITH(describe_official_model(*root.get("args"), one_sided, path),
+                    Catch::Contains("encoder modalities [tok_cam, tok_gaze] and decoder modalities [tok_cam] differ"));
 }
 
 TEST_CASE("Official sampling reproduces the official generate() token for token", "[official]") {
   Imported m = import_fixture("egom2p_swiglu.pth");
   const auto out = read_npz(fixture("egom2p_outputs.npz"));
   ClipTokens conditions(m.model->modalities().size());
-  conditions[static_cast<size_t>(index_of(m.model, "rgb"))] =
-      out.at("rgb_tokens").reshape({-1}).to(at::kLong);
+  conditions[static_cast<size_t>(index_of(m.model, "rgb"))] = out.at("rgb_tokens").reshape({-1}).to(at::kLong);
   GenerationOptions o;  // the official eval scripts' settings
   o.cfg = 2.0, o.temperature = 0.01, o.top_p = 0.8, o.seed = 0, o.sampling = "official";
   Generator gen(m.model);
@@ -214,14 +197,12 @@ TEST_CASE("Official sampling reproduces the official generate() token for token"
 TEST_CASE("The official top-p keeps the entry that crosses p and drops the rest", "[official]") {
   // probabilities 0.5, 0.3, 0.2 (as logits): p 0.7 keeps 0.5 and 0.3 (0.5 < 0.7, 0.8 > 0.7), drops
   // 0.2.
-  const at::Tensor logits =
-      at::tensor({std::log(0.2), std::log(0.5), std::log(0.3)}, at::kFloat).unsqueeze(0);
+  const at::Tensor logits = at::tensor({std::log(0.2), std::log(0.5), std::log(0.3)}, at::kFloat).unsqueeze(0);
   const at::Tensor kept = official_top_p_filter(logits, 0.7);
   CHECK(std::isinf(kept[0][0].item<float>()));
   CHECK_FALSE(std::isinf(kept[0][1].item<float>()));
   CHECK_FALSE(std::isinf(kept[0][2].item<float>()));
-  CHECK_FALSE(std::isinf(
-      official_top_p_filter(logits, 0.1)[0][1].item<float>()));  // the first always stays
+  CHECK_FALSE(std::isinf(official_top_p_filter(logits, 0.1)[0][1].item<float>()));  // the first always stays
   CHECK(std::isinf(official_top_p_filter(logits, 0.1)[0][2].item<float>()));
 }
 
@@ -240,16 +221,14 @@ TEST_CASE("Mutated official checkpoints end in a clear error, never a crash", "[
       std::string data = zip.read(e);
       if (e.name.size() > 8 && e.name.compare(e.name.size() - 8, 8, "data.pkl") == 0) {
         if (c % 4 == 0) data.resize(rng() % data.size());
-        for (int i = 0; i < 1 + c % 3; ++i)
-          data[rng() % data.size()] = static_cast<char>(rng() % 256);
+        for (int i = 0; i < 1 + c % 3; ++i) data[rng() % data.size()] = static_cast<char>(rng() % 256);
       }
       out.add(e.name, std::move(data));
     }
     out.write(mutated);
     try {
       const PickleValue root = read_torch_pickle(mutated);
-      EGOM2P_CHECK(root.is(PickleValue::Kind::kDict) && root.get("model") && root.get("args"),
-                   DataError, "no model");
+      EGOM2P_CHECK(root.is(PickleValue::Kind::kDict) && root.get("model") && root.get("args"), DataError, "no model");
       const StateDict state = state_dict_of(*root.get("model"), mutated);
       const OfficialModel info = describe_official_model(*root.get("args"), state, mutated);
       std::vector<ModalitySpec> specs;

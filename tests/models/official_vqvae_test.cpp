@@ -17,8 +17,7 @@ std::string fixture(const std::string& name) {
   return std::string(EGOM2P_SOURCE_DIR) + "/tests/fixtures/official/" + name;
 }
 
-std::shared_ptr<SequenceVqVae> import_vqvae(const std::string& name,
-                                            OfficialVqVae* info_out = nullptr) {
+std::shared_ptr<SequenceVqVae> import_vqvae(const std::string& name, OfficialVqVae* info_out = nullptr) {
   const std::string path = fixture(name);
   const PickleValue root = read_torch_pickle(path);
   const StateDict state = state_dict_of(*root.get("model"), path);
@@ -34,8 +33,7 @@ std::shared_ptr<SequenceVqVae> import_vqvae(const std::string& name,
 
 }  // namespace
 
-TEST_CASE("The official camera tokenizer's tokens and reconstruction of the real cam.npy",
-          "[official]") {
+TEST_CASE("The official camera tokenizer's tokens and reconstruction of the real cam.npy", "[official]") {
   OfficialVqVae info;
   auto cam = import_vqvae("vqvae_cam.pth", &info);
   CHECK(info.config.dim == 64);
@@ -53,13 +51,11 @@ TEST_CASE("The official camera tokenizer's tokens and reconstruction of the real
   CHECK(out.at("cam_recon").abs().max().item<double>() > 0.1);
 }
 
-TEST_CASE("The official gaze tokenizer's tokens and reconstruction of the real gaze.npy",
-          "[official]") {
+TEST_CASE("The official gaze tokenizer's tokens and reconstruction of the real gaze.npy", "[official]") {
   auto gaze = import_vqvae("vqvae_gaze.pth");
   const auto out = read_npz(fixture("vqvae_outputs.npz"));
   torch::NoGradGuard no_grad;
-  const at::Tensor in =
-      out.at("gaze_input");  // the official encoder's input: (g - 0.5) / 0.5, then the mask
+  const at::Tensor in = out.at("gaze_input");  // the official encoder's input: (g - 0.5) / 0.5, then the mask
   const at::Tensor mask = in.select(1, 2) > 0;
   const at::Tensor x = (in.narrow(1, 0, 2) * 0.5 + 0.5).unsqueeze(0);
   CHECK(at::equal(gaze->encode(x, mask.unsqueeze(0))[0], out.at("gaze_tokens")));
@@ -88,12 +84,10 @@ TEST_CASE("A tokenizer checkpoint of another kind is refused with what is wrong"
   const PickleValue memcodes = make_namespace({{"domain", PickleValue::string("cam")},
                                                {"quantizer_type", PickleValue::string("memcodes")},
                                                {"norm_codes", PickleValue::boolean(true)}});
-  CHECK_THROWS_WITH(describe_official_vqvae(memcodes, state, path),
-                    Catch::Contains("quantizer 'memcodes'"));
+  CHECK_THROWS_WITH(describe_official_vqvae(memcodes, state, path), Catch::Contains("quantizer 'memcodes'"));
   const PickleValue rgb = make_namespace({{"domain", PickleValue::string("rgb")}});
   CHECK_THROWS_WITH(describe_official_vqvae(rgb, state, path), Catch::Contains("domain 'rgb'"));
-  CHECK_THROWS_WITH(describe_official_vqvae(make_namespace({}), state, path),
-                    Catch::Contains("have no 'domain'"));
+  CHECK_THROWS_WITH(describe_official_vqvae(make_namespace({}), state, path), Catch::Contains("have no 'domain'"));
   OfficialVqVae info = describe_official_vqvae(*root.get("args"), state, path);
   SequenceVqVaeOptions o;
   o.channels = 9, o.frames = 60, o.config = info.config;
@@ -101,8 +95,6 @@ TEST_CASE("A tokenizer checkpoint of another kind is refused with what is wrong"
   StateDict partial = state;
   partial.erase("decoder.out_proj.weight");
   partial["decoder.extra.weight"] = at::zeros({1});
-  CHECK_THROWS_WITH(
-      load_official_vqvae_state(model, info, partial, path),
-      Catch::Contains(
-          "missing keys: decoder.out_proj.weight; unexpected keys: decoder.extra.weight"));
+  CHECK_THROWS_WITH(load_official_vqvae_state(model, info, partial, path),
+                    Catch::Contains("missing keys: decoder.out_proj.weight; unexpected keys: decoder.extra.weight"));
 }

@@ -16,8 +16,7 @@ class PatternSource final : public TokenSource {
   std::vector<int64_t> dataset_sizes() const override { return {40, 20}; }
   std::vector<at::Tensor> tokens(int64_t dataset, int64_t clip) const override {
     const int64_t s = clip * 7 + dataset * 3;
-    std::vector<at::Tensor> t{(at::arange(8, at::kLong) * (1 + s % 3) + s) % 16,
-                              (at::arange(6, at::kLong) + s) % 16};
+    std::vector<at::Tensor> t{(at::arange(8, at::kLong) * (1 + s % 3) + s) % 16, (at::arange(6, at::kLong) + s) % 16};
     if (dataset == 1) t[1] = at::Tensor();  // a dataset without "seq"
     return t;
   }

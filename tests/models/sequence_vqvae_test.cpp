@@ -1,6 +1,6 @@
+#include "models/sequence_vqvae.h"
 #include "framework/autocast_scope.h"
 #include "framework/error.h"
-#include "models/sequence_vqvae.h"
 #include "tests/models/vqvae_fixtures.h"
 #include "tests/test_support.h"
 
@@ -10,8 +10,6 @@
 
 using namespace egom2p::models;
 using namespace egom2p::models::test;
-
-
 
 TEST_CASE("sequence VQ-VAE: a normalization of another size or a non-positive std is refused", "[unit][vqvae]") {
   SequenceVqVae m(tiny());
@@ -65,13 +63,12 @@ TEST_CASE("sequence VQ-VAE: the codebook is updated only before codebook_updates
 TEST_CASE("masked MSE ignores invalid entries, NaN included", "[unit][vqvae]") {
   auto y = torch::zeros({1, 4, 2});
   auto p = torch::zeros({1, 4, 2});
-  p[0][1] = 1.0;                  // valid error
-  p[0][3] = std::nanf("");        // invalid garbage
+  p[0][1] = 1.0;            // valid error
+  p[0][3] = std::nanf("");  // invalid garbage
   y[0][3] = std::nanf("");
   auto m = torch::tensor({{1, 1, 1, 0}}).to(torch::kBool);
   CHECK(masked_mse(p, y, m).item<float>() == Approx(2.0 / 6));
 }
-
 
 TEST_CASE("sequence VQ-VAE under bf16 autocast: latents, quantizer and losses stay fp32", "[unit][vqvae]") {
   // tokenizer.train_precision bf16 runs the forward under autocast. The quantizer's commitment
@@ -97,9 +94,10 @@ class ReversedDoubled final : public SignalCoding {
 };
 }  // namespace
 
-TEST_CASE("sequence VQ-VAE with a signal coding: the encoder, the loss and the normalization see the coded "
-          "signal, and decode returns the signal",
-          "[unit][vqvae]") {
+TEST_CASE(
+    "sequence VQ-VAE with a signal coding: the encoder, the loss and the normalization see the coded "
+    "signal, and decode returns the signal",
+    "[unit][vqvae]") {
   const auto coding = std::make_shared<ReversedDoubled>();
   SequenceVqVaeOptions o = tiny();
   torch::manual_seed(5);

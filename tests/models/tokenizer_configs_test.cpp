@@ -1,6 +1,6 @@
+#include "models/tokenizer_configs.h"
 #include "framework/config_node.h"
 #include "framework/config_reader.h"
-#include "models/tokenizer_configs.h"
 
 #include <catch2/catch.hpp>
 
@@ -13,11 +13,10 @@ TEST_CASE("VideoTokenizerConfig: latent grid of the DV 4x8x8 tokenizer", "[model
     std::vector<int64_t> grid;
   };
   const Case cases[] = {
-      {16, 256, 256, {5, 32, 32}},  // the paper: 5120 tokens
-      {17, 256, 256, {5, 32, 32}},  // 1 + ceil(16/4)
-      {16, 64, 64, {5, 8, 8}},      // tiny: 320 tokens
-      {1, 64, 64, {1, 8, 8}},
-      {16, 120, 200, {5, 16, 26}},  // padded to 128 x 208
+      {16, 256, 256, {5, 32, 32}},                               // the paper: 5120 tokens
+      {17, 256, 256, {5, 32, 32}},                               // 1 + ceil(16/4)
+      {16, 64, 64, {5, 8, 8}},                                   // tiny: 320 tokens
+      {1, 64, 64, {1, 8, 8}},      {16, 120, 200, {5, 16, 26}},  // padded to 128 x 208
   };
   const VideoTokenizerConfig c = VideoTokenizerConfig::for_profile(Profile::kBase);
   for (const auto& k : cases) {
@@ -73,6 +72,5 @@ TEST_CASE("SequenceTokenizerConfig: 60 samples -> 30 tokens", "[models][tokenize
   c.patch_size = 4;
   CHECK(c.grid(f) == std::vector<int64_t>{15});
   SequenceTokenizerConfig bad;
-  CHECK_THROWS_AS(ConfigReader::read(parse_config_text("dim: 100\nnum_heads: 12\n", "s.yaml"), bad),
-                  ConfigError);
+  CHECK_THROWS_AS(ConfigReader::read(parse_config_text("dim: 100\nnum_heads: 12\n", "s.yaml"), bad), ConfigError);
 }

@@ -19,8 +19,10 @@ TEST_CASE("haar: the inverse reconstructs the input, frame counts", "[unit][haar
     CHECK(back.size(2) == 4 * p.size(2) - 3);
     CHECK(torch::allclose(back.narrow(2, 0, t), x, 1e-12, 1e-12));
     // Orthonormal up to the 1/(2 sqrt 2) per level: energy scales by 1/8 per level.
-    if (t % 4 == 1) CHECK(p.pow(2).sum().item<double>() * 64 == Approx(
-                              torch::cat({x.narrow(2, 0, 1).expand({-1, -1, 3, -1, -1}), x}, 2).pow(2).sum().item<double>()).epsilon(1e-9));
+    if (t % 4 == 1)
+      CHECK(p.pow(2).sum().item<double>() * 64 ==
+            Approx(torch::cat({x.narrow(2, 0, 1).expand({-1, -1, 3, -1, -1}), x}, 2).pow(2).sum().item<double>())
+                .epsilon(1e-9));
   }
 }
 
@@ -56,7 +58,7 @@ TEST_CASE("causal conv: the temporal part equals Conv3d (3,1,1) on a front-padde
   torch::NoGradGuard g;
   const at::Tensor x = torch::randn({2, 3, 5, 4, 4});  // [B, C, T, H, W]
   const at::Tensor padded = torch::cat({x.narrow(2, 0, 1), x.narrow(2, 0, 1), x}, 2);
-  const at::Tensor w = conv->named_parameters()["weight"];  // [k, in, out]
+  const at::Tensor w = conv->named_parameters()["weight"];                 // [k, in, out]
   const at::Tensor w3 = w.permute({2, 1, 0}).unsqueeze(-1).unsqueeze(-1);  // [out, in, k, 1, 1]
   const at::Tensor expect = torch::conv3d(padded, w3, conv->named_parameters()["bias"]);
   const at::Tensor got = from_channels_last_video(conv(to_channels_last_video(x)));
@@ -89,7 +91,8 @@ TEST_CASE("ssim: identical images give 1, a known value for a constant offset", 
   const double c1 = 1e-4, u = 0.4, c = 0.1;
   CHECK(ssim(flat, flat + c, 1.0).item<double>() == Approx((2 * u * (u + c) + c1) / (u * u + (u + c) * (u + c) + c1)));
   CHECK(ssim(a, a.flip(3), 1.0).max().item<double>() < 0.5);
-  CHECK_THROWS_WITH(ssim(torch::zeros({1, 1, 8, 8}), torch::zeros({1, 1, 8, 8}), 1.0), Catch::Contains("at least 11x11"));
+  CHECK_THROWS_WITH(ssim(torch::zeros({1, 1, 8, 8}), torch::zeros({1, 1, 8, 8}), 1.0),
+                    Catch::Contains("at least 11x11"));
 }
 
 TEST_CASE("ssim: computed in fp32 inside a bf16 autocast, for bf16 images too", "[unit][ssim]") {

@@ -1,6 +1,6 @@
+#include "models/video_tokenizer.h"
 #include "framework/autocast_scope.h"
 #include "models/torchscript_tokenizer.h"
-#include "models/video_tokenizer.h"
 #include "tests/test_support.h"
 
 #include <ATen/autocast_mode.h>
@@ -43,7 +43,8 @@ TEST_CASE("video tokenizer: token grid, code range and decoded shape (tiny profi
   CHECK(t2.view({2, 5, 64}).select(1, 0).equal(tokens.view({2, 5, 64}).select(1, 0)));
 }
 
-TEST_CASE("video tokenizer: the cells network codes each latent cell from that cell's pixels alone", "[unit][video_tokenizer]") {
+TEST_CASE("video tokenizer: the cells network codes each latent cell from that cell's pixels alone",
+          "[unit][video_tokenizer]") {
   // The cell layout first: cells_to_bands inverts bands_to_cells exactly.
   const at::Tensor bands = torch::randn({2, 192, 5, 16, 16});
   const at::Tensor cells = bands_to_cells(bands, 2);
@@ -127,7 +128,8 @@ TEST_CASE("video tokenizer: encode_precision bf16 gives nearly the fp32 tokens; 
   CHECK(agree > 0.9);
 }
 
-TEST_CASE("video tokenizer: depth replicated to 3 channels, invalid pixels excluded from the loss", "[unit][video_tokenizer]") {
+TEST_CASE("video tokenizer: depth replicated to 3 channels, invalid pixels excluded from the loss",
+          "[unit][video_tokenizer]") {
   torch::manual_seed(1);
   VideoTokenizerOptions o = tiny(1);
   o.config.input_channels = 3;
@@ -183,7 +185,8 @@ TEST_CASE("torchscript tokenizer: a user-supplied pair is checked at load and us
   SECTION("an encoder of another grid") {
     TorchScriptTokenizerOptions bad = o;
     bad.grid = {5, 4, 4};
-    CHECK_THROWS_WITH(TorchScriptTokenizer(bad), Catch::Contains("encoder.jit") && Catch::Contains("expected integer indices [1, 5, 4, 4]"));
+    CHECK_THROWS_WITH(TorchScriptTokenizer(bad),
+                      Catch::Contains("encoder.jit") && Catch::Contains("expected integer indices [1, 5, 4, 4]"));
   }
   SECTION("a missing file, and a file that is no TorchScript") {
     TorchScriptTokenizerOptions bad = o;
@@ -203,7 +206,8 @@ def forward(self, idx):
   }
 }
 
-TEST_CASE("video tokenizer: a user-supplied TorchScript feature network adds a perceptual loss", "[unit][video_tokenizer]") {
+TEST_CASE("video tokenizer: a user-supplied TorchScript feature network adds a perceptual loss",
+          "[unit][video_tokenizer]") {
   const test::TempDir dir;
   const std::string path = save_script((dir.path() / "features.pt").string(), R"(
 def forward(self, x):

@@ -16,14 +16,16 @@ at::Tensor drifting_stripes(int64_t n, uint64_t seed) {
   auto gen = at::detail::createCPUGenerator(seed);
   const at::Tensor u = at::rand({n, 10}, gen);
   auto col = [&](int64_t i) { return u.select(1, i).view({n, 1, 1, 1, 1}); };
-  const at::Tensor ys = at::linspace(0, 1, 32).view({1, 1, 1, 32, 1}), xs = at::linspace(0, 1, 32).view({1, 1, 1, 1, 32});
+  const at::Tensor ys = at::linspace(0, 1, 32).view({1, 1, 1, 32, 1}),
+                   xs = at::linspace(0, 1, 32).view({1, 1, 1, 1, 32});
   const at::Tensor t = at::arange(16).to(at::kFloat).view({1, 16, 1, 1, 1}) / 15;
   const double two_pi = 6.283185307179586;
   const at::Tensor angle = col(0) * two_pi, freq = 1 + col(1) * 1.5, speed = (col(2) - 0.5) * 2;
   const at::Tensor phase = (xs * at::cos(angle) + ys * at::sin(angle)) * freq + speed * t;  // [n, 16, 1, 32, 32]
   const at::Tensor stripes = 0.5 + 0.5 * at::sin(two_pi * phase);
   at::Tensor video = at::cat({col(3) + (col(4) - col(3)) * stripes, col(5) + (col(6) - col(5)) * stripes,
-                              col(7) + (col(8) - col(7)) * stripes}, 2);
+                              col(7) + (col(8) - col(7)) * stripes},
+                             2);
   video = video * (1 + (col(9) - 0.5) * 0.8 * (t - 0.5));
   return (video * 2 - 1).clamp(-1, 1);
 }
@@ -109,8 +111,11 @@ TEST_CASE("the cells network trained briefly reconstructs coloured clips far bet
   const double mse = (rec - x).pow(2).mean().item<double>();
   const double baseline = (x.mean(1, true).expand_as(x) - x).pow(2).mean().item<double>();
   // Colour: the spread between a pixel's channels (max - min), which a grey reconstruction loses.
-  const auto chroma = [](const at::Tensor& v) { return (std::get<0>(v.max(2)) - std::get<0>(v.min(2))).mean().item<double>(); };
-  INFO("tokenized MSE " << mse << " vs mean-frame MSE " << baseline << "; chroma " << chroma(rec) << " of " << chroma(x));
+  const auto chroma = [](const at::Tensor& v) {
+    return (std::get<0>(v.max(2)) - std::get<0>(v.min(2))).mean().item<double>();
+  };
+  INFO("tokenized MSE " << mse << " vs mean-frame MSE " << baseline << "; chroma " << chroma(rec) << " of "
+                        << chroma(x));
   CHECK(mse < 0.5 * baseline);
   CHECK(chroma(rec) > 0.7 * chroma(x));
 }

@@ -40,7 +40,8 @@ TEST_CASE("a tiny VQ-VAE trained briefly reconstructs trajectories far better th
   const auto x = trajectories(256, 7);
   const double mse = tokenized_mse(m, x);
   const double baseline = torch::mse_loss(x.mean(0, true).expand_as(x), x).item<double>();
-  INFO("tokenized MSE " << mse << " vs mean-trajectory MSE " << baseline << ", live codes " << m.quantizer()->live_fraction());
+  INFO("tokenized MSE " << mse << " vs mean-trajectory MSE " << baseline << ", live codes "
+                        << m.quantizer()->live_fraction());
   CHECK(mse < 0.2 * baseline);  // a few seconds of training; real budgets go much further
   CHECK(m.quantizer()->live_fraction() > 0.5);
 

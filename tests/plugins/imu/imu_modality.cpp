@@ -15,5 +15,4 @@ class ImuModality final : public models::SequenceModalityBase {
 }  // namespace
 }  // namespace egom2p::imu
 
-EGOM2P_REGISTER_MODALITY(egom2p::imu::ImuModality, "imu",
-                         "6-axis IMU, 60 x 6 at 30 FPS (example out-of-tree plugin)");
+EGOM2P_REGISTER_MODALITY(egom2p::imu::ImuModality, "imu", "6-axis IMU, 60 x 6 at 30 FPS (example out-of-tree plugin)");

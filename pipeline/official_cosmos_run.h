@@ -7,7 +7,7 @@
 
 #include <string>
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 
 struct CosmosImportOptions {
   std::string modality = "rgb";  // rgb | depth (depth: its grey video on three channels)
@@ -26,4 +26,4 @@ struct FootageSize {
 };
 FootageSize footage_size(const std::string& path);
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

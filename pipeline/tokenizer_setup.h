@@ -17,7 +17,7 @@ class Modality;
 class Tokenizer;
 }  // namespace egom2p
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 
 /// `tokenizer:` — what a tokenizer is trained and evaluated on.
 struct TokenizerDataConfig {
@@ -27,7 +27,7 @@ struct TokenizerDataConfig {
   std::string train_split = "train";
   std::string val_split = "val";
   std::string train_precision = "fp32";  // fp32 | bf16 (CPU autocast of the training forward)
-  int64_t val_max_clips = 0;              // validation clips while training, evenly spaced; 0 = all
+  int64_t val_max_clips = 0;             // validation clips while training, evenly spaced; 0 = all
   void visit(ConfigVisitor& v);
 };
 
@@ -62,7 +62,7 @@ std::string tokenizer_entry(const TokenModalityInfo& info);
 
 /// The tokenizer a manifest entry names, which must still be the one that made its tokens: else a
 /// DataError "<entry>: the <name> tokenizer is <id> now, but <made_with> <old id>; <remedy>".
-TrainedTokenizer load_manifest_tokenizer(const TokenModalityInfo& info, c10::Device device, const std::string& made_with,
-                                         const std::string& remedy);
+TrainedTokenizer load_manifest_tokenizer(const TokenModalityInfo& info, c10::Device device,
+                                         const std::string& made_with, const std::string& remedy);
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

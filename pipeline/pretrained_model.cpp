@@ -1,18 +1,18 @@
-#include "app/pretrained_model.h"
+#include "pipeline/pretrained_model.h"
 
-#include "app/pretrain_setup.h"
 #include "framework/clip_signal.h"
 #include "framework/error.h"
 #include "framework/modality.h"
 #include "framework/module_io.h"
 #include "framework/tokenizer.h"
+#include "pipeline/pretrain_setup.h"
 
 #include <torch/torch.h>
 
 #include <algorithm>
 #include <filesystem>
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 namespace fs = std::filesystem;
 
 int64_t PretrainedModel::decoding_steps(int64_t m, int64_t requested) const {
@@ -26,7 +26,8 @@ std::vector<models::ChainStep> PretrainedModel::chain_steps(const std::vector<st
   for (const std::string& name : via) {
     const int64_t m = modality_index(name);
     models::ChainStep step{m, options};
-    step.options.steps = std::min(decoding_steps(m, requested_steps), model->modalities()[static_cast<size_t>(m)].posemb.size(0));
+    step.options.steps =
+        std::min(decoding_steps(m, requested_steps), model->modalities()[static_cast<size_t>(m)].posemb.size(0));
     step.options.seed = options.seed + 7919 * (steps.size() + 1);  // not the target's noise
     steps.push_back(step);
   }
@@ -46,8 +47,8 @@ const Modality& PretrainedModel::modality(int64_t m) const {
 }
 
 Tokenizer& PretrainedModel::tokenizer(int64_t m) const {
-  EGOM2P_CHECK(static_cast<size_t>(m) < tokenizers.size() && tokenizers[static_cast<size_t>(m)].tokenizer,
-               UsageError, "{}: tokenizers not loaded", run);
+  EGOM2P_CHECK(static_cast<size_t>(m) < tokenizers.size() && tokenizers[static_cast<size_t>(m)].tokenizer, UsageError,
+               "{}: tokenizers not loaded", run);
   return *tokenizers[static_cast<size_t>(m)].tokenizer;
 }
 
@@ -65,16 +66,18 @@ std::string resolve_beside(const std::string& path, const fs::path& run) {
   return path;
 }
 
-PretrainedModel load_pretrained(const std::string& run, c10::Device device, const std::vector<std::string>& tokenizers) {
+PretrainedModel load_pretrained(const std::string& run, c10::Device device,
+                                const std::vector<std::string>& tokenizers) {
   PretrainedModel out;
   fs::path dir(run);
   if (fs::is_regular_file(dir)) dir = dir.parent_path();
   out.run = dir.string();
-  const fs::path config_file = dir / "config.yaml", weights = fs::is_regular_file(run) ? fs::path(run) : dir / "model.pt";
-  EGOM2P_CHECK(fs::exists(config_file), IoError, "{}: not a pretraining run folder (no config.yaml; egom2p train writes it)",
-               run);
-  EGOM2P_CHECK(fs::exists(weights), IoError, "{}: no weights (train the run to its end, or pass a checkpoint's model.pt)",
-               weights.string());
+  const fs::path config_file = dir / "config.yaml",
+                 weights = fs::is_regular_file(run) ? fs::path(run) : dir / "model.pt";
+  EGOM2P_CHECK(fs::exists(config_file), IoError,
+               "{}: not a pretraining run folder (no config.yaml; egom2p train writes it)", run);
+  EGOM2P_CHECK(fs::exists(weights), IoError,
+               "{}: no weights (train the run to its end, or pass a checkpoint's model.pt)", weights.string());
   out.config = std::make_unique<Config>(load_config(config_file.string()));
   const auto& pre = out.config->section<PretrainConfig>("pretrain");
   out.manifest = read_token_manifest(manifest_path(resolve_beside(pre.tokens, dir)));
@@ -112,4 +115,4 @@ void load_tokenizers(PretrainedModel& out, const std::vector<std::string>& names
   }
 }
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

@@ -3,11 +3,11 @@
 // folder (`out` of egom2p train: config.yaml + model.pt), the token database manifest it
 // trained on, and the tokenizers that made that database, each checked to be the same one.
 
-#include "app/tokenizer_setup.h"
 #include "framework/config.h"
 #include "framework/token_store.h"
 #include "models/egom2p_generator.h"
 #include "models/egom2p_model.h"
+#include "pipeline/tokenizer_setup.h"
 
 #include <filesystem>
 #include <memory>
@@ -18,13 +18,13 @@ namespace egom2p {
 struct ClipSignal;  // framework/clip_signal.h
 }
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 
 struct PretrainedModel {
-  std::unique_ptr<Config> config;  // the run's config.yaml
-  std::string run;                 // the run folder
-  TokenManifest manifest;          // of its token database
-  models::EgoM2P model{nullptr};   // weights loaded, eval mode, on the device
+  std::unique_ptr<Config> config;            // the run's config.yaml
+  std::string run;                           // the run folder
+  TokenManifest manifest;                    // of its token database
+  models::EgoM2P model{nullptr};             // weights loaded, eval mode, on the device
   std::vector<TrainedTokenizer> tokenizers;  // manifest order; those not asked for stay empty
 
   int64_t num_modalities() const { return static_cast<int64_t>(manifest.modalities.size()); }
@@ -38,8 +38,8 @@ struct PretrainedModel {
   /// The chain through `via` (modality names, in order) for chained generation: each with
   /// `options`' guidance and sampling, its decoding_steps (capped at its token count) and a seed of
   /// its own derived from `options.seed`.
-  std::vector<models::ChainStep> chain_steps(const std::vector<std::string>& via, const models::GenerationOptions& options,
-                                             int64_t requested_steps) const;
+  std::vector<models::ChainStep> chain_steps(const std::vector<std::string>& via,
+                                             const models::GenerationOptions& options, int64_t requested_steps) const;
   /// The tokenizer of modality m (UsageError when load_pretrained was not asked for it).
   Tokenizer& tokenizer(int64_t m) const;
   /// Codes of one clip's signal ([num_tokens] int64 on the CPU) or of a stacked batch of clips
@@ -60,4 +60,4 @@ PretrainedModel load_pretrained(const std::string& run, c10::Device device, cons
 /// Loads the tokenizers of these modalities into `model` (those loaded already are kept).
 void load_tokenizers(PretrainedModel& model, const std::vector<std::string>& names, c10::Device device);
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

@@ -1,10 +1,10 @@
-#include "app/official_tokenizer_run.h"
+#include "pipeline/official_tokenizer_run.h"
 
 #include <torch/torch.h>
 
 #include <filesystem>
 
-#include "app/tokenizer_setup.h"
+#include "data/video_io.h"
 #include "framework/atomic_write.h"
 #include "framework/clip_signal.h"
 #include "framework/config.h"
@@ -13,18 +13,17 @@
 #include "framework/npy_file.h"
 #include "framework/tokenizer.h"
 #include "framework/torch_file.h"
-#include "app/official_cosmos_run.h"
-#include "data/video_io.h"
 #include "models/cosmos_tokenizer.h"
 #include "models/modality_bases.h"
 #include "models/official_vqvae.h"
+#include "pipeline/official_cosmos_run.h"
+#include "pipeline/tokenizer_setup.h"
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 namespace fs = std::filesystem;
 namespace {
 
-std::vector<std::string> tokenizer_overrides(const models::OfficialVqVae& info,
-                                             const std::string& out,
+std::vector<std::string> tokenizer_overrides(const models::OfficialVqVae& info, const std::string& out,
                                              const std::string& checkpoint) {
   const auto& c = info.config;
   const std::string t = "modalities." + info.domain + ".tokenizer.";
@@ -43,8 +42,7 @@ std::vector<std::string> tokenizer_overrides(const models::OfficialVqVae& info,
           t + "normalize=true"};
 }
 
-models::SequenceVqVae& vqvae_of(const std::shared_ptr<Tokenizer>& tokenizer,
-                                const std::string& what) {
+models::SequenceVqVae& vqvae_of(const std::shared_ptr<Tokenizer>& tokenizer, const std::string& what) {
   auto* vq = dynamic_cast<models::SequenceVqVae*>(tokenizer.get());
   EGOM2P_CHECK(vq, UsageError, "{}: not a stream tokenizer (Transformer VQ-VAE)", what);
   return *vq;
@@ -52,18 +50,15 @@ models::SequenceVqVae& vqvae_of(const std::shared_ptr<Tokenizer>& tokenizer,
 
 }  // namespace
 
-std::string import_official_vqvae(const std::string& modality, const std::string& checkpoint,
-                                  const std::string& out) {
+std::string import_official_vqvae(const std::string& modality, const std::string& checkpoint, const std::string& out) {
   EGOM2P_CHECK(fs::is_regular_file(checkpoint), IoError, "{}: no such checkpoint", checkpoint);
   const PickleValue root = read_torch_pickle(checkpoint);
-  EGOM2P_CHECK(
-      root.is(PickleValue::Kind::kDict) && root.get("model") && root.get("args"), DataError,
-      "{}: expected a dict with 'model' and 'args' (an official tokenizer checkpoint)", checkpoint);
+  EGOM2P_CHECK(root.is(PickleValue::Kind::kDict) && root.get("model") && root.get("args"), DataError,
+               "{}: expected a dict with 'model' and 'args' (an official tokenizer checkpoint)", checkpoint);
   const models::StateDict state = models::state_dict_of(*root.get("model"), checkpoint);
-  const models::OfficialVqVae info =
-      models::describe_official_vqvae(*root.get("args"), state, checkpoint);
-  EGOM2P_CHECK(info.domain == modality, DataError, "{}: a {} tokenizer, not a {} one (--modality)",
-               checkpoint, info.domain, modality);
+  const models::OfficialVqVae info = models::describe_official_vqvae(*root.get("args"), state, checkpoint);
+  EGOM2P_CHECK(info.domain == modality, DataError, "{}: a {} tokenizer, not a {} one (--modality)", checkpoint,
+               info.domain, modality);
   Config config = load_config("", tokenizer_overrides(info, out, checkpoint));
   const std::shared_ptr<Tokenizer> tokenizer = config.modality(modality).make_tokenizer();
   models::load_official_vqvae_state(vqvae_of(tokenizer, checkpoint), info, state, checkpoint);
@@ -71,9 +66,9 @@ std::string import_official_vqvae(const std::string& modality, const std::string
   save_module(*tokenizer, (dir.temp_path() / kTokenizerWeightsFile).string());
   write_file_atomic(dir.temp_path() / kTokenizerConfigFile, config.dump());
   dir.commit();
-  return fmt::format("{} tokenizer: {} codes of {}, width {}, {} + {} blocks, {} samples per token",
-                     modality, info.config.codebook_size, info.config.code_dim, info.config.dim,
-                     info.config.num_layers, info.config.num_layers, info.config.patch_size);
+  return fmt::format("{} tokenizer: {} codes of {}, width {}, {} + {} blocks, {} samples per token", modality,
+                     info.config.codebook_size, info.config.code_dim, info.config.dim, info.config.num_layers,
+                     info.config.num_layers, info.config.patch_size);
 }
 
 void export_official_vqvae(const std::string& tokenizer, const std::string& out) {
@@ -114,8 +109,8 @@ void export_official_vqvae(const std::string& tokenizer, const std::string& out)
        {"input_size_min", PickleValue::integer(224)},
        {"input_size_max", PickleValue::integer(224)},
        {"batch_size", PickleValue::integer(128)},
-       {"tubelet_size", PickleValue::list({PickleValue::integer(2), PickleValue::integer(16),
-                                           PickleValue::integer(16)})}});
+       {"tubelet_size",
+        PickleValue::list({PickleValue::integer(2), PickleValue::integer(16), PickleValue::integer(16)})}});
   PickleValue root = PickleValue::dict();
   root.set_item(PickleValue::string("model"), state);
   root.set_item(PickleValue::string("args"), args);
@@ -124,28 +119,22 @@ void export_official_vqvae(const std::string& tokenizer, const std::string& out)
 
 at::Tensor official_token_array(const Modality& modality, const at::Tensor& tokens) {
   const TokenLayout layout = modality.layout();
-  return tokens.reshape(layout.grid)
-      .to(modality.kind() == ModalityKind::kVideo ? at::kInt : at::kLong)
-      .contiguous();
+  return tokens.reshape(layout.grid).to(modality.kind() == ModalityKind::kVideo ? at::kInt : at::kLong).contiguous();
 }
 
 at::Tensor read_token_file(const std::string& path, const Modality& modality) {
   const at::Tensor t = read_array_file(path);
   const TokenLayout layout = modality.layout();
   EGOM2P_CHECK(!at::isFloatingType(t.scalar_type()) && t.scalar_type() != at::kBool, DataError,
-               "{}: tokens of type {} (expected integer ids)", path,
-               c10::toString(t.scalar_type()));
-  EGOM2P_CHECK(t.numel() == layout.num_tokens(), DataError,
-               "{}: {} ids of shape [{}], {} has {} token positions ({})", path, t.numel(),
-               fmt::join(t.sizes(), ", "), modality.name(), layout.num_tokens(),
-               layout.grid_string());
+               "{}: tokens of type {} (expected integer ids)", path, c10::toString(t.scalar_type()));
+  EGOM2P_CHECK(t.numel() == layout.num_tokens(), DataError, "{}: {} ids of shape [{}], {} has {} token positions ({})",
+               path, t.numel(), fmt::join(t.sizes(), ", "), modality.name(), layout.num_tokens(), layout.grid_string());
   const at::Tensor ids = t.reshape({-1}).to(at::kLong);
   const at::Tensor outside = ((ids < 0) | (ids >= layout.codebook_size)).nonzero();
   if (outside.numel() > 0) {
     const int64_t i = outside[0][0].item<int64_t>();
-    throw DataError(fmt::format("{}: id {} at position {} is outside the {} vocabulary (0 to {})",
-                                path, ids[i].item<int64_t>(), i, modality.name(),
-                                layout.codebook_size - 1));
+    throw DataError(fmt::format("{}: id {} at position {} is outside the {} vocabulary (0 to {})", path,
+                                ids[i].item<int64_t>(), i, modality.name(), layout.codebook_size - 1));
   }
   return ids;
 }
@@ -192,9 +181,9 @@ TrainedTokenizer tokenizer_for_tokens(const std::string& tokenizer, const std::s
   const int64_t frames = a.size(0) == cosmos->layout().grid[0]
                              ? cosmos->signal().num_frames
                              : std::max<int64_t>(1, (a.size(0) - 1) * c.temporal_compression);
-  return load_trained_tokenizer(tokenizer, c10::Device(c10::kCPU),
-                                size_overrides(*cosmos, frames, a.size(1) * c.spatial_compression,
-                                               a.size(2) * c.spatial_compression));
+  return load_trained_tokenizer(
+      tokenizer, c10::Device(c10::kCPU),
+      size_overrides(*cosmos, frames, a.size(1) * c.spatial_compression, a.size(2) * c.spatial_compression));
 }
 
 // Decoded video as the official pipeline writes it: uint8 frames [T, H, W, 3] in a .npy, or a video.
@@ -211,8 +200,9 @@ std::string write_video_frames(const TrainedTokenizer& t, const at::Tensor& ids,
   } else {
     std::vector<cv::Mat> images;
     for (int64_t i = 0; i < frames.size(0); ++i)
-      images.push_back(cv::Mat(static_cast<int>(frames.size(1)), static_cast<int>(frames.size(2)), CV_8UC3,
-                               frames[i].data_ptr()).clone());
+      images.push_back(
+          cv::Mat(static_cast<int>(frames.size(1)), static_cast<int>(frames.size(2)), CV_8UC3, frames[i].data_ptr())
+              .clone());
     data::VideoEncodeOptions o;
     o.fps = 8.0;
     o.full_chroma = true;
@@ -223,8 +213,8 @@ std::string write_video_frames(const TrainedTokenizer& t, const at::Tensor& ids,
 
 }  // namespace
 
-std::string encode_file(const std::string& tokenizer, const std::string& input,
-                        const std::string& out, const FootageOptions& options) {
+std::string encode_file(const std::string& tokenizer, const std::string& input, const std::string& out,
+                        const FootageOptions& options) {
   EGOM2P_CHECK(fs::exists(input), IoError, "{}: no such file", input);
   const TrainedTokenizer t = tokenizer_for_footage(tokenizer, input);
   const ClipSignal s = t.modality->read_footage(input, options);
@@ -236,8 +226,7 @@ std::string encode_file(const std::string& tokenizer, const std::string& input,
                      invalid ? fmt::format("; {} invalid samples masked", invalid) : "");
 }
 
-std::string decode_file(const std::string& tokenizer, const std::string& input,
-                        const std::string& out) {
+std::string decode_file(const std::string& tokenizer, const std::string& input, const std::string& out) {
   EGOM2P_CHECK(fs::exists(input), IoError, "{}: no such file", input);
   const TrainedTokenizer t = tokenizer_for_tokens(tokenizer, input);
   const at::Tensor ids = read_token_file(input, *t.modality);
@@ -246,8 +235,7 @@ std::string decode_file(const std::string& tokenizer, const std::string& input,
     return fmt::format("{} -> {} ({})", input, out, write_video_frames(t, ids, out));
   const at::Tensor values = t.tokenizer->decode(ids.unsqueeze(0))[0].to(at::kFloat).contiguous();
   write_npy(out, values);
-  return fmt::format("{} -> {} ({} [{}])", input, out, t.modality->name(),
-                     fmt::join(values.sizes(), ", "));
+  return fmt::format("{} -> {} ({} [{}])", input, out, t.modality->name(), fmt::join(values.sizes(), ", "));
 }
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

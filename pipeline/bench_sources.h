@@ -12,8 +12,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace egom2p::app {
-
+namespace egom2p::pipeline {
 
 /// The modalities the benches use, with their layouts under the config.
 std::vector<TokenModalityInfo> bench_modalities(const Config& config);
@@ -33,4 +32,4 @@ class RandomTokenSource final : public TokenSource {
   int64_t num_mod_ = 0;
 };
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

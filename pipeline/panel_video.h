@@ -11,7 +11,7 @@ class Modality;
 struct ClipSignal;
 }  // namespace egom2p
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 
 /// A modality and one clip's signal of it (shape modality.signal()).
 using Panel = std::pair<const Modality*, const ClipSignal*>;
@@ -21,4 +21,4 @@ using Panel = std::pair<const Modality*, const ClipSignal*>;
 /// `overlay` (when given) drawn over the first panel.
 void write_panel_video(const std::string& path, const std::vector<Panel>& panels, const Panel* overlay = nullptr);
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

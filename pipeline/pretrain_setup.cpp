@@ -1,15 +1,15 @@
-#include "app/pretrain_setup.h"
+#include "pipeline/pretrain_setup.h"
 
-#include "app/tokenizer_setup.h"
 #include "framework/dirichlet_sampler.h"
 #include "framework/error.h"
 #include "framework/modality.h"
 #include "framework/tokenizer.h"
 #include "framework/trainer.h"
+#include "pipeline/tokenizer_setup.h"
 
 #include <torch/torch.h>
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 
 void PretrainConfig::visit(ConfigVisitor& v) {
   v.key("tokens", tokens, "token database (egom2p tokenize's out)").non_empty();
@@ -18,7 +18,8 @@ void PretrainConfig::visit(ConfigVisitor& v) {
   v.key("precision", precision, "bf16: autocast matmuls, fp32 master weights, norms and softmax; fp32: all fp32")
       .one_of({"bf16", "fp32"});
   v.key("val_batches", val_batches, "fixed validation batches (same every time)").at_least(0);
-  v.key("total_tokens", total_tokens, "> 0: the schedule in tokens (train.steps = total / tokens per step)").at_least(0);
+  v.key("total_tokens", total_tokens, "> 0: the schedule in tokens (train.steps = total / tokens per step)")
+      .at_least(0);
   v.key("warmup_tokens", warmup_tokens, "> 0: warmup in tokens (sets train.warmup_steps)").at_least(0);
 }
 EGOM2P_REGISTER_CONFIG_SECTION(PretrainConfig, "pretrain", "data and numerics of egom2p train");
@@ -37,7 +38,8 @@ at::Tensor code_vectors_of(const Modality& modality, const TokenModalityInfo& in
 }
 
 models::EgoM2P build_model(const Config& config, const TokenDatabase& db) {
-  for (const TokenModalityInfo& info : db.manifest().modalities) db.require(info.name, config.modality(info.name).layout());
+  for (const TokenModalityInfo& info : db.manifest().modalities)
+    db.require(info.name, config.modality(info.name).layout());
   return build_model(config, db.manifest().modalities);
 }
 
@@ -64,4 +66,4 @@ int64_t tokens_per_step(const Config& config) {
   return config.section<TrainConfig>("train").batch_size * (s.input_budget + s.target_budget);
 }
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

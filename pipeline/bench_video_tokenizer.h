@@ -7,12 +7,12 @@
 #include <string>
 #include <vector>
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 
 struct VideoTokenizerBenchOptions {
   std::string modality = "rgb";
-  std::string input;          // footage to encode (empty: a random clip)
-  std::string tokenizer;      // a tokenizer folder to load (empty: the config's network, seeded random weights)
+  std::string input;               // footage to encode (empty: a random clip)
+  std::string tokenizer;           // a tokenizer folder to load (empty: the config's network, seeded random weights)
   std::string precision = "both";  // fp32 | bf16 | both
   int64_t batch = 1, repeats = 2;
 };
@@ -21,4 +21,4 @@ struct VideoTokenizerBenchOptions {
 void bench_video_tokenizer(const std::string& file, const std::vector<std::string>& overrides,
                            const VideoTokenizerBenchOptions& options);
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

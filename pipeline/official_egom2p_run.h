@@ -7,7 +7,7 @@
 
 #include <string>
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 
 struct ImportReport {
   std::string model_name;
@@ -26,15 +26,13 @@ ImportReport import_official_egom2p(const std::string& checkpoint, const std::st
 /// Writes the run's model as an official checkpoint ({'model', 'args'}) that the official code's
 /// load_state_dict(strict=True) takes. `model_name` overrides the official name (needed for a
 /// width of no official size). UsageError for a layout the official code cannot build.
-std::string export_official_egom2p(const std::string& run, const std::string& out,
-                                   const std::string& model_name = "");
+std::string export_official_egom2p(const std::string& run, const std::string& out, const std::string& model_name = "");
 
 /// A freshly initialized model of the config's architecture for every modality it has (random
 /// weights), as an official checkpoint: for timing a model of the official size, or as the
 /// official code's starting point.
 std::string export_initialized_official_egom2p(const std::string& config_file,
-                                               const std::vector<std::string>& overrides,
-                                               const std::string& out,
+                                               const std::vector<std::string>& overrides, const std::string& out,
                                                const std::string& model_name = "");
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

@@ -1,4 +1,4 @@
-#include "app/bench_video_tokenizer.h"
+#include "pipeline/bench_video_tokenizer.h"
 
 #include <torch/torch.h>
 
@@ -8,16 +8,16 @@
 
 #include <malloc.h>
 
-#include "app/tokenizer_setup.h"
-#include "framework/config.h"
 #include "framework/clip_signal.h"
+#include "framework/config.h"
 #include "framework/error.h"
 #include "framework/modality.h"
 #include "framework/module_io.h"
 #include "framework/runtime.h"
 #include "framework/tokenizer.h"
+#include "pipeline/tokenizer_setup.h"
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 namespace {
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -99,12 +99,15 @@ void bench_video_tokenizer(const std::string& file, const std::vector<std::strin
   const SignalShape shape = modality.signal();
   at::Tensor x;
   if (!o.input.empty()) {
-    x = modality.read_footage(o.input, FootageOptions{}).values.unsqueeze(0).expand({o.batch, -1, -1, -1, -1}).contiguous();
+    x = modality.read_footage(o.input, FootageOptions{})
+            .values.unsqueeze(0)
+            .expand({o.batch, -1, -1, -1, -1})
+            .contiguous();
   } else {
     x = torch::rand({o.batch, shape.num_frames, shape.channels, shape.height, shape.width}) * 2 - 1;
   }
-  std::vector<std::string> precisions = o.precision == "both" ? std::vector<std::string>{"fp32", "bf16"}
-                                                                : std::vector<std::string>{o.precision};
+  std::vector<std::string> precisions =
+      o.precision == "both" ? std::vector<std::string>{"fp32", "bf16"} : std::vector<std::string>{o.precision};
   fmt::print("bench tokenizer: {} {} clips of {}x{}x{}, batch {}, {} timed calls, {}\n", o.modality,
              o.input.empty() ? "random" : o.input, shape.num_frames, shape.width, shape.height, o.batch, o.repeats,
              describe_runtime());
@@ -116,19 +119,21 @@ void bench_video_tokenizer(const std::string& file, const std::vector<std::strin
       fmt::print("bench tokenizer: {:.1f}M encoder + {:.1f}M decoder parameters\n",
                  static_cast<double>(r.parameters.first) / 1e6, static_cast<double>(r.parameters.second) / 1e6);
     const double clips = static_cast<double>(o.batch);
-    fmt::print("bench tokenizer: {}: encode {:.2f} s/call ({:.2f} clips/s), decode {:.2f} s/call ({:.2f} clips/s), "
-               "encode + decode {:.2f} s per clip; peak resident {:.0f} MB ({:.0f} MB before the first call); "
-               "reconstruction PSNR {:.2f} dB\n",
-               p, r.encode_s, clips / r.encode_s, r.decode_s, clips / r.decode_s, (r.encode_s + r.decode_s) / clips,
-               static_cast<double>(r.peak) / 1e6, static_cast<double>(r.weights) / 1e6, psnr(r.reconstruction, x));
+    fmt::print(
+        "bench tokenizer: {}: encode {:.2f} s/call ({:.2f} clips/s), decode {:.2f} s/call ({:.2f} clips/s), "
+        "encode + decode {:.2f} s per clip; peak resident {:.0f} MB ({:.0f} MB before the first call); "
+        "reconstruction PSNR {:.2f} dB\n",
+        p, r.encode_s, clips / r.encode_s, r.decode_s, clips / r.decode_s, (r.encode_s + r.decode_s) / clips,
+        static_cast<double>(r.peak) / 1e6, static_cast<double>(r.weights) / 1e6, psnr(r.reconstruction, x));
   }
   if (runs.size() == 2) {
     const double same = runs[0].tokens.eq(runs[1].tokens).to(at::kDouble).mean().item<double>();
-    fmt::print("bench tokenizer: bf16 / fp32: {:.2f}x encode, {:.2f}x decode; {:.2f}% of the tokens equal; "
-               "PSNR of bf16's reconstruction against fp32's {:.2f} dB\n",
-               runs[0].encode_s / runs[1].encode_s, runs[0].decode_s / runs[1].decode_s, 100.0 * same,
-               psnr(runs[1].reconstruction, runs[0].reconstruction));
+    fmt::print(
+        "bench tokenizer: bf16 / fp32: {:.2f}x encode, {:.2f}x decode; {:.2f}% of the tokens equal; "
+        "PSNR of bf16's reconstruction against fp32's {:.2f} dB\n",
+        runs[0].encode_s / runs[1].encode_s, runs[0].decode_s / runs[1].decode_s, 100.0 * same,
+        psnr(runs[1].reconstruction, runs[0].reconstruction));
   }
 }
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

@@ -1,4 +1,4 @@
-#include "app/panel_video.h"
+#include "pipeline/panel_video.h"
 
 #include "data/video_io.h"
 #include "framework/modality.h"
@@ -6,7 +6,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 
 void write_panel_video(const std::string& path, const std::vector<Panel>& panels, const Panel* overlay) {
   const SignalShape first = panels.front().first->signal();
@@ -31,4 +31,4 @@ void write_panel_video(const std::string& path, const std::vector<Panel>& panels
   data::write_video(path, frames, v);
 }
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

@@ -1,10 +1,9 @@
-#include "app/official_cosmos_run.h"
+#include "pipeline/official_cosmos_run.h"
 
 #include <torch/torch.h>
 
 #include <filesystem>
 
-#include "app/tokenizer_setup.h"
 #include "data/footage.h"
 #include "framework/atomic_write.h"
 #include "framework/config.h"
@@ -13,8 +12,9 @@
 #include "framework/npy_file.h"
 #include "framework/torchscript_archive.h"
 #include "models/official_cosmos.h"
+#include "pipeline/tokenizer_setup.h"
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 namespace fs = std::filesystem;
 namespace {
 
@@ -51,8 +51,8 @@ std::string import_official_cosmos(const CosmosImportOptions& o) {
   const ScriptArchive dec = read_script_archive(o.decoder);
   const models::OfficialCosmos info =
       models::describe_official_cosmos(enc, dec, o.spatial_compression, o.temporal_compression);
-  EGOM2P_CHECK(info.in_channels == 3, DataError, "{}: a network of {} input channels; the released DV tokenizers take 3",
-               o.encoder, info.in_channels);
+  EGOM2P_CHECK(info.in_channels == 3, DataError,
+               "{}: a network of {} input channels; the released DV tokenizers take 3", o.encoder, info.in_channels);
   Config config = load_config("", cosmos_overrides(info, o));
   const std::shared_ptr<Tokenizer> tokenizer = config.modality(o.modality).make_tokenizer();
   auto* cosmos = dynamic_cast<models::CosmosTokenizer*>(tokenizer.get());
@@ -74,12 +74,12 @@ FootageSize footage_size(const std::string& path) {
   const std::string ext = fs::path(path).extension().string();
   if (ext == ".npy" || ext == ".npz") {  // frames or a depth array: [T, H, W] or [T, H, W, C]
     const at::Tensor a = read_array_file(path);
-    EGOM2P_CHECK(a.dim() == 3 || a.dim() == 4, DataError, "{}: expected an array [T, H, W] or [T, H, W, C], got {} dims",
-                 path, a.dim());
+    EGOM2P_CHECK(a.dim() == 3 || a.dim() == 4, DataError,
+                 "{}: expected an array [T, H, W] or [T, H, W, C], got {} dims", path, a.dim());
     return {a.size(0), a.size(1), a.size(2)};
   }
   const std::vector<cv::Mat> frames = data::read_footage(path, data::PixelLayout::kRgb8);
   return {static_cast<int64_t>(frames.size()), frames[0].rows, frames[0].cols};
 }
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 
 /// What the demo ran: one row per stage.
 struct StageRecord {
@@ -15,10 +15,10 @@ struct StageRecord {
 };
 
 struct DemoRun {
-  std::string out;                      // the demo folder
-  std::string settings;                 // the resolved demo config (YAML)
+  std::string out;       // the demo folder
+  std::string settings;  // the resolved demo config (YAML)
   std::vector<StageRecord> stages;
-  std::vector<std::string> modalities;  // tokenizer order: cam, gaze, rgb, depth
+  std::vector<std::string> modalities;  // of the tokenizers, in the demo config's order
   std::string clip;                     // the clip predicted and reconstructed
 };
 
@@ -30,4 +30,4 @@ std::string write_demo_report(const DemoRun& run);
 /// lists and paragraphs (escaped).
 std::string markdown_to_html(const std::string& markdown, const std::string& title);
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

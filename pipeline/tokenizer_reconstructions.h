@@ -13,7 +13,7 @@ class Modality;
 struct ClipSignal;
 }  // namespace egom2p
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 
 /// Writes one clip's reconstruction into `dir` (created): the modality's export files (an mp4,
 /// 16-bit frames, a CSV, a TUM trajectory) and, for a video modality, side_by_side.mp4 with the
@@ -22,4 +22,4 @@ namespace egom2p::app {
 std::vector<std::string> write_reconstruction(const Modality& modality, const ClipSignal& input,
                                               const at::Tensor& reconstruction, const std::string& dir);
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

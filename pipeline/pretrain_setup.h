@@ -13,7 +13,7 @@ namespace egom2p {
 class Tokenizer;
 }
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 
 /// `pretrain:` — data and numerics of multimodal masked pretraining.
 struct PretrainConfig {
@@ -45,4 +45,4 @@ at::Tensor code_vectors_of(const Modality& modality, const TokenModalityInfo& in
 /// Tokens one optimizer step trains on: batch x (input + target budgets).
 int64_t tokens_per_step(const Config& config);
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

@@ -1,10 +1,10 @@
-#include "app/bench_sources.h"
+#include "pipeline/bench_sources.h"
 
 #include "framework/modality.h"
 
 #include <ATen/ATen.h>
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 
 std::vector<TokenModalityInfo> bench_modalities(const Config& config) {
   std::vector<TokenModalityInfo> out;
@@ -46,4 +46,4 @@ std::vector<at::Tensor> RandomTokenSource::tokens(int64_t dataset, int64_t clip)
   return clips_[static_cast<size_t>(dataset)][static_cast<size_t>(clip)];
 }
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

@@ -1,4 +1,4 @@
-#include "app/tokenizer_setup.h"
+#include "pipeline/tokenizer_setup.h"
 
 #include "framework/config_writer.h"
 #include "framework/crc32c.h"
@@ -12,7 +12,7 @@
 
 #include <filesystem>
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 namespace fs = std::filesystem;
 
 void TokenizerDataConfig::visit(ConfigVisitor& v) {
@@ -66,8 +66,9 @@ TrainedTokenizer load_trained_tokenizer(const std::string& entry, c10::Device de
   // token databases valid.
   std::unique_ptr<Modality> defaults = ModalityRegistry::global().create(name);
   defaults->set_profile(parse_profile(t.config->profile));
-  uint32_t crc = crc32c(fmt::format("profile: {}\n{}", t.config->profile,
-                                    ConfigWriter::changed_keys(ConfigWriter::write(modality), ConfigWriter::write(*defaults))));
+  uint32_t crc =
+      crc32c(fmt::format("profile: {}\n{}", t.config->profile,
+                         ConfigWriter::changed_keys(ConfigWriter::write(modality), ConfigWriter::write(*defaults))));
   if (!t.tokenizer->parameters().empty()) {
     const std::string weights = ((folder ? fs::path(entry) : fs::path(t.config->out)) / kTokenizerWeightsFile).string();
     EGOM2P_CHECK(fs::exists(weights), IoError, "{}: no tokenizer weights (from {}; train it first)", weights,
@@ -89,12 +90,12 @@ std::string tokenizer_entry(const TokenModalityInfo& info) {
   return p.filename() == kTokenizerWeightsFile ? p.parent_path().string() : p.string();
 }
 
-TrainedTokenizer load_manifest_tokenizer(const TokenModalityInfo& info, c10::Device device, const std::string& made_with,
-                                         const std::string& remedy) {
+TrainedTokenizer load_manifest_tokenizer(const TokenModalityInfo& info, c10::Device device,
+                                         const std::string& made_with, const std::string& remedy) {
   TrainedTokenizer t = load_trained_tokenizer(tokenizer_entry(info), device);
-  EGOM2P_CHECK(t.id == info.tokenizer_id, DataError, "{}: the {} tokenizer is {} now, but {} {}; {}", tokenizer_entry(info),
-               info.name, t.id, made_with, info.tokenizer_id, remedy);
+  EGOM2P_CHECK(t.id == info.tokenizer_id, DataError, "{}: the {} tokenizer is {} now, but {} {}; {}",
+               tokenizer_entry(info), info.name, t.id, made_with, info.tokenizer_id, remedy);
   return t;
 }
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

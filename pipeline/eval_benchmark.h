@@ -7,17 +7,17 @@
 // any input would do), the training tokens' per-position code prior (a target_ce to beat), and
 // the tokenizer's own reconstruction of the ground truth (the ceiling).
 
-#include "framework/modality.h"
-#include "app/pretrained_model.h"
 #include "framework/config_visitor.h"
+#include "framework/modality.h"
 #include "framework/paired_difference.h"
 #include "models/egom2p_generator.h"
+#include "pipeline/pretrained_model.h"
 
 #include <map>
 #include <string>
 #include <vector>
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 
 /// `eval:` — what to evaluate and how to decode.
 struct EvalConfig {
@@ -30,28 +30,28 @@ struct EvalConfig {
   int64_t steps = 0;       // decoding steps; 0 = 1 for sequences, 6 for video (Ego's evaluation)
   std::string schedule = "linear";
   double cfg = 2.0;
-  std::vector<std::string> target_cfg;  // "cam=3": the guidance of one target modality instead of cfg
+  std::vector<std::string> target_cfg;    // "cam=3": the guidance of one target modality instead of cfg
   std::vector<std::string> target_steps;  // "cam=3": the decoding steps of one target modality instead of steps
-  std::string sampling = "egom2p";       // egom2p | official (models::GenerationOptions::sampling)
+  std::string sampling = "egom2p";        // egom2p | official (models::GenerationOptions::sampling)
   double temperature = 0.01;
   double top_p = 0.8;
   int64_t top_k = 0;
-  int64_t sequence_samples = 1;  // decodes averaged per clip for gaze / cam targets (model rows)
-  int64_t video_samples = 1;     // ... and for video targets
-  double sample_temperature = 1.0;  // the averaged draws' temperature (no top-p / top-k)
-  int64_t via_samples = 1;  // decodes per clip of a chained task's modalities on the way, shared by the draws
-  std::string precision = "bf16";  // the model's matmuls while decoding: bf16 (autocast) | fp32
-  bool unconditional = true;        // report the unconditional model
-  bool other_conditions = true;     // report the model given another recording's conditions (a control)
-  bool tokenizer_reference = true;  // report the tokenizer's reconstruction of the ground truth
-  bool token_prior = true;          // report the per-position code prior's target_ce (training tokens)
+  int64_t sequence_samples = 1;      // decodes averaged per clip for gaze / cam targets (model rows)
+  int64_t video_samples = 1;         // ... and for video targets
+  double sample_temperature = 1.0;   // the averaged draws' temperature (no top-p / top-k)
+  int64_t via_samples = 1;           // decodes per clip of a chained task's modalities on the way, shared by the draws
+  std::string precision = "bf16";    // the model's matmuls while decoding: bf16 (autocast) | fp32
+  bool unconditional = true;         // report the unconditional model
+  bool other_conditions = true;      // report the model given another recording's conditions (a control)
+  bool tokenizer_reference = true;   // report the tokenizer's reconstruction of the ground truth
+  bool token_prior = true;           // report the per-position code prior's target_ce (training tokens)
   std::vector<int64_t> sweep_steps;  // extra model rows: these step counts ...
   std::vector<double> sweep_cfg;     // ... and guidance weights (all combinations)
   /// The guidance of a target: its target_cfg entry, else cfg.
   double cfg_for(const std::string& target) const;
   /// The decoding steps of a target: its target_steps entry, else steps.
   int64_t steps_for(const std::string& target) const;
-  std::string out;                   // report folder; empty = <checkpoint>/eval-<split>
+  std::string out;                           // report folder; empty = <checkpoint>/eval-<split>
   std::vector<std::string> metric_networks;  // metric=path: networks of the targets' learned metrics
   /// metric_networks as metric -> path.
   MetricNetworks networks() const;
@@ -69,12 +69,11 @@ struct EvalTask {
 EvalTask parse_eval_task(const std::string& spec);  // UsageError naming the spec
 
 struct EvalRow {
-  std::string method;                  // "EgoM2P (steps 1, cfg 2, mean of 16)", "static camera", ...
+  std::string method;  // "EgoM2P (steps 1, cfg 2, mean of 16)", "static camera", ...
   std::map<std::string, double> metrics;
-  double seconds_per_clip = -1;        // tokenize + decode + detokenize; < 0: not timed
+  double seconds_per_clip = -1;                         // tokenize + decode + detokenize; < 0: not timed
   std::map<std::string, std::vector<double>> per_clip;  // the modality's metrics clip by clip
 };
-
 
 struct EvalTaskResult {
   EvalTask task;
@@ -98,4 +97,4 @@ std::string eval_results_json(const std::vector<EvalTaskResult>& results, const 
 /// task,clips,method,metric,value rows.
 std::string eval_results_csv(const std::vector<EvalTaskResult>& results);
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

@@ -1,14 +1,14 @@
-#include "app/tokenizer_reconstructions.h"
+#include "pipeline/tokenizer_reconstructions.h"
 
-#include "app/panel_video.h"
 #include "framework/clip_signal.h"
 #include "framework/modality.h"
+#include "pipeline/panel_video.h"
 
 #include <ATen/ATen.h>
 
 #include <filesystem>
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 
 std::vector<std::string> write_reconstruction(const Modality& modality, const ClipSignal& input,
                                               const at::Tensor& reconstruction, const std::string& dir) {
@@ -22,4 +22,4 @@ std::vector<std::string> write_reconstruction(const Modality& modality, const Cl
   return written;
 }
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

@@ -1,4 +1,4 @@
-#include "app/demo_report.h"
+#include "pipeline/demo_report.h"
 
 #include "data/reconstruction.h"
 #include "data/report_plots.h"
@@ -16,7 +16,7 @@
 #include <map>
 #include <sstream>
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 namespace {
 namespace fs = std::filesystem;
 
@@ -89,10 +89,14 @@ std::string table(const std::vector<std::string>& header, const std::vector<std:
 std::string escape(const std::string& s) {
   std::string out;
   for (char c : s) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else
+      out += c;
   }
   return out;
 }
@@ -129,12 +133,12 @@ std::string inline_html(const std::string& s) {
 std::string markdown_to_html(const std::string& markdown, const std::string& title) {
   std::istringstream in(markdown);
   std::string line, html = fmt::format(
-                            "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{}</title><style>"
-                            "body{{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}}"
-                            "table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;padding:3px 8px}}"
-                            "pre{{background:#f4f4f4;padding:8px;overflow-x:auto}}img{{max-width:100%}}"
-                            "</style></head><body>\n",
-                            escape(title));
+                        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{}</title><style>"
+                        "body{{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}}"
+                        "table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;padding:3px 8px}}"
+                        "pre{{background:#f4f4f4;padding:8px;overflow-x:auto}}img{{max-width:100%}}"
+                        "</style></head><body>\n",
+                        escape(title));
   bool in_code = false, in_table = false, in_list = false, header_row = false;
   auto close_blocks = [&] {
     if (in_table) html += "</table>\n";
@@ -309,9 +313,10 @@ std::string write_demo_report(const DemoRun& run) {
   {
     const auto points = data::read_ply((out / "reconstruct" / "fused.ply").string());
     write_png(pictures / "point_cloud.png", data::render_point_cloud(points));
-    md += fmt::format("Fused cloud of the clip from predicted depth and camera: {} points, `reconstruct/fused.ply` "
-                      "(MeshLab, Open3D).\n\n![point cloud](report/point_cloud.png)\n\n",
-                      points.size());
+    md += fmt::format(
+        "Fused cloud of the clip from predicted depth and camera: {} points, `reconstruct/fused.ply` "
+        "(MeshLab, Open3D).\n\n![point cloud](report/point_cloud.png)\n\n",
+        points.size());
   }
 
   md += "## Settings\n\n```yaml\n" + run.settings + "```\n";
@@ -321,4 +326,4 @@ std::string write_demo_report(const DemoRun& run) {
   return md_path.string();
 }
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

@@ -11,12 +11,11 @@
 
 #include "framework/modality.h"
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 
 /// Writes the tokenizer folder `out` atomically; DataError naming the checkpoint when it is not an
 /// official tokenizer of `modality`. Returns a one-line description.
-std::string import_official_vqvae(const std::string& modality, const std::string& checkpoint,
-                                  const std::string& out);
+std::string import_official_vqvae(const std::string& modality, const std::string& checkpoint, const std::string& out);
 
 /// An official tokenizer checkpoint ({'model', 'args'}) of a tokenizer folder of layout official.
 void export_official_vqvae(const std::string& tokenizer, const std::string& out);
@@ -31,10 +30,9 @@ at::Tensor read_token_file(const std::string& path, const Modality& modality);
 
 /// tokenizer encode: a signal file (the modality's footage: a video, .npy poses, .npy gaze) ->
 /// FILE.npz.
-std::string encode_file(const std::string& tokenizer, const std::string& input,
-                        const std::string& out, const FootageOptions& options);
+std::string encode_file(const std::string& tokenizer, const std::string& input, const std::string& out,
+                        const FootageOptions& options);
 /// tokenizer decode: a token file -> the decoded signal as .npy float32 [frames, ...].
-std::string decode_file(const std::string& tokenizer, const std::string& input,
-                        const std::string& out);
+std::string decode_file(const std::string& tokenizer, const std::string& input, const std::string& out);
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline

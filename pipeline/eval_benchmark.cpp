@@ -1,6 +1,6 @@
-#include "app/eval_benchmark.h"
+#include "pipeline/eval_benchmark.h"
 
-#include "app/pretrain_setup.h"
+#include "pipeline/pretrain_setup.h"
 
 #include "framework/autocast_scope.h"
 #include "framework/clip_signal.h"
@@ -24,7 +24,7 @@
 #include <set>
 #include <sstream>
 
-namespace egom2p::app {
+namespace egom2p::pipeline {
 namespace fs = std::filesystem;
 
 namespace {
@@ -87,7 +87,8 @@ void EvalConfig::visit(ConfigVisitor& v) {
   v.key("top_k", top_k, "keep the k most likely codes (0 = off)").at_least(0);
   v.key("sequence_samples", sequence_samples,
         "decodes per clip of a sequence target (gaze, cam), scored by their mean: the estimate squared errors "
-        "reward; 1 = a single decode").positive();
+        "reward; 1 = a single decode")
+      .positive();
   v.key("video_samples", video_samples, "likewise for a video target (rgb, depth)").positive();
   v.key("sample_temperature", sample_temperature,
         "temperature of the draws averaged when *_samples > 1, without top-p / top-k: a mean over the model's "
@@ -100,7 +101,8 @@ void EvalConfig::visit(ConfigVisitor& v) {
         "multi-step decodes)")
       .positive();
   v.key("precision", precision,
-        "the model's matmuls while decoding: bf16 (autocast, as pretraining runs them) | fp32; tokenizers encode in their own encode_precision")
+        "the model's matmuls while decoding: bf16 (autocast, as pretraining runs them) | fp32; tokenizers encode in "
+        "their own encode_precision")
       .one_of({"bf16", "fp32"});
   v.key("unconditional", unconditional, "report the unconditional model (conditioning masked out)");
   v.key("other_conditions", other_conditions,
@@ -159,9 +161,12 @@ EvalTask parse_eval_task(const std::string& spec) {
     if (arrow == std::string::npos) break;
     from = arrow + 2;
   }
-  EGOM2P_CHECK(parts.size() >= 2 && std::none_of(parts.begin(), parts.end(), [](const std::string& p) { return p.empty(); }),
-               UsageError, "eval task '{}': expected conditions->target (e.g. rgb->cam) or conditions->via->target "
-               "(e.g. rgb->cam->gaze)", spec);
+  EGOM2P_CHECK(
+      parts.size() >= 2 && std::none_of(parts.begin(), parts.end(), [](const std::string& p) { return p.empty(); }),
+      UsageError,
+      "eval task '{}': expected conditions->target (e.g. rgb->cam) or conditions->via->target "
+      "(e.g. rgb->cam->gaze)",
+      spec);
   EvalTask t;
   t.name = spec;
   t.target = parts.back();
@@ -239,8 +244,9 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
     for (const std::string& spec : c.tasks)
       for (const std::string& m : pm.modality(pm.modality_index(parse_eval_task(spec).target)).metric_networks())
         known.insert(m);
-    EGOM2P_CHECK(known.count(kv.first), UsageError, "eval.metric_networks: no task's target has the metric '{}' (they have: {})",
-                 kv.first, known.empty() ? "none" : join(std::vector<std::string>(known.begin(), known.end()), ", "));
+    EGOM2P_CHECK(known.count(kv.first), UsageError,
+                 "eval.metric_networks: no task's target has the metric '{}' (they have: {})", kv.first,
+                 known.empty() ? "none" : join(std::vector<std::string>(known.begin(), known.end()), ", "));
   }
   const c10::Device device = pm.model->parameters().front().device();
   models::Generator generator(pm.model);
@@ -275,7 +281,8 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
     const auto score_clips = [&](const ClipSignal& pred, const ClipSignal& gt) {
       std::map<std::string, std::vector<double>> per_clip;
       for (int64_t i = 0; i < pred.values.size(0); ++i)
-        for (const auto& [k, v] : tm.metrics(slice_signals(pred, i, 1), slice_signals(gt, i, 1))) per_clip[k].push_back(v);
+        for (const auto& [k, v] : tm.metrics(slice_signals(pred, i, 1), slice_signals(gt, i, 1)))
+          per_clip[k].push_back(v);
       return per_clip;
     };
     // Ground truth and conditions, read once.
@@ -303,7 +310,8 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
     };
     const double target_cfg = c.cfg_for(r.task.target);
     add_setting(pm.decoding_steps(target, c.steps_for(r.task.target)), target_cfg);
-    const std::vector<int64_t> sweep_steps = c.sweep_steps.empty() ? std::vector<int64_t>{settings.front().first} : c.sweep_steps;
+    const std::vector<int64_t> sweep_steps =
+        c.sweep_steps.empty() ? std::vector<int64_t>{settings.front().first} : c.sweep_steps;
     const std::vector<double> sweep_cfg = c.sweep_cfg.empty() ? std::vector<double>{target_cfg} : c.sweep_cfg;
     for (const int64_t steps : sweep_steps)
       for (const double cfg : sweep_cfg) add_setting(steps, cfg);
@@ -327,7 +335,8 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       auto t0 = Clock::now();
       for (size_t k = 0; k < conds.size(); ++k) {
         const at::Tensor tokens = pm.encode_clips(conds[k], slice_signals(cond_signals[k], start, b.n));
-        for (int64_t i = 0; i < b.n; ++i) b.conditions[static_cast<size_t>(i)][static_cast<size_t>(conds[k])] = tokens[i];
+        for (int64_t i = 0; i < b.n; ++i)
+          b.conditions[static_cast<size_t>(i)][static_cast<size_t>(conds[k])] = tokens[i];
       }
       condition_s += seconds_since(t0);
       t0 = Clock::now();
@@ -336,8 +345,8 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       batches.push_back(std::move(b));
     }
     // The control: each clip's conditions are those of a clip of another recording.
-    const std::vector<int64_t> partner = c.other_conditions && !conds.empty() ? partners_of_other_groups(recordings)
-                                                                                : std::vector<int64_t>{};
+    const std::vector<int64_t> partner =
+        c.other_conditions && !conds.empty() ? partners_of_other_groups(recordings) : std::vector<int64_t>{};
     std::vector<std::vector<models::ClipTokens>> other_conditions;  // per batch
     if (!partner.empty()) {
       std::vector<const models::ClipTokens*> own;
@@ -352,8 +361,9 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
     const double per_clip = 1.0 / static_cast<double>(r.clips);
     enum class Given { kOwn, kNone, kOther };  // the conditions a decode sees
     auto conditions_of = [&](size_t batch, Given given) -> const std::vector<models::ClipTokens>& {
-      return given == Given::kOwn ? batches[batch].conditions
-                                  : given == Given::kNone ? batches[batch].none : other_conditions[batch];
+      return given == Given::kOwn    ? batches[batch].conditions
+             : given == Given::kNone ? batches[batch].none
+                                     : other_conditions[batch];
     };
     // Decodes the target for every clip batch: given the clips' own tokenized conditions, none,
     // or the partners', `samples` draws per clip, scored by their mean.
@@ -380,9 +390,10 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
         at::Tensor codes;
         {
           AutocastScope autocast(bf16);
-          codes = generator.generate_samples(conditions_of(k, given), target, o, samples,
-                                             pm.chain_steps(through_via ? r.task.via : std::vector<std::string>{}, way, c.steps),
-                                             through_via ? via_samples : 1);
+          codes = generator.generate_samples(
+              conditions_of(k, given), target, o, samples,
+              pm.chain_steps(through_via ? r.task.via : std::vector<std::string>{}, way, c.steps),
+              through_via ? via_samples : 1);
         }
         const at::Tensor decoded = pm.tokenizer(target).decode(codes.flatten(0, 1).to(device)).to(at::kFloat).cpu();
         out.push_back(decoded.unflatten(0, {samples, b.n}).mean(0));
@@ -417,8 +428,8 @@ std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedM
       // unconditional prediction of the target is the other yardstick, and can be the stronger.
       if (!r.task.via.empty()) {
         const auto [direct, direct_dt] = predict(settings.front().first, 1.0, Given::kNone, false);
-        r.rows.push_back({with_draws(fmt::format("EgoM2P unconditional, {} directly", r.task.target)), score(direct, gt),
-                          direct_dt, score_clips(direct, gt)});
+        r.rows.push_back({with_draws(fmt::format("EgoM2P unconditional, {} directly", r.task.target)),
+                          score(direct, gt), direct_dt, score_clips(direct, gt)});
       }
     }
     if (!partner.empty()) {  // the first row's decoding, from the partners' conditions
@@ -521,9 +532,10 @@ std::string format_eval_tables(const std::vector<EvalTaskResult>& results) {
     for (const auto& k : cols)
       for (const auto& [method, diffs] : paired)
         if (diffs.count(k) && std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
-    out += fmt::format("Paired with {} on the same clips: the mean of (row - it) per clip, +- a 95 % interval; "
-                       "`*` where the interval excludes 0.\n\n| method |",
-                       r.rows.front().method);
+    out += fmt::format(
+        "Paired with {} on the same clips: the mean of (row - it) per clip, +- a 95 % interval; "
+        "`*` where the interval excludes 0.\n\n| method |",
+        r.rows.front().method);
     for (const auto& k : keys) out += " " + k + " |";
     out += "\n|---|";
     for (size_t i = 0; i < keys.size(); ++i) out += "---:|";
@@ -561,8 +573,9 @@ std::string eval_results_json(const std::vector<EvalTaskResult>& results, const 
                        json_string(r.task.name), json_string(r.clip_store), r.clips);
     for (size_t i = 0; i < r.rows.size(); ++i) {
       const auto& row = r.rows[i];
-      out += fmt::format("{}\n      {{\"method\": {}, \"seconds_per_clip\": {}, \"metrics\": {{", i ? "," : "",
-                         json_string(row.method), row.seconds_per_clip < 0 ? "null" : json_number(row.seconds_per_clip));
+      out +=
+          fmt::format("{}\n      {{\"method\": {}, \"seconds_per_clip\": {}, \"metrics\": {{", i ? "," : "",
+                      json_string(row.method), row.seconds_per_clip < 0 ? "null" : json_number(row.seconds_per_clip));
       bool first = true;
       for (const auto& [k, v] : row.metrics) {
         out += fmt::format("{}{}: {}", first ? "" : ", ", json_string(k), json_number(v));
@@ -596,13 +609,14 @@ std::string eval_results_csv(const std::vector<EvalTaskResult>& results) {
         out += fmt::format("{},{},{},{},{:.6g}\n", r.task.name, r.clips, cell(row.method), k, v);
       if (const auto p = paired.find(row.method); p != paired.end())
         for (const auto& [k, d] : p->second)
-          out += fmt::format("{0},{1},{2},{3}_minus_first,{4:.6g}\n{0},{1},{2},{3}_minus_first_ci95,{5:.6g}\n", r.task.name,
-                             r.clips, cell(row.method), k, d.mean, d.half_width);
+          out += fmt::format("{0},{1},{2},{3}_minus_first,{4:.6g}\n{0},{1},{2},{3}_minus_first_ci95,{5:.6g}\n",
+                             r.task.name, r.clips, cell(row.method), k, d.mean, d.half_width);
       if (row.seconds_per_clip >= 0)
-        out += fmt::format("{},{},{},seconds_per_clip,{:.6g}\n", r.task.name, r.clips, cell(row.method), row.seconds_per_clip);
+        out += fmt::format("{},{},{},seconds_per_clip,{:.6g}\n", r.task.name, r.clips, cell(row.method),
+                           row.seconds_per_clip);
     }
   }
   return out;
 }
 
-}  // namespace egom2p::app
+}  // namespace egom2p::pipeline
