@@ -48,7 +48,11 @@ egom2p_add_library(NAME framework UNITY 10
     tokenize_run.cpp
     token_baselines.cpp
     paired_difference.cpp
-    token_store.cpp
+    token_database.cpp
+    token_database_writer.cpp
+    token_index.cpp
+    token_manifest.cpp
+    token_shard.cpp
     torch_file.cpp
     torchscript_archive.cpp
     trainer.cpp
