@@ -24,6 +24,8 @@ std::vector<std::string> Modality::export_files(const ClipSignal&, const std::st
 
 bool Modality::render(const ClipSignal&, double, cv::Mat&) const { return false; }
 
+bool Modality::report_plot(const ClipSignal&, const ClipSignal&, const std::string&, cv::Mat&) const { return false; }
+
 ClipSignal Modality::read_footage(const std::string& path, const FootageOptions&) const {
   throw UsageError(fmt::format("{}: modality '{}' reads no loose footage", path, name()));
 }

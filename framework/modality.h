@@ -155,6 +155,12 @@ class Modality {
   /// (the default).
   virtual bool render(const ClipSignal& signal, double t, cv::Mat& canvas) const;
 
+  /// A report's picture of one clip's prediction against its ground truth (signals of shape
+  /// signal(); `task` names it, "rgb -> cam"): a plot as RGB8 into `image` (a top-down trajectory,
+  /// gaze over time). False when the modality draws none (the default; its video panels show it).
+  virtual bool report_plot(const ClipSignal& truth, const ClipSignal& prediction, const std::string& task,
+                           cv::Mat& image) const;
+
   /// A clip signal (shape signal()) from loose real footage: a video file, an image folder or
   /// one image, centre-cropped and resized like curation, `frames` evenly spaced picks (a still
   /// clip from one image). For checks on real frames outside any recording layout. The default:

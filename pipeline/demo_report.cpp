@@ -5,10 +5,16 @@
 #include "data/signal_images.h"
 #include "data/video_io.h"
 #include "framework/atomic_write.h"
+#include "framework/clip_signal.h"
+#include "framework/clip_store.h"
+#include "framework/config.h"
 #include "framework/error.h"
 #include "framework/file_read.h"
+#include "framework/modality.h"
+#include "framework/npy_file.h"
 #include "framework/text_util.h"
 
+#include <ATen/ATen.h>
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
@@ -49,6 +55,42 @@ void video_still(const fs::path& video, const fs::path& png) {
   const auto frames = data::read_video(video.string(), data::PixelLayout::kRgb8);
   EGOM2P_CHECK(!frames.empty(), DataError, "{}: no frames", video.string());
   write_png(png, frames[frames.size() / 2].image);
+}
+
+/// A stream prediction as predict writes it beside its files: <dir>/<target>.npy, the decoded
+/// signal [frames, channels]; an undefined signal for a video target, which has none.
+ClipSignal predicted_stream(const fs::path& dir, const std::string& target) {
+  const fs::path npy = dir / (target + ".npy");
+  if (!fs::exists(npy)) return {};
+  const at::Tensor values = read_npy(npy.string()).to(at::kFloat);
+  return {values, at::ones({values.size(0)}, at::kBool)};
+}
+
+/// Per predict task: the target modality's plot of prediction against ground truth (when it
+/// draws one) and the middle frame of predict's visualization; the markdown that shows them.
+std::string prediction_pictures(const DemoRun& run, const fs::path& pictures) {
+  const fs::path out(run.out);
+  const Config config = load_config((out / "pretrain" / "config.yaml").string());  // the run's modality settings
+  const Clip truth = Clip::open(run.clip);
+  std::string md;
+  for (const std::string& task : run.predict_tasks) {
+    const size_t arrow = task.find("->");
+    const std::string condition = task.substr(0, arrow), target = task.substr(arrow + 2);
+    const std::string name = condition + "-" + target, title = condition + " -> " + target;
+    const fs::path dir = out / "predict" / name;
+    const Modality& m = config.modality(target);
+    cv::Mat plot;
+    const ClipSignal prediction = predicted_stream(dir, target);
+    if (prediction.values.defined() && m.report_plot(m.read(truth), prediction, title, plot)) {
+      write_png(pictures / (name + "_plot.png"), plot);
+      md += fmt::format("![{} against the ground truth](report/{}_plot.png)\n\n", title, name);
+    }
+    video_still(dir / "visualization.mp4", pictures / (name + ".png"));
+    md +=
+        fmt::format("- {} (the condition, the prediction): `predict/{}/visualization.mp4`\n\n![{}](report/{}.png)\n\n",
+                    title, name, name, name);
+  }
+  return md;
 }
 
 /// `key value` lines of a `tokenizer eval` log (after its "on N clips" line).
@@ -252,62 +294,7 @@ std::string write_demo_report(const DemoRun& run) {
 
   md += "## Predictions on one validation clip\n\n";
   md += fmt::format("Clip `{}`.\n\n", run.clip);
-  {
-    // Camera: ground truth vs predicted, top-down (x right, z forward).
-    const auto gt = read_csv_columns(fs::path(run.clip) / "cam.csv");
-    std::vector<double> px, pz;
-    std::istringstream tum(read_all(out / "predict" / "rgb-cam" / "cam_tum.txt"));
-    std::string line;
-    while (std::getline(tum, line)) {
-      if (line.empty() || line[0] == '#') continue;
-      std::istringstream cells(line);
-      double t, x, y, z;
-      if (cells >> t >> x >> y >> z) px.push_back(x), pz.push_back(z);
-    }
-    data::PlotOptions o;
-    o.title = "camera trajectory, top-down (rgb -> cam)";
-    o.x_label = "x (m)";
-    o.y_label = "z (m)";
-    o.equal_axes = true;
-    o.markers = true;
-    write_png(pictures / "trajectory.png",
-              data::line_plot({{"ground truth", gt.at("tx"), gt.at("tz"), data::plot_colour(0)},
-                               {"predicted", px, pz, data::plot_colour(3)}},
-                              o));
-    md += "![trajectory](report/trajectory.png)\n\n";
-    // Gaze over the clip's frames: x and y against time.
-    auto gg = read_csv_columns(fs::path(run.clip) / "gaze.csv");
-    if (gg.count("valid"))  // invalid samples (blinks, off-image) hold no gaze to draw
-      for (size_t i = 0; i < gg.at("valid").size(); ++i)
-        if (!(gg.at("valid")[i] > 0)) gg["x"][i] = gg["y"][i] = NAN;
-    const fs::path pred_gaze = out / "predict" / "rgb-gaze" / "gaze.csv";
-    const auto pg = read_csv_columns(pred_gaze);
-    auto col = [](const std::map<std::string, std::vector<double>>& c, const std::string& k, const fs::path& file) {
-      auto it = c.find(k);
-      EGOM2P_CHECK(it != c.end(), DataError, "{}: no column '{}'", file.string(), k);
-      return it->second;
-    };
-    data::PlotOptions g;
-    g.title = "gaze (rgb -> gaze), normalized image coordinates";
-    g.x_label = "time (s)";
-    g.y_label = "x, y";
-    write_png(pictures / "gaze.png",
-              data::line_plot({{"x ground truth", gg.at("t"), gg.at("x"), data::plot_colour(0)},
-                               {"x predicted", col(pg, "t", pred_gaze), col(pg, "x", pred_gaze), data::plot_colour(1)},
-                               {"y ground truth", gg.at("t"), gg.at("y"), data::plot_colour(2)},
-                               {"y predicted", col(pg, "t", pred_gaze), col(pg, "y", pred_gaze), data::plot_colour(3)}},
-                              g));
-    md += "![gaze](report/gaze.png)\n\n";
-  }
-  const std::vector<std::pair<std::string, std::string>> stills{
-      {"rgb-gaze", "gaze over the frames (predicted gaze dot over the rgb condition)"},
-      {"rgb-depth", "depth beside rgb (the rgb condition, the predicted depth)"},
-      {"depth-rgb", "depth -> rgb (the depth condition, the synthesized rgb)"},
-      {"rgb-cam", "rgb -> cam (the predicted trajectory inset)"}};
-  for (const auto& [task, caption] : stills) {
-    video_still(out / "predict" / task / "visualization.mp4", pictures / (task + ".png"));
-    md += fmt::format("- {}: `predict/{}/visualization.mp4`\n\n![{}](report/{}.png)\n\n", caption, task, task, task);
-  }
+  md += prediction_pictures(run, pictures);
 
   md += "## 4D reconstruction\n\n";
   {

@@ -18,8 +18,9 @@ struct DemoRun {
   std::string out;       // the demo folder
   std::string settings;  // the resolved demo config (YAML)
   std::vector<StageRecord> stages;
-  std::vector<std::string> modalities;  // of the tokenizers, in the demo config's order
-  std::string clip;                     // the clip predicted and reconstructed
+  std::vector<std::string> modalities;     // of the tokenizers, in the demo config's order
+  std::string clip;                        // the clip predicted and reconstructed
+  std::vector<std::string> predict_tasks;  // conditions->target, each in <out>/predict/<conditions>-<target>
 };
 
 /// Writes <out>/report.md, <out>/report.html and <out>/report/*.png; returns the markdown's path.

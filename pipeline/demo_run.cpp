@@ -223,6 +223,7 @@ void run_demo(const DemoRequest& request) {
   p.report.out = out.string();
   p.report.settings = config.dump();
   p.report.modalities = plan.modalities;
+  p.report.predict_tasks = config.section<DemoConfig>("demo").predict_tasks;
   fs::create_directories(out / "logs");
   fs::create_directories(out / ".demo");
   fmt::print("demo: {} stages into {}{}\n", p.total, out.string(), request.quick ? " (--quick)" : "");

@@ -1,4 +1,5 @@
 #include "data/clip_streams.h"
+#include "data/report_plots.h"
 #include "data/signal_images.h"
 #include "data/standardize.h"
 #include "framework/atomic_write.h"
@@ -186,6 +187,25 @@ class CamModality final : public models::SequenceModalityBase {
   }
 
   /// The static camera: the identity pose at every frame.
+  /// The trajectory top-down (x right, z forward), ground truth and prediction.
+  bool report_plot(const ClipSignal& truth, const ClipSignal& pred, const std::string& task,
+                   cv::Mat& image) const override {
+    auto column = [](const ClipSignal& s, int64_t c) {
+      const at::Tensor v = s.values.select(1, c).to(at::kDouble).contiguous();
+      return std::vector<double>(v.data_ptr<double>(), v.data_ptr<double>() + v.numel());
+    };
+    data::PlotOptions o;
+    o.title = "camera trajectory, top-down (" + task + ")";
+    o.x_label = "x (m)";
+    o.y_label = "z (m)";
+    o.equal_axes = true;
+    o.markers = true;
+    image = data::line_plot({{"ground truth", column(truth, 6), column(truth, 8), data::plot_colour(0)},
+                             {"predicted", column(pred, 6), column(pred, 8), data::plot_colour(3)}},
+                            o);
+    return true;
+  }
+
   std::vector<std::pair<std::string, ClipSignal>> baselines(const ClipSignal& gt) const override {
     const geometry::Vector9d identity = geometry::pose_to_9d(Eigen::Matrix4d::Identity());
     at::Tensor row = at::empty({9}, at::kFloat);

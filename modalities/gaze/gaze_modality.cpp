@@ -1,4 +1,5 @@
 #include "data/clip_streams.h"
+#include "data/report_plots.h"
 #include "data/signal_images.h"
 #include "data/standardize.h"
 #include "framework/atomic_write.h"
@@ -11,7 +12,9 @@
 #include "models/modality_bases.h"
 
 #include <ATen/ATen.h>
+
 #include <fmt/format.h>
+#include <cmath>
 
 namespace egom2p::gaze {
 namespace {
@@ -120,6 +123,32 @@ class GazeModality final : public models::SequenceModalityBase {
     if (canvas.empty() || (signal.valid.defined() && !signal.valid[i].item<bool>())) return false;
     data::draw_point(canvas, signal.values[i][0].item<double>(), signal.values[i][1].item<double>(),
                      cv::Scalar(60, 255, 60));
+    return true;
+  }
+
+  /// x and y over the clip's time, ground truth (invalid samples left out) and prediction.
+  bool report_plot(const ClipSignal& truth, const ClipSignal& pred, const std::string& task,
+                   cv::Mat& image) const override {
+    const int64_t n = truth.values.size(0);
+    std::vector<double> t;
+    for (int64_t k = 0; k < n; ++k) t.push_back(static_cast<double>(k) / format_.fps);
+    auto axis = [&](const ClipSignal& s, int64_t a, bool masked) {
+      std::vector<double> out;
+      for (int64_t k = 0; k < n; ++k) {
+        const bool ok = !masked || !s.valid.defined() || s.valid[k].item<bool>();
+        out.push_back(ok ? s.values[k][a].item<double>() : NAN);
+      }
+      return out;
+    };
+    data::PlotOptions o;
+    o.title = "gaze (" + task + "), normalized image coordinates";
+    o.x_label = "time (s)";
+    o.y_label = "x, y";
+    image = data::line_plot({{"x ground truth", t, axis(truth, 0, true), data::plot_colour(0)},
+                             {"x predicted", t, axis(pred, 0, false), data::plot_colour(1)},
+                             {"y ground truth", t, axis(truth, 1, true), data::plot_colour(2)},
+                             {"y predicted", t, axis(pred, 1, false), data::plot_colour(3)}},
+                            o);
     return true;
   }
 

@@ -428,12 +428,13 @@ TEST_CASE("CLI: tokenizer train and eval on synthetic clips, --resume continues"
   CHECK_THAT(egom2p::test::read_text(dir / "eval_via" / "eval.json"),
              Contains("\"video_samples\": 2") && Contains("\"via_samples\": 1") &&
                  Contains("\"minus_first\": {\"abs_rel\": {\"mean\": "));
-  // Without the control, its row is gone and the others stay.
-  r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->depth]' --set eval.other_conditions=false --set eval.out=" +
-                 (dir / "eval_nocontrol").string());
+  // Without the control and the tokenizer's row, those rows are gone and the others stay.
+  r = egom2p_cli(eval + " --set 'eval.tasks=[rgb->depth]' --set eval.other_conditions=false" +
+                 " --set eval.tokenizer_reference=false --set eval.out=" + (dir / "eval_nocontrol").string());
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
-  CHECK_THAT(r.output, !Contains("), another ") && Contains("| EgoM2P unconditional |"));
+  CHECK_THAT(r.output, !Contains("), another ") && !Contains("| tokenizer (ground-truth tokens") &&
+                           Contains("| EgoM2P unconditional |") && Contains("| per-clip mean depth |"));
   // The run's top-level seed picks the draws: the same seed gives the same table, another seed
   // other draws (the mean of 2 draws at the sampling temperature).
   const auto drawn_abs_rel = [&](const std::string& seed, const std::string& out) {

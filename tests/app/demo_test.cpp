@@ -77,7 +77,9 @@ TEST_CASE("demo: the whole pipeline at a minimal size, then a re-run that reuses
     CHECK(fs::file_size(out / png) > 1000);
     CHECK(html.find("src=\"" + png + "\"") != std::string::npos);
   }
-  CHECK(pictures == 8);  // losses, trajectory, gaze, 4 prediction stills, point cloud
+  CHECK(pictures == 8);  // losses, the camera's and the gaze's plots, 4 prediction stills, point cloud
+  for (const char* plot : {"report/rgb-cam_plot.png", "report/rgb-gaze_plot.png"})  // by the target modalities
+    CHECK(md.find(plot) != std::string::npos);
   for (const char* text :
        {"| cam | ate_m", "| gaze | codes_used", "rgb->cam (2 clips)", "rgb->gaze (2 clips)", "rgb->depth (2 clips)",
         "depth->rgb (2 clips)", "static camera", "EgoM2P unconditional", "points, `reconstruct/fused.ply`"})

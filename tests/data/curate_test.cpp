@@ -2,6 +2,7 @@
 #include "data/curate_run.h"
 #include "framework/clip_signal.h"
 #include "framework/clip_store.h"
+#include "framework/dataset_adapter.h"
 #include "framework/error.h"
 #include "framework/geometry.h"
 #include "framework/log.h"
@@ -242,6 +243,7 @@ TEST_CASE("clips are split by recording, never one recording in two splits", "[u
   c.val_fraction = 0.3;
   c.test_fraction = 0.2;
   c.val_recordings = {"rec_pinned"};
+  c.test_recordings = {"rec17"};
   std::vector<std::string> ids{"rec_pinned"};
   for (int i = 0; i < 399; ++i) ids.push_back("rec" + std::to_string(i));
   const std::vector<std::string> splits = assign_splits(ids, c, 7);
@@ -251,6 +253,7 @@ TEST_CASE("clips are split by recording, never one recording in two splits", "[u
   CHECK(counts["val"] == 120);  // exactly the fractions, the pinned recording included
   CHECK(counts["test"] == 80);
   CHECK(splits[0] == "val");
+  CHECK(splits[18] == "test");  // rec17, pinned to test
   // The order of the ids does not matter; another seed gives another split.
   std::vector<std::string> reversed(ids.rbegin(), ids.rend());
   std::vector<std::string> back = assign_splits(reversed, c, 7);
@@ -380,4 +383,44 @@ TEST_CASE("bad recordings are reported with their message and skipped", "[unit][
     const Plugins plugins;
     CHECK_THROWS_WITH(curate_dataset(c, test::values_of(plugins.map), o), Contains("shorter than one clip"));
   }
+}
+
+TEST_CASE("generic layout: a video's time offset moves its frames on the recording's clock", "[unit][curate]") {
+  test::TempDir dir;
+  test::FixtureRecording fixture;
+  fixture.seconds = 3.5;
+  fixture.with_gaze = false;
+  fixture.write(dir / "in" / "late");
+  // The video starts 1 s into the recording: the streams share 1.0 .. 3.47 s, one clip at 1.0.
+  test::write_text(dir / "in" / "late" / "recording.yaml",
+                   test::read_text(dir / "in" / "late" / "recording.yaml") + "video_time_offset: 1.0\n");
+  const CurateSummary s = run(dir / "in", dir / "clips", "generic");
+  REQUIRE(s.clips_written == 1);
+  const Clip clip = ClipStore(dir / "clips").open("test", "train", "late_000000");
+  CHECK(clip.meta().source_start_s == Approx(1.0));
+  const ClipSignal rgb = ModalityRegistry::global().create("rgb")->read(clip);
+  // Clip frame j is the video's frame at j / 8 s after its own start: red 40 + round(30 j / 8).
+  for (int j : {0, 5, 15})
+    CHECK((rgb.values[j][0].mean().item<double>() + 1) * 127.5 == Approx(40 + std::round(30.0 * j / 8)).margin(1.5));
+}
+
+TEST_CASE("generic layout: gaze rays in another camera convention (ray_axes) project as in OpenCV", "[unit][curate]") {
+  test::TempDir dir;
+  test::FixtureRecording fixture;  // 128 x 96, fx = fy = 100, cx = 63.5, cy = 47.5
+  fixture.seconds = 1;
+  fixture.with_gaze = false;
+  fixture.write(dir / "rec");
+  test::write_text(dir / "rec" / "recording.yaml",
+                   test::read_text(dir / "rec" / "recording.yaml") + "gaze: {ray_axes: RUB}\n");
+  // RUB: x right, y up, z backward. Forward is -z; up is +y, so up in the image (smaller v).
+  test::write_text(dir / "rec" / "gaze.csv", "t,dx,dy,dz\n0,0,0,-1\n0.1,0.2,0,-1\n0.2,0,0.1,-1\n0.3,0,0,1\n");
+  const Recording rec = DatasetAdapterRegistry::global().create("generic")->read((dir / "rec").string());
+  const PointStream* g = rec.find<PointStream>("gaze", "test");
+  REQUIRE(g);
+  REQUIRE(g->point.size() == 4);
+  CHECK(g->point[0].x() == Approx(64.0 / 128));  // the principal point's pixel centre
+  CHECK(g->point[0].y() == Approx(48.0 / 96));
+  CHECK(g->point[1].x() == Approx((63.5 + 20 + 0.5) / 128));
+  CHECK(g->point[2].y() == Approx((47.5 - 10 + 0.5) / 96));
+  CHECK(g->valid == std::vector<bool>{true, true, true, false});  // +z in RUB points backward
 }

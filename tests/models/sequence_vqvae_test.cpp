@@ -41,6 +41,17 @@ TEST_CASE("sequence VQ-VAE: code vectors are the unit-norm codes the quantizer a
   CHECK(m.quantizer()->assign(v * 3.0).equal(torch::arange(64, torch::kLong)));
 }
 
+TEST_CASE("sequence VQ-VAE: code_dim sets the code space of the quantizer and the latents", "[unit][vqvae]") {
+  SequenceVqVaeOptions o = tiny();
+  o.config.code_dim = 7;
+  SequenceVqVae m(o);
+  m.eval();
+  CHECK(m.code_vectors().sizes() == torch::IntArrayRef({64, 7}));
+  const auto x = trajectories(2, 3);
+  CHECK(m.quantizer()->options().dim == 7);
+  CHECK(m.decode(m.encode(x, {})).sizes() == x.sizes());
+}
+
 TEST_CASE("sequence VQ-VAE: the codebook is updated only before codebook_updates_until", "[unit][vqvae]") {
   SequenceVqVaeOptions o = tiny();
   o.config.codebook_updates_until = 0.9;
