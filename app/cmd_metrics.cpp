@@ -96,14 +96,13 @@ MetricNetworks parse_networks(const Modality& modality, const std::vector<std::s
   MetricNetworks out;
   const std::vector<std::string> known = modality.metric_networks();
   for (const std::string& entry : entries) {
-    const size_t eq = entry.find('=');
-    EGOM2P_CHECK(eq != std::string::npos && eq > 0 && eq + 1 < entry.size(), UsageError,
+    std::string name, path;
+    EGOM2P_CHECK(split_named_value(entry, name, path), UsageError,
                  "--network '{}': expected metric=path, e.g. fvd=i3d.pt", entry);
-    const std::string name = entry.substr(0, eq);
     EGOM2P_CHECK(std::count(known.begin(), known.end(), name), UsageError,
                  "--network {}: {} has no such metric (it has: {})", name, modality.name(),
                  known.empty() ? "none" : join(known, ", "));
-    out[name] = entry.substr(eq + 1);
+    out[name] = path;
   }
   return out;
 }

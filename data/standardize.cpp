@@ -21,12 +21,6 @@ size_t bracket(const std::vector<double>& t, double x) {
 }
 }  // namespace
 
-std::vector<double> clip_times(double start, int64_t count, double fps) {
-  std::vector<double> t(static_cast<size_t>(count));
-  for (int64_t k = 0; k < count; ++k) t[static_cast<size_t>(k)] = start + static_cast<double>(k) / fps;
-  return t;
-}
-
 void check_increasing(const std::vector<double>& t, const std::string& what) {
   for (size_t i = 0; i < t.size(); ++i) {
     EGOM2P_CHECK(std::isfinite(t[i]), DataError, "{}: timestamp {} is not finite", what, i);

@@ -18,9 +18,6 @@ namespace egom2p::data {
 
 // ---- time base -------------------------------------------------------------------------
 
-/// t_k = start + k / fps for k < count (the clip's stream or video times).
-std::vector<double> clip_times(double start, int64_t count, double fps);
-
 /// DataError naming `what` and the index when `t` is not strictly increasing or not finite.
 void check_increasing(const std::vector<double>& t, const std::string& what);
 

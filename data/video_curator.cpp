@@ -24,9 +24,7 @@ VideoCurator::VideoCurator(std::string name, const FrameStream& stream, PixelLay
 }
 
 std::vector<double> VideoCurator::frame_times(double start) const {
-  std::vector<double> t;
-  for (int64_t j = 0; j < format_.num_frames; ++j) t.push_back(start + j / format_.fps);
-  return t;
+  return clip_times(start, format_.num_frames, format_.fps);
 }
 
 void VideoCurator::prepare(const std::vector<double>& clip_starts) {

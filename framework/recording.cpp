@@ -33,6 +33,12 @@ void Recording::wrong_kind(const std::string& name, const std::string& reader, c
                               reader, stream_kind(expected)));
 }
 
+std::vector<double> clip_times(double start, int64_t count, double fps) {
+  std::vector<double> t(static_cast<size_t>(count));
+  for (int64_t k = 0; k < count; ++k) t[static_cast<size_t>(k)] = start + static_cast<double>(k) / fps;
+  return t;
+}
+
 ValueStream resample_values(const ValueStream& s, const std::vector<double>& targets, double max_gap_s) {
   ValueStream out;
   out.channels = s.channels;

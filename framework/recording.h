@@ -80,6 +80,9 @@ struct Recording {
                                const RecordingStream& expected) const;
 };
 
+/// t_k = start + k / fps for k < count: a clip's stream or video times on the recording's clock.
+std::vector<double> clip_times(double start, int64_t count, double fps);
+
 /// Linear interpolation of `samples` at `targets` between bracketing valid samples at most
 /// `max_gap_s` apart; elsewhere the nearest sample's values, marked invalid (targets outside
 /// the span too). The result has `targets.size()` rows.

@@ -79,11 +79,19 @@ bool parse_number(const std::string& cell, double& out) {
   return end == cell.c_str() + cell.size() && errno != ERANGE;
 }
 
-bool parse_named_number(const std::string& entry, std::string& name, double& value) {
+bool split_named_value(const std::string& entry, std::string& name, std::string& value) {
   const size_t eq = entry.find('=');
-  if (eq == std::string::npos) return false;
-  name = trim(entry.substr(0, eq));
-  return !name.empty() && parse_number(trim(entry.substr(eq + 1)), value);
+  if (eq == std::string::npos || eq == 0 || eq + 1 == entry.size()) return false;
+  name = entry.substr(0, eq);
+  value = entry.substr(eq + 1);
+  return true;
+}
+
+bool parse_named_number(const std::string& entry, std::string& name, double& value) {
+  std::string text;
+  if (!split_named_value(entry, name, text)) return false;
+  name = trim(name);
+  return !name.empty() && parse_number(trim(text), value);
 }
 
 }  // namespace egom2p

@@ -25,6 +25,8 @@ std::string trim(const std::string& text);
 /// Parses a whole cell as a number (strtod: "nan", "inf", exponents); false for an empty cell,
 /// trailing text or an out-of-range value.
 bool parse_number(const std::string& cell, double& out);
+/// "name=value" split at the first '=': false unless both sides are non-empty.
+bool split_named_value(const std::string& entry, std::string& name, std::string& value);
 /// "name=value" entries of config lists (eval.target_cfg, model.loss_weights): the name trimmed
 /// and non-empty, the value a parse_number. False otherwise.
 bool parse_named_number(const std::string& entry, std::string& name, double& value);

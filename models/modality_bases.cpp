@@ -202,9 +202,7 @@ std::vector<std::pair<std::string, ClipSignal>> SequenceModalityBase::baselines(
 }
 
 std::vector<double> SequenceModalityBase::clip_times(double start) const {
-  std::vector<double> t;
-  for (int64_t k = 0; k < format_.num_frames; ++k) t.push_back(start + static_cast<double>(k) / format_.fps);
-  return t;
+  return egom2p::clip_times(start, format_.num_frames, format_.fps);
 }
 
 std::unique_ptr<StreamCurator> SequenceModalityBase::curator(const CurationContext& c) const {

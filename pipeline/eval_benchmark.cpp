@@ -119,8 +119,8 @@ void EvalConfig::visit(ConfigVisitor& v) {
         "TorchScript networks of learned metrics as metric=path (rgb targets: fvd, lpips), e.g. [fvd=i3d.pt]");
   if (v.reading())
     for (const std::string& entry : metric_networks) {
-      const size_t eq = entry.find('=');
-      if (eq == std::string::npos || eq == 0 || eq + 1 == entry.size())
+      std::string name, path;
+      if (!split_named_value(entry, name, path))
         v.fail("metric_networks", fmt::format("'{}': expected metric=path, e.g. fvd=i3d.pt", entry));
     }
 }
@@ -128,8 +128,8 @@ void EvalConfig::visit(ConfigVisitor& v) {
 MetricNetworks EvalConfig::networks() const {
   MetricNetworks out;
   for (const std::string& entry : metric_networks) {
-    const size_t eq = entry.find('=');
-    out[entry.substr(0, eq)] = entry.substr(eq + 1);
+    std::string name, path;
+    if (split_named_value(entry, name, path)) out[name] = path;  // visit() refused the others
   }
   return out;
 }

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The repository describes the product as it is: no work-history labels ("S34"), no diary
+# The repository describes the product as it is: no work-history labels (an S and a number), no diary
 # phrasing ("on a slow day", "until now"), no issue numbers, no citations of files outside it.
 # Prints each offending line and exits 1; run by .ci/run.
 # Usage: scripts/check_history.sh [repository root]

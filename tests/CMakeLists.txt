@@ -132,8 +132,9 @@ set_tests_properties(layout/clang_format PROPERTIES LABELS unit SKIP_RETURN_CODE
 # The repository speaks of the product only (scripts/check_history.sh), and the checker catches a
 # planted history label.
 add_test(NAME layout/check_history COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_history.sh ${PROJECT_SOURCE_DIR})
+# The planted page is written at test time, so that the repository itself holds no label.
 add_test(NAME layout/check_history_rejects_label
-  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_history.sh ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/history_label)
+  COMMAND bash -c "d=$(mktemp -d) && printf 'The camera wins since S%s.\\n' 35 > $d/notes.md && bash '${PROJECT_SOURCE_DIR}/scripts/check_history.sh' $d; rm -rf $d")
 set_tests_properties(layout/check_history layout/check_history_rejects_label PROPERTIES LABELS unit)
 set_tests_properties(layout/check_history_rejects_label PROPERTIES
                      PASS_REGULAR_EXPRESSION "The camera wins since S[3]5.*speak of the project's history")
