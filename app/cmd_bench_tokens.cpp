@@ -34,85 +34,65 @@ struct BenchTokenDbOptions {
   bool keep = false;
 };
 
-void run_tokendb(const GlobalOptions& global, const BenchTokenDbOptions& o) {
-  apply_global_options(global);
-  Config config = load_config(o.config.file, o.config.overrides);
-  init_runtime(config.runtime, config.seed, config.out);
-  const MemoryUsage baseline = memory_usage();  // the executable and its libraries (LibTorch)
-  const auto target = parse_count(o.tokens);
-  EGOM2P_CHECK(target && *target > 0, UsageError, "--tokens {}: expected a positive count (1e8, 100M)", o.tokens);
-  const std::vector<TokenModalityInfo> mods = bench_modalities(config);
-  const auto num_mod = static_cast<int64_t>(mods.size());
-  const int64_t num_datasets = 4;
-  // Clips per dataset 4 : 3 : 2 : 1 until the token target is met.
-  int64_t per_unit = 0;
-  for (int64_t d = 0; d < num_datasets; ++d)
-    for (int64_t m = 0; m < num_mod; ++m)
-      if (bench_has(d, m, num_mod)) per_unit += (num_datasets - d) * mods[static_cast<size_t>(m)].layout.num_tokens();
-  const int64_t units = (*target + per_unit - 1) / per_unit;
-  fs::remove_all(o.out);
-  fmt::print(
-      "bench tokendb: {} modalities ({}), {} datasets, >= {} tokens into {}\n", num_mod,
-      [&] {
-        std::string s;
-        for (const auto& m : mods) s += (s.empty() ? "" : ", ") + m.name + " " + m.layout.grid_string();
-        return s;
-      }(),
-      num_datasets, *target, o.out);
+constexpr int64_t kBenchDatasets = 4;
 
-  // Write: random tokens, chunk by chunk, as egom2p tokenize would.
-  const auto t0 = std::chrono::steady_clock::now();
+/// Random tokens, chunk by chunk, as egom2p tokenize would write them: `units` * 4 : 3 : 2 : 1
+/// clips per dataset. Returns the tokens written.
+int64_t write_random_database(const BenchTokenDbOptions& o, const std::vector<TokenModalityInfo>& mods, int64_t units,
+                              uint64_t seed) {
+  const auto num_mod = static_cast<int64_t>(mods.size());
   int64_t tokens_written = 0;
-  {
-    TokenDatabaseWriter writer(o.out, mods, o.shard_clips, "(bench)");
-    std::mt19937_64 rng(static_cast<uint64_t>(config.seed));
-    for (int64_t d = 0; d < num_datasets; ++d) {
-      const std::string name = fmt::format("bench_{}", d);
-      const int64_t clips = units * (num_datasets - d);
-      int64_t chunk = 0;
-      for (int64_t first = 0; first < clips; first += o.shard_clips, ++chunk) {
-        const int64_t n = std::min(o.shard_clips, clips - first);
-        TokenChunkIndex index;
-        std::vector<std::vector<uint16_t>> tokens(mods.size());
-        for (int64_t c = 0; c < n; ++c) {
-          index.ids.push_back(fmt::format("clip{:08d}", first + c));
-          std::vector<int32_t> rows(static_cast<size_t>(num_mod), -1);
-          for (int64_t m = 0; m < num_mod; ++m) {
-            if (!bench_has(d, m, num_mod)) continue;
-            const auto& layout = mods[static_cast<size_t>(m)].layout;
-            auto& t = tokens[static_cast<size_t>(m)];
-            rows[static_cast<size_t>(m)] = static_cast<int32_t>(t.size() / static_cast<size_t>(layout.num_tokens()));
-            for (int64_t i = 0; i < layout.num_tokens(); ++i)
-              t.push_back(static_cast<uint16_t>(rng() % static_cast<uint64_t>(layout.codebook_size)));
-            tokens_written += layout.num_tokens();
-          }
-          index.rows.push_back(std::move(rows));
+  TokenDatabaseWriter writer(o.out, mods, o.shard_clips, "(bench)");
+  std::mt19937_64 rng(seed);
+  for (int64_t d = 0; d < kBenchDatasets; ++d) {
+    const std::string name = fmt::format("bench_{}", d);
+    const int64_t clips = units * (kBenchDatasets - d);
+    int64_t chunk = 0;
+    for (int64_t first = 0; first < clips; first += o.shard_clips, ++chunk) {
+      const int64_t n = std::min(o.shard_clips, clips - first);
+      TokenChunkIndex index;
+      std::vector<std::vector<uint16_t>> tokens(mods.size());
+      for (int64_t c = 0; c < n; ++c) {
+        index.ids.push_back(fmt::format("clip{:08d}", first + c));
+        std::vector<int32_t> rows(static_cast<size_t>(num_mod), -1);
+        for (int64_t m = 0; m < num_mod; ++m) {
+          if (!bench_has(d, m, num_mod)) continue;
+          const auto& layout = mods[static_cast<size_t>(m)].layout;
+          auto& t = tokens[static_cast<size_t>(m)];
+          rows[static_cast<size_t>(m)] = static_cast<int32_t>(t.size() / static_cast<size_t>(layout.num_tokens()));
+          for (int64_t i = 0; i < layout.num_tokens(); ++i)
+            t.push_back(static_cast<uint16_t>(rng() % static_cast<uint64_t>(layout.codebook_size)));
+          tokens_written += layout.num_tokens();
         }
-        writer.write_chunk(name, "train", chunk, index, tokens);
+        index.rows.push_back(std::move(rows));
       }
-      writer.end_split(name, "train", chunk);
+      writer.write_chunk(name, "train", chunk, index, tokens);
     }
-    writer.finish();
+    writer.end_split(name, "train", chunk);
   }
-  const double write_s = seconds_since(t0);
+  writer.finish();
+  return tokens_written;
+}
+
+/// The database's size on disk, its files evicted from the page cache so that reads start cold.
+int64_t evict_database(const std::string& root) {
   int64_t bytes = 0;
-  for (const auto& e : fs::recursive_directory_iterator(o.out))
+  for (const auto& e : fs::recursive_directory_iterator(root))
     if (e.is_regular_file()) {
       bytes += static_cast<int64_t>(e.file_size());
-      evict_from_page_cache(e.path().string());  // the reads below start cold
+      evict_from_page_cache(e.path().string());
     }
-  const MemoryUsage after_write = memory_usage();
-  fmt::print("bench tokendb: wrote {} tokens ({} on disk) in {:.2f} s: {:.0f} MB/s, {:.1f} M tokens/s\n",
-             tokens_written, mb(bytes), write_s, static_cast<double>(bytes) / 1e6 / write_s,
-             static_cast<double>(tokens_written) / 1e6 / write_s);
+  return bytes;
+}
 
-  // Random reads: clips drawn like the sampler draws them (dataset by size, clip uniform).
+/// Random reads: clips drawn like the sampler draws them (dataset by size, clip uniform).
+void bench_random_reads(const BenchTokenDbOptions& o, uint64_t seed) {
   const auto t1 = std::chrono::steady_clock::now();
   const TokenDatabase db(o.out, "train");
   const double open_s = seconds_since(t1);
   const std::vector<int64_t> sizes = db.dataset_sizes();
   std::discrete_distribution<int64_t> pick(sizes.begin(), sizes.end());
-  std::mt19937_64 rng(static_cast<uint64_t>(config.seed) + 1);
+  std::mt19937_64 rng(seed);
   int64_t tokens_read = 0;
   const auto t2 = std::chrono::steady_clock::now();
   for (int64_t i = 0; i < o.samples; ++i) {
@@ -122,12 +102,44 @@ void run_tokendb(const GlobalOptions& global, const BenchTokenDbOptions& o) {
       if (t.defined()) tokens_read += t.numel();
   }
   const double read_s = seconds_since(t2);
-  const MemoryUsage end = memory_usage();
   fmt::print(
       "bench tokendb: opened in {:.3f} s; {} random clips (cold, shards checked on first use) in {:.2f} s: "
       "{:.0f} samples/s, {:.1f} M tokens/s\n",
       open_s, o.samples, read_s, static_cast<double>(o.samples) / read_s,
       static_cast<double>(tokens_read) / 1e6 / read_s);
+}
+
+void run_tokendb(const GlobalOptions& global, const BenchTokenDbOptions& o) {
+  apply_global_options(global);
+  Config config = load_config(o.config.file, o.config.overrides);
+  init_runtime(config.runtime, config.seed, config.out);
+  const MemoryUsage baseline = memory_usage();  // the executable and its libraries (LibTorch)
+  const auto target = parse_count(o.tokens);
+  EGOM2P_CHECK(target && *target > 0, UsageError, "--tokens {}: expected a positive count (1e8, 100M)", o.tokens);
+  const std::vector<TokenModalityInfo> mods = bench_modalities(config);
+  const auto num_mod = static_cast<int64_t>(mods.size());
+  // Clips per dataset 4 : 3 : 2 : 1 until the token target is met.
+  int64_t per_unit = 0;
+  for (int64_t d = 0; d < kBenchDatasets; ++d)
+    for (int64_t m = 0; m < num_mod; ++m)
+      if (bench_has(d, m, num_mod)) per_unit += (kBenchDatasets - d) * mods[static_cast<size_t>(m)].layout.num_tokens();
+  const int64_t units = (*target + per_unit - 1) / per_unit;
+  fs::remove_all(o.out);
+  std::string described;
+  for (const auto& m : mods) described += (described.empty() ? "" : ", ") + m.name + " " + m.layout.grid_string();
+  fmt::print("bench tokendb: {} modalities ({}), {} datasets, >= {} tokens into {}\n", num_mod, described,
+             kBenchDatasets, *target, o.out);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const int64_t tokens_written = write_random_database(o, mods, units, static_cast<uint64_t>(config.seed));
+  const double write_s = seconds_since(t0);
+  const int64_t bytes = evict_database(o.out);
+  const MemoryUsage after_write = memory_usage();
+  fmt::print("bench tokendb: wrote {} tokens ({} on disk) in {:.2f} s: {:.0f} MB/s, {:.1f} M tokens/s\n",
+             tokens_written, mb(bytes), write_s, static_cast<double>(bytes) / 1e6 / write_s,
+             static_cast<double>(tokens_written) / 1e6 / write_s);
+  bench_random_reads(o, static_cast<uint64_t>(config.seed) + 1);
+  const MemoryUsage end = memory_usage();
   fmt::print(
       "bench tokendb: peak RSS {} ({} after writing; {} at start: the executable and LibTorch), RSS now {} "
       "({} private, {} file-backed)\n",

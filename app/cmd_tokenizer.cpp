@@ -143,9 +143,9 @@ void run_train(const GlobalOptions& global, const TrainOptions& o) {
         AutocastScope autocast(bf16);
         const TokenizerLoss l =
             tok->loss(clips.signal.values.index_select(0, idx), clips.signal.valid.index_select(0, idx));
-        LossTerms terms{{"loss", l.total}, {"reconstruction", l.reconstruction}};
-        if (l.commitment.defined()) terms["commitment"] = l.commitment;  // FSQ has none
-        for (const auto& [k, v] : l.stats) terms[k] = at::scalar_tensor(v);
+        LossTerms terms{l.total, {{"reconstruction", l.reconstruction}}};
+        if (l.commitment.defined()) terms.logged["commitment"] = l.commitment;  // FSQ has none
+        for (const auto& [k, v] : l.stats) terms.logged[k] = at::scalar_tensor(v);
         return terms;
       },
       [&](int64_t step) {

@@ -55,6 +55,7 @@ egom2p_add_library(NAME framework UNITY 10
     token_shard.cpp
     torch_file.cpp
     torchscript_archive.cpp
+    train_log.cpp
     trainer.cpp
     zip_archive.cpp
   LINK torch fmt::fmt Eigen3::Eigen

@@ -19,7 +19,14 @@ class Unpickler {
   unsigned char opcode() const { return opcode_; }
 
  private:
-  bool step(unsigned char op);
+  bool step(unsigned char op);  // false: an opcode it does not know
+  bool step_control(unsigned char op);
+  bool step_number(unsigned char op);
+  bool step_text(unsigned char op);
+  bool step_container(unsigned char op);
+  bool step_memo(unsigned char op);
+  bool step_object(unsigned char op);
+
   const char* take(size_t n) {
     if (n > data_.size() - pos_) throw DataError(fmt::format("truncated ({} more bytes needed)", n));
     const char* p = data_.data() + pos_;
@@ -162,6 +169,11 @@ PickleValue Unpickler::run() {
 }
 
 bool Unpickler::step(unsigned char op) {
+  return step_control(op) || step_number(op) || step_text(op) || step_container(op) || step_memo(op) || step_object(op);
+}
+
+// The protocol, frame, stop and stack opcodes.
+bool Unpickler::step_control(unsigned char op) {
   switch (op) {
     case 0x80:
       take(1);
@@ -184,6 +196,14 @@ bool Unpickler::step(unsigned char op) {
     case '2':
       push(top());
       return true;  // DUP
+    default:
+      return false;
+  }
+}
+
+// None, booleans, integers and floats.
+bool Unpickler::step_number(unsigned char op) {
+  switch (op) {
     case 'N':
       push(PickleValue());
       return true;
@@ -248,6 +268,14 @@ bool Unpickler::step(unsigned char op) {
       }
       return true;
     }
+    default:
+      return false;
+  }
+}
+
+// Strings (str) and bytes.
+bool Unpickler::step_text(unsigned char op) {
+  switch (op) {
     case 'X':
       push(PickleValue::string(sized(le<uint32_t>(4))));
       return true;  // BINUNICODE
@@ -285,6 +313,14 @@ bool Unpickler::step(unsigned char op) {
       push(PickleValue::bytes(std::move(s)));
       return true;
     }
+    default:
+      return false;
+  }
+}
+
+// Tuples, lists, sets and dicts.
+bool Unpickler::step_container(unsigned char op) {
+  switch (op) {
     case ')':
       push(PickleValue::tuple({}));
       return true;
@@ -349,6 +385,14 @@ bool Unpickler::step(unsigned char op) {
       set_items(top(), kv);
       return true;
     }
+    default:
+      return false;
+  }
+}
+
+// The memo: PUT and GET in their forms.
+bool Unpickler::step_memo(unsigned char op) {
+  switch (op) {
     case 'q':
       memo_put(le<uint32_t>(1));
       return true;  // BINPUT
@@ -376,6 +420,14 @@ bool Unpickler::step(unsigned char op) {
       op == 'p' ? memo_put(key) : memo_get(key);
       return true;
     }
+    default:
+      return false;
+  }
+}
+
+// Globals, calls (REDUCE, NEWOBJ), BUILD and persistent ids.
+bool Unpickler::step_object(unsigned char op) {
+  switch (op) {
     case 'c': {  // GLOBAL "module\nname\n"
       std::string module = line();
       push(PickleValue::global(std::move(module), line()));

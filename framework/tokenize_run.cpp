@@ -55,6 +55,54 @@ std::vector<uint16_t> encode_clips(const TokenizerBinding& b, const std::vector<
   return out;
 }
 
+/// One dataset's split, clip by clip.
+struct SplitWork {
+  std::string dataset, split;
+  std::vector<std::string> ids;
+};
+
+std::vector<SplitWork> plan_work(const ClipStore& store, const std::string& clip_root, const TokenizeOptions& options,
+                                 int64_t& total) {
+  const std::vector<std::string> datasets = options.datasets.empty() ? store.datasets() : options.datasets;
+  EGOM2P_CHECK(!datasets.empty(), DataError, "{}: no datasets (run egom2p curate first)", clip_root);
+  for (const auto& d : datasets)
+    EGOM2P_CHECK(std::filesystem::is_directory(std::filesystem::path(clip_root) / d), DataError,
+                 "{}: no dataset '{}' (it has: {})", clip_root, d, join(store.datasets(), ", "));
+  std::vector<SplitWork> work;
+  total = 0;
+  for (const auto& d : datasets)
+    for (const auto& s : options.splits) {
+      SplitWork w{d, s, store.clip_ids(d, s)};
+      total += static_cast<int64_t>(w.ids.size());
+      work.push_back(std::move(w));
+    }
+  EGOM2P_CHECK(total > 0, DataError, "{}: no clips in splits {} of datasets {}", clip_root, join(options.splits, ", "),
+               join(datasets, ", "));
+  return work;
+}
+
+/// Encodes one chunk's clips with every tokenizer that has their modality and writes the chunk.
+void tokenize_chunk(const ClipStore& store, const SplitWork& w, int64_t chunk, const std::vector<std::string>& ids,
+                    const std::vector<TokenizerBinding>& bindings, const TokenizeOptions& options,
+                    TokenDatabaseWriter& writer, TokenizeSummary& summary) {
+  std::vector<Clip> clips;
+  for (const auto& id : ids) clips.push_back(store.open(w.dataset, w.split, id));
+  TokenChunkIndex index;
+  index.ids = ids;
+  index.rows.assign(ids.size(), std::vector<int32_t>(bindings.size(), -1));
+  std::vector<std::vector<uint16_t>> tokens(bindings.size());
+  for (size_t m = 0; m < bindings.size(); ++m) {
+    std::vector<const Clip*> having;
+    for (size_t c = 0; c < clips.size(); ++c)
+      if (clips[c].has(bindings[m].info.name)) {
+        index.rows[c][m] = static_cast<int32_t>(having.size());
+        having.push_back(&clips[c]);
+      }
+    tokens[m] = encode_clips(bindings[m], having, options, summary.read_seconds[m], summary.encode_seconds[m]);
+  }
+  writer.write_chunk(w.dataset, w.split, chunk, index, tokens);
+}
+
 }  // namespace
 
 TokenizeSummary tokenize_clip_store(const std::string& clip_root, const std::string& db,
@@ -62,30 +110,11 @@ TokenizeSummary tokenize_clip_store(const std::string& clip_root, const std::str
   EGOM2P_CHECK(!bindings.empty(), UsageError, "tokenize: no tokenizers configured");
   const auto t0 = std::chrono::steady_clock::now();
   const ClipStore store(clip_root);
-  std::vector<std::string> datasets = options.datasets.empty() ? store.datasets() : options.datasets;
-  EGOM2P_CHECK(!datasets.empty(), DataError, "{}: no datasets (run egom2p curate first)", clip_root);
-  for (const auto& d : datasets)
-    EGOM2P_CHECK(std::filesystem::is_directory(std::filesystem::path(clip_root) / d), DataError,
-                 "{}: no dataset '{}' (it has: {})", clip_root, d, join(store.datasets(), ", "));
-
+  int64_t total = 0;
+  const std::vector<SplitWork> work = plan_work(store, clip_root, options, total);
   std::vector<TokenModalityInfo> infos;
   for (const auto& b : bindings) infos.push_back(b.info);
   TokenDatabaseWriter writer(db, infos, options.shard_clips, clip_root);
-
-  struct Work {
-    std::string dataset, split;
-    std::vector<std::string> ids;
-  };
-  std::vector<Work> work;
-  int64_t total = 0;
-  for (const auto& d : datasets)
-    for (const auto& s : options.splits) {
-      Work w{d, s, store.clip_ids(d, s)};
-      total += static_cast<int64_t>(w.ids.size());
-      work.push_back(std::move(w));
-    }
-  EGOM2P_CHECK(total > 0, DataError, "{}: no clips in splits {} of datasets {}", clip_root, join(options.splits, ", "),
-               join(datasets, ", "));
 
   ProgressBarOptions bar_options;
   bar_options.label = "tokenize";
@@ -97,7 +126,7 @@ TokenizeSummary tokenize_clip_store(const std::string& clip_root, const std::str
   summary.read_seconds.assign(bindings.size(), 0.0);
   summary.encode_seconds.assign(bindings.size(), 0.0);
   const auto chunk_size = static_cast<size_t>(options.shard_clips);
-  for (const Work& w : work) {
+  for (const SplitWork& w : work) {
     int64_t chunk = 0;
     for (size_t first = 0; first < w.ids.size(); first += chunk_size, ++chunk) {
       const std::vector<std::string> ids(
@@ -106,22 +135,7 @@ TokenizeSummary tokenize_clip_store(const std::string& clip_root, const std::str
       if (writer.has_chunk(w.dataset, w.split, chunk, ids)) {
         ++summary.chunks_existing;
       } else {
-        std::vector<Clip> clips;
-        for (const auto& id : ids) clips.push_back(store.open(w.dataset, w.split, id));
-        TokenChunkIndex index;
-        index.ids = ids;
-        index.rows.assign(ids.size(), std::vector<int32_t>(bindings.size(), -1));
-        std::vector<std::vector<uint16_t>> tokens(bindings.size());
-        for (size_t m = 0; m < bindings.size(); ++m) {
-          std::vector<const Clip*> having;
-          for (size_t c = 0; c < clips.size(); ++c)
-            if (clips[c].has(bindings[m].info.name)) {
-              index.rows[c][m] = static_cast<int32_t>(having.size());
-              having.push_back(&clips[c]);
-            }
-          tokens[m] = encode_clips(bindings[m], having, options, summary.read_seconds[m], summary.encode_seconds[m]);
-        }
-        writer.write_chunk(w.dataset, w.split, chunk, index, tokens);
+        tokenize_chunk(store, w, chunk, ids, bindings, options, writer, summary);
         ++summary.chunks_written;
       }
       if (bar) bar->advance(static_cast<int64_t>(ids.size()));

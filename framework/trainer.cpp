@@ -9,7 +9,7 @@
 #include "framework/module_io.h"
 #include "framework/progress_bar.h"
 #include "framework/runtime.h"
-#include "framework/tensorboard.h"
+#include "framework/train_log.h"
 
 #include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
@@ -131,7 +131,6 @@ struct Trainer::Impl {
   GradientSync sync;
   std::unique_ptr<torch::optim::AdamW> optimizer;
   WarmupCosine schedule;
-  std::vector<std::string> log_columns;
 
   Impl(TrainConfig c, torch::nn::Module& m, std::string dir, GradientSync s)
       : config(std::move(c)), model(m), run_dir(std::move(dir)), sync(s) {
@@ -244,6 +243,45 @@ std::optional<int64_t> Trainer::resume() {
   return step;
 }
 
+namespace {
+/// One optimizer step's micro-batches: the mean of each logged term over the micro-batches that
+/// report it (a modality without targets in one micro-batch does not pull its loss towards 0).
+struct StepTerms {
+  std::map<std::string, double> terms;
+  double tokens = 0;
+};
+
+StepTerms accumulate_micro_batches(const TrainStepFn& step_fn, int64_t step, int64_t accumulation,
+                                   GradientReducer* reducer) {
+  StepTerms out;
+  std::map<std::string, double> reported;
+  for (int64_t micro = 0; micro < accumulation; ++micro) {
+    const LossTerms terms = step_fn(step, micro);
+    EGOM2P_CHECK(terms.loss.defined() && terms.loss.numel() == 1, UsageError, "train step returned no scalar loss");
+    if (reducer) reducer->begin_backward(micro + 1 == accumulation);
+    (terms.loss / static_cast<double>(accumulation)).backward();
+    out.terms["loss"] += terms.loss.detach().item<double>();
+    reported["loss"] += 1;
+    for (const auto& [k, v] : terms.logged) {
+      EGOM2P_CHECK(k != "loss", UsageError, "train step logs a term named \"loss\" besides its loss");
+      out.terms[k] += v.detach().item<double>();
+      reported[k] += 1;
+    }
+    out.tokens += terms.tokens;
+  }
+  for (auto& [k, v] : out.terms) v /= reported[k];
+  return out;
+}
+
+std::unique_ptr<ProgressBar> train_progress_bar(bool show, int64_t steps) {
+  if (!show) return nullptr;
+  ProgressBarOptions o;
+  o.label = "train";
+  o.unit = "steps";
+  return std::make_unique<ProgressBar>(std::max<int64_t>(0, steps), o);
+}
+}  // namespace
+
 TrainResult Trainer::fit(const TrainStepFn& step_fn, const ValidateFn& validate, bool progress) {
   install_stop_handlers();
   Impl& m = *impl_;
@@ -254,107 +292,40 @@ TrainResult Trainer::fit(const TrainStepFn& step_fn, const ValidateFn& validate,
   for (const auto& g : m.optimizer->param_groups())
     for (const auto& p : g.params()) params.push_back(p);
   Collectives& dist = collectives();
-  const bool main = dist.is_main();
   const std::unique_ptr<GradientReducer> reducer = join_data_parallel(m.model, m.sync);
-  std::unique_ptr<ProgressBar> bar;
-  if (progress && main) {
-    ProgressBarOptions o;
-    o.label = "train";
-    o.unit = "steps";
-    bar = std::make_unique<ProgressBar>(std::max<int64_t>(0, c.steps - step_), o);
-  }
-  if (main) fs::create_directories(m.run_dir);
-  std::ofstream csv;
-  std::vector<std::string> columns;  // of the CSV, fixed by its header
-  std::unique_ptr<TensorBoardWriter> tb;
-  if (c.tensorboard && main) tb = std::make_unique<TensorBoardWriter>((m.run_dir / "tensorboard").string());
-  auto write_val = [&](const std::map<std::string, double>& metrics) {
-    if (!tb) return;
-    for (const auto& [k, v] : metrics) tb->scalar("val/" + k, static_cast<float>(v), step_);
-    tb->flush();
-  };
-  auto write_log = [&](const std::map<std::string, double>& terms, double lr) {
-    if (!main) return;
-    if (tb) {
-      tb->scalar("lr", static_cast<float>(lr), step_);
-      for (const auto& [k, v] : terms) tb->scalar("train/" + k, static_cast<float>(v), step_);
-      tb->flush();
-    }
-    if (!csv.is_open()) {
-      const bool fresh = !fs::exists(m.log_path()) || fs::file_size(m.log_path()) == 0;
-      if (fresh) {
-        for (const auto& [k, v] : terms) columns.push_back(k);
-      } else {  // resumed: the columns of the existing header
-        std::ifstream in(m.log_path());
-        std::string header, cell;
-        std::getline(in, header);
-        std::stringstream cells(header);
-        while (std::getline(cells, cell, ','))
-          if (cell != "step" && cell != "lr" && cell != "seconds") columns.push_back(cell);
-      }
-      csv.open(m.log_path(), std::ios::app);
-      if (fresh) {
-        csv << "step,lr";
-        for (const auto& k : columns) csv << "," << k;
-        csv << ",seconds\n";
-      }
-    }
-    // A fixed set of columns: a term a step lacks (a modality without targets) is left empty.
-    csv << step_ << "," << fmt::format("{:.6g}", lr);
-    for (const auto& k : columns) {
-      auto it = terms.find(k);
-      csv << "," << (it == terms.end() ? std::string() : fmt::format("{:.6g}", it->second));
-    }
-    csv << "," << fmt::format("{:.3f}", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count())
-        << "\n";
-    csv.flush();
+  const std::unique_ptr<ProgressBar> bar = train_progress_bar(progress && dist.is_main(), c.steps - step_);
+  TrainLog train_log(m.run_dir, dist.is_main(), c.tensorboard);
+  const auto validate_now = [&] {
+    result.last_val = validate(step_);
+    train_log.validation(step_, result.last_val);
   };
   m.model.train();
   while (step_ < c.steps) {
     const double lr = m.schedule(step_);
     for (auto& g : m.optimizer->param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
     m.optimizer->zero_grad();
-    std::map<std::string, double> terms, reported;
-    double tokens = 0;
-    for (int64_t micro = 0; micro < c.accumulation; ++micro) {
-      const LossTerms loss = step_fn(step_, micro);
-      auto it = loss.find("loss");
-      EGOM2P_CHECK(it != loss.end(), UsageError, "train step returned no \"loss\" term");
-      if (reducer) reducer->begin_backward(micro + 1 == c.accumulation);
-      (it->second / static_cast<double>(c.accumulation)).backward();
-      for (const auto& [k, v] : loss) {
-        if (k == kTokensTerm) {
-          tokens += v.detach().item<double>();  // a count, not a loss
-        } else {
-          terms[k] += v.detach().item<double>();
-          reported[k] += 1;
-        }
-      }
-    }
-    // The mean over the micro-batches that report a term (a modality without targets in one
-    // micro-batch does not pull its loss towards 0).
-    for (auto& [k, v] : terms) v /= reported[k];
+    StepTerms step = accumulate_micro_batches(step_fn, step_, c.accumulation, reducer.get());
+    std::map<std::string, double>& terms = step.terms;
     bool stop = stop_requested();
     if (reducer) {
       reducer->finish();
-      stop = reduce_terms(dist, terms, tokens, stop);
+      stop = reduce_terms(dist, terms, step.tokens, stop);
     }
-    result.tokens += tokens;
+    result.tokens += step.tokens;
     EGOM2P_CHECK(std::isfinite(terms["loss"]), DataError, "training diverged at step {}: loss {}", step_,
                  terms["loss"]);
     if (c.clip_grad > 0) terms["grad_norm"] = torch::nn::utils::clip_grad_norm_(params, c.clip_grad);
     m.optimizer->step();
     ++step_;
     result.last_train = terms;
-    if (step_ % c.log_every == 0 || step_ == c.steps) write_log(terms, lr);
+    if (step_ % c.log_every == 0 || step_ == c.steps) train_log.train(step_, terms, lr, seconds_since(t0));
     if (bar) {
       std::string postfix = fmt::format("loss {:.4g}", terms["loss"]);
       if (result.tokens > 0) postfix += fmt::format(" {:.0f} tok/s", result.tokens / std::max(1e-9, seconds_since(t0)));
       bar->advance(1, postfix);
     }
     if (validate && c.val_every > 0 && step_ % c.val_every == 0 && step_ < c.steps) {
-      result.last_val = validate(step_);
-      write_val(result.last_val);
+      validate_now();
       m.model.train();
     }
     if (step_ % c.checkpoint_every == 0 && step_ < c.steps) save_checkpoint();
@@ -365,12 +336,9 @@ TrainResult Trainer::fit(const TrainStepFn& step_fn, const ValidateFn& validate,
   }
   if (bar) bar->finish();
   save_checkpoint();
-  if (validate && !result.interrupted) {
-    result.last_val = validate(step_);
-    write_val(result.last_val);
-  }
+  if (validate && !result.interrupted) validate_now();
   result.steps_done = step_;
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result.seconds = seconds_since(t0);
   if (result.interrupted) log::warn("training stopped by a signal at step {}; resume with the same command", step_);
   return result;
 }

@@ -57,13 +57,14 @@ class GradientReducer;  // framework/gradient_reducer.h
 /// average the gradients is returned. Null in a single process.
 std::unique_ptr<GradientReducer> join_data_parallel(torch::nn::Module& model, const GradientSync& sync);
 
-/// Loss terms of one micro-batch: "loss" is minimized, the others are logged, except
-/// kTokensTerm: the tokens the micro-batch processed, summed into the progress bar's tokens/s.
-/// In a data-parallel run every rank must return the same names (a term a rank lacks: 0), and
-/// each term is averaged over the ranks, so a rank returns its share scaled to the global batch
-/// (see data_parallel_count in framework/collectives.h).
-using LossTerms = std::map<std::string, at::Tensor>;
-inline constexpr const char* kTokensTerm = "tokens";
+/// What one micro-batch's step returns. In a data-parallel run every rank must log the same
+/// names (a term a rank lacks: 0), and each term is averaged over the ranks, so a rank returns
+/// its share scaled to the global batch (see data_parallel_count in framework/collectives.h).
+struct LossTerms {
+  at::Tensor loss;                           // scalar, minimized (logged as "loss")
+  std::map<std::string, at::Tensor> logged;  // scalars only logged, e.g. each modality's loss
+  double tokens = 0;                         // tokens processed, summed into the progress bar's tokens/s
+};
 /// Builds micro-batch `micro` of step `step` and returns its loss terms. Must depend only on
 /// (step, micro), the rank and the model, so that a resumed run sees the same batches.
 using TrainStepFn = std::function<LossTerms(int64_t step, int64_t micro)>;
@@ -76,7 +77,7 @@ struct TrainResult {
   std::map<std::string, double> last_train;  // loss terms of the last step
   std::map<std::string, double> last_val;
   double seconds = 0;
-  double tokens = 0;  // kTokensTerm summed over this run's steps (0 when the step reports none)
+  double tokens = 0;  // LossTerms::tokens summed over this run's steps
 };
 
 /// A model that declares which parameters weight decay must skip (design.md §9: the model says so;

@@ -101,10 +101,17 @@ EGOM2P_REGISTER_CONFIG_SECTION(EgoM2PConfig, "model", "the EgoM2P encoder-decode
 
 EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> modalities)
     : config_(config), modalities_(std::move(modalities)) {
-  const int64_t d = config.dim;
   TORCH_CHECK(!modalities_.empty(), "EgoM2P: no modalities");
   EGOM2P_CHECK(config.attention_init == "xavier" || config.attention_init == "mimetic", UsageError,
                "model.attention_init: '{}' (expected xavier or mimetic)", config.attention_init);
+  read_loss_settings();
+  build_embeddings();
+  build_blocks();
+  init_weights();
+}
+
+// model.loss_weights and model.code_smoothing, per modality.
+void EgoM2PImpl::read_loss_settings() {
   // The index of the modality a model.<key> entry names, or a UsageError that lists the model's.
   const auto modality_named = [&](const char* key, const std::string& entry, const std::string& name) {
     const auto it =
@@ -119,7 +126,7 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
     return static_cast<size_t>(it - modalities_.begin());
   };
   loss_weight_.assign(modalities_.size(), 1.0);
-  for (const std::string& entry : config.loss_weights) {
+  for (const std::string& entry : config_.loss_weights) {
     std::string name;
     double w = 0;
     EGOM2P_CHECK(parse_loss_weight(entry, name, w), UsageError, "model.loss_weights: '{}' is not modality=w (w >= 0)",
@@ -127,7 +134,7 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
     loss_weight_[modality_named("loss_weights", entry, name)] = w;
   }
   smoothed_targets_.resize(modalities_.size());
-  for (const std::string& entry : config.code_smoothing) {
+  for (const std::string& entry : config_.code_smoothing) {
     std::string name;
     double s = 0;
     EGOM2P_CHECK(parse_loss_weight(entry, name, s) && s > 0, UsageError,
@@ -140,20 +147,26 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
                 v.sizes(), ", expected [", modalities_[m].vocab_size, ", d]");
     smoothed_targets_[m] = smoothed_code_targets(v.cpu(), s);
   }
+}
+
+// Per modality: the token embedding, the head (untied), the code projections, the modality
+// embedding and the positions.
+void EgoM2PImpl::build_embeddings() {
+  const int64_t d = config_.dim;
   token_embeddings_ = register_module("token_embeddings", torch::nn::ModuleList());
   heads_ = register_module("heads", torch::nn::ModuleList());
   for (const ModalitySpec& m : modalities_) {
     TORCH_CHECK(m.posemb.dim() == 2 && m.posemb.size(1) == d, "EgoM2P: ", m.name, " positions are ", m.posemb.sizes(),
                 ", expected [n, ", d, "]");
-    const bool codes = config.code_embeddings && m.code_vectors.defined();
+    const bool codes = config_.code_embeddings && m.code_vectors.defined();
     torch::nn::Embedding emb(m.vocab_size, d);
     if (codes)
       torch::nn::init::zeros_(emb->weight);
     else
-      torch::nn::init::normal_(emb->weight, 0.0, config.token_embedding_std);
+      torch::nn::init::normal_(emb->weight, 0.0, config_.token_embedding_std);
     token_embeddings_->push_back(emb);
     token_embedding_.push_back(emb);
-    if (!config.tie_heads) {
+    if (!config_.tie_heads) {
       torch::nn::Linear head(torch::nn::LinearOptions(d, m.vocab_size).bias(false));
       torch::nn::init::xavier_uniform_(head->weight);
       heads_->push_back(head);
@@ -162,48 +175,59 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
     code_vectors_.emplace_back();
     code_in_.emplace_back(nullptr);
     code_out_.emplace_back(nullptr);
-    if (codes) {
-      TORCH_CHECK(m.code_vectors.dim() == 2 && m.code_vectors.size(0) == m.vocab_size, "EgoM2P: ", m.name,
-                  " code vectors are ", m.code_vectors.sizes(), ", expected [", m.vocab_size, ", d]");
-      // Standardized per dimension, so a projection's init sets the scale whatever the quantizer's.
-      const at::Tensor v = m.code_vectors.to(at::kFloat);
-      const at::Tensor standardized = (v - v.mean(0)) / v.std(0).clamp_min(1e-6);
-      const int64_t dc = v.size(1);
-      code_vectors_.back() = register_buffer("code_vectors_" + m.name, standardized.contiguous());
-      code_in_.back() =
-          register_module("code_in_" + m.name, torch::nn::Linear(torch::nn::LinearOptions(dc, d).bias(false)));
-      // Each embedding dimension starts with the std a learned embedding would have.
-      torch::nn::init::normal_(code_in_.back()->weight, 0.0,
-                               config.token_embedding_std / std::sqrt(static_cast<double>(dc)));
-      if (!config.tie_heads) {
-        code_out_.back() =
-            register_module("code_out_" + m.name, torch::nn::Linear(torch::nn::LinearOptions(d, dc).bias(false)));
-        // Zero: the head starts as the plain one (a random projection onto unit-variance vectors
-        // gives logits of std ~7 at D 256, and the first steps blew up).
-        torch::nn::init::zeros_(code_out_.back()->weight);
-      }
-    }
+    if (codes) add_code_projections(m);
     modality_embedding_.push_back(register_parameter("modality_embedding_" + m.name, torch::randn({d}) * 0.02));
     posemb_.push_back(register_buffer("posemb_" + m.name, m.posemb.to(at::kFloat).contiguous()));
   }
+}
+
+// The code vectors' projections into the embedding table and out of the head (code_embeddings).
+void EgoM2PImpl::add_code_projections(const ModalitySpec& m) {
+  const int64_t d = config_.dim;
+  TORCH_CHECK(m.code_vectors.dim() == 2 && m.code_vectors.size(0) == m.vocab_size, "EgoM2P: ", m.name,
+              " code vectors are ", m.code_vectors.sizes(), ", expected [", m.vocab_size, ", d]");
+  // Standardized per dimension, so a projection's init sets the scale whatever the quantizer's.
+  const at::Tensor v = m.code_vectors.to(at::kFloat);
+  const at::Tensor standardized = (v - v.mean(0)) / v.std(0).clamp_min(1e-6);
+  const int64_t dc = v.size(1);
+  code_vectors_.back() = register_buffer("code_vectors_" + m.name, standardized.contiguous());
+  code_in_.back() =
+      register_module("code_in_" + m.name, torch::nn::Linear(torch::nn::LinearOptions(dc, d).bias(false)));
+  // Each embedding dimension starts with the std a learned embedding would have.
+  torch::nn::init::normal_(code_in_.back()->weight, 0.0,
+                           config_.token_embedding_std / std::sqrt(static_cast<double>(dc)));
+  if (!config_.tie_heads) {
+    code_out_.back() =
+        register_module("code_out_" + m.name, torch::nn::Linear(torch::nn::LinearOptions(d, dc).bias(false)));
+    // Zero: the head starts as the plain one (a random projection onto unit-variance vectors
+    // gives logits of std ~7 at D 256, and the first steps blew up).
+    torch::nn::init::zeros_(code_out_.back()->weight);
+  }
+}
+
+void EgoM2PImpl::build_blocks() {
+  const int64_t d = config_.dim;
   mask_token_ = register_parameter("mask_token", torch::randn({d}) * 0.02);
-  if (config.register_tokens > 0)
-    register_tokens_ = register_parameter("register_tokens", torch::randn({config.register_tokens, d}) * 0.02);
-  BlockOptions b{d, config.heads, config.mlp_ratio, config.mlp, config.bias, config.norm_bias, config.dropout};
+  if (config_.register_tokens > 0)
+    register_tokens_ = register_parameter("register_tokens", torch::randn({config_.register_tokens, d}) * 0.02);
+  BlockOptions b{d, config_.heads, config_.mlp_ratio, config_.mlp, config_.bias, config_.norm_bias, config_.dropout};
   encoder_ = register_module("encoder", torch::nn::ModuleList());
   decoder_ = register_module("decoder", torch::nn::ModuleList());
-  for (int64_t i = 0; i < config.encoder_layers; ++i) {
+  for (int64_t i = 0; i < config_.encoder_layers; ++i) {
     encoder_blocks_.push_back(EncoderBlock(b));
     encoder_->push_back(encoder_blocks_.back());
   }
-  for (int64_t i = 0; i < config.decoder_layers; ++i) {
+  for (int64_t i = 0; i < config_.decoder_layers; ++i) {
     decoder_blocks_.push_back(DecoderBlock(b));
     decoder_->push_back(decoder_blocks_.back());
   }
-  encoder_norm_ = register_module("encoder_norm", Fp32LayerNorm(d, 1e-6, config.norm_bias));
-  decoder_norm_ = register_module("decoder_norm", Fp32LayerNorm(d, 1e-6, config.norm_bias));
-  const bool context_bias = config.bias || config.context_bias;
+  encoder_norm_ = register_module("encoder_norm", Fp32LayerNorm(d, 1e-6, config_.norm_bias));
+  decoder_norm_ = register_module("decoder_norm", Fp32LayerNorm(d, 1e-6, config_.norm_bias));
+  const bool context_bias = config_.bias || config_.context_bias;
   context_proj_ = register_module("context_proj", torch::nn::Linear(torch::nn::LinearOptions(d, d).bias(context_bias)));
+}
+
+void EgoM2PImpl::init_weights() {
   // Xavier-uniform linears with zero biases (design.md §8); the heads were done above.
   for (auto* list : {&encoder_, &decoder_})
     for (auto& block : **list)
@@ -214,8 +238,8 @@ EgoM2PImpl::EgoM2PImpl(const EgoM2PConfig& config, std::vector<ModalitySpec> mod
           torch::nn::init::zeros_(p.value());
       }
   torch::nn::init::xavier_uniform_(context_proj_->weight);
-  if (context_bias) torch::nn::init::zeros_(context_proj_->bias);
-  if (config.attention_init == "mimetic") {
+  if (context_proj_->bias.defined()) torch::nn::init::zeros_(context_proj_->bias);
+  if (config_.attention_init == "mimetic") {
     for (auto& block : encoder_blocks_) block->mimetic_init();
     for (auto& block : decoder_blocks_) block->mimetic_init();
   }
@@ -307,6 +331,7 @@ EgoM2POutput EgoM2PImpl::forward(const TokenBatch& batch) {
   y = decoder_norm_(y);
 
   EgoM2POutput out;
+  out.modality_ce.resize(modalities_.size());
   const at::Tensor flat = y.reshape({-1, config_.dim});
   const at::Tensor flat_mod = tm.reshape({-1}), flat_valid = valid.reshape({-1});
   const at::Tensor flat_tokens = batch.target_tokens.reshape({-1});
@@ -325,7 +350,7 @@ EgoM2POutput EgoM2PImpl::forward(const TokenBatch& batch) {
       out.logits.push_back(at::empty({0, modalities_[m].vocab_size}));
       // Targets on other ranks only: this rank's share of the modality's loss is 0 (with a graph).
       if (n[m] > 0) {
-        losses.push_back(out.per_modality[modalities_[m].name] = y.sum() * 0.0);
+        losses.push_back(out.modality_ce[m] = y.sum() * 0.0);
         weights.push_back(loss_weight_[m]);
       }
       continue;
@@ -345,7 +370,7 @@ EgoM2POutput EgoM2PImpl::forward(const TokenBatch& batch) {
       ce = at::cross_entropy_loss(logits.to(at::kFloat), truth, {}, at::Reduction::Sum) / n[m];
       losses.push_back(ce);
     }
-    out.per_modality[modalities_[m].name] = ce;
+    out.modality_ce[m] = ce;
     out.logits.push_back(logits);
     weights.push_back(loss_weight_[m]);
   }

@@ -83,7 +83,8 @@ struct EgoM2POutput {
   at::Tensor loss;  // scalar: mean over modalities with targets (loss_weights)
   // Cross-entropy of each modality with targets against its true codes (with code_smoothing the
   // loss uses the smoothed targets; this stays the plain CE, comparable across runs).
-  std::map<std::string, at::Tensor> per_modality;
+  // Per modality, in the model's order; undefined where it has no targets in the global batch.
+  std::vector<at::Tensor> modality_ce;
   std::vector<at::Tensor> logits;  // per modality: [n_m, V_m] at its target positions (batch-major order)
 };
 
@@ -107,6 +108,11 @@ class EgoM2PImpl : public torch::nn::Module, public DeclaresNoDecay {
   std::vector<at::Tensor> no_decay_parameters() const override;
 
  private:
+  void read_loss_settings();
+  void build_embeddings();
+  void add_code_projections(const ModalitySpec& m);
+  void build_blocks();
+  void init_weights();
   /// token emb + pos emb + mod emb (encoder) or mask token + pos emb + mod emb (decoder) at each
   /// position of `modality` [B, N] (-1: padding, left zero).
   at::Tensor embed(const at::Tensor& tokens, const at::Tensor& modality, const at::Tensor& position, bool decoder);

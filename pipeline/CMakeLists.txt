@@ -9,12 +9,15 @@ egom2p_add_library(NAME pipeline TORCH_PCH UNITY 7
     demo_run.cpp
     demo_stages.cpp
     eval_benchmark.cpp
+    eval_config.cpp
+    eval_results.cpp
     official_cosmos_run.cpp
     official_egom2p_run.cpp
     official_tokenizer_run.cpp
     panel_video.cpp
     pretrain_run.cpp
     pretrain_setup.cpp
+    predict_run.cpp
     pretrained_model.cpp
     tokenizer_reconstructions.cpp
     tokenizer_setup.cpp

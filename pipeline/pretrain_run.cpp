@@ -91,9 +91,9 @@ class PretrainValidation {
       AutocastScope autocast(bf16_);
       const auto out = model_->forward(batch);
       for (int64_t k = 0; k < nm; ++k) {
-        auto it = out.per_modality.find(specs[static_cast<size_t>(k)].name);
-        if (it == out.per_modality.end()) continue;
-        const double ce = it->second.item<double>();
+        const at::Tensor& modality_ce = out.modality_ce[static_cast<size_t>(k)];
+        if (!modality_ce.defined()) continue;
+        const double ce = modality_ce.item<double>();
         totals[0][0][k] += ce;
         totals[0][1][k] += 1;
         totals[0][2][k] += ce * ce;
@@ -208,11 +208,12 @@ void run_pretrain(Config& config, const PretrainRequest& request) {
         const TokenBatch batch = to_device(loader.next(), rc.device);
         AutocastScope autocast(bf16);
         const models::EgoM2POutput out = model->forward(batch);
-        LossTerms terms{{"loss", out.loss}};
+        LossTerms terms{out.loss};
         // Every modality with targets somewhere in the global batch has a term on every rank.
-        for (const auto& [name, ce] : out.per_modality) terms["loss_" + name] = ce.detach();
+        for (size_t m = 0; m < out.modality_ce.size(); ++m)
+          if (out.modality_ce[m].defined()) terms.logged["loss_" + model->modalities()[m].name] = out.modality_ce[m];
         // Real (unpadded) input + target tokens, for the progress bar's tokens/s.
-        terms[kTokensTerm] = batch.input_mask.sum() + batch.target_mask.sum();
+        terms.tokens = (batch.input_mask.sum() + batch.target_mask.sum()).item<double>();
         return terms;
       },
       [&](int64_t step) { return validate(step); });

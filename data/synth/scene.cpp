@@ -57,133 +57,154 @@ Eigen::Vector3f Material::shade(const Eigen::Vector2f& uv) const {
   return albedo;
 }
 
+namespace {
+// Each shape's intersection: `best` becomes this object's hit where it is nearer than best.t.
+
+// From inside the room: the first wall the ray reaches.
+void hit_room(const Eigen::Vector3f& size, int32_t i, const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t_min,
+              float t_max, Hit& best) {
+  float t = t_max;
+  int face = -1;
+  for (int axis = 0; axis < 3; ++axis) {
+    if (std::abs(d[axis]) < 1e-9f) continue;
+    const float bound = d[axis] > 0 ? size[axis] : 0.0f;
+    const float ta = (bound - o[axis]) / d[axis];
+    if (ta > t_min && ta < t) {
+      t = ta;
+      face = axis * 2 + (d[axis] > 0 ? 1 : 0);
+    }
+  }
+  if (face < 0 || t >= best.t) return;
+  best.t = t;
+  best.object = i;
+  const Eigen::Vector3f p = o + t * d;
+  // faces: y- floor (0), y+ ceiling (1), x- x+ z- z+ walls (2..5)
+  const int axis = face / 2;
+  const bool positive = face % 2 == 1;
+  best.normal = Eigen::Vector3f::Zero();
+  best.normal[axis] = positive ? -1.0f : 1.0f;
+  if (axis == 1) {
+    best.face = positive ? 1 : 0;
+    best.uv = {p.x(), p.z()};
+  } else if (axis == 0) {
+    best.face = positive ? 3 : 2;
+    best.uv = {p.z(), p.y()};
+  } else {
+    best.face = positive ? 5 : 4;
+    best.uv = {p.x(), p.y()};
+  }
+}
+
+void hit_box(const Object& ob, int32_t i, const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t_min, Hit& best) {
+  const float c = std::cos(ob.yaw), s = std::sin(ob.yaw);
+  // world -> local: rotate by -yaw about y
+  const Eigen::Vector3f ro = o - ob.center;
+  const Eigen::Vector3f lo(c * ro.x() - s * ro.z(), ro.y(), s * ro.x() + c * ro.z());
+  const Eigen::Vector3f ld(c * d.x() - s * d.z(), d.y(), s * d.x() + c * d.z());
+  float t0 = t_min, t1 = best.t;
+  int enter_axis = -1;
+  float enter_sign = 0;
+  bool miss = false;
+  for (int a = 0; a < 3 && !miss; ++a) {
+    if (std::abs(ld[a]) < 1e-9f) {
+      if (std::abs(lo[a]) > ob.half[a]) miss = true;
+      continue;
+    }
+    float ta = (-ob.half[a] - lo[a]) / ld[a], tb = (ob.half[a] - lo[a]) / ld[a];
+    float sign = -1;
+    if (ta > tb) {
+      std::swap(ta, tb);
+      sign = 1;
+    }
+    if (ta > t0) {
+      t0 = ta;
+      enter_axis = a;
+      enter_sign = sign;
+    }
+    t1 = std::min(t1, tb);
+    if (t0 > t1) miss = true;
+  }
+  if (miss || enter_axis < 0 || t0 >= best.t) return;
+  best.t = t0;
+  best.object = i;
+  Eigen::Vector3f ln = Eigen::Vector3f::Zero();
+  ln[enter_axis] = enter_sign;
+  best.normal = Eigen::Vector3f(c * ln.x() + s * ln.z(), ln.y(), -s * ln.x() + c * ln.z());
+  const Eigen::Vector3f lp = lo + t0 * ld;
+  best.uv = enter_axis == 0   ? Eigen::Vector2f(lp.z(), lp.y())
+            : enter_axis == 1 ? Eigen::Vector2f(lp.x(), lp.z())
+                              : Eigen::Vector2f(lp.x(), lp.y());
+}
+
+void hit_cylinder(const Object& ob, int32_t i, const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t_min,
+                  Hit& best) {
+  const float r = ob.half.x(), h = ob.half.y();
+  const float ox = o.x() - ob.center.x(), oz = o.z() - ob.center.z();
+  const float a = d.x() * d.x() + d.z() * d.z();
+  // top cap
+  if (std::abs(d.y()) > 1e-9f) {
+    const float tc = (ob.center.y() + h - o.y()) / d.y();
+    const float px = ox + tc * d.x(), pz = oz + tc * d.z();
+    if (tc > t_min && tc < best.t && px * px + pz * pz <= r * r) {
+      best.t = tc;
+      best.object = i;
+      best.normal = {0, d.y() < 0 ? 1.0f : -1.0f, 0};
+      best.uv = {px, pz};
+    }
+  }
+  if (a < 1e-12f) return;
+  const float b = 2 * (ox * d.x() + oz * d.z()), cc = ox * ox + oz * oz - r * r;
+  const float disc = b * b - 4 * a * cc;
+  if (disc < 0) return;
+  const float sq = std::sqrt(disc);
+  for (const float t : {(-b - sq) / (2 * a), (-b + sq) / (2 * a)}) {
+    if (t <= t_min || t >= best.t) continue;
+    const float y = o.y() + t * d.y();
+    if (y < ob.center.y() || y > ob.center.y() + h) continue;
+    const float px = ox + t * d.x(), pz = oz + t * d.z();
+    best.t = t;
+    best.object = i;
+    best.normal = Eigen::Vector3f(px, 0, pz) / r;
+    if (best.normal.dot(d) > 0) best.normal = -best.normal;  // seen from inside
+    best.uv = {std::atan2(pz, px) * r, y};
+    break;
+  }
+}
+
+void hit_sphere(const Object& ob, int32_t i, const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t_min,
+                Hit& best) {
+  const Eigen::Vector3f oc = o - ob.center;
+  const float a = d.squaredNorm(), b = 2 * oc.dot(d), cc = oc.squaredNorm() - ob.half.x() * ob.half.x();
+  const float disc = b * b - 4 * a * cc;
+  if (disc < 0) return;
+  const float t = (-b - std::sqrt(disc)) / (2 * a);
+  if (t <= t_min || t >= best.t) return;
+  best.t = t;
+  best.object = i;
+  best.normal = (oc + t * d).normalized();
+  best.uv = {best.normal.x(), best.normal.y()};
+}
+}  // namespace
+
 Hit Scene::intersect(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t_min, float t_max) const {
   Hit best;
   best.t = t_max;
-  for (size_t i = 0; i < objects.size(); ++i) {
-    const Object& ob = objects[i];
+  for (size_t k = 0; k < objects.size(); ++k) {
+    const Object& ob = objects[k];
+    const auto i = static_cast<int32_t>(k);
     switch (ob.shape) {
-      case Shape::kRoom: {  // from inside: the first wall the ray reaches
-        float t = t_max;
-        int face = -1;
-        for (int axis = 0; axis < 3; ++axis) {
-          if (std::abs(d[axis]) < 1e-9f) continue;
-          const float bound = d[axis] > 0 ? size[axis] : 0.0f;
-          const float ta = (bound - o[axis]) / d[axis];
-          if (ta > t_min && ta < t) {
-            t = ta;
-            face = axis * 2 + (d[axis] > 0 ? 1 : 0);
-          }
-        }
-        if (face < 0 || t >= best.t) break;
-        best.t = t;
-        best.object = static_cast<int32_t>(i);
-        const Eigen::Vector3f p = o + t * d;
-        // faces: y- floor (0), y+ ceiling (1), x- x+ z- z+ walls (2..5)
-        const int axis = face / 2;
-        const bool positive = face % 2 == 1;
-        best.normal = Eigen::Vector3f::Zero();
-        best.normal[axis] = positive ? -1.0f : 1.0f;
-        if (axis == 1) {
-          best.face = positive ? 1 : 0;
-          best.uv = {p.x(), p.z()};
-        } else if (axis == 0) {
-          best.face = positive ? 3 : 2;
-          best.uv = {p.z(), p.y()};
-        } else {
-          best.face = positive ? 5 : 4;
-          best.uv = {p.x(), p.y()};
-        }
+      case Shape::kRoom:
+        hit_room(size, i, o, d, t_min, t_max, best);
         break;
-      }
-      case Shape::kBox: {
-        const float c = std::cos(ob.yaw), s = std::sin(ob.yaw);
-        // world -> local: rotate by -yaw about y
-        const Eigen::Vector3f ro = o - ob.center;
-        const Eigen::Vector3f lo(c * ro.x() - s * ro.z(), ro.y(), s * ro.x() + c * ro.z());
-        const Eigen::Vector3f ld(c * d.x() - s * d.z(), d.y(), s * d.x() + c * d.z());
-        float t0 = t_min, t1 = best.t;
-        int enter_axis = -1;
-        float enter_sign = 0;
-        bool miss = false;
-        for (int a = 0; a < 3 && !miss; ++a) {
-          if (std::abs(ld[a]) < 1e-9f) {
-            if (std::abs(lo[a]) > ob.half[a]) miss = true;
-            continue;
-          }
-          float ta = (-ob.half[a] - lo[a]) / ld[a], tb = (ob.half[a] - lo[a]) / ld[a];
-          float sign = -1;
-          if (ta > tb) {
-            std::swap(ta, tb);
-            sign = 1;
-          }
-          if (ta > t0) {
-            t0 = ta;
-            enter_axis = a;
-            enter_sign = sign;
-          }
-          t1 = std::min(t1, tb);
-          if (t0 > t1) miss = true;
-        }
-        if (miss || enter_axis < 0 || t0 >= best.t) break;
-        best.t = t0;
-        best.object = static_cast<int32_t>(i);
-        Eigen::Vector3f ln = Eigen::Vector3f::Zero();
-        ln[enter_axis] = enter_sign;
-        best.normal = Eigen::Vector3f(c * ln.x() + s * ln.z(), ln.y(), -s * ln.x() + c * ln.z());
-        const Eigen::Vector3f lp = lo + t0 * ld;
-        best.uv = enter_axis == 0   ? Eigen::Vector2f(lp.z(), lp.y())
-                  : enter_axis == 1 ? Eigen::Vector2f(lp.x(), lp.z())
-                                    : Eigen::Vector2f(lp.x(), lp.y());
+      case Shape::kBox:
+        hit_box(ob, i, o, d, t_min, best);
         break;
-      }
-      case Shape::kCylinder: {
-        const float r = ob.half.x(), h = ob.half.y();
-        const float ox = o.x() - ob.center.x(), oz = o.z() - ob.center.z();
-        const float a = d.x() * d.x() + d.z() * d.z();
-        // top cap
-        if (std::abs(d.y()) > 1e-9f) {
-          const float tc = (ob.center.y() + h - o.y()) / d.y();
-          const float px = ox + tc * d.x(), pz = oz + tc * d.z();
-          if (tc > t_min && tc < best.t && px * px + pz * pz <= r * r) {
-            best.t = tc;
-            best.object = static_cast<int32_t>(i);
-            best.normal = {0, d.y() < 0 ? 1.0f : -1.0f, 0};
-            best.uv = {px, pz};
-          }
-        }
-        if (a < 1e-12f) break;
-        const float b = 2 * (ox * d.x() + oz * d.z()), cc = ox * ox + oz * oz - r * r;
-        const float disc = b * b - 4 * a * cc;
-        if (disc < 0) break;
-        const float sq = std::sqrt(disc);
-        for (const float t : {(-b - sq) / (2 * a), (-b + sq) / (2 * a)}) {
-          if (t <= t_min || t >= best.t) continue;
-          const float y = o.y() + t * d.y();
-          if (y < ob.center.y() || y > ob.center.y() + h) continue;
-          const float px = ox + t * d.x(), pz = oz + t * d.z();
-          best.t = t;
-          best.object = static_cast<int32_t>(i);
-          best.normal = Eigen::Vector3f(px, 0, pz) / r;
-          if (best.normal.dot(d) > 0) best.normal = -best.normal;  // seen from inside
-          best.uv = {std::atan2(pz, px) * r, y};
-          break;
-        }
+      case Shape::kCylinder:
+        hit_cylinder(ob, i, o, d, t_min, best);
         break;
-      }
-      case Shape::kSphere: {
-        const Eigen::Vector3f oc = o - ob.center;
-        const float a = d.squaredNorm(), b = 2 * oc.dot(d), cc = oc.squaredNorm() - ob.half.x() * ob.half.x();
-        const float disc = b * b - 4 * a * cc;
-        if (disc < 0) break;
-        const float t = (-b - std::sqrt(disc)) / (2 * a);
-        if (t <= t_min || t >= best.t) break;
-        best.t = t;
-        best.object = static_cast<int32_t>(i);
-        best.normal = (oc + t * d).normalized();
-        best.uv = {best.normal.x(), best.normal.y()};
+      case Shape::kSphere:
+        hit_sphere(ob, i, o, d, t_min, best);
         break;
-      }
     }
   }
   if (best.object < 0) best.t = 0;
@@ -244,12 +265,10 @@ Material random_material(std::mt19937_64& rng, bool muted) {
   return m;
 }
 
-}  // namespace
+using Uniform = std::uniform_real_distribution<float>;
 
-Scene generate_scene(uint64_t seed, double salient_scale) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<float> u(0, 1);
-  Scene s;
+// The room's size and its floor, ceiling and wall materials.
+void add_room(std::mt19937_64& rng, Uniform& u, Scene& s) {
   s.size = {4.5f + 3.0f * u(rng), 2.5f + 0.5f * u(rng), 4.5f + 3.5f * u(rng)};
   Object room;
   room.shape = Shape::kRoom;
@@ -265,8 +284,11 @@ Scene generate_scene(uint64_t seed, double salient_scale) {
   s.room_faces = {floor, ceiling};
   const Material wall_a = random_material(rng, true), wall_b = random_material(rng, true);
   for (int w = 0; w < 4; ++w) s.room_faces.push_back(w % 2 ? wall_b : wall_a);
+}
 
-  // Furniture in the band along the walls; the centre stays walkable.
+// Furniture in the band along the walls; the centre stays walkable. Returns the (x, y, z, radius)
+// of the surfaces that hold salient objects.
+std::vector<Eigen::Vector4f> add_furniture(std::mt19937_64& rng, Uniform& u, Scene& s) {
   const int furniture = 4 + static_cast<int>(rng() % 5);
   std::vector<Eigen::Vector4f> tops;  // (x, y, z, radius) of surfaces that hold salient objects
   for (int f = 0; f < furniture; ++f) {
@@ -300,8 +322,12 @@ Scene generate_scene(uint64_t seed, double salient_scale) {
     }
     s.objects.push_back(ob);
   }
+  return tops;
+}
 
-  // Salient objects: saturated, evenly spread hues; on tops and on the floor by the walls.
+// Salient objects: saturated, evenly spread hues; on tops and on the floor by the walls.
+void add_salient_objects(std::mt19937_64& rng, Uniform& u, Scene& s, const std::vector<Eigen::Vector4f>& tops,
+                         double salient_scale) {
   const int salient = 5 + static_cast<int>(rng() % 5);
   const float hue0 = u(rng);
   for (int k = 0; k < salient; ++k) {
@@ -333,13 +359,26 @@ Scene generate_scene(uint64_t seed, double salient_scale) {
     }
     s.objects.push_back(ob);
   }
+}
 
+void add_lights(std::mt19937_64& rng, Uniform& u, Scene& s) {
   const int lights = 2 + static_cast<int>(rng() % 2);
   for (int l = 0; l < lights; ++l)
     s.lights.push_back(
         {Eigen::Vector3f(s.size.x() * (0.2f + 0.6f * u(rng)), s.size.y() - 0.2f, s.size.z() * (0.2f + 0.6f * u(rng))),
          0.7f + 0.6f * u(rng)});
   s.ambient = 0.18f + 0.12f * u(rng);
+}
+}  // namespace
+
+Scene generate_scene(uint64_t seed, double salient_scale) {
+  std::mt19937_64 rng(seed);
+  Uniform u(0, 1);
+  Scene s;
+  add_room(rng, u, s);
+  const std::vector<Eigen::Vector4f> tops = add_furniture(rng, u, s);
+  add_salient_objects(rng, u, s, tops, salient_scale);
+  add_lights(rng, u, s);
   return s;
 }
 

@@ -116,6 +116,85 @@ Motion motion_of(const Job& job, const Scene& scene, const SynthConfig& c) {
   return m;
 }
 
+namespace {
+/// The recording's own description (recording.yaml): intrinsics, depth scale, the axes of its streams.
+std::string recording_yaml(const Job& job, const PinholeIntrinsics& k) {
+  return fmt::format(
+      "# egom2p synth: {} {} (seed {})\n"
+      "intrinsics: {{fx: {}, fy: {}, cx: {}, cy: {}, width: {}, height: {}}}\n"
+      "depth_scale: 1000\nnoisy_depth: {}\n"
+      "trajectory: {{camera_axes: RUB, direction: world_from_cam, units: m}}\n"
+      "gaze: {{ray_axes: RDF}}\n",
+      job.dataset, job.id, job.seed, k.fx, k.fy, k.cx, k.cy, k.width, k.height,
+      job.variant.noisy_depth ? "true" : "false");
+}
+
+/// The scene behind the recording (synth.yaml): seed, settings, the room and its objects.
+std::string scene_yaml(const Job& job, const SynthConfig& c, const Scene& scene) {
+  std::string meta =
+      fmt::format("seed: {}\nvariant: {}\nseconds: {}\n{}room: [{}, {}, {}]\nobjects:\n", job.seed, job.dataset,
+                  job.variant.seconds, settings_line(job, c), scene.size.x(), scene.size.y(), scene.size.z());
+  for (size_t i = 1; i < scene.objects.size(); ++i) {
+    const Object& o = scene.objects[i];
+    meta += fmt::format("  - {{id: {}, name: {}, salient: {}, center: [{:.3f}, {:.3f}, {:.3f}]}}\n", i, o.name,
+                        o.salient ? "true" : "false", o.center.x(), o.center.y(), o.center.z());
+  }
+  return meta;
+}
+
+/// One trajectory.csv row: stored in OpenGL axes, as many capture tools do; curation converts it.
+std::string trajectory_row(double t, const Eigen::Matrix4d& pose) {
+  const Eigen::Matrix4d gl_from_cv = Eigen::Vector4d(1, -1, -1, 1).asDiagonal();
+  const Eigen::Matrix4d gl = pose * gl_from_cv;
+  const Eigen::Quaterniond q(Eigen::Matrix3d(gl.topLeftCorner<3, 3>()));
+  return fmt::format("{},{},{},{},{},{},{},{}\n", t, gl(0, 3), gl(1, 3), gl(2, 3), q.x(), q.y(), q.z(), q.w());
+}
+
+/// One gaze.csv row: the unit ray in the camera and the distance, NaN while invalid or behind.
+std::string gaze_row(double t, const Eigen::Matrix4d& pose, const GazeSample& g) {
+  const Eigen::Vector3d in_cam = (geometry::invert_rigid(pose) * g.target.homogeneous()).head<3>();
+  if (!(g.valid && in_cam.z() > 0)) return fmt::format("{},nan,nan,nan,nan\n", t);
+  const double distance = in_cam.norm();
+  const Eigen::Vector3d d = in_cam / distance;
+  return fmt::format("{},{},{},{},{}\n", t, d.x(), d.y(), d.z(), distance);
+}
+
+/// The recording's videos: colour (H.264) and depth in millimetres (16-bit FFV1), where the
+/// variant has them.
+struct RecordingVideos {
+  std::unique_ptr<VideoWriter> rgb, depth;
+  RecordingVideos(const fs::path& dir, const Variant& v, const SynthConfig& c, const PinholeIntrinsics& k) {
+    if (v.rgb) {
+      VideoEncodeOptions o;
+      o.fps = c.fps;
+      o.crf = c.crf;
+      o.preset = "veryfast";
+      rgb = std::make_unique<VideoWriter>((dir / "video.mp4").string(), k.width, k.height, o);
+    }
+    if (v.depth) {
+      VideoEncodeOptions o;
+      o.codec = VideoEncodeOptions::Codec::kFfv1Gray16;
+      o.fps = c.fps;
+      depth = std::make_unique<VideoWriter>((dir / "depth.mkv").string(), k.width, k.height, o);
+    }
+  }
+  void write(const Frame& f, const Job& job, const SynthConfig& c, int64_t i) {
+    if (rgb) rgb->write(f.rgb);
+    if (!depth) return;
+    const cv::Mat metres =
+        job.variant.noisy_depth ? kinect_noise(f.depth, mix(job.seed ^ static_cast<uint64_t>(i))) : f.depth;
+    cv::Mat mm;
+    metres.convertTo(mm, CV_16U, 1000.0);                        // saturates at 65.535 m; 0 stays invalid
+    if (c.depth_min_m > 0) mm.setTo(0, metres < c.depth_min_m);  // too near for the sensor: no return
+    depth->write(mm);
+  }
+  void finish() {
+    if (rgb) rgb->finish();
+    if (depth) depth->finish();
+  }
+};
+}  // namespace
+
 int64_t write_recording(const Job& job, const SynthConfig& c, const std::string& out_root) {
   const fs::path final_dir = fs::path(out_root) / job.dataset / job.id;
   fs::create_directories(final_dir.parent_path());
@@ -126,79 +205,22 @@ int64_t write_recording(const Job& job, const SynthConfig& c, const std::string&
   const PinholeIntrinsics k = intrinsics_of(c);
   const auto n = static_cast<int64_t>(motion.world_from_cam.size());
   const Variant& v = job.variant;
-
-  std::string yaml = fmt::format(
-      "# egom2p synth: {} {} (seed {})\n"
-      "intrinsics: {{fx: {}, fy: {}, cx: {}, cy: {}, width: {}, height: {}}}\n"
-      "depth_scale: 1000\nnoisy_depth: {}\n"
-      "trajectory: {{camera_axes: RUB, direction: world_from_cam, units: m}}\n"
-      "gaze: {{ray_axes: RDF}}\n",
-      job.dataset, job.id, job.seed, k.fx, k.fy, k.cx, k.cy, k.width, k.height, v.noisy_depth ? "true" : "false");
-  write_file_atomic(tmp / "recording.yaml", yaml);
-
-  std::unique_ptr<VideoWriter> rgb, depth;
-  if (v.rgb) {
-    VideoEncodeOptions o;
-    o.fps = c.fps;
-    o.crf = c.crf;
-    o.preset = "veryfast";
-    rgb = std::make_unique<VideoWriter>((tmp / "video.mp4").string(), k.width, k.height, o);
-  }
-  if (v.depth) {
-    VideoEncodeOptions o;
-    o.codec = VideoEncodeOptions::Codec::kFfv1Gray16;
-    o.fps = c.fps;
-    depth = std::make_unique<VideoWriter>((tmp / "depth.mkv").string(), k.width, k.height, o);
-  }
+  write_file_atomic(tmp / "recording.yaml", recording_yaml(job, k));
+  RecordingVideos videos(tmp, v, c, k);
   std::string trajectory = "t,tx,ty,tz,qx,qy,qz,qw\n";
   std::string gaze = "t,dx,dy,dz,depth\n";
-  const Eigen::Matrix4d gl_from_cv = Eigen::Vector4d(1, -1, -1, 1).asDiagonal();
   for (int64_t i = 0; i < n; ++i) {
     const double t = static_cast<double>(i) / c.fps;
-    const Eigen::Matrix4d& pose = motion.world_from_cam[static_cast<size_t>(i)];
-    if (rgb || depth) {
-      const Frame f = render(with_held_object(scene, motion.held[static_cast<size_t>(i)], pose), pose, k);
-      if (rgb) rgb->write(f.rgb);
-      if (depth) {
-        const cv::Mat metres =
-            v.noisy_depth ? kinect_noise(f.depth, mix(job.seed ^ static_cast<uint64_t>(i))) : f.depth;
-        cv::Mat mm;
-        metres.convertTo(mm, CV_16U, 1000.0);                        // saturates at 65.535 m; 0 stays invalid
-        if (c.depth_min_m > 0) mm.setTo(0, metres < c.depth_min_m);  // too near for the sensor: no return
-        depth->write(mm);
-      }
-    }
-    if (v.cam) {  // stored in OpenGL axes, as many capture tools do; curation converts it
-      const Eigen::Matrix4d gl = pose * gl_from_cv;
-      const Eigen::Quaterniond q(Eigen::Matrix3d(gl.topLeftCorner<3, 3>()));
-      trajectory +=
-          fmt::format("{},{},{},{},{},{},{},{}\n", t, gl(0, 3), gl(1, 3), gl(2, 3), q.x(), q.y(), q.z(), q.w());
-    }
-    if (v.gaze) {
-      const GazeSample& g = motion.gaze[static_cast<size_t>(i)];
-      const Eigen::Vector3d in_cam = (geometry::invert_rigid(pose) * g.target.homogeneous()).head<3>();
-      if (g.valid && in_cam.z() > 0) {
-        const double distance = in_cam.norm();
-        const Eigen::Vector3d d = in_cam / distance;
-        gaze += fmt::format("{},{},{},{},{}\n", t, d.x(), d.y(), d.z(), distance);
-      } else {
-        gaze += fmt::format("{},nan,nan,nan,nan\n", t);
-      }
-    }
+    const auto f = static_cast<size_t>(i);
+    const Eigen::Matrix4d& pose = motion.world_from_cam[f];
+    if (v.rgb || v.depth) videos.write(render(with_held_object(scene, motion.held[f], pose), pose, k), job, c, i);
+    if (v.cam) trajectory += trajectory_row(t, pose);
+    if (v.gaze) gaze += gaze_row(t, pose, motion.gaze[f]);
   }
-  if (rgb) rgb->finish();
-  if (depth) depth->finish();
+  videos.finish();
   if (v.cam) write_file_atomic(tmp / "trajectory.csv", trajectory);
   if (v.gaze) write_file_atomic(tmp / "gaze.csv", gaze);
-  std::string meta =
-      fmt::format("seed: {}\nvariant: {}\nseconds: {}\n{}room: [{}, {}, {}]\nobjects:\n", job.seed, job.dataset,
-                  v.seconds, settings_line(job, c), scene.size.x(), scene.size.y(), scene.size.z());
-  for (size_t i = 1; i < scene.objects.size(); ++i) {
-    const Object& o = scene.objects[i];
-    meta += fmt::format("  - {{id: {}, name: {}, salient: {}, center: [{:.3f}, {:.3f}, {:.3f}]}}\n", i, o.name,
-                        o.salient ? "true" : "false", o.center.x(), o.center.y(), o.center.z());
-  }
-  write_file_atomic(tmp / "synth.yaml", meta);
+  write_file_atomic(tmp / "synth.yaml", scene_yaml(job, c, scene));
   dir.commit();
   return n;
 }

@@ -109,9 +109,10 @@ void run_egom2p() {
     maybe_fault(step);
     const TokenBatch batch = stream.batch(step * t.accumulation + m, micro / world, collectives().rank(), world);
     const models::EgoM2POutput out = model->forward(batch);
-    LossTerms terms{{"loss", out.loss}};
-    for (const auto& [name, ce] : out.per_modality) terms["loss_" + name] = ce.detach();
-    if (extra_term) terms["extra"] = at::scalar_tensor(1.0);  // a term the other ranks lack
+    LossTerms terms{out.loss};
+    for (size_t k = 0; k < out.modality_ce.size(); ++k)
+      if (out.modality_ce[k].defined()) terms.logged["loss_" + model->modalities()[k].name] = out.modality_ce[k];
+    if (extra_term) terms.logged["extra"] = at::scalar_tensor(1.0);  // a term the other ranks lack
     return terms;
   });
 }
@@ -132,10 +133,10 @@ void run_vqvae() {
     auto gen = at::detail::createCPUGenerator(static_cast<uint64_t>(1000 + step * t.accumulation + m));
     const at::Tensor idx = at::randint(x.size(0), {micro}, gen, at::kLong).slice(0, collectives().rank(), micro, world);
     const TokenizerLoss l = tok.loss(x.index_select(0, idx), valid.index_select(0, idx));
-    return LossTerms{{"loss", l.total},
-                     {"reconstruction", l.reconstruction},
-                     {"commitment", l.commitment},
-                     {"codes_replaced", at::scalar_tensor(l.stats.at("codes_replaced"))}};
+    return LossTerms{l.total,
+                     {{"reconstruction", l.reconstruction},
+                      {"commitment", l.commitment},
+                      {"codes_replaced", at::scalar_tensor(l.stats.at("codes_replaced"))}}};
   });
 }
 

@@ -43,7 +43,7 @@ TrainStepFn regression(Net& net) {
     const auto y = (x.sum(1, true) * 0.5).sin();
     const auto noise = torch::rand({16, 1}) * 1e-3;  // global RNG
     const auto loss = torch::mse_loss(net->forward(x) + noise, y);
-    return LossTerms{{"loss", loss}, {"mse", loss.detach()}};
+    return LossTerms{loss, {{"mse", loss.detach()}}};
   };
 }
 
@@ -153,13 +153,13 @@ TEST_CASE("trainer: a tokens term is counted for the rate, not logged as a loss"
   const TrainResult r = t.fit(
       [&](int64_t step, int64_t micro) {
         LossTerms terms = base(step, micro);
-        terms[kTokensTerm] = torch::tensor(static_cast<double>(10 * step + micro));
+        terms.tokens = static_cast<double>(10 * step + micro);
         return terms;
       },
       {}, false);
   // sum over steps 0..3 and micro 0..1 of 10 * step + micro
   CHECK(r.tokens == Approx(2 * 10 * (0 + 1 + 2 + 3) + 4 * 1));
-  CHECK(r.last_train.count(kTokensTerm) == 0);
+  CHECK(r.last_train.count("tokens") == 0);
   const std::string log = test::read_text(dir.path() / "train_log.csv");
   CHECK(log.find("tokens") == std::string::npos);
   CHECK(log.find("mse") != std::string::npos);

@@ -131,7 +131,7 @@ TEST_CASE("EgoM2P: the loss is the mean over modalities of each one's mean cross
       ce += std::log(z) - logits[i][targets[i]].item<double>();
     }
     ce /= static_cast<double>(targets.size());
-    CHECK(out.per_modality.at(m == 0 ? "vid" : "seq").item<double>() == Approx(ce).epsilon(1e-5));
+    CHECK(out.modality_ce.at(m).item<double>() == Approx(ce).epsilon(1e-5));
     total += ce / 2;
   }
   CHECK(out.loss.item<double>() == Approx(total).epsilon(1e-5));
@@ -168,11 +168,11 @@ TEST_CASE("EgoM2P: model.loss_weights weight each modality's mean cross-entropy 
   torch::NoGradGuard no_grad;
   const TokenBatch x = batch();
   const auto plain = small_model()->forward(x);
-  const double vid = plain.per_modality.at("vid").item<double>(), seq = plain.per_modality.at("seq").item<double>();
+  const double vid = plain.modality_ce.at(0).item<double>(), seq = plain.modality_ce.at(1).item<double>();
   EgoM2PConfig c = small_config();
   c.loss_weights = {"seq=3"};
   const auto weighted = small_model(c)->forward(x);  // the same weights (same seed): only the mean differs
-  CHECK(weighted.per_modality.at("seq").item<double>() == Approx(seq).epsilon(1e-6));
+  CHECK(weighted.modality_ce.at(1).item<double>() == Approx(seq).epsilon(1e-6));
   CHECK(weighted.loss.item<double>() == Approx((vid + 3 * seq) / 4).epsilon(1e-5));
   c.loss_weights = {"vid=0"};  // a weight of 0 leaves the modality out of the loss (still reported)
   CHECK(small_model(c)->forward(x).loss.item<double>() == Approx(seq).epsilon(1e-5));
@@ -227,8 +227,8 @@ TEST_CASE("EgoM2P: model.code_smoothing trains a modality on the smoothed target
   c.code_smoothing = {"seq=1.5"};
   torch::manual_seed(3);
   const auto smoothed = EgoM2P(c, specs(c))->forward(x);  // the same weights: only the loss differs
-  for (const char* m : {"vid", "seq"})
-    CHECK(smoothed.per_modality.at(m).item<double>() == Approx(plain.per_modality.at(m).item<double>()).epsilon(1e-6));
+  for (size_t m : {0, 1})                                 // vid, seq
+    CHECK(smoothed.modality_ce.at(m).item<double>() == Approx(plain.modality_ce.at(m).item<double>()).epsilon(1e-6));
   // By hand: seq's term is -sum_c q[t, c] log p(c), averaged over its targets.
   const at::Tensor q = smoothed_code_targets(vectors, 1.5);
   std::vector<int64_t> targets;
@@ -241,8 +241,8 @@ TEST_CASE("EgoM2P: model.code_smoothing trains a modality on the smoothed target
   for (size_t i = 0; i < targets.size(); ++i)
     soft -= (q[targets[i]] * log_p[static_cast<int64_t>(i)]).sum().item<double>();
   soft /= static_cast<double>(targets.size());
-  CHECK(std::abs(soft - plain.per_modality.at("seq").item<double>()) > 0.01);  // another loss than the plain CE
-  CHECK(smoothed.loss.item<double>() == Approx((plain.per_modality.at("vid").item<double>() + soft) / 2).epsilon(1e-5));
+  CHECK(std::abs(soft - plain.modality_ce.at(1).item<double>()) > 0.01);  // another loss than the plain CE
+  CHECK(smoothed.loss.item<double>() == Approx((plain.modality_ce.at(0).item<double>() + soft) / 2).epsilon(1e-5));
   // Bad entries name the key: an unknown modality, one without code vectors, a width of 0.
   // Only the modality it names has its code vectors loaded for it (app::build_model asks this).
   CHECK(c.reads_code_vectors("seq"));
