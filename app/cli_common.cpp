@@ -1,7 +1,7 @@
 #include "app/cli_common.h"
 
-#include "framework/log.h"
-#include "framework/plugin_loader.h"
+#include "framework/plugins/plugin_loader.h"
+#include "framework/runtime/log.h"
 
 namespace egom2p::app {
 

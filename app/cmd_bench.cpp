@@ -8,12 +8,12 @@
 #include "data/curate_bench.h"
 #include "data/synth/render.h"
 #include "data/synth/synth.h"
-#include "framework/atomic_write.h"
-#include "framework/config.h"
-#include "framework/modality.h"
-#include "framework/module_io.h"
-#include "framework/runtime.h"
-#include "framework/runtime_bench.h"
+#include "framework/config/config.h"
+#include "framework/io/atomic_write.h"
+#include "framework/io/module_io.h"
+#include "framework/modality/modality.h"
+#include "framework/runtime/runtime.h"
+#include "framework/runtime/runtime_bench.h"
 #include "models/modality_bases.h"
 #include "models/sequence_vqvae.h"
 
@@ -118,7 +118,7 @@ void run_synth(const GlobalOptions& global, const BenchSynthOptions& o) {
 
 struct BenchTokenizerOptions {
   ConfigOptions config;
-  std::string modality = "cam";
+  std::string modality;
   int64_t batch = 0;    // 0: 256 stream clips or 1 video clip
   int64_t repeats = 0;  // 0: 5 for streams, 2 for video
   VideoTokenizerBenchOptions video;
@@ -205,7 +205,8 @@ void add_cmd_bench(CLI::App& app, GlobalOptions& global) {
       "tokenizer",
       "encode and decode clips/s of a tokenizer; video: fp32 and bf16, peak memory, bf16's distance to fp32");
   add_config_options(*tokenizer, k->config, /*file_required=*/false);
-  tokenizer->add_option("--modality", k->modality, "cam, gaze, rgb, depth, or a plugin's modality");
+  tokenizer->add_option("--modality", k->modality, "a registered modality: cam, gaze, rgb, depth, or a plugin's")
+      ->required();
   tokenizer->add_option("--batch", k->batch, "clips per call (default 256 stream clips, 1 video clip)")
       ->check(positive_number());
   tokenizer->add_option("--input", k->video.input, "video: footage to encode (default: a random clip)");

@@ -6,14 +6,14 @@
 #include "pipeline/eval_benchmark.h"
 #include "pipeline/pretrained_model.h"
 
-#include "framework/clip_signal.h"
-#include "framework/clip_store.h"
-#include "framework/config.h"
-#include "framework/error.h"
-#include "framework/modality.h"
-#include "framework/runtime.h"
-#include "framework/text_util.h"
-#include "framework/tokenizer.h"
+#include "framework/clips/clip_store.h"
+#include "framework/config/config.h"
+#include "framework/modality/clip_signal.h"
+#include "framework/modality/modality.h"
+#include "framework/modality/tokenizer.h"
+#include "framework/runtime/error.h"
+#include "framework/runtime/runtime.h"
+#include "framework/util/text_util.h"
 #include "models/egom2p_generator.h"
 
 #include <fmt/format.h>

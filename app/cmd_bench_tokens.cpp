@@ -3,14 +3,14 @@
 #include "app/cli_common.h"
 #include "pipeline/bench_sources.h"
 
-#include "framework/config.h"
-#include "framework/dirichlet_sampler.h"
-#include "framework/mapped_file.h"
-#include "framework/modality.h"
-#include "framework/runtime.h"
-#include "framework/sample_stream.h"
-#include "framework/size_literal.h"
-#include "framework/token_store.h"
+#include "framework/config/config.h"
+#include "framework/config/size_literal.h"
+#include "framework/io/mapped_file.h"
+#include "framework/modality/modality.h"
+#include "framework/runtime/runtime.h"
+#include "framework/tokens/dirichlet_sampler.h"
+#include "framework/tokens/sample_stream.h"
+#include "framework/tokens/token_store.h"
 
 #include <ATen/ATen.h>
 #include <fmt/format.h>

@@ -8,14 +8,14 @@
 #include "pipeline/bench_sources.h"
 #include "pipeline/pretrain_setup.h"
 
-#include "framework/autocast_scope.h"
-#include "framework/collectives.h"
-#include "framework/dirichlet_sampler.h"
-#include "framework/distributed.h"
-#include "framework/gradient_reducer.h"
-#include "framework/module_io.h"
-#include "framework/runtime.h"
-#include "framework/trainer.h"
+#include "framework/distributed/collectives.h"
+#include "framework/distributed/distributed.h"
+#include "framework/distributed/gradient_reducer.h"
+#include "framework/io/module_io.h"
+#include "framework/runtime/runtime.h"
+#include "framework/tokens/dirichlet_sampler.h"
+#include "framework/training/autocast_scope.h"
+#include "framework/training/trainer.h"
 
 #include <fmt/format.h>
 #include <torch/torch.h>

@@ -1,8 +1,8 @@
 // `egom2p config check FILE [--set k=v]...`: validates a config and prints it fully resolved.
 #include "app/cli_common.h"
 
-#include "framework/config.h"
-#include "framework/log.h"
+#include "framework/config/config.h"
+#include "framework/runtime/log.h"
 
 #include <fmt/format.h>
 

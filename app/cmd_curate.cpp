@@ -2,10 +2,10 @@
 #include "app/cli_common.h"
 
 #include "data/curate_run.h"
-#include "framework/config.h"
-#include "framework/error.h"
-#include "framework/modality.h"
-#include "framework/runtime.h"
+#include "framework/config/config.h"
+#include "framework/modality/modality.h"
+#include "framework/runtime/error.h"
+#include "framework/runtime/runtime.h"
 
 #include <fmt/format.h>
 

@@ -4,9 +4,9 @@
 #include "pipeline/eval_benchmark.h"
 #include "pipeline/pretrained_model.h"
 
-#include "framework/atomic_write.h"
-#include "framework/config.h"
-#include "framework/runtime.h"
+#include "framework/config/config.h"
+#include "framework/io/atomic_write.h"
+#include "framework/runtime/runtime.h"
 
 #include <fmt/format.h>
 

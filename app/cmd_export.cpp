@@ -5,7 +5,7 @@
 #include <memory>
 
 #include "app/cli_common.h"
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 #include "pipeline/official_egom2p_run.h"
 #include "pipeline/official_tokenizer_run.h"
 

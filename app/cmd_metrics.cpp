@@ -7,12 +7,12 @@
 #include "app/cli_common.h"
 
 #include "data/adapters/adapter_util.h"
-#include "framework/clip_signal.h"
-#include "framework/clip_store.h"
-#include "framework/config.h"
-#include "framework/error.h"
-#include "framework/modality.h"
-#include "framework/text_util.h"
+#include "framework/clips/clip_store.h"
+#include "framework/config/config.h"
+#include "framework/modality/clip_signal.h"
+#include "framework/modality/modality.h"
+#include "framework/runtime/error.h"
+#include "framework/util/text_util.h"
 #include "modalities/cam/cam_metrics.h"
 
 #include <ATen/ATen.h>

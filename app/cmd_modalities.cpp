@@ -1,8 +1,8 @@
 // `egom2p modalities`: the registered modality plugins and their token layouts.
 #include "app/cli_common.h"
 
-#include "framework/config.h"
-#include "framework/modality.h"
+#include "framework/config/config.h"
+#include "framework/modality/modality.h"
 
 #include <fmt/format.h>
 

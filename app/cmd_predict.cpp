@@ -9,8 +9,8 @@
 #include "app/cli_common.h"
 #include "pipeline/predict_run.h"
 
-#include "framework/config.h"
-#include "framework/runtime.h"
+#include "framework/config/config.h"
+#include "framework/runtime/runtime.h"
 
 #include <fmt/format.h>
 

@@ -3,9 +3,9 @@
 #include "app/cli_common.h"
 
 #include "data/synth/synth.h"
-#include "framework/config.h"
-#include "framework/error.h"
-#include "framework/runtime.h"
+#include "framework/config/config.h"
+#include "framework/runtime/error.h"
+#include "framework/runtime/runtime.h"
 
 #include <fmt/format.h>
 

@@ -3,12 +3,12 @@
 #include "app/cli_common.h"
 #include "pipeline/tokenizer_setup.h"
 
-#include "framework/config.h"
-#include "framework/error.h"
-#include "framework/modality.h"
-#include "framework/runtime.h"
-#include "framework/tokenize_run.h"
-#include "framework/tokenizer.h"
+#include "framework/config/config.h"
+#include "framework/modality/modality.h"
+#include "framework/modality/tokenizer.h"
+#include "framework/runtime/error.h"
+#include "framework/runtime/runtime.h"
+#include "framework/tokens/tokenize_run.h"
 
 #include <fmt/format.h>
 

@@ -6,17 +6,17 @@
 #include "pipeline/tokenizer_reconstructions.h"
 #include "pipeline/tokenizer_setup.h"
 
-#include "framework/atomic_write.h"
-#include "framework/autocast_scope.h"
-#include "framework/clip_dataset.h"
-#include "framework/collectives.h"
-#include "framework/config.h"
-#include "framework/distributed.h"
-#include "framework/error.h"
-#include "framework/log.h"
-#include "framework/module_io.h"
-#include "framework/runtime.h"
-#include "framework/trainer.h"
+#include "framework/clips/clip_dataset.h"
+#include "framework/config/config.h"
+#include "framework/distributed/collectives.h"
+#include "framework/distributed/distributed.h"
+#include "framework/io/atomic_write.h"
+#include "framework/io/module_io.h"
+#include "framework/runtime/error.h"
+#include "framework/runtime/log.h"
+#include "framework/runtime/runtime.h"
+#include "framework/training/autocast_scope.h"
+#include "framework/training/trainer.h"
 #include "models/modality_bases.h"
 #include "models/sequence_vqvae.h"
 
@@ -40,8 +40,7 @@ struct Setup {
 Setup setup(Config config) {
   Setup s{std::move(config), {}, nullptr, nullptr};
   s.rc = init_runtime(s.config.runtime, s.config.seed, s.config.out);
-  const auto& data = s.config.section<TokenizerDataConfig>("tokenizer");
-  s.modality = &s.config.modality(data.modality);
+  s.modality = &s.config.modality(tokenizer_modality_name(s.config));
   s.tokenizer = s.modality->make_tokenizer();
   s.tokenizer->to(s.rc.device);
   return s;

@@ -3,8 +3,8 @@
 // --nproc.
 #include "app/cli_common.h"
 #include "app/local_launcher.h"
-#include "framework/config.h"
-#include "framework/distributed.h"
+#include "framework/config/config.h"
+#include "framework/distributed/distributed.h"
 #include "pipeline/pretrain_run.h"
 
 namespace egom2p::app {

@@ -2,9 +2,9 @@
 
 #include "app/cli_common.h"
 
-#include "framework/error.h"
-#include "framework/file_read.h"
-#include "framework/log.h"
+#include "framework/io/file_read.h"
+#include "framework/runtime/error.h"
+#include "framework/runtime/log.h"
 
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>

@@ -2,7 +2,7 @@
 // `--nproc N` of the training commands: a torchrun for one machine. The command re-executes
 // itself N times as ranks 0..N-1 of one run and waits for them.
 
-#include "framework/distributed.h"
+#include "framework/distributed/distributed.h"
 
 #include <cstdint>
 #include <map>

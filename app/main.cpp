@@ -1,8 +1,8 @@
 // The `egom2p` executable: the list of subcommands plus the only catch blocks (STYLE 2, Errors).
 #include "app/cli_common.h"
 
-#include "framework/error.h"
-#include "framework/runtime.h"
+#include "framework/runtime/error.h"
+#include "framework/runtime/runtime.h"
 
 #include <c10/util/Exception.h>
 #include <fmt/format.h>

@@ -1,6 +1,6 @@
 #include "data/clip_streams.h"
 
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 
 #include <Eigen/Dense>
 

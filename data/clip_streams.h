@@ -2,7 +2,7 @@
 // The gaze.csv and cam.csv layouts of a clip (design.md §4.1), shared by curation and the gaze/cam
 // plugins so that both write exactly one format.
 
-#include "framework/stream_csv.h"
+#include "framework/clips/stream_csv.h"
 
 #include <Eigen/Core>
 

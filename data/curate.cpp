@@ -1,10 +1,10 @@
 #include "data/curate.h"
 
-#include "framework/clip_store.h"
-#include "framework/config.h"
-#include "framework/error.h"
-#include "framework/modality.h"
-#include "framework/stream_curator.h"
+#include "framework/clips/clip_store.h"
+#include "framework/config/config.h"
+#include "framework/modality/modality.h"
+#include "framework/modality/stream_curator.h"
+#include "framework/runtime/error.h"
 
 #include <fmt/ranges.h>
 

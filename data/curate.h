@@ -4,8 +4,8 @@
 // planned over the span those streams share, and each clip window is written by every curator
 // that can fill it, so the modalities stay the only owners of their streams and file formats.
 
-#include "framework/config_visitor.h"
-#include "framework/dataset_adapter.h"
+#include "framework/config/config_visitor.h"
+#include "framework/modality/dataset_adapter.h"
 
 #include <functional>
 #include <map>

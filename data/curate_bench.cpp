@@ -1,8 +1,8 @@
 #include "data/curate_bench.h"
 
 #include "data/video_io.h"
-#include "framework/error.h"
-#include "framework/modality.h"
+#include "framework/modality/modality.h"
+#include "framework/runtime/error.h"
 
 #include <opencv2/imgproc.hpp>
 

@@ -1,11 +1,11 @@
 #include "data/curate_run.h"
 
-#include "framework/atomic_write.h"
-#include "framework/clip_store.h"
-#include "framework/error.h"
-#include "framework/log.h"
-#include "framework/parallel.h"
-#include "framework/progress_bar.h"
+#include "framework/clips/clip_store.h"
+#include "framework/io/atomic_write.h"
+#include "framework/runtime/error.h"
+#include "framework/runtime/log.h"
+#include "framework/runtime/parallel.h"
+#include "framework/runtime/progress_bar.h"
 
 #include <c10/util/Exception.h>
 #include <opencv2/core.hpp>

@@ -1,6 +1,6 @@
 #include "data/depth_codec.h"
 
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 
 #include <cmath>
 #include <limits>

@@ -2,8 +2,8 @@
 
 #include "data/depth_codec.h"
 #include "data/frame_source.h"
-#include "framework/error.h"
-#include "framework/npy_file.h"
+#include "framework/io/npy_file.h"
+#include "framework/runtime/error.h"
 
 #include <fmt/ranges.h>
 

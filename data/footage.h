@@ -4,7 +4,7 @@
 // one image) turned into a clip, for checks such as a tokenizer's error on real frames.
 
 #include "data/video_io.h"
-#include "framework/clip_signal.h"
+#include "framework/modality/clip_signal.h"
 
 #include <opencv2/core/mat.hpp>
 

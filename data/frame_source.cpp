@@ -1,6 +1,6 @@
 #include "data/frame_source.h"
 
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>

@@ -5,7 +5,7 @@
 // (overlapping) clip may still ask for it.
 
 #include "data/video_io.h"
-#include "framework/dataset_adapter.h"
+#include "framework/modality/dataset_adapter.h"
 
 #include <opencv2/core/mat.hpp>
 

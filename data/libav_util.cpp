@@ -1,6 +1,6 @@
 #include "data/libav_util.h"
 
-#include "framework/log.h"
+#include "framework/runtime/log.h"
 
 extern "C" {
 #include <libavutil/error.h>

@@ -1,7 +1,7 @@
 #include "data/reconstruction.h"
 
-#include "framework/atomic_write.h"
-#include "framework/error.h"
+#include "framework/io/atomic_write.h"
+#include "framework/runtime/error.h"
 
 #include <fmt/format.h>
 

@@ -4,7 +4,7 @@
 // by the camera-to-world pose (OpenCV axes), coloured by the rgb frame, and written as PLY
 // (opens in MeshLab / Open3D).
 
-#include "framework/intrinsics.h"
+#include "framework/modality/intrinsics.h"
 
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>

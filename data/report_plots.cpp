@@ -1,6 +1,6 @@
 #include "data/report_plots.h"
 
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 
 #include <opencv2/imgproc.hpp>
 

@@ -1,6 +1,6 @@
 #include "data/signal_images.h"
 
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 
 #include <ATen/ATen.h>
 #include <opencv2/imgcodecs.hpp>

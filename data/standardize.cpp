@@ -1,6 +1,6 @@
 #include "data/standardize.h"
 
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 
 #include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>

@@ -3,8 +3,8 @@
 // resampling streams to the clip time base, resize + centre crop with intrinsics updated,
 // depth -> inverse depth, Kinect hole filling and denoising, gaze rays -> 2D points.
 
-#include "framework/dataset_adapter.h"
-#include "framework/intrinsics.h"
+#include "framework/modality/dataset_adapter.h"
+#include "framework/modality/intrinsics.h"
 
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>

@@ -1,7 +1,7 @@
 #include "data/text_table.h"
 
-#include "framework/error.h"
-#include "framework/text_util.h"
+#include "framework/runtime/error.h"
+#include "framework/util/text_util.h"
 
 #include <cerrno>
 #include <cmath>

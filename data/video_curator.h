@@ -5,8 +5,8 @@
 
 #include "data/frame_source.h"
 #include "data/standardize.h"
-#include "framework/modality.h"
-#include "framework/stream_curator.h"
+#include "framework/modality/modality.h"
+#include "framework/modality/stream_curator.h"
 
 #include <memory>
 #include <string>

@@ -1,8 +1,8 @@
 // Decoding with libavformat/libavcodec; conversion to RGB8 / GRAY16 with libswscale.
 #include "data/libav_util.h"
 #include "data/video_io.h"
-#include "framework/error.h"
-#include "framework/log.h"
+#include "framework/runtime/error.h"
+#include "framework/runtime/log.h"
 
 extern "C" {
 #include <libavcodec/avcodec.h>

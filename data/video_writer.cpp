@@ -1,8 +1,8 @@
 // Encoding with libavcodec (libx264, FFV1) into a container picked from the file extension.
 #include "data/libav_util.h"
 #include "data/video_io.h"
-#include "framework/atomic_write.h"
-#include "framework/error.h"
+#include "framework/io/atomic_write.h"
+#include "framework/runtime/error.h"
 
 extern "C" {
 #include <libavcodec/avcodec.h>

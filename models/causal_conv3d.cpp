@@ -1,6 +1,6 @@
 #include "models/causal_conv3d.h"
 
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 
 #include <torch/torch.h>
 

@@ -1,6 +1,6 @@
 #include "models/cell_codec.h"
 
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 
 #include <torch/torch.h>
 

@@ -1,7 +1,7 @@
 #include "models/cosine_quantizer.h"
 
-#include "framework/collectives.h"
-#include "framework/error.h"
+#include "framework/distributed/collectives.h"
+#include "framework/runtime/error.h"
 
 #include <torch/torch.h>
 

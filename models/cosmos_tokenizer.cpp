@@ -1,7 +1,7 @@
 #include "models/cosmos_tokenizer.h"
 
-#include "framework/autocast_scope.h"
-#include "framework/error.h"
+#include "framework/runtime/error.h"
+#include "framework/training/autocast_scope.h"
 #include "models/causal_conv3d.h"
 #include "models/haar_patcher.h"
 

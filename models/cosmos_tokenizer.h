@@ -8,7 +8,7 @@
 // A one-channel modality (depth) is shown to the network as an 8-bit grey video on three
 // channels, as the official depth tokenization prepares it, and decoded as the channels' mean.
 
-#include "framework/tokenizer.h"
+#include "framework/modality/tokenizer.h"
 #include "models/cosmos_network.h"
 #include "models/fsq_quantizer.h"
 #include "models/video_tokenizer.h"

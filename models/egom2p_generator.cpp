@@ -1,6 +1,6 @@
 #include "models/egom2p_generator.h"
 
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 
 #include <torch/torch.h>
 

@@ -5,7 +5,7 @@
 // modalities masked out) in the same batch, combines the logits as l_u + w (l_c - l_u), and
 // samples with temperature, top-k and top-p. Decoded tokens join the encoder input.
 
-#include "framework/sample_stream.h"
+#include "framework/tokens/sample_stream.h"
 #include "models/egom2p_model.h"
 
 #include <ATen/core/Generator.h>

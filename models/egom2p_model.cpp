@@ -1,11 +1,11 @@
 #include "models/egom2p_model.h"
 
-#include "framework/collectives.h"
+#include "framework/distributed/collectives.h"
 
-#include "framework/config.h"
-#include "framework/error.h"
-#include "framework/sample_stream.h"
-#include "framework/text_util.h"
+#include "framework/config/config.h"
+#include "framework/runtime/error.h"
+#include "framework/tokens/sample_stream.h"
+#include "framework/util/text_util.h"
 
 #include <torch/torch.h>
 

@@ -7,8 +7,8 @@
 // Loss: cross-entropy per modality over its target tokens, averaged over the modalities that
 // have targets.
 
-#include "framework/config_visitor.h"
-#include "framework/trainer.h"
+#include "framework/config/config_visitor.h"
+#include "framework/training/trainer.h"
 #include "models/transformer_layers.h"
 
 #include <torch/nn/modules/embedding.h>
@@ -18,7 +18,7 @@
 #include <vector>
 
 namespace egom2p {
-struct TokenBatch;  // framework/sample_stream.h
+struct TokenBatch;  // framework/tokens/sample_stream.h
 }
 
 namespace egom2p::models {

@@ -1,6 +1,6 @@
 #include "models/fsq_quantizer.h"
 
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 
 #include <ATen/ATen.h>
 

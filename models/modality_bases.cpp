@@ -6,11 +6,11 @@
 #include "models/torchscript_tokenizer.h"
 #include "models/video_tokenizer.h"
 
-#include "framework/clip_signal.h"
-#include "framework/clip_store.h"
-#include "framework/error.h"
-#include "framework/stream_csv.h"
-#include "framework/stream_curator.h"
+#include "framework/clips/clip_store.h"
+#include "framework/clips/stream_csv.h"
+#include "framework/modality/clip_signal.h"
+#include "framework/modality/stream_curator.h"
+#include "framework/runtime/error.h"
 
 #include <ATen/ATen.h>
 

@@ -3,7 +3,7 @@
 // modality tokenized by the video tokenizer, and of a stream modality tokenized by the
 // Transformer VQ-VAE. A plugin derives, names itself and adds its clip I/O and metrics.
 
-#include "framework/modality.h"
+#include "framework/modality/modality.h"
 #include "models/tokenizer_configs.h"
 
 #include <memory>

@@ -1,6 +1,6 @@
 #include "models/official_cosmos.h"
 
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 #include "models/official_egom2p.h"
 
 #include <fmt/format.h>

@@ -9,7 +9,7 @@
 
 #include <string>
 
-#include "framework/torchscript_archive.h"
+#include "framework/io/torchscript_archive.h"
 #include "models/cosmos_tokenizer.h"
 #include "models/tokenizer_configs.h"
 

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "framework/pickle.h"
+#include "framework/io/pickle.h"
 #include "models/egom2p_model.h"
 
 namespace egom2p::models {

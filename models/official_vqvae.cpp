@@ -5,8 +5,8 @@
 #include <regex>
 #include <set>
 
-#include "framework/error.h"
-#include "framework/text_util.h"
+#include "framework/runtime/error.h"
+#include "framework/util/text_util.h"
 
 namespace egom2p::models {
 namespace {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "framework/pickle.h"
+#include "framework/io/pickle.h"
 #include "models/official_egom2p.h"
 #include "models/sequence_vqvae.h"
 

@@ -1,7 +1,7 @@
 #include "models/sequence_vqvae.h"
 
-#include "framework/collectives.h"
-#include "framework/error.h"
+#include "framework/distributed/collectives.h"
+#include "framework/runtime/error.h"
 #include "models/sincos_posemb.h"
 
 #include <torch/torch.h>

@@ -4,7 +4,7 @@
 // transformer blocks, a residual tanh MLP, a 1x1 projection to the code space, the cosine EMA
 // quantizer, and a mirrored decoder ending in a linear map back to the channels.
 
-#include "framework/tokenizer.h"
+#include "framework/modality/tokenizer.h"
 #include "models/cosine_quantizer.h"
 #include "models/tokenizer_configs.h"
 

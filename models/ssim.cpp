@@ -1,7 +1,7 @@
 #include "models/ssim.h"
 
-#include "framework/autocast_scope.h"
-#include "framework/error.h"
+#include "framework/runtime/error.h"
+#include "framework/training/autocast_scope.h"
 
 #include <ATen/ATen.h>
 

@@ -1,6 +1,6 @@
 #include "models/tokenizer_configs.h"
 
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 
 #include <algorithm>
 

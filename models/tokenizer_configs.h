@@ -3,8 +3,8 @@
 // The networks themselves arrive with the tokenizer issues; these structs fix the keys
 // and the layout arithmetic every later stage relies on.
 
-#include "framework/config_visitor.h"
-#include "framework/modality.h"
+#include "framework/config/config_visitor.h"
+#include "framework/modality/modality.h"
 #include "models/cosmos_network.h"
 
 #include <cstdint>

@@ -1,6 +1,6 @@
 #include "models/torchscript_tokenizer.h"
 
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 #include "models/video_tokenizer.h"
 
 #include <fmt/ranges.h>

@@ -4,7 +4,7 @@
 // their operators run, and a probe clip comes back with the token grid and frame size the
 // modality's config expects. Inference only: it cannot be trained here.
 
-#include "framework/tokenizer.h"
+#include "framework/modality/tokenizer.h"
 
 #include <memory>
 #include <string>

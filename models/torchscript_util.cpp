@@ -1,6 +1,6 @@
 #include "models/torchscript_util.h"
 
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 
 #include <torch/script.h>
 

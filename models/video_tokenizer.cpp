@@ -1,8 +1,8 @@
 #include "models/video_tokenizer.h"
 
-#include "framework/autocast_scope.h"
-#include "framework/collectives.h"
-#include "framework/error.h"
+#include "framework/distributed/collectives.h"
+#include "framework/runtime/error.h"
+#include "framework/training/autocast_scope.h"
 #include "models/haar_patcher.h"
 #include "models/ssim.h"
 

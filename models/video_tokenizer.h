@@ -5,7 +5,7 @@
 // Signals are the video modalities' [B, T, C, H, W] in [-1, 1]; tokens are [B, t * h * w]
 // in (t, h, w) order with t = 1 + ceil((T - 1) / 4).
 
-#include "framework/tokenizer.h"
+#include "framework/modality/tokenizer.h"
 #include "models/causal_conv3d.h"
 #include "models/cell_codec.h"
 #include "models/fsq_quantizer.h"

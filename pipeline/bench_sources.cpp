@@ -1,6 +1,6 @@
 #include "pipeline/bench_sources.h"
 
-#include "framework/modality.h"
+#include "framework/modality/modality.h"
 
 #include <ATen/ATen.h>
 

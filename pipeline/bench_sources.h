@@ -3,10 +3,10 @@
 // registered modality at the config's profile, four datasets of sizes 4 : 3 : 2 : 1 of which
 // dataset d > 0 lacks one modality, as real datasets do.
 
-#include "framework/config.h"
-#include "framework/runtime.h"
-#include "framework/sample_stream.h"
-#include "framework/token_store.h"
+#include "framework/config/config.h"
+#include "framework/runtime/runtime.h"
+#include "framework/tokens/sample_stream.h"
+#include "framework/tokens/token_store.h"
 
 #include <chrono>
 #include <cstdint>

@@ -8,13 +8,13 @@
 
 #include <malloc.h>
 
-#include "framework/clip_signal.h"
-#include "framework/config.h"
-#include "framework/error.h"
-#include "framework/modality.h"
-#include "framework/module_io.h"
-#include "framework/runtime.h"
-#include "framework/tokenizer.h"
+#include "framework/config/config.h"
+#include "framework/io/module_io.h"
+#include "framework/modality/clip_signal.h"
+#include "framework/modality/modality.h"
+#include "framework/modality/tokenizer.h"
+#include "framework/runtime/error.h"
+#include "framework/runtime/runtime.h"
 #include "pipeline/tokenizer_setup.h"
 
 namespace egom2p::pipeline {

@@ -10,7 +10,7 @@
 namespace egom2p::pipeline {
 
 struct VideoTokenizerBenchOptions {
-  std::string modality = "rgb";
+  std::string modality;            // a video modality
   std::string input;               // footage to encode (empty: a random clip)
   std::string tokenizer;           // a tokenizer folder to load (empty: the config's network, seeded random weights)
   std::string precision = "both";  // fp32 | bf16 | both

@@ -1,8 +1,8 @@
 #include "pipeline/demo_stages.h"
 
-#include "framework/error.h"
-#include "framework/modality.h"
-#include "framework/text_util.h"
+#include "framework/modality/modality.h"
+#include "framework/runtime/error.h"
+#include "framework/util/text_util.h"
 #include "pipeline/tokenizer_setup.h"
 
 #include <fmt/format.h>

@@ -3,8 +3,8 @@
 // that it is exactly what a user would type. The plan is built from the `demo:` config section;
 // design.md §1 lists the stages.
 
-#include "framework/config.h"
-#include "framework/config_visitor.h"
+#include "framework/config/config.h"
+#include "framework/config/config_visitor.h"
 
 #include <cstdint>
 #include <filesystem>

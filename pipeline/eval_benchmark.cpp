@@ -2,18 +2,18 @@
 
 #include "pipeline/pretrain_setup.h"
 
-#include "framework/autocast_scope.h"
-#include "framework/clip_signal.h"
-#include "framework/clip_store.h"
-#include "framework/config.h"
-#include "framework/error.h"
-#include "framework/log.h"
-#include "framework/modality.h"
-#include "framework/runtime.h"
-#include "framework/text_util.h"
-#include "framework/token_baselines.h"
-#include "framework/token_store.h"
-#include "framework/tokenizer.h"
+#include "framework/clips/clip_store.h"
+#include "framework/config/config.h"
+#include "framework/modality/clip_signal.h"
+#include "framework/modality/modality.h"
+#include "framework/modality/tokenizer.h"
+#include "framework/runtime/error.h"
+#include "framework/runtime/log.h"
+#include "framework/runtime/runtime.h"
+#include "framework/tokens/token_baselines.h"
+#include "framework/tokens/token_store.h"
+#include "framework/training/autocast_scope.h"
+#include "framework/util/text_util.h"
 
 #include <fmt/format.h>
 #include <torch/torch.h>

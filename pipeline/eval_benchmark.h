@@ -7,9 +7,9 @@
 // any input would do), the training tokens' per-position code prior (a target_ce to beat), and
 // the tokenizer's own reconstruction of the ground truth (the ceiling).
 
-#include "framework/config_visitor.h"
-#include "framework/modality.h"
-#include "framework/paired_difference.h"
+#include "framework/config/config_visitor.h"
+#include "framework/modality/modality.h"
+#include "framework/util/paired_difference.h"
 #include "models/egom2p_generator.h"
 #include "pipeline/pretrained_model.h"
 

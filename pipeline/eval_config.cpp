@@ -1,5 +1,5 @@
-#include "framework/error.h"
-#include "framework/text_util.h"
+#include "framework/runtime/error.h"
+#include "framework/util/text_util.h"
 #include "pipeline/eval_benchmark.h"
 
 #include <fmt/format.h>

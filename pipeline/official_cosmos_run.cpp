@@ -5,12 +5,12 @@
 #include <filesystem>
 
 #include "data/footage.h"
-#include "framework/atomic_write.h"
-#include "framework/config.h"
-#include "framework/error.h"
-#include "framework/module_io.h"
-#include "framework/npy_file.h"
-#include "framework/torchscript_archive.h"
+#include "framework/config/config.h"
+#include "framework/io/atomic_write.h"
+#include "framework/io/module_io.h"
+#include "framework/io/npy_file.h"
+#include "framework/io/torchscript_archive.h"
+#include "framework/runtime/error.h"
 #include "models/official_cosmos.h"
 #include "pipeline/tokenizer_setup.h"
 

@@ -5,14 +5,14 @@
 #include <cmath>
 #include <filesystem>
 
-#include "framework/atomic_write.h"
-#include "framework/config.h"
-#include "framework/error.h"
-#include "framework/modality.h"
-#include "framework/module_io.h"
-#include "framework/text_util.h"
-#include "framework/token_store.h"
-#include "framework/torch_file.h"
+#include "framework/config/config.h"
+#include "framework/io/atomic_write.h"
+#include "framework/io/module_io.h"
+#include "framework/io/torch_file.h"
+#include "framework/modality/modality.h"
+#include "framework/runtime/error.h"
+#include "framework/tokens/token_store.h"
+#include "framework/util/text_util.h"
 #include "models/official_egom2p.h"
 #include "pipeline/pretrain_setup.h"
 #include "pipeline/pretrained_model.h"

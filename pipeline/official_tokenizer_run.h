@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "framework/modality.h"
+#include "framework/modality/modality.h"
 
 namespace egom2p::pipeline {
 

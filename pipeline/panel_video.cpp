@@ -1,7 +1,7 @@
 #include "pipeline/panel_video.h"
 
 #include "data/video_io.h"
-#include "framework/modality.h"
+#include "framework/modality/modality.h"
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>

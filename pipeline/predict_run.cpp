@@ -4,14 +4,14 @@
 #include "pipeline/panel_video.h"
 #include "pipeline/pretrained_model.h"
 
-#include "framework/autocast_scope.h"
-#include "framework/clip_signal.h"
-#include "framework/clip_store.h"
-#include "framework/error.h"
-#include "framework/npy_file.h"
-#include "framework/runtime.h"
-#include "framework/text_util.h"
-#include "framework/tokenizer.h"
+#include "framework/clips/clip_store.h"
+#include "framework/io/npy_file.h"
+#include "framework/modality/clip_signal.h"
+#include "framework/modality/tokenizer.h"
+#include "framework/runtime/error.h"
+#include "framework/runtime/runtime.h"
+#include "framework/training/autocast_scope.h"
+#include "framework/util/text_util.h"
 
 #include <fmt/format.h>
 #include <torch/torch.h>

@@ -4,7 +4,7 @@
 // format; the target decoded by the generator; its tokens, and where the run has the target's
 // tokenizer its files, a clip folder and a visualization, written to one folder.
 
-#include "framework/modality.h"
+#include "framework/modality/modality.h"
 #include "models/egom2p_generator.h"
 
 #include <c10/core/Device.h>

@@ -3,7 +3,7 @@
 // (design.md §7-9), or post-training initialised from another run's weights, on this process's
 // rank of a data-parallel run.
 
-#include "framework/config.h"
+#include "framework/config/config.h"
 
 #include <string>
 

@@ -1,10 +1,10 @@
 #include "pipeline/pretrain_setup.h"
 
-#include "framework/dirichlet_sampler.h"
-#include "framework/error.h"
-#include "framework/modality.h"
-#include "framework/tokenizer.h"
-#include "framework/trainer.h"
+#include "framework/modality/modality.h"
+#include "framework/modality/tokenizer.h"
+#include "framework/runtime/error.h"
+#include "framework/tokens/dirichlet_sampler.h"
+#include "framework/training/trainer.h"
 #include "pipeline/tokenizer_setup.h"
 
 #include <torch/torch.h>

@@ -2,8 +2,8 @@
 // What `egom2p train` and `egom2p bench train` share: the `pretrain:` section, building the
 // EgoM2P model for a token database (refusing a database of other layouts).
 
-#include "framework/config.h"
-#include "framework/token_store.h"
+#include "framework/config/config.h"
+#include "framework/tokens/token_store.h"
 #include "models/egom2p_model.h"
 
 #include <memory>

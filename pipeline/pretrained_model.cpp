@@ -1,10 +1,10 @@
 #include "pipeline/pretrained_model.h"
 
-#include "framework/clip_signal.h"
-#include "framework/error.h"
-#include "framework/modality.h"
-#include "framework/module_io.h"
-#include "framework/tokenizer.h"
+#include "framework/io/module_io.h"
+#include "framework/modality/clip_signal.h"
+#include "framework/modality/modality.h"
+#include "framework/modality/tokenizer.h"
+#include "framework/runtime/error.h"
 #include "pipeline/pretrain_setup.h"
 
 #include <torch/torch.h>

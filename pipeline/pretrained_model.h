@@ -3,8 +3,8 @@
 // folder (`out` of egom2p train: config.yaml + model.pt), the token database manifest it
 // trained on, and the tokenizers that made that database, each checked to be the same one.
 
-#include "framework/config.h"
-#include "framework/token_store.h"
+#include "framework/config/config.h"
+#include "framework/tokens/token_store.h"
 #include "models/egom2p_generator.h"
 #include "models/egom2p_model.h"
 #include "pipeline/tokenizer_setup.h"
@@ -15,7 +15,7 @@
 #include <vector>
 
 namespace egom2p {
-struct ClipSignal;  // framework/clip_signal.h
+struct ClipSignal;  // framework/modality/clip_signal.h
 }
 
 namespace egom2p::pipeline {

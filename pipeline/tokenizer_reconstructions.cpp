@@ -1,7 +1,7 @@
 #include "pipeline/tokenizer_reconstructions.h"
 
-#include "framework/clip_signal.h"
-#include "framework/modality.h"
+#include "framework/modality/clip_signal.h"
+#include "framework/modality/modality.h"
 #include "pipeline/panel_video.h"
 
 #include <ATen/ATen.h>

@@ -1,12 +1,12 @@
 #include "pipeline/tokenizer_setup.h"
 
-#include "framework/config_writer.h"
-#include "framework/crc32c.h"
-#include "framework/error.h"
-#include "framework/mapped_file.h"
-#include "framework/modality.h"
-#include "framework/module_io.h"
-#include "framework/tokenizer.h"
+#include "framework/config/config_writer.h"
+#include "framework/io/mapped_file.h"
+#include "framework/io/module_io.h"
+#include "framework/modality/modality.h"
+#include "framework/modality/tokenizer.h"
+#include "framework/runtime/error.h"
+#include "framework/util/crc32c.h"
 
 #include <fmt/format.h>
 
@@ -16,7 +16,7 @@ namespace egom2p::pipeline {
 namespace fs = std::filesystem;
 
 void TokenizerDataConfig::visit(ConfigVisitor& v) {
-  v.key("modality", modality, "the modality whose tokenizer is trained (cam, gaze, rgb, depth, ...)").non_empty();
+  v.key("modality", modality, "the modality whose tokenizer is trained (cam, gaze, rgb, depth, ...)");
   v.key("clips", clips, "clip store root (egom2p curate's out)").non_empty();
   v.key("datasets", datasets, "datasets of the store to use; empty = all");
   v.key("train_split", train_split, "split trained on").non_empty();
@@ -46,9 +46,14 @@ Config load_tokenizer_config(const std::string& entry, const std::vector<std::st
   return load_config(tokenizer_config_file(entry), overrides);
 }
 
-const Modality& tokenizer_modality(const Config& config) {
-  return config.modality(config.section<TokenizerDataConfig>("tokenizer").modality);
+const std::string& tokenizer_modality_name(const Config& config) {
+  const std::string& name = config.section<TokenizerDataConfig>("tokenizer").modality;
+  EGOM2P_CHECK(!name.empty(), UsageError,
+               "tokenizer.modality: not set (the modality whose tokenizer is trained, e.g. tokenizer.modality=gaze)");
+  return name;
 }
+
+const Modality& tokenizer_modality(const Config& config) { return config.modality(tokenizer_modality_name(config)); }
 
 TrainedTokenizer load_trained_tokenizer(const std::string& entry, c10::Device device,
                                         const std::vector<std::string>& overrides) {
@@ -56,7 +61,7 @@ TrainedTokenizer load_trained_tokenizer(const std::string& entry, c10::Device de
   const bool folder = fs::is_directory(entry);
   TrainedTokenizer t;
   t.config = std::make_unique<Config>(load_config(config_file, overrides));
-  const std::string name = t.config->section<TokenizerDataConfig>("tokenizer").modality;
+  const std::string name = tokenizer_modality_name(*t.config);
   Modality& modality = t.config->modality(name);
   t.modality = &modality;
   t.tokenizer = modality.make_tokenizer();

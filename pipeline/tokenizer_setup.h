@@ -2,9 +2,9 @@
 // What `tokenizer train / eval` and `tokenize` share: the `tokenizer:` config section (which
 // modality, which clips) and loading a trained tokenizer from its config or run folder.
 
-#include "framework/config.h"
-#include "framework/config_visitor.h"
-#include "framework/token_store.h"
+#include "framework/config/config.h"
+#include "framework/config/config_visitor.h"
+#include "framework/tokens/token_store.h"
 
 #include <c10/core/Device.h>
 
@@ -21,7 +21,7 @@ namespace egom2p::pipeline {
 
 /// `tokenizer:` — what a tokenizer is trained and evaluated on.
 struct TokenizerDataConfig {
-  std::string modality = "cam";
+  std::string modality;               // whose tokenizer (a registered modality); no default
   std::string clips = "runs/clips";   // clip store root
   std::vector<std::string> datasets;  // empty: all
   std::string train_split = "train";
@@ -47,7 +47,8 @@ struct TrainedTokenizer {
 /// The resolved config of a tokenizer run folder or config file (what load_trained_tokenizer
 /// builds from), without building the tokenizer or reading its weights.
 Config load_tokenizer_config(const std::string& entry, const std::vector<std::string>& overrides = {});
-/// The modality a tokenizer config is for (its `tokenizer.modality`).
+/// The modality a tokenizer config is for (its `tokenizer.modality`; UsageError when not set).
+const std::string& tokenizer_modality_name(const Config& config);
 const Modality& tokenizer_modality(const Config& config);
 
 /// `entry` is a tokenizer run folder (`out` of tokenizer train: config.yaml + tokenizer.pt) or a

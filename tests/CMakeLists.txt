@@ -12,7 +12,7 @@ set(EGOM2P_TEST_ENV "OMP_WAIT_POLICY=PASSIVE")
 # Fast ones are discovered case by case; SLOW ones are one ctest entry labelled `slow`. TORCH_PCH
 # where most sources include <torch/torch.h>: a third off each such TU, ~6 s more on the others.
 function(egom2p_add_test)
-  cmake_parse_arguments(ARG "SLOW;TORCH_PCH;OWN_MAIN" "NAME;UNITY" "SRCS;LINK" ${ARGN})
+  cmake_parse_arguments(ARG "SLOW;TORCH_PCH;OWN_MAIN" "NAME;UNITY;FIXTURE" "SRCS;LINK" ${ARGN})
   set(target test_${ARG_NAME})
   add_executable(${target} ${ARG_SRCS})
   if(ARG_OWN_MAIN)  # the sources define main (Catch2's session plus something else)
@@ -35,33 +35,41 @@ function(egom2p_add_test)
     add_test(NAME ${ARG_NAME} COMMAND ${target})
     set_tests_properties(${ARG_NAME} PROPERTIES LABELS slow ENVIRONMENT "${EGOM2P_TEST_ENV}")
   else()
-    catch_discover_tests(${target} TEST_PREFIX "${ARG_NAME}/"
-                         PROPERTIES LABELS unit ENVIRONMENT "${EGOM2P_TEST_ENV}")
+    # --warn NoTests: a name ctest cannot pass back to Catch (a ";" in it) fails instead of matching nothing.
+    set(fixture_properties "")
+    if(ARG_FIXTURE)  # the hidden "[fixture]" case builds what every other case reads, once, first
+      add_test(NAME ${ARG_NAME}/fixture COMMAND ${target} "[fixture]" --warn NoTests)
+      set_tests_properties(${ARG_NAME}/fixture PROPERTIES FIXTURES_SETUP ${ARG_FIXTURE} LABELS unit
+                           ENVIRONMENT "${EGOM2P_TEST_ENV}")
+      set(fixture_properties FIXTURES_REQUIRED ${ARG_FIXTURE})
+    endif()
+    catch_discover_tests(${target} TEST_PREFIX "${ARG_NAME}/" EXTRA_ARGS --warn NoTests
+                         PROPERTIES LABELS unit ENVIRONMENT "${EGOM2P_TEST_ENV}" ${fixture_properties})
   endif()
 endfunction()
 
 egom2p_add_test(NAME framework UNITY 9
   SRCS
-    framework/atomic_write_test.cpp
-    framework/clip_store_test.cpp
-    framework/config_test.cpp
-    framework/distributed_unit_test.cpp
-    framework/geometry_test.cpp
-    framework/log_test.cpp
-    framework/paired_difference_test.cpp
-    framework/progress_bar_test.cpp
-    framework/recording_test.cpp
-    framework/registry_test.cpp
-    framework/runtime_test.cpp
-    framework/sampler_test.cpp
-    framework/size_literal_test.cpp
-    framework/tensorboard_test.cpp
-    framework/text_util_test.cpp
-    framework/token_store_test.cpp
-    framework/token_baselines_test.cpp
-    framework/torch_file_test.cpp
-    framework/torchscript_archive_test.cpp
-    framework/trainer_test.cpp
+    framework/clips/clip_store_test.cpp
+    framework/config/config_test.cpp
+    framework/config/size_literal_test.cpp
+    framework/distributed/distributed_test.cpp
+    framework/io/atomic_write_test.cpp
+    framework/io/tensorboard_test.cpp
+    framework/io/torch_file_test.cpp
+    framework/io/torchscript_archive_test.cpp
+    framework/modality/recording_test.cpp
+    framework/plugins/registry_test.cpp
+    framework/runtime/log_test.cpp
+    framework/runtime/progress_bar_test.cpp
+    framework/runtime/runtime_test.cpp
+    framework/tokens/dirichlet_sampler_test.cpp
+    framework/tokens/token_baselines_test.cpp
+    framework/tokens/token_store_test.cpp
+    framework/training/trainer_test.cpp
+    framework/util/geometry_test.cpp
+    framework/util/paired_difference_test.cpp
+    framework/util/text_util_test.cpp
   LINK egom2p_framework)
 
 egom2p_add_test(NAME models TORCH_PCH UNITY 5
@@ -109,6 +117,14 @@ egom2p_add_test(NAME cli UNITY 2
   LINK egom2p_framework egom2p_data)
 add_dependencies(test_cli egom2p)
 
+# The pipeline's commands case by case on one shared fixture (synthetic clips, tokenizers, a token
+# database, a pretraining run) in the build tree, built by the cli_pipeline/fixture test first.
+egom2p_add_test(NAME cli_pipeline FIXTURE cli_pipeline
+  SRCS app/pipeline_cli_test.cpp
+  LINK egom2p_framework egom2p_data)
+target_compile_definitions(test_cli_pipeline PRIVATE EGOM2P_CLI_FIXTURE_DIR="${CMAKE_CURRENT_BINARY_DIR}/cli_pipeline")
+add_dependencies(test_cli_pipeline egom2p)
+
 # `egom2p demo` end to end at a minimal size, then reruns with other settings (label slow; budget:
 # 100 s on 2 cores; 67 s measured).
 egom2p_add_test(NAME demo SLOW SRCS app/demo_test.cpp LINK egom2p_framework)
@@ -151,8 +167,7 @@ set_tests_properties(plugins/out_of_tree_imu PROPERTIES LABELS slow TIMEOUT 600
 # The readers of outside files under AddressSanitizer + UndefinedBehaviorSanitizer, fuzzed from
 # the fixtures (tests/fuzz/fuzz_readers.cpp): their sources compiled again, instrumented. Label
 # slow; 2000 mutations per seed file (see the test's output for the count and time).
-set(EGOM2P_FUZZ_SOURCES zip_archive pickle pickle_reader pickle_writer torch_file torchscript_archive npy_file atomic_write mapped_file
-    file_read error crc32c)
+set(EGOM2P_FUZZ_SOURCES io/zip_archive io/pickle io/pickle_reader io/pickle_writer io/torch_file io/torchscript_archive io/npy_file io/atomic_write io/mapped_file io/file_read runtime/error util/crc32c)
 list(TRANSFORM EGOM2P_FUZZ_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/framework/)
 list(TRANSFORM EGOM2P_FUZZ_SOURCES APPEND .cpp)
 find_package(ZLIB REQUIRED)

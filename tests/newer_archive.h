@@ -4,7 +4,7 @@
 // not compile. What the archive readers must ignore.
 #include <string>
 
-#include "framework/zip_archive.h"
+#include "framework/io/zip_archive.h"
 
 namespace egom2p::test {
 

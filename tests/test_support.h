@@ -7,7 +7,7 @@
 #include <c10/util/Logging.h>
 #include <catch2/catch.hpp>
 
-#include "framework/file_read.h"
+#include "framework/io/file_read.h"
 
 #include <sys/wait.h>
 #include <cstdio>

@@ -2,8 +2,8 @@
 
 #include "data/standardize.h"
 #include "data/text_table.h"
-#include "framework/error.h"
-#include "framework/log.h"
+#include "framework/runtime/error.h"
+#include "framework/runtime/log.h"
 
 #include <algorithm>
 #include <cmath>

@@ -2,8 +2,8 @@
 // Pieces shared by the dataset adapters: timestamp lists, TUM-format trajectories, quaternion
 // poses, file discovery by suffix, and the read-time checks every stream gets.
 
-#include "framework/dataset_adapter.h"
-#include "framework/geometry.h"
+#include "framework/modality/dataset_adapter.h"
+#include "framework/util/geometry.h"
 
 #include <filesystem>
 #include <functional>

@@ -1,8 +1,8 @@
 #include "data/adapters/aria_calibration.h"
 
 #include "data/adapters/adapter_util.h"
-#include "framework/error.h"
-#include "framework/text_util.h"
+#include "framework/runtime/error.h"
+#include "framework/util/text_util.h"
 
 #include <yaml-cpp/yaml.h>
 #include <Eigen/Geometry>

@@ -10,8 +10,8 @@
 #include "data/adapters/aria_calibration.h"
 #include "data/standardize.h"
 #include "data/text_table.h"
-#include "framework/dataset_adapter.h"
-#include "framework/error.h"
+#include "framework/modality/dataset_adapter.h"
+#include "framework/runtime/error.h"
 
 namespace egom2p::data {
 namespace {

@@ -6,10 +6,10 @@
 #include "data/adapters/adapter_util.h"
 #include "data/standardize.h"
 #include "data/text_table.h"
-#include "framework/config_node.h"
-#include "framework/config_reader.h"
-#include "framework/dataset_adapter.h"
-#include "framework/error.h"
+#include "framework/config/config_node.h"
+#include "framework/config/config_reader.h"
+#include "framework/modality/dataset_adapter.h"
+#include "framework/runtime/error.h"
 
 #include <cmath>
 

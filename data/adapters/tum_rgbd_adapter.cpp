@@ -6,8 +6,8 @@
 #include "data/adapters/adapter_util.h"
 #include "data/standardize.h"
 #include "data/text_table.h"
-#include "framework/dataset_adapter.h"
-#include "framework/error.h"
+#include "framework/modality/dataset_adapter.h"
+#include "framework/runtime/error.h"
 
 #include <fstream>
 #include <sstream>

@@ -8,7 +8,7 @@
 
 #include "data/synth/held_object.h"
 #include "data/synth/scene.h"
-#include "framework/intrinsics.h"
+#include "framework/modality/intrinsics.h"
 
 #include <Eigen/Core>
 

@@ -1,6 +1,6 @@
 #include "data/synth/recording_settings.h"
 
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>

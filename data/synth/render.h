@@ -2,7 +2,7 @@
 // CPU ray casting of a synthetic scene: RGB (sRGB 8-bit), metric z-depth and object ids.
 
 #include "data/synth/scene.h"
-#include "framework/intrinsics.h"
+#include "framework/modality/intrinsics.h"
 
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>

@@ -4,13 +4,13 @@
 #include "data/synth/recording_settings.h"
 #include "data/synth/render.h"
 #include "data/video_io.h"
-#include "framework/atomic_write.h"
-#include "framework/config.h"
-#include "framework/error.h"
-#include "framework/geometry.h"
-#include "framework/log.h"
-#include "framework/parallel.h"
-#include "framework/progress_bar.h"
+#include "framework/config/config.h"
+#include "framework/io/atomic_write.h"
+#include "framework/runtime/error.h"
+#include "framework/runtime/log.h"
+#include "framework/runtime/parallel.h"
+#include "framework/runtime/progress_bar.h"
+#include "framework/util/geometry.h"
 
 #include <Eigen/Geometry>
 #include <opencv2/imgcodecs.hpp>

@@ -6,8 +6,8 @@
 
 #include "data/synth/motion.h"
 #include "data/synth/scene.h"
-#include "framework/config_visitor.h"
-#include "framework/intrinsics.h"
+#include "framework/config/config_visitor.h"
+#include "framework/modality/intrinsics.h"
 
 #include <cstdint>
 #include <string>

@@ -1,6 +1,6 @@
 #include "modalities/cam/cam_metrics.h"
 
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 
 #include <Eigen/Geometry>
 

@@ -4,7 +4,7 @@
 // delta) of E = (Q_i^-1 Q_i+d)^-1 (P_i^-1 P_i+d) with P the aligned estimate: |t_E| and the
 // rotation angle of R_E in degrees. Public free functions for tests, `egom2p metrics` and eval.
 
-#include "framework/geometry.h"
+#include "framework/util/geometry.h"
 
 #include <Eigen/Core>
 

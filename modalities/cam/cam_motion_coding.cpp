@@ -1,6 +1,6 @@
 #include "modalities/cam/cam_motion_coding.h"
 
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 
 #include <fmt/format.h>
 

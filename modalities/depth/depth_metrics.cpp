@@ -1,6 +1,6 @@
 #include "modalities/depth/depth_metrics.h"
 
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 
 #include <ATen/ATen.h>
 

@@ -1,6 +1,6 @@
 #include "modalities/gaze/gaze_metrics.h"
 
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 
 #include <ATen/ATen.h>
 

@@ -1,6 +1,6 @@
 #include "modalities/rgb/feature_metrics.h"
 
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 #include "models/torchscript_util.h"
 
 #include <torch/script.h>

@@ -1,6 +1,6 @@
 #include "modalities/rgb/rgb_metrics.h"
 
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 #include "models/ssim.h"
 
 #include <ATen/ATen.h>

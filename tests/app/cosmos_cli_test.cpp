@@ -5,8 +5,8 @@
 #include <cmath>
 #include <filesystem>
 
-#include "framework/npy_file.h"
-#include "framework/token_store.h"
+#include "framework/io/npy_file.h"
+#include "framework/tokens/token_store.h"
 #include "tests/test_support.h"
 
 namespace {

@@ -207,7 +207,7 @@ TEST_CASE("demo: --quick writes beside the full demo's folder, not into it", "[s
   CHECK_FALSE(fs::exists(dir / "runs" / "demo"));
 }
 
-TEST_CASE("demo: a failing stage names itself, its log and its command; a bad key is refused", "[slow][demo]") {
+TEST_CASE("demo: a failing stage names itself, its log and its command, a bad key is refused", "[slow][demo]") {
   egom2p::test::TempDir dir;
   const auto bad_key = run_command(demo(dir / "a", " --set 'demo.tokenizer_steps=[3,3]'"));
   CHECK(bad_key.exit_code == 2);

@@ -1,12 +1,12 @@
 // The dataset adapters on fixture files in each published format and on realdata/.
 #include "data/adapters/aria_calibration.h"
 #include "data/curate_run.h"
-#include "framework/clip_signal.h"
-#include "framework/clip_store.h"
-#include "framework/dataset_adapter.h"
-#include "framework/error.h"
-#include "framework/geometry.h"
-#include "framework/modality.h"
+#include "framework/clips/clip_store.h"
+#include "framework/modality/clip_signal.h"
+#include "framework/modality/dataset_adapter.h"
+#include "framework/modality/modality.h"
+#include "framework/runtime/error.h"
+#include "framework/util/geometry.h"
 #include "tests/test_support.h"
 
 #include <ATen/ATen.h>

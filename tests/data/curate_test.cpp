@@ -1,17 +1,19 @@
 // Curation end to end on recordings written by the test and on the real files of realdata/.
 #include "data/curate_run.h"
-#include "framework/clip_signal.h"
-#include "framework/clip_store.h"
-#include "framework/dataset_adapter.h"
-#include "framework/error.h"
-#include "framework/geometry.h"
-#include "framework/log.h"
-#include "framework/modality.h"
+#include "framework/clips/clip_store.h"
+#include "framework/config/config.h"
+#include "framework/modality/clip_signal.h"
+#include "framework/modality/dataset_adapter.h"
+#include "framework/modality/modality.h"
+#include "framework/runtime/error.h"
+#include "framework/runtime/log.h"
+#include "framework/util/geometry.h"
 #include "models/modality_bases.h"
 #include "tests/data/recording_fixture.h"
 
 #include <ATen/ATen.h>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 using namespace egom2p;
 using namespace egom2p::data;
@@ -402,6 +404,83 @@ TEST_CASE("generic layout: a video's time offset moves its frames on the recordi
   // Clip frame j is the video's frame at j / 8 s after its own start: red 40 + round(30 j / 8).
   for (int j : {0, 5, 15})
     CHECK((rgb.values[j][0].mean().item<double>() + 1) * 127.5 == Approx(40 + std::round(30.0 * j / 8)).margin(1.5));
+}
+
+TEST_CASE("generic layout: depth_time_offset moves the depth frames on the recording's clock", "[unit][curate]") {
+  test::TempDir dir;
+  test::FixtureRecording fixture;
+  fixture.seconds = 3.5;
+  fixture.with_gaze = false;
+  const fs::path rec = dir / "in" / "late";
+  fixture.write(rec);
+  // depth.mkv starts 1 s into the recording; its frame i is a wall at 1 + 0.02 i m.
+  VideoEncodeOptions o;
+  o.codec = VideoEncodeOptions::Codec::kFfv1Gray16;
+  o.fps = 30;
+  VideoWriter depth((rec / "depth.mkv").string(), fixture.width, fixture.height, o);
+  for (int i = 0; i < 105; ++i)
+    depth.write(cv::Mat(fixture.height, fixture.width, CV_16UC1, cv::Scalar(1000 + 20 * i)));
+  depth.finish();
+  test::write_text(rec / "recording.yaml", test::read_text(rec / "recording.yaml") + "depth_time_offset: 1.0\n");
+  // The streams share 1.0 .. 3.47 s: one clip at 1.0.
+  const CurateSummary s = run(dir / "in", dir / "clips", "generic");
+  REQUIRE(s.clips_written == 1);
+  const Clip clip = ClipStore(dir / "clips").open("test", "train", "late_000000");
+  CHECK(clip.meta().source_start_s == Approx(1.0));
+  const ClipSignal d = ModalityRegistry::global().create("depth")->read(clip);
+  const double lo = clip.meta().param("depth", "inv_min", "test"), hi = clip.meta().param("depth", "inv_max", "test");
+  // Clip frame j is at 1 + j / 8 s: depth frame round(30 j / 8) of the file.
+  for (int j : {0, 4, 12}) {
+    const double inverse = (d.values[j].mean().item<double>() + 1) * 0.5 * (hi - lo) + lo;
+    CHECK(1 / inverse == Approx(1 + 0.02 * std::round(30.0 * j / 8)).margin(0.01));
+  }
+}
+
+TEST_CASE("depth curation: depth_filter's inpaint_radius, bilateral_diameter and bilateral_sigma_px reach noisy depth",
+          "[unit][curate]") {
+  test::TempDir dir;
+  test::FixtureRecording fixture;
+  fixture.seconds = 2.2;
+  fixture.with_gaze = false;
+  fixture.with_video = false;  // depth is the camera
+  const fs::path rec = dir / "in" / "kinect";
+  fixture.write(rec);
+  // A noisy wall at 1.5 m with a few small holes, as a Kinect records it.
+  VideoEncodeOptions o;
+  o.codec = VideoEncodeOptions::Codec::kFfv1Gray16;
+  o.fps = 30;
+  VideoWriter depth((rec / "depth.mkv").string(), fixture.width, fixture.height, o);
+  cv::RNG rng(7);
+  for (int i = 0; i < fixture.frames(); ++i) {
+    cv::Mat mm(fixture.height, fixture.width, CV_16UC1);
+    rng.fill(mm, cv::RNG::NORMAL, 1500, 20);
+    for (int k = 0; k < 12; ++k) cv::circle(mm, {rng.uniform(20, 108), rng.uniform(20, 76)}, 5, 0, -1);
+    depth.write(mm);
+  }
+  depth.finish();
+  test::write_text(rec / "recording.yaml", test::read_text(rec / "recording.yaml") + "noisy_depth: true\n");
+  const auto curated_depth = [&](const std::string& name, const std::vector<std::string>& overrides) {
+    const Config config = load_config("", overrides);
+    CurateConfig c;
+    c.adapter = "generic";
+    c.input = (dir / "in").string();
+    c.dataset = "test";
+    c.val_fraction = 0;
+    CurateRunOptions run_options;
+    run_options.out_root = (dir / name).string();
+    run_options.progress = false;
+    const CurateSummary s = curate_dataset(c, {&config.modality("depth"), &config.modality("cam")}, run_options);
+    REQUIRE(s.clips_written == 1);
+    const Clip clip = ClipStore(dir / name).open("test", "train", "kinect_000000");
+    return config.modality("depth").read(clip).values;
+  };
+  const std::string key = "modalities.depth.curate.depth_filter.";
+  const at::Tensor base = curated_depth("base", {});
+  for (const char* setting : {"inpaint_radius=1", "bilateral_diameter=1", "bilateral_sigma_px=0.2"}) {
+    INFO(setting);
+    CHECK_FALSE(curated_depth(setting, {key + setting}).equal(base));
+  }
+  CHECK_THROWS_WITH(load_config("", {key + "bilateral_diameter=16"}), Contains("bilateral_diameter"));
 }
 
 TEST_CASE("generic layout: gaze rays in another camera convention (ray_axes) project as in OpenCV", "[unit][curate]") {

@@ -1,6 +1,6 @@
 #include "data/reconstruction.h"
 #include "data/report_plots.h"
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 #include "tests/test_support.h"
 
 #include <Eigen/Geometry>

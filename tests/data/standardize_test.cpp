@@ -1,7 +1,7 @@
 #include "data/standardize.h"
 #include "data/fisheye_camera.h"
-#include "framework/error.h"
-#include "framework/geometry.h"
+#include "framework/runtime/error.h"
+#include "framework/util/geometry.h"
 #include "tests/test_support.h"
 
 #include <Eigen/Geometry>
@@ -141,6 +141,54 @@ TEST_CASE("Kinect cleaning fills small holes of real depth, keeps large ones, de
   cv::Mat diff;
   cv::absdiff(metres, clean, diff);
   CHECK(cv::mean(diff, both)[0] < 0.02);
+}
+
+TEST_CASE("Kinect cleaning: inpaint_radius, bilateral_diameter and bilateral_sigma_px take effect",
+          "[unit][standardize]") {
+  // A tilted plane, 1 to 2 m, with 1 cm noise.
+  cv::Mat metres(48, 64, CV_32FC1);
+  std::mt19937 rng(3);
+  std::normal_distribution<float> noise(0, 0.01f);
+  for (int y = 0; y < metres.rows; ++y)
+    for (int x = 0; x < metres.cols; ++x) metres.at<float>(y, x) = 1.0f + x / 64.0f + noise(rng);
+  DepthFilterOptions o;
+  // Without holes the cleaning is OpenCV's median, then its bilateral filter with these settings.
+  cv::Mat median;
+  cv::medianBlur(metres, median, static_cast<int>(o.median_kernel));
+  for (int diameter : {3, 9})
+    for (double sigma_px : {0.5, 4.0}) {
+      o.bilateral_diameter = diameter;
+      o.bilateral_sigma_px = sigma_px;
+      cv::Mat expected;
+      cv::bilateralFilter(median, expected, diameter, o.bilateral_sigma_m, sigma_px);
+      CHECK(cv::norm(clean_kinect_depth(metres, o), expected, cv::NORM_INF) == 0);
+    }
+  // A wider spatial sigma smooths more: the residual against the plane shrinks.
+  o.bilateral_diameter = 9;
+  o.bilateral_sigma_m = 1.0;  // the range kernel lets all of the noise through
+  const auto residual = [&](double sigma_px) {
+    o.bilateral_sigma_px = sigma_px;
+    const cv::Mat clean = clean_kinect_depth(metres, o);
+    double sum = 0;
+    for (int y = 8; y < 40; ++y)
+      for (int x = 8; x < 56; ++x) sum += std::abs(clean.at<float>(y, x) - (1.0f + x / 64.0f));
+    return sum / (32 * 48);
+  };
+  const double narrow = residual(0.3), wide = residual(4.0);
+  INFO("mean residual: sigma_px 0.3 " << narrow << ", 4.0 " << wide);
+  CHECK(wide < 0.8 * narrow);
+  // The inpainting radius decides which neighbours fill a hole (after a closing too small to).
+  cv::Mat holed = metres.clone();
+  cv::rectangle(holed, {20, 16}, {29, 25}, 0, -1);  // 10 x 10
+  o.closing_kernel = 1;
+  o.bilateral_diameter = 1;
+  o.inpaint_radius = 1;
+  const cv::Mat near = clean_kinect_depth(holed, o);
+  o.inpaint_radius = 12;
+  const cv::Mat far = clean_kinect_depth(holed, o);
+  const cv::Rect hole(20, 16, 10, 10);
+  CHECK(cv::countNonZero(near(hole) > 0) == 100);  // filled: below max_hole_px
+  CHECK(cv::norm(near(hole), far(hole), cv::NORM_INF) > 1e-4);
 }
 
 TEST_CASE("gaze rays reproject to 2D points, NaN, backward and outside are marked", "[unit][standardize]") {

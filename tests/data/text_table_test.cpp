@@ -1,5 +1,5 @@
 #include "data/text_table.h"
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 #include "tests/test_support.h"
 
 #include <cmath>

@@ -1,5 +1,5 @@
 #include "data/video_io.h"
-#include "framework/error.h"
+#include "framework/runtime/error.h"
 #include "tests/test_support.h"
 
 #include <opencv2/core.hpp>

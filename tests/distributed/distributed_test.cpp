@@ -1,6 +1,6 @@
 // Slow (label `slow`, budget ~60 s on 2 cores): data-parallel training on c10d / Gloo over
 // loopback. Ranks are this executable run again as workers (tests/distributed/worker.h).
-#include "framework/module_io.h"
+#include "framework/io/module_io.h"
 #include "tests/distributed/worker.h"
 #include "tests/test_support.h"
 
@@ -117,7 +117,7 @@ TEST_CASE("Distributed: a VQ-VAE tokenizer (EMA codebook, dead-code replacement)
   CHECK(first_replaced(dir / "two") == first_replaced(dir / "one"));
 }
 
-TEST_CASE("Distributed: a rank that dies or hangs stops the other with an error; a restart resumes",
+TEST_CASE("Distributed: a rank that dies or hangs stops the other with an error, a restart resumes",
           "[slow][distributed]") {
   test::TempDir dir;
   const Env env{{"EGOM2P_DIST_STEPS", "40"}, {"EGOM2P_DIST_BATCH", "8"}, {"EGOM2P_DIST_TIMEOUT_S", "4"}};

@@ -14,12 +14,12 @@
 #include <random>
 #include <string>
 
-#include "framework/error.h"
-#include "framework/npy_file.h"
-#include "framework/pickle.h"
-#include "framework/torch_file.h"
-#include "framework/torchscript_archive.h"
-#include "framework/zip_archive.h"
+#include "framework/io/npy_file.h"
+#include "framework/io/pickle.h"
+#include "framework/io/torch_file.h"
+#include "framework/io/torchscript_archive.h"
+#include "framework/io/zip_archive.h"
+#include "framework/runtime/error.h"
 
 namespace {
 

@@ -1,6 +1,6 @@
-#include "framework/clip_signal.h"
-#include "framework/config.h"
-#include "framework/modality.h"
+#include "framework/config/config.h"
+#include "framework/modality/clip_signal.h"
+#include "framework/modality/modality.h"
 
 #include <ATen/ATen.h>
 #include <catch2/catch.hpp>

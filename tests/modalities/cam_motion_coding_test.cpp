@@ -1,10 +1,10 @@
 // The camera's motion coding (modalities.cam.token_coding: motion) on trajectories with known motions.
 #include "modalities/cam/cam_motion_coding.h"
-#include "framework/config.h"
-#include "framework/error.h"
-#include "framework/geometry.h"
-#include "framework/modality.h"
-#include "framework/tokenizer.h"
+#include "framework/config/config.h"
+#include "framework/modality/modality.h"
+#include "framework/modality/tokenizer.h"
+#include "framework/runtime/error.h"
+#include "framework/util/geometry.h"
 
 #include <ATen/ATen.h>
 #include <Eigen/Geometry>
@@ -85,7 +85,7 @@ TEST_CASE("cam motion coding: a constant motion is a constant code, and integrat
   CHECK(back[0][30].narrow(0, 6, 3).norm().item<double>() == Approx(2 * radius).epsilon(1e-9));
 }
 
-TEST_CASE("cam motion coding: noisy motions still decode to true rotations; a wrong shape is refused", "[unit][cam]") {
+TEST_CASE("cam motion coding: noisy motions still decode to true rotations, a wrong shape is refused", "[unit][cam]") {
   const egom2p::cam::MotionCoding coding(30);
   at::manual_seed(3);
   const at::Tensor back = coding.from_coded(at::randn({2, 60, 9}, at::kDouble));

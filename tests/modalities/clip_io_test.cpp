@@ -1,9 +1,9 @@
 // write -> read of every built-in modality through its plugin (design.md §4.1 files).
-#include "framework/clip_dataset.h"
-#include "framework/clip_signal.h"
-#include "framework/clip_store.h"
-#include "framework/error.h"
-#include "framework/modality.h"
+#include "framework/clips/clip_dataset.h"
+#include "framework/clips/clip_store.h"
+#include "framework/modality/clip_signal.h"
+#include "framework/modality/modality.h"
+#include "framework/runtime/error.h"
 #include "tests/test_support.h"
 
 #include <ATen/ATen.h>

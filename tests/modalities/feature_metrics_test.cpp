@@ -1,7 +1,8 @@
 #include "modalities/rgb/feature_metrics.h"
-#include "framework/clip_signal.h"
-#include "framework/config.h"
-#include "framework/modality.h"
+#include "framework/config/config.h"
+#include "framework/modality/clip_signal.h"
+#include "framework/modality/modality.h"
+#include "framework/modality/tokenizer.h"
 #include "tests/test_support.h"
 
 #include <torch/script.h>
@@ -125,4 +126,31 @@ TEST_CASE("FVD and LPIPS refuse networks and clips of the wrong shape", "[unit][
   const rgb::FeatureNetwork total(save("Total", "def forward(self, a, b):\n  return ((a - b) ** 2).mean()\n"),
                                   "LPIPS network");
   CHECK_THROWS_WITH(rgb::lpips(total, clips, clips, 4), Contains("LPIPS network: 1 distances for 4 frame pairs"));
+}
+
+TEST_CASE("tokenizer.perceptual_network: the rgb tokenizer's loss gains the feature network's term",
+          "[unit][metrics]") {
+  test::TempDir dir;
+  torch::jit::Module features("Features");
+  features.define("def forward(self, x):\n    return torch.tanh(x[:, :, ::4, ::4])\n");
+  const std::string path = (dir.path() / "features.pt").string();
+  features.save(path);
+  const std::vector<std::string> small{"modalities.rgb.tokenizer.channels=8",
+                                       "modalities.rgb.tokenizer.perceptual_weight=0.5"};
+  std::vector<std::string> with = small;
+  with.push_back("modalities.rgb.tokenizer.perceptual_network=" + path);
+  torch::manual_seed(1);
+  const at::Tensor x = torch::rand({1, 16, 3, 64, 64}) * 2 - 1;
+  torch::manual_seed(2);
+  const TokenizerLoss plain = load_config("", small).modality("rgb").make_tokenizer()->loss(x, {});
+  torch::manual_seed(2);  // the same weights
+  const TokenizerLoss perceptual = load_config("", with).modality("rgb").make_tokenizer()->loss(x, {});
+  CHECK(plain.stats.count("perceptual") == 0);
+  REQUIRE(perceptual.stats.count("perceptual") == 1);
+  CHECK(perceptual.stats.at("perceptual") > 0);
+  CHECK(perceptual.total.item<double>() ==
+        Approx(plain.total.item<double>() + 0.5 * perceptual.stats.at("perceptual")).epsilon(1e-5));
+  std::vector<std::string> missing = small;
+  missing.push_back("modalities.rgb.tokenizer.perceptual_network=" + (dir.path() / "nope.pt").string());
+  CHECK_THROWS_WITH(load_config("", missing).modality("rgb").make_tokenizer(), Contains("nope.pt"));
 }

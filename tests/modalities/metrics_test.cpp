@@ -1,7 +1,7 @@
 // Camera and gaze metrics on hand-made inputs with known answers, and on the real TUM files.
 #include "data/adapters/adapter_util.h"
-#include "framework/clip_signal.h"
-#include "framework/error.h"
+#include "framework/modality/clip_signal.h"
+#include "framework/runtime/error.h"
 #include "modalities/cam/cam_metrics.h"
 #include "modalities/depth/depth_metrics.h"
 #include "modalities/gaze/gaze_metrics.h"

@@ -64,7 +64,7 @@ TEST_CASE("generator: CFG, top-p and top-k on fixed logits", "[unit][generator]"
   CHECK(sample_codes(l, 0.0, gen).item<int64_t>() == 1);
 }
 
-TEST_CASE("generator: every position decoded once; the unconditional pass sees no condition", "[unit][generator]") {
+TEST_CASE("generator: every position decoded once, the unconditional pass sees no condition", "[unit][generator]") {
   Generator g(one_layer_model());
   const auto cond = conditions();
   // The step batches as generate() builds them.
@@ -106,7 +106,7 @@ TEST_CASE("generator: every position decoded once; the unconditional pass sees n
 }
 
 TEST_CASE(
-    "generator: the target cross-entropy is the teacher-forced CE of every position; unconditioned it "
+    "generator: the target cross-entropy is the teacher-forced CE of every position, unconditioned it "
     "ignores the conditions",
     "[unit][generator]") {
   EgoM2P model = one_layer_model();

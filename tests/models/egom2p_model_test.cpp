@@ -1,12 +1,12 @@
 // The EgoM2P encoder-decoder (design.md §8): attention structure, padding, the loss, parameter counts
 // and weight-decay groups.
 #include "models/egom2p_model.h"
-#include "framework/config_node.h"
-#include "framework/config_reader.h"
-#include "framework/error.h"
-#include "framework/module_io.h"
-#include "framework/sample_stream.h"
-#include "framework/trainer.h"
+#include "framework/config/config_node.h"
+#include "framework/config/config_reader.h"
+#include "framework/io/module_io.h"
+#include "framework/runtime/error.h"
+#include "framework/tokens/sample_stream.h"
+#include "framework/training/trainer.h"
 #include "models/sincos_posemb.h"
 
 #include <fmt/format.h>
@@ -267,7 +267,7 @@ TEST_CASE("EgoM2P: model.code_smoothing trains a modality on the smoothed target
   }
 }
 
-TEST_CASE("EgoM2P: parameter counts follow the formula; heads tied or not", "[unit][egom2p]") {
+TEST_CASE("EgoM2P: parameter counts follow the formula, heads tied or not", "[unit][egom2p]") {
   EgoM2PConfig c = small_config();
   EgoM2P tied = small_model(c);
   CHECK(count_parameters(*tied) == egom2p_parameter_formula(c, {11, 7}));
@@ -300,7 +300,7 @@ TEST_CASE("EgoM2P: parameter counts follow the formula; heads tied or not", "[un
   CHECK(count_parameters(*big) == base_tied);
 }
 
-TEST_CASE("EgoM2P: weight decay skips modality embeddings, mask token, norms; decays token embeddings",
+TEST_CASE("EgoM2P: weight decay skips modality embeddings, mask token, norms, decays token embeddings",
           "[unit][egom2p]") {
   EgoM2P model = small_model();
   const auto groups = parameter_groups(*model, 0.05);
@@ -419,4 +419,33 @@ TEST_CASE("EgoM2P: model.attention_init mimetic starts each attention's keys as 
   } catch (const ConfigError& e) {
     CHECK_THAT(e.what(), Catch::StartsWith("m.yaml:1:17: attention_init"));
   }
+}
+
+TEST_CASE("EgoM2P: model.mlp_ratio sizes every block's MLP, model.register_tokens prepends learned context",
+          "[unit][egom2p]") {
+  EgoM2PConfig c = small_config();
+  c.mlp = "gelu";
+  c.mlp_ratio = 4;
+  const int64_t four = count_parameters(*small_model(c));
+  c.mlp_ratio = 2;
+  const int64_t two = count_parameters(*small_model(c));
+  // GELU: [D, r D] and [r D, D] per block, no biases; 2 + 2 blocks of D 24: hidden 96 against 48.
+  CHECK(four - two == 4 * 2 * 24 * (96 - 48));
+  CHECK(two == egom2p_parameter_formula(c, {11, 7}));
+
+  c = small_config();
+  c.register_tokens = 3;
+  EgoM2P registers = small_model(c);
+  CHECK(count_parameters(*registers) == count_parameters(*small_model()) + 3 * 24);
+  CHECK(count_parameters(*registers) == egom2p_parameter_formula(c, {11, 7}));
+  const TokenBatch b = batch();
+  torch::NoGradGuard no_grad;
+  const auto context = registers->encode(b);
+  CHECK(context.values.size(1) == 3 + b.input_tokens.size(1));
+  CHECK(context.valid.slice(1, 0, 3).all().item<bool>());
+  // The decoder attends to them: other register values, another loss.
+  const double before = registers->forward(b).loss.item<double>();
+  at::Tensor registers_now = registers->named_parameters()["register_tokens"];
+  registers_now.add_(torch::randn_like(registers_now));  // not a constant: the norms would remove it
+  CHECK(registers->forward(b).loss.item<double>() != Approx(before).epsilon(1e-6));
 }

@@ -1,9 +1,9 @@
 // Slow (label `slow`, budget ~40 s on 2 cores): EgoM2P training on the shared trainer — overfitting
 // one batch, and exact resumption.
-#include "framework/dirichlet_sampler.h"
-#include "framework/runtime.h"
-#include "framework/sample_stream.h"
-#include "framework/trainer.h"
+#include "framework/runtime/runtime.h"
+#include "framework/tokens/dirichlet_sampler.h"
+#include "framework/tokens/sample_stream.h"
+#include "framework/training/trainer.h"
 #include "models/egom2p_model.h"
 #include "models/sincos_posemb.h"
 #include "tests/models/pattern_source.h"

@@ -7,8 +7,8 @@
 
 #include <algorithm>
 
-#include "framework/error.h"
-#include "framework/npy_file.h"
+#include "framework/io/npy_file.h"
+#include "framework/runtime/error.h"
 #include "tests/newer_archive.h"
 #include "tests/test_support.h"
 
@@ -244,4 +244,29 @@ TEST_CASE("A Cosmos tokenizer refuses inputs and settings it cannot take", "[cos
   c.network = "cosmos";
   c.spatial_compression = 12;
   CHECK_THROWS_WITH(c.cosmos_layout(3).validate(), Catch::Contains("spatial_compression 12 is not a power of 2"));
+}
+
+TEST_CASE("Cosmos legacy_mode: the decoder's older choice of the levels that up-sample time", "[cosmos]") {
+  // The official DecoderFactorized, with i_level_reverse = levels - 1 - level:
+  //   legacy:  temporal_up = reverse < num_temporal_ups
+  //   current: temporal_up = 0 < reverse < num_temporal_ups + 1
+  //   spatial_up = temporal_up or (reverse < num_spatial_ups and num_spatial_ups > num_temporal_ups)
+  // With patch 4, spatial 16 (2 spatial ups) and temporal 8 (1 temporal up) over 3 levels:
+  //   level 2 (reverse 0): legacy {spatial, temporal}, current {spatial};
+  //   level 1 (reverse 1): legacy {spatial}, current {spatial, temporal}.
+  models::VideoTokenizerConfig c = models::VideoTokenizerConfig::for_profile(Profile::kTiny);
+  c.network = "cosmos";
+  c.channel_mult = {2, 4, 4};
+  c.patch_size = 4;
+  c.spatial_compression = 16;
+  c.temporal_compression = 8;
+  models::CosmosLayout current = c.cosmos_layout(3);
+  c.legacy_mode = true;
+  models::CosmosLayout legacy = c.cosmos_layout(3);
+  CHECK(legacy.legacy_mode);
+  using Up = std::pair<bool, bool>;
+  CHECK(current.upsamples(2) == Up{true, false});
+  CHECK(current.upsamples(1) == Up{true, true});
+  CHECK(legacy.upsamples(2) == Up{true, true});
+  CHECK(legacy.upsamples(1) == Up{true, false});
 }

@@ -7,10 +7,10 @@
 #include <fstream>
 #include <random>
 
-#include "framework/error.h"
-#include "framework/npy_file.h"
-#include "framework/torch_file.h"
-#include "framework/zip_archive.h"
+#include "framework/io/npy_file.h"
+#include "framework/io/torch_file.h"
+#include "framework/io/zip_archive.h"
+#include "framework/runtime/error.h"
 #include "models/egom2p_generator.h"
 #include "models/sincos_posemb.h"
 #include "tests/test_support.h"

@@ -4,9 +4,9 @@
 
 #include <torch/torch.h>
 
-#include "framework/error.h"
-#include "framework/npy_file.h"
-#include "framework/torch_file.h"
+#include "framework/io/npy_file.h"
+#include "framework/io/torch_file.h"
+#include "framework/runtime/error.h"
 #include "tests/test_support.h"
 
 namespace {

@@ -4,7 +4,7 @@
 // predict targets (an untrained model cannot) — and a dataset without "seq", so batches hold
 // modalities without targets now and then.
 
-#include "framework/sample_stream.h"
+#include "framework/tokens/sample_stream.h"
 
 #include <ATen/ATen.h>
 

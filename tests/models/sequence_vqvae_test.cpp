@@ -1,6 +1,6 @@
 #include "models/sequence_vqvae.h"
-#include "framework/autocast_scope.h"
-#include "framework/error.h"
+#include "framework/runtime/error.h"
+#include "framework/training/autocast_scope.h"
 #include "tests/models/vqvae_fixtures.h"
 #include "tests/test_support.h"
 

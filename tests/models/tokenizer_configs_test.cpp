@@ -1,6 +1,6 @@
 #include "models/tokenizer_configs.h"
-#include "framework/config_node.h"
-#include "framework/config_reader.h"
+#include "framework/config/config_node.h"
+#include "framework/config/config_reader.h"
 
 #include <catch2/catch.hpp>
 

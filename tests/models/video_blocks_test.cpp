@@ -1,4 +1,4 @@
-#include "framework/autocast_scope.h"
+#include "framework/training/autocast_scope.h"
 #include "models/causal_conv3d.h"
 #include "models/haar_patcher.h"
 #include "models/ssim.h"

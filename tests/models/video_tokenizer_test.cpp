@@ -1,5 +1,5 @@
 #include "models/video_tokenizer.h"
-#include "framework/autocast_scope.h"
+#include "framework/training/autocast_scope.h"
 #include "models/torchscript_tokenizer.h"
 #include "tests/test_support.h"
 
@@ -101,7 +101,7 @@ TEST_CASE("video tokenizer: code vectors are the FSQ level coordinates of each c
     CHECK(std::get<0>(at::_unique(v.select(1, static_cast<int64_t>(d)))).numel() == levels[d]);
 }
 
-TEST_CASE("video tokenizer: encode_precision bf16 gives nearly the fp32 tokens; fp32 ignores the caller's autocast",
+TEST_CASE("video tokenizer: encode_precision bf16 gives nearly the fp32 tokens, fp32 ignores the caller's autocast",
           "[unit][video_tokenizer]") {
   VideoTokenizerOptions o = tiny(3);
   o.config.attention_resolutions = {8};  // the attention's softmax under autocast too
@@ -243,4 +243,54 @@ TEST_CASE("video tokenizer: the base (DV4x8x8) size has the reference's paramete
   // design.md §5.2: ~46M encoder, ~66M decoder parameters (Cosmos DV4x8x8).
   CHECK(encoder == Approx(46e6).epsilon(0.15));
   CHECK(decoder == Approx(66e6).epsilon(0.15));
+}
+
+TEST_CASE("video tokenizer loss: l1_weight and gradient_weight weigh the L1 and the image-gradient terms",
+          "[unit][video_tokenizer]") {
+  VideoTokenizerConfig c = VideoTokenizerConfig::for_profile(Profile::kTiny);
+  c.ssim_weight = 0;
+  torch::manual_seed(5);
+  const at::Tensor x = torch::rand({2, 4, 3, 8, 8}) * 2 - 1;
+  const at::Tensor rec = torch::rand({2, 4, 3, 8, 8}) * 2 - 1;
+  const at::Tensor indices = torch::zeros({2, 10}, torch::kLong);
+  // By hand: the mean absolute error, and that of the horizontal and vertical pixel differences.
+  const double l1 = (rec - x).abs().mean().item<double>();
+  double gradient = 0;
+  for (int64_t dim : {3, 4}) {
+    const int64_t n = x.size(dim);
+    const at::Tensor dr = rec.narrow(dim, 1, n - 1) - rec.narrow(dim, 0, n - 1);
+    const at::Tensor dx = x.narrow(dim, 1, n - 1) - x.narrow(dim, 0, n - 1);
+    gradient += (dr - dx).abs().mean().item<double>();
+  }
+  c.l1_weight = 2.0;
+  c.gradient_weight = 0;
+  TokenizerLoss l = video_reconstruction_loss(c, x, {}, rec, indices, 1000, nullptr, false);
+  CHECK(l.reconstruction.item<double>() == Approx(l1).epsilon(1e-6));
+  CHECK(l.total.item<double>() == Approx(2 * l1).epsilon(1e-6));
+  CHECK(l.stats.count("gradient") == 0);
+  c.l1_weight = 0.5;
+  c.gradient_weight = 3.0;
+  l = video_reconstruction_loss(c, x, {}, rec, indices, 1000, nullptr, false);
+  CHECK(l.stats.at("gradient") == Approx(gradient).epsilon(1e-6));
+  CHECK(l.total.item<double>() == Approx(0.5 * l1 + 3 * gradient).epsilon(1e-6));
+}
+
+TEST_CASE("video tokenizer: decode_precision bf16 decodes nearly the fp32 video, in fp32", "[unit][video_tokenizer]") {
+  VideoTokenizerOptions o = tiny(3);
+  torch::manual_seed(4);
+  VideoTokenizer fp32(o);
+  o.config.decode_precision = "bf16";
+  torch::manual_seed(4);
+  VideoTokenizer bf16(o);  // the same weights
+  fp32.eval();
+  bf16.eval();
+  torch::NoGradGuard g;
+  const at::Tensor tokens = fp32.encode(torch::rand({1, 16, 3, 64, 64}) * 2 - 1, {});
+  const at::Tensor a = fp32.decode(tokens), b = bf16.decode(tokens);
+  CHECK(b.scalar_type() == at::kFloat);
+  CHECK_FALSE(at::autocast::is_cpu_enabled());  // restored after the bf16 decode
+  const double diff = (a - b).abs().mean().item<double>(), scale = a.abs().mean().item<double>();
+  INFO("mean |fp32 - bf16| " << diff << " of mean |fp32| " << scale);
+  CHECK(diff > 0);             // bf16 did run
+  CHECK(diff < 0.05 * scale);  // and is close
 }

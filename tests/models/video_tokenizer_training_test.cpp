@@ -1,5 +1,5 @@
 // Slow (label `slow`, budget ~40 s on 2 cores): a short real training of a small video tokenizer.
-#include "framework/runtime.h"
+#include "framework/runtime/runtime.h"
 #include "models/video_tokenizer.h"
 #include "tests/test_support.h"
 

@@ -1,6 +1,6 @@
 // Slow (label `slow`, budget ~30 s on 2 cores): a short real training of the VQ-VAE.
-#include "framework/autocast_scope.h"
-#include "framework/runtime.h"
+#include "framework/runtime/runtime.h"
+#include "framework/training/autocast_scope.h"
 #include "models/sequence_vqvae.h"
 #include "tests/models/vqvae_fixtures.h"
 #include "tests/test_support.h"

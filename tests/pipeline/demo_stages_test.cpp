@@ -1,8 +1,8 @@
 // The demo's stage plan, built by the library without running the executable.
 #include "tests/test_support.h"
 
-#include "framework/config.h"
-#include "framework/error.h"
+#include "framework/config/config.h"
+#include "framework/runtime/error.h"
 #include "pipeline/demo_stages.h"
 
 #include <algorithm>

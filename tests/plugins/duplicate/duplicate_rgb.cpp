@@ -1,7 +1,7 @@
 // Registers "rgb" a second time: egom2p must refuse it at start-up, naming both origins.
-#include "framework/clip_signal.h"
-#include "framework/error.h"
-#include "framework/modality.h"
+#include "framework/modality/clip_signal.h"
+#include "framework/modality/modality.h"
+#include "framework/runtime/error.h"
 #include "models/modality_bases.h"
 
 namespace {

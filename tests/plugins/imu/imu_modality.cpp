@@ -1,6 +1,6 @@
 // Example out-of-tree modality: a 6-axis IMU (accelerometer + gyroscope) stream of 60 samples at
 // 30 FPS per 2 s clip, tokenized like gaze and camera by the Transformer VQ-VAE.
-#include "framework/modality.h"
+#include "framework/modality/modality.h"
 #include "models/modality_bases.h"
 
 namespace egom2p::imu {

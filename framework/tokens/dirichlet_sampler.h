@@ -1,0 +1,86 @@
+#pragma once
+// The multimodal token sampler of design.md §7 (4M / EgoM2P masking): per sample, one Dirichlet
+// concentration from a mixture, restricted to the modalities the sample has; input and target
+// token budgets split across modalities by Dirichlet draws (floor, remainder by the argmax of
+// further draws, clamped to each modality's count); one random permutation per modality whose
+// first positions are input and the next ones targets, so the two never overlap.
+// Besides the symmetric concentrations over every modality, the mixture may hold tasks (4M's
+// "rgb2all" mixtures): components whose inputs and targets are restricted to named modalities.
+
+#include "framework/config/config_visitor.h"
+
+#include <cstdint>
+#include <random>
+#include <vector>
+
+namespace egom2p {
+
+/// `sampler:` — budgets and the Dirichlet mixture.
+struct SamplerConfig {
+  int64_t input_budget = 256;                        // tokens the encoder sees per sample (paper: 2048)
+  int64_t target_budget = 256;                       // tokens the decoder predicts per sample (paper: 2048)
+  std::vector<double> alphas{0.01, 0.1, 1.0, 10.0};  // symmetric concentrations of the mixture
+  std::vector<double> alpha_weights;                 // their probabilities; empty = uniform
+  std::string dataset_weighting = "size";            // size | uniform | log_size
+  // Extra mixture components "in+...->target+..." ("*" = every modality; "," also separates, but
+  // needs quotes inside a YAML list); a task's alpha is drawn
+  // from `alphas`. Weights are on the scale of alpha_weights (which default to 1 each).
+  std::vector<std::string> tasks;
+  std::vector<double> task_weights;  // empty = 1 each
+  void visit(ConfigVisitor& v);
+};
+
+/// Token positions of one modality in one sample; input and target never overlap.
+struct ModalitySelection {
+  std::vector<int64_t> input;   // positions visible to the encoder
+  std::vector<int64_t> target;  // positions the decoder predicts
+};
+
+/// One component of the mixture: which modalities may be input and which may be targets.
+struct SamplerTask {
+  std::vector<bool> input, target;  // per modality
+  std::string spec;                 // as written, for messages
+};
+
+/// Parses "rgb+depth->cam+gaze" against the modality names ("*" = all of them). UsageError naming
+/// the spec and the known names on a mistake.
+SamplerTask parse_sampler_task(const std::string& spec, const std::vector<std::string>& modality_names);
+
+/// Tokens per modality of one split; sums to at most the budget, each entry at most its count.
+using Budget = std::vector<int64_t>;
+
+class DirichletSampler {
+ public:
+  /// `modality_names` (the token database's order) are needed only when config.tasks is set.
+  explicit DirichletSampler(const SamplerConfig& config, const std::vector<std::string>& modality_names = {});
+
+  /// num_tokens[m]: tokens modality m has in this sample (0 = missing, so never selected). The
+  /// generator is the caller's, derived from the run seed.
+  std::vector<ModalitySelection> sample(const std::vector<int64_t>& num_tokens, std::mt19937_64& rng) const;
+
+  /// The two budgets alone (steps 2-3 of design.md §7): {input, target} per modality. A task
+  /// component is drawn only for a sample that has one of its inputs and one of its targets.
+  std::pair<Budget, Budget> budgets(const std::vector<int64_t>& num_tokens, std::mt19937_64& rng) const;
+
+  /// A draw of a symmetric Dirichlet(alpha) over `k` entries, computed in log space so that small
+  /// concentrations (0.01) do not underflow to all zeros.
+  static std::vector<double> dirichlet(double alpha, int64_t k, std::mt19937_64& rng);
+
+  const SamplerConfig& config() const { return config_; }
+
+ private:
+  /// floor(share * budget), the remainder one token at a time to the argmax of a fresh draw,
+  /// then clamped to `room`.
+  Budget split(int64_t budget, double alpha, const std::vector<int64_t>& room, std::mt19937_64& rng) const;
+
+  SamplerConfig config_;
+  std::discrete_distribution<size_t> pick_alpha_;
+  std::vector<SamplerTask> tasks_;
+  std::vector<double> alpha_weights_, task_weights_;  // as configured (defaults filled in)
+};
+
+/// The probability of drawing each dataset (design.md §7 item 1) from their sizes: proportional to
+/// the size, uniform, or proportional to log(1 + size). Empty datasets are never drawn.
+std::vector<double> dataset_probabilities(const std::vector<int64_t>& sizes, const std::string& weighting);
+
+}  // namespace egom2p
