@@ -89,21 +89,23 @@ void predict_geometry(const ReconstructOptions& o, const PretrainedModel& pm, c1
   g.predict_s = seconds_since(t0);
 }
 
+/// `pm` holds the model (and the modalities g points to) while the geometry is used.
 ClipGeometry clip_geometry(const ReconstructOptions& o, const Clip& clip, const Config& runtime_config,
-                           c10::Device device) {
+                           c10::Device device, std::optional<PretrainedModel>& pm) {
   std::vector<std::string> predicted;
   if (o.depth == "predict") predicted.push_back(kDepth);
   if (o.cam == "predict") predicted.push_back(kCamera);
   ClipGeometry g;
-  std::optional<PretrainedModel> pm;
   if (!predicted.empty()) {
     std::vector<std::string> needed = predicted;
     needed.push_back(kColour);
     pm.emplace(load_pretrained(o.checkpoint, device, needed));
   }
-  // The modality formats: the model's, or the config's when nothing is predicted.
-  const auto modality = [&](const char* name) {
-    return pm ? &pm->modality(pm->modality_index(name)) : &runtime_config.modality(name);
+  // The modality formats: the model's, or the config's for one the model lacks (given, not predicted).
+  const auto modality = [&](const char* name) -> const Modality* {
+    for (int64_t m = 0; pm && m < pm->num_modalities(); ++m)
+      if (pm->modality(m).name() == name) return &pm->modality(m);
+    return &runtime_config.modality(name);
   };
   g.colour_mod = modality(kColour), g.depth_mod = modality(kDepth), g.cam_mod = modality(kCamera);
   g.colour = g.colour_mod->read(clip);  // the condition and the points' colours
@@ -170,7 +172,8 @@ void run_reconstruct(const GlobalOptions& global, const ReconstructOptions& o) {
   const Clip clip = Clip::open(o.input);
   check_clip(clip, o);
   torch::NoGradGuard no_grad;
-  const ClipGeometry g = clip_geometry(o, clip, runtime_config, rc.device);
+  std::optional<PretrainedModel> pm;
+  const ClipGeometry g = clip_geometry(o, clip, runtime_config, rc.device, pm);
   const auto t1 = Clock::now();
   const at::Tensor metres = metric_depth(o, clip, g);
   fs::create_directories(o.out);

@@ -102,19 +102,6 @@ std::string stage_fingerprint(const std::vector<std::string>& args) {
   return text;
 }
 
-/// The first validation clip of the first dataset that has every modality of the demo.
-std::string pick_clip(const fs::path& clips, const std::vector<std::string>& modalities) {
-  const ClipStore store(clips);
-  for (const std::string& dataset : store.datasets())
-    for (const std::string& id : store.clip_ids(dataset, "val")) {
-      const Clip clip = store.open(dataset, "val", id);
-      if (std::all_of(modalities.begin(), modalities.end(), [&](const std::string& m) { return clip.has(m); }))
-        return clip.dir().string();
-    }
-  throw DataError(fmt::format("{}: no validation clip with every modality ({}) to predict on", clips.string(),
-                              fmt::join(modalities, ", ")));
-}
-
 // Stages run or reused so far, and the report they make.
 struct DemoProgress {
   fs::path out, binary;
@@ -231,7 +218,7 @@ void run_demo(const DemoRequest& request) {
   for (size_t i = 0; i < plan.stages.size(); ++i) {
     DemoStage& s = plan.stages[i];
     if (s.takes_clip) {  // predict / reconstruct take the clip, known once curation has run
-      if (p.report.clip.empty()) p.report.clip = pick_clip(plan.clips, plan.modalities);
+      if (p.report.clip.empty()) p.report.clip = pick_report_clip(plan.clips, plan.modalities);
       s.args.insert(s.args.begin() + 1, {"--input", p.report.clip});
       for (const auto& set : plan.stage_set) s.args.insert(s.args.end(), {"--set", set});
     }

@@ -1,5 +1,6 @@
 #include "pipeline/demo_stages.h"
 
+#include "framework/clips/clip_store.h"
 #include "framework/modality/modality.h"
 #include "framework/runtime/error.h"
 #include "framework/util/text_util.h"
@@ -215,6 +216,18 @@ class DemoPlanner {
 
 DemoPlan plan_demo(const Config& config, const std::string& file, bool quick, const fs::path& out) {
   return DemoPlanner(config.section<DemoConfig>("demo"), file, quick, out).plan();
+}
+
+std::string pick_report_clip(const fs::path& clips, const std::vector<std::string>& modalities) {
+  const ClipStore store(clips);
+  for (const std::string& dataset : store.datasets())
+    for (const std::string& id : store.clip_ids(dataset, "val")) {
+      const Clip clip = store.open(dataset, "val", id);
+      if (std::all_of(modalities.begin(), modalities.end(), [&](const std::string& m) { return clip.has(m); }))
+        return clip.dir().string();
+    }
+  throw DataError(fmt::format("{}: no validation clip with every modality ({}) to predict on", clips.string(),
+                              fmt::join(modalities, ", ")));
 }
 
 }  // namespace egom2p::pipeline

@@ -97,6 +97,10 @@ struct DemoPlan {
 /// UsageError naming the file and key for an empty tokenizer list or a malformed predict task.
 DemoPlan plan_demo(const Config& config, const std::string& file, bool quick, const std::filesystem::path& out);
 
+/// The clip the report pictures: the first validation clip of the first dataset of the store
+/// that has every modality of the demo (DataError naming the store when none has).
+std::string pick_report_clip(const std::filesystem::path& clips, const std::vector<std::string>& modalities);
+
 /// `--quick`'s default folder: the config's `out` with `_quick` appended (runs/demo -> runs/demo_quick).
 std::filesystem::path quick_folder(const std::string& out);
 

@@ -144,6 +144,15 @@ set_tests_properties(layout/check_includes_rejects_violation PROPERTIES WILL_FAI
 # The sources are clang-formatted (skipped without clang-format, except under CI=true).
 add_test(NAME layout/clang_format COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_format.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(layout/clang_format PROPERTIES LABELS unit SKIP_RETURN_CODE 77)
+# Without clang-format the check skips (77), except under CI=true, where it fails (1).
+foreach(ci true false)
+  add_test(NAME layout/clang_format_missing_ci_${ci}
+    COMMAND /bin/sh -c "PATH=/nonexistent CI=${ci} /bin/bash ${PROJECT_SOURCE_DIR}/scripts/check_format.sh ${PROJECT_SOURCE_DIR} 2>&1; echo rc=$?")
+endforeach()
+set_tests_properties(layout/clang_format_missing_ci_true PROPERTIES LABELS unit
+                     PASS_REGULAR_EXPRESSION "clang-format is not installed.*rc=1")
+set_tests_properties(layout/clang_format_missing_ci_false PROPERTIES LABELS unit
+                     PASS_REGULAR_EXPRESSION "clang-format is not installed.*rc=77")
 
 # The repository speaks of the product only (scripts/check_history.sh), and the checker catches a
 # planted history label.

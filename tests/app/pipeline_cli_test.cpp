@@ -627,6 +627,13 @@ TEST_CASE("CLI reconstruct: point clouds of a clip, and the clips it refuses", "
   CHECK_THAT(r.output, Contains("16 frames, 16384 points fused") && Contains("s for the 2 s clip"));
   CHECK(fs::exists(fs::path(rec) / "fused.ply"));
   CHECK(fs::exists(fs::path(rec) / "frame_15.ply"));
+  // Depth predicted from the clip's rgb by the run, made metric by the clip's normalization.
+  r = cli("reconstruct --checkpoint " + path(kFixture / "pt") + " --input " + path(clip) + " --out " +
+          path(dir / "rec_predicted") + " --cam given --stride 4 --depth-steps 2");
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("(predict depth, given camera, metric by clip): 16 frames") &&
+                           Contains("prediction ") && Contains("points fused"));
+  CHECK(fs::exists(dir / "rec_predicted" / "fused.ply"));
   r = cli("reconstruct --input " + path(clip) + " --out " + rec);
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("--checkpoint is needed to predict depth or cam"));

@@ -12,6 +12,7 @@
 #include "tests/data/recording_fixture.h"
 
 #include <ATen/ATen.h>
+#include <functional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -46,6 +47,21 @@ CurateSummary run(const fs::path& input, const fs::path& out, const std::string&
   o.progress = false;
   static const Plugins plugins;
   return curate_dataset(c, test::values_of(plugins.map), o);
+}
+
+// depth.mkv of the fixture's size at 30 FPS: `frames` frames in millimetres, frame i drawn by draw(i, mm).
+void write_depth_video(const fs::path& recording, const test::FixtureRecording& fixture, int frames,
+                       const std::function<void(int, cv::Mat&)>& draw) {
+  VideoEncodeOptions o;
+  o.codec = VideoEncodeOptions::Codec::kFfv1Gray16;
+  o.fps = 30;
+  VideoWriter depth((recording / "depth.mkv").string(), fixture.width, fixture.height, o);
+  for (int i = 0; i < frames; ++i) {
+    cv::Mat mm(fixture.height, fixture.width, CV_16UC1, cv::Scalar(0));
+    draw(i, mm);
+    depth.write(mm);
+  }
+  depth.finish();
 }
 
 std::string quiet_error(const CurateSummary& s) { return s.recordings.empty() ? "" : s.recordings[0].error; }
@@ -238,6 +254,11 @@ TEST_CASE("a plugin's value stream <name>.csv of the generic layout curates into
   const CurateSummary none = curate_dataset(c, {&vals}, o);
   CHECK_THAT(none.recordings.at(0).error,
              Contains("none of its streams (other) is one the configured modalities (vals) curate"));
+  // A stream file of times only.
+  test::write_text(rec / "vals.csv", "t\n0\n0.02\n");
+  c.dataset = "times";
+  const CurateSummary times = curate_dataset(c, {&vals}, o);
+  CHECK_THAT(times.recordings.at(0).error, Contains("vals.csv: no value columns besides t"));
 }
 
 TEST_CASE("clips are split by recording, never one recording in two splits", "[unit][curate]") {
@@ -414,13 +435,7 @@ TEST_CASE("generic layout: depth_time_offset moves the depth frames on the recor
   const fs::path rec = dir / "in" / "late";
   fixture.write(rec);
   // depth.mkv starts 1 s into the recording; its frame i is a wall at 1 + 0.02 i m.
-  VideoEncodeOptions o;
-  o.codec = VideoEncodeOptions::Codec::kFfv1Gray16;
-  o.fps = 30;
-  VideoWriter depth((rec / "depth.mkv").string(), fixture.width, fixture.height, o);
-  for (int i = 0; i < 105; ++i)
-    depth.write(cv::Mat(fixture.height, fixture.width, CV_16UC1, cv::Scalar(1000 + 20 * i)));
-  depth.finish();
+  write_depth_video(rec, fixture, 105, [](int i, cv::Mat& mm) { mm.setTo(1000 + 20 * i); });
   test::write_text(rec / "recording.yaml", test::read_text(rec / "recording.yaml") + "depth_time_offset: 1.0\n");
   // The streams share 1.0 .. 3.47 s: one clip at 1.0.
   const CurateSummary s = run(dir / "in", dir / "clips", "generic");
@@ -446,18 +461,11 @@ TEST_CASE("depth curation: depth_filter's inpaint_radius, bilateral_diameter and
   const fs::path rec = dir / "in" / "kinect";
   fixture.write(rec);
   // A noisy wall at 1.5 m with a few small holes, as a Kinect records it.
-  VideoEncodeOptions o;
-  o.codec = VideoEncodeOptions::Codec::kFfv1Gray16;
-  o.fps = 30;
-  VideoWriter depth((rec / "depth.mkv").string(), fixture.width, fixture.height, o);
   cv::RNG rng(7);
-  for (int i = 0; i < fixture.frames(); ++i) {
-    cv::Mat mm(fixture.height, fixture.width, CV_16UC1);
+  write_depth_video(rec, fixture, fixture.frames(), [&](int, cv::Mat& mm) {
     rng.fill(mm, cv::RNG::NORMAL, 1500, 20);
     for (int k = 0; k < 12; ++k) cv::circle(mm, {rng.uniform(20, 108), rng.uniform(20, 76)}, 5, 0, -1);
-    depth.write(mm);
-  }
-  depth.finish();
+  });
   test::write_text(rec / "recording.yaml", test::read_text(rec / "recording.yaml") + "noisy_depth: true\n");
   const auto curated_depth = [&](const std::string& name, const std::vector<std::string>& overrides) {
     const Config config = load_config("", overrides);

@@ -71,6 +71,11 @@ TEST_CASE("depth clip I/O is bit-exact in its 16-bit codes, mask kept", "[unit][
     CHECK_THROWS_WITH(depth->write(w, {values, valid, at::tensor({3.0, 0.2}, at::kDouble)}),
                       Contains("need 0 <= inv_min <= inv_max, got 3 and 0.2"));
   }
+  {  // a range of another size
+    ClipWriter w(dir.path(), meta_for("three"));
+    CHECK_THROWS_WITH(depth->write(w, {values, valid, at::tensor({0.2, 1.0, 3.0}, at::kDouble)}),
+                      Contains("depth: expected a range [2] (inv_min, inv_max)"));
+  }
   {  // no range (a prediction, relative depth): the nominal one
     ClipWriter w(dir.path(), meta_for("relative"));
     depth->write(w, {values, valid});

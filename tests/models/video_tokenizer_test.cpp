@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 using namespace egom2p;
 using namespace egom2p::models;
@@ -20,6 +21,18 @@ VideoTokenizerOptions tiny(int64_t channels) {
   o.config = VideoTokenizerConfig::for_profile(Profile::kTiny);
   o.config.channels = 8;  // small enough for a unit test
   return o;
+}
+// Two tokenizers of the same weights, the second with `change` applied to its options.
+std::pair<std::unique_ptr<VideoTokenizer>, std::unique_ptr<VideoTokenizer>> same_weights(
+    VideoTokenizerOptions o, uint64_t seed, const std::function<void(VideoTokenizerOptions&)>& change) {
+  torch::manual_seed(seed);
+  auto first = std::make_unique<VideoTokenizer>(o);
+  change(o);
+  torch::manual_seed(seed);
+  auto second = std::make_unique<VideoTokenizer>(o);
+  first->eval();
+  second->eval();
+  return {std::move(first), std::move(second)};
 }
 }  // namespace
 
@@ -105,13 +118,9 @@ TEST_CASE("video tokenizer: encode_precision bf16 gives nearly the fp32 tokens, 
           "[unit][video_tokenizer]") {
   VideoTokenizerOptions o = tiny(3);
   o.config.attention_resolutions = {8};  // the attention's softmax under autocast too
-  torch::manual_seed(3);
-  VideoTokenizer fp32(o);
-  o.config.encode_precision = "bf16";
-  torch::manual_seed(3);
-  VideoTokenizer bf16(o);  // the same weights
-  fp32.eval();
-  bf16.eval();
+  auto [fp32_tokenizer, bf16_tokenizer] = same_weights(o, 3, [](auto& c) { c.config.encode_precision = "bf16"; });
+  VideoTokenizer& fp32 = *fp32_tokenizer;
+  VideoTokenizer& bf16 = *bf16_tokenizer;
   torch::NoGradGuard g;
   const at::Tensor x = torch::rand({2, 16, 3, 64, 64}) * 2 - 1;
   const at::Tensor a = fp32.encode(x, {});
@@ -276,14 +285,9 @@ TEST_CASE("video tokenizer loss: l1_weight and gradient_weight weigh the L1 and 
 }
 
 TEST_CASE("video tokenizer: decode_precision bf16 decodes nearly the fp32 video, in fp32", "[unit][video_tokenizer]") {
-  VideoTokenizerOptions o = tiny(3);
-  torch::manual_seed(4);
-  VideoTokenizer fp32(o);
-  o.config.decode_precision = "bf16";
-  torch::manual_seed(4);
-  VideoTokenizer bf16(o);  // the same weights
-  fp32.eval();
-  bf16.eval();
+  auto [fp32_tokenizer, bf16_tokenizer] = same_weights(tiny(3), 4, [](auto& c) { c.config.decode_precision = "bf16"; });
+  VideoTokenizer& fp32 = *fp32_tokenizer;
+  VideoTokenizer& bf16 = *bf16_tokenizer;
   torch::NoGradGuard g;
   const at::Tensor tokens = fp32.encode(torch::rand({1, 16, 3, 64, 64}) * 2 - 1, {});
   const at::Tensor a = fp32.decode(tokens), b = bf16.decode(tokens);

@@ -1,9 +1,14 @@
 // The demo's stage plan, built by the library without running the executable.
 #include "tests/test_support.h"
 
+#include "framework/clips/clip_store.h"
 #include "framework/config/config.h"
+#include "framework/modality/clip_signal.h"
+#include "framework/modality/modality.h"
 #include "framework/runtime/error.h"
 #include "pipeline/demo_stages.h"
+
+#include <ATen/ATen.h>
 
 #include <algorithm>
 
@@ -96,4 +101,22 @@ TEST_CASE("the demo's plan refuses tokenizers and predict tasks that do not fit"
   CHECK(has_arg(stage(val, "eval"), "eval.clips=/runs/x/clips"));
   const std::vector<std::string> val_names = names(val);
   CHECK(std::count(val_names.begin(), val_names.end(), "synth_test") == 0);
+}
+
+TEST_CASE("the report's clip: the first validation clip with every modality of the demo", "[unit][pipeline]") {
+  test::TempDir dir;
+  const auto gaze = ModalityRegistry::global().create("gaze");
+  for (const char* id : {"b", "a"}) {
+    ClipMeta meta;
+    meta.dataset = "walks";
+    meta.split = "val";
+    meta.clip_id = id;
+    ClipWriter w(dir.path(), meta);
+    gaze->write(w, {at::zeros({60, 2}), at::ones({60}, at::kBool)});
+    w.commit();
+  }
+  CHECK(fs::path(pick_report_clip(dir.path(), {"gaze"})).filename() == "a");
+  CHECK_THROWS_WITH(
+      pick_report_clip(dir.path(), {"gaze", "cam"}),
+      Contains(dir.path().string() + ": no validation clip with every modality (gaze, cam) to predict on"));
 }
