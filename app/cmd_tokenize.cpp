@@ -1,139 +1,16 @@
 // `egom2p tokenize --config configs/tokenize/<name>.yaml`: clips -> token database (design.md §6);
 // `egom2p tokenize --info DB` prints its coverage, `--verify DB` checks every file.
 #include "app/cli_common.h"
-#include "pipeline/tokenizer_setup.h"
+#include "pipeline/tokenize_stage.h"
 
 #include "framework/config/config.h"
-#include "framework/modality/modality.h"
-#include "framework/modality/tokenizer.h"
 #include "framework/runtime/error.h"
-#include "framework/runtime/runtime.h"
-#include "framework/tokens/tokenize_run.h"
+#include "framework/tokens/token_store.h"
 
 #include <fmt/format.h>
 
-#include <algorithm>
-#include <filesystem>
-
 namespace egom2p::app {
 namespace {
-
-/// `tokenize:` — which clips, through which trained tokenizers.
-struct TokenizeConfig {
-  std::string clips = "runs/clips";
-  std::vector<std::string> tokenizers;  // tokenizer run folders or tokenizer config files
-  std::vector<std::string> datasets;
-  std::vector<std::string> splits{"train", "val"};
-  int64_t batch_size = 16;
-  int64_t shard_clips = 4096;
-  int64_t workers = 0;
-  void visit(ConfigVisitor& v) {
-    v.key("clips", clips, "clip store root (egom2p curate's out)").non_empty();
-    v.key("tokenizers", tokenizers,
-          "one per modality: a tokenizer run folder (tokenizer train's out) or a tokenizer config file");
-    v.key("datasets", datasets, "datasets of the clip store to tokenize; empty = all");
-    v.key("splits", splits, "splits to tokenize").non_empty();
-    v.key("batch_size", batch_size, "clips per encode call").positive();
-    v.key("shard_clips", shard_clips, "clips per shard (the unit written and resumed)").in_range(1, 1 << 20);
-    v.key("workers", workers, "clip-reading threads; 0 = runtime.threads").at_least(0);
-  }
-};
-EGOM2P_REGISTER_CONFIG_SECTION(TokenizeConfig, "tokenize", "egom2p tokenize: clips -> token database");
-
-void run_tokenize(const ConfigOptions& o) {
-  Config config = load_config(o.file, o.overrides);
-  const RunContext rc = init_runtime(config.runtime, config.seed, config.out);
-  const auto& cfg = config.section<TokenizeConfig>("tokenize");
-  EGOM2P_CHECK(!cfg.tokenizers.empty(), UsageError,
-               "{}: tokenize.tokenizers: empty; list the tokenizer run folders (or configs) to tokenize with", o.file);
-  std::vector<TrainedTokenizer> loaded;
-  std::vector<TokenizerBinding> bindings;
-  for (const std::string& entry : cfg.tokenizers) {
-    TrainedTokenizer t = load_trained_tokenizer(entry, rc.device);
-    for (const auto& b : bindings)
-      EGOM2P_CHECK(b.info.name != t.modality->name(), UsageError,
-                   "tokenize.tokenizers: two tokenizers for '{}' ({} and {})", b.info.name, b.info.tokenizer, entry);
-    TokenizerBinding b;
-    b.modality = t.modality;
-    b.tokenizer = t.tokenizer.get();
-    b.info.name = t.modality->name();
-    b.info.layout = t.modality->layout();
-    b.info.tokenizer = t.files.front();
-    b.info.tokenizer_id = t.id;
-    EGOM2P_CHECK(t.tokenizer->codebook_size() == b.info.layout.codebook_size, UsageError,
-                 "{}: the tokenizer has {} codes, modality '{}' lays out {}", entry, t.tokenizer->codebook_size(),
-                 b.info.name, b.info.layout.codebook_size);
-    fmt::print("tokenize: {} via {} ({} tokens x {} codes)\n", b.info.name, b.info.tokenizer,
-               b.info.layout.grid_string(), b.info.layout.codebook_size);
-    bindings.push_back(std::move(b));
-    loaded.push_back(std::move(t));
-  }
-  TokenizeOptions options;
-  options.datasets = cfg.datasets;
-  options.splits = cfg.splits;
-  options.batch_size = cfg.batch_size;
-  options.shard_clips = cfg.shard_clips;
-  options.workers = cfg.workers > 0 ? cfg.workers : rc.num_threads;
-  const TokenizeSummary s = tokenize_clip_store(cfg.clips, config.out, bindings, options);
-  std::string tokens;
-  for (size_t k = 0; k < bindings.size(); ++k)
-    tokens += fmt::format("{}{} {}", k ? ", " : "", bindings[k].info.name, s.tokens[k]);
-  fmt::print("tokenize: {} clips in {:.1f} s ({} chunks written, {} already complete); tokens: {}\n", s.clips,
-             s.seconds, s.chunks_written, s.chunks_existing, tokens);
-  std::string split;
-  for (size_t k = 0; k < bindings.size(); ++k)
-    split += fmt::format("{}{} {:.1f} + {:.1f}", k ? ", " : "", bindings[k].info.name, s.read_seconds[k],
-                         s.encode_seconds[k]);
-  fmt::print("tokenize: seconds reading clips + encoding, per modality: {}\n", split);
-  fmt::print("tokenize: database in {}\n", config.out);
-}
-
-/// The coverage table (the paper's Table 1): datasets x modalities, clips per split, tokens.
-void print_info(const std::string& db) {
-  const TokenManifest m = read_token_manifest(manifest_path(db));
-  fmt::print("token database {} (format {}, {}), from {}\n", db, m.version, m.complete ? "complete" : "UNFINISHED",
-             m.source);
-  fmt::print("{:<10} {:>7} {:>9} {:>11}  {}\n", "modality", "codes", "grid", "tokens/clip", "tokenizer");
-  for (const auto& t : m.modalities)
-    fmt::print("{:<10} {:>7} {:>9} {:>11}  {} [{}]\n", t.name, t.layout.codebook_size, t.layout.grid_string(),
-               t.layout.num_tokens(), t.tokenizer, t.tokenizer_id);
-  std::vector<std::string> splits;
-  for (const auto& d : m.datasets)
-    for (const auto& s : d.splits)
-      if (std::find(splits.begin(), splits.end(), s.name) == splits.end()) splits.push_back(s.name);
-  fmt::print("\n{:<18}", "dataset");
-  for (const auto& s : splits) fmt::print(" {:>8}", s);
-  for (const auto& t : m.modalities) fmt::print(" {:>8}", t.name);
-  fmt::print(" {:>12}\n", "tokens");
-  std::vector<int64_t> total_with(m.modalities.size(), 0), total_split(splits.size(), 0);
-  int64_t total_tokens = 0;
-  for (const auto& d : m.datasets) {
-    fmt::print("{:<18}", d.name);
-    std::vector<int64_t> with(m.modalities.size(), 0);
-    int64_t clips = 0, tokens = 0;
-    for (size_t j = 0; j < splits.size(); ++j) {
-      const TokenSplitInfo* s = d.split(splits[j]);
-      fmt::print(" {:>8}", s ? s->clips : 0);
-      if (!s) continue;
-      clips += s->clips;
-      total_split[j] += s->clips;
-      for (size_t k = 0; k < with.size(); ++k) with[k] += s->clips_with[k];
-    }
-    for (size_t k = 0; k < with.size(); ++k) {
-      // "yes" when every clip has it, "-" when none does, else how many do.
-      const std::string cell = with[k] == 0 ? "-" : with[k] == clips ? "yes" : std::to_string(with[k]);
-      fmt::print(" {:>8}", cell);
-      tokens += with[k] * m.modalities[k].layout.num_tokens();
-      total_with[k] += with[k];
-    }
-    total_tokens += tokens;
-    fmt::print(" {:>12}\n", tokens);
-  }
-  fmt::print("{:<18}", "total");
-  for (int64_t n : total_split) fmt::print(" {:>8}", n);
-  for (int64_t n : total_with) fmt::print(" {:>8}", n);
-  fmt::print(" {:>12}\n", total_tokens);
-}
 
 void run_verify(const std::string& db) {
   const TokenVerifyReport r = verify_token_database(db);
@@ -156,10 +33,10 @@ void add_cmd_tokenize(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--verify", o->verify, "check every index and shard of a database instead");
   cmd->callback([&global, o] {
     apply_global_options(global);
-    if (!o->info.empty()) return print_info(o->info);
+    if (!o->info.empty()) return fmt::print("{}", token_database_info(o->info));
     if (!o->verify.empty()) return run_verify(o->verify);
     EGOM2P_CHECK(!o->config.file.empty(), UsageError, "tokenize: --config is required (or --info DB / --verify DB)");
-    run_tokenize(o->config);
+    tokenize_clips(load_config(o->config.file, o->config.overrides), o->config.file);
   });
 }
 

@@ -19,6 +19,7 @@ egom2p_add_library(NAME pipeline TORCH_PCH UNITY 7
     pretrain_setup.cpp
     predict_run.cpp
     pretrained_model.cpp
+    tokenize_stage.cpp
     tokenizer_run.cpp
     tokenizer_reconstructions.cpp
     tokenizer_setup.cpp
