@@ -3,6 +3,7 @@
 // inv = inv_min + (v - 1) / 65534 * (inv_max - inv_min), with [inv_min, inv_max] the clip's
 // range of valid inverse depth (1/m). The normalized signal is x = 2 (v - 1) / 65534 - 1.
 
+#include <ATen/core/Tensor.h>
 #include <opencv2/core/mat.hpp>
 
 #include <cstdint>
@@ -33,5 +34,16 @@ inline uint16_t code_from_normalized(double x) {
   return static_cast<uint16_t>(1 + static_cast<int64_t>((u + 1) / 2 * kDepthCodeSpan + 0.5));
 }
 inline double normalized_from_code(uint16_t v) { return 2.0 * (v - 1) / kDepthCodeSpan - 1.0; }
+
+/// One least-squares scale and shift of a relative disparity onto a ground truth's (video-depth
+/// metrics, design.md §11, and reconstruct's metric fit).
+struct ScaleShift {
+  double scale = 1, shift = 0;
+};
+
+/// Least-squares s, t of s * disparity + t ~= 1 / gt_depth over `valid` ([T, ...] each).
+/// DataError when fewer than 2 pixels are valid. A disparity constant on them gets s = 0 and
+/// t = mean(1 / gt) (the minimum-norm solution: the best constant).
+ScaleShift fit_disparity_scale_shift(const at::Tensor& disparity, const at::Tensor& gt_depth, const at::Tensor& valid);
 
 }  // namespace egom2p::data

@@ -18,6 +18,7 @@ egom2p_add_library(NAME pipeline TORCH_PCH UNITY 7
     pretrain_run.cpp
     pretrain_setup.cpp
     predict_run.cpp
+    reconstruct_run.cpp
     pretrained_model.cpp
     tokenize_stage.cpp
     tokenizer_run.cpp

@@ -6,22 +6,6 @@
 
 namespace egom2p::depth {
 
-ScaleShift fit_disparity_scale_shift(const at::Tensor& disparity, const at::Tensor& gt_depth, const at::Tensor& valid) {
-  const at::Tensor m = valid.to(at::kBool).expand_as(gt_depth);
-  const at::Tensor p = disparity.to(at::kDouble).masked_select(m);
-  const at::Tensor y = gt_depth.to(at::kDouble).masked_select(m).reciprocal();
-  EGOM2P_CHECK(p.numel() >= 2, DataError, "depth metrics: {} valid pixels, need at least 2", p.numel());
-  // Normal equations of min sum (s p + t - y)^2, centred for stability.
-  const double pm = p.mean().item<double>(), ym = y.mean().item<double>();
-  const at::Tensor pc = p - pm;
-  const double var = (pc * pc).sum().item<double>();
-  // A constant prediction can only be shifted: the minimum-norm least-squares solution (s = 0,
-  // t = mean 1 / gt) is the best constant, which is how the per-clip mean-depth baseline is judged.
-  if (var <= 1e-18 * static_cast<double>(p.numel())) return {0.0, ym};
-  const double s = (pc * (y - ym)).sum().item<double>() / var;
-  return {s, ym - s * pm};
-}
-
 DepthErrors sequence_depth_errors(const at::Tensor& disparity, const at::Tensor& gt_depth, const at::Tensor& valid,
                                   double max_depth) {
   EGOM2P_CHECK(disparity.sizes() == gt_depth.sizes() && disparity.dim() >= 2, DataError,

@@ -5,20 +5,16 @@
 // 1e-3); AbsRel = mean |d - g| / g and delta<1.25 = mean(max(d / g, g / d) < 1.25), per frame,
 // then averaged over frames. Public functions for tests, `egom2p metrics depth` and evaluation.
 
+#include "data/depth_codec.h"
+
 #include <ATen/core/Tensor.h>
 
 #include <limits>
 
 namespace egom2p::depth {
 
-struct ScaleShift {
-  double scale = 1, shift = 0;
-};
-
-/// Least-squares s, t of s * disparity + t ~= 1 / gt_depth over `valid` ([T, ...] each).
-/// DataError when fewer than 2 pixels are valid. A disparity constant on them gets s = 0 and
-/// t = mean(1 / gt) (the minimum-norm solution: the best constant).
-ScaleShift fit_disparity_scale_shift(const at::Tensor& disparity, const at::Tensor& gt_depth, const at::Tensor& valid);
+using data::fit_disparity_scale_shift;  // data/depth_codec.h
+using data::ScaleShift;
 
 struct DepthErrors {
   double abs_rel = 0, delta1 = 0;  // delta1: fraction in [0, 1]
