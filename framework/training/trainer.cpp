@@ -20,7 +20,6 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
-#include <sstream>
 
 namespace egom2p {
 namespace fs = std::filesystem;
