@@ -188,6 +188,10 @@ TEST_CASE("CLI tokenizer, a sequence modality: --resume, eval, --write, and what
   r = cli("tokenizer eval " + args + " --checkpoint " + path(dir / "none.pt"));
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains("none.pt: no tokenizer weights"));
+  // A config that names no modality to train a tokenizer for.
+  r = cli("tokenizer train --config " + kRoot + "/configs/default.yaml --set out=" + path(dir / "tok_none"));
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("tokenizer.modality: not set"));
   fs::create_directories(dir / "no_images");
   r = cli("tokenizer eval " + args + " --footage " + path(dir / "no_images"));
   CHECK(r.exit_code == 2);

@@ -164,3 +164,24 @@ TEST_CASE("trainer: a tokens term is counted for the rate, not logged as a loss"
   CHECK(log.find("tokens") == std::string::npos);
   CHECK(log.find("mse") != std::string::npos);
 }
+
+TEST_CASE("trainer: a step without a scalar loss, or logging a term named loss, is refused", "[unit][trainer]") {
+  test::TempDir dir;
+  Net net;
+  TrainConfig c = small_config();
+  c.steps = 1;
+  c.tensorboard = false;
+  const TrainStepFn base = regression(net);
+  Trainer none(c, *net, (dir.path() / "none").string());
+  CHECK_THROWS_WITH(none.fit([](int64_t, int64_t) { return LossTerms{}; }, {}, false),
+                    Catch::Contains("train step returned no scalar loss"));
+  Trainer twice(c, *net, (dir.path() / "twice").string());
+  CHECK_THROWS_WITH(twice.fit(
+                        [&](int64_t step, int64_t micro) {
+                          LossTerms terms = base(step, micro);
+                          terms.logged["loss"] = terms.loss.detach();
+                          return terms;
+                        },
+                        {}, false),
+                    Catch::Contains("train step logs a term named \"loss\" besides its loss"));
+}
