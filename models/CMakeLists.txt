@@ -1,5 +1,6 @@
 egom2p_add_library(NAME models UNITY 8
   SRCS
+    attention.cpp
     causal_conv3d.cpp
     cosine_quantizer.cpp
     cosmos_layers.cpp

@@ -1,11 +1,11 @@
 #include "models/causal_conv3d.h"
 
 #include "framework/runtime/error.h"
+#include "models/attention.h"
 
 #include <torch/torch.h>
 
 #include <cmath>
-#include <limits>
 
 namespace egom2p::models {
 namespace F = torch::nn::functional;
@@ -122,19 +122,8 @@ VideoAttentionImpl::VideoAttentionImpl(int64_t channels, bool temporal) : tempor
 }
 
 at::Tensor VideoAttentionImpl::forward(const at::Tensor& x) {
-  const int64_t b = x.size(0), t = x.size(1), h = x.size(2), w = x.size(3), c = x.size(4);
-  at::Tensor qkv = qkv_(norm_(x));  // [B, T, H, W, 3C]
-  // Sequences: [B*T, H*W, 3C] (spatial) or [B*H*W, T, 3C] (temporal).
-  qkv = temporal_ ? qkv.permute({0, 2, 3, 1, 4}).reshape({b * h * w, t, 3 * c}) : qkv.view({b * t, h * w, 3 * c});
-  const auto parts = qkv.chunk(3, -1);
-  at::Tensor scores = parts[0].matmul(parts[1].transpose(1, 2)) / std::sqrt(static_cast<double>(c));
-  if (temporal_) {
-    const at::Tensor future = torch::ones({t, t}, torch::kBool).triu(1);
-    scores = scores.masked_fill(future, -std::numeric_limits<float>::infinity());
-  }
-  at::Tensor out = torch::softmax(scores, -1, at::kFloat).matmul(parts[2]);  // softmax in fp32 under autocast too
-  out = temporal_ ? out.view({b, h, w, t, c}).permute({0, 3, 1, 2, 4}) : out.view({b, t, h, w, c});
-  return x + proj_(out);
+  const auto qkv = qkv_(norm_(x)).chunk(3, -1);  // [B, T, H, W, C] each
+  return x + proj_(attend_within_video(qkv[0], qkv[1], qkv[2], temporal_));
 }
 
 }  // namespace egom2p::models

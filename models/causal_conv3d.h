@@ -112,9 +112,10 @@ class SpatialUpsampleImpl : public torch::nn::Module {
 };
 TORCH_MODULE(SpatialUpsample);
 
-/// Single-head self-attention with a residual: over the H*W pixels of each frame (`temporal`
-/// false), or over the T frames of each pixel with a causal mask (`temporal` true). The output
-/// projection starts at zero (the block starts as the identity).
+/// Single-head self-attention with a residual (attend_within_video, models/attention.h): over
+/// the H*W pixels of each frame (`temporal` false), or over the T frames of each pixel, causally
+/// (`temporal` true); one fused `qkv` projection. The output projection starts at zero (the
+/// block starts as the identity).
 class VideoAttentionImpl : public torch::nn::Module {
  public:
   VideoAttentionImpl(int64_t channels, bool temporal);

@@ -1,11 +1,9 @@
 #include "models/cosmos_layers.h"
 
 #include "framework/runtime/error.h"
+#include "models/attention.h"
 
 #include <torch/torch.h>
-
-#include <cmath>
-#include <limits>
 
 namespace egom2p::models {
 namespace F = torch::nn::functional;
@@ -96,21 +94,8 @@ CosmosAttentionImpl::CosmosAttentionImpl(int64_t channels, bool temporal) : temp
 }
 
 at::Tensor CosmosAttentionImpl::forward(const at::Tensor& x) {
-  const int64_t b = x.size(0), t = x.size(1), h = x.size(2), w = x.size(3), c = x.size(4);
   const at::Tensor n = norm_(x);
-  // Sequences: [B*T, H*W, C] (spatial) or [B*H*W, T, C] (temporal).
-  const auto sequences = [&](const at::Tensor& y) {
-    return temporal_ ? y.permute({0, 2, 3, 1, 4}).reshape({b * h * w, t, c}) : y.reshape({b * t, h * w, c});
-  };
-  const at::Tensor q = sequences(q_(n)), k = sequences(k_(n)), v = sequences(v_(n));
-  at::Tensor scores = q.matmul(k.transpose(1, 2)).to(at::kFloat) * std::pow(static_cast<double>(c), -0.5);
-  if (temporal_) {
-    const at::Tensor future = torch::ones({t, t}, torch::kBool).triu(1);
-    scores = scores.masked_fill(future, -std::numeric_limits<float>::infinity());
-  }
-  at::Tensor out = torch::softmax(scores, -1).matmul(v.to(at::kFloat));
-  out = temporal_ ? out.view({b, h, w, t, c}).permute({0, 3, 1, 2, 4}) : out.view({b, t, h, w, c});
-  return x + proj_out_(out);
+  return x + proj_out_(attend_within_video(q_(n), k_(n), v_(n), temporal_));
 }
 
 torch::nn::Sequential cosmos_attention_pair(int64_t channels) {

@@ -71,7 +71,8 @@ class CosmosResBlockImpl : public torch::nn::Module {
 TORCH_MODULE(CosmosResBlock);
 
 /// CausalAttnBlock (over the pixels of each frame) or CausalTemporalAttnBlock (over the frames
-/// of each pixel, causally): single head, 1x1x1 q / k / v / proj_out convs, residual.
+/// of each pixel, causally): single head, 1x1x1 q / k / v / proj_out convs, residual; the
+/// attention itself is attend_within_video (models/attention.h).
 class CosmosAttentionImpl : public torch::nn::Module {
  public:
   CosmosAttentionImpl(int64_t channels, bool temporal);

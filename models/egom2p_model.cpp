@@ -210,7 +210,12 @@ void EgoM2PImpl::build_blocks() {
   mask_token_ = register_parameter("mask_token", torch::randn({d}) * 0.02);
   if (config_.register_tokens > 0)
     register_tokens_ = register_parameter("register_tokens", torch::randn({config_.register_tokens, d}) * 0.02);
-  BlockOptions b{d, config_.heads, config_.mlp_ratio, config_.mlp, config_.bias, config_.norm_bias, config_.dropout};
+  const auto b = BlockOptions(d, config_.heads)
+                     .mlp_ratio(config_.mlp_ratio)
+                     .mlp(config_.mlp)
+                     .bias(config_.bias)
+                     .norm_bias(config_.norm_bias)
+                     .dropout(config_.dropout);
   encoder_ = register_module("encoder", torch::nn::ModuleList());
   decoder_ = register_module("decoder", torch::nn::ModuleList());
   for (int64_t i = 0; i < config_.encoder_layers; ++i) {
@@ -221,8 +226,8 @@ void EgoM2PImpl::build_blocks() {
     decoder_blocks_.push_back(DecoderBlock(b));
     decoder_->push_back(decoder_blocks_.back());
   }
-  encoder_norm_ = register_module("encoder_norm", Fp32LayerNorm(d, 1e-6, config_.norm_bias));
-  decoder_norm_ = register_module("decoder_norm", Fp32LayerNorm(d, 1e-6, config_.norm_bias));
+  encoder_norm_ = register_module("encoder_norm", Fp32LayerNorm(Fp32LayerNormOptions(d).bias(config_.norm_bias)));
+  decoder_norm_ = register_module("decoder_norm", Fp32LayerNorm(Fp32LayerNormOptions(d).bias(config_.norm_bias)));
   const bool context_bias = config_.bias || config_.context_bias;
   context_proj_ = register_module("context_proj", torch::nn::Linear(torch::nn::LinearOptions(d, d).bias(context_bias)));
 }

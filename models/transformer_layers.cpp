@@ -1,93 +1,65 @@
 #include "models/transformer_layers.h"
 
+#include "framework/runtime/error.h"
+
 #include <torch/torch.h>
 
-#include <algorithm>
-
-#include <cmath>
-#include <limits>
-
 namespace egom2p::models {
-namespace F = torch::nn::functional;
+namespace {
+torch::nn::Linear linear(int64_t in, int64_t out, bool bias) {
+  return torch::nn::Linear(torch::nn::LinearOptions(in, out).bias(bias));
+}
+}  // namespace
 
-Fp32LayerNormImpl::Fp32LayerNormImpl(int64_t dim, double eps, bool bias) : eps_(eps) {
-  weight_ = register_parameter("weight", torch::ones({dim}));
-  if (bias) bias_ = register_parameter("bias", torch::zeros({dim}));
+Fp32LayerNormImpl::Fp32LayerNormImpl(const Fp32LayerNormOptions& options_) : options(options_) { reset(); }
+
+void Fp32LayerNormImpl::reset() {
+  weight_ = register_parameter("weight", torch::ones({options.dim()}));
+  if (options.bias()) bias_ = register_parameter("bias", torch::zeros({options.dim()}));
 }
 
 at::Tensor Fp32LayerNormImpl::forward(const at::Tensor& x) {
   // fp32 even under autocast (which does not cover layer_norm in LibTorch 1.13: bf16 input with
   // an fp32 weight raises), and bf16 layer_norm is ~10x slower on this build anyway.
-  return at::layer_norm(x.to(at::kFloat), {x.size(-1)}, weight_, bias_, eps_);
+  return at::layer_norm(x.to(at::kFloat), {x.size(-1)}, weight_, bias_, options.eps());
 }
 
-AttentionMask attention_mask(const at::Tensor& allowed) {
-  if (allowed.numel() > 0 && allowed.all().item<bool>()) return {};  // nothing masked: no [B, Nq, Nk] work
-  const at::Tensor any = allowed.any(-1, /*keepdim=*/true);
-  const at::Tensor blocked = allowed.logical_not() & any;  // rows with nothing allowed stay 0
-  return {at::zeros(allowed.sizes(), at::kFloat).masked_fill_(blocked, -std::numeric_limits<float>::infinity()),
-          any.to(at::kFloat)};
-}
+AttentionImpl::AttentionImpl(const AttentionOptions& options_) : options(options_) { reset(); }
 
-AttentionImpl::AttentionImpl(int64_t dim, int64_t heads, bool bias, bool cross)
-    : heads_(heads), dim_(dim), cross_(cross) {
-  TORCH_CHECK(dim % heads == 0, "attention: dim ", dim, " is not a multiple of heads ", heads);
-  if (cross) {
-    q_ = register_module("q", torch::nn::Linear(torch::nn::LinearOptions(dim, dim).bias(bias)));
-    kv_ = register_module("kv", torch::nn::Linear(torch::nn::LinearOptions(dim, 2 * dim).bias(bias)));
+void AttentionImpl::reset() {
+  const int64_t dim = options.dim();
+  EGOM2P_CHECK(dim % options.heads() == 0, UsageError, "attention: dim {} is not a multiple of heads {}", dim,
+               options.heads());
+  if (options.cross()) {
+    q_ = register_module("q", linear(dim, dim, options.bias()));
+    kv_ = register_module("kv", linear(dim, 2 * dim, options.bias()));
   } else {
-    qkv_ = register_module("qkv", torch::nn::Linear(torch::nn::LinearOptions(dim, 3 * dim).bias(bias)));
+    qkv_ = register_module("qkv", linear(dim, 3 * dim, options.bias()));
   }
-  proj_ = register_module("proj", torch::nn::Linear(torch::nn::LinearOptions(dim, dim).bias(bias)));
+  proj_ = register_module("proj", linear(dim, dim, options.bias()));
 }
-
-namespace {
-// Without gradients, queries go through the softmax in blocks of at most this many score
-// entries (64 MB of fp32): the [B, heads, Nq, Nk] scores of a 5120-token input (1.3 GB a layer
-// at base size) are never held at once. Each query's row is computed as a whole, so the result
-// is the unblocked one.
-constexpr int64_t kInferenceScoreBlock = int64_t{16} << 20;
-
-at::Tensor attend(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v, const AttentionMask& mask,
-                  double scale) {
-  at::Tensor scores = at::matmul(q, k.transpose(-2, -1)).to(at::kFloat) * scale;
-  if (!mask.bias.defined()) return at::matmul(at::softmax(scores, -1).to(v.scalar_type()), v);  // every key allowed
-  scores = scores + mask.bias.unsqueeze(1);  // [B, 1, Nq, Nk] over the heads
-  const at::Tensor weights = at::softmax(scores, -1) * mask.keep.unsqueeze(1);
-  return at::matmul(weights.to(v.scalar_type()), v);
-}
-}  // namespace
 
 at::Tensor AttentionImpl::forward(const at::Tensor& x, const at::Tensor& context, const AttentionMask& mask) {
-  const int64_t b = x.size(0), nq = x.size(1), d = x.size(2), dh = d / heads_;
+  const int64_t b = x.size(0), nq = x.size(1), d = x.size(2), heads = options.heads(), dh = d / heads;
   at::Tensor q, k, v;
-  if (cross_) {
-    q = q_(x).view({b, nq, heads_, dh}).transpose(1, 2);
-    auto kv = kv_(context).view({b, context.size(1), 2, heads_, dh}).permute({2, 0, 3, 1, 4});
+  if (options.cross()) {
+    q = q_(x).view({b, nq, heads, dh}).transpose(1, 2);
+    auto kv = kv_(context).view({b, context.size(1), 2, heads, dh}).permute({2, 0, 3, 1, 4});
     k = kv[0], v = kv[1];
   } else {
-    auto qkv = qkv_(x).view({b, nq, 3, heads_, dh}).permute({2, 0, 3, 1, 4});
+    auto qkv = qkv_(x).view({b, nq, 3, heads, dh}).permute({2, 0, 3, 1, 4});
     q = qkv[0], k = qkv[1], v = qkv[2];
   }
-  const double scale = 1.0 / std::sqrt(static_cast<double>(dh));
-  const int64_t nk = k.size(2);
-  const int64_t rows = std::max<int64_t>(1, kInferenceScoreBlock / std::max<int64_t>(1, b * heads_ * nk));
-  if (at::GradMode::is_enabled() || rows >= nq)
-    return proj_(attend(q, k, v, mask, scale).transpose(1, 2).reshape({b, nq, d}));
-  std::vector<at::Tensor> blocks;
-  for (int64_t r = 0; r < nq; r += rows) {
-    const int64_t n = std::min(rows, nq - r);
-    AttentionMask m;
-    if (mask.bias.defined()) m = {mask.bias.narrow(1, r, n), mask.keep.narrow(1, r, n)};
-    blocks.push_back(attend(q.narrow(2, r, n), k, v, m, scale));
-  }
-  return proj_(at::cat(blocks, 2).transpose(1, 2).reshape({b, nq, d}));
+  return proj_(scaled_dot_product_attention(q, k, v, mask).transpose(1, 2).reshape({b, nq, d}));
 }
 
-at::Tensor AttentionImpl::query_weight() const { return cross_ ? q_->weight : qkv_->weight.narrow(0, 0, dim_); }
+at::Tensor AttentionImpl::query_weight() const {
+  return options.cross() ? q_->weight : qkv_->weight.narrow(0, 0, options.dim());
+}
 
 at::Tensor AttentionImpl::key_weight() const {
-  return cross_ ? kv_->weight.narrow(0, 0, dim_) : qkv_->weight.narrow(0, dim_, dim_);
+  const int64_t dim = options.dim();
+  return options.cross() ? kv_->weight.narrow(0, 0, dim) : qkv_->weight.narrow(0, dim, dim);
 }
 
 void AttentionImpl::copy_queries_to_keys() {
@@ -100,22 +72,24 @@ int64_t FeedForwardImpl::hidden_size(int64_t dim, double ratio, const std::strin
                           : static_cast<int64_t>(ratio * static_cast<double>(dim));
 }
 
-FeedForwardImpl::FeedForwardImpl(int64_t dim, double ratio, const std::string& kind, bool bias)
-    : swiglu_(kind == "swiglu") {
-  TORCH_CHECK(kind == "swiglu" || kind == "gelu", "mlp kind '", kind, "'");
-  const int64_t h = hidden_size(dim, ratio, kind);
-  if (swiglu_) {
-    w1_ = register_module("w1", torch::nn::Linear(torch::nn::LinearOptions(dim, h).bias(false)));
-    w2_ = register_module("w2", torch::nn::Linear(torch::nn::LinearOptions(dim, h).bias(false)));
-    w3_ = register_module("w3", torch::nn::Linear(torch::nn::LinearOptions(h, dim).bias(false)));
+FeedForwardImpl::FeedForwardImpl(const FeedForwardOptions& options_) : options(options_) { reset(); }
+
+void FeedForwardImpl::reset() {
+  const std::string& kind = options.kind();
+  EGOM2P_CHECK(kind == "swiglu" || kind == "gelu", UsageError, "mlp kind '{}': expected swiglu or gelu", kind);
+  const int64_t dim = options.dim(), h = hidden_size(dim, options.ratio(), kind);
+  if (kind == "swiglu") {
+    w1_ = register_module("w1", linear(dim, h, false));
+    w2_ = register_module("w2", linear(dim, h, false));
+    w3_ = register_module("w3", linear(h, dim, false));
   } else {
-    w1_ = register_module("fc1", torch::nn::Linear(torch::nn::LinearOptions(dim, h).bias(bias)));
-    w3_ = register_module("fc2", torch::nn::Linear(torch::nn::LinearOptions(h, dim).bias(bias)));
+    w1_ = register_module("fc1", linear(dim, h, options.bias()));
+    w3_ = register_module("fc2", linear(h, dim, options.bias()));
   }
 }
 
 at::Tensor FeedForwardImpl::forward(const at::Tensor& x) {
-  if (swiglu_) return w3_(at::silu(w1_(x)) * w2_(x));
+  if (w2_) return w3_(at::silu(w1_(x)) * w2_(x));
   return w3_(at::gelu(w1_(x)));
 }
 
@@ -126,16 +100,32 @@ at::Tensor residual_branch(const at::Tensor& t, double p, bool training) {
   const at::Tensor f = t.to(at::kFloat);
   return p > 0 && training ? at::dropout(f, p, true) : f;
 }
-}  // namespace
 
-EncoderBlockImpl::EncoderBlockImpl(const BlockOptions& o) : dropout_(o.dropout) {
-  norm1_ = register_module("norm1", Fp32LayerNorm(o.dim, 1e-6, o.norm_bias));
-  attn_ = register_module("attn", Attention(o.dim, o.heads, o.bias, false));
-  norm2_ = register_module("norm2", Fp32LayerNorm(o.dim, 1e-6, o.norm_bias));
-  mlp_ = register_module("mlp", FeedForward(o.dim, o.mlp_ratio, o.mlp, o.bias));
+Fp32LayerNorm block_norm(const BlockOptions& o) {
+  return Fp32LayerNorm(Fp32LayerNormOptions(o.dim()).bias(o.norm_bias()));
 }
 
-at::Tensor EncoderBlockImpl::branch(const at::Tensor& t) { return residual_branch(t, dropout_, is_training()); }
+Attention block_attention(const BlockOptions& o, bool cross) {
+  return Attention(AttentionOptions(o.dim(), o.heads()).bias(o.bias()).cross(cross));
+}
+
+FeedForward block_mlp(const BlockOptions& o) {
+  return FeedForward(FeedForwardOptions(o.dim()).ratio(o.mlp_ratio()).kind(o.mlp()).bias(o.bias()));
+}
+}  // namespace
+
+EncoderBlockImpl::EncoderBlockImpl(const BlockOptions& options_) : options(options_) { reset(); }
+
+void EncoderBlockImpl::reset() {
+  norm1_ = register_module("norm1", block_norm(options));
+  attn_ = register_module("attn", block_attention(options, false));
+  norm2_ = register_module("norm2", block_norm(options));
+  mlp_ = register_module("mlp", block_mlp(options));
+}
+
+at::Tensor EncoderBlockImpl::branch(const at::Tensor& t) {
+  return residual_branch(t, options.dropout(), is_training());
+}
 
 at::Tensor EncoderBlockImpl::forward(const at::Tensor& x, const AttentionMask& self_mask) {
   const at::Tensor h = norm1_(x);
@@ -143,14 +133,16 @@ at::Tensor EncoderBlockImpl::forward(const at::Tensor& x, const AttentionMask& s
   return y + branch(mlp_(norm2_(y)));
 }
 
-DecoderBlockImpl::DecoderBlockImpl(const BlockOptions& o) : dropout_(o.dropout) {
-  norm1_ = register_module("norm1", Fp32LayerNorm(o.dim, 1e-6, o.norm_bias));
-  self_attn_ = register_module("self_attn", Attention(o.dim, o.heads, o.bias, false));
-  query_norm_ = register_module("query_norm", Fp32LayerNorm(o.dim, 1e-6, o.norm_bias));
-  context_norm_ = register_module("context_norm", Fp32LayerNorm(o.dim, 1e-6, o.norm_bias));
-  cross_attn_ = register_module("cross_attn", Attention(o.dim, o.heads, o.bias, true));
-  norm2_ = register_module("norm2", Fp32LayerNorm(o.dim, 1e-6, o.norm_bias));
-  mlp_ = register_module("mlp", FeedForward(o.dim, o.mlp_ratio, o.mlp, o.bias));
+DecoderBlockImpl::DecoderBlockImpl(const BlockOptions& options_) : options(options_) { reset(); }
+
+void DecoderBlockImpl::reset() {
+  norm1_ = register_module("norm1", block_norm(options));
+  self_attn_ = register_module("self_attn", block_attention(options, false));
+  query_norm_ = register_module("query_norm", block_norm(options));
+  context_norm_ = register_module("context_norm", block_norm(options));
+  cross_attn_ = register_module("cross_attn", block_attention(options, true));
+  norm2_ = register_module("norm2", block_norm(options));
+  mlp_ = register_module("mlp", block_mlp(options));
 }
 
 at::Tensor DecoderBlockImpl::forward(const at::Tensor& x, const at::Tensor& context, const AttentionMask& self_mask,
@@ -161,6 +153,8 @@ at::Tensor DecoderBlockImpl::forward(const at::Tensor& x, const at::Tensor& cont
   return y + branch(mlp_(norm2_(y)));
 }
 
-at::Tensor DecoderBlockImpl::branch(const at::Tensor& t) { return residual_branch(t, dropout_, is_training()); }
+at::Tensor DecoderBlockImpl::branch(const at::Tensor& t) {
+  return residual_branch(t, options.dropout(), is_training());
+}
 
 }  // namespace egom2p::models

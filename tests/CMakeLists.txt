@@ -77,6 +77,7 @@ egom2p_add_test(NAME models TORCH_PCH UNITY 5
        models/sequence_vqvae_test.cpp models/fsq_quantizer_test.cpp models/video_blocks_test.cpp
        models/video_tokenizer_test.cpp models/egom2p_model_test.cpp models/egom2p_generator_test.cpp
        models/official_egom2p_test.cpp models/official_vqvae_test.cpp models/official_cosmos_test.cpp
+       models/attention_test.cpp
   LINK egom2p_models)
 
 # Training runs (label slow; budget: 110 s on 2 cores).

@@ -1,0 +1,73 @@
+#include "models/attention.h"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace egom2p::models {
+
+AttentionMask attention_mask(const at::Tensor& allowed) {
+  if (allowed.numel() > 0 && allowed.all().item<bool>()) return {};  // nothing masked: no [B, Nq, Nk] work
+  const at::Tensor any = allowed.any(-1, /*keepdim=*/true);
+  const at::Tensor blocked = allowed.logical_not() & any;  // rows with nothing allowed stay 0
+  return {at::zeros(allowed.sizes(), at::kFloat).masked_fill_(blocked, -std::numeric_limits<float>::infinity()),
+          any.to(at::kFloat)};
+}
+
+AttentionMask causal_attention_mask(int64_t n) {
+  const at::Tensor future = torch::ones({1, n, n}, torch::kBool).triu(1);
+  return {at::zeros({1, n, n}, at::kFloat).masked_fill_(future, -std::numeric_limits<float>::infinity()), {}};
+}
+
+namespace {
+// Without gradients, queries go through the softmax in blocks of at most this many score
+// entries (64 MB of fp32): the scores of a 5120-token input (1.3 GB a layer at base size) or
+// of a 32 x 32 latent's frames are never held at once.
+constexpr int64_t kInferenceScoreBlock = int64_t{16} << 20;
+
+at::Tensor attend(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v, const AttentionMask& mask) {
+  const double scale = 1.0 / std::sqrt(static_cast<double>(q.size(-1)));
+  at::Tensor scores = at::matmul(q, k.transpose(-2, -1)).to(at::kFloat) * scale;
+  if (mask.bias.defined()) scores = scores + mask.bias.unsqueeze(1);  // [B, 1, Nq, Nk] over the heads
+  at::Tensor weights = at::softmax(scores, -1);
+  if (mask.keep.defined()) weights = weights * mask.keep.unsqueeze(1);
+  return at::matmul(weights.to(v.scalar_type()), v);
+}
+
+AttentionMask query_rows(const AttentionMask& mask, int64_t first, int64_t n) {
+  AttentionMask rows;
+  if (mask.bias.defined()) rows.bias = mask.bias.narrow(1, first, n);
+  if (mask.keep.defined()) rows.keep = mask.keep.narrow(1, first, n);
+  return rows;
+}
+}  // namespace
+
+at::Tensor scaled_dot_product_attention(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v,
+                                        const AttentionMask& mask) {
+  const int64_t nq = q.size(2), per_row = std::max<int64_t>(1, q.size(0) * q.size(1) * k.size(2));
+  const int64_t rows = std::max<int64_t>(1, kInferenceScoreBlock / per_row);
+  if (at::GradMode::is_enabled() || rows >= nq) return attend(q, k, v, mask);
+  std::vector<at::Tensor> blocks;
+  for (int64_t r = 0; r < nq; r += rows) {
+    const int64_t n = std::min(rows, nq - r);
+    blocks.push_back(attend(q.narrow(2, r, n), k, v, query_rows(mask, r, n)));
+  }
+  return at::cat(blocks, 2);
+}
+
+at::Tensor attend_within_video(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v, bool temporal) {
+  const int64_t b = q.size(0), t = q.size(1), h = q.size(2), w = q.size(3), c = q.size(4);
+  // Sequences [B*T, 1, H*W, C] (spatial) or [B*H*W, 1, T, C] (temporal): one head.
+  const auto sequences = [&](const at::Tensor& y) {
+    return (temporal ? y.permute({0, 2, 3, 1, 4}).reshape({b * h * w, t, c}) : y.reshape({b * t, h * w, c}))
+        .unsqueeze(1);
+  };
+  const AttentionMask mask = temporal ? causal_attention_mask(t) : AttentionMask{};
+  const at::Tensor out = scaled_dot_product_attention(sequences(q), sequences(k), sequences(v), mask).squeeze(1);
+  return temporal ? out.view({b, h, w, t, c}).permute({0, 3, 1, 2, 4}) : out.view({b, t, h, w, c});
+}
+
+}  // namespace egom2p::models

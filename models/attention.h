@@ -1,0 +1,40 @@
+#pragma once
+// The attention of every egom2p network (the EgoM2P transformer, the video tokenizer, NVIDIA's
+// Cosmos DV network): scores q k^T / sqrt(d) in fp32 also under bf16 autocast, an additive mask,
+// an fp32 softmax, and the weighted sum of the values in the values' dtype. The networks differ
+// only in their projections (which their checkpoints fix); the attention itself is this one.
+
+#include <ATen/Tensor.h>
+
+#include <cstdint>
+
+namespace egom2p::models {
+
+/// Which keys each query may attend to: `bias` [B or 1, Nq, Nk] is 0 where allowed and -inf
+/// elsewhere, except in rows with nothing allowed, which are 0 and switched off by `keep`
+/// [B, Nq, 1] (1 / 0): such a query attends to nothing, and neither its softmax nor its gradient
+/// ever sees a NaN (an all -inf softmax row is NaN, and so is its backward). `keep` is undefined
+/// when every row allows something, both when every key is allowed everywhere (no masking work).
+struct AttentionMask {
+  at::Tensor bias, keep;
+};
+
+/// The mask of `allowed` [B, Nq, Nk] (bool).
+AttentionMask attention_mask(const at::Tensor& allowed);
+
+/// Query i attends to keys 0..i, of n.
+AttentionMask causal_attention_mask(int64_t n);
+
+/// softmax(q k^T / sqrt(dh) + mask.bias) * mask.keep, times v. q [S, heads, Nq, dh], k and v
+/// [S, heads, Nk, dh]; the mask broadcasts over the heads. Without gradients the queries go
+/// through in blocks, so that the [S, heads, Nq, Nk] scores are never held at once; each row is
+/// computed whole, so the result is the unblocked one.
+at::Tensor scaled_dot_product_attention(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v,
+                                        const AttentionMask& mask);
+
+/// Single-head attention within a video [B, T, H, W, C]: over the H*W pixels of each frame
+/// (`temporal` false), or over the T frames of each pixel, causally (`temporal` true). q, k and
+/// v are the projections of the video; returns the attended values, shaped as the video.
+at::Tensor attend_within_video(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v, bool temporal);
+
+}  // namespace egom2p::models
