@@ -60,33 +60,19 @@ std::vector<Eigen::Matrix4d> resample_poses(const PoseStream& poses, const std::
 
 PointStream resample_points(const PointStream& gaze, const std::vector<double>& targets, double max_gap_s) {
   PointStream out;
-  const auto& t = gaze.t;
   const Eigen::Vector2d nan(std::nan(""), std::nan(""));
   for (double x : targets) {
     out.t.push_back(x);
-    if (t.empty() || x < t.front() - kTimeEps || x > t.back() + kTimeEps) {
+    const SamplePosition p = locate_sample(gaze.t, gaze.valid, x, max_gap_s);
+    if (p.outside) {
       out.point.push_back(nan);
       out.valid.push_back(false);
-      continue;
-    }
-    if (t.size() == 1) {
-      out.point.push_back(gaze.point[0]);
-      out.valid.push_back(gaze.valid[0] && std::abs(x - t[0]) <= kTimeEps);
-      continue;
-    }
-    const size_t i = bracket(t, x);
-    const double gap = t[i + 1] - t[i];
-    const double a = std::clamp((x - t[i]) / gap, 0.0, 1.0);
-    const size_t nearest = a <= 0.5 ? i : i + 1;
-    if (std::abs(x - t[nearest]) <= kTimeEps) {  // on a sample: take it as it is
-      out.point.push_back(gaze.point[nearest]);
-      out.valid.push_back(gaze.valid[nearest]);
-    } else if (gaze.valid[i] && gaze.valid[i + 1] && gap <= max_gap_s + kTimeEps) {
-      out.point.push_back((1 - a) * gaze.point[i] + a * gaze.point[i + 1]);
+    } else if (p.kind == SamplePosition::Kind::kBetween) {
+      out.point.push_back((1 - p.a) * gaze.point[p.lo] + p.a * gaze.point[p.hi]);
       out.valid.push_back(true);
-    } else {
-      out.point.push_back(gaze.point[nearest]);
-      out.valid.push_back(false);
+    } else {  // on a sample: taken as it is; neither: the nearest, invalid
+      out.point.push_back(gaze.point[p.nearest]);
+      out.valid.push_back(p.kind == SamplePosition::Kind::kOnSample && gaze.valid[p.nearest]);
     }
   }
   return out;

@@ -28,7 +28,8 @@ std::vector<Eigen::Matrix4d> resample_poses(const PoseStream& poses, const std::
                                             double max_gap_s, const std::string& what);
 
 /// Gaze at `targets`: linear between bracketing valid samples at most `max_gap_s` apart;
-/// otherwise the nearest sample's point, marked invalid. Targets outside the span are invalid.
+/// otherwise the nearest sample's point, marked invalid (locate_sample). Targets outside the
+/// span are NaN and invalid.
 PointStream resample_points(const PointStream& gaze, const std::vector<double>& targets, double max_gap_s);
 
 // ---- image geometry --------------------------------------------------------------------

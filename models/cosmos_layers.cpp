@@ -9,7 +9,7 @@ namespace egom2p::models {
 namespace F = torch::nn::functional;
 namespace {
 
-CosmosConv pointwise(int64_t in, int64_t out) { return CosmosConv(CosmosConvOptions{in, out}); }
+CosmosConv pointwise(int64_t in, int64_t out) { return CosmosConv(CosmosConvOptions(in, out)); }
 
 // The first frame repeated `n` times before the clip (Cosmos' causal padding of time).
 at::Tensor repeat_first_frame(const at::Tensor& x, int64_t n) {
@@ -19,42 +19,47 @@ at::Tensor repeat_first_frame(const at::Tensor& x, int64_t n) {
 
 }  // namespace
 
-CosmosConvImpl::CosmosConvImpl(const CosmosConvOptions& o) : o_(o) {
-  EGOM2P_CHECK(o.time_kernel == 1 || o.space_kernel == 1, UsageError,
-               "cosmos conv: a ({0},{1},{1}) kernel is not factorized", o.time_kernel, o.space_kernel);
-  EGOM2P_CHECK(o.time_kernel > 1 || o.time_stride == 1, UsageError, "cosmos conv: time stride without a time kernel");
-  EGOM2P_CHECK(o.time_kernel == 1 || (o.padding == 0 && o.stride == 1), UsageError,
+CosmosConvImpl::CosmosConvImpl(const CosmosConvOptions& options_) : options(options_) { reset(); }
+
+void CosmosConvImpl::reset() {
+  const CosmosConvOptions& o = options;
+  EGOM2P_CHECK(o.time_kernel() == 1 || o.space_kernel() == 1, UsageError,
+               "cosmos conv: a ({0},{1},{1}) kernel is not factorized", o.time_kernel(), o.space_kernel());
+  EGOM2P_CHECK(o.time_kernel() > 1 || o.time_stride() == 1, UsageError,
+               "cosmos conv: time stride without a time kernel");
+  EGOM2P_CHECK(o.time_kernel() == 1 || (o.padding() == 0 && o.stride() == 1), UsageError,
                "cosmos conv: a time kernel pads and strides in time only");
   conv3d_ = register_module("conv3d", torch::nn::Conv3d(torch::nn::Conv3dOptions(
-                                          o.in, o.out, {o.time_kernel, o.space_kernel, o.space_kernel})));
+                                          o.in(), o.out(), {o.time_kernel(), o.space_kernel(), o.space_kernel()})));
 }
 
 at::Tensor CosmosConvImpl::forward(const at::Tensor& x) {
   const at::Tensor& w = conv3d_->weight;
   const at::Tensor& bias = conv3d_->bias;
   const int64_t b = x.size(0), t = x.size(1), h = x.size(2), wd = x.size(3), c = x.size(4);
-  EGOM2P_CHECK(c == o_.in, DataError, "cosmos conv: {} input channels, expected {}", c, o_.in);
-  if (o_.time_kernel == 1) {
+  const CosmosConvOptions& o = options;
+  EGOM2P_CHECK(c == o.in(), DataError, "cosmos conv: {} input channels, expected {}", c, o.in());
+  if (o.time_kernel() == 1) {
     // [B*T, H, W, C] permuted to NCHW is a channels-last tensor: no copy. 1x1 kernels too go
     // through oneDNN's convolution, measured 2-4x faster here than at::linear in fp32.
     const at::Tensor frames = x.reshape({b * t, h, wd, c}).permute({0, 3, 1, 2});
-    const at::Tensor y = at::conv2d(frames, w.squeeze(2), bias, {o_.stride, o_.stride}, {o_.padding, o_.padding})
+    const at::Tensor y = at::conv2d(frames, w.squeeze(2), bias, {o.stride(), o.stride()}, {o.padding(), o.padding()})
                              .permute({0, 2, 3, 1})
                              .contiguous();
     return y.view({b, t, y.size(1), y.size(2), y.size(3)});
   }
   // (k, 1, 1): time is the conv2d's height, the pixels its width.
-  const at::Tensor padded = repeat_first_frame(x, o_.time_kernel - o_.time_stride);
+  const at::Tensor padded = repeat_first_frame(x, o.time_kernel() - o.time_stride());
   const at::Tensor seq = padded.reshape({b, padded.size(1), h * wd, c}).permute({0, 3, 1, 2});
-  const at::Tensor y = at::conv2d(seq, w.view({o_.out, o_.in, o_.time_kernel, 1}), bias, {o_.time_stride, 1})
+  const at::Tensor y = at::conv2d(seq, w.view({o.out(), o.in(), o.time_kernel(), 1}), bias, {o.time_stride(), 1})
                            .permute({0, 2, 3, 1})
                            .contiguous();
-  return y.view({b, y.size(1), h, wd, o_.out});
+  return y.view({b, y.size(1), h, wd, o.out()});
 }
 
 torch::nn::Sequential cosmos_factorized_conv(int64_t in, int64_t out) {
-  return torch::nn::Sequential(CosmosConv(CosmosConvOptions{in, out, 1, 3, 1, 1, 1}),
-                               CosmosConv(CosmosConvOptions{out, out, 3, 1, 1, 1, 0}));
+  return torch::nn::Sequential(CosmosConv(CosmosConvOptions(in, out).space_kernel(3).padding(1)),
+                               CosmosConv(CosmosConvOptions(out, out).time_kernel(3)));
 }
 
 CosmosNormImpl::CosmosNormImpl(int64_t channels) {
@@ -104,8 +109,8 @@ torch::nn::Sequential cosmos_attention_pair(int64_t channels) {
 
 CosmosDownsampleImpl::CosmosDownsampleImpl(int64_t channels, bool spatial, bool temporal)
     : spatial_(spatial), temporal_(temporal) {
-  conv1_ = register_module("conv1", CosmosConv(CosmosConvOptions{channels, channels, 1, 3, 2, 1, 0}));
-  conv2_ = register_module("conv2", CosmosConv(CosmosConvOptions{channels, channels, 3, 1, 1, 2, 0}));
+  conv1_ = register_module("conv1", CosmosConv(CosmosConvOptions(channels, channels).space_kernel(3).stride(2)));
+  conv2_ = register_module("conv2", CosmosConv(CosmosConvOptions(channels, channels).time_kernel(3).time_stride(2)));
   conv3_ = register_module("conv3", pointwise(channels, channels));
 }
 
@@ -129,8 +134,8 @@ at::Tensor CosmosDownsampleImpl::forward(const at::Tensor& input) {
 
 CosmosUpsampleImpl::CosmosUpsampleImpl(int64_t channels, bool spatial, bool temporal)
     : spatial_(spatial), temporal_(temporal) {
-  conv1_ = register_module("conv1", CosmosConv(CosmosConvOptions{channels, channels, 3, 1, 1, 1, 0}));
-  conv2_ = register_module("conv2", CosmosConv(CosmosConvOptions{channels, channels, 1, 3, 1, 1, 1}));
+  conv1_ = register_module("conv1", CosmosConv(CosmosConvOptions(channels, channels).time_kernel(3)));
+  conv2_ = register_module("conv2", CosmosConv(CosmosConvOptions(channels, channels).space_kernel(3).padding(1)));
   conv3_ = register_module("conv3", pointwise(channels, channels));
 }
 

@@ -9,6 +9,8 @@
 // conv2d over the B*T frames and a (k, 1, 1) one a conv2d over [B, C, T, H*W], both the oneDNN
 // kernels, with the Cosmos causal padding (the first frame repeated before the clip).
 
+#include <torch/arg.h>
+#include <torch/nn/cloneable.h>
 #include <torch/nn/module.h>
 #include <torch/nn/modules/container/modulelist.h>
 #include <torch/nn/modules/container/sequential.h>
@@ -24,19 +26,24 @@ namespace egom2p::models {
 /// stride and zero padding, (k, 1, 1) with time stride (the first frame repeated k - stride times
 /// before the clip), and (1, 1, 1).
 struct CosmosConvOptions {
-  int64_t in = 1, out = 1;
-  int64_t time_kernel = 1, space_kernel = 1;
-  int64_t stride = 1, time_stride = 1, padding = 0;
+  CosmosConvOptions(int64_t in, int64_t out) : in_(in), out_(out) {}
+  TORCH_ARG(int64_t, in);
+  TORCH_ARG(int64_t, out);
+  TORCH_ARG(int64_t, time_kernel) = 1;
+  TORCH_ARG(int64_t, space_kernel) = 1;
+  TORCH_ARG(int64_t, stride) = 1;  // spatial
+  TORCH_ARG(int64_t, time_stride) = 1;
+  TORCH_ARG(int64_t, padding) = 0;  // spatial, zeros
 };
 
-class CosmosConvImpl : public torch::nn::Module {
+class CosmosConvImpl : public torch::nn::Cloneable<CosmosConvImpl> {
  public:
-  explicit CosmosConvImpl(const CosmosConvOptions& o);
+  explicit CosmosConvImpl(const CosmosConvOptions& options);
+  void reset() override;
   at::Tensor forward(const at::Tensor& x);  // [B, T, H, W, C]
-  const CosmosConvOptions& options() const { return o_; }
+  CosmosConvOptions options;
 
  private:
-  CosmosConvOptions o_;
   torch::nn::Conv3d conv3d_{nullptr};  // the parameters only (its forward is not used)
 };
 TORCH_MODULE(CosmosConv);

@@ -34,8 +34,8 @@ CosmosTokenizer::CosmosTokenizer(const VideoTokenizerOptions& o) : options_(o) {
   grid_ = c.grid(VideoFormat{o.frames, 8.0, o.height, o.width});
   const int64_t q = static_cast<int64_t>(c.fsq_levels.size());
   encoder_ = register_module("encoder", CosmosEncoder(layout));
-  quant_conv_ = register_module("quant_conv", CosmosConv(CosmosConvOptions{c.z_channels, q}));
-  post_quant_conv_ = register_module("post_quant_conv", CosmosConv(CosmosConvOptions{q, c.z_channels}));
+  quant_conv_ = register_module("quant_conv", CosmosConv(CosmosConvOptions(c.z_channels, q)));
+  post_quant_conv_ = register_module("post_quant_conv", CosmosConv(CosmosConvOptions(q, c.z_channels)));
   decoder_ = register_module("decoder", CosmosDecoder(layout));
   fsq_ = register_module("fsq", FsqQuantizer(c.fsq_levels));
 }

@@ -39,34 +39,40 @@ std::vector<double> clip_times(double start, int64_t count, double fps) {
   return t;
 }
 
+SamplePosition locate_sample(const std::vector<double>& t, const std::vector<bool>& valid, double x, double max_gap_s) {
+  SamplePosition p;
+  if (t.empty()) return p;
+  const size_t after = static_cast<size_t>(std::upper_bound(t.begin(), t.end(), x) - t.begin());
+  p.hi = std::min(after, t.size() - 1);
+  p.lo = p.hi == 0 ? 0 : p.hi - 1;
+  p.nearest = std::abs(t[p.lo] - x) <= std::abs(t[p.hi] - x) ? p.lo : p.hi;
+  p.outside = x < t.front() - kTimeEps || x > t.back() + kTimeEps;
+  if (std::abs(t[p.nearest] - x) <= kTimeEps) {
+    p.kind = SamplePosition::Kind::kOnSample;
+  } else if (!p.outside && p.lo != p.hi && valid[p.lo] && valid[p.hi] && t[p.hi] - t[p.lo] <= max_gap_s + kTimeEps) {
+    p.kind = SamplePosition::Kind::kBetween;
+    p.a = (x - t[p.lo]) / (t[p.hi] - t[p.lo]);
+  }
+  return p;
+}
+
 ValueStream resample_values(const ValueStream& s, const std::vector<double>& targets, double max_gap_s) {
   ValueStream out;
   out.channels = s.channels;
-  const auto& t = s.t;
   for (double x : targets) {
     out.t.push_back(x);
-    if (t.empty()) {
+    const SamplePosition p = locate_sample(s.t, s.valid, x, max_gap_s);
+    if (s.t.empty()) {
       out.values.emplace_back(s.channels.size(), 0.0);
       out.valid.push_back(false);
-      continue;
-    }
-    const auto after = std::upper_bound(t.begin(), t.end(), x);
-    const size_t hi = std::min(static_cast<size_t>(after - t.begin()), t.size() - 1);
-    const size_t lo = hi == 0 ? 0 : hi - 1;
-    const size_t nearest = std::abs(t[lo] - x) <= std::abs(t[hi] - x) ? lo : hi;
-    const bool inside = x >= t.front() - kTimeEps && x <= t.back() + kTimeEps;
-    if (std::abs(t[nearest] - x) <= kTimeEps) {  // on a sample: taken as it is
-      out.values.push_back(s.values[nearest]);
-      out.valid.push_back(s.valid[nearest]);
-    } else if (inside && lo != hi && s.valid[lo] && s.valid[hi] && t[hi] - t[lo] <= max_gap_s + kTimeEps) {
-      const double a = (x - t[lo]) / (t[hi] - t[lo]);
+    } else if (p.kind == SamplePosition::Kind::kBetween) {
       std::vector<double> v(s.channels.size());
-      for (size_t c = 0; c < v.size(); ++c) v[c] = (1 - a) * s.values[lo][c] + a * s.values[hi][c];
+      for (size_t c = 0; c < v.size(); ++c) v[c] = (1 - p.a) * s.values[p.lo][c] + p.a * s.values[p.hi][c];
       out.values.push_back(std::move(v));
       out.valid.push_back(true);
-    } else {
-      out.values.push_back(s.values[nearest]);
-      out.valid.push_back(false);
+    } else {  // on a sample: taken as it is; neither: the nearest, invalid
+      out.values.push_back(s.values[p.nearest]);
+      out.valid.push_back(p.kind == SamplePosition::Kind::kOnSample && s.valid[p.nearest]);
     }
   }
   return out;

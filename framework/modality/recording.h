@@ -83,6 +83,19 @@ struct Recording {
 /// t_k = start + k / fps for k < count: a clip's stream or video times on the recording's clock.
 std::vector<double> clip_times(double start, int64_t count, double fps);
 
+/// Where a time falls among a stream's sample times `t`, as resampling uses it: on a sample
+/// (within a microsecond), between two valid samples at most `max_gap_s` apart (interpolated
+/// with weight `a` on `hi`), or neither (the `nearest` sample, invalid). `outside` when there
+/// are no samples or the time is beyond the span.
+struct SamplePosition {
+  enum class Kind { kOnSample, kBetween, kNeither };
+  Kind kind = Kind::kNeither;
+  size_t lo = 0, hi = 0, nearest = 0;
+  double a = 0;
+  bool outside = true;
+};
+SamplePosition locate_sample(const std::vector<double>& t, const std::vector<bool>& valid, double x, double max_gap_s);
+
 /// Linear interpolation of `samples` at `targets` between bracketing valid samples at most
 /// `max_gap_s` apart; elsewhere the nearest sample's values, marked invalid (targets outside
 /// the span too). The result has `targets.size()` rows.
