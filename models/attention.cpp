@@ -28,9 +28,16 @@ namespace {
 // of a 32 x 32 latent's frames are never held at once.
 constexpr int64_t kInferenceScoreBlock = int64_t{16} << 20;
 
-at::Tensor attend(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v, const AttentionMask& mask) {
-  const double scale = 1.0 / std::sqrt(static_cast<double>(q.size(-1)));
-  at::Tensor scores = at::matmul(q, k.transpose(-2, -1)).to(at::kFloat) * scale;
+at::Tensor scores_of(const at::Tensor& q, const at::Tensor& k, ScoreScaling scaling) {
+  const double root = std::sqrt(static_cast<double>(q.size(-1)));
+  const at::Tensor products = at::matmul(q, k.transpose(-2, -1));
+  if (scaling == ScoreScaling::kBeforeFp32Cast) return (products / root).to(at::kFloat);
+  return products.to(at::kFloat) * (1.0 / root);
+}
+
+at::Tensor attend(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v, const AttentionMask& mask,
+                  ScoreScaling scaling) {
+  at::Tensor scores = scores_of(q, k, scaling);
   if (mask.bias.defined()) scores = scores + mask.bias.unsqueeze(1);  // [B, 1, Nq, Nk] over the heads
   at::Tensor weights = at::softmax(scores, -1);
   if (mask.keep.defined()) weights = weights * mask.keep.unsqueeze(1);
@@ -46,19 +53,20 @@ AttentionMask query_rows(const AttentionMask& mask, int64_t first, int64_t n) {
 }  // namespace
 
 at::Tensor scaled_dot_product_attention(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v,
-                                        const AttentionMask& mask) {
+                                        const AttentionMask& mask, ScoreScaling scaling) {
   const int64_t nq = q.size(2), per_row = std::max<int64_t>(1, q.size(0) * q.size(1) * k.size(2));
   const int64_t rows = std::max<int64_t>(1, kInferenceScoreBlock / per_row);
-  if (at::GradMode::is_enabled() || rows >= nq) return attend(q, k, v, mask);
+  if (at::GradMode::is_enabled() || rows >= nq) return attend(q, k, v, mask, scaling);
   std::vector<at::Tensor> blocks;
   for (int64_t r = 0; r < nq; r += rows) {
     const int64_t n = std::min(rows, nq - r);
-    blocks.push_back(attend(q.narrow(2, r, n), k, v, query_rows(mask, r, n)));
+    blocks.push_back(attend(q.narrow(2, r, n), k, v, query_rows(mask, r, n), scaling));
   }
   return at::cat(blocks, 2);
 }
 
-at::Tensor attend_within_video(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v, bool temporal) {
+at::Tensor attend_within_video(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v, bool temporal,
+                               ScoreScaling scaling) {
   const int64_t b = q.size(0), t = q.size(1), h = q.size(2), w = q.size(3), c = q.size(4);
   // Sequences [B*T, 1, H*W, C] (spatial) or [B*H*W, 1, T, C] (temporal): one head.
   const auto sequences = [&](const at::Tensor& y) {
@@ -66,7 +74,8 @@ at::Tensor attend_within_video(const at::Tensor& q, const at::Tensor& k, const a
         .unsqueeze(1);
   };
   const AttentionMask mask = temporal ? causal_attention_mask(t) : AttentionMask{};
-  const at::Tensor out = scaled_dot_product_attention(sequences(q), sequences(k), sequences(v), mask).squeeze(1);
+  const at::Tensor out =
+      scaled_dot_product_attention(sequences(q), sequences(k), sequences(v), mask, scaling).squeeze(1);
   return temporal ? out.view({b, h, w, t, c}).permute({0, 3, 1, 2, 4}) : out.view({b, t, h, w, c});
 }
 

@@ -25,16 +25,22 @@ AttentionMask attention_mask(const at::Tensor& allowed);
 /// Query i attends to keys 0..i, of n.
 AttentionMask causal_attention_mask(int64_t n);
 
+/// Where the scores q k^T are scaled by 1 / sqrt(d): after their cast to fp32 (the EgoM2P
+/// transformer, Cosmos), or before it, in the matmul's dtype (bf16 under autocast), as egom2p's
+/// own video tokenizer was trained and its checkpoints expect.
+enum class ScoreScaling { kAfterFp32Cast, kBeforeFp32Cast };
+
 /// softmax(q k^T / sqrt(dh) + mask.bias) * mask.keep, times v. q [S, heads, Nq, dh], k and v
 /// [S, heads, Nk, dh]; the mask broadcasts over the heads. Without gradients the queries go
 /// through in blocks, so that the [S, heads, Nq, Nk] scores are never held at once; each row is
 /// computed whole, so the result is the unblocked one.
 at::Tensor scaled_dot_product_attention(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v,
-                                        const AttentionMask& mask);
+                                        const AttentionMask& mask, ScoreScaling scaling = ScoreScaling::kAfterFp32Cast);
 
 /// Single-head attention within a video [B, T, H, W, C]: over the H*W pixels of each frame
 /// (`temporal` false), or over the T frames of each pixel, causally (`temporal` true). q, k and
 /// v are the projections of the video; returns the attended values, shaped as the video.
-at::Tensor attend_within_video(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v, bool temporal);
+at::Tensor attend_within_video(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v, bool temporal,
+                               ScoreScaling scaling = ScoreScaling::kAfterFp32Cast);
 
 }  // namespace egom2p::models

@@ -123,7 +123,7 @@ VideoAttentionImpl::VideoAttentionImpl(int64_t channels, bool temporal) : tempor
 
 at::Tensor VideoAttentionImpl::forward(const at::Tensor& x) {
   const auto qkv = qkv_(norm_(x)).chunk(3, -1);  // [B, T, H, W, C] each
-  return x + proj_(attend_within_video(qkv[0], qkv[1], qkv[2], temporal_));
+  return x + proj_(attend_within_video(qkv[0], qkv[1], qkv[2], temporal_, ScoreScaling::kBeforeFp32Cast));
 }
 
 }  // namespace egom2p::models

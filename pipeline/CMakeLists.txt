@@ -5,6 +5,7 @@ egom2p_add_library(NAME pipeline TORCH_PCH UNITY 7
   SRCS
     bench_sources.cpp
     bench_video_tokenizer.cpp
+    clip_metrics.cpp
     demo_report.cpp
     demo_run.cpp
     demo_stages.cpp

@@ -91,3 +91,27 @@ TEST_CASE("transformer blocks: options in LibTorch's style, clone() copies the w
   CHECK_FALSE(torch::equal(copy->forward(x, {}), block->forward(x, {})));
   CHECK_THROWS_WITH(Attention(AttentionOptions(10, 4)), Catch::Contains("not a multiple of heads 4"));
 }
+
+TEST_CASE("attention within a video: scaling before the fp32 cast is the video tokenizer's formula",
+          "[unit][attention]") {
+  torch::manual_seed(6);
+  for (const bool temporal : {false, true}) {
+    for (const bool bf16 : {false, true}) {
+      const at::Tensor qkv = torch::randn({2, 5, 4, 4, 3 * 16});  // [B, T, H, W, 3C]
+      const int64_t s = temporal ? 2 * 4 * 4 : 2 * 5, n = temporal ? 5 : 16;
+      // Written out: sequences of the fused projection, scores / sqrt(C) in the matmul's dtype.
+      at::Tensor seq = temporal ? qkv.permute({0, 2, 3, 1, 4}).reshape({s, n, 48}) : qkv.view({s, n, 48});
+      if (bf16) seq = seq.to(at::kBFloat16);
+      const auto p = seq.chunk(3, -1);
+      at::Tensor scores = p[0].matmul(p[1].transpose(1, 2)) / std::sqrt(16.0);
+      if (temporal) scores = scores.masked_fill(torch::ones({n, n}, torch::kBool).triu(1), -INFINITY);
+      at::Tensor expected = torch::softmax(scores, -1, at::kFloat).to(p[2].scalar_type()).matmul(p[2]).to(at::kFloat);
+      expected = temporal ? expected.view({2, 4, 4, 5, 16}).permute({0, 3, 1, 2, 4}) : expected.view({2, 5, 4, 4, 16});
+      const auto parts = (bf16 ? qkv.to(at::kBFloat16) : qkv).chunk(3, -1);
+      const at::Tensor out =
+          attend_within_video(parts[0], parts[1], parts[2], temporal, ScoreScaling::kBeforeFp32Cast).to(at::kFloat);
+      CHECK(torch::allclose(out, expected, bf16 ? 1e-2 : 1e-6, bf16 ? 1e-2 : 1e-6));
+      CHECK(torch::equal(out, expected));  // bit for bit: what trained checkpoints saw
+    }
+  }
+}
