@@ -7,18 +7,12 @@
 #include "app/cli_common.h"
 
 #include "data/adapters/adapter_util.h"
-#include "framework/clips/clip_store.h"
 #include "framework/config/config.h"
-#include "framework/modality/clip_signal.h"
 #include "framework/modality/modality.h"
-#include "framework/runtime/error.h"
-#include "framework/util/text_util.h"
 #include "modalities/cam/cam_metrics.h"
+#include "pipeline/clip_metrics.h"
 
-#include <ATen/ATen.h>
 #include <fmt/format.h>
-
-#include <filesystem>
 
 namespace egom2p::app {
 namespace {
@@ -48,17 +42,9 @@ void run_metrics_cam(const GlobalOptions& global, const MetricsCamOptions& o) {
   const cam::Alignment align = cam::parse_alignment(o.align);
   const PoseStream gt = data::read_tum_trajectory(o.gt, geometry::PoseConvention{});
   const PoseStream est = data::read_tum_trajectory(o.est, geometry::PoseConvention{});
-  const auto pairs = cam::associate(gt.t, est.t, o.max_dt);
-  EGOM2P_CHECK(pairs.size() >= 3, DataError,
-               "{} and {}: only {} poses match within --max-dt {} s (timestamps in the same clock and unit?)", o.gt,
-               o.est, pairs.size(), o.max_dt);
-  std::vector<Eigen::Matrix4d> g, e;
-  for (const auto& [gi, ei] : pairs) {
-    g.push_back(gt.world_from_cam[gi]);
-    e.push_back(est.world_from_cam[ei]);
-  }
-  const cam::TrajectoryErrors r = cam::trajectory_errors(g, e, align, o.delta);
-  fmt::print("metrics cam: {} of {} estimated poses matched within {} s; alignment {}", pairs.size(), est.t.size(),
+  const cam::TrajectoryComparison c = cam::compare_trajectories(gt, est, align, o.max_dt, o.delta, o.gt, o.est);
+  const cam::TrajectoryErrors& r = c.errors;
+  fmt::print("metrics cam: {} of {} estimated poses matched within {} s; alignment {}", c.matched, est.t.size(),
              o.max_dt, cam::to_string(align));
   if (align != cam::Alignment::kNone) fmt::print(" (scale {:.6f})", r.alignment.scale);
   fmt::print("\n");
@@ -75,74 +61,22 @@ struct MetricsClipOptions {
   ConfigOptions config;
 };
 
-namespace fs = std::filesystem;
-
-/// A clip folder (has meta.yaml) -> itself; a folder of clip folders -> them, by name.
-std::map<std::string, fs::path> clip_folders(const std::string& path) {
-  EGOM2P_CHECK(fs::is_directory(path), IoError, "{}: no such clip folder", path);
-  std::map<std::string, fs::path> out;
-  if (fs::exists(fs::path(path) / "meta.yaml")) {
-    out[fs::path(path).lexically_normal().filename().string()] = path;
-    return out;
-  }
-  for (const auto& e : fs::directory_iterator(path))
-    if (e.is_directory() && fs::exists(e.path() / "meta.yaml")) out[e.path().filename().string()] = e.path();
-  EGOM2P_CHECK(!out.empty(), DataError, "{}: neither a clip folder (meta.yaml) nor a folder of clip folders", path);
-  return out;
-}
-
-/// `metric=path` entries for the modality's learned metrics; UsageError for another name.
-MetricNetworks parse_networks(const Modality& modality, const std::vector<std::string>& entries) {
-  MetricNetworks out;
-  const std::vector<std::string> known = modality.metric_networks();
-  for (const std::string& entry : entries) {
-    std::string name, path;
-    EGOM2P_CHECK(split_named_value(entry, name, path), UsageError,
-                 "--network '{}': expected metric=path, e.g. fvd=i3d.pt", entry);
-    EGOM2P_CHECK(std::count(known.begin(), known.end(), name), UsageError,
-                 "--network {}: {} has no such metric (it has: {})", name, modality.name(),
-                 known.empty() ? "none" : join(known, ", "));
-    out[name] = path;
-  }
-  return out;
+std::string metric_line(const std::map<std::string, double>& metrics) {
+  std::string line;
+  for (const auto& [k, v] : metrics) line += fmt::format("  {} {:.6g}", k, v);
+  return line;
 }
 
 void run_metrics_clips(const GlobalOptions& global, const MetricsClipOptions& o) {
   apply_global_options(global);
   const Config config = load_config(o.config.file, o.config.overrides);
   const Modality& modality = config.modality(o.modality);
-  const auto gt = clip_folders(o.gt), pred = clip_folders(o.pred);
-  std::vector<ClipSignal> g, p;
-  std::vector<std::string> names;
-  for (const auto& [name, dir] : gt) {
-    // One clip on each side: compare them whatever their names; otherwise match by clip id.
-    auto it = gt.size() == 1 && pred.size() == 1 ? pred.begin() : pred.find(name);
-    if (it == pred.end()) continue;
-    const Clip gc = Clip::open(dir), pc = Clip::open(it->second);
-    EGOM2P_CHECK(gc.has(o.modality), DataError, "{}: the clip has no {}", dir.string(), o.modality);
-    EGOM2P_CHECK(pc.has(o.modality), DataError, "{}: the clip has no {}", it->second.string(), o.modality);
-    g.push_back(modality.read(gc));
-    p.push_back(modality.read(pc));
-    names.push_back(name);
-  }
-  EGOM2P_CHECK(!g.empty(), DataError, "{} and {}: no clip ids in common", o.gt, o.pred);
-  const ClipSignal gs = stack_signals(g), ps = stack_signals(p);
-  fmt::print("metrics {}: {} clip(s)\n", o.modality, names.size());
-  for (size_t i = 0; i < names.size() && names.size() > 1; ++i) {
-    std::string line;
-    for (const auto& [k, v] : modality.metrics(stack_signals({p[i]}), stack_signals({g[i]})))
-      line += fmt::format("  {} {:.6g}", k, v);
-    fmt::print("  {}:{}\n", names[i], line);
-  }
-  std::map<std::string, double> mean = modality.metrics(ps, gs);
-  const MetricNetworks networks = parse_networks(modality, o.networks);
-  for (const auto& [k, v] : modality.network_metrics(ps, gs, networks)) mean[k] = v;
-  for (const auto& kv : networks)  // a set metric (FVD) needs clips to compare
-    EGOM2P_CHECK(mean.count(kv.first), DataError, "{}: not computed on {} and {}: {} clip(s) in common", kv.first, o.gt,
-                 o.pred, names.size());
-  std::string line;
-  for (const auto& [k, v] : mean) line += fmt::format("  {} {:.6g}", k, v);
-  fmt::print("metrics {}: mean over clips:{}\n", o.modality, line);
+  const pipeline::ClipMetricsRequest request{o.gt, o.pred, pipeline::parse_metric_networks(modality, o.networks)};
+  const pipeline::ClipMetrics m = pipeline::compare_clip_folders(modality, request);
+  fmt::print("metrics {}: {} clip(s)\n", o.modality, m.clips.size());
+  for (size_t i = 0; i < m.clips.size() && m.clips.size() > 1; ++i)
+    fmt::print("  {}:{}\n", m.clips[i], metric_line(m.each[i]));
+  fmt::print("metrics {}: mean over clips:{}\n", o.modality, metric_line(m.mean));
 }
 
 }  // namespace

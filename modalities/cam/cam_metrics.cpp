@@ -111,4 +111,19 @@ std::vector<std::pair<size_t, size_t>> associate(const std::vector<double>& gt_t
   return pairs;
 }
 
+TrajectoryComparison compare_trajectories(const PoseStream& ground_truth, const PoseStream& estimate,
+                                          Alignment alignment, double max_dt, int64_t delta, const std::string& gt_name,
+                                          const std::string& est_name) {
+  const auto pairs = associate(ground_truth.t, estimate.t, max_dt);
+  EGOM2P_CHECK(pairs.size() >= 3, DataError,
+               "{} and {}: only {} poses match within --max-dt {} s (timestamps in the same clock and unit?)", gt_name,
+               est_name, pairs.size(), max_dt);
+  std::vector<Eigen::Matrix4d> g, e;
+  for (const auto& [gi, ei] : pairs) {
+    g.push_back(ground_truth.world_from_cam[gi]);
+    e.push_back(estimate.world_from_cam[ei]);
+  }
+  return {pairs.size(), trajectory_errors(g, e, alignment, delta)};
+}
+
 }  // namespace egom2p::cam

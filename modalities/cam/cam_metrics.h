@@ -4,6 +4,7 @@
 // delta) of E = (Q_i^-1 Q_i+d)^-1 (P_i^-1 P_i+d) with P the aligned estimate: |t_E| and the
 // rotation angle of R_E in degrees. Public free functions for tests, `egom2p metrics` and eval.
 
+#include "framework/modality/recording.h"
 #include "framework/util/geometry.h"
 
 #include <Eigen/Core>
@@ -49,5 +50,17 @@ double rre_deg(const std::vector<Eigen::Matrix4d>& gt, const std::vector<Eigen::
 /// order (evo's association of TUM trajectories).
 std::vector<std::pair<size_t, size_t>> associate(const std::vector<double>& gt_t, const std::vector<double>& est_t,
                                                  double max_dt);
+
+/// An estimated trajectory against ground truth, as `egom2p metrics cam` prints it.
+struct TrajectoryComparison {
+  size_t matched = 0;  // pose pairs associated within max_dt
+  TrajectoryErrors errors;
+};
+
+/// Associates `estimate` with `ground_truth` by timestamp (associate) and measures the pairs.
+/// DataError naming both sources when fewer than 3 poses match.
+TrajectoryComparison compare_trajectories(const PoseStream& ground_truth, const PoseStream& estimate,
+                                          Alignment alignment, double max_dt, int64_t delta, const std::string& gt_name,
+                                          const std::string& est_name);
 
 }  // namespace egom2p::cam

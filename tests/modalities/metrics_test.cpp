@@ -97,20 +97,30 @@ TEST_CASE("cam metrics: real TUM fr1/xyz RGBDSLAM estimate against its ground tr
   if (gt_path.empty() || est_path.empty()) return;
   const PoseStream gt = data::read_tum_trajectory(gt_path, {});
   const PoseStream est = data::read_tum_trajectory(est_path, {});
-  const auto pairs = cam::associate(gt.t, est.t, 0.01);
-  CHECK(pairs.size() > 700);
-  std::vector<Eigen::Matrix4d> g, e;
-  for (const auto& [a, b] : pairs) {
-    g.push_back(gt.world_from_cam[a]);
-    e.push_back(est.world_from_cam[b]);
-  }
-  const cam::TrajectoryErrors r = cam::trajectory_errors(g, e, cam::Alignment::kSim3);
+  const cam::TrajectoryComparison c = cam::compare_trajectories(gt, est, cam::Alignment::kSim3, 0.01, 1, "gt", "est");
+  CHECK(c.matched > 700);
+  const cam::TrajectoryErrors& r = c.errors;
   // A good RGB-D SLAM on a slow handheld sequence: about a centimetre.
   CHECK(r.ate.rmse > 0.005);
   CHECK(r.ate.rmse < 0.03);
   CHECK(r.alignment.scale == Approx(1).margin(0.05));
   CHECK(r.rre.rmse < 2.0);
-  CHECK(cam::ate(g, e, cam::Alignment::kNone) > r.ate.rmse);
+  const cam::TrajectoryComparison raw = cam::compare_trajectories(gt, est, cam::Alignment::kNone, 0.01, 1, "gt", "est");
+  CHECK(raw.matched == c.matched);
+  CHECK(raw.errors.ate.rmse > r.ate.rmse);
+}
+
+TEST_CASE("cam metrics: trajectories that share under 3 timestamps are refused, naming both", "[unit][metrics]") {
+  PoseStream gt, est;
+  for (int i = 0; i < 5; ++i) {
+    gt.t.push_back(i * 0.1);
+    est.t.push_back(i * 0.1 + (i < 2 ? 0.0 : 0.03));  // only the first two within 10 ms
+    gt.world_from_cam.push_back(Eigen::Matrix4d::Identity());
+    est.world_from_cam.push_back(Eigen::Matrix4d::Identity());
+  }
+  CHECK_THROWS_WITH(cam::compare_trajectories(gt, est, cam::Alignment::kSim3, 0.01, 1, "a.txt", "b.txt"),
+                    Catch::Contains("a.txt and b.txt: only 2 poses match within --max-dt 0.01 s"));
+  CHECK(cam::compare_trajectories(gt, est, cam::Alignment::kNone, 0.06, 1, "a.txt", "b.txt").matched == 5);
 }
 
 TEST_CASE("gaze mse: only valid frames count", "[unit][metrics]") {
