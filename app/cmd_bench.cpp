@@ -48,24 +48,33 @@ void run_runtime(const GlobalOptions& global, const BenchRuntimeOptions& o) {
 
 struct BenchCurateOptions {
   ConfigOptions config;
+  std::string modality;  // empty: the config's first video modality
   data::CurateBenchOptions bench;
 };
 
+std::string first_video_modality(const Config& config) {
+  for (const auto& m : config.modalities())
+    if (m->kind() == ModalityKind::kVideo) return m->name();
+  throw UsageError("bench curate: the config has no video modality to curate");
+}
+
 void run_curate(const GlobalOptions& global, BenchCurateOptions o) {
   apply_global_options(global);
-  // The rgb plugin encodes with the same settings that ffmpeg is given.
-  o.config.overrides.push_back(fmt::format("modalities.rgb.crf={}", o.bench.crf));
-  o.config.overrides.push_back("modalities.rgb.preset=" + o.bench.preset);
+  const std::string name =
+      o.modality.empty() ? first_video_modality(load_config(o.config.file, o.config.overrides)) : o.modality;
+  // The plugin encodes with the same settings that ffmpeg is given.
+  o.config.overrides.push_back(fmt::format("modalities.{}.crf={}", name, o.bench.crf));
+  o.config.overrides.push_back(fmt::format("modalities.{}.preset={}", name, o.bench.preset));
   Config config = load_config(o.config.file, o.config.overrides);
   init_runtime(config.runtime, config.seed, config.out);
-  const Modality& rgb = config.modality("rgb");
-  const SignalShape format = rgb.signal();
+  const Modality& video = config.modality(name);
+  const SignalShape format = video.signal();
   o.bench.work_dir = temporary_sibling(std::filesystem::temp_directory_path() / "egom2p-bench-curate").string();
   fmt::print(
       "bench curate: {}, clips {} frames {}x{} at {} FPS, H.264 crf {} preset {}, {} codec thread(s)\n",
       o.bench.input.empty() ? fmt::format("generated 640x480 30 FPS video, {} s", o.bench.seconds) : o.bench.input,
       format.num_frames, format.width, format.height, format.fps, o.bench.crf, o.bench.preset, o.bench.threads);
-  const data::CurateBenchResult r = data::bench_curate(o.bench, rgb);
+  const data::CurateBenchResult r = data::bench_curate(o.bench, video);
   fmt::print("bench curate: egom2p {:8.1f} source frames/s ({} frames -> {} clips, {:.2f} s)\n", r.egom2p_fps(),
              r.source_frames, r.clips, r.egom2p_s);
   if (r.ffmpeg_s <= 0) {
@@ -185,6 +194,9 @@ void add_cmd_bench(CLI::App& app, GlobalOptions& global) {
   CLI::App* curate = bench->add_subcommand(
       "curate", "frames/s of decode + resize + encode into clips, against the ffmpeg CLI on the same input");
   add_config_options(*curate, c->config, /*file_required=*/false);
+  curate->add_option("--modality", c->modality,
+                     "the video modality whose curation is timed; its config has crf and preset keys "
+                     "(default: the config's first video modality)");
   curate->add_option("--input", c->bench.input, "video file (default: a generated 640x480 30 FPS video)");
   curate->add_option("--seconds", c->bench.seconds, "length of the generated video")->check(positive_number());
   curate->add_option("--threads", c->bench.threads, "codec threads, both sides")->check(positive_number());

@@ -66,6 +66,10 @@ TEST_CASE("CLI: bench curate prints egom2p and ffmpeg frames/s and their ratio",
   CHECK_THAT(r.output, Contains("egom2p") && Contains("source frames/s"));
   // ffmpeg is a declared dependency (scripts/setup.sh), so the ratio is there.
   CHECK_THAT(r.output, Contains("ratio egom2p / ffmpeg ="));
+  // Another video modality has no crf / preset to give both sides: refused, naming the key.
+  r = egom2p_cli("bench curate --modality depth --seconds 2");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("modalities.depth.crf"));
 }
 
 TEST_CASE("CLI: egom2p synth writes generic recordings that egom2p curate turns into clips", "[app][cli][synth]") {
