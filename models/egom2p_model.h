@@ -11,6 +11,7 @@
 #include "framework/training/trainer.h"
 #include "models/transformer_layers.h"
 
+#include <torch/nn/modules/container/modulelist.h>
 #include <torch/nn/modules/embedding.h>
 
 #include <map>
