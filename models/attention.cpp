@@ -35,12 +35,16 @@ at::Tensor scores_of(const at::Tensor& q, const at::Tensor& k, ScoreScaling scal
   return products.to(at::kFloat) * (1.0 / root);
 }
 
+// The mask over q's leading dimensions: [B, Nq, Nk] as it is for [B, Nq, d] queries, over
+// the heads for [B, heads, Nq, d] ones.
+at::Tensor over_heads(const at::Tensor& m, const at::Tensor& q) { return q.dim() == 4 ? m.unsqueeze(1) : m; }
+
 at::Tensor attend(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v, const AttentionMask& mask,
                   ScoreScaling scaling) {
   at::Tensor scores = scores_of(q, k, scaling);
-  if (mask.bias.defined()) scores = scores + mask.bias.unsqueeze(1);  // [B, 1, Nq, Nk] over the heads
+  if (mask.bias.defined()) scores = scores + over_heads(mask.bias, q);
   at::Tensor weights = at::softmax(scores, -1);
-  if (mask.keep.defined()) weights = weights * mask.keep.unsqueeze(1);
+  if (mask.keep.defined()) weights = weights * over_heads(mask.keep, q);
   return at::matmul(weights.to(v.scalar_type()), v);
 }
 
@@ -54,29 +58,34 @@ AttentionMask query_rows(const AttentionMask& mask, int64_t first, int64_t n) {
 
 at::Tensor scaled_dot_product_attention(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v,
                                         const AttentionMask& mask, ScoreScaling scaling) {
-  const int64_t nq = q.size(2), per_row = std::max<int64_t>(1, q.size(0) * q.size(1) * k.size(2));
+  const int64_t row_dim = q.dim() - 2, nq = q.size(row_dim);
+  const int64_t per_row = std::max<int64_t>(1, q.numel() / std::max<int64_t>(1, nq * q.size(-1)) * k.size(-2));
   const int64_t rows = std::max<int64_t>(1, kInferenceScoreBlock / per_row);
   if (at::GradMode::is_enabled() || rows >= nq) return attend(q, k, v, mask, scaling);
   std::vector<at::Tensor> blocks;
   for (int64_t r = 0; r < nq; r += rows) {
     const int64_t n = std::min(rows, nq - r);
-    blocks.push_back(attend(q.narrow(2, r, n), k, v, query_rows(mask, r, n), scaling));
+    blocks.push_back(attend(q.narrow(row_dim, r, n), k, v, query_rows(mask, r, n), scaling));
   }
-  return at::cat(blocks, 2);
+  return at::cat(blocks, row_dim);
+}
+
+at::Tensor video_sequences(const at::Tensor& x, bool temporal) {
+  const int64_t b = x.size(0), t = x.size(1), h = x.size(2), w = x.size(3), c = x.size(4);
+  return temporal ? x.permute({0, 2, 3, 1, 4}).reshape({b * h * w, t, c}) : x.reshape({b * t, h * w, c});
+}
+
+at::Tensor video_from_sequences(const at::Tensor& seq, at::IntArrayRef video, bool temporal) {
+  const int64_t b = video[0], t = video[1], h = video[2], w = video[3], c = seq.size(-1);
+  return temporal ? seq.view({b, h, w, t, c}).permute({0, 3, 1, 2, 4}) : seq.view({b, t, h, w, c});
 }
 
 at::Tensor attend_within_video(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v, bool temporal,
                                ScoreScaling scaling) {
-  const int64_t b = q.size(0), t = q.size(1), h = q.size(2), w = q.size(3), c = q.size(4);
-  // Sequences [B*T, 1, H*W, C] (spatial) or [B*H*W, 1, T, C] (temporal): one head.
-  const auto sequences = [&](const at::Tensor& y) {
-    return (temporal ? y.permute({0, 2, 3, 1, 4}).reshape({b * h * w, t, c}) : y.reshape({b * t, h * w, c}))
-        .unsqueeze(1);
-  };
-  const AttentionMask mask = temporal ? causal_attention_mask(t) : AttentionMask{};
-  const at::Tensor out =
-      scaled_dot_product_attention(sequences(q), sequences(k), sequences(v), mask, scaling).squeeze(1);
-  return temporal ? out.view({b, h, w, t, c}).permute({0, 3, 1, 2, 4}) : out.view({b, t, h, w, c});
+  const AttentionMask mask = temporal ? causal_attention_mask(q.size(1)) : AttentionMask{};
+  const at::Tensor out = scaled_dot_product_attention(video_sequences(q, temporal), video_sequences(k, temporal),
+                                                      video_sequences(v, temporal), mask, scaling);
+  return video_from_sequences(out, q.sizes(), temporal);
 }
 
 }  // namespace egom2p::models

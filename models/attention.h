@@ -31,11 +31,18 @@ AttentionMask causal_attention_mask(int64_t n);
 enum class ScoreScaling { kAfterFp32Cast, kBeforeFp32Cast };
 
 /// softmax(q k^T / sqrt(dh) + mask.bias) * mask.keep, times v. q [S, heads, Nq, dh], k and v
-/// [S, heads, Nk, dh]; the mask broadcasts over the heads. Without gradients the queries go
+/// [S, heads, Nk, dh], the mask broadcast over the heads; or single-head q [S, Nq, dh], k and v
+/// [S, Nk, dh]. Without gradients the queries go
 /// through in blocks, so that the [S, heads, Nq, Nk] scores are never held at once; each row is
 /// computed whole, so the result is the unblocked one.
 at::Tensor scaled_dot_product_attention(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v,
                                         const AttentionMask& mask, ScoreScaling scaling = ScoreScaling::kAfterFp32Cast);
+
+/// A video [B, T, H, W, C] as single-head sequences: [B*T, H*W, C] (the pixels of each frame)
+/// or, `temporal`, [B*H*W, T, C] (the frames of each pixel); and back, to the video's shape
+/// with the sequences' channels.
+at::Tensor video_sequences(const at::Tensor& x, bool temporal);
+at::Tensor video_from_sequences(const at::Tensor& sequences, at::IntArrayRef video_shape, bool temporal);
 
 /// Single-head attention within a video [B, T, H, W, C]: over the H*W pixels of each frame
 /// (`temporal` false), or over the T frames of each pixel, causally (`temporal` true). q, k and
