@@ -6,6 +6,7 @@
 
 #include "framework/config/config.h"
 #include "framework/io/atomic_write.h"
+#include "framework/runtime/error.h"
 #include "framework/runtime/runtime.h"
 
 #include <fmt/format.h>
@@ -21,6 +22,8 @@ void run_eval(const GlobalOptions& global, const ConfigOptions& options) {
   const Config config = load_config(options.file, options.overrides);
   const RunContext rc = init_runtime(config.runtime, config.seed, config.out);
   const auto& ec = config.section<EvalConfig>("eval");
+  EGOM2P_CHECK(!ec.tasks.empty(), UsageError, "{}: {}", options.file.empty() ? "the default config" : options.file,
+               kNoEvalTasks);
   std::vector<std::string> needed;  // a bad task fails before anything loads
   for (const auto& spec : ec.tasks) {
     const EvalTask t = parse_eval_task(spec);
@@ -45,8 +48,8 @@ void run_eval(const GlobalOptions& global, const ConfigOptions& options) {
 
 void add_cmd_eval(CLI::App& app, GlobalOptions& global) {
   auto o = std::make_shared<ConfigOptions>();
-  CLI::App* cmd =
-      app.add_subcommand("eval", "benchmark tasks (rgb->cam, rgb->gaze, rgb->depth, depth->rgb) against baselines");
+  CLI::App* cmd = app.add_subcommand(
+      "eval", "benchmark tasks (eval.tasks, e.g. the paper's four in configs/eval/synth.yaml) against baselines");
   add_config_options(*cmd, *o, false);
   cmd->get_option("--config")->required();
   cmd->callback([&global, o] { run_eval(global, *o); });

@@ -3,6 +3,7 @@
 # and export, the demo's report, the benchmarks' sources. app/ parses options and calls these.
 egom2p_add_library(NAME pipeline TORCH_PCH UNITY 7
   SRCS
+    bench_predict.cpp
     bench_sources.cpp
     bench_tokens.cpp
     bench_train.cpp

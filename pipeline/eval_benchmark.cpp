@@ -405,6 +405,7 @@ void TaskEvaluation::add_tokenizer_row() {
 }  // namespace
 
 std::vector<EvalTaskResult> run_benchmark(const EvalConfig& c, const PretrainedModel& pm, uint64_t seed) {
+  EGOM2P_CHECK(!c.tasks.empty(), UsageError, "{}", kNoEvalTasks);
   torch::NoGradGuard no_grad;
   const std::string clips_root = c.clips.empty() ? pm.manifest.source : c.clips;
   EGOM2P_CHECK(!clips_root.empty() && fs::is_directory(clips_root), IoError,

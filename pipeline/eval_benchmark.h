@@ -19,15 +19,20 @@
 
 namespace egom2p::pipeline {
 
+/// What eval says when eval.tasks is empty.
+inline constexpr const char* kNoEvalTasks =
+    "eval.tasks: no task to evaluate; give conditions->target tasks, e.g. [rgb->cam] (configs/eval/synth.yaml "
+    "has the paper's four)";
+
 /// `eval:` — what to evaluate and how to decode.
 struct EvalConfig {
   std::string checkpoint = "runs/pretrain/tiny";  // pretraining run folder
   std::string clips;                              // clip store; empty = the token database's source
   std::string split = "val";
-  std::vector<std::string> tasks{"rgb->cam", "rgb->gaze", "rgb->depth", "depth->rgb"};
-  int64_t max_clips = 32;  // per task, spread evenly over the datasets
-  int64_t batch = 8;       // clips decoded together
-  int64_t steps = 0;       // decoding steps; 0 = 1 for sequences, 6 for video (Ego's evaluation)
+  std::vector<std::string> tasks;  // required: conditions->target (configs/eval/synth.yaml: the paper's four)
+  int64_t max_clips = 32;          // per task, spread evenly over the datasets
+  int64_t batch = 8;               // clips decoded together
+  int64_t steps = 0;               // decoding steps; 0 = 1 for sequences, 6 for video (Ego's evaluation)
   std::string schedule = "linear";
   double cfg = 2.0;
   std::vector<std::string> target_cfg;    // "cam=3": the guidance of one target modality instead of cfg

@@ -13,7 +13,7 @@ void EvalConfig::visit(ConfigVisitor& v) {
   v.key("checkpoint", checkpoint, "pretraining run folder (egom2p train's out: config.yaml + model.pt)");
   v.key("clips", clips, "clip store to evaluate on; empty = the token database's source");
   v.key("split", split, "clip-store split");
-  v.key("tasks", tasks, "conditions->target, e.g. rgb->cam, rgb,depth->gaze").non_empty();
+  v.key("tasks", tasks, "conditions->target, e.g. rgb->cam, rgb,depth->gaze (eval needs at least one)");
   v.key("max_clips", max_clips, "clips per task, spread evenly over the datasets").positive();
   v.key("batch", batch, "clips decoded together").positive();
   v.key("steps", steps, "decoding steps; 0 = 1 for sequences, 6 for video").at_least(0);
