@@ -1,25 +1,22 @@
-// `egom2p bench <stage>`: throughput numbers. Stages join as their issues land; `runtime`
-// measures a training step under the runtime settings of the config, `curate` the video path
-// of curation against the ffmpeg CLI, `synth` the synthetic generator, `tokenizer` a tokenizer's
-// encode / decode throughput (video: fp32 against bf16, app/bench_video_tokenizer.h).
+// `egom2p bench <stage>`: throughput numbers. `runtime` measures a training step under the runtime settings of the
+// config, `curate` the video path of curation against the ffmpeg CLI, `synth` the synthetic generator, `tokenizer` a
+// tokenizer's encode / decode throughput (video: fp32 against bf16, pipeline/bench_video_tokenizer.h).
 #include "app/cli_common.h"
+#include "pipeline/bench_tokenizer.h"
 #include "pipeline/bench_video_tokenizer.h"
 
 #include "data/curate_bench.h"
-#include "data/synth/render.h"
 #include "data/synth/synth.h"
+#include "data/synth/synth_bench.h"
 #include "framework/config/config.h"
 #include "framework/io/atomic_write.h"
-#include "framework/io/module_io.h"
 #include "framework/modality/modality.h"
+#include "framework/runtime/error.h"
 #include "framework/runtime/runtime.h"
 #include "framework/runtime/runtime_bench.h"
-#include "models/modality_bases.h"
-#include "models/sequence_vqvae.h"
 
 #include <fmt/format.h>
 
-#include <chrono>
 #include <filesystem>
 
 namespace egom2p::app {
@@ -102,24 +99,12 @@ void run_synth(const GlobalOptions& global, const BenchSynthOptions& o) {
   synth.nogaze.recordings = synth.nodepth.recordings = synth.noisy.recordings = 0;
   synth.resume = false;
   const int64_t workers = synth.workers > 0 ? synth.workers : rc.num_threads;
-  fmt::print("bench synth: {} recordings x {} s at {}x{} {} FPS (rgb, depth, gaze, cam), {} worker(s)\n", o.recordings,
-             o.seconds, synth.width, synth.height, synth.fps, workers);
-  // Rendering alone, one thread: the cost of a frame.
-  const auto jobs = data::synth::plan_jobs(synth, static_cast<uint64_t>(config.seed));
-  const data::synth::Scene scene = data::synth::scene_of(jobs.at(0));
-  const data::synth::Motion motion = data::synth::motion_of(jobs.at(0), scene, synth);
-  const PinholeIntrinsics k = data::synth::intrinsics_of(synth);
-  const auto t0 = std::chrono::steady_clock::now();
-  const int64_t n = std::min<int64_t>(150, static_cast<int64_t>(motion.world_from_cam.size()));
-  for (int64_t i = 0; i < n; ++i) data::synth::render(scene, motion.world_from_cam[static_cast<size_t>(i)], k);
-  const double render_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  fmt::print("bench synth: render  {:8.0f} frames/s on one thread ({:.2f} ms/frame)\n", n / render_s,
-             1e3 * render_s / n);
-  const std::string out = temporary_sibling(std::filesystem::temp_directory_path() / "egom2p-bench-synth").string();
-  const data::synth::SynthSummary s =
-      data::synth::synthesize(synth, static_cast<uint64_t>(config.seed), out, workers, false);
-  std::error_code ec;
-  std::filesystem::remove_all(out, ec);
+  fmt::print("bench synth: {} recordings x {} s at {}x{} {} FPS, {} worker(s)\n", o.recordings, o.seconds, synth.width,
+             synth.height, synth.fps, workers);
+  const data::synth::SynthBenchResult r = data::synth::bench_synth(synth, static_cast<uint64_t>(config.seed), workers);
+  fmt::print("bench synth: render  {:8.0f} frames/s on one thread ({:.2f} ms/frame)\n",
+             static_cast<double>(r.rendered) / r.render_s, 1e3 * r.render_s / static_cast<double>(r.rendered));
+  const data::synth::SynthSummary& s = r.total;
   fmt::print(
       "bench synth: total   {:8.0f} frames/s, {:.2f} recordings/s ({} frames rendered, encoded, written in {:.2f} s)\n",
       s.frames / s.seconds, s.recordings_written / s.seconds, s.frames, s.seconds);
@@ -145,35 +130,12 @@ void run_tokenizer(const GlobalOptions& global, BenchTokenizerOptions o) {
     bench_video_tokenizer(o.config.file, o.config.overrides, o.video);
     return;
   }
-  o.repeats = o.repeats > 0 ? o.repeats : 5;
-  auto tok = modality.make_tokenizer();
-  tok->eval();
-  torch::NoGradGuard no_grad;
-  const SignalShape shape = modality.signal();
-  const bool video = modality.kind() == ModalityKind::kVideo;
-  // Video clips are ~3 orders of magnitude bigger than streams: a smaller default batch.
-  const int64_t batch = o.batch > 0 ? o.batch : video ? 4 : 256;
-  const at::Tensor x = video ? torch::rand({batch, shape.num_frames, shape.channels, shape.height, shape.width}) * 2 - 1
-                             : torch::randn({batch, shape.num_frames, shape.channels});
-  const at::Tensor mask = video ? torch::ones({batch, shape.num_frames, 1, shape.height, shape.width}, torch::kBool)
-                                : torch::ones({batch, shape.num_frames}, torch::kBool);
-  at::Tensor tokens = tok->encode(x, mask);  // warm-up
-  tok->decode(tokens);
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int64_t r = 0; r < o.repeats; ++r) tokens = tok->encode(x, mask);
-  const double enc = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const auto t1 = std::chrono::steady_clock::now();
-  for (int64_t r = 0; r < o.repeats; ++r) tok->decode(tokens);
-  const double dec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-  const double clips = static_cast<double>(batch * o.repeats);
+  const pipeline::TokenizerThroughput r =
+      pipeline::time_sequence_tokenizer(modality, o.batch > 0 ? o.batch : 256, o.repeats > 0 ? o.repeats : 5);
   fmt::print("bench tokenizer: {} (profile {}, {} parameters, {} tokens of {} codes), batch {}, {}\n", o.modality,
-             config.profile, count_parameters(*tok), modality.layout().num_tokens(), tok->codebook_size(), batch,
-             describe_runtime());
-  if (video)
-    fmt::print("bench tokenizer: encode {:9.1f} frames/s, decode {:9.1f} frames/s ({}x{})\n",
-               clips * static_cast<double>(shape.num_frames) / enc, clips * static_cast<double>(shape.num_frames) / dec,
-               shape.width, shape.height);
-  fmt::print("bench tokenizer: encode {:9.0f} clips/s, decode {:9.0f} clips/s\n", clips / enc, clips / dec);
+             config.profile, r.parameters, modality.layout().num_tokens(), r.codebook, r.batch, describe_runtime());
+  fmt::print("bench tokenizer: encode {:9.0f} clips/s, decode {:9.0f} clips/s\n", r.clips() / r.encode_s,
+             r.clips() / r.decode_s);
 }
 
 }  // namespace

@@ -29,6 +29,7 @@ egom2p_add_library(NAME data UNITY 9
     synth/render.cpp
     synth/scene.cpp
     synth/synth.cpp
+    synth/synth_bench.cpp
     text_table.cpp
     video_curator.cpp
     video_reader.cpp

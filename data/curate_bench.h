@@ -1,6 +1,6 @@
 #pragma once
 // `egom2p bench curate`: the frames/s of curation's video path (decode, select at 8 FPS,
-// resize + crop, encode 2 s clips through the rgb plugin) and of the `ffmpeg` command-line tool
+// resize + crop, encode 2 s clips through a video plugin) and of the `ffmpeg` command-line tool
 // doing the same work on the same input, in the same run.
 
 #include "data/curate.h"

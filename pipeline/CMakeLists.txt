@@ -6,6 +6,7 @@ egom2p_add_library(NAME pipeline TORCH_PCH UNITY 7
     bench_predict.cpp
     bench_sources.cpp
     bench_tokens.cpp
+    bench_tokenizer.cpp
     bench_train.cpp
     bench_video_tokenizer.cpp
     clip_metrics.cpp

@@ -111,7 +111,7 @@ egom2p_link_builtin_modalities(test_modalities)
 
 # The pipeline's stages, called as a library (no executable).
 egom2p_add_test(NAME pipeline SRCS pipeline/demo_stages_test.cpp pipeline/clip_metrics_test.cpp
-  pipeline/bench_train_test.cpp pipeline/bench_predict_test.cpp LINK egom2p_pipeline)
+  pipeline/bench_train_test.cpp pipeline/bench_predict_test.cpp pipeline/bench_tokenizer_test.cpp LINK egom2p_pipeline)
 egom2p_link_builtin_modalities(test_pipeline)
 
 egom2p_add_test(NAME cli UNITY 2

@@ -4,6 +4,7 @@
 #include "data/curate_run.h"
 #include "data/depth_codec.h"
 #include "data/synth/render.h"
+#include "data/synth/synth_bench.h"
 #include "data/video_io.h"
 #include "framework/clips/clip_store.h"
 #include "framework/config/config_node.h"
@@ -429,4 +430,14 @@ TEST_CASE("synth: depth_min_m writes pixels nearer than the sensor's limit inval
   synth::SynthConfig bad;
   CHECK_THROWS_WITH(ConfigReader::read(parse_config_text("depth_min_m: -1\n", "s.yaml"), bad),
                     Catch::StartsWith("s.yaml:1:14: depth_min_m"));
+}
+
+TEST_CASE("synth bench: frames rendered alone, then the whole generation into a removed folder", "[unit][synth]") {
+  const synth::SynthConfig config = tiny_render_config();  // one recording, 2 s at 30 FPS: 60 frames
+  const synth::SynthBenchResult r = synth::bench_synth(config, 3, 1, 10);
+  CHECK(r.rendered == 10);
+  CHECK(r.render_s > 0);
+  CHECK(r.total.recordings_written == 1);
+  CHECK(r.total.frames == 60);
+  CHECK(synth::bench_synth(config, 3, 1, 1000).rendered == 60);  // no more than the walk has
 }
