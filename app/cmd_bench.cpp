@@ -45,20 +45,13 @@ void run_runtime(const GlobalOptions& global, const BenchRuntimeOptions& o) {
 
 struct BenchCurateOptions {
   ConfigOptions config;
-  std::string modality;  // empty: the config's first video modality
+  std::string modality;  // a video modality whose config has crf and preset
   data::CurateBenchOptions bench;
 };
 
-std::string first_video_modality(const Config& config) {
-  for (const auto& m : config.modalities())
-    if (m->kind() == ModalityKind::kVideo) return m->name();
-  throw UsageError("bench curate: the config has no video modality to curate");
-}
-
 void run_curate(const GlobalOptions& global, BenchCurateOptions o) {
   apply_global_options(global);
-  const std::string name =
-      o.modality.empty() ? first_video_modality(load_config(o.config.file, o.config.overrides)) : o.modality;
+  const std::string& name = o.modality;
   // The plugin encodes with the same settings that ffmpeg is given.
   o.config.overrides.push_back(fmt::format("modalities.{}.crf={}", name, o.bench.crf));
   o.config.overrides.push_back(fmt::format("modalities.{}.preset={}", name, o.bench.preset));
@@ -156,9 +149,10 @@ void add_cmd_bench(CLI::App& app, GlobalOptions& global) {
   CLI::App* curate = bench->add_subcommand(
       "curate", "frames/s of decode + resize + encode into clips, against the ffmpeg CLI on the same input");
   add_config_options(*curate, c->config, /*file_required=*/false);
-  curate->add_option("--modality", c->modality,
-                     "the video modality whose curation is timed; its config has crf and preset keys "
-                     "(default: the config's first video modality)");
+  curate
+      ->add_option("--modality", c->modality,
+                   "the video modality whose curation is timed; its config gives ffmpeg's crf and preset (rgb)")
+      ->required();
   curate->add_option("--input", c->bench.input, "video file (default: a generated 640x480 30 FPS video)");
   curate->add_option("--seconds", c->bench.seconds, "length of the generated video")->check(positive_number());
   curate->add_option("--threads", c->bench.threads, "codec threads, both sides")->check(positive_number());

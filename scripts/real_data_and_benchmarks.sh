@@ -81,7 +81,7 @@ rm -rf "$runs/tokens"
 
 "$egom2p" bench runtime --config "$here/configs/default.yaml"
 "$egom2p" bench synth --config "$here/configs/synth/default.yaml"
-"$egom2p" bench curate --config "$here/configs/default.yaml"
+"$egom2p" bench curate --modality rgb --config "$here/configs/default.yaml"
 for m in cam gaze rgb depth; do "$egom2p" bench tokenizer --modality $m --config "$here/configs/default.yaml"; done
 "$egom2p" bench tokendb --config "$here/configs/default.yaml" --tokens 1e8 --out "$runs/bench_tokendb"
 "$egom2p" bench sampler --config "$here/configs/pretrain/tiny.yaml" --db "$runs/tokens"

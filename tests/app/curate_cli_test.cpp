@@ -60,7 +60,7 @@ TEST_CASE("CLI: egom2p curate writes clips and a summary, resumes, reports failu
 }
 
 TEST_CASE("CLI: bench curate prints egom2p and ffmpeg frames/s and their ratio", "[app][cli][curate]") {
-  auto r = egom2p_cli("bench curate --seconds 2 --preset ultrafast");
+  auto r = egom2p_cli("bench curate --modality rgb --seconds 2 --preset ultrafast");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("egom2p") && Contains("source frames/s"));
