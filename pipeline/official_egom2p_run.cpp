@@ -177,7 +177,7 @@ ImportReport import_official_egom2p(const std::string& checkpoint, const std::st
   TokenManifest manifest;
   manifest.complete = true;
   manifest.source = checkpoint;
-  ImportReport report{info.name};
+  ImportReport report{info.name, 0, ""};
   for (const auto& m : info.modalities) {
     const TokenLayout layout = config.modality(m.name).layout();
     EGOM2P_CHECK(layout.num_tokens() == m.num_tokens, DataError,

@@ -208,7 +208,7 @@ void run_pretrain(Config& config, const PretrainRequest& request) {
         const TokenBatch batch = to_device(loader.next(), rc.device);
         AutocastScope autocast(bf16);
         const models::EgoM2POutput out = model->forward(batch);
-        LossTerms terms{out.loss};
+        LossTerms terms{out.loss, {}, 0};
         // Every modality with targets somewhere in the global batch has a term on every rank.
         for (size_t m = 0; m < out.modality_ce.size(); ++m)
           if (out.modality_ce[m].defined()) terms.logged["loss_" + model->modalities()[m].name] = out.modality_ce[m];

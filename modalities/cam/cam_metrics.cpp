@@ -98,15 +98,27 @@ double rre_deg(const std::vector<Eigen::Matrix4d>& gt, const std::vector<Eigen::
   return trajectory_errors(gt, est, a).rre.rmse;
 }
 
+namespace {
+// The index of the time in sorted `t` nearest `x`, the earlier of two equally near (numpy's argmin).
+size_t nearest_index(const std::vector<double>& t, double x) {
+  const size_t i = static_cast<size_t>(std::lower_bound(t.begin(), t.end(), x) - t.begin());
+  if (i == t.size()) return t.size() - 1;
+  if (i > 0 && std::abs(x - t[i - 1]) <= std::abs(t[i] - x)) return i - 1;
+  return i;
+}
+}  // namespace
+
 std::vector<std::pair<size_t, size_t>> associate(const std::vector<double>& gt_t, const std::vector<double>& est_t,
                                                  double max_dt) {
   std::vector<std::pair<size_t, size_t>> pairs;
-  size_t g = 0;
-  for (size_t e = 0; e < est_t.size(); ++e) {
-    // The ground-truth sample nearest est_t[e], at or after the last one used.
-    while (g + 1 < gt_t.size() && std::abs(gt_t[g + 1] - est_t[e]) <= std::abs(gt_t[g] - est_t[e])) ++g;
-    if (g < gt_t.size() && std::abs(gt_t[g] - est_t[e]) <= max_dt && (pairs.empty() || pairs.back().first != g))
-      pairs.emplace_back(g, e);
+  if (gt_t.empty() || est_t.empty()) return pairs;
+  const bool est_longer = est_t.size() > gt_t.size();  // evo iterates over the shorter
+  const std::vector<double>& shorter = est_longer ? gt_t : est_t;
+  const std::vector<double>& longer = est_longer ? est_t : gt_t;
+  for (size_t s = 0; s < shorter.size(); ++s) {
+    const size_t l = nearest_index(longer, shorter[s]);
+    if (std::abs(longer[l] - shorter[s]) > max_dt) continue;
+    pairs.emplace_back(est_longer ? s : l, est_longer ? l : s);
   }
   return pairs;
 }

@@ -46,8 +46,10 @@ double ate(const std::vector<Eigen::Matrix4d>& gt, const std::vector<Eigen::Matr
 double rte(const std::vector<Eigen::Matrix4d>& gt, const std::vector<Eigen::Matrix4d>& est, Alignment a);
 double rre_deg(const std::vector<Eigen::Matrix4d>& gt, const std::vector<Eigen::Matrix4d>& est, Alignment a);
 
-/// Pairs (gt index, est index) matched by nearest timestamp within max_dt, one-to-one, in time
-/// order (evo's association of TUM trajectories).
+/// Pairs (gt index, est index) as evo's associate_trajectories makes them: each pose of the
+/// shorter trajectory (the estimate when both are as long) takes the nearest pose of the other,
+/// the earlier of two equally near, when within max_dt; two poses may share one. In the shorter
+/// one's order; times sorted.
 std::vector<std::pair<size_t, size_t>> associate(const std::vector<double>& gt_t, const std::vector<double>& est_t,
                                                  double max_dt);
 

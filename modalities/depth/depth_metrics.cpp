@@ -14,8 +14,10 @@ DepthErrors sequence_depth_errors(const at::Tensor& disparity, const at::Tensor&
   at::Tensor m = g.gt(1e-3).logical_and(g.lt(max_depth));
   if (valid.defined()) m = m.logical_and(valid.to(at::kBool).expand_as(g));
   DepthErrors e;
-  e.alignment = fit_disparity_scale_shift(disparity, g, m);
-  const at::Tensor d = (disparity.to(at::kDouble) * e.alignment.scale + e.alignment.shift).clamp_min(1e-3).reciprocal();
+  const at::Tensor p = disparity.to(at::kDouble).clamp_min(1e-3);
+  e.alignment = fit_disparity_scale_shift(p, g, m);
+  // A pixel whose aligned disparity is near 0 counts at the maximum depth, not hundreds of metres.
+  const at::Tensor d = (p * e.alignment.scale + e.alignment.shift).clamp_min(1e-3).reciprocal().clamp(1e-3, max_depth);
   const at::Tensor safe_g = at::where(m, g, at::ones_like(g));
   const at::Tensor rel = ((d - safe_g).abs() / safe_g).masked_fill(m.logical_not(), 0);
   const at::Tensor within = at::max(d / safe_g, safe_g / d).lt(1.25).logical_and(m);

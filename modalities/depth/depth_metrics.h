@@ -1,9 +1,10 @@
 #pragma once
-// Video-depth metrics (design.md §11, the DepthCrafter benchmark): the prediction is a relative
-// disparity; one least-squares scale and shift per sequence maps it onto the ground truth's
-// disparity (1 / depth) over the valid pixels (1e-3 < gt < max depth); depth = 1 / max(s p + t,
-// 1e-3); AbsRel = mean |d - g| / g and delta<1.25 = mean(max(d / g, g / d) < 1.25), per frame,
-// then averaged over frames. Public functions for tests, `egom2p metrics depth` and evaluation.
+// Video-depth metrics (design.md §11, as DepthCrafter's benchmark/eval/eval.py computes them):
+// the prediction p is a relative disparity, clipped to >= 1e-3; one least-squares scale and shift
+// per sequence maps it onto the ground truth's disparity (1 / depth) over the valid pixels (1e-3 <
+// gt < max depth); depth d = 1 / max(s p + t, 1e-3), clipped to [1e-3, max depth]; AbsRel =
+// mean |d - g| / g and delta<1.25 = mean(max(d / g, g / d) < 1.25), per frame, then averaged
+// over frames. Public functions for tests, `egom2p metrics depth` and evaluation.
 
 #include "data/depth_codec.h"
 

@@ -109,7 +109,7 @@ void run_egom2p() {
     maybe_fault(step);
     const TokenBatch batch = stream.batch(step * t.accumulation + m, micro / world, collectives().rank(), world);
     const models::EgoM2POutput out = model->forward(batch);
-    LossTerms terms{out.loss};
+    LossTerms terms{out.loss, {}, 0};
     for (size_t k = 0; k < out.modality_ce.size(); ++k)
       if (out.modality_ce[k].defined()) terms.logged["loss_" + model->modalities()[k].name] = out.modality_ce[k];
     if (extra_term) terms.logged["extra"] = at::scalar_tensor(1.0);  // a term the other ranks lack

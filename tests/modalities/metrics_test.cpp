@@ -91,6 +91,17 @@ TEST_CASE("cam metrics: association by nearest timestamp within max_dt", "[unit]
   CHECK(pairs[3].second == 4);  // 0.2 has no partner
 }
 
+TEST_CASE("cam metrics: association as evo's, two poses may share their nearest", "[unit][metrics]") {
+  // The estimate is the shorter: each of its poses takes the nearest ground truth within 10 ms.
+  const std::vector<double> gt{0.0, 0.5, 1.0, 1.5};
+  const std::vector<double> est{0.004, 0.006, 1.0};
+  using Pairs = std::vector<std::pair<size_t, size_t>>;
+  CHECK(cam::associate(gt, est, 0.01) == Pairs{{0, 0}, {0, 1}, {2, 2}});
+  // The ground truth is the shorter: its poses pick from the estimate, the earlier of two equally
+  // near (0.25 between 0 and 0.5); 2.0 has none within 0.3 s.
+  CHECK(cam::associate({0.25, 2.0, 3.0}, {0.0, 0.5, 1.0, 2.9, 4.0}, 0.3) == Pairs{{0, 0}, {2, 3}});
+}
+
 TEST_CASE("cam metrics: real TUM fr1/xyz RGBDSLAM estimate against its ground truth", "[unit][metrics][realdata]") {
   const std::string gt_path = test::realdata("trajectories/tum_fr1_xyz_groundtruth.txt");
   const std::string est_path = test::realdata("trajectories/tum_fr1_xyz_rgbdslam_estimate.txt");
@@ -146,11 +157,11 @@ TEST_CASE("gaze mse: only valid frames count", "[unit][metrics]") {
 TEST_CASE("depth metrics: the per-sequence alignment recovers a known scale and shift exactly", "[unit][metrics]") {
   at::manual_seed(0);
   const at::Tensor gt = at::rand({4, 1, 8, 8}, at::kDouble) * 4 + 1;  // metres
-  const at::Tensor disparity = (gt.reciprocal() - 0.3) / 2.5;         // 2.5 p + 0.3 = 1 / gt
+  const at::Tensor disparity = (gt.reciprocal() + 0.1) / 2.5;         // 2.5 p - 0.1 = 1 / gt, p > 0
   const at::Tensor valid = at::ones({4, 1, 8, 8}, at::kBool);
   const depth::ScaleShift a = depth::fit_disparity_scale_shift(disparity, gt, valid);
   CHECK(a.scale == Approx(2.5).epsilon(1e-12));
-  CHECK(a.shift == Approx(0.3).epsilon(1e-12));
+  CHECK(a.shift == Approx(-0.1).epsilon(1e-12));
   const depth::DepthErrors e = depth::sequence_depth_errors(disparity, gt, valid);
   CHECK(e.abs_rel == Approx(0).margin(1e-12));
   CHECK(e.delta1 == 1.0);
@@ -165,13 +176,13 @@ TEST_CASE("depth metrics: the per-sequence alignment recovers a known scale and 
 }
 
 TEST_CASE("depth metrics: AbsRel and delta on a hand-made case", "[unit][metrics]") {
-  // Disparity p = 0, 1, 2 against gt 1, 0.5, 0.25 m (1 / gt = 1, 2, 4): least squares gives
-  // s = 1.5, t = 5/6, so depths 6/5, 3/7, 6/23; one more pixel is beyond max depth and ignored.
-  const at::Tensor p = at::tensor({0.0, 1.0, 2.0, 7.0}, at::kDouble).view({1, 4});
+  // Disparity p = 1, 2, 3 against gt 1, 0.5, 0.25 m (1 / gt = 1, 2, 4): least squares gives
+  // s = 1.5, t = -2/3, so depths 6/5, 3/7, 6/23; one more pixel is beyond max depth and ignored.
+  const at::Tensor p = at::tensor({1.0, 2.0, 3.0, 7.0}, at::kDouble).view({1, 4});
   const at::Tensor gt = at::tensor({1.0, 0.5, 0.25, 50.0}, at::kDouble).view({1, 4});
   const depth::DepthErrors e = depth::sequence_depth_errors(p, gt, {}, /*max_depth=*/10);
   CHECK(e.alignment.scale == Approx(1.5));
-  CHECK(e.alignment.shift == Approx(5.0 / 6));
+  CHECK(e.alignment.shift == Approx(-2.0 / 3));
   CHECK(e.abs_rel == Approx((0.2 + (0.5 - 3.0 / 7) / 0.5 + (6.0 / 23 - 0.25) / 0.25) / 3));
   CHECK(e.delta1 == 1.0);  // ratios 1.2, 1.17, 1.04
   // Two frames, per-frame averaging: s = 1.25, t = -0.125 fit frame 0 exactly (depth 2) and give
@@ -183,6 +194,28 @@ TEST_CASE("depth metrics: AbsRel and delta on a hand-made case", "[unit][metrics
   CHECK(e2.alignment.scale == Approx(1.25));
   CHECK(e2.abs_rel == Approx(1.0 / 6));
   CHECK(e2.delta1 == Approx(0.5));
+}
+
+TEST_CASE("depth metrics: DepthCrafter's clips, of the prediction and of the aligned depth", "[unit][metrics]") {
+  // 1 / gt = 0.1, 0.1, 10 against p = 1, 2, 3: s = 4.95, t = -6.5. Pixel 0's aligned disparity
+  // is -1.55: depth 1 / 1e-3 = 1000 m, clipped to the maximum depth 20 m (AbsRel 1, not 99).
+  const at::Tensor gt = at::tensor({10.0, 10.0, 0.1}, at::kDouble).view({1, 3});
+  const depth::DepthErrors e =
+      depth::sequence_depth_errors(at::tensor({1.0, 2.0, 3.0}, at::kDouble).view({1, 3}), gt, {}, 20);
+  CHECK(e.alignment.scale == Approx(4.95));
+  CHECK(e.alignment.shift == Approx(-6.5));
+  CHECK(e.abs_rel == Approx((1.0 + (10 - 1 / 3.4) / 10 + (1 / 8.35 - 0.1) / 0.1) / 3));
+  CHECK(e.delta1 == Approx(1.0 / 3));  // 1/8.35 m against 0.1 m: ratio 1.198
+  // A prediction of 0 enters the fit as 1e-3.
+  const at::Tensor gt2 = at::tensor({1.0, 0.5, 0.25}, at::kDouble).view({1, 3});
+  const depth::DepthErrors z =
+      depth::sequence_depth_errors(at::tensor({0.0, 1.0, 2.0}, at::kDouble).view({1, 3}), gt2, {}, 10);
+  const double p0 = 1e-3, pm = (p0 + 3.0) / 3, ym = 7.0 / 3;
+  const double s = ((p0 - pm) * (1 - ym) + (1 - pm) * (2 - ym) + (2 - pm) * (4 - ym)) /
+                   ((p0 - pm) * (p0 - pm) + (1 - pm) * (1 - pm) + (2 - pm) * (2 - pm));
+  CHECK(z.alignment.scale == Approx(s).epsilon(1e-12));
+  CHECK(z.alignment.shift == Approx(ym - s * pm).epsilon(1e-12));
+  CHECK(z.alignment.scale != Approx(1.5).epsilon(1e-6));  // the unclipped fit's
 }
 
 TEST_CASE("rgb metrics: PSNR of a known offset, SSIM of identical frames", "[unit][metrics]") {

@@ -59,7 +59,11 @@ TEST_CASE("EgoM2P: a tiny model overfits one fixed batch", "[unit][egom2p_traini
   egom2p::test::TempDir dir;
   Trainer trainer(train_config(150), *m, dir.path().string());
   const double first = m->forward(fixed).loss.item<double>();
-  const TrainResult r = trainer.fit([&](int64_t, int64_t) { return LossTerms{m->forward(fixed).loss}; }, {}, false);
+  const TrainResult r = trainer.fit(
+      [&](int64_t, int64_t) {
+        return LossTerms{m->forward(fixed).loss, {}, 0};
+      },
+      {}, false);
   INFO("loss " << first << " -> " << r.last_train.at("loss"));
   CHECK(first > 2.0);  // ~ln 16 at the start
   CHECK(r.last_train.at("loss") < 0.05);
@@ -70,7 +74,7 @@ TEST_CASE("EgoM2P: 2N steps equal N steps, resume, N steps (fp32)", "[unit][egom
   const DirichletSampler sampler(sampler_config());
   const SampleStream stream(source, sampler, 5);
   auto step_fn = [&](EgoM2P& m) {
-    return [&](int64_t step, int64_t) { return LossTerms{m->forward(stream.batch(step, 8)).loss}; };
+    return [&](int64_t step, int64_t) { return LossTerms{m->forward(stream.batch(step, 8)).loss, {}, 0}; };
   };
   egom2p::test::TempDir a, b;
   EgoM2P full = model(2);
