@@ -22,6 +22,7 @@ struct MetricsCamOptions {
   std::string align = "sim3";
   double max_dt = 0.01;
   int64_t delta = 1;
+  bool all_pairs = false;
 };
 
 void print_stats(const std::string& title, const cam::ErrorStats& s) {
@@ -42,15 +43,17 @@ void run_metrics_cam(const GlobalOptions& global, const MetricsCamOptions& o) {
   const cam::Alignment align = cam::parse_alignment(o.align);
   const PoseStream gt = data::read_tum_trajectory(o.gt, geometry::PoseConvention{});
   const PoseStream est = data::read_tum_trajectory(o.est, geometry::PoseConvention{});
-  const cam::TrajectoryComparison c = cam::compare_trajectories(gt, est, align, o.max_dt, o.delta, o.gt, o.est);
+  const cam::TrajectoryComparison c =
+      cam::compare_trajectories(gt, est, align, o.max_dt, o.delta, o.all_pairs, o.gt, o.est);
   const cam::TrajectoryErrors& r = c.errors;
   fmt::print("metrics cam: {} of {} estimated poses matched within {} s; alignment {}", c.matched, est.t.size(),
              o.max_dt, cam::to_string(align));
   if (align != cam::Alignment::kNone) fmt::print(" (scale {:.6f})", r.alignment.scale);
   fmt::print("\n");
   print_stats("APE w.r.t. translation part (m)", r.ate);
-  print_stats(fmt::format("RPE w.r.t. translation part (m), delta {} frame(s)", o.delta), r.rte);
-  print_stats(fmt::format("RPE w.r.t. rotation angle (deg), delta {} frame(s)", o.delta), r.rre);
+  const std::string pairs = o.all_pairs ? "all pairs" : "consecutive pairs";
+  print_stats(fmt::format("RPE w.r.t. translation part (m), delta {} frame(s), {}", o.delta, pairs), r.rte);
+  print_stats(fmt::format("RPE w.r.t. rotation angle (deg), delta {} frame(s), {}", o.delta, pairs), r.rre);
   fmt::print("metrics cam: ATE {:.6f} m  RTE {:.6f} m  RRE {:.6f} deg (RMSE)\n", r.ate.rmse, r.rte.rmse, r.rre.rmse);
 }
 
@@ -94,6 +97,8 @@ void add_cmd_metrics(CLI::App& app, GlobalOptions& global) {
   cam_cmd->add_option("--max-dt", o->max_dt, "largest timestamp difference of an associated pair, s")
       ->check(positive_number());
   cam_cmd->add_option("--delta", o->delta, "frames between the poses of an RPE pair")->check(positive_number());
+  cam_cmd->add_flag("--all-pairs", o->all_pairs,
+                    "RPE over every pair (i, i + delta), as evo's --all_pairs (default: consecutive pairs)");
   cam_cmd->callback([&global, o] { run_metrics_cam(global, *o); });
 
   // The clip-folder metrics: one command per built-in modality without one of its own (cam's

@@ -50,7 +50,7 @@ double rotation_angle_deg(const Eigen::Matrix3d& r) {
 }  // namespace
 
 TrajectoryErrors trajectory_errors(const std::vector<Eigen::Matrix4d>& gt, const std::vector<Eigen::Matrix4d>& est,
-                                   Alignment alignment, int64_t delta) {
+                                   Alignment alignment, int64_t delta, bool all_pairs) {
   EGOM2P_CHECK(gt.size() == est.size(), DataError, "camera metrics: {} ground-truth poses vs {} estimated", gt.size(),
                est.size());
   EGOM2P_CHECK(gt.size() >= 2, DataError, "camera metrics need at least 2 poses, got {}", gt.size());
@@ -74,7 +74,9 @@ TrajectoryErrors trajectory_errors(const std::vector<Eigen::Matrix4d>& gt, const
     aligned[i] = p;
     out.ate_m.push_back((p.topRightCorner<3, 1>() - gt[i].topRightCorner<3, 1>()).norm());
   }
-  for (size_t i = 0; i + static_cast<size_t>(delta) < n; ++i) {
+  // evo's pairs: consecutive ones (0, d), (d, 2d), ...; with all_pairs every (i, i + d).
+  const size_t step = all_pairs ? 1 : static_cast<size_t>(delta);
+  for (size_t i = 0; i + static_cast<size_t>(delta) < n; i += step) {
     const size_t j = i + static_cast<size_t>(delta);
     const Eigen::Matrix4d q = geometry::invert_rigid(gt[i]) * gt[j];
     const Eigen::Matrix4d p = geometry::invert_rigid(aligned[i]) * aligned[j];
@@ -124,8 +126,8 @@ std::vector<std::pair<size_t, size_t>> associate(const std::vector<double>& gt_t
 }
 
 TrajectoryComparison compare_trajectories(const PoseStream& ground_truth, const PoseStream& estimate,
-                                          Alignment alignment, double max_dt, int64_t delta, const std::string& gt_name,
-                                          const std::string& est_name) {
+                                          Alignment alignment, double max_dt, int64_t delta, bool all_pairs,
+                                          const std::string& gt_name, const std::string& est_name) {
   const auto pairs = associate(ground_truth.t, estimate.t, max_dt);
   EGOM2P_CHECK(pairs.size() >= 3, DataError,
                "{} and {}: only {} poses match within --max-dt {} s (timestamps in the same clock and unit?)", gt_name,
@@ -135,7 +137,7 @@ TrajectoryComparison compare_trajectories(const PoseStream& ground_truth, const 
     g.push_back(ground_truth.world_from_cam[gi]);
     e.push_back(estimate.world_from_cam[ei]);
   }
-  return {pairs.size(), trajectory_errors(g, e, alignment, delta)};
+  return {pairs.size(), trajectory_errors(g, e, alignment, delta, all_pairs)};
 }
 
 }  // namespace egom2p::cam

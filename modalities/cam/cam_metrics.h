@@ -36,10 +36,12 @@ struct TrajectoryErrors {
 };
 
 /// Errors of `estimate` against `ground_truth` (world_from_cam, same length, already
-/// associated). DataError for fewer than 2 poses (3 with alignment) or a degenerate alignment.
+/// associated). RPE pairs as evo's: consecutive (0, d), (d, 2d), ... or, `all_pairs`, every
+/// (i, i + d) (evo's --all_pairs). DataError for fewer than 2 poses (3 with alignment) or a
+/// degenerate alignment.
 TrajectoryErrors trajectory_errors(const std::vector<Eigen::Matrix4d>& ground_truth,
-                                   const std::vector<Eigen::Matrix4d>& estimate, Alignment alignment,
-                                   int64_t delta = 1);
+                                   const std::vector<Eigen::Matrix4d>& estimate, Alignment alignment, int64_t delta = 1,
+                                   bool all_pairs = false);
 
 /// RMSE conveniences.
 double ate(const std::vector<Eigen::Matrix4d>& gt, const std::vector<Eigen::Matrix4d>& est, Alignment a);
@@ -62,7 +64,7 @@ struct TrajectoryComparison {
 /// Associates `estimate` with `ground_truth` by timestamp (associate) and measures the pairs.
 /// DataError naming both sources when fewer than 3 poses match.
 TrajectoryComparison compare_trajectories(const PoseStream& ground_truth, const PoseStream& estimate,
-                                          Alignment alignment, double max_dt, int64_t delta, const std::string& gt_name,
-                                          const std::string& est_name);
+                                          Alignment alignment, double max_dt, int64_t delta, bool all_pairs,
+                                          const std::string& gt_name, const std::string& est_name);
 
 }  // namespace egom2p::cam

@@ -91,6 +91,25 @@ TEST_CASE("cam metrics: association by nearest timestamp within max_dt", "[unit]
   CHECK(pairs[3].second == 4);  // 0.2 has no partner
 }
 
+TEST_CASE("cam metrics: RPE pairs for delta > 1, consecutive as evo's default or all of them", "[unit][metrics]") {
+  // Poses along x at 0, 1, 2, 3, 4 m; the estimate moves 1.5 m per frame instead.
+  std::vector<Eigen::Matrix4d> gt, est;
+  for (int i = 0; i < 5; ++i) {
+    Eigen::Matrix4d g = Eigen::Matrix4d::Identity(), e = Eigen::Matrix4d::Identity();
+    g(0, 3) = i;
+    e(0, 3) = 1.5 * i;
+    gt.push_back(g);
+    est.push_back(e);
+  }
+  const cam::TrajectoryErrors consecutive = cam::trajectory_errors(gt, est, cam::Alignment::kNone, 2);
+  CHECK(consecutive.rte.count == 2);           // (0, 2), (2, 4)
+  CHECK(consecutive.rte.rmse == Approx(1.0));  // 3 m against 2 m
+  const cam::TrajectoryErrors all = cam::trajectory_errors(gt, est, cam::Alignment::kNone, 2, true);
+  CHECK(all.rte.count == 3);  // (0, 2), (1, 3), (2, 4)
+  CHECK(all.rte.rmse == Approx(1.0));
+  CHECK(cam::trajectory_errors(gt, est, cam::Alignment::kNone, 1).rte.count == 4);
+}
+
 TEST_CASE("cam metrics: association as evo's, two poses may share their nearest", "[unit][metrics]") {
   // The estimate is the shorter: each of its poses takes the nearest ground truth within 10 ms.
   const std::vector<double> gt{0.0, 0.5, 1.0, 1.5};
@@ -108,7 +127,8 @@ TEST_CASE("cam metrics: real TUM fr1/xyz RGBDSLAM estimate against its ground tr
   if (gt_path.empty() || est_path.empty()) return;
   const PoseStream gt = data::read_tum_trajectory(gt_path, {});
   const PoseStream est = data::read_tum_trajectory(est_path, {});
-  const cam::TrajectoryComparison c = cam::compare_trajectories(gt, est, cam::Alignment::kSim3, 0.01, 1, "gt", "est");
+  const cam::TrajectoryComparison c =
+      cam::compare_trajectories(gt, est, cam::Alignment::kSim3, 0.01, 1, false, "gt", "est");
   CHECK(c.matched > 700);
   const cam::TrajectoryErrors& r = c.errors;
   // A good RGB-D SLAM on a slow handheld sequence: about a centimetre.
@@ -116,7 +136,8 @@ TEST_CASE("cam metrics: real TUM fr1/xyz RGBDSLAM estimate against its ground tr
   CHECK(r.ate.rmse < 0.03);
   CHECK(r.alignment.scale == Approx(1).margin(0.05));
   CHECK(r.rre.rmse < 2.0);
-  const cam::TrajectoryComparison raw = cam::compare_trajectories(gt, est, cam::Alignment::kNone, 0.01, 1, "gt", "est");
+  const cam::TrajectoryComparison raw =
+      cam::compare_trajectories(gt, est, cam::Alignment::kNone, 0.01, 1, false, "gt", "est");
   CHECK(raw.matched == c.matched);
   CHECK(raw.errors.ate.rmse > r.ate.rmse);
 }
@@ -129,9 +150,9 @@ TEST_CASE("cam metrics: trajectories that share under 3 timestamps are refused, 
     gt.world_from_cam.push_back(Eigen::Matrix4d::Identity());
     est.world_from_cam.push_back(Eigen::Matrix4d::Identity());
   }
-  CHECK_THROWS_WITH(cam::compare_trajectories(gt, est, cam::Alignment::kSim3, 0.01, 1, "a.txt", "b.txt"),
+  CHECK_THROWS_WITH(cam::compare_trajectories(gt, est, cam::Alignment::kSim3, 0.01, 1, false, "a.txt", "b.txt"),
                     Catch::Contains("a.txt and b.txt: only 2 poses match within --max-dt 0.01 s"));
-  CHECK(cam::compare_trajectories(gt, est, cam::Alignment::kNone, 0.06, 1, "a.txt", "b.txt").matched == 5);
+  CHECK(cam::compare_trajectories(gt, est, cam::Alignment::kNone, 0.06, 1, false, "a.txt", "b.txt").matched == 5);
 }
 
 TEST_CASE("gaze mse: only valid frames count", "[unit][metrics]") {
