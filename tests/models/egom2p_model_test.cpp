@@ -407,9 +407,14 @@ TEST_CASE("EgoM2P: model.attention_init mimetic starts each attention's keys as 
     CHECK(self_margin(m[i]) > 2.0);
     CHECK(std::abs(self_margin(x[i])) < 1.0);
   }
-  // A copy, not a tie: the keys train apart from the queries.
-  m[0].first.add_(1.0);
-  CHECK_FALSE(same(m[0].first, m[0].second, 1e-3));
+  // A copy, not a tie: moving a query projection leaves its key projection where it was, so the
+  // two train apart (the cross-attentions' q and kv are separate parameters that a tie would join).
+  for (const auto& [query, key] : m) {
+    const at::Tensor key_before = key.clone();
+    query.add_(1.0);
+    CHECK(torch::equal(key, key_before));
+    CHECK_FALSE(same(query, key, 1e-3));
+  }
   c.attention_init = "fancy";
   CHECK_THROWS_WITH(small_model(c), Catch::Contains("model.attention_init: 'fancy'"));
   EgoM2PConfig bad;

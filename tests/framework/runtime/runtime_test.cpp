@@ -25,10 +25,17 @@ TEST_CASE("init_runtime: threads from config, 0 = all cores", "[framework][runti
   CHECK(at::get_num_threads() == ctx.num_threads);
 }
 
-TEST_CASE("init_runtime: a CUDA device without CUDA is a usage error", "[framework][runtime]") {
+TEST_CASE("init_runtime: a CUDA device is used where CUDA is built in, a usage error elsewhere",
+          "[framework][runtime]") {
   RuntimeConfig rc;
   rc.device = "cuda:0";
-  if (!at::hasCUDA()) CHECK_THROWS_AS(init_runtime(rc, 0, ""), UsageError);
+  if (at::hasCUDA()) {
+    CHECK(init_runtime(rc, 0, "").device.is_cuda());
+  } else {
+    CHECK_THROWS_AS(init_runtime(rc, 0, ""), UsageError);
+    CHECK_THROWS_WITH(init_runtime(rc, 0, ""),
+                      Catch::Contains("runtime.device is 'cuda:0' but this LibTorch build has no CUDA"));
+  }
 }
 
 TEST_CASE("tune_allocator: large blocks come from the heap, not mmap", "[framework][runtime]") {
