@@ -125,14 +125,18 @@ class CamModality final : public models::SequenceModalityBase {
     return {values, at::ones({format_.num_frames}, at::kBool)};
   }
 
-  /// ATE / RTE / RRE per clip, averaged over clips: Sim(3)-aligned (design.md §11) and, with the
-  /// suffix `_unaligned`, as estimated (how the static baseline is judged, and the model beside it).
+  /// ATE / RTE / RRE per clip, averaged over clips: Sim(3)-aligned (design.md §11) over the clips
+  /// where the alignment is defined, and, with the suffix `_unaligned`, as estimated over all
+  /// (how the static baseline is judged, and the model beside it). `sim3_degenerate`: the fraction
+  /// of clips whose estimate is (nearly) static, so that Sim(3) is undefined and they have no
+  /// aligned errors.
   std::map<std::string, double> metrics(const ClipSignal& pred, const ClipSignal& gt) const override {
     EGOM2P_CHECK(pred.values.sizes() == gt.values.sizes() && pred.values.dim() == 3, DataError,
                  "cam metrics: expected [N, frames, 9] predictions and ground truth");
     const at::Tensor p = pred.values.to(at::kDouble).contiguous(), g = gt.values.to(at::kDouble).contiguous();
     std::map<std::string, double> sum;
     const int64_t n = p.size(0);
+    int64_t aligned = 0;
     for (int64_t i = 0; i < n; ++i) {
       std::vector<Eigen::Matrix4d> a, b;
       for (int64_t k = 0; k < p.size(1); ++k) {
@@ -140,20 +144,20 @@ class CamModality final : public models::SequenceModalityBase {
         b.push_back(geometry::pose_from_9d(geometry::Vector9d(g[i][k].data_ptr<double>())));
       }
       const TrajectoryErrors none = trajectory_errors(b, a, Alignment::kNone);
-      TrajectoryErrors sim3;
-      try {
-        sim3 = trajectory_errors(b, a, Alignment::kSim3);
-      } catch (const DataError&) {  // a (nearly) static estimate: Sim(3) is degenerate, compare as is
-        sim3 = none;
-      }
-      sum["ate_m"] += sim3.ate.rmse;
-      sum["rte_m"] += sim3.rte.rmse;
-      sum["rre_deg"] += sim3.rre.rmse;
       sum["ate_m_unaligned"] += none.ate.rmse;
       sum["rte_m_unaligned"] += none.rte.rmse;
       sum["rre_deg_unaligned"] += none.rre.rmse;
+      try {
+        const TrajectoryErrors sim3 = trajectory_errors(b, a, Alignment::kSim3);
+        sum["ate_m"] += sim3.ate.rmse;
+        sum["rte_m"] += sim3.rte.rmse;
+        sum["rre_deg"] += sim3.rre.rmse;
+        ++aligned;
+      } catch (const DataError&) {  // a (nearly) static estimate: Sim(3) is degenerate
+      }
     }
-    for (auto& [k, v] : sum) v /= static_cast<double>(n);
+    for (auto& [k, v] : sum) v /= static_cast<double>(k.find("_unaligned") != std::string::npos ? n : aligned);
+    sum["sim3_degenerate"] = static_cast<double>(n - aligned) / static_cast<double>(n);
     return sum;
   }
 

@@ -87,7 +87,15 @@ TEST_CASE("Builtin modalities: baselines are the static camera, centre gaze, mea
   const double rms = at::linspace(0, 0.59, 60).pow(2).mean().sqrt().item<double>();
   CHECK(m.at("ate_m_unaligned") == Approx(rms).epsilon(1e-5));
   CHECK(m.at("rte_m_unaligned") == Approx(0.01).epsilon(1e-4));
-  CHECK(m.at("rre_deg") == Approx(0).margin(1e-6));
+  CHECK(m.at("rre_deg_unaligned") == Approx(0).margin(1e-6));
+  // A static estimate has no Sim(3) alignment: no aligned errors, and flagged as such.
+  CHECK(m.count("ate_m") == 0);
+  CHECK(m.count("rre_deg") == 0);
+  CHECK(m.at("sim3_degenerate") == 1.0);
+  // The ground truth against itself: aligned everywhere, and 0.
+  const auto self = ModalityRegistry::global().create("cam")->metrics(cam_gt, cam_gt);
+  CHECK(self.at("sim3_degenerate") == 0.0);
+  CHECK(self.at("ate_m") == Approx(0).margin(1e-9));
   // gaze: the image centre.
   const auto [gaze_name, centre] = baseline("gaze", {at::rand({3, 60, 2}), at::ones({3, 60}, at::kBool)});
   CHECK(gaze_name == "centre gaze");
