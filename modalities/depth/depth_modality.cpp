@@ -184,7 +184,9 @@ class DepthModality final : public models::VideoModalityBase {
   }
 
   /// AbsRel and delta<1.25 (design.md §11) per clip, averaged: the prediction's normalized inverse
-  /// depth is the disparity, aligned per clip; ground truth back in metres through its range.
+  /// depth, mapped from the signal's [-1, 1] to [0, 1] (the relative disparity DepthCrafter's
+  /// benchmark clips at 1e-3), is the disparity, aligned per clip; ground truth back in metres
+  /// through its range.
   std::map<std::string, double> metrics(const ClipSignal& pred, const ClipSignal& gt) const override {
     EGOM2P_CHECK(pred.values.sizes() == gt.values.sizes() && gt.values.dim() == 5, DataError,
                  "depth metrics: expected [N, {}, 1, {}, {}] prediction and ground truth", format_.num_frames,
@@ -198,7 +200,8 @@ class DepthModality final : public models::VideoModalityBase {
       const at::Tensor inv = (gt.values[i].to(at::kDouble) + 1) * 0.5 * (hi - lo) + lo;
       const at::Tensor valid = gt.valid[i].to(at::kBool).logical_and(inv.gt(0));
       const at::Tensor depth = at::where(valid, inv, at::ones_like(inv)).reciprocal();
-      const DepthErrors e = sequence_depth_errors(pred.values[i], depth, valid, max_depth_);
+      const at::Tensor disparity = (pred.values[i].to(at::kDouble) + 1) * 0.5;
+      const DepthErrors e = sequence_depth_errors(disparity, depth, valid, max_depth_);
       abs_rel += e.abs_rel;
       delta1 += e.delta1;
     }

@@ -114,6 +114,13 @@ TEST_CASE("Builtin modalities: baselines are the static camera, centre gaze, mea
   CHECK(mean_depth.values[0].eq(0.25).all().item<bool>());
   CHECK(mean_depth.values[1].sub(-0.5).abs().max().item<float>() < 1e-6);
   CHECK(mean_depth.range.defined());
+  // The ground truth against itself, its signal across (-1, 1]: exact. (The signal enters the
+  // metrics as a [0, 1] relative disparity; clipped at 1e-3 as it is, its far half would be lost.)
+  at::Tensor ramp = at::linspace(-0.98, 1, ds.width).expand({1, ds.num_frames, 1, ds.height, ds.width}).contiguous();
+  const ClipSignal ramp_gt{ramp, at::ones(ramp.sizes(), at::kBool), at::tensor({0.1f, 1.0f}).view({1, 2})};
+  const auto exact = depth->metrics(ramp_gt, ramp_gt);
+  CHECK(exact.at("abs_rel") == Approx(0).margin(1e-9));
+  CHECK(exact.at("delta1") == 1.0);
   // rgb: each clip's mean frame at every frame.
   auto rgb = ModalityRegistry::global().create("rgb");
   const SignalShape rs = rgb->signal();
