@@ -249,6 +249,13 @@ TEST_CASE("rgb metrics: PSNR of a known offset, SSIM of identical frames", "[uni
   CHECK(off.psnr == Approx(20 * std::log10(255.0 / 10)).epsilon(1e-4));
   CHECK(off.ssim < 1.0);
   CHECK(off.ssim > 0.9);
+  // A flat grey 100 against 110: every window's variances and covariance are 0, so SSIM is the
+  // luminance term alone, (2 * 100 * 110 + C1) / (100^2 + 110^2 + C1) with C1 = (0.01 * 255)^2.
+  const at::Tensor flat = at::full({1, 3, 16, 16}, 100.0 / 127.5 - 1);
+  const double c1 = (0.01 * 255) * (0.01 * 255);
+  const rgb::VideoErrors grey = rgb::video_errors(flat + 10.0 / 127.5, flat);
+  // Within 1e-4: the fp32 window variances, E[x^2] - E[x]^2 at 1e4 grey^2, cancel to ~1e-3, against C2 = 58.5.
+  CHECK(grey.ssim == Approx((2 * 100.0 * 110 + c1) / (100.0 * 100 + 110.0 * 110 + c1)).epsilon(1e-4));
 }
 
 namespace {
