@@ -80,11 +80,15 @@ at::Tensor video_from_sequences(const at::Tensor& seq, at::IntArrayRef video, bo
   return temporal ? seq.view({b, h, w, t, c}).permute({0, 3, 1, 2, 4}) : seq.view({b, t, h, w, c});
 }
 
+AttentionMask video_attention_mask(int64_t frames, bool temporal) {
+  return temporal ? causal_attention_mask(frames) : AttentionMask{};
+}
+
 at::Tensor attend_within_video(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v, bool temporal,
                                ScoreScaling scaling) {
-  const AttentionMask mask = temporal ? causal_attention_mask(q.size(1)) : AttentionMask{};
-  const at::Tensor out = scaled_dot_product_attention(video_sequences(q, temporal), video_sequences(k, temporal),
-                                                      video_sequences(v, temporal), mask, scaling);
+  const at::Tensor out =
+      scaled_dot_product_attention(video_sequences(q, temporal), video_sequences(k, temporal),
+                                   video_sequences(v, temporal), video_attention_mask(q.size(1), temporal), scaling);
   return video_from_sequences(out, q.sizes(), temporal);
 }
 

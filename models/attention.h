@@ -13,8 +13,9 @@ namespace egom2p::models {
 /// Which keys each query may attend to: `bias` [B or 1, Nq, Nk] is 0 where allowed and -inf
 /// elsewhere, except in rows with nothing allowed, which are 0 and switched off by `keep`
 /// [B, Nq, 1] (1 / 0): such a query attends to nothing, and neither its softmax nor its gradient
-/// ever sees a NaN (an all -inf softmax row is NaN, and so is its backward). `keep` is undefined
-/// when every row allows something, both when every key is allowed everywhere (no masking work).
+/// ever sees a NaN (an all -inf softmax row is NaN, and so is its backward). Both are undefined
+/// when every key is allowed everywhere (no masking work); `keep` alone when every row allows
+/// something (a causal mask).
 struct AttentionMask {
   at::Tensor bias, keep;
 };
@@ -32,9 +33,8 @@ enum class ScoreScaling { kAfterFp32Cast, kBeforeFp32Cast };
 
 /// softmax(q k^T / sqrt(dh) + mask.bias) * mask.keep, times v. q [S, heads, Nq, dh], k and v
 /// [S, heads, Nk, dh], the mask broadcast over the heads; or single-head q [S, Nq, dh], k and v
-/// [S, Nk, dh]. Without gradients the queries go
-/// through in blocks, so that the [S, heads, Nq, Nk] scores are never held at once; each row is
-/// computed whole, so the result is the unblocked one.
+/// [S, Nk, dh]. Without gradients the queries go through in blocks, so that the scores are never
+/// held at once; each row is computed whole, so the result is the unblocked one.
 at::Tensor scaled_dot_product_attention(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v,
                                         const AttentionMask& mask, ScoreScaling scaling = ScoreScaling::kAfterFp32Cast);
 
@@ -43,6 +43,8 @@ at::Tensor scaled_dot_product_attention(const at::Tensor& q, const at::Tensor& k
 /// with the sequences' channels.
 at::Tensor video_sequences(const at::Tensor& x, bool temporal);
 at::Tensor video_from_sequences(const at::Tensor& sequences, at::IntArrayRef video_shape, bool temporal);
+/// The mask of those sequences for a video of `frames` frames: none, or causal when `temporal`.
+AttentionMask video_attention_mask(int64_t frames, bool temporal);
 
 /// Single-head attention within a video [B, T, H, W, C]: over the H*W pixels of each frame
 /// (`temporal` false), or over the T frames of each pixel, causally (`temporal` true). q, k and

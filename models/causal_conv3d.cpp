@@ -124,9 +124,8 @@ VideoAttentionImpl::VideoAttentionImpl(int64_t channels, bool temporal) : tempor
 at::Tensor VideoAttentionImpl::forward(const at::Tensor& x) {
   // The fused projection laid out as sequences, then split: the layout its checkpoints trained with.
   const auto qkv = video_sequences(qkv_(norm_(x)), temporal_).chunk(3, -1);
-  const at::Tensor out = scaled_dot_product_attention(qkv[0], qkv[1], qkv[2],
-                                                      temporal_ ? causal_attention_mask(x.size(1)) : AttentionMask{},
-                                                      ScoreScaling::kBeforeFp32Cast);
+  const at::Tensor out = scaled_dot_product_attention(
+      qkv[0], qkv[1], qkv[2], video_attention_mask(x.size(1), temporal_), ScoreScaling::kBeforeFp32Cast);
   return x + proj_(video_from_sequences(out, x.sizes(), temporal_));
 }
 
