@@ -39,13 +39,20 @@ std::vector<double> clip_times(double start, int64_t count, double fps) {
   return t;
 }
 
+size_t nearest_sample(const std::vector<double>& t, double x) {
+  const size_t i = static_cast<size_t>(std::lower_bound(t.begin(), t.end(), x) - t.begin());
+  if (i == t.size()) return t.size() - 1;
+  if (i > 0 && std::abs(x - t[i - 1]) <= std::abs(t[i] - x)) return i - 1;
+  return i;
+}
+
 SamplePosition locate_sample(const std::vector<double>& t, const std::vector<bool>& valid, double x, double max_gap_s) {
   SamplePosition p;
   if (t.empty()) return p;
   const size_t after = static_cast<size_t>(std::upper_bound(t.begin(), t.end(), x) - t.begin());
   p.hi = std::min(after, t.size() - 1);
   p.lo = p.hi == 0 ? 0 : p.hi - 1;
-  p.nearest = std::abs(t[p.lo] - x) <= std::abs(t[p.hi] - x) ? p.lo : p.hi;
+  p.nearest = nearest_sample(t, x);
   p.outside = x < t.front() - kTimeEps || x > t.back() + kTimeEps;
   if (std::abs(t[p.nearest] - x) <= kTimeEps) {
     p.kind = SamplePosition::Kind::kOnSample;

@@ -83,6 +83,10 @@ struct Recording {
 /// t_k = start + k / fps for k < count: a clip's stream or video times on the recording's clock.
 std::vector<double> clip_times(double start, int64_t count, double fps);
 
+/// The index of the sample time in sorted, non-empty `t` nearest `x`; the earlier of two equally
+/// near (as numpy's argmin).
+size_t nearest_sample(const std::vector<double>& t, double x);
+
 /// Where a time falls among a stream's sample times `t`, as resampling uses it: on a sample
 /// (within a microsecond), between two valid samples at most `max_gap_s` apart (interpolated
 /// with weight `a` on `hi`), or neither (the `nearest` sample, invalid). `outside` when there

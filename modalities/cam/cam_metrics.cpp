@@ -100,16 +100,6 @@ double rre_deg(const std::vector<Eigen::Matrix4d>& gt, const std::vector<Eigen::
   return trajectory_errors(gt, est, a).rre.rmse;
 }
 
-namespace {
-// The index of the time in sorted `t` nearest `x`, the earlier of two equally near (numpy's argmin).
-size_t nearest_index(const std::vector<double>& t, double x) {
-  const size_t i = static_cast<size_t>(std::lower_bound(t.begin(), t.end(), x) - t.begin());
-  if (i == t.size()) return t.size() - 1;
-  if (i > 0 && std::abs(x - t[i - 1]) <= std::abs(t[i] - x)) return i - 1;
-  return i;
-}
-}  // namespace
-
 std::vector<std::pair<size_t, size_t>> associate(const std::vector<double>& gt_t, const std::vector<double>& est_t,
                                                  double max_dt) {
   std::vector<std::pair<size_t, size_t>> pairs;
@@ -118,7 +108,7 @@ std::vector<std::pair<size_t, size_t>> associate(const std::vector<double>& gt_t
   const std::vector<double>& shorter = est_longer ? gt_t : est_t;
   const std::vector<double>& longer = est_longer ? est_t : gt_t;
   for (size_t s = 0; s < shorter.size(); ++s) {
-    const size_t l = nearest_index(longer, shorter[s]);
+    const size_t l = nearest_sample(longer, shorter[s]);
     if (std::abs(longer[l] - shorter[s]) > max_dt) continue;
     pairs.emplace_back(est_longer ? s : l, est_longer ? l : s);
   }
