@@ -134,7 +134,7 @@ class CamModality final : public models::SequenceModalityBase {
     EGOM2P_CHECK(pred.values.sizes() == gt.values.sizes() && pred.values.dim() == 3, DataError,
                  "cam metrics: expected [N, frames, 9] predictions and ground truth");
     const at::Tensor p = pred.values.to(at::kDouble).contiguous(), g = gt.values.to(at::kDouble).contiguous();
-    std::map<std::string, double> sum;
+    std::map<std::string, double> out, aligned_sum;
     const int64_t n = p.size(0);
     int64_t aligned = 0;
     for (int64_t i = 0; i < n; ++i) {
@@ -144,21 +144,22 @@ class CamModality final : public models::SequenceModalityBase {
         b.push_back(geometry::pose_from_9d(geometry::Vector9d(g[i][k].data_ptr<double>())));
       }
       const TrajectoryErrors none = trajectory_errors(b, a, Alignment::kNone);
-      sum["ate_m_unaligned"] += none.ate.rmse;
-      sum["rte_m_unaligned"] += none.rte.rmse;
-      sum["rre_deg_unaligned"] += none.rre.rmse;
+      out["ate_m_unaligned"] += none.ate.rmse;
+      out["rte_m_unaligned"] += none.rte.rmse;
+      out["rre_deg_unaligned"] += none.rre.rmse;
       try {
         const TrajectoryErrors sim3 = trajectory_errors(b, a, Alignment::kSim3);
-        sum["ate_m"] += sim3.ate.rmse;
-        sum["rte_m"] += sim3.rte.rmse;
-        sum["rre_deg"] += sim3.rre.rmse;
+        aligned_sum["ate_m"] += sim3.ate.rmse;
+        aligned_sum["rte_m"] += sim3.rte.rmse;
+        aligned_sum["rre_deg"] += sim3.rre.rmse;
         ++aligned;
       } catch (const DataError&) {  // a (nearly) static estimate: Sim(3) is degenerate
       }
     }
-    for (auto& [k, v] : sum) v /= static_cast<double>(k.find("_unaligned") != std::string::npos ? n : aligned);
-    sum["sim3_degenerate"] = static_cast<double>(n - aligned) / static_cast<double>(n);
-    return sum;
+    for (auto& [k, v] : out) v /= static_cast<double>(n);
+    for (const auto& [k, v] : aligned_sum) out[k] = v / static_cast<double>(aligned);
+    out["sim3_degenerate"] = static_cast<double>(n - aligned) / static_cast<double>(n);
+    return out;
   }
 
   /// cam_tum.txt (`t tx ty tz qx qy qz qw`, for evo and `egom2p metrics cam`) and cam_poses.csv
