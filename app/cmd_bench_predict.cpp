@@ -41,20 +41,14 @@ void run_bench_predict(const GlobalOptions& global, const BenchPredictOptions& o
   const RunContext rc = init_runtime(config.runtime, config.seed, "");
   const std::vector<std::string> specs = o.tasks.empty() ? config.section<EvalConfig>("eval").tasks : o.tasks;
   EGOM2P_CHECK(!specs.empty(), UsageError, "bench predict: no task: give --tasks, or a config with eval.tasks");
-  std::vector<EvalTask> tasks;
-  std::vector<std::string> needed;
-  for (const auto& spec : specs) {
-    tasks.push_back(parse_eval_task(spec));
-    needed.insert(needed.end(), tasks.back().conditions.begin(), tasks.back().conditions.end());
-    needed.push_back(tasks.back().target);
-  }
-  const PretrainedModel pm = load_pretrained(o.checkpoint, rc.device, needed);
+  const EvalTaskList tasks = parse_eval_tasks(specs);
+  const PretrainedModel pm = load_pretrained(o.checkpoint, rc.device, tasks.modalities);
   const ClipStore store(o.clips.empty() ? pm.manifest.source : o.clips);
   fmt::print("bench predict: {} on {} thread(s), {}; one 2 s clip per call, best of {}\n", o.checkpoint, rc.num_threads,
              rc.device.str(), o.repeats);
   fmt::print("{:<12} {:>6} {:>5} {:>11} {:>9} {:>12} {:>9}\n", "task", "steps", "cfg", "tokenize_s", "model_s",
              "detokenize_s", "total_s");
-  for (const EvalTask& task : tasks) {
+  for (const EvalTask& task : tasks.tasks) {
     std::vector<std::string> needs = task.conditions;
     needs.push_back(task.target);
     const Clip clip = pipeline::first_clip_with(store, o.split, needs);

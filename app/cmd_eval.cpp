@@ -22,15 +22,8 @@ void run_eval(const GlobalOptions& global, const ConfigOptions& options) {
   const Config config = load_config(options.file, options.overrides);
   const RunContext rc = init_runtime(config.runtime, config.seed, config.out);
   const auto& ec = config.section<EvalConfig>("eval");
-  EGOM2P_CHECK(!ec.tasks.empty(), UsageError, "{}: {}", options.file.empty() ? "the default config" : options.file,
-               kNoEvalTasks);
-  std::vector<std::string> needed;  // a bad task fails before anything loads
-  for (const auto& spec : ec.tasks) {
-    const EvalTask t = parse_eval_task(spec);
-    needed.insert(needed.end(), t.conditions.begin(), t.conditions.end());
-    needed.push_back(t.target);
-  }
-  const PretrainedModel model = load_pretrained(ec.checkpoint, rc.device, needed);
+  EGOM2P_CHECK(!ec.tasks.empty(), UsageError, "{}: {}", options.file, kNoEvalTasks);  // --config is required
+  const PretrainedModel model = load_pretrained(ec.checkpoint, rc.device, parse_eval_tasks(ec.tasks).modalities);
   const auto seed = static_cast<uint64_t>(config.seed);
   const auto results = run_benchmark(ec, model, seed);
   const fs::path out = ec.out.empty() ? fs::path(model.run) / ("eval-" + ec.split) : fs::path(ec.out);

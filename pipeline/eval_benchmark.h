@@ -73,6 +73,14 @@ struct EvalTask {
 };
 EvalTask parse_eval_task(const std::string& spec);  // UsageError naming the spec
 
+/// Every spec parsed, and the modalities their conditions and targets name, in order: the
+/// tokenizers to load, so that a bad task fails before anything loads.
+struct EvalTaskList {
+  std::vector<EvalTask> tasks;
+  std::vector<std::string> modalities;
+};
+EvalTaskList parse_eval_tasks(const std::vector<std::string>& specs);
+
 struct EvalRow {
   std::string method;  // "EgoM2P (steps 1, cfg 2, mean of 16)", "static camera", ...
   std::map<std::string, double> metrics;

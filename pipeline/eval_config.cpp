@@ -149,4 +149,15 @@ EvalTask parse_eval_task(const std::string& spec) {
   return t;
 }
 
+EvalTaskList parse_eval_tasks(const std::vector<std::string>& specs) {
+  EvalTaskList out;
+  for (const std::string& spec : specs) {
+    out.tasks.push_back(parse_eval_task(spec));
+    const EvalTask& t = out.tasks.back();
+    out.modalities.insert(out.modalities.end(), t.conditions.begin(), t.conditions.end());
+    out.modalities.push_back(t.target);
+  }
+  return out;
+}
+
 }  // namespace egom2p::pipeline

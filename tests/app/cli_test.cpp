@@ -156,3 +156,17 @@ TEST_CASE("CLI: bench train prints fp32 and bf16 speeds against the matmul peak,
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Catch::Contains("input_budget"));
 }
+
+TEST_CASE("CLI: eval and bench predict without a task say so before loading anything", "[app][cli]") {
+  const std::string defaults = std::string(EGOM2P_SOURCE_DIR) + "/configs/default.yaml";
+  auto r = egom2p_cli("eval --config " + defaults + " --set eval.checkpoint=/nonexistent");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains(defaults + ": eval.tasks: no task to evaluate; give conditions->target tasks"));
+  r = egom2p_cli("bench predict --checkpoint /nonexistent");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("bench predict: no task: give --tasks, or a config with eval.tasks"));
+  // A malformed task fails as early, naming it.
+  r = egom2p_cli("bench predict --checkpoint /nonexistent --tasks rgb-cam");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("eval task 'rgb-cam'"));
+}

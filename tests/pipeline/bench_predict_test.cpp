@@ -36,3 +36,12 @@ TEST_CASE("bench predict: the first clip of the split with every modality the ta
   CHECK_THROWS_WITH(pipeline::first_clip_with(store, "val", {"gaze", "depth"}),
                     Contains(dir.path().string() + ": no clip of split 'val' has gaze, depth"));
 }
+
+TEST_CASE("eval tasks: parsed in order, with the modalities they read and predict", "[unit][pipeline]") {
+  const pipeline::EvalTaskList l = pipeline::parse_eval_tasks({"rgb->cam", "rgb,depth->gaze"});
+  REQUIRE(l.tasks.size() == 2);
+  CHECK(l.tasks[1].target == "gaze");
+  CHECK(l.modalities == std::vector<std::string>{"rgb", "cam", "rgb", "depth", "gaze"});
+  CHECK(pipeline::parse_eval_tasks({}).tasks.empty());
+  CHECK_THROWS_WITH(pipeline::parse_eval_tasks({"rgb->cam", "cam"}), Contains("eval task 'cam'"));
+}
