@@ -1,12 +1,12 @@
-// `egom2p metrics cam --gt GT.txt --est EST.txt`: camera-tracking metrics of two TUM-format
-// trajectories (`t tx ty tz qx qy qz qw`), associated by nearest timestamp and printed like
-// evo's evo_ape / evo_rpe summaries.
+// `egom2p metrics cam --gt GT --est EST [--format tum|kitti|euroc]`: camera-tracking metrics of
+// two trajectory files as evo_ape / evo_rpe take them (TUM pairs associated by nearest
+// timestamp, KITTI paired by line, EuRoC ground truth against a TUM estimate), printed like
+// their summaries.
 // `egom2p metrics <modality> --gt CLIPS --pred CLIPS` (a plugin's: `metrics clips --modality M`):
 // the modality's own metrics (the functions eval uses) on clip folders, e.g. curated ground truth
 // against egom2p predict.
 #include "app/cli_common.h"
 
-#include "data/adapters/adapter_util.h"
 #include "framework/config/config.h"
 #include "framework/modality/modality.h"
 #include "modalities/cam/cam_metrics.h"
@@ -18,11 +18,9 @@ namespace egom2p::app {
 namespace {
 
 struct MetricsCamOptions {
-  std::string gt, est;
+  cam::TrajectoryFileRequest request;
+  std::string format = "tum";
   std::string align = "sim3";
-  double max_dt = 0.01;
-  int64_t delta = 1;
-  bool all_pairs = false;
 };
 
 void print_stats(const std::string& title, const cam::ErrorStats& s) {
@@ -38,22 +36,24 @@ void print_stats(const std::string& title, const cam::ErrorStats& s) {
   fmt::print("{:>10}  {}\n", "pairs", s.count);
 }
 
-void run_metrics_cam(const GlobalOptions& global, const MetricsCamOptions& o) {
+void run_metrics_cam(const GlobalOptions& global, MetricsCamOptions o) {
   apply_global_options(global);
-  const cam::Alignment align = cam::parse_alignment(o.align);
-  const PoseStream gt = data::read_tum_trajectory(o.gt, geometry::PoseConvention{});
-  const PoseStream est = data::read_tum_trajectory(o.est, geometry::PoseConvention{});
-  const cam::TrajectoryComparison c =
-      cam::compare_trajectories(gt, est, align, o.max_dt, o.delta, o.all_pairs, o.gt, o.est);
+  cam::TrajectoryFileRequest& q = o.request;
+  q.alignment = cam::parse_alignment(o.align);
+  q.format = data::parse_trajectory_format(o.format);
+  const cam::TrajectoryComparison c = cam::compare_trajectory_files(q);
   const cam::TrajectoryErrors& r = c.errors;
-  fmt::print("metrics cam: {} of {} estimated poses matched within {} s; alignment {}", c.matched, est.t.size(),
-             o.max_dt, cam::to_string(align));
-  if (align != cam::Alignment::kNone) fmt::print(" (scale {:.6f})", r.alignment.scale);
+  if (q.format == data::TrajectoryFormat::kKitti)
+    fmt::print("metrics cam: {} poses paired by line; alignment {}", c.matched, cam::to_string(q.alignment));
+  else
+    fmt::print("metrics cam: {} of {} estimated poses matched within {} s; alignment {}", c.matched, c.estimated,
+               q.max_dt, cam::to_string(q.alignment));
+  if (q.alignment != cam::Alignment::kNone) fmt::print(" (scale {:.6f})", r.alignment.scale);
   fmt::print("\n");
   print_stats("APE w.r.t. translation part (m)", r.ate);
-  const std::string pairs = o.all_pairs ? "all pairs" : "consecutive pairs";
-  print_stats(fmt::format("RPE w.r.t. translation part (m), delta {} frame(s), {}", o.delta, pairs), r.rte);
-  print_stats(fmt::format("RPE w.r.t. rotation angle (deg), delta {} frame(s), {}", o.delta, pairs), r.rre);
+  const std::string pairs = q.all_pairs ? "all pairs" : "consecutive pairs";
+  print_stats(fmt::format("RPE w.r.t. translation part (m), delta {} frame(s), {}", q.delta, pairs), r.rte);
+  print_stats(fmt::format("RPE w.r.t. rotation angle (deg), delta {} frame(s), {}", q.delta, pairs), r.rre);
   fmt::print("metrics cam: ATE {:.6f} m  RTE {:.6f} m  RRE {:.6f} deg (RMSE)\n", r.ate.rmse, r.rte.rmse, r.rre.rmse);
 }
 
@@ -89,15 +89,20 @@ void add_cmd_metrics(CLI::App& app, GlobalOptions& global) {
   metrics->require_subcommand(1);
   auto o = std::make_shared<MetricsCamOptions>();
   CLI::App* cam_cmd =
-      metrics->add_subcommand("cam", "ATE / RTE / RRE of an estimated trajectory against ground truth (TUM format)");
-  cam_cmd->add_option("--gt", o->gt, "ground-truth trajectory, `t tx ty tz qx qy qz qw`")->required();
-  cam_cmd->add_option("--est", o->est, "estimated trajectory, same format")->required();
+      metrics->add_subcommand("cam", "ATE / RTE / RRE of an estimated trajectory against ground truth (as evo_ape)");
+  cam_cmd->add_option("--gt", o->request.gt, "ground-truth trajectory file")->required();
+  cam_cmd->add_option("--est", o->request.est, "estimated trajectory file")->required();
+  cam_cmd
+      ->add_option("--format", o->format,
+                   "tum: both `t tx ty tz qx qy qz qw`; kitti: both 12 numbers a line ([R | t]), paired by line; "
+                   "euroc: --gt a EuRoC data.csv (ns, w-first quaternion), --est TUM")
+      ->check(CLI::IsMember({"tum", "kitti", "euroc"}));
   cam_cmd->add_option("--align", o->align, "sim3 (scale too), se3, or none")
       ->check(CLI::IsMember({"sim3", "se3", "none"}));
-  cam_cmd->add_option("--max-dt", o->max_dt, "largest timestamp difference of an associated pair, s")
+  cam_cmd->add_option("--max-dt", o->request.max_dt, "largest timestamp difference of an associated pair, s")
       ->check(positive_number());
-  cam_cmd->add_option("--delta", o->delta, "frames between the poses of an RPE pair")->check(positive_number());
-  cam_cmd->add_flag("--all-pairs", o->all_pairs,
+  cam_cmd->add_option("--delta", o->request.delta, "frames between the poses of an RPE pair")->check(positive_number());
+  cam_cmd->add_flag("--all-pairs", o->request.all_pairs,
                     "RPE over every pair (i, i + delta), as evo's --all_pairs (default: consecutive pairs)");
   cam_cmd->callback([&global, o] { run_metrics_cam(global, *o); });
 

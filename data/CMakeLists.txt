@@ -31,6 +31,7 @@ egom2p_add_library(NAME data UNITY 9
     synth/synth.cpp
     synth/synth_bench.cpp
     text_table.cpp
+    trajectory_files.cpp
     video_curator.cpp
     video_reader.cpp
     video_writer.cpp

@@ -104,7 +104,7 @@ egom2p_link_builtin_modalities(test_curate)
 # includes find egom2p::data where they mean std's data().
 egom2p_add_test(NAME modalities
   SRCS modalities/builtin_modalities_test.cpp modalities/clip_io_test.cpp modalities/metrics_test.cpp
-       modalities/feature_metrics_test.cpp modalities/cam_motion_coding_test.cpp
+       modalities/feature_metrics_test.cpp modalities/cam_motion_coding_test.cpp modalities/trajectory_files_test.cpp
   LINK egom2p_framework egom2p_models egom2p_data egom2p_modality_cam egom2p_modality_gaze egom2p_modality_rgb
        egom2p_modality_depth)
 egom2p_link_builtin_modalities(test_modalities)

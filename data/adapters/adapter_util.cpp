@@ -20,7 +20,8 @@ Eigen::Matrix4d pose_from_tq(const Eigen::Vector3d& t, const Eigen::Vector4d& xy
   return pose;
 }
 
-PoseStream read_tum_trajectory(const std::string& path, const geometry::PoseConvention& convention) {
+PoseStream read_tum_trajectory(const std::string& path, const geometry::PoseConvention& convention,
+                               RepeatedTimes repeated) {
   TextTableOptions options;
   options.has_header = false;
   options.min_columns = 8;
@@ -34,9 +35,22 @@ PoseStream read_tum_trajectory(const std::string& path, const geometry::PoseConv
     poses.world_from_cam.push_back(geometry::to_opencv_world_from_cam(source, convention));
   }
   EGOM2P_CHECK(!poses.t.empty(), DataError, "{}: no poses", path);
-  drop_duplicate_times(poses, path);
-  check_increasing(poses.t, path);
+  check_pose_times(poses, path, repeated);
   return poses;
+}
+
+void check_pose_times(PoseStream& poses, const std::string& path, RepeatedTimes repeated) {
+  if (repeated == RepeatedTimes::kDrop) {
+    drop_duplicate_times(poses, path);
+    check_increasing(poses.t, path);
+    return;
+  }
+  const std::vector<double>& t = poses.t;
+  for (size_t i = 0; i < t.size(); ++i) {
+    EGOM2P_CHECK(std::isfinite(t[i]), DataError, "{}: timestamp {} is not finite", path, i);
+    EGOM2P_CHECK(i == 0 || t[i] >= t[i - 1], DataError, "{}: timestamps decrease at sample {} ({} after {})", path, i,
+                 t[i], t[i - 1]);
+  }
 }
 
 namespace {

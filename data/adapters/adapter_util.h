@@ -17,9 +17,18 @@ namespace egom2p::data {
 /// for a non-finite value or a zero quaternion.
 Eigen::Matrix4d pose_from_tq(const Eigen::Vector3d& t, const Eigen::Vector4d& xyzw, const std::string& where);
 
+/// What a reader does with samples that repeat the previous timestamp: drop them (a warning;
+/// streams to resample) or keep them (metrics, as evo keeps them).
+enum class RepeatedTimes { kDrop, kKeep };
+
 /// `timestamp tx ty tz qx qy qz qw` (TUM; '#' comments; spaces or commas) converted with
-/// `convention` to OpenCV world_from_cam. Timestamps must increase.
-PoseStream read_tum_trajectory(const std::string& path, const geometry::PoseConvention& convention);
+/// `convention` to OpenCV world_from_cam. Timestamps must increase (or repeat, kept).
+PoseStream read_tum_trajectory(const std::string& path, const geometry::PoseConvention& convention,
+                               RepeatedTimes repeated = RepeatedTimes::kDrop);
+
+/// Drops or keeps repeated times as `repeated` says, then checks that they increase; DataError
+/// naming `path` and the sample otherwise.
+void check_pose_times(PoseStream& poses, const std::string& path, RepeatedTimes repeated);
 
 /// Drops samples whose time equals the previous one (real trajectories have a few, e.g. TUM
 /// fr2/desk), with one warning naming the file; decreasing times stay an error (later check).

@@ -127,7 +127,31 @@ TrajectoryComparison compare_trajectories(const PoseStream& ground_truth, const 
     g.push_back(ground_truth.world_from_cam[gi]);
     e.push_back(estimate.world_from_cam[ei]);
   }
-  return {pairs.size(), trajectory_errors(g, e, alignment, delta, all_pairs)};
+  return {pairs.size(), estimate.t.size(), trajectory_errors(g, e, alignment, delta, all_pairs)};
+}
+
+TrajectoryComparison compare_paired_trajectories(const std::vector<Eigen::Matrix4d>& ground_truth,
+                                                 const std::vector<Eigen::Matrix4d>& estimate, Alignment alignment,
+                                                 int64_t delta, bool all_pairs, const std::string& gt_name,
+                                                 const std::string& est_name) {
+  EGOM2P_CHECK(ground_truth.size() == estimate.size(), DataError,
+               "{} has {} poses and {} has {}: poses paired by line need files of equal length", gt_name,
+               ground_truth.size(), est_name, estimate.size());
+  EGOM2P_CHECK(ground_truth.size() >= 3, DataError, "{} and {}: {} poses, at least 3 needed", gt_name, est_name,
+               ground_truth.size());
+  return {ground_truth.size(), estimate.size(), trajectory_errors(ground_truth, estimate, alignment, delta, all_pairs)};
+}
+
+TrajectoryComparison compare_trajectory_files(const TrajectoryFileRequest& r) {
+  using data::TrajectoryFormat;
+  if (r.format == TrajectoryFormat::kKitti)
+    return compare_paired_trajectories(data::read_kitti_poses(r.gt), data::read_kitti_poses(r.est), r.alignment,
+                                       r.delta, r.all_pairs, r.gt, r.est);
+  constexpr auto keep = data::RepeatedTimes::kKeep;  // as evo: a repeated time is still a pose
+  const PoseStream gt = r.format == TrajectoryFormat::kEuroc ? data::read_euroc_trajectory(r.gt, keep)
+                                                             : data::read_tum_trajectory(r.gt, {}, keep);
+  const PoseStream est = data::read_tum_trajectory(r.est, {}, keep);
+  return compare_trajectories(gt, est, r.alignment, r.max_dt, r.delta, r.all_pairs, r.gt, r.est);
 }
 
 }  // namespace egom2p::cam

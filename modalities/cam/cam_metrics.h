@@ -4,6 +4,7 @@
 // delta) of E = (Q_i^-1 Q_i+d)^-1 (P_i^-1 P_i+d) with P the aligned estimate: |t_E| and the
 // rotation angle of R_E in degrees. Public free functions for tests, `egom2p metrics` and eval.
 
+#include "data/trajectory_files.h"
 #include "framework/modality/recording.h"
 #include "framework/util/geometry.h"
 
@@ -57,7 +58,8 @@ std::vector<std::pair<size_t, size_t>> associate(const std::vector<double>& gt_t
 
 /// An estimated trajectory against ground truth, as `egom2p metrics cam` prints it.
 struct TrajectoryComparison {
-  size_t matched = 0;  // pose pairs associated within max_dt
+  size_t matched = 0;    // pose pairs associated within max_dt (or paired by index)
+  size_t estimated = 0;  // poses of the estimate
   TrajectoryErrors errors;
 };
 
@@ -66,5 +68,24 @@ struct TrajectoryComparison {
 TrajectoryComparison compare_trajectories(const PoseStream& ground_truth, const PoseStream& estimate,
                                           Alignment alignment, double max_dt, int64_t delta, bool all_pairs,
                                           const std::string& gt_name, const std::string& est_name);
+
+/// Two trajectories of equal length paired by index (KITTI files have no time). DataError naming
+/// both sources when the lengths differ or fewer than 3 poses are given.
+TrajectoryComparison compare_paired_trajectories(const std::vector<Eigen::Matrix4d>& ground_truth,
+                                                 const std::vector<Eigen::Matrix4d>& estimate, Alignment alignment,
+                                                 int64_t delta, bool all_pairs, const std::string& gt_name,
+                                                 const std::string& est_name);
+
+/// `egom2p metrics cam`: two trajectory files read as `format` says (data/trajectory_files.h),
+/// associated (tum, euroc) or paired by line (kitti), and measured.
+struct TrajectoryFileRequest {
+  std::string gt, est;
+  data::TrajectoryFormat format = data::TrajectoryFormat::kTum;
+  Alignment alignment = Alignment::kSim3;
+  double max_dt = 0.01;
+  int64_t delta = 1;
+  bool all_pairs = false;
+};
+TrajectoryComparison compare_trajectory_files(const TrajectoryFileRequest& request);
 
 }  // namespace egom2p::cam

@@ -118,6 +118,14 @@ TEST_CASE("CLI: metrics cam prints evo-style APE / RPE summaries of two TUM file
   CHECK_THAT(r.output, Contains("alignment none"));
   r = egom2p_cli("metrics cam --gt " + gt + " --est " + est + " --align sim4");
   CHECK(r.exit_code == 2);
+  r = egom2p_cli("metrics cam --gt " + gt + " --est " + est + " --format bag");
+  CHECK(r.exit_code == 2);
+  // evo_ape kitti --align: its published KITTI 00 ORB-SLAM result, rmse 1.303450 m.
+  const std::string kitti_gt = egom2p::test::realdata("trajectories/kitti_00_groundtruth_poses.txt");
+  const std::string kitti_est = egom2p::test::realdata("trajectories/kitti_00_orbslam_stereo_estimate.txt");
+  r = egom2p_cli("metrics cam --format kitti --align se3 --gt " + kitti_gt + " --est " + kitti_est);
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("4541 poses paired by line") && Contains("metrics cam: ATE 1.303450 m"));
   egom2p::test::TempDir dir;
   egom2p::test::write_text(dir / "far.txt", "100 0 0 0 0 0 0 1\n101 0 0 0 0 0 0 1\n102 0 0 0 0 0 0 1\n");
   r = egom2p_cli("metrics cam --gt " + gt + " --est " + (dir / "far.txt").string());

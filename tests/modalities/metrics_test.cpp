@@ -131,11 +131,10 @@ TEST_CASE("cam metrics: real TUM fr1/xyz RGBDSLAM estimate against its ground tr
       cam::compare_trajectories(gt, est, cam::Alignment::kSim3, 0.01, 1, false, "gt", "est");
   CHECK(c.matched > 700);
   const cam::TrajectoryErrors& r = c.errors;
-  // A good RGB-D SLAM on a slow handheld sequence: about a centimetre.
-  CHECK(r.ate.rmse > 0.005);
-  CHECK(r.ate.rmse < 0.03);
-  CHECK(r.alignment.scale == Approx(1).margin(0.05));
-  CHECK(r.rre.rmse < 2.0);
+  // evo_ape tum -as on the same files (tests/fixtures/evo/make_reference.py); the RGB-D estimate
+  // is metric, so Sim(3) finds a scale near 1.
+  CHECK(r.ate.rmse == Approx(0.0133893849042).epsilon(1e-7));
+  CHECK(r.alignment.scale == Approx(1).margin(0.02));
   const cam::TrajectoryComparison raw =
       cam::compare_trajectories(gt, est, cam::Alignment::kNone, 0.01, 1, false, "gt", "est");
   CHECK(raw.matched == c.matched);
