@@ -2,6 +2,7 @@
 // two trajectory files as evo_ape / evo_rpe take them (TUM pairs associated by nearest
 // timestamp, KITTI paired by line, EuRoC ground truth against a TUM estimate), printed like
 // their summaries.
+// `egom2p metrics depth --gt GT.npy --pred PRED.npy --max-depth M`: video-depth metrics of arrays.
 // `egom2p metrics <modality> --gt CLIPS --pred CLIPS` (a plugin's: `metrics clips --modality M`):
 // the modality's own metrics (the functions eval uses) on clip folders, e.g. curated ground truth
 // against egom2p predict.
@@ -9,10 +10,14 @@
 
 #include "framework/config/config.h"
 #include "framework/modality/modality.h"
+#include "framework/runtime/error.h"
 #include "modalities/cam/cam_metrics.h"
+#include "modalities/depth/depth_metrics.h"
 #include "pipeline/clip_metrics.h"
 
 #include <fmt/format.h>
+
+#include <filesystem>
 
 namespace egom2p::app {
 namespace {
@@ -82,6 +87,38 @@ void run_metrics_clips(const GlobalOptions& global, const MetricsClipOptions& o)
   fmt::print("metrics {}: mean over clips:{}\n", o.modality, metric_line(m.mean));
 }
 
+struct MetricsDepthOptions {
+  MetricsClipOptions clips;
+  std::string pred_space;
+  double max_depth = 0;
+};
+
+bool is_array_file(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  return ext == ".npy" || ext == ".npz";
+}
+
+// Arrays (.npy / .npz) as depth benchmarks ship them, or clip folders as the other modalities.
+void run_metrics_depth(const GlobalOptions& global, const MetricsDepthOptions& o) {
+  const bool arrays = is_array_file(o.clips.gt);
+  if (!arrays) {
+    EGOM2P_CHECK(o.pred_space.empty() && o.max_depth == 0, UsageError,
+                 "metrics depth: --pred-space and --max-depth are for .npy / .npz arrays; clip folders take the "
+                 "depth modality's settings (--set modalities.depth...)");
+    return run_metrics_clips(global, o.clips);
+  }
+  EGOM2P_CHECK(is_array_file(o.clips.pred), UsageError, "metrics depth: --gt is an array, so --pred must be one: {}",
+               o.clips.pred);
+  EGOM2P_CHECK(o.max_depth > 0, UsageError,
+               "metrics depth: arrays need --max-depth M, the dataset's depth range in metres (e.g. 10 NYU, 80 KITTI)");
+  apply_global_options(global);
+  const depth::PredictionSpace space = depth::parse_prediction_space(o.pred_space.empty() ? "disparity" : o.pred_space);
+  const depth::DepthErrors e = depth::depth_file_errors(o.clips.gt, o.clips.pred, space, o.max_depth);
+  fmt::print("metrics depth: {} frame(s) with valid pixels; disparity scale {:.6g} shift {:.6g}\n", e.frames,
+             e.alignment.scale, e.alignment.shift);
+  fmt::print("metrics depth: mean over frames:{}\n", metric_line({{"abs_rel", e.abs_rel}, {"delta1", e.delta1}}));
+}
+
 }  // namespace
 
 void add_cmd_metrics(CLI::App& app, GlobalOptions& global) {
@@ -120,6 +157,21 @@ void add_cmd_metrics(CLI::App& app, GlobalOptions& global) {
     add_config_options(*cmd, c->config, false);
     cmd->callback([&global, c] { run_metrics_clips(global, *c); });
   };
+  auto d = std::make_shared<MetricsDepthOptions>();
+  d->clips.modality = "depth";
+  CLI::App* depth_cmd = metrics->add_subcommand(
+      "depth", "AbsRel / delta<1.25 of depth: .npy / .npz arrays ([T, H, W] metres, 0 = invalid) or clip folders");
+  depth_cmd->add_option("--gt", d->clips.gt, "ground truth: an .npy / .npz array, or clip folder(s)")->required();
+  depth_cmd->add_option("--pred", d->clips.pred, "prediction: an array of the same shape, or clip folder(s)")
+      ->required();
+  depth_cmd->add_option("--pred-space", d->pred_space, "arrays: the prediction is a disparity (default) or a depth")
+      ->check(CLI::IsMember({"disparity", "depth"}));
+  depth_cmd->add_option("--max-depth", d->max_depth, "arrays: the dataset's depth range, m (needed with arrays)")
+      ->check(positive_number());
+  depth_cmd->add_option("--network", d->clips.networks, "clips: metric=path, a learned metric's network");
+  add_config_options(*depth_cmd, d->clips.config, false);
+  depth_cmd->callback([&global, d] { run_metrics_depth(global, *d); });
+
   auto taken = [&](const std::string& name) {
     for (const CLI::App* sub : metrics->get_subcommands([](CLI::App*) { return true; }))
       if (sub->get_name() == name) return true;

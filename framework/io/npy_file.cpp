@@ -190,7 +190,13 @@ void write_npz(const std::string& path, const std::map<std::string, at::Tensor>&
 
 at::Tensor read_array_file(const std::string& path) {
   const std::string ext = std::filesystem::path(path).extension().string();
-  if (ext == ".npz") return read_npz_array(path);
+  if (ext == ".npz") {
+    const std::map<std::string, at::Tensor> arrays = read_npz(path);
+    if (arrays.size() == 1) return arrays.begin()->second;
+    const auto it = arrays.find("arr_0");
+    if (it != arrays.end()) return it->second;
+    throw DataError(fmt::format("{}: {} arrays and none named arr_0: which one is meant?", path, arrays.size()));
+  }
   EGOM2P_CHECK(ext == ".npy", UsageError, "{}: expected an .npy or .npz file", path);
   return read_npy(path);
 }

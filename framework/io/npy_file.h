@@ -26,7 +26,7 @@ std::map<std::string, at::Tensor> read_npz(const std::string& path);
 at::Tensor read_npz_array(const std::string& path, const std::string& name = "arr_0");
 void write_npz(const std::string& path, const std::map<std::string, at::Tensor>& arrays);
 
-/// An .npy, or the `arr_0` of an .npz, by the file's extension.
+/// An .npy, or the `arr_0` (else the only array) of an .npz, by the file's extension.
 at::Tensor read_array_file(const std::string& path);
 
 }  // namespace egom2p

@@ -1,6 +1,10 @@
 #include "modalities/depth/depth_metrics.h"
 
+#include "framework/io/npy_file.h"
 #include "framework/runtime/error.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <ATen/ATen.h>
 
@@ -29,6 +33,43 @@ DepthErrors sequence_depth_errors(const at::Tensor& disparity, const at::Tensor&
   e.abs_rel = (rel.reshape({t, -1}).sum(1) / n).masked_select(has).mean().item<double>();
   e.delta1 = (within.reshape({t, -1}).sum(1).to(at::kDouble) / n).masked_select(has).mean().item<double>();
   return e;
+}
+
+PredictionSpace parse_prediction_space(const std::string& name) {
+  if (name == "disparity") return PredictionSpace::kDisparity;
+  if (name == "depth") return PredictionSpace::kDepth;
+  throw UsageError(fmt::format("prediction space '{}': expected disparity or depth", name));
+}
+
+namespace {
+/// [T, 1, H, W] -> [T, H, W]; DataError unless the result is [T, H, W].
+at::Tensor frames_of(const at::Tensor& a, const std::string& name) {
+  const at::Tensor f = a.dim() == 4 && a.size(1) == 1 ? a.squeeze(1) : a;
+  EGOM2P_CHECK(f.dim() == 3, DataError, "{}: a depth array is [T, H, W] or [T, 1, H, W], got {}", name,
+               fmt::join(a.sizes(), " x "));
+  EGOM2P_CHECK(!f.is_complex() && f.scalar_type() != at::kBool, DataError, "{}: a depth array holds numbers, got {}",
+               name, c10::toString(f.scalar_type()));
+  return f.to(at::kDouble);
+}
+}  // namespace
+
+DepthErrors array_depth_errors(const at::Tensor& gt_depth, const at::Tensor& prediction, PredictionSpace space,
+                               double max_depth, const std::string& gt_name, const std::string& pred_name) {
+  const at::Tensor g = frames_of(gt_depth, gt_name);
+  at::Tensor p = frames_of(prediction, pred_name);
+  EGOM2P_CHECK(g.sizes() == p.sizes(), DataError, "{} is {} but {} is {}: the arrays must have one shape", gt_name,
+               fmt::join(g.sizes(), " x "), pred_name, fmt::join(p.sizes(), " x "));
+  EGOM2P_CHECK(g.isfinite().all().item<bool>(), DataError, "{}: the ground truth has a non-finite value", gt_name);
+  EGOM2P_CHECK(p.isfinite().all().item<bool>(), DataError, "{}: the prediction has a non-finite value", pred_name);
+  if (space == PredictionSpace::kDepth) p = at::where(p.gt(0), p.reciprocal(), at::zeros_like(p));
+  const at::Tensor valid = g.gt(1e-3).logical_and(g.lt(max_depth));
+  EGOM2P_CHECK(valid.any().item<bool>(), DataError, "{}: no pixel has a depth in (1e-3, {}) m", gt_name, max_depth);
+  return sequence_depth_errors(p, g, at::Tensor(), max_depth);
+}
+
+DepthErrors depth_file_errors(const std::string& gt_path, const std::string& pred_path, PredictionSpace space,
+                              double max_depth) {
+  return array_depth_errors(read_array_file(gt_path), read_array_file(pred_path), space, max_depth, gt_path, pred_path);
 }
 
 }  // namespace egom2p::depth

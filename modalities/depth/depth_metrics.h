@@ -11,6 +11,7 @@
 #include <ATen/core/Tensor.h>
 
 #include <limits>
+#include <string>
 
 namespace egom2p::depth {
 
@@ -27,5 +28,21 @@ struct DepthErrors {
 /// plus the range rule 1e-3 < gt < max_depth.
 DepthErrors sequence_depth_errors(const at::Tensor& disparity, const at::Tensor& gt_depth, const at::Tensor& valid,
                                   double max_depth = std::numeric_limits<double>::infinity());
+
+/// What a predicted array holds: a relative disparity (DepthCrafter's, Depth Anything's) or a
+/// relative depth (turned into disparity 1 / d where d > 0, as DepthCrafter's depth2disparity).
+enum class PredictionSpace { kDisparity, kDepth };
+/// "disparity" | "depth"; UsageError otherwise.
+PredictionSpace parse_prediction_space(const std::string& name);
+
+/// Depth-benchmark arrays: gt [T, H, W] (or [T, 1, H, W]) metric depth with 0 = invalid, the
+/// prediction of the same shape in `space`. DataError naming both sources for other shapes, or
+/// when no pixel is valid.
+DepthErrors array_depth_errors(const at::Tensor& gt_depth, const at::Tensor& prediction, PredictionSpace space,
+                               double max_depth, const std::string& gt_name, const std::string& pred_name);
+
+/// array_depth_errors of two .npy / .npz files (read_array_file).
+DepthErrors depth_file_errors(const std::string& gt_path, const std::string& pred_path, PredictionSpace space,
+                              double max_depth);
 
 }  // namespace egom2p::depth

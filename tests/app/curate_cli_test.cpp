@@ -1,7 +1,10 @@
 // `egom2p curate` and `egom2p bench curate` as a user runs them: exit codes, summary, resume.
 #include "data/video_io.h"
+#include "framework/io/npy_file.h"
 #include "tests/data/recording_fixture.h"
 #include "tests/test_support.h"
+
+#include <ATen/ATen.h>
 
 #include <algorithm>
 #include <functional>
@@ -131,6 +134,29 @@ TEST_CASE("CLI: metrics cam prints evo-style APE / RPE summaries of two TUM file
   r = egom2p_cli("metrics cam --gt " + gt + " --est " + (dir / "far.txt").string());
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains("only 0 poses match"));
+}
+
+TEST_CASE("CLI: metrics depth on .npy / .npz arrays prints the clips' summary line", "[app][cli][metrics]") {
+  egom2p::test::TempDir dir;
+  // The hand case of the depth-array metrics test: AbsRel (0.125 + 0.12 + 1 / 43) / 3.
+  const auto gt = (dir / "gt.npz").string(), pred = (dir / "pred.npy").string();
+  egom2p::write_npz(gt, {{"disparity", at::tensor({1.0, 0.5, 1.0 / 3, 0.0}, at::kDouble).view({1, 1, 2, 2})}});
+  egom2p::write_npy(pred, at::tensor({1.0f, 2.0f, 4.0f, 9.0f}).view({1, 2, 2}));
+  auto r = egom2p_cli("metrics depth --gt " + gt + " --pred " + pred + " --max-depth 10");
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("1 frame(s)") && Contains("mean over frames:  abs_rel 0.0894186  delta1 1"));
+  r = egom2p_cli("metrics depth --gt " + gt + " --pred " + pred);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("--max-depth"));
+  r = egom2p_cli("metrics depth --gt " + gt + " --pred " + pred + " --max-depth 10 --pred-space inverse");
+  CHECK(r.exit_code == 2);
+  r = egom2p_cli("metrics depth --gt " + gt + " --pred " + (dir / "missing.npy").string() + " --max-depth 10");
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains("missing.npy"));
+  r = egom2p_cli("metrics depth --gt " + dir.path().string() + " --pred " + dir.path().string() + " --max-depth 10");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("for .npy / .npz arrays"));
 }
 
 TEST_CASE("CLI: bench tokenizer prints encode and decode clips/s", "[app][cli][tokenizer]") {

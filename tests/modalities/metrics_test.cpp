@@ -238,6 +238,36 @@ TEST_CASE("depth metrics: DepthCrafter's clips, of the prediction and of the ali
   CHECK(z.alignment.scale != Approx(1.5).epsilon(1e-6));  // the unclipped fit's
 }
 
+TEST_CASE("depth metrics on arrays: 0 is invalid, a depth prediction becomes 1 / d, shapes must agree",
+          "[unit][metrics]") {
+  // gt depths 1, 1/2, 1/3 m (disparity 1, 2, 3) and an invalid 0, [T, 1, H, W] as DepthCrafter
+  // ships them; predicted disparity 1, 2, 4 (and 9 where gt is 0): the fit over the three valid
+  // pixels is s = 3 / (14 / 3) = 9 / 14, t = 2 - s 7 / 3 = 1 / 2, so depths 7/8, 14/25, 14/43.
+  const at::Tensor gt = at::tensor({1.0, 0.5, 1.0 / 3, 0.0}, at::kDouble).view({1, 1, 2, 2});
+  const at::Tensor disparity = at::tensor({1.0, 2.0, 4.0, 9.0}, at::kFloat).view({1, 2, 2});
+  using depth::PredictionSpace;
+  const depth::DepthErrors e = depth::array_depth_errors(gt, disparity, PredictionSpace::kDisparity, 10, "g", "p");
+  CHECK(e.alignment.scale == Approx(9.0 / 14));
+  CHECK(e.alignment.shift == Approx(0.5));
+  CHECK(e.abs_rel == Approx((0.125 + 0.12 + 1.0 / 43) / 3));
+  CHECK(e.delta1 == 1.0);  // ratios 1.14, 1.12, 1.02
+  // The same prediction as depth 1 / p: identical numbers.
+  const depth::DepthErrors d =
+      depth::array_depth_errors(gt, disparity.reciprocal(), PredictionSpace::kDepth, 10, "g", "p");
+  CHECK(d.abs_rel == Approx(e.abs_rel).epsilon(1e-6));
+  CHECK_THROWS_WITH(
+      depth::array_depth_errors(gt, disparity.view({1, 4}), PredictionSpace::kDisparity, 10, "g.npy", "p.npy"),
+      Contains("p.npy") && Contains("[T, H, W]"));
+  CHECK_THROWS_WITH(
+      depth::array_depth_errors(gt, disparity.view({1, 1, 4}), PredictionSpace::kDisparity, 10, "g.npy", "p.npy"),
+      Contains("g.npy is 1 x 2 x 2 but p.npy is 1 x 1 x 4"));
+  CHECK_THROWS_WITH(
+      depth::array_depth_errors(at::zeros({1, 2, 2}), disparity, PredictionSpace::kDisparity, 10, "g.npy", "p.npy"),
+      Contains("g.npy: no pixel"));
+  CHECK_THROWS_WITH(depth::array_depth_errors(gt, disparity * NAN, PredictionSpace::kDisparity, 10, "g.npy", "p.npy"),
+                    Contains("p.npy: the prediction has a non-finite value"));
+}
+
 TEST_CASE("rgb metrics: PSNR of a known offset, SSIM of identical frames", "[unit][metrics]") {
   at::manual_seed(1);
   const at::Tensor gt = (at::randint(20, 230, {2, 3, 16, 16}).to(at::kFloat)) / 127.5 - 1;
