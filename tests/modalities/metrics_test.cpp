@@ -1,5 +1,6 @@
 // Camera and gaze metrics on hand-made inputs with known answers, and on the real TUM files.
 #include "data/adapters/adapter_util.h"
+#include "framework/io/npy_file.h"
 #include "framework/modality/clip_signal.h"
 #include "framework/runtime/error.h"
 #include "modalities/cam/cam_metrics.h"
@@ -7,6 +8,7 @@
 #include "modalities/gaze/gaze_metrics.h"
 #include "modalities/rgb/rgb_metrics.h"
 #include "models/modality_bases.h"
+#include "models/ssim.h"
 #include "tests/test_support.h"
 
 #include <ATen/ATen.h>
@@ -276,8 +278,11 @@ TEST_CASE("rgb metrics: PSNR of a known offset, SSIM of identical frames", "[uni
   CHECK(same.ssim == Approx(1.0));
   const rgb::VideoErrors off = rgb::video_errors(gt + 10.0 / 127.5, gt);  // 10 grey levels everywhere
   CHECK(off.psnr == Approx(20 * std::log10(255.0 / 10)).epsilon(1e-4));
+  // A constant offset d leaves variances and covariance alone: SSIM is the mean luminance term
+  // (2 ux uy + C1) / (ux^2 + uy^2 + C1), 1 - (d^2 / (ux^2 + uy^2 + C1)) to first order.
+  const at::Tensor x = (gt + 1) * 127.5, ux = at::avg_pool2d(x, 11, 1);  // a window mean
   CHECK(off.ssim < 1.0);
-  CHECK(off.ssim > 0.9);
+  CHECK(off.ssim > 1 - 100.0 / (2 * ux.min().item<double>() * ux.min().item<double>()));
   // A flat grey 100 against 110: every window's variances and covariance are 0, so SSIM is the
   // luminance term alone, (2 * 100 * 110 + C1) / (100^2 + 110^2 + C1) with C1 = (0.01 * 255)^2.
   const at::Tensor flat = at::full({1, 3, 16, 16}, 100.0 / 127.5 - 1);
@@ -285,6 +290,24 @@ TEST_CASE("rgb metrics: PSNR of a known offset, SSIM of identical frames", "[uni
   const rgb::VideoErrors grey = rgb::video_errors(flat + 10.0 / 127.5, flat);
   // Within 1e-4: the fp32 window variances, E[x^2] - E[x]^2 at 1e4 grey^2, cancel to ~1e-3, against C2 = 58.5.
   CHECK(grey.ssim == Approx((2 * 100.0 * 110 + c1) / (100.0 * 100 + 110.0 * 110 + c1)).epsilon(1e-4));
+}
+
+TEST_CASE("rgb metrics: SSIM equals scikit-image's on textured frames", "[unit][metrics]") {
+  // tests/fixtures/ssim/make_fixture.py: structural_similarity(channel_axis=0, data_range=255,
+  // gaussian_weights=True, sigma=1.5, use_sample_covariance=True) of four 3 x 40 x 56 pairs
+  // (noise, shifts), SSIM from 0.33 to 0.98.
+  const auto cases = read_npz(std::string(EGOM2P_SOURCE_DIR) + "/tests/fixtures/ssim/ssim_cases.npz");
+  const at::Tensor a = cases.at("a").to(at::kFloat), b = cases.at("b").to(at::kFloat);
+  const at::Tensor expected = cases.at("ssim");
+  REQUIRE(a.size(0) == 4);
+  const at::Tensor got = models::ssim(a, b, 255.0).to(at::kDouble);
+  for (int64_t i = 0; i < a.size(0); ++i) {
+    INFO("case " << i);
+    CHECK(got[i].item<double>() == Approx(expected[i].item<double>()).margin(2e-6));
+  }
+  // The metric's path: frames on [-1, 1], averaged over the video's frames.
+  const rgb::VideoErrors e = rgb::video_errors(a / 127.5 - 1, b / 127.5 - 1);
+  CHECK(e.ssim == Approx(expected.mean().item<double>()).margin(2e-6));
 }
 
 namespace {

@@ -1,5 +1,6 @@
 #include "models/video_tokenizer.h"
 #include "framework/training/autocast_scope.h"
+#include "models/cosmos_tokenizer.h"
 #include "models/torchscript_tokenizer.h"
 #include "tests/test_support.h"
 
@@ -228,7 +229,17 @@ def forward(self, x):
   tok.set_feature_network(load_feature_network(path, 64, 64));
   const TokenizerLoss l = tok.loss(torch::rand({1, 16, 3, 64, 64}) * 2 - 1, {});
   REQUIRE(l.stats.count("perceptual") == 1);
-  CHECK(l.stats.at("perceptual") > 0);
+  // The term by hand on a known reconstruction: the MSE of the two feature maps.
+  torch::manual_seed(3);
+  const at::Tensor x = torch::rand({1, 4, 3, 64, 64}) * 2 - 1, rec = torch::rand({1, 4, 3, 64, 64}) * 2 - 1;
+  const auto features = [](const at::Tensor& v) {
+    return torch::tanh(v.reshape({4, 3, 64, 64}).slice(2, 0, 64, 4).slice(3, 0, 64, 4)) * 2.0;
+  };
+  const double expected = (features(rec) - features(x)).pow(2).mean().item<double>();
+  auto network = load_feature_network(path, 64, 64);
+  const TokenizerLoss direct = video_reconstruction_loss(o.config, x, {}, rec, torch::zeros({1, 10}, torch::kLong),
+                                                         tok.codebook_size(), network.get(), false);
+  CHECK(direct.stats.at("perceptual") == Approx(expected).epsilon(1e-6));
   const std::string broken = save_script((dir.path() / "broken.pt").string(), R"(
 def forward(self, x):
     return x.view([5, 5, 5])
@@ -236,22 +247,31 @@ def forward(self, x):
   CHECK_THROWS_WITH(load_feature_network(broken, 64, 64), Catch::Contains("broken.pt: the feature network failed"));
 }
 
-TEST_CASE("video tokenizer: the base (DV4x8x8) size has the reference's parameter counts", "[unit][video_tokenizer]") {
+TEST_CASE("video tokenizer: the base profile with network cosmos has Cosmos DV4x8x8's exact parameter counts",
+          "[unit][video_tokenizer]") {
+  // NVIDIA's code (cosmos_tokenizer.networks, the DV config at spatial 8, temporal 4) counts
+  // 46324102 parameters in encoder + quant_conv and 66148080 in post_quant_conv + decoder.
   VideoTokenizerOptions o;
   o.height = o.width = 256;
   o.config = VideoTokenizerConfig::for_profile(Profile::kBase);
-  VideoTokenizer tok(o);
-  CHECK(tok.grid() == std::vector<int64_t>{5, 32, 32});
-  CHECK(tok.codebook_size() == 64000);
-  int64_t encoder = 0, decoder = 0;
-  for (const auto& p : tok.named_parameters()) {
-    const std::string& k = p.key();
-    (k.rfind("enc", 0) == 0 || k.rfind("quant_conv", 0) == 0 ? encoder : decoder) += p.value().numel();
-  }
-  INFO("encoder " << encoder << ", decoder " << decoder);
-  // design.md §5.2: ~46M encoder, ~66M decoder parameters (Cosmos DV4x8x8).
-  CHECK(encoder == Approx(46e6).epsilon(0.15));
-  CHECK(decoder == Approx(66e6).epsilon(0.15));
+  o.config.network = "cosmos";
+  CosmosTokenizer cosmos(o);
+  CHECK(cosmos.grid() == std::vector<int64_t>{5, 32, 32});
+  CHECK(cosmos.codebook_size() == 64000);
+  const auto count = [](const torch::nn::Module& m) {
+    int64_t encoder = 0, decoder = 0;
+    for (const auto& p : m.named_parameters()) {
+      const std::string& k = p.key();
+      (k.rfind("enc", 0) == 0 || k.rfind("quant_conv", 0) == 0 ? encoder : decoder) += p.value().numel();
+    }
+    return std::pair{encoder, decoder};
+  };
+  CHECK(count(cosmos) == std::pair<int64_t, int64_t>{46324102, 66148080});
+  // egom2p's conv network at the same widths: the same grid and codes, its own layers.
+  o.config.network = "conv";
+  VideoTokenizer conv(o);
+  CHECK(conv.grid() == std::vector<int64_t>{5, 32, 32});
+  CHECK(conv.codebook_size() == 64000);
 }
 
 TEST_CASE("video tokenizer loss: l1_weight and gradient_weight weigh the L1 and the image-gradient terms",
