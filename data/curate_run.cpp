@@ -2,6 +2,7 @@
 
 #include "framework/clips/clip_store.h"
 #include "framework/io/atomic_write.h"
+#include "framework/io/folder_lock.h"
 #include "framework/runtime/error.h"
 #include "framework/runtime/log.h"
 #include "framework/runtime/parallel.h"
@@ -138,6 +139,7 @@ CurateSummary curate_dataset(const CurateConfig& config, const std::vector<const
 
 std::vector<CurateSummary> curate_all(const CurateConfig& config, const std::vector<const Modality*>& modalities,
                                       const CurateRunOptions& options) {
+  const FolderLock lock(options.out_root, "curate");
   if (!config.input_holds_datasets) return {curate_dataset(config, modalities, options)};
   EGOM2P_CHECK(fs::is_directory(config.input), IoError, "{}: no such folder of datasets", config.input);
   std::vector<std::string> names;

@@ -19,6 +19,7 @@ egom2p_add_library(NAME framework UNITY 10
     distributed/gradient_reducer.cpp
     io/atomic_write.cpp
     io/file_read.cpp
+    io/folder_lock.cpp
     io/mapped_file.cpp
     io/module_io.cpp
     io/npy_file.cpp

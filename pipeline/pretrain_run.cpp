@@ -3,6 +3,7 @@
 #include "framework/distributed/collectives.h"
 #include "framework/distributed/distributed.h"
 #include "framework/io/atomic_write.h"
+#include "framework/io/folder_lock.h"
 #include "framework/io/module_io.h"
 #include "framework/runtime/error.h"
 #include "framework/runtime/log.h"
@@ -20,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
 namespace egom2p::pipeline {
 namespace {
@@ -195,8 +197,9 @@ void run_pretrain(Config& config, const PretrainRequest& request) {
   if (main) print_summary(model, db, config, micro, world);
   PretrainValidation validate(model, val_stream, pre.val_batches, micro, bf16, rc.device,
                               main ? validation_baselines(db, val_source) : std::map<std::string, TokenBaseline>{});
+  std::optional<FolderLock> lock;
   if (main) {
-    fs::create_directories(config.out);
+    lock.emplace(config.out, "train");
     write_file_atomic(fs::path(config.out) / "config.yaml", config.dump());
   }
   Trainer trainer(train, *model, config.out, GradientSync{dc.bucket_mb, dc.overlap});

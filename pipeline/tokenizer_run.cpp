@@ -7,6 +7,7 @@
 #include "framework/distributed/collectives.h"
 #include "framework/distributed/distributed.h"
 #include "framework/io/atomic_write.h"
+#include "framework/io/folder_lock.h"
 #include "framework/io/module_io.h"
 #include "framework/modality/tokenizer.h"
 #include "framework/runtime/error.h"
@@ -20,6 +21,7 @@
 #include <torch/torch.h>
 
 #include <filesystem>
+#include <optional>
 
 namespace egom2p::pipeline {
 namespace {
@@ -196,8 +198,9 @@ void train_tokenizer(Config config, bool resume) {
   check_training(s);
   const std::pair<ClipTensors, ClipTensors> data = training_clips(s, main);
   const ClipTensors &clips = data.first, &val = data.second;
+  std::optional<FolderLock> lock;
   if (main) {  // beside the weights, so `egom2p tokenize` can rebuild this tokenizer from the folder alone
-    fs::create_directories(s.config.out);
+    lock.emplace(s.config.out, "tokenizer train");
     write_file_atomic(fs::path(s.config.out) / kTokenizerConfigFile, s.config.dump());
     fmt::print("tokenizer train: {} on {} clips ({} val), {} tokens x {} codes, {} parameters\n", s.modality->name(),
                clips.size(), val.size(), s.modality->layout().grid_string(), s.tokenizer->codebook_size(),

@@ -16,7 +16,7 @@ packages=(
   libyaml-cpp-dev libfmt-dev catch2 libcli11-dev zlib1g-dev
   # for tests only: they check that files egom2p exports load in PyTorch (/usr/bin/python3),
   # and that the sources are formatted
-  python3-torch python3-numpy clang-format
+  python3-torch python3-numpy clang-format unzip
 )
 
 missing=()

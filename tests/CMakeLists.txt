@@ -70,6 +70,7 @@ egom2p_add_test(NAME framework UNITY 9
     framework/util/geometry_test.cpp
     framework/util/paired_difference_test.cpp
     framework/util/text_util_test.cpp
+    framework/error_paths_test.cpp
   LINK egom2p_framework)
 
 egom2p_add_test(NAME models TORCH_PCH UNITY 5
@@ -92,7 +93,7 @@ egom2p_add_test(NAME distributed SLOW OWN_MAIN TORCH_PCH UNITY 3
   LINK egom2p_models)
 
 egom2p_add_test(NAME data UNITY 3
-  SRCS data/text_table_test.cpp data/video_io_test.cpp data/standardize_test.cpp
+  SRCS data/text_table_test.cpp data/video_io_test.cpp data/standardize_test.cpp data/error_paths_test.cpp
   LINK egom2p_data opencv_imgcodecs)
 
 egom2p_add_test(NAME curate UNITY 4
@@ -175,22 +176,42 @@ add_test(NAME plugins/out_of_tree_imu
 set_tests_properties(plugins/out_of_tree_imu PROPERTIES LABELS slow TIMEOUT 600
                      ENVIRONMENT "${EGOM2P_TEST_ENV}")
 
-# The readers of outside files under AddressSanitizer + UndefinedBehaviorSanitizer, fuzzed from
-# the fixtures (tests/fuzz/fuzz_readers.cpp): their sources compiled again, instrumented. Label
-# slow; 2000 mutations per seed file (see the test's output for the count and time).
-set(EGOM2P_FUZZ_SOURCES io/zip_archive io/pickle io/pickle_reader io/pickle_writer io/torch_file io/torchscript_archive io/npy_file io/atomic_write io/mapped_file io/file_read runtime/error util/crc32c)
-list(TRANSFORM EGOM2P_FUZZ_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/framework/)
+# The readers of outside files under AddressSanitizer + UndefinedBehaviorSanitizer, fuzzed
+# (tests/fuzz/fuzz_readers.cpp): their sources compiled again, instrumented. Label slow; the
+# test's output gives the cases and seconds per kind of file.
+set(EGOM2P_FUZZ_SOURCES
+    framework/io/zip_archive framework/io/pickle framework/io/pickle_reader framework/io/pickle_writer
+    framework/io/torch_file framework/io/torchscript_archive framework/io/npy_file framework/io/atomic_write
+    framework/io/mapped_file framework/io/file_read framework/runtime/error framework/runtime/log
+    framework/util/crc32c framework/util/text_util framework/util/geometry
+    framework/config/config_node framework/config/config_reader framework/config/config_visitor
+    framework/config/size_literal framework/clips/clip_store framework/tokens/token_index
+    framework/tokens/token_manifest framework/tokens/token_shard framework/modality/modality
+    framework/modality/recording framework/plugins/registry
+    data/text_table data/trajectory_files data/adapters/adapter_util data/standardize data/video_reader
+    data/libav_util)
+list(TRANSFORM EGOM2P_FUZZ_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/)
 list(TRANSFORM EGOM2P_FUZZ_SOURCES APPEND .cpp)
 find_package(ZLIB REQUIRED)
-add_executable(fuzz_readers fuzz/fuzz_readers.cpp ${EGOM2P_FUZZ_SOURCES})
+find_package(OpenCV REQUIRED COMPONENTS core imgproc photo)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FUZZ_LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
+add_executable(fuzz_readers fuzz/fuzz_readers.cpp fuzz/fuzz_targets.cpp fuzz/fuzz_seeds.cpp fuzz/mutate.cpp
+                            ${EGOM2P_FUZZ_SOURCES})
 target_include_directories(fuzz_readers PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(fuzz_readers PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
 target_link_options(fuzz_readers PRIVATE -fsanitize=address,undefined)
-target_link_libraries(fuzz_readers PRIVATE torch fmt::fmt ZLIB::ZLIB)
-set(EGOM2P_FUZZ_SEEDS reader_cases.pth reader_cases_p4.pth reader_compressed.npz rgb_tokens.npz reader_u16.npy
-    reader_f64_fortran.npy vqvae_gaze.pth)
-list(TRANSFORM EGOM2P_FUZZ_SEEDS PREPEND ${PROJECT_SOURCE_DIR}/tests/fixtures/official/)
-list(APPEND EGOM2P_FUZZ_SEEDS ${PROJECT_SOURCE_DIR}/tests/fixtures/cosmos/other.jit)
-add_test(NAME fuzz_readers COMMAND fuzz_readers 2000 ${EGOM2P_FUZZ_SEEDS})
+target_link_libraries(fuzz_readers PRIVATE torch fmt::fmt ZLIB::ZLIB yaml-cpp opencv_core opencv_imgproc opencv_photo Eigen3::Eigen
+                      PkgConfig::FUZZ_LIBAV)
+set(EGOM2P_FUZZ_OFFICIAL reader_cases.pth reader_cases_p4.pth reader_compressed.npz rgb_tokens.npz vqvae_gaze.pth)
+list(TRANSFORM EGOM2P_FUZZ_OFFICIAL PREPEND torch=${PROJECT_SOURCE_DIR}/tests/fixtures/official/)
+set(EGOM2P_FUZZ_ARGS ${EGOM2P_FUZZ_OFFICIAL} torch=${PROJECT_SOURCE_DIR}/tests/fixtures/cosmos/other.jit
+    pickle=${PROJECT_SOURCE_DIR}/tests/fixtures/official/reader_cases.pth
+    pickle=${PROJECT_SOURCE_DIR}/tests/fixtures/official/vqvae_gaze.pth
+    npy=${PROJECT_SOURCE_DIR}/tests/fixtures/official/reader_u16.npy
+    npy=${PROJECT_SOURCE_DIR}/tests/fixtures/official/reader_f64_fortran.npy
+    config config=${PROJECT_SOURCE_DIR}/configs/pretrain/tiny.yaml table tum kitti euroc clip_meta manifest index shard
+    video=${PROJECT_SOURCE_DIR}/tests/fuzz/seeds/tiny.mp4 video=${PROJECT_SOURCE_DIR}/tests/fuzz/seeds/tiny.avi)
+add_test(NAME fuzz_readers COMMAND fuzz_readers 1000 ${EGOM2P_FUZZ_ARGS})
 set_tests_properties(fuzz_readers PROPERTIES LABELS slow
                      ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1")

@@ -71,13 +71,12 @@ ClipMeta read_clip_meta(const fs::path& meta_yaml) {
   std::vector<std::string> params;
   std::set<std::string> keys{"version", "dataset",    "split",      "clip_id",
                              "source",  "duration_s", "modalities", "intrinsics"};
-  for (const auto& kv :
-       root.IsMap() ? root : YAML::Node(YAML::NodeType::Map))  // a mapping of its own: a modality's parameters
-    if (kv.second.IsMap() && !keys.count(kv.first.as<std::string>())) params.push_back(kv.first.as<std::string>());
+  for (const auto& kv : root)  // a mapping of its own: a modality's parameters
+    if (const std::string key = p.key_name(kv.first, ""); kv.second.IsMap() && !keys.count(key)) params.push_back(key);
   keys.insert(params.begin(), params.end());
   if (const YAML::Node mods = root["modalities"]; mods && mods.IsMap())
     for (const auto& kv : mods) {
-      const std::string name = kv.first.as<std::string>();
+      const std::string name = p.key_name(kv.first, "modalities");
       if (root[name] && !root[name].IsMap()) p.fail(root[name], name, "expected a mapping of parameter -> number");
     }
   p.check_keys(root, "", keys);
@@ -97,7 +96,7 @@ ClipMeta read_clip_meta(const fs::path& meta_yaml) {
   if (!mods) p.fail(root, "modalities", "missing");
   if (!mods.IsMap()) p.fail(mods, "modalities", "expected a mapping of modality name -> file");
   for (const auto& kv : mods) {
-    const std::string name = kv.first.as<std::string>();
+    const std::string name = p.key_name(kv.first, "modalities");
     const std::string key = "modalities." + name;
     p.check_keys(kv.second, key, {"file", "frames", "fps"});
     m.modalities[name] =
@@ -116,7 +115,7 @@ ClipMeta read_clip_meta(const fs::path& meta_yaml) {
   for (const std::string& name : params) {
     const YAML::Node section = root[name];
     for (const auto& kv : section) {
-      const std::string key = kv.first.as<std::string>();
+      const std::string key = p.key_name(kv.first, name);
       m.params[name][key] = p.get<double>(section, key, name + "." + key);
     }
   }

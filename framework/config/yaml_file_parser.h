@@ -20,10 +20,13 @@ class YamlFileParser {
   /// `root_name`: what the document is called in messages about its top level ("meta").
   YamlFileParser(std::string file, std::string root_name) : file_(std::move(file)), root_name_(std::move(root_name)) {}
 
-  /// The parsed document; DataError with the position on a syntax error or a missing file.
+  /// The parsed document, a mapping; DataError with the position on a syntax error, another
+  /// kind of document or a missing file.
   YAML::Node load() const {
     try {
-      return YAML::LoadFile(file_);
+      YAML::Node root = YAML::LoadFile(file_);
+      if (!root.IsMap()) fail(root, root_name_, "expected a mapping of keys");
+      return root;
     } catch (const YAML::BadFile&) {
       throw DataError(file_ + ": cannot be read");
     } catch (const YAML::Exception& e) {
@@ -40,15 +43,22 @@ class YamlFileParser {
   void check_keys(const YAML::Node& map, const std::string& prefix, const std::set<std::string>& known) const {
     if (!map.IsMap()) fail(map, prefix.empty() ? root_name_ : prefix, "expected a mapping");
     for (const auto& kv : map) {
-      const std::string key = kv.first.as<std::string>();
+      const std::string key = key_name(kv.first, prefix);
       if (known.count(key)) continue;
       const std::vector<std::string> names(known.begin(), known.end());
       fail(kv.first, prefix.empty() ? key : prefix + "." + key, "unknown key" + did_you_mean(key, names));
     }
   }
 
+  /// A mapping's key as a name; DataError unless it is a plain scalar (`? [a, b]: c` is not).
+  std::string key_name(const YAML::Node& key, const std::string& prefix) const {
+    if (!key.IsScalar()) fail(key, prefix.empty() ? root_name_ : prefix, "a key must be a plain name");
+    return key.Scalar();
+  }
+
   template <typename T>
   T get(const YAML::Node& map, const std::string& name, const std::string& key) const {
+    if (!map.IsMap()) fail(map, key, "expected a mapping around it");
     const YAML::Node node = map[name];
     if (!node) fail(map, key, "missing");
     try {

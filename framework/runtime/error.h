@@ -12,9 +12,12 @@ namespace egom2p {
 enum class ExitCode : int { kOk = 0, kFailure = 1, kUsage = 2, kInternal = 3 };
 
 /// Base of every user-facing error; what() is one line, suitable for "egom2p: error: <what>".
+/// `file` / `line`: where the error is made (the compiler fills them in at the call); with
+/// EGOM2P_ERROR_SITES naming a file, each error appends "file:line" to it, so that
+/// scripts/error_coverage.sh can list the error paths no test feeds.
 class Error : public std::runtime_error {
  public:
-  explicit Error(const std::string& message) : std::runtime_error(message) {}
+  explicit Error(const std::string& message, const char* file = __builtin_FILE(), int line = __builtin_LINE());
   virtual ExitCode exit_code() const { return ExitCode::kFailure; }
 };
 
@@ -36,7 +39,8 @@ struct SourceLocation {
 /// A config mistake: "file:line:col: key: message", exit 2.
 class ConfigError : public Error {
  public:
-  ConfigError(SourceLocation where, std::string key, std::string message);
+  ConfigError(SourceLocation where, std::string key, std::string message, const char* file = __builtin_FILE(),
+              int line = __builtin_LINE());
   ExitCode exit_code() const override { return ExitCode::kUsage; }
   const SourceLocation& where() const { return where_; }
   const std::string& key() const { return key_; }

@@ -1,6 +1,7 @@
 #include "framework/tokens/tokenize_run.h"
 
 #include "framework/clips/clip_store.h"
+#include "framework/io/folder_lock.h"
 #include "framework/modality/clip_signal.h"
 #include "framework/modality/modality.h"
 #include "framework/modality/tokenizer.h"
@@ -108,6 +109,7 @@ void tokenize_chunk(const ClipStore& store, const SplitWork& w, int64_t chunk, c
 TokenizeSummary tokenize_clip_store(const std::string& clip_root, const std::string& db,
                                     const std::vector<TokenizerBinding>& bindings, const TokenizeOptions& options) {
   EGOM2P_CHECK(!bindings.empty(), UsageError, "tokenize: no tokenizers configured");
+  const FolderLock lock(db, "tokenize");
   const auto t0 = std::chrono::steady_clock::now();
   const ClipStore store(clip_root);
   int64_t total = 0;

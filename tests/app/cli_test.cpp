@@ -170,3 +170,39 @@ TEST_CASE("CLI: eval and bench predict without a task say so before loading anyt
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Catch::Contains("eval task 'rgb-cam'"));
 }
+
+TEST_CASE("CLI: commands without what they need say what is missing", "[app][cli][errors]") {
+  egom2p::test::TempDir dir;
+  const std::string root = EGOM2P_SOURCE_DIR;
+  auto r = egom2p_cli("tokenize");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("tokenize: --config is required (or --info DB / --verify DB)"));
+  r = egom2p_cli("bench tokendb --tokens lots --out " + (dir / "db").string());
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("--tokens lots: expected a positive count (1e8, 100M)"));
+  r = egom2p_cli("synth --config " + root + "/configs/synth/default.yaml --preview " + (dir / "p").string() +
+                 " --set synth.full.recordings=0 --set synth.nogaze.recordings=0 --set synth.nodepth.recordings=0"
+                 " --set synth.noisy.recordings=0");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("synth: every variant has 0 recordings"));
+  egom2p::test::write_text(dir / "gt.npy", "");
+  r = egom2p_cli("metrics depth --gt " + (dir / "gt.npy").string() + " --pred " + dir.path().string() +
+                 " --max-depth 10");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("--gt is an array, so --pred must be one"));
+  const std::string curate =
+      "curate --config " + root + "/configs/curate/generic.yaml --set out=" + (dir / "clips").string();
+  r = egom2p_cli(curate);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("curate.input: no dataset folder given"));
+  std::filesystem::create_directories(dir / "empty");
+  r = egom2p_cli(curate + " --set curate.input=" + (dir / "empty").string());
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Catch::Contains("empty: no generic recordings found"));
+  r = egom2p_cli(curate + " --set curate.input_holds_datasets=true --set curate.input=" + (dir / "empty").string());
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Catch::Contains("empty: no dataset folders"));
+  r = egom2p_cli(curate + " --set curate.input_holds_datasets=true --set curate.input=" + (dir / "none").string());
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Catch::Contains("none: no such folder of datasets"));
+}

@@ -1,9 +1,18 @@
-// A deterministic fuzzer of the readers of outside files (zip archives, pickles, torch.save files,
-// TorchScript archives, .npy / .npz), built with AddressSanitizer and UndefinedBehaviorSanitizer: seed files are
-// truncated at random lengths and have random bytes overwritten (anywhere, or in the headers and
-// the zip directory, where the parsers branch), and every case must end in a value or an
-// egom2p::Error; a crash, a sanitizer report, a hang or another exception fails the run.
-//   fuzz_readers CASES_PER_SEED SEED_FILE...
+// A deterministic fuzzer of every reader of outside files, built with AddressSanitizer and
+// UndefinedBehaviorSanitizer. Each seed is mutated (tests/fuzz/mutate.h) and handed to its
+// reader; every case must end in a value or an egom2p::Error. A crash, a sanitizer report, a
+// hang (10 s per case), a leak or another exception fails the run.
+//   fuzz_readers CASES KIND[=SEED_FILE]...
+// KIND: torch (torch.save / TorchScript / .npz archives), npy, config (YAML configs and --set
+// overrides), pickle (the data.pkl of a torch.save archive, alone), table (CSV / whitespace tables), tum, kitti, euroc,
+// clip_meta, manifest, index, shard, video. Without a file, the seed is the harness's own (fuzz_seeds.cpp).
+#include "tests/fuzz/fuzz_seeds.h"
+#include "tests/fuzz/fuzz_targets.h"
+#include "tests/fuzz/mutate.h"
+
+#include "framework/runtime/error.h"
+#include "framework/runtime/log.h"
+
 #include <unistd.h>
 
 #include <chrono>
@@ -11,112 +20,74 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <string>
-
-#include "framework/io/npy_file.h"
-#include "framework/io/pickle.h"
-#include "framework/io/torch_file.h"
-#include "framework/io/torchscript_archive.h"
-#include "framework/io/zip_archive.h"
-#include "framework/runtime/error.h"
 
 namespace {
 
 std::string read_all(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    std::fprintf(stderr, "fuzz_readers: cannot read seed %s\n", path.c_str());
+    std::exit(2);
+  }
   return {std::istreambuf_iterator<char>(in), {}};
 }
 
-/// A truncation, a few overwritten bytes, or both; overwrites favour the first and last 4 KiB.
-std::string mutate(const std::string& seed, std::mt19937_64& rng) {
-  std::string s = seed;
-  const int kind = static_cast<int>(rng() % 3);
-  if (kind != 1 && !s.empty()) s.resize(rng() % s.size());
-  if (kind != 0 && !s.empty()) {
-    const int flips = 1 + static_cast<int>(rng() % 8);
-    for (int i = 0; i < flips; ++i) {
-      size_t at = rng() % s.size();
-      if (rng() % 2 && s.size() > 8192) at = rng() % 2 ? rng() % 4096 : s.size() - 1 - rng() % 4096;
-      s[at] = static_cast<char>(rng() % 3 == 0 ? 0xFF : rng() % 256);
-    }
-  }
-  return s;
-}
-
-/// The readers a file of this kind meets; true when it ended in a value or an egom2p::Error.
-bool read_case(const std::string& data, const std::string& path, bool npy) {
-  try {
-    if (npy) {
-      (void)egom2p::parse_npy(data, "case");
-      return true;
-    }
-    {
-      std::ofstream out(path, std::ios::binary | std::ios::trunc);
-      out.write(data.data(), static_cast<std::streamsize>(data.size()));
-    }
-    const auto has_entry = [&](const std::string& tail) {
-      const egom2p::ZipReader zip(path);
-      for (const auto& e : zip.entries())
-        if (e.name.size() >= tail.size() && e.name.compare(e.name.size() - tail.size(), tail.size(), tail) == 0)
-          return true;
-      return false;
-    };
-    if (egom2p::looks_like_zip(path) && egom2p::ZipReader(path).find("arr_0.npy")) {
-      (void)egom2p::read_npz(path);
-    } else if (egom2p::looks_like_zip(path) && has_entry("/constants.pkl")) {
-      (void)egom2p::read_script_archive(path);  // a TorchScript archive
-    } else {
-      (void)egom2p::read_torch_pickle(path);
-    }
-    return true;
-  } catch (const egom2p::Error&) {
-    return true;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "fuzz: not an egom2p error: %s\n", e.what());
-    return false;
-  }
-}
+struct KindCount {
+  long cases = 0, failed = 0;
+  double seconds = 0;
+};
 
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: fuzz_readers CASES_PER_SEED SEED_FILE...\n");
+    std::fprintf(stderr, "usage: fuzz_readers CASES KIND[=SEED_FILE]...\n");
     return 2;
   }
   const long cases = std::atol(argv[1]);
-  const std::string scratch =
-      (std::filesystem::temp_directory_path() / ("egom2p-fuzz-" + std::to_string(getpid()))).string();
+  egom2p::log::set_level(egom2p::log::Level::kError);  // the readers' warnings, thousands of them
+  const std::filesystem::path scratch =
+      std::filesystem::temp_directory_path() / ("egom2p-fuzz-" + std::to_string(getpid()));
+  std::filesystem::create_directories(scratch);
   std::mt19937_64 rng(20261224);
-  long total = 0, failed = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int f = 2; f < argc; ++f) {
-    const std::string seed = read_all(argv[f]);
-    const bool npy = std::string(argv[f]).size() > 4 &&
-                     std::string(argv[f]).compare(std::string(argv[f]).size() - 4, 4, ".npy") == 0;
-    for (long c = 0; c < cases; ++c, ++total) failed += !read_case(mutate(seed, rng), scratch, npy);
-    // The seed's pickle alone, mutated in memory: the unpickler without the archive around it.
-    if (!npy && egom2p::looks_like_zip(argv[f])) {
-      const egom2p::ZipReader zip(argv[f]);
-      for (const auto& e : zip.entries()) {
-        if (e.name.size() < 8 || e.name.compare(e.name.size() - 8, 8, "data.pkl") != 0) continue;
-        const std::string pkl = zip.read(e);
-        for (long c = 0; c < cases * 4; ++c, ++total) {
-          try {
-            (void)egom2p::unpickle(mutate(pkl, rng), "case", {});
-          } catch (const egom2p::Error&) {
-          } catch (const std::exception& ex) {
-            std::fprintf(stderr, "fuzz: not an egom2p error: %s\n", ex.what());
-            ++failed;
-          }
-        }
-      }
+  std::map<std::string, KindCount> counts;
+  for (int a = 2; a < argc; ++a) {
+    const std::string arg = argv[a];
+    const size_t eq = arg.find('=');
+    const std::string kind = arg.substr(0, eq);
+    const egom2p::fuzz::Target* target = egom2p::fuzz::find_target(kind);
+    if (target == nullptr) {
+      std::fprintf(stderr, "fuzz_readers: unknown kind '%s'\n", kind.c_str());
+      return 2;
     }
+    std::string seed = eq == std::string::npos ? egom2p::fuzz::builtin_seed(kind, (scratch / "seed").string())
+                                               : read_all(arg.substr(eq + 1));
+    if (kind == "pickle") seed = egom2p::fuzz::pickle_of(seed, (scratch / "seed.zip").string());  // data.pkl alone
+    KindCount& count = counts[kind];
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string path = (scratch / ("case" + target->extension)).string();
+    for (long c = 0; c < cases; ++c) {
+      const std::string data =
+          target->text ? egom2p::fuzz::mutate_text(seed, rng) : egom2p::fuzz::mutate_bytes(seed, rng);
+      alarm(10);  // a hang ends the run (SIGALRM)
+      count.failed += !egom2p::fuzz::run_case(*target, data, path);
+      alarm(0);
+      ++count.cases;
+    }
+    count.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
-  std::remove(scratch.c_str());
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("fuzz_readers: %ld cases over %d seed files in %.1f s, %ld not ending in a clear error\n", total,
-              argc - 2, s, failed);
+  std::filesystem::remove_all(scratch);
+  long total = 0, failed = 0;
+  for (const auto& [kind, c] : counts) {
+    std::printf("fuzz_readers: %-10s %6ld cases in %6.1f s, %ld not ending in a clear error\n", kind.c_str(), c.cases,
+                c.seconds, c.failed);
+    total += c.cases;
+    failed += c.failed;
+  }
+  std::printf("fuzz_readers: %ld cases over %zu kinds, %ld not ending in a clear error\n", total, counts.size(),
+              failed);
   return failed == 0 ? 0 : 1;
 }

@@ -1,0 +1,147 @@
+// The framework's refusals of bad input that no other test reaches: each case builds the bad
+// file or argument by hand and checks that the error names it and says what was expected.
+#include "framework/clips/clip_store.h"
+#include "framework/clips/stream_csv.h"
+#include "framework/io/atomic_write.h"
+#include "framework/io/folder_lock.h"
+#include "framework/io/mapped_file.h"
+#include "framework/io/npy_file.h"
+#include "framework/io/torch_file.h"
+#include "framework/io/zip_archive.h"
+#include "framework/runtime/error.h"
+#include "framework/tokens/dirichlet_sampler.h"
+#include "framework/tokens/sample_stream.h"
+#include "framework/util/geometry.h"
+#include "tests/test_support.h"
+
+#include <ATen/ATen.h>
+#include <catch2/catch.hpp>
+
+namespace egom2p {
+namespace {
+namespace fs = std::filesystem;
+using Catch::Contains;
+
+TEST_CASE("error paths: stream CSV files, written and read", "[unit][errors]") {
+  test::TempDir dir;
+  const fs::path path = dir / "cam.csv";
+  StreamTable t;
+  t.columns = {"x"};
+  t.t = {0.0, 0.5};
+  t.rows = {{1.0}};
+  CHECK_THROWS_WITH(write_stream_csv(path, t), Contains("cam.csv: 2 times for 1 rows"));
+  t.rows = {{1.0}, {2.0}};
+  t.valid = {true};
+  CHECK_THROWS_WITH(write_stream_csv(path, t), Contains("1 valid flags for 2 rows"));
+  t.valid = {};
+  t.rows = {{1.0}, {2.0, 3.0}};
+  CHECK_THROWS_WITH(write_stream_csv(path, t), Contains("row 1 has 2 values for 1 columns"));
+  CHECK_THROWS_WITH(read_stream_csv(dir / "none.csv", {"x"}, true, 0), Contains("none.csv: cannot open"));
+  const auto read = [&](const std::string& text) {
+    test::write_text(path, text);
+    return read_stream_csv(path, {"x"}, true, 0);
+  };
+  CHECK_THROWS_WITH(read(""), Contains("cam.csv: empty, expected the header t,x,valid"));
+  CHECK_THROWS_WITH(read("t,x,valid\n0,1\n"), Contains("cam.csv:2: 2 cells, expected 3"));
+  CHECK_THROWS_WITH(read("t,x,valid\n0,one,1\n"), Contains("cam.csv:2: column 'x': 'one' is not a number"));
+  CHECK_THROWS_WITH(read("t,x,valid\n0,1,2\n"), Contains("cam.csv:2: column 'valid': 2 is not 0 or 1"));
+  CHECK_THROWS_WITH(read("t,x,valid\nnan,1,1\n"), Contains("cam.csv:2: column 't': not finite"));
+}
+
+TEST_CASE("error paths: clip folders with a missing meta.yaml or file, an absent modality, a bad name",
+          "[unit][errors]") {
+  test::TempDir dir;
+  CHECK_THROWS_WITH(Clip::open(dir.path()), Contains("meta.yaml: missing (not a complete clip)"));
+  ClipMeta meta;
+  meta.dataset = "demo";
+  meta.split = "train";
+  meta.clip_id = "c_000001";
+  meta.modalities["cam"] = {"cam.csv", 16, 8.0};
+  test::write_text(dir / "meta.yaml", format_clip_meta(meta));
+  CHECK_THROWS_WITH(Clip::open(dir.path()), Contains("meta.yaml lists cam.csv for 'cam', but the file is missing"));
+  test::write_text(dir / "cam.csv", "");
+  const Clip clip = Clip::open(dir.path());
+  CHECK_THROWS_WITH(clip.file("gaze"), Contains("clip has no 'gaze' (it has: cam)"));
+  meta.clip_id = "../escape";
+  CHECK_THROWS_WITH(ClipWriter(dir / "store", meta), Contains("clip clip_id: '../escape' is not a valid name"));
+  test::write_text(dir / "meta.yaml", "- a list\n");
+  CHECK_THROWS_WITH(Clip::open(dir.path()), Contains("meta.yaml:1:1: meta: expected a mapping of keys"));
+  test::write_text(dir / "meta.yaml", "? [a, b]\n: 1\n");
+  CHECK_THROWS_WITH(Clip::open(dir.path()), Contains("a key must be a plain name"));
+}
+
+TEST_CASE("error paths: a folder another process writes is refused, and free again after", "[unit][errors]") {
+  test::TempDir dir;
+  {
+    const FolderLock first(dir / "out", "train");
+    // flock(2) locks belong to the open file: a second open, even in this process, is refused.
+    CHECK_THROWS_AS(FolderLock(dir / "out", "tokenize"), IoError);
+    CHECK_THROWS_WITH(FolderLock(dir / "out", "tokenize"),
+                      Contains("another process (pid " + std::to_string(::getpid()) + ")") &&
+                          Contains("tokenize needs it to itself"));
+  }
+  CHECK_NOTHROW(FolderLock(dir / "out", "tokenize"));
+  test::write_text(dir / "file", "x");
+  CHECK_THROWS_WITH(FolderLock(dir / "file" / "sub", "curate"), Contains("cannot create the output folder"));
+}
+
+TEST_CASE("error paths: files that cannot be written, mapped or read", "[unit][errors]") {
+  test::TempDir dir;
+  test::write_text(dir / "file", "x");
+  CHECK_THROWS_WITH(write_file_atomic(dir / "file" / "a.txt", "x"), Contains("cannot create"));
+  CHECK_THROWS_WITH(MappedFile((dir / "none.bin").string()), Contains("none.bin"));
+  CHECK_THROWS_WITH(file_crc32c((dir / "file").string(), 0, 16), Contains("truncated: 16 bytes expected from byte 0"));
+  CHECK_THROWS_WITH(read_npz((dir / "none.npz").string()), Contains("none.npz: no such file"));
+  CHECK_THROWS_WITH(read_npz((dir / "file").string()), Contains("not an .npz file (not a zip archive)"));
+  CHECK_THROWS_WITH(read_array_file((dir / "file.txt").string()), Contains("expected an .npy or .npz file"));
+  write_npz((dir / "two.npz").string(), {{"a", at::zeros({2})}, {"b", at::ones({2})}});
+  CHECK_THROWS_WITH(read_array_file((dir / "two.npz").string()), Contains("2 arrays and none named arr_0"));
+  CHECK_THROWS_WITH(read_npz_array((dir / "two.npz").string(), "c"), Contains("no array 'c' (it has: a, b)"));
+  CHECK_THROWS_WITH(write_npy((dir / "c.npy").string(), at::zeros({2}, at::kComplexFloat)),
+                    Contains(".npy: tensors of type ComplexFloat are not written"));
+  CHECK_THROWS_WITH(ZipReader((dir / "two.npz").string()).read("nothing.npy"), Contains("no entry 'nothing.npy'"));
+}
+
+TEST_CASE("error paths: .npy headers that are cut short or claim too much", "[unit][errors]") {
+  const auto npy = [](const std::string& header, const std::string& data = "") {
+    std::string h = header;
+    while ((10 + h.size() + 1) % 16) h += ' ';
+    h += '\n';
+    std::string out = "\x93NUMPY\x01";
+    out += '\0';
+    out += static_cast<char>(h.size() & 0xFF);
+    out += static_cast<char>(h.size() >> 8);
+    return out + h + data;
+  };
+  CHECK_THROWS_WITH(parse_npy(std::string("\x93NUMPY\x02\x00\x10\x00\x00", 11), "a.npy"), Contains("truncated .npy header"));
+  CHECK_THROWS_WITH(parse_npy(npy("{'descr': '<f4', 'fortran_order': False, 'shape': (12345678901234,), }"), "a.npy"),
+                    Contains(".npy shape '(12345678901234,)' is implausible"));
+  CHECK_THROWS_WITH(
+      parse_npy(npy("{'descr': '<f4', 'fortran_order': False, 'shape': (1048576, 1048576, 4), }"), "a.npy"),
+      Contains("a.npy: implausible .npy shape"));
+  CHECK(parse_npy(npy("{'descr': '<f4', 'fortran_order': False, 'shape': (2,), }", std::string(8, '\0')), "a.npy")
+            .numel() == 2);
+}
+
+TEST_CASE("error paths: token sampling and collation refuse what cannot be sampled", "[unit][errors]") {
+  SamplerConfig c;
+  c.alphas = {};
+  CHECK_THROWS_WITH(DirichletSampler(c, {"rgb", "cam"}), Contains("sampler.alphas: empty"));
+  CHECK_THROWS_WITH(dataset_probabilities({3, -1}, "size"), Contains("dataset size -1 is negative"));
+  TokenSample s;
+  s.tokens = {at::arange(4)};
+  s.selection = {ModalitySelection{{0, 1, 2}, {3}}};
+  CHECK_THROWS_WITH(collate({s}, 4, 4, 2), Contains("collate: a sample of 1 modalities, expected 2"));
+  CHECK_THROWS_WITH(collate({s}, 2, 4, 1), Contains("collate: a selection exceeds the budgets 2 / 4"));
+  CHECK(collate({s}, 3, 1, 1).input_mask.sum().item<int64_t>() == 3);
+}
+
+TEST_CASE("error paths: degenerate rotations and alignments", "[unit][errors]") {
+  CHECK_THROWS_WITH(geometry::rotation_from_6d(geometry::Vector6d::Zero()),
+                    Contains("6D rotation has a zero first column"));
+  CHECK_THROWS_WITH(geometry::umeyama_alignment(Eigen::Matrix3Xd::Zero(3, 4), Eigen::Matrix3Xd::Zero(3, 5), true),
+                    Contains("alignment: 4 source vs 5 target points"));
+}
+
+}  // namespace
+}  // namespace egom2p
