@@ -20,10 +20,8 @@ std::string mb(int64_t bytes) { return fmt::format("{:.1f} MB", static_cast<doub
 
 struct BenchTokenDbOptions {
   ConfigOptions config;
-  std::string out = "runs/bench_tokendb";
+  pipeline::TokenDbBenchRequest request;  // its tokens from `tokens`
   std::string tokens = "100M";
-  int64_t samples = 20000;
-  int64_t shard_clips = 4096;
   bool keep = false;
 };
 
@@ -52,12 +50,13 @@ void run_tokendb(const GlobalOptions& global, const BenchTokenDbOptions& o) {
   init_runtime(config.runtime, config.seed, config.out);
   const auto target = parse_count(o.tokens);
   EGOM2P_CHECK(target && *target > 0, UsageError, "--tokens {}: expected a positive count (1e8, 100M)", o.tokens);
-  const pipeline::TokenDbBenchRequest request{o.out, *target, o.samples, o.shard_clips};
-  fmt::print("bench tokendb: >= {} tokens of every modality into {}\n", *target, o.out);
+  pipeline::TokenDbBenchRequest request = o.request;
+  request.tokens = *target;
+  fmt::print("bench tokendb: >= {} tokens of every modality into {}\n", *target, request.out);
   const pipeline::TokenDbBenchResult r = pipeline::bench_token_database(config, request);
   fmt::print("bench tokendb: {} modalities ({}), {} datasets\n", r.num_modalities, r.modalities, r.datasets);
   print_tokendb(request, r);
-  if (!o.keep) std::filesystem::remove_all(o.out);
+  if (!o.keep) std::filesystem::remove_all(request.out);
 }
 
 struct BenchSamplerOptions {
@@ -87,11 +86,13 @@ void add_bench_tokens(CLI::App& bench, GlobalOptions& global) {
   CLI::App* tokendb = bench.add_subcommand(
       "tokendb", "writes a token database of random tokens, reads random clips: MB/s, samples/s, peak RSS");
   add_config_options(*tokendb, d->config, /*file_required=*/false);
-  tokendb->add_option("--out", d->out, "where the database is written (removed afterwards unless --keep)")
+  tokendb->add_option("--out", d->request.out, "where the database is written (removed afterwards unless --keep)")
       ->capture_default_str();
   tokendb->add_option("--tokens", d->tokens, "at least this many tokens (1e8, 100M)")->capture_default_str();
-  tokendb->add_option("--samples", d->samples, "random clips read")->check(positive_number())->capture_default_str();
-  tokendb->add_option("--shard-clips", d->shard_clips, "clips per shard")
+  tokendb->add_option("--samples", d->request.samples, "random clips read")
+      ->check(positive_number())
+      ->capture_default_str();
+  tokendb->add_option("--shard-clips", d->request.shard_clips, "clips per shard")
       ->check(positive_number())
       ->capture_default_str();
   tokendb->add_flag("--keep", d->keep, "keep the database");

@@ -26,10 +26,12 @@ namespace {
 
 struct BenchTrainOptions {
   ConfigOptions config;
-  int64_t steps = 5, warmup = 3, batch = 0, nproc = 1;
+  pipeline::TrainBenchRequest request;  // its steps, warmup and batch; precisions from `precision`
+  int64_t nproc = 1;
   std::string precision = "both";
-  pipeline::TrainBenchRequest request() const {
-    pipeline::TrainBenchRequest r{steps, warmup, batch, {}};
+  pipeline::TrainBenchRequest resolved() const {
+    pipeline::TrainBenchRequest r = request;
+    r.precisions.clear();
     for (const char* p : {"fp32", "bf16"})
       if (precision == "both" || precision == p) r.precisions.push_back(p);
     return r;
@@ -44,12 +46,12 @@ void run_train_bench(const GlobalOptions& global, const BenchTrainOptions& o) {
   Config config = load_config(o.config.file, o.config.overrides);
   init_runtime(config.runtime, config.seed, config.out);
   fmt::print("bench train: {}\n", describe_runtime());
-  const pipeline::TrainBenchResult r = pipeline::bench_training(config, o.request());
+  const pipeline::TrainBenchResult r = pipeline::bench_training(config, o.resolved());
   fmt::print("bench train: EgoM2P D {}, {} + {} layers: {} parameters; batch {} x ({} + {}) tokens\n", r.model.dim,
              r.model.encoder_layers, r.model.decoder_layers, r.parameters, r.batch, r.input_budget, r.target_budget);
   for (const pipeline::PrecisionResult& p : r.precisions) {
     const pipeline::StepTiming& t = p.timing;
-    const double step_s = t.seconds / static_cast<double>(o.steps);
+    const double step_s = t.seconds / static_cast<double>(o.request.steps);
     const double gflops = t.flops / t.seconds / 1e9;
     fmt::print(
         "bench train: {}: {:.3f} s/step, {:.0f} tokens/s, {:.1f} model GFLOP/s = {:.1f} % of the {} matmul "
@@ -74,17 +76,17 @@ void run_scaling_bench(const GlobalOptions& global, const BenchTrainOptions& o) 
   set_threads(1);  // one thread per process: the scaling of processes, not of threads
   if (!launcher) init_distributed(dc, launch_env(), rc.device);
   Collectives& dist = collectives();
-  const pipeline::TrainBenchRequest request = o.request();
+  const pipeline::TrainBenchRequest request = o.resolved();
   const auto timings = pipeline::bench_data_parallel(config, request);
-  const int64_t batch = o.batch > 0 ? o.batch : config.section<TrainConfig>("train").batch_size;
+  const int64_t batch = o.request.batch > 0 ? o.request.batch : config.section<TrainConfig>("train").batch_size;
   std::map<std::string, double> rates;  // precision -> tokens/s
   for (const std::string& precision : request.precisions) {
     const pipeline::StepTiming& t = timings.at(precision);
     rates[precision] = t.tokens / t.seconds;
     if (dist.is_main())
       fmt::print("bench train: {}: {} process{} x 1 thread x {} samples: {:.3f} s/step, {:.0f} tokens/s\n", precision,
-                 dist.world_size(), dist.world_size() > 1 ? "es" : "", batch, t.seconds / static_cast<double>(o.steps),
-                 rates[precision]);
+                 dist.world_size(), dist.world_size() > 1 ? "es" : "", batch,
+                 t.seconds / static_cast<double>(o.request.steps), rates[precision]);
   }
   if (!launcher) {  // a rank: rank 0 reports to the launching process
     const char* result = std::getenv(kResultVariable);
@@ -117,9 +119,12 @@ void add_bench_train(CLI::App& bench, GlobalOptions& global) {
   CLI::App* cmd = bench.add_subcommand(
       "train", "EgoM2P training steps (fp32 and bf16): tokens/s and model FLOP/s against the matmul peak");
   add_config_options(*cmd, o->config, /*file_required=*/false);
-  cmd->add_option("--steps", o->steps, "timed steps")->check(positive_number())->capture_default_str();
-  cmd->add_option("--warmup", o->warmup, "untimed steps first")->check(non_negative_number())->capture_default_str();
-  cmd->add_option("--batch", o->batch, "samples per step (default: train.batch_size)")->check(positive_number());
+  cmd->add_option("--steps", o->request.steps, "timed steps")->check(positive_number())->capture_default_str();
+  cmd->add_option("--warmup", o->request.warmup, "untimed steps first")
+      ->check(non_negative_number())
+      ->capture_default_str();
+  cmd->add_option("--batch", o->request.batch, "samples per step (default: train.batch_size)")
+      ->check(positive_number());
   cmd->add_option("--precision", o->precision, "fp32, bf16 or both")
       ->check(CLI::IsMember({"fp32", "bf16", "both"}))
       ->capture_default_str();

@@ -69,6 +69,7 @@ CurateSummary curate_dataset(const CurateConfig& config, const std::vector<const
   const auto adapter = DatasetAdapterRegistry::global().create(config.adapter);
   const std::vector<std::string> dirs = adapter->list_recordings(config.input);
   EGOM2P_CHECK(!dirs.empty(), DataError, "{}: no {} recordings found", config.input, config.adapter);
+  const FolderLock lock(options.out_root, "curate");  // once the input is known good: no empty folder otherwise
 
   CurateSummary summary;
   summary.dataset = config.dataset;
@@ -139,7 +140,6 @@ CurateSummary curate_dataset(const CurateConfig& config, const std::vector<const
 
 std::vector<CurateSummary> curate_all(const CurateConfig& config, const std::vector<const Modality*>& modalities,
                                       const CurateRunOptions& options) {
-  const FolderLock lock(options.out_root, "curate");
   if (!config.input_holds_datasets) return {curate_dataset(config, modalities, options)};
   EGOM2P_CHECK(fs::is_directory(config.input), IoError, "{}: no such folder of datasets", config.input);
   std::vector<std::string> names;

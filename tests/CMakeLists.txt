@@ -90,6 +90,7 @@ egom2p_add_test(NAME training SLOW TORCH_PCH UNITY 3
 # (label slow; budget: 60 s on 2 cores).
 egom2p_add_test(NAME distributed SLOW OWN_MAIN TORCH_PCH UNITY 3
   SRCS distributed/distributed_main.cpp distributed/worker.cpp distributed/distributed_test.cpp
+       framework/distributed/launch_env_test.cpp
   LINK egom2p_models)
 
 egom2p_add_test(NAME data UNITY 3
@@ -188,7 +189,8 @@ set(EGOM2P_FUZZ_SOURCES
     framework/config/size_literal framework/clips/clip_store framework/tokens/token_index
     framework/tokens/token_manifest framework/tokens/token_shard framework/modality/modality
     framework/modality/recording framework/plugins/registry
-    data/text_table data/trajectory_files data/adapters/adapter_util data/standardize data/video_reader
+    data/text_table data/trajectory_files data/adapters/adapter_util data/adapters/aria_calibration
+    data/fisheye_camera data/standardize data/video_reader
     data/libav_util)
 list(TRANSFORM EGOM2P_FUZZ_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/)
 list(TRANSFORM EGOM2P_FUZZ_SOURCES APPEND .cpp)
@@ -211,7 +213,37 @@ set(EGOM2P_FUZZ_ARGS ${EGOM2P_FUZZ_OFFICIAL} torch=${PROJECT_SOURCE_DIR}/tests/f
     npy=${PROJECT_SOURCE_DIR}/tests/fixtures/official/reader_u16.npy
     npy=${PROJECT_SOURCE_DIR}/tests/fixtures/official/reader_f64_fortran.npy
     config config=${PROJECT_SOURCE_DIR}/configs/pretrain/tiny.yaml table tum kitti euroc clip_meta manifest index shard
+    aria_calibration aria_cad
     video=${PROJECT_SOURCE_DIR}/tests/fuzz/seeds/tiny.mp4 video=${PROJECT_SOURCE_DIR}/tests/fuzz/seeds/tiny.avi)
 add_test(NAME fuzz_readers COMMAND fuzz_readers 1000 ${EGOM2P_FUZZ_ARGS})
 set_tests_properties(fuzz_readers PROPERTIES LABELS slow
                      ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1")
+
+# The readers' own unit tests on the same instrumented sources (label slow).
+set(EGOM2P_SANITIZED_EXTRA framework/clips/stream_csv framework/io/folder_lock framework/io/torch_file
+    framework/tokens/dirichlet_sampler framework/tokens/sample_stream framework/tokens/token_database
+    framework/tokens/token_database_writer framework/config/config_writer framework/config/config
+    framework/plugins/plugin_loader framework/plugins/interfaces framework/io/module_io framework/io/tensorboard)
+list(TRANSFORM EGOM2P_SANITIZED_EXTRA PREPEND ${PROJECT_SOURCE_DIR}/)
+list(TRANSFORM EGOM2P_SANITIZED_EXTRA APPEND .cpp)
+add_executable(test_readers_sanitized catch_main.cpp data/text_table_test.cpp framework/error_paths_test.cpp
+               framework/io/torch_file_test.cpp framework/io/torchscript_archive_test.cpp
+               framework/clips/clip_store_test.cpp framework/tokens/token_store_test.cpp
+               ${EGOM2P_FUZZ_SOURCES} ${EGOM2P_SANITIZED_EXTRA})
+target_include_directories(test_readers_sanitized PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(test_readers_sanitized PRIVATE EGOM2P_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           EGOM2P_REALDATA_DIR="${EGOM2P_REALDATA_DIR}" EGOM2P_BINARY="$<TARGET_FILE:egom2p>")
+target_compile_options(test_readers_sanitized PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
+                       -fno-sanitize-recover=all)
+target_link_options(test_readers_sanitized PRIVATE -fsanitize=address,undefined)
+target_link_libraries(test_readers_sanitized PRIVATE Catch2::Catch2 torch fmt::fmt ZLIB::ZLIB yaml-cpp opencv_core
+                      opencv_imgproc opencv_photo Eigen3::Eigen PkgConfig::FUZZ_LIBAV)
+add_test(NAME readers_sanitized COMMAND test_readers_sanitized)
+set_tests_properties(readers_sanitized PROPERTIES LABELS slow
+                     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1")
+
+# Crash consistency, short form (label slow; about 30 s): scripts/soak.sh with 3 SIGKILLs per
+# command; `bash scripts/soak.sh` (20 kills each) is the full soak.
+add_test(NAME soak_short COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/soak.sh --kills 3 --seed 11)
+set_tests_properties(soak_short PROPERTIES LABELS slow TIMEOUT 900
+                     ENVIRONMENT "EGOM2P_BUILD_DIR=${PROJECT_BINARY_DIR};${EGOM2P_TEST_ENV}")

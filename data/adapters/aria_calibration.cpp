@@ -41,11 +41,12 @@ CameraCalibration read_camera_calibration(const std::string& path, const std::st
   } catch (const YAML::Exception& e) {
     throw DataError(fmt::format("{}:{}: not valid JSON: {}", path, e.mark.line + 1, e.msg));
   }
-  const YAML::Node cameras = root["CameraCalibrations"];
+  const YAML::Node cameras = root.IsMap() ? root["CameraCalibrations"] : YAML::Node();
   EGOM2P_CHECK(cameras && cameras.IsSequence(), DataError, "{}: no CameraCalibrations list", path);
   std::vector<std::string> labels;
   for (const YAML::Node& cam : cameras) {
-    const std::string l = cam["Label"] ? cam["Label"].as<std::string>() : "";
+    const YAML::Node name = cam.IsMap() ? cam["Label"] : YAML::Node();
+    const std::string l = name && name.IsScalar() ? name.Scalar() : "";
     labels.push_back(l);
     if (l != label) continue;
     CameraCalibration out;

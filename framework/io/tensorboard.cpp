@@ -80,7 +80,9 @@ std::string event_scalar(double wall_time, int64_t step, const std::string& tag,
 }
 
 TensorBoardWriter::TensorBoardWriter(const std::string& dir) {
-  std::filesystem::create_directories(dir);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  EGOM2P_CHECK(!ec, IoError, "{}: cannot create the TensorBoard folder: {}", dir, ec.message());
   char host[256] = "localhost";
   ::gethostname(host, sizeof host - 1);
   const double t = now_seconds();

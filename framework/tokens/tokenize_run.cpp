@@ -109,11 +109,11 @@ void tokenize_chunk(const ClipStore& store, const SplitWork& w, int64_t chunk, c
 TokenizeSummary tokenize_clip_store(const std::string& clip_root, const std::string& db,
                                     const std::vector<TokenizerBinding>& bindings, const TokenizeOptions& options) {
   EGOM2P_CHECK(!bindings.empty(), UsageError, "tokenize: no tokenizers configured");
-  const FolderLock lock(db, "tokenize");
   const auto t0 = std::chrono::steady_clock::now();
   const ClipStore store(clip_root);
   int64_t total = 0;
   const std::vector<SplitWork> work = plan_work(store, clip_root, options, total);
+  const FolderLock lock(db, "tokenize");  // once the clips are known: no empty folder otherwise
   std::vector<TokenModalityInfo> infos;
   for (const auto& b : bindings) infos.push_back(b.info);
   TokenDatabaseWriter writer(db, infos, options.shard_clips, clip_root);

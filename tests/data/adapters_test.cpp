@@ -259,3 +259,33 @@ TEST_CASE("aria_mps: fixture in the published formats with an ideal fisheye", "[
   fs::remove(rec / "cad_extrinsics_T_cpf_sensor.csv");
   CHECK_THROWS_WITH(adapter("aria_mps")->read(rec.string()), Contains("CAD table"));
 }
+
+TEST_CASE("adapters: recordings missing what their layout needs are refused by file and line", "[unit][adapters]") {
+  test::TempDir dir;
+  const auto generic = DatasetAdapterRegistry::global().create("generic");
+  const fs::path rec = dir / "rec";
+  fs::create_directories(rec);
+  CHECK_THROWS_WITH(generic->read(rec.string()), Contains("recording.yaml: missing"));
+  test::write_text(rec / "recording.yaml", "depth_scale: 1000\n");
+  CHECK_THROWS_WITH(generic->read(rec.string()), Contains("rec: no stream found (video.*, rgb/"));
+  test::write_text(rec / "gaze.csv", "t,dx,dy,dz\n0,0,0,1\n");
+  CHECK_THROWS_WITH(generic->read(rec.string()), Contains("gaze.csv: gaze rays need the camera intrinsics"));
+  test::write_text(rec / "recording.yaml", "gaze: {units: pixels}\n");
+  test::write_text(rec / "gaze.csv", "t,x,y\n0,10,20\n");
+  CHECK_THROWS_WITH(generic->read(rec.string()), Contains("gaze.csv: gaze in pixels needs the intrinsics' image size"));
+  fs::remove(rec / "gaze.csv");
+  fs::create_directories(rec / "rgb");
+  test::write_text(rec / "rgb_times.txt", "0\n0.125\n");
+  test::write_text(rec / "recording.yaml", "intrinsics: {fx: 50, fy: 50, cx: 16, cy: 16, width: 32, height: 32}\n");
+  CHECK_THROWS_WITH(generic->read(rec.string()), Contains("rgb: no png/jpg rgb frames") || Contains("no png/jpg"));
+  cv::imwrite((rec / "rgb" / "000000.png").string(), cv::Mat(32, 32, CV_8UC3, cv::Scalar(1, 2, 3)));
+  CHECK_THROWS_WITH(generic->read(rec.string()), Contains("rgb_times.txt: 2 times for 1 rgb frames"));
+
+  const auto tum = DatasetAdapterRegistry::global().create("tum_rgbd");
+  const fs::path t = dir / "rgbd_dataset_freiburg1_xyz";
+  test::write_text(t / "rgb.txt", "# timestamp filename\n1305031102.175304 rgb/1.png extra\n1305031102.2\n");
+  test::write_text(t / "groundtruth.txt", "1305031102.17 0 0 0 0 0 0 1\n1305031102.27 0 0 0 0 0 0 1\n");
+  CHECK_THROWS_WITH(tum->read(t.string()), Contains("rgb.txt:3: expected 'timestamp filename', got '1305031102.2'"));
+  test::write_text(t / "rgb.txt", "# only comments\n");
+  CHECK_THROWS_WITH(tum->read(t.string()), Contains("rgb.txt: no frames listed"));
+}

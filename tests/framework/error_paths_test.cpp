@@ -2,10 +2,14 @@
 // file or argument by hand and checks that the error names it and says what was expected.
 #include "framework/clips/clip_store.h"
 #include "framework/clips/stream_csv.h"
+#include "framework/config/config_node.h"
+#include "framework/config/config_reader.h"
 #include "framework/io/atomic_write.h"
 #include "framework/io/folder_lock.h"
 #include "framework/io/mapped_file.h"
+#include "framework/io/module_io.h"
 #include "framework/io/npy_file.h"
+#include "framework/io/tensorboard.h"
 #include "framework/io/torch_file.h"
 #include "framework/io/zip_archive.h"
 #include "framework/runtime/error.h"
@@ -15,6 +19,8 @@
 #include "tests/test_support.h"
 
 #include <ATen/ATen.h>
+#include <torch/nn/modules/linear.h>
+#include <unistd.h>
 #include <catch2/catch.hpp>
 
 namespace egom2p {
@@ -102,6 +108,26 @@ TEST_CASE("error paths: files that cannot be written, mapped or read", "[unit][e
   CHECK_THROWS_WITH(ZipReader((dir / "two.npz").string()).read("nothing.npy"), Contains("no entry 'nothing.npy'"));
 }
 
+TEST_CASE("error paths: outputs that cannot take their place, weights and tensors that cannot be read or written",
+          "[unit][errors]") {
+  test::TempDir dir;
+  fs::create_directories(dir / "taken" / "inside");  // a non-empty folder where a file goes
+  CHECK_THROWS_WITH(write_file_atomic(dir / "taken", "x"), Contains("taken: cannot rename into place"));
+  test::write_text(dir / "file", "x");
+  CHECK_THROWS_WITH(AtomicDir(dir / "file" / "clip"), Contains("cannot create folder"));
+  torch::nn::Linear linear(2, 2);
+  CHECK_THROWS_WITH(load_module(*linear, (dir / "none.pt").string()), Contains("none.pt: no such weights file"));
+  CHECK_THROWS_WITH(
+      write_torch_file((dir / "c.pth").string(), make_state_dict({{"w", at::zeros({2}, at::kComplexFloat)}})),
+      Contains("torch file: tensors of type ComplexFloat are not written"));
+  CHECK_THROWS_WITH(TensorBoardWriter((dir / "file").string()), Contains("file: cannot create the TensorBoard folder"));
+  fs::create_directories(dir / "tb");
+  fs::permissions(dir / "tb", fs::perms::owner_read | fs::perms::owner_exec);
+  if (::geteuid() != 0)  // root writes anyway
+    CHECK_THROWS_WITH(TensorBoardWriter((dir / "tb").string()), Contains("cannot write TensorBoard events"));
+  fs::permissions(dir / "tb", fs::perms::owner_all);
+}
+
 TEST_CASE("error paths: .npy headers that are cut short or claim too much", "[unit][errors]") {
   const auto npy = [](const std::string& header, const std::string& data = "") {
     std::string h = header;
@@ -113,7 +139,8 @@ TEST_CASE("error paths: .npy headers that are cut short or claim too much", "[un
     out += static_cast<char>(h.size() >> 8);
     return out + h + data;
   };
-  CHECK_THROWS_WITH(parse_npy(std::string("\x93NUMPY\x02\x00\x10\x00\x00", 11), "a.npy"), Contains("truncated .npy header"));
+  CHECK_THROWS_WITH(parse_npy(std::string("\x93NUMPY\x02\x00\x10\x00\x00", 11), "a.npy"),
+                    Contains("truncated .npy header"));
   CHECK_THROWS_WITH(parse_npy(npy("{'descr': '<f4', 'fortran_order': False, 'shape': (12345678901234,), }"), "a.npy"),
                     Contains(".npy shape '(12345678901234,)' is implausible"));
   CHECK_THROWS_WITH(
@@ -141,6 +168,26 @@ TEST_CASE("error paths: degenerate rotations and alignments", "[unit][errors]") 
                     Contains("6D rotation has a zero first column"));
   CHECK_THROWS_WITH(geometry::umeyama_alignment(Eigen::Matrix3Xd::Zero(3, 4), Eigen::Matrix3Xd::Zero(3, 5), true),
                     Contains("alignment: 4 source vs 5 target points"));
+}
+
+TEST_CASE("error paths: config files whose base or root is not what a config needs", "[unit][errors]") {
+  test::TempDir dir;
+  const auto load = [&](const std::string& text) {
+    test::write_text(dir / "c.yaml", text);
+    return load_config_file((dir / "c.yaml").string());
+  };
+  CHECK_THROWS_WITH(load("- 1\n- 2\n"), Contains("c.yaml:1:1: <root>: a config file must be a map of keys"));
+  CHECK_THROWS_WITH(load("base: {a: 1}\n"), Contains("base: expected a file name or a list of them"));
+  CHECK_THROWS_WITH(load("base: [[a.yaml]]\n"), Contains("base: expected a file name, got"));
+  ConfigNode section = parse_config_text("a: 1\n", "c.yaml");
+  CHECK_THROWS_WITH(apply_config_override(section, "a.b=2"), Contains("a: is '1' (set at c.yaml:1:4), not a section"));
+  ConfigNode scalar = parse_config_text("5\n", "c.yaml");
+  CHECK_THROWS_WITH(apply_config_override(scalar, "a=2"), Contains("a: cannot set a key inside"));
+  struct Empty {
+    void visit(ConfigVisitor&) {}
+  } empty;
+  CHECK_THROWS_WITH(ConfigReader::read(parse_config_text("5\n", "c.yaml"), empty),
+                    Contains("a config must be a map of keys"));
 }
 
 }  // namespace

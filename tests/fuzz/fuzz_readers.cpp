@@ -3,9 +3,11 @@
 // reader; every case must end in a value or an egom2p::Error. A crash, a sanitizer report, a
 // hang (10 s per case), a leak or another exception fails the run.
 //   fuzz_readers CASES KIND[=SEED_FILE]...
-// KIND: torch (torch.save / TorchScript / .npz archives), npy, config (YAML configs and --set
-// overrides), pickle (the data.pkl of a torch.save archive, alone), table (CSV / whitespace tables), tum, kitti, euroc,
-// clip_meta, manifest, index, shard, video. Without a file, the seed is the harness's own (fuzz_seeds.cpp).
+// KIND: torch (torch.save / TorchScript / .npz archives), pickle (the data.pkl of a torch.save
+// archive, alone), npy, config (YAML configs and --set overrides), table (CSV / whitespace
+// tables), tum, kitti, euroc, clip_meta, manifest, index, shard, video, aria_calibration (an
+// Aria device calibration JSON), aria_cad (Aria CAD extrinsics). Without a file, the seed is the
+// harness's own (fuzz_seeds.cpp).
 #include "tests/fuzz/fuzz_seeds.h"
 #include "tests/fuzz/fuzz_targets.h"
 #include "tests/fuzz/mutate.h"

@@ -80,6 +80,14 @@ std::string builtin_seed(const std::string& kind, const std::string& scratch) {
   if (kind == "tum" || kind == "kitti" || kind == "euroc") return trajectory(kind);
   if (kind == "clip_meta") return clip_meta();
   if (kind == "manifest") return manifest();
+  if (kind == "aria_calibration")  // the layout of an Aria device calibration, one camera
+    return R"({"CameraCalibrations": [{"Label": "camera-rgb", "Projection": {"Name": "FisheyeRadTanThinPrism",
+  "Params": [1200.5, 1440.2, 1439.8, 0.41, -0.47, 0.03, 0.2, -0.1, 0.01, 0.0002, -0.0001, 0.0003, 0.0001, -0.0002,
+  0.00005]}, "T_Device_Camera": {"Translation": [-0.004, -0.012, -0.005],
+  "UnitQuaternion": [0.94, [0.33, 0.03, 0.02]]}}]}
+)";
+  if (kind == "aria_cad")
+    return "component,tx,ty,tz,Yi,Yj,Yk,Zi,Zj,Zk\ncamera-rgb,0.0,0.06,-0.004,0,0.95,0.31,0,-0.31,0.95\n";
   if (kind == "index") {
     TokenChunkIndex index;
     index.ids = {"rec0_000001", "rec0_000002", "rec1_000001"};

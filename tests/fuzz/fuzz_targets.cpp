@@ -1,6 +1,7 @@
 #include "tests/fuzz/fuzz_targets.h"
 
 #include "data/adapters/adapter_util.h"
+#include "data/adapters/aria_calibration.h"
 #include "data/text_table.h"
 #include "data/trajectory_files.h"
 #include "data/video_io.h"
@@ -108,12 +109,19 @@ void read_shard(const std::string&, const std::string& path) {
   (void)sum;
 }
 
+void read_aria_calibration(const std::string&, const std::string& path) {
+  (void)data::aria::read_camera_calibration(path, "camera-rgb");
+}
+void read_aria_cad(const std::string&, const std::string& path) {
+  (void)data::aria::read_cpf_from_sensor(path, "camera-rgb");
+}
+
 void read_video_file(const std::string&, const std::string& path) {
   (void)data::read_frame_times(path);
   (void)data::read_video(path, data::PixelLayout::kRgb8);
 }
 
-const std::array<Target, 13> kTargets = {{
+const std::array<Target, 15> kTargets = {{
     {"torch", ".pth", false, read_torch},
     {"pickle", ".pkl", false, read_pickle},
     {"npy", ".npy", false, read_npy_bytes},
@@ -127,6 +135,8 @@ const std::array<Target, 13> kTargets = {{
     {"index", ".bin", false, read_index},
     {"shard", ".u16", false, read_shard},
     {"video", ".mp4", false, read_video_file},
+    {"aria_calibration", ".json", true, read_aria_calibration},
+    {"aria_cad", ".csv", true, read_aria_cad},
 }};
 
 }  // namespace

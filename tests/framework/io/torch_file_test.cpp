@@ -154,9 +154,12 @@ TEST_CASE("Broken archives and pickles are DataErrors that name the file and wha
   CHECK_THROWS_WITH(read_torch_pickle(archive("op.pth", std::string("\x80\x02\xff", 3), "", "little")),
                     Catch::Contains("op.pth: archive/data.pkl: bad pickle at byte 2 (opcode 0xff)") &&
                         Catch::Contains("unknown or unsupported opcode"));
-  CHECK_THROWS_WITH(
-      read_torch_pickle(archive("trunc.pth", std::string("\x80\x02X\x10\x00\x00\x00ab", 9), "", "little")),
-      Catch::Contains("truncated"));
+  CHECK_THROWS_WITH(read_torch_pickle(archive("trunc.pth",
+                                              std::string("\x80\x02X\x10\x00\x00\x00"
+                                                          "ab",
+                                                          9),
+                                              "", "little")),
+                    Catch::Contains("truncated"));
   CHECK_THROWS_WITH(read_torch_pickle(archive("big.pth", "\x80\x02N.", "", "big")),
                     Catch::Contains("byte order 'big'"));
   // A float32 tensor of 8 elements over a storage that says 8 but holds 4 bytes, then one that

@@ -198,6 +198,29 @@ TEST_CASE("token database: damage gives a clear error naming the file", "[unit][
     CHECK_THAT(error_of([&] { TokenDatabase(db, "train"); }),
                Contains(manifest + ": token database format version 2; this build reads version 1"));
   }
+  SECTION("an unfinished database, manifest counts that the index files contradict") {
+    const std::string manifest = manifest_path(db);
+    const std::string text = test::read_text(manifest);
+    std::string unfinished = text;
+    unfinished.replace(unfinished.find("complete: true"), 14, "complete: false");
+    test::write_text(manifest, unfinished);
+    CHECK_THAT(error_of([&] { verify_token_database(db); }),
+               Contains(manifest + ": the database is unfinished; run egom2p tokenize again to finish it"));
+    std::string counted = text;
+    counted.replace(counted.find("clips: 5"), 8, "clips: 6");
+    test::write_text(manifest, counted);
+    CHECK_THAT(error_of([&] { verify_token_database(db); }),
+               Contains(manifest + ": a / train: the manifest's clip counts do not match the index files (5 clips)"));
+  }
+  SECTION("a shard of another chunk in its place") {
+    fs::copy_file(token_shard_path(db, "a", "train", "vid", 2), shard, fs::copy_options::overwrite_existing);
+    CHECK_THAT(error_of([&] { verify_token_database(db); }),
+               Contains(shard.string() + ": 1 rows; its index " + index.string() + " lists 2"));
+  }
+  SECTION("a database written with another chunk size") {
+    CHECK_THAT(error_of([&] { TokenDatabaseWriter(db, modalities(), 3, "clips"); }),
+               Contains(": the database has 2 clips per shard, the config asks for 3"));
+  }
   SECTION("other tokenizers than the manifest's") {
     auto other = modalities();
     other[1].tokenizer_id = "crc32c:0badcafe";
