@@ -8,6 +8,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <ios>
 #include <set>
 #include <string>
 #include <type_traits>
@@ -29,6 +30,8 @@ class YamlFileParser {
       return root;
     } catch (const YAML::BadFile&) {
       throw DataError(file_ + ": cannot be read");
+    } catch (const std::ios_base::failure& e) {  // a folder under the file's name, a read error
+      throw DataError(fmt::format("{}: cannot be read: {}", file_, e.what()));
     } catch (const YAML::Exception& e) {
       throw DataError(fmt::format("{}:{}:{}: {}", file_, e.mark.line + 1, e.mark.column + 1, e.msg));
     }

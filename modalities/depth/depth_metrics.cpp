@@ -69,7 +69,9 @@ DepthErrors array_depth_errors(const at::Tensor& gt_depth, const at::Tensor& pre
 
 DepthErrors depth_file_errors(const std::string& gt_path, const std::string& pred_path, PredictionSpace space,
                               double max_depth) {
-  return array_depth_errors(read_array_file(gt_path), read_array_file(pred_path), space, max_depth, gt_path, pred_path);
+  const at::Tensor gt = read_array_file(gt_path);  // first: its errors are the ones to see first
+  const at::Tensor prediction = read_array_file(pred_path);
+  return array_depth_errors(gt, prediction, space, max_depth, gt_path, pred_path);
 }
 
 }  // namespace egom2p::depth

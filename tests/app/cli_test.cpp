@@ -174,7 +174,10 @@ TEST_CASE("CLI: eval and bench predict without a task say so before loading anyt
 TEST_CASE("CLI: commands without what they need say what is missing", "[app][cli][errors]") {
   egom2p::test::TempDir dir;
   const std::string root = EGOM2P_SOURCE_DIR;
-  auto r = egom2p_cli("tokenize");
+  auto r = egom2p_cli("config check " + dir.path().string());
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("is a folder, not a config file"));
+  r = egom2p_cli("tokenize");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Catch::Contains("tokenize: --config is required (or --info DB / --verify DB)"));
   r = egom2p_cli("bench tokendb --tokens lots --out " + (dir / "db").string());
@@ -185,6 +188,16 @@ TEST_CASE("CLI: commands without what they need say what is missing", "[app][cli
                  " --set synth.noisy.recordings=0");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Catch::Contains("synth: every variant has 0 recordings"));
+  r = egom2p_cli("synth --config " + root + "/configs/synth/default.yaml --out " + (dir / "s").string() +
+                 " --set synth.full.recordings=0 --set synth.nogaze.recordings=0 --set synth.nodepth.recordings=0"
+                 " --set synth.noisy.recordings=0");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("synth: every variant has 0 recordings"));
+  r = egom2p_cli("synth --config " + root + "/configs/synth/default.yaml --preview " + (dir / "p").string() +
+                 " --set synth.full.seconds=2 --set synth.nogaze.seconds=2 --set synth.nodepth.seconds=2"
+                 " --set synth.noisy.seconds=2");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("synth preview: frame 400 is outside the recording"));
   egom2p::test::write_text(dir / "gt.npy", "");
   r = egom2p_cli("metrics depth --gt " + (dir / "gt.npy").string() + " --pred " + dir.path().string() +
                  " --max-depth 10");

@@ -288,4 +288,28 @@ TEST_CASE("adapters: recordings missing what their layout needs are refused by f
   CHECK_THROWS_WITH(tum->read(t.string()), Contains("rgb.txt:3: expected 'timestamp filename', got '1305031102.2'"));
   test::write_text(t / "rgb.txt", "# only comments\n");
   CHECK_THROWS_WITH(tum->read(t.string()), Contains("rgb.txt: no frames listed"));
+
+  const auto aria = DatasetAdapterRegistry::global().create("aria_mps");
+  const fs::path mps = dir / "mps";
+  fs::create_directories(mps);
+  CHECK_THROWS_WITH(aria->read(mps.string()), Contains("mps: no closed_loop_trajectory.csv (here or in slam/)"));
+  test::write_text(mps / "closed_loop_trajectory.csv",
+                   "graph_uid,tracking_timestamp_us,utc_timestamp_ns,tx_world_device,ty_world_device,tz_world_device,"
+                   "qx_world_device,qy_world_device,qz_world_device,qw_world_device\n");
+  CHECK_THROWS_WITH(aria->read(mps.string()), Contains("no device calibration (online_calibration.jsonl"));
+  const std::string camera = R"({"CameraCalibrations": [{"Label": "camera-rgb", "Projection": {"Name":
+    "FisheyeRadTanThinPrism", "Params": [PARAMS]}, "T_Device_Camera": {"Translation": [TRANSLATION],
+    "UnitQuaternion": [1.0, [0.0, 0.0, 0.0]]}}]})";
+  const auto calibration = [&](const std::string& params, const std::string& translation) {
+    std::string text = camera;
+    text.replace(text.find("PARAMS"), 6, params);
+    text.replace(text.find("TRANSLATION"), 11, translation);
+    test::write_text(mps / "device_calibration.json", text);
+  };
+  calibration("600, 1440, 1440, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0", "0, 0, 0");
+  CHECK_THROWS_WITH(aria->read(mps.string()), Contains("camera-rgb has 14 projection parameters, expected 15"));
+  calibration("600, 1440, 1440, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0", "0, 0");
+  CHECK_THROWS_WITH(aria->read(mps.string()), Contains("camera-rgb: malformed T_Device_Camera"));
+  calibration("600, 1440, 1440, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0", "0, 0, 0");
+  CHECK_THROWS_WITH(aria->read(mps.string()), Contains("closed_loop_trajectory.csv: no poses"));
 }

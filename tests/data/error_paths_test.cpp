@@ -4,11 +4,14 @@
 #include "data/clip_streams.h"
 #include "data/depth_codec.h"
 #include "data/footage.h"
+#include "data/frame_source.h"
 #include "data/reconstruction.h"
 #include "data/signal_images.h"
 #include "data/standardize.h"
+#include "data/text_table.h"
 #include "data/trajectory_files.h"
 #include "data/video_io.h"
+#include "framework/io/npy_file.h"
 #include "framework/runtime/error.h"
 #include "tests/test_support.h"
 
@@ -118,6 +121,54 @@ TEST_CASE("error paths: videos that cannot be written, and frames asked for out 
   CHECK_THROWS_WITH(select_frames(video, PixelLayout::kRgb8, {0.2, 0.1}, 0.1),
                     Contains("select_frames needs ascending target times"));
   CHECK_THROWS_WITH(nearest_indices({}, {0.0}), Contains("nearest_indices: no frame times"));
+}
+
+}  // namespace
+}  // namespace egom2p::data
+
+namespace egom2p::data {
+namespace {
+
+TEST_CASE("error paths: footage arrays and depth frames of another kind", "[unit][errors]") {
+  test::TempDir dir;
+  write_npy((dir / "frames.npy").string(), at::zeros({2, 4, 4, 3}, at::kByte));
+  CHECK_THROWS_WITH(read_footage((dir / "frames.npy").string(), PixelLayout::kGray16),
+                    Contains("frames.npy: .npy frames are 8-bit; this modality reads 16-bit footage"));
+  const cv::Mat a(4, 4, CV_32FC1, cv::Scalar(0.5)), b(4, 6, CV_32FC1, cv::Scalar(0.5));
+  CHECK_THROWS_WITH(depth_signal({a, b}), Contains("depth: frame 1 is not 4x4 float like frame 0"));
+}
+
+TEST_CASE("error paths: crops, frame streams and video writers used out of order", "[unit][errors]") {
+  test::TempDir dir;
+  CHECK_THROWS_WITH(CropResize::plan(0, 10, 8, 8), Contains("cannot resize 0x10 to 8x8"));
+  const CropResize c = CropResize::plan(32, 24, 16, 16);
+  CHECK_THROWS_WITH(c.apply(cv::Mat(10, 10, CV_8UC3), false),
+                    Contains("frame is 10x10, the recording's frames are 32x24"));
+  CHECK_THROWS_WITH(c.crop(cv::Mat(10, 10, CV_8UC3)), Contains("resized frame is 10x10"));
+  CHECK_THROWS_WITH(check_increasing({0.0, NAN}, "times.txt"), Contains("times.txt: timestamp 1 is not finite"));
+  CHECK_THROWS_WITH(frame_size(FrameStream{}, PixelLayout::kRgb8), Contains("frame stream without frames"));
+  test::write_text(dir / "junk.png", "not a png");
+  FrameStream junk;
+  junk.frame_paths = {(dir / "junk.png").string()};
+  CHECK_THROWS_WITH(frame_size(junk, PixelLayout::kRgb8), Contains("junk.png: not a readable image"));
+  CHECK_THROWS_WITH(read_image((dir / "missing.png").string(), PixelLayout::kRgb8), Contains("missing.png"));
+  CHECK_THROWS_WITH(read_image((dir / "junk.png").string(), PixelLayout::kRgb8),
+                    Contains("junk.png: not a readable image"));
+  VideoEncodeOptions o;
+  CHECK_THROWS_WITH(VideoWriter((dir / "z.mp4").string(), 0, 16, o), Contains("z.mp4: cannot write a 0x16 video"));
+  {
+    VideoWriter w((dir / "e.mp4").string(), 16, 16, o);
+    CHECK_THROWS_WITH(w.finish(), Contains("e.mp4: no frames written"));
+  }
+  VideoWriter w((dir / "f.mp4").string(), 16, 16, o);
+  w.write(cv::Mat(16, 16, CV_8UC3, cv::Scalar(9, 9, 9)));
+  w.finish();
+  CHECK_THROWS_WITH(w.write(cv::Mat(16, 16, CV_8UC3)), Contains("f.mp4: write() after finish()"));
+  FrameStream video;
+  video.video_path = (dir / "f.mp4").string();
+  FrameSource source(video, PixelLayout::kRgb8, [](const cv::Mat& m) { return m; });
+  CHECK_THROWS_WITH(source.get(3), Contains("f.mp4: frame 3 requested, the video ended first"));
+  CHECK_THROWS_WITH(read_text_table(dir.path().string()), Contains("read error") || Contains("cannot open"));
 }
 
 }  // namespace

@@ -9,12 +9,14 @@
 #include "framework/io/mapped_file.h"
 #include "framework/io/module_io.h"
 #include "framework/io/npy_file.h"
+#include "framework/io/pickle.h"
 #include "framework/io/tensorboard.h"
 #include "framework/io/torch_file.h"
 #include "framework/io/zip_archive.h"
 #include "framework/runtime/error.h"
 #include "framework/tokens/dirichlet_sampler.h"
 #include "framework/tokens/sample_stream.h"
+#include "framework/tokens/token_index.h"
 #include "framework/util/geometry.h"
 #include "tests/test_support.h"
 
@@ -161,6 +163,55 @@ TEST_CASE("error paths: token sampling and collation refuse what cannot be sampl
   CHECK_THROWS_WITH(collate({s}, 4, 4, 2), Contains("collate: a sample of 1 modalities, expected 2"));
   CHECK_THROWS_WITH(collate({s}, 2, 4, 1), Contains("collate: a selection exceeds the budgets 2 / 4"));
   CHECK(collate({s}, 3, 1, 1).input_mask.sum().item<int64_t>() == 3);
+}
+
+TEST_CASE("error paths: pickles that build impossible values", "[unit][errors]") {
+  const auto error_of = [](const std::string& bytes) {
+    try {
+      (void)unpickle(bytes, "p.pkl", {});
+    } catch (const DataError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  CHECK_THAT(error_of(std::string("\x80\x02]q\x00h\x00"
+                                  "a.",
+                                  9)),
+             Contains("p.pkl: bad pickle at byte 7 (opcode 0x61): a list that contains itself"));
+  CHECK_THAT(error_of(std::string("\x80\x02}q\x00X\x01\x00\x00\x00"
+                                  "ah\x00s.",
+                                  15)),
+             Contains("a dict that contains itself"));
+  CHECK_THAT(error_of(std::string("\x80\x02]X\x01\x00\x00\x00"
+                                  "aK\x01s.",
+                                  13)),
+             Contains("SETITEM on a list"));
+  CHECK_THAT(error_of(std::string("\x80\x02K\x01K\x02"
+                                  "b.",
+                                  8)),
+             Contains("BUILD on a int 1"));
+  CHECK_THAT(error_of("L123456789012345678901234567890L\n."),
+             Contains("LONG '123456789012345678901234567890' is not a 64-bit integer"));
+  CHECK_THAT(error_of(std::string("\x80\x04K\x01K\x02\x93.", 8)), Contains("STACK_GLOBAL of non-strings"));
+  const PickleValue one = unpickle(std::string("\x80\x02K\x01.", 5), "p.pkl", {});
+  CHECK_THROWS_WITH(one.as_string(),
+                    Contains("expected a string in the pickle, found int 1") || Contains("in the pickle, found int 1"));
+}
+
+TEST_CASE("error paths: empty archives and token files of another database", "[unit][errors]") {
+  test::TempDir dir;
+  ZipWriter().write((dir / "empty.pth").string());
+  CHECK_THROWS_WITH(read_torch_pickle((dir / "empty.pth").string()), Contains("empty.pth: not a PyTorch zip file"));
+  TokenChunkIndex index;
+  index.ids = {"a"};
+  index.rows = {{0, 0}};
+  write_token_index((dir / "index-00000.bin").string(), index, 2);
+  CHECK_THROWS_WITH(read_token_index((dir / "index-00000.bin").string(), 3),
+                    Contains("index-00000.bin: indexes 2 modalities, the manifest lists 3"));
+  CHECK_THROWS_WITH(dataset_probabilities({3}, "by_size"),
+                    Contains("sampler.dataset_weighting: 'by_size' is none of size, uniform, log_size"));
+  fs::create_directories(dir / "clip" / "meta.yaml");  // a folder where the file should be
+  CHECK_THROWS_WITH(read_clip_meta(dir / "clip" / "meta.yaml"), Contains("meta.yaml: cannot be read"));
 }
 
 TEST_CASE("error paths: degenerate rotations and alignments", "[unit][errors]") {

@@ -139,6 +139,26 @@ TEST_CASE("trainer: loss goes down, validation runs, a wrong checkpoint is a cle
   OtherImpl other;
   Trainer wrong(c, other, dir.path().string());
   CHECK_THROWS_WITH(wrong.resume(), Catch::Matchers::Contains("cannot load the checkpoint"));
+  // The newest checkpoint damaged: its optimizer state, then its step file.
+  const std::filesystem::path newest = Trainer(c, *net, dir.path().string()).checkpoints().back();
+  test::write_text(newest / "optimizer.pt", "not an archive");
+  CHECK_THROWS_WITH(Trainer(c, *net, dir.path().string()).resume(),
+                    Catch::Matchers::Contains(newest.string() + ": cannot load the checkpoint"));
+  test::write_text(newest / "state.txt", "stop 3\n");
+  CHECK_THROWS_WITH(Trainer(c, *net, dir.path().string()).resume(),
+                    Catch::Matchers::Contains("state.txt: unreadable checkpoint state"));
+}
+
+TEST_CASE("trainer: a loss that is not finite stops the run, naming the step", "[unit][trainer]") {
+  test::TempDir dir;
+  Net net;
+  TrainConfig c = small_config();
+  Trainer t(c, *net, dir.path().string());
+  const auto nan_at_3 = [&net](int64_t step, int64_t) {
+    const auto loss = net->forward(torch::ones({2, 4})).sum() * (step == 3 ? NAN : 1.0);
+    return LossTerms{loss, {}};
+  };
+  CHECK_THROWS_WITH(t.fit(nan_at_3, {}, false), Catch::Matchers::Contains("training diverged at step 3: loss nan"));
 }
 
 TEST_CASE("trainer: a tokens term is counted for the rate, not logged as a loss", "[unit][trainer]") {
