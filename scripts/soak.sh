@@ -171,15 +171,20 @@ partial_store() {
   cp -r "$work/ref/clips" "$1"
   find "$1" -mindepth 3 -maxdepth 3 -type d | sort | head -2 | xargs rm -rf
 }
+# A run that must fail ($2: its exit code) with an error in its log $3.
+expect_clear_error() {
+  local what="$1" rc="$2" log="$3"
+  if ((rc == 0)); then
+    fail "$what: the command succeeded"
+  elif ! grep -q "error" "$log"; then
+    fail "$what: no clear error (exit $rc): $(tail -2 "$log")"
+  fi
+  echo "soak: $what: exit $rc: $(grep -m1 -i "error" "$log" | cut -c1-160)"
+}
 partial_store "$work/full"
 rc=0
 (ulimit -f 16; trap '' XFSZ; exec "${curate[@]}" --set "out=$work/full") >"$work/full.log" 2>&1 || rc=$?
-if ((rc == 0)); then
-  fail "a full disk: curate succeeded under a 16 KiB file size limit"
-elif ! grep -q "error" "$work/full.log"; then
-  fail "a full disk: no clear error (exit $rc): $(tail -2 "$work/full.log")"
-fi
-echo "soak: a full disk: exit $rc: $(grep -m1 -i "error" "$work/full.log" | cut -c1-160)"
+expect_clear_error "a full disk" "$rc" "$work/full.log"
 check_visible "$work/ref/clips" "$work/full" "full disk"
 partial_store "$work/readonly"
 chmod -R a-w "$work/readonly"
@@ -191,12 +196,7 @@ fi
 rc=0
 "${as_user[@]}" "${curate[@]}" --set "out=$work/readonly" >"$work/ro.log" 2>&1 || rc=$?
 chmod -R u+w "$work/readonly"
-if ((rc == 0)); then
-  fail "a read-only folder: curate succeeded"
-elif ! grep -q "error" "$work/ro.log"; then
-  fail "a read-only folder: no clear error (exit $rc): $(tail -2 "$work/ro.log")"
-fi
-echo "soak: a read-only folder: exit $rc: $(grep -m1 -i "error" "$work/ro.log" | cut -c1-160)"
+expect_clear_error "a read-only folder" "$rc" "$work/ro.log"
 check_visible "$work/ref/clips" "$work/readonly" "read-only folder"
 
 # Two writers: a second run into the folder a first one is writing is refused.

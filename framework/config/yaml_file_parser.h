@@ -8,6 +8,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <filesystem>
 #include <ios>
 #include <set>
 #include <string>
@@ -24,6 +25,8 @@ class YamlFileParser {
   /// The parsed document, a mapping; DataError with the position on a syntax error, another
   /// kind of document or a missing file.
   YAML::Node load() const {
+    // Before yaml-cpp, which throws from its reader on a folder and leaks that reader's buffer.
+    if (std::filesystem::is_directory(file_)) throw DataError(file_ + ": cannot be read: a folder, not a file");
     try {
       YAML::Node root = YAML::LoadFile(file_);
       if (!root.IsMap()) fail(root, root_name_, "expected a mapping of keys");
