@@ -223,7 +223,9 @@ set_tests_properties(fuzz_readers PROPERTIES LABELS slow
 set(EGOM2P_SANITIZED_EXTRA framework/clips/stream_csv framework/io/folder_lock framework/io/torch_file
     framework/tokens/dirichlet_sampler framework/tokens/sample_stream framework/tokens/token_database
     framework/tokens/token_database_writer framework/config/config_writer framework/config/config
-    framework/plugins/plugin_loader framework/plugins/interfaces framework/io/module_io framework/io/tensorboard)
+    framework/plugins/plugin_loader framework/plugins/interfaces framework/io/module_io framework/io/tensorboard
+    framework/tokens/tokenize_run framework/runtime/parallel framework/runtime/progress_bar
+    framework/runtime/runtime framework/modality/clip_signal)
 list(TRANSFORM EGOM2P_SANITIZED_EXTRA PREPEND ${PROJECT_SOURCE_DIR}/)
 list(TRANSFORM EGOM2P_SANITIZED_EXTRA APPEND .cpp)
 add_executable(test_readers_sanitized catch_main.cpp data/text_table_test.cpp framework/error_paths_test.cpp

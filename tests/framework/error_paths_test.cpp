@@ -12,11 +12,14 @@
 #include "framework/io/pickle.h"
 #include "framework/io/tensorboard.h"
 #include "framework/io/torch_file.h"
+#include "framework/io/torchscript_archive.h"
 #include "framework/io/zip_archive.h"
 #include "framework/runtime/error.h"
 #include "framework/tokens/dirichlet_sampler.h"
 #include "framework/tokens/sample_stream.h"
+#include "framework/tokens/token_database_writer.h"
 #include "framework/tokens/token_index.h"
+#include "framework/tokens/tokenize_run.h"
 #include "framework/util/geometry.h"
 #include "tests/test_support.h"
 
@@ -163,6 +166,15 @@ TEST_CASE("error paths: token sampling and collation refuse what cannot be sampl
   CHECK_THROWS_WITH(collate({s}, 4, 4, 2), Contains("collate: a sample of 1 modalities, expected 2"));
   CHECK_THROWS_WITH(collate({s}, 2, 4, 1), Contains("collate: a selection exceeds the budgets 2 / 4"));
   CHECK(collate({s}, 3, 1, 1).input_mask.sum().item<int64_t>() == 3);
+  struct OneClip final : TokenSource {
+    int64_t num_modalities() const override { return 1; }
+    std::vector<int64_t> dataset_sizes() const override { return {1}; }
+    std::vector<at::Tensor> tokens(int64_t, int64_t) const override { return {at::arange(4)}; }
+  } source;
+  const DirichletSampler sampler(SamplerConfig{}, {"rgb"});
+  const SampleStream stream(source, sampler, 1);
+  CHECK_THROWS_WITH(stream.batch(0, 2, 2, 2), Contains("sample stream: rank 2 of world 2, batch 2"));
+  CHECK(stream.batch(0, 2, 1, 2).input_mask.size(0) == 2);
 }
 
 TEST_CASE("error paths: pickles that build impossible values", "[unit][errors]") {
@@ -212,6 +224,60 @@ TEST_CASE("error paths: empty archives and token files of another database", "[u
                     Contains("sampler.dataset_weighting: 'by_size' is none of size, uniform, log_size"));
   fs::create_directories(dir / "clip" / "meta.yaml");  // a folder where the file should be
   CHECK_THROWS_WITH(read_clip_meta(dir / "clip" / "meta.yaml"), Contains("meta.yaml: cannot be read"));
+}
+
+TEST_CASE("error paths: what the pickler cannot write, archives that are not what they claim", "[unit][errors]") {
+  test::TempDir dir;
+  PickleWriter plain;  // no storage writer
+  CHECK_THROWS_WITH(plain.dump(PickleValue::tensor(at::zeros({2}))), Contains("a tensor without a storage writer"));
+  PickleWriter w;
+  CHECK_THROWS_WITH(w.dump(PickleValue::bytes("ab")), Contains("bytes values are not written by this pickler"));
+  PickleWriter m;
+  CHECK_THROWS_WITH(m.dump(PickleValue::mark()), Contains("a mark is not a value"));
+  // A TorchScript-shaped archive whose data.pkl is an int; a call of _rebuild_tensor_v2 with one argument.
+  PickleWriter one;
+  one.dump(PickleValue::integer(7));
+  ZipWriter z;
+  z.add("archive/data.pkl", one.data());
+  z.add("archive/constants.pkl", one.data());
+  z.add("archive/version", "3\n");
+  z.write((dir / "int.jit").string());
+  CHECK_THROWS_WITH(read_script_archive((dir / "int.jit").string()),
+                    Contains("int.jit: the archive's data.pkl holds int 7, not a scripted module"));
+  ZipWriter r;
+  r.add("archive/data.pkl",
+        "\x80\x02"
+        "ctorch._utils\n_rebuild_tensor_v2\nK\x01\x85R.");
+  r.add("archive/version", "3\n");
+  r.write((dir / "rebuild.pth").string());
+  CHECK_THROWS_WITH(read_torch_pickle((dir / "rebuild.pth").string()),
+                    Contains("_rebuild_tensor_v2 with (1) arguments") || Contains("_rebuild_tensor_v2 with"));
+  ZipWriter many;
+  for (int i = 0; i < 65536; ++i) many.add("archive/" + std::to_string(i), "");
+  CHECK_THROWS_WITH(many.write((dir / "many.zip").string()),
+                    Contains("65536 entries (zip64 writing is not supported)"));
+}
+
+TEST_CASE("error paths: token databases and samples that cannot be made", "[unit][errors]") {
+  test::TempDir dir;
+  TokenModalityInfo wide;
+  wide.name = "rgb";
+  wide.layout = {{4}, 70000};
+  CHECK_THROWS_WITH(TokenDatabaseWriter((dir / "db").string(), {wide}, 4, "clips"),
+                    Contains("modality rgb: 70000 codes do not fit the database's uint16 tokens"));
+  fs::create_directories(dir / "clips");
+  CHECK_THROWS_WITH(tokenize_clip_store((dir / "clips").string(), (dir / "db").string(), {}, {}),
+                    Contains("tokenize: no tokenizers configured"));
+  TokenizerBinding binding;  // never used: the store is refused first
+  binding.info = wide;
+  CHECK_THROWS_WITH(tokenize_clip_store((dir / "clips").string(), (dir / "db").string(), {binding}, {}),
+                    Contains("clips: no datasets (run egom2p curate first)"));
+  fs::create_directories(dir / "clips" / "demo" / "train");
+  CHECK_THROWS_WITH(tokenize_clip_store((dir / "clips").string(), (dir / "db").string(), {binding}, {}),
+                    Contains("no clips in splits train, val of datasets demo"));
+  CHECK_FALSE(fs::exists(dir / "db"));                      // refused before anything is written
+  fs::create_directories(dir / "locked" / ".egom2p.lock");  // a folder where the lock file goes
+  CHECK_THROWS_WITH(FolderLock(dir / "locked", "train"), Contains("cannot open .egom2p.lock"));
 }
 
 TEST_CASE("error paths: degenerate rotations and alignments", "[unit][errors]") {
