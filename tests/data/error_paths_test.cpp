@@ -2,6 +2,7 @@
 // image or argument by hand and checks that the error names it and says what was expected.
 #include "data/adapters/adapter_util.h"
 #include "data/clip_streams.h"
+#include "data/curate.h"
 #include "data/depth_codec.h"
 #include "data/footage.h"
 #include "data/frame_source.h"
@@ -128,6 +129,11 @@ TEST_CASE("error paths: videos that cannot be written, and frames asked for out 
 
 namespace egom2p::data {
 namespace {
+
+TEST_CASE("error paths: a recording whose streams have no times cannot be planned", "[unit][errors]") {
+  CHECK_THROWS_WITH(plan_clips("rec7", {{"cam", {}}, {"gaze", {}}}, ClipTiming{}, 2.0),
+                    Contains("rec7: no timed stream"));
+}
 
 TEST_CASE("error paths: footage arrays and depth frames of another kind", "[unit][errors]") {
   test::TempDir dir;

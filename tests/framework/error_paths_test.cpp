@@ -252,10 +252,62 @@ TEST_CASE("error paths: what the pickler cannot write, archives that are not wha
   r.write((dir / "rebuild.pth").string());
   CHECK_THROWS_WITH(read_torch_pickle((dir / "rebuild.pth").string()),
                     Contains("_rebuild_tensor_v2 with (1) arguments") || Contains("_rebuild_tensor_v2 with"));
+  // numpy's deflated .npz with its first entry's deflate stream overwritten.
+  std::string npz = test::read_text(fs::path(EGOM2P_SOURCE_DIR) / "tests/fixtures/official/reader_compressed.npz");
+  npz.replace(90, 6, std::string(6, '\xff'));
+  test::write_text(dir / "corrupt.npz", npz);
+  CHECK_THROWS_WITH(read_npz((dir / "corrupt.npz").string()),
+                    Contains("entry tokens.npy: corrupt deflate data (0 of 368 bytes inflated)"));
   ZipWriter many;
   for (int i = 0; i < 65536; ++i) many.add("archive/" + std::to_string(i), "");
   CHECK_THROWS_WITH(many.write((dir / "many.zip").string()),
                     Contains("65536 entries (zip64 writing is not supported)"));
+}
+
+TEST_CASE("error paths: torch.save calls with arguments no PyTorch writes", "[unit][errors]") {
+  test::TempDir dir;
+  using V = PickleValue;
+  const auto saved = [&](const V& root) {
+    PickleWriter w([](const at::Tensor& t) {
+      return V::tuple({V::string("storage"), V::global("torch", "FloatStorage"), V::string("0"), V::string("cpu"),
+                       V::integer(t.numel())});
+    });
+    w.dump(root);
+    ZipWriter z;
+    z.add("archive/data.pkl", w.data());
+    z.add("archive/data/0", std::string(12, '\0'));
+    z.add("archive/version", "3\n");
+    const std::string path = (dir / "case.pth").string();
+    z.write(path);
+    try {
+      (void)read_torch_pickle(path);
+    } catch (const DataError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const auto call = [](const std::string& module, const std::string& name, std::vector<V> args) {
+    return V::object(V::global(module, name), V::tuple(std::move(args)));
+  };
+  const V storage = V::tensor(at::zeros({3}));
+  const auto ints = [](std::vector<int64_t> xs) {
+    std::vector<V> v;
+    for (int64_t x : xs) v.push_back(V::integer(x));
+    return V::tuple(v);
+  };
+  CHECK_THAT(saved(call("torch._utils", "_rebuild_tensor_v2", {storage, V::integer(0), ints({-3}), ints({1})})),
+             Contains("tensor size has a negative entry -3"));
+  CHECK_THAT(saved(call("torch._utils", "_rebuild_tensor_v2", {storage, V::integer(0), ints({3}), ints({1, 1})})),
+             Contains("tensor of 1 sizes and 2 strides"));
+  CHECK_THAT(
+      saved(call("torch._utils", "_rebuild_tensor_v2", {storage, V::integer(0), ints({int64_t{1} << 41}), ints({1})})),
+      Contains("implausible tensor size"));
+  CHECK_THAT(saved(call("collections", "OrderedDict", {V::list({ints({1})})})),
+             Contains("OrderedDict item of tuple of 1"));
+  CHECK_THAT(saved(call("torch._utils", "_rebuild_parameter", {V::integer(1)})),
+             Contains("torch._utils._rebuild_parameter of tuple of 1"));
+  CHECK_THAT(saved(call("torch._tensor", "_rebuild_from_type_v2", {V::integer(1)})),
+             Contains("torch._tensor._rebuild_from_type_v2 of tuple of 1"));
 }
 
 TEST_CASE("error paths: token databases and samples that cannot be made", "[unit][errors]") {

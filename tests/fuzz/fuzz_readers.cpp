@@ -18,8 +18,10 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -35,6 +37,15 @@ std::string read_all(const std::string& path) {
     std::exit(2);
   }
   return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// What the SIGALRM handler reports: the case that hung, whose input stays in the scratch folder.
+char g_hung_message[512] = "fuzz_readers: a case hung\n";
+
+extern "C" void on_hang(int) {
+  const ssize_t n = ::write(2, g_hung_message, std::strlen(g_hung_message));
+  (void)n;
+  std::_Exit(1);
 }
 
 struct KindCount {
@@ -55,6 +66,7 @@ int main(int argc, char** argv) {
       std::filesystem::temp_directory_path() / ("egom2p-fuzz-" + std::to_string(getpid()));
   std::filesystem::create_directories(scratch);
   std::mt19937_64 rng(20261224);
+  std::signal(SIGALRM, on_hang);
   std::map<std::string, KindCount> counts;
   for (int a = 2; a < argc; ++a) {
     const std::string arg = argv[a];
@@ -74,7 +86,9 @@ int main(int argc, char** argv) {
     for (long c = 0; c < cases; ++c) {
       const std::string data =
           target->text ? egom2p::fuzz::mutate_text(seed, rng) : egom2p::fuzz::mutate_bytes(seed, rng);
-      alarm(10);  // a hang ends the run (SIGALRM)
+      std::snprintf(g_hung_message, sizeof g_hung_message,
+                    "fuzz_readers: %s case %ld ran over 10 s; its input is kept: %s\n", kind.c_str(), c, path.c_str());
+      alarm(10);  // a hang ends the run (on_hang)
       count.failed += !egom2p::fuzz::run_case(*target, data, path);
       alarm(0);
       ++count.cases;

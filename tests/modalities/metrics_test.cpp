@@ -341,3 +341,8 @@ TEST_CASE("a stream plugin without metrics of its own: MSE and RMSE over valid f
   CHECK(baselines[0].second.values[0][30].allclose(mean0));
   CHECK(baselines[0].second.values[1][0].allclose(gt[1].mean(0)));
 }
+
+TEST_CASE("a stream plugin without loose footage says so", "[unit][metrics]") {
+  const PlainStream plain;
+  CHECK_THROWS_WITH(plain.read_footage("walk.mp4", {}), Contains("walk.mp4: modality 'plain' reads no loose footage"));
+}
