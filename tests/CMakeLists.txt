@@ -177,10 +177,11 @@ add_test(NAME plugins/out_of_tree_imu
 set_tests_properties(plugins/out_of_tree_imu PROPERTIES LABELS slow TIMEOUT 600
                      ENVIRONMENT "${EGOM2P_TEST_ENV}")
 
-# The readers of outside files under AddressSanitizer + UndefinedBehaviorSanitizer, fuzzed
-# (tests/fuzz/fuzz_readers.cpp): their sources compiled again, instrumented. Label slow; the
-# test's output gives the cases and seconds per kind of file.
-set(EGOM2P_FUZZ_SOURCES
+# The readers of outside files, their sources compiled once more with AddressSanitizer +
+# UndefinedBehaviorSanitizer (one object library), for the fuzzer (tests/fuzz/fuzz_readers.cpp)
+# and for the readers' own unit tests. Both label slow; the fuzzer's output gives the cases and
+# seconds per kind of file.
+set(EGOM2P_SANITIZED_SOURCES
     framework/io/zip_archive framework/io/pickle framework/io/pickle_reader framework/io/pickle_writer
     framework/io/torch_file framework/io/torchscript_archive framework/io/npy_file framework/io/atomic_write
     framework/io/mapped_file framework/io/file_read framework/runtime/error framework/runtime/log
@@ -190,21 +191,34 @@ set(EGOM2P_FUZZ_SOURCES
     framework/tokens/token_manifest framework/tokens/token_shard framework/modality/modality
     framework/modality/recording framework/plugins/registry
     data/text_table data/trajectory_files data/adapters/adapter_util data/adapters/aria_calibration
-    data/fisheye_camera data/standardize data/video_reader
-    data/libav_util)
-list(TRANSFORM EGOM2P_FUZZ_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/)
-list(TRANSFORM EGOM2P_FUZZ_SOURCES APPEND .cpp)
+    data/fisheye_camera data/standardize data/video_reader data/libav_util
+    framework/clips/stream_csv framework/io/folder_lock
+    framework/tokens/dirichlet_sampler framework/tokens/sample_stream framework/tokens/token_database
+    framework/tokens/token_database_writer framework/config/config_writer framework/config/config
+    framework/plugins/plugin_loader framework/plugins/interfaces framework/io/module_io framework/io/tensorboard
+    framework/tokens/tokenize_run framework/runtime/parallel framework/runtime/progress_bar
+    framework/runtime/runtime framework/modality/clip_signal)
+list(TRANSFORM EGOM2P_SANITIZED_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/)
+list(TRANSFORM EGOM2P_SANITIZED_SOURCES APPEND .cpp)
 find_package(ZLIB REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc photo)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FUZZ_LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
+set(EGOM2P_SANITIZE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+set(EGOM2P_SANITIZED_LIBS torch fmt::fmt ZLIB::ZLIB yaml-cpp opencv_core opencv_imgproc opencv_photo Eigen3::Eigen
+    PkgConfig::FUZZ_LIBAV)
+add_library(egom2p_readers_sanitized OBJECT ${EGOM2P_SANITIZED_SOURCES})
+target_include_directories(egom2p_readers_sanitized PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(egom2p_readers_sanitized PRIVATE ${EGOM2P_SANITIZE})
+target_link_libraries(egom2p_readers_sanitized PRIVATE ${EGOM2P_SANITIZED_LIBS})
+set(EGOM2P_SANITIZER_ENV "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1")
+
 add_executable(fuzz_readers fuzz/fuzz_readers.cpp fuzz/fuzz_targets.cpp fuzz/fuzz_seeds.cpp fuzz/mutate.cpp
-                            ${EGOM2P_FUZZ_SOURCES})
+                            $<TARGET_OBJECTS:egom2p_readers_sanitized>)
 target_include_directories(fuzz_readers PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_options(fuzz_readers PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+target_compile_options(fuzz_readers PRIVATE ${EGOM2P_SANITIZE})
 target_link_options(fuzz_readers PRIVATE -fsanitize=address,undefined)
-target_link_libraries(fuzz_readers PRIVATE torch fmt::fmt ZLIB::ZLIB yaml-cpp opencv_core opencv_imgproc opencv_photo Eigen3::Eigen
-                      PkgConfig::FUZZ_LIBAV)
+target_link_libraries(fuzz_readers PRIVATE ${EGOM2P_SANITIZED_LIBS})
 set(EGOM2P_FUZZ_OFFICIAL reader_cases.pth reader_cases_p4.pth reader_compressed.npz rgb_tokens.npz vqvae_gaze.pth)
 list(TRANSFORM EGOM2P_FUZZ_OFFICIAL PREPEND torch=${PROJECT_SOURCE_DIR}/tests/fixtures/official/)
 set(EGOM2P_FUZZ_ARGS ${EGOM2P_FUZZ_OFFICIAL} torch=${PROJECT_SOURCE_DIR}/tests/fixtures/cosmos/other.jit
@@ -216,33 +230,20 @@ set(EGOM2P_FUZZ_ARGS ${EGOM2P_FUZZ_OFFICIAL} torch=${PROJECT_SOURCE_DIR}/tests/f
     aria_calibration aria_cad
     video=${PROJECT_SOURCE_DIR}/tests/fuzz/seeds/tiny.mp4 video=${PROJECT_SOURCE_DIR}/tests/fuzz/seeds/tiny.avi)
 add_test(NAME fuzz_readers COMMAND fuzz_readers 1000 ${EGOM2P_FUZZ_ARGS})
-set_tests_properties(fuzz_readers PROPERTIES LABELS slow
-                     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1")
+set_tests_properties(fuzz_readers PROPERTIES LABELS slow ENVIRONMENT "${EGOM2P_SANITIZER_ENV}")
 
-# The readers' own unit tests on the same instrumented sources (label slow).
-set(EGOM2P_SANITIZED_EXTRA framework/clips/stream_csv framework/io/folder_lock framework/io/torch_file
-    framework/tokens/dirichlet_sampler framework/tokens/sample_stream framework/tokens/token_database
-    framework/tokens/token_database_writer framework/config/config_writer framework/config/config
-    framework/plugins/plugin_loader framework/plugins/interfaces framework/io/module_io framework/io/tensorboard
-    framework/tokens/tokenize_run framework/runtime/parallel framework/runtime/progress_bar
-    framework/runtime/runtime framework/modality/clip_signal)
-list(TRANSFORM EGOM2P_SANITIZED_EXTRA PREPEND ${PROJECT_SOURCE_DIR}/)
-list(TRANSFORM EGOM2P_SANITIZED_EXTRA APPEND .cpp)
 add_executable(test_readers_sanitized catch_main.cpp data/text_table_test.cpp framework/error_paths_test.cpp
                framework/io/torch_file_test.cpp framework/io/torchscript_archive_test.cpp
                framework/clips/clip_store_test.cpp framework/tokens/token_store_test.cpp
-               ${EGOM2P_FUZZ_SOURCES} ${EGOM2P_SANITIZED_EXTRA})
+               $<TARGET_OBJECTS:egom2p_readers_sanitized>)
 target_include_directories(test_readers_sanitized PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_readers_sanitized PRIVATE EGOM2P_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            EGOM2P_REALDATA_DIR="${EGOM2P_REALDATA_DIR}" EGOM2P_BINARY="$<TARGET_FILE:egom2p>")
-target_compile_options(test_readers_sanitized PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
-                       -fno-sanitize-recover=all)
+target_compile_options(test_readers_sanitized PRIVATE ${EGOM2P_SANITIZE})
 target_link_options(test_readers_sanitized PRIVATE -fsanitize=address,undefined)
-target_link_libraries(test_readers_sanitized PRIVATE Catch2::Catch2 torch fmt::fmt ZLIB::ZLIB yaml-cpp opencv_core
-                      opencv_imgproc opencv_photo Eigen3::Eigen PkgConfig::FUZZ_LIBAV)
+target_link_libraries(test_readers_sanitized PRIVATE Catch2::Catch2 ${EGOM2P_SANITIZED_LIBS})
 add_test(NAME readers_sanitized COMMAND test_readers_sanitized)
-set_tests_properties(readers_sanitized PROPERTIES LABELS slow
-                     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1")
+set_tests_properties(readers_sanitized PROPERTIES LABELS slow ENVIRONMENT "${EGOM2P_SANITIZER_ENV}")
 
 # Crash consistency, short form (label slow; about 30 s): scripts/soak.sh with 3 SIGKILLs per
 # command; `bash scripts/soak.sh` (20 kills each) is the full soak.
