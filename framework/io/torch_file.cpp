@@ -128,6 +128,7 @@ class StorageLoader {
     EGOM2P_CHECK(numel >= 0 && bytes >= numel * item && bytes <= (int64_t{1} << 40), DataError,
                  "storage {} holds {} bytes, {} elements of {} need {}", key, bytes, numel, c10::toString(dtype),
                  numel * item);
+    zip_.check_size(*entry);
     // Read straight into the tensor's memory: a 1.6 GB checkpoint is not copied twice.
     at::Tensor raw = at::empty({bytes}, at::TensorOptions().dtype(at::kByte));
     zip_.read_into(*entry, raw.data_ptr());

@@ -167,10 +167,8 @@ void ZipReader::read_into(const ZipEntry& e, void* out) const {
   const uint64_t data = e.local_header + 30 + b.get<uint16_t>(e.local_header + 26, "local header") +
                         b.get<uint16_t>(e.local_header + 28, "local header");
   b.need(data, e.compressed_size, e.name.c_str());
-  EGOM2P_CHECK(e.size <= (uint64_t{1} << 40), DataError, "{}: implausible size {}", where, e.size);
+  check_size(e);
   if (e.method == 0) {
-    EGOM2P_CHECK(e.compressed_size == e.size, DataError, "{}: stored entry of {} bytes claims {}", where,
-                 e.compressed_size, e.size);
     if (e.size > 0) std::memcpy(out, b.at(data), e.size);
   } else if (e.method == 8) {
     inflate_raw(b.at(data), e.compressed_size, static_cast<unsigned char*>(out), e.size, where);
@@ -180,8 +178,18 @@ void ZipReader::read_into(const ZipEntry& e, void* out) const {
   EGOM2P_CHECK(crc_of(out, e.size) == e.crc32, DataError, "{}: CRC mismatch (the archive is corrupt)", where);
 }
 
-std::string ZipReader::read(const ZipEntry& e) const {
+void ZipReader::check_size(const ZipEntry& e) const {
   EGOM2P_CHECK(e.size <= (uint64_t{1} << 40), DataError, "{}: entry {}: implausible size {}", path_, e.name, e.size);
+  EGOM2P_CHECK(e.compressed_size <= file_->size(), DataError, "{}: entry {}: {} compressed bytes in a {}-byte file",
+               path_, e.name, e.compressed_size, file_->size());
+  EGOM2P_CHECK(e.method != 0 || e.size == e.compressed_size, DataError,
+               "{}: entry {}: stored entry of {} bytes claims {}", path_, e.name, e.compressed_size, e.size);
+  EGOM2P_CHECK(e.method != 8 || e.size <= 1032 * e.compressed_size + 1024, DataError,
+               "{}: entry {}: {} deflated bytes cannot inflate to {}", path_, e.name, e.compressed_size, e.size);
+}
+
+std::string ZipReader::read(const ZipEntry& e) const {
+  check_size(e);
   std::string out(e.size, '\0');
   read_into(e, out.data());
   return out;

@@ -35,8 +35,12 @@ class ZipReader {
   std::string read(const ZipEntry& entry) const;
   std::string read(std::string_view name) const;
   /// Its `entry.size` bytes written to `out` (no intermediate copy: a stored tensor's storage is
-  /// read straight into the tensor). Checked as read().
+  /// read straight into the tensor). Checked as read(); call check_size() before allocating `out`.
   void read_into(const ZipEntry& entry, void* out) const;
+  /// DataError unless the entry's size can be true of this file: its compressed bytes fit in it,
+  /// a stored entry is its own size, a deflated one at most 1032 times it (deflate's largest
+  /// ratio). A corrupt size field then costs an error, not gigabytes of buffer.
+  void check_size(const ZipEntry& entry) const;
 
  private:
   void read_central_directory();
