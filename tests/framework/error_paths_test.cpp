@@ -24,9 +24,12 @@
 #include "tests/test_support.h"
 
 #include <ATen/ATen.h>
+#include <sys/resource.h>
 #include <torch/nn/modules/linear.h>
 #include <unistd.h>
+
 #include <catch2/catch.hpp>
+#include <csignal>
 
 namespace egom2p {
 namespace {
@@ -131,6 +134,36 @@ TEST_CASE("error paths: outputs that cannot take their place, weights and tensor
   if (::geteuid() != 0)  // root writes anyway
     CHECK_THROWS_WITH(TensorBoardWriter((dir / "tb").string()), Contains("cannot write TensorBoard events"));
   fs::permissions(dir / "tb", fs::perms::owner_all);
+}
+
+TEST_CASE("error paths: a full disk (a file size limit) fails the write and leaves no file", "[unit][errors]") {
+  test::TempDir dir;
+  rlimit before{};
+  REQUIRE(::getrlimit(RLIMIT_FSIZE, &before) == 0);
+  const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);  // EFBIG instead of the signal
+  rlimit small = before;
+  small.rlim_cur = 4096;
+  REQUIRE(::setrlimit(RLIMIT_FSIZE, &small) == 0);
+  const std::string big(64 * 1024, 'x');
+  std::string plain_error, zip_error;
+  try {
+    write_file_atomic(dir / "big.txt", big);
+  } catch (const IoError& e) {
+    plain_error = e.what();
+  }
+  try {
+    ZipWriter z;
+    z.add("archive/data.pkl", big);
+    z.write((dir / "big.zip").string());
+  } catch (const IoError& e) {
+    zip_error = e.what();
+  }
+  ::setrlimit(RLIMIT_FSIZE, &before);
+  std::signal(SIGXFSZ, old_handler);
+  CHECK_THAT(plain_error, Contains("big.txt: write failed (disk full?)"));
+  CHECK_THAT(zip_error, Contains("big.zip: write failed (disk full?)"));
+  CHECK_FALSE(fs::exists(dir / "big.txt"));
+  CHECK_FALSE(fs::exists(dir / "big.zip"));
 }
 
 TEST_CASE("error paths: .npy headers that are cut short or claim too much", "[unit][errors]") {
