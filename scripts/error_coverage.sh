@@ -41,7 +41,8 @@ while (my $file = <STDIN>) {
   my @lines = <$in>;
   for (my $i = 0; $i < @lines; ++$i) {
     my $code = $lines[$i]; $code =~ s/\/\/.*$//;
-    next if $code =~ /^\s*#\s*define/;  # a macro that makes errors: its uses are the sites
+    # A macro that makes errors (its definition and continuation lines): its uses are the sites.
+    next if $code =~ /^\s*#\s*define/ || ($i > 0 && $lines[$i - 1] =~ /\\\s*$/);
     next unless $code =~ /EGOM2P_CHECK\s*\(|throw\s+[\w:]*Error\s*\(/;
     my $end = $i;  # the statement runs to the line that ends with ";"
     $end++ while $end < $#lines && $lines[$end] !~ /;\s*(\/\/.*)?$/;
