@@ -21,11 +21,12 @@ size_t bracket(const std::vector<double>& t, double x) {
 }
 }  // namespace
 
-void check_increasing(const std::vector<double>& t, const std::string& what) {
+void check_increasing(const std::vector<double>& t, const std::string& what, bool allow_repeats) {
   for (size_t i = 0; i < t.size(); ++i) {
     EGOM2P_CHECK(std::isfinite(t[i]), DataError, "{}: timestamp {} is not finite", what, i);
-    EGOM2P_CHECK(i == 0 || t[i] > t[i - 1], DataError, "{}: timestamps not increasing at sample {} ({} after {})", what,
-                 i, t[i], t[i - 1]);
+    const bool in_order = i == 0 || t[i] > t[i - 1] || (allow_repeats && t[i] == t[i - 1]);
+    EGOM2P_CHECK(in_order, DataError, "{}: timestamps {} at sample {} ({} after {})", what,
+                 allow_repeats ? "decrease" : "not increasing", i, t[i], t[i - 1]);
   }
 }
 

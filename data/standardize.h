@@ -18,8 +18,9 @@ namespace egom2p::data {
 
 // ---- time base -------------------------------------------------------------------------
 
-/// DataError naming `what` and the index when `t` is not strictly increasing or not finite.
-void check_increasing(const std::vector<double>& t, const std::string& what);
+/// DataError naming `what` and the index when `t` is not finite or not strictly increasing (with
+/// `allow_repeats`: when it decreases).
+void check_increasing(const std::vector<double>& t, const std::string& what, bool allow_repeats = false);
 
 /// Poses at `targets` (inside the stream's span): translation linear, rotation slerp between
 /// the two bracketing samples. DataError naming the time when a target is outside the span or

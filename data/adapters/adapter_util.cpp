@@ -40,17 +40,8 @@ PoseStream read_tum_trajectory(const std::string& path, const geometry::PoseConv
 }
 
 void check_pose_times(PoseStream& poses, const std::string& path, RepeatedTimes repeated) {
-  if (repeated == RepeatedTimes::kDrop) {
-    drop_duplicate_times(poses, path);
-    check_increasing(poses.t, path);
-    return;
-  }
-  const std::vector<double>& t = poses.t;
-  for (size_t i = 0; i < t.size(); ++i) {
-    EGOM2P_CHECK(std::isfinite(t[i]), DataError, "{}: timestamp {} is not finite", path, i);
-    EGOM2P_CHECK(i == 0 || t[i] >= t[i - 1], DataError, "{}: timestamps decrease at sample {} ({} after {})", path, i,
-                 t[i], t[i - 1]);
-  }
+  if (repeated == RepeatedTimes::kDrop) drop_duplicate_times(poses, path);
+  check_increasing(poses.t, path, repeated == RepeatedTimes::kKeep);
 }
 
 namespace {

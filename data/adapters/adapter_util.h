@@ -26,8 +26,8 @@ enum class RepeatedTimes { kDrop, kKeep };
 PoseStream read_tum_trajectory(const std::string& path, const geometry::PoseConvention& convention,
                                RepeatedTimes repeated = RepeatedTimes::kDrop);
 
-/// Drops or keeps repeated times as `repeated` says, then checks that they increase; DataError
-/// naming `path` and the sample otherwise.
+/// Drops or keeps repeated times as `repeated` says, then checks that they increase (check_increasing);
+/// DataError naming `path` and the sample otherwise.
 void check_pose_times(PoseStream& poses, const std::string& path, RepeatedTimes repeated);
 
 /// Drops samples whose time equals the previous one (real trajectories have a few, e.g. TUM

@@ -102,8 +102,7 @@ class AriaMpsAdapter final : public DatasetAdapter {
       poses.world_from_cam.push_back(world_from_device * device_from_rgb);  // Aria cameras: RDF axes
     }
     EGOM2P_CHECK(!poses.t.empty(), DataError, "{}: no poses", path);
-    drop_duplicate_times(poses, path);
-    check_increasing(poses.t, path);
+    check_pose_times(poses, path, RepeatedTimes::kDrop);
     return poses;
   }
 

@@ -215,8 +215,7 @@ class GenericAdapter final : public DatasetAdapter {
             pose_from_tq({r[col[1]], r[col[2]], r[col[3]]}, {r[col[4]], r[col[5]], r[col[6]], r[col[7]]}, where);
         poses.world_from_cam.push_back(geometry::to_opencv_world_from_cam(source, convention));
       }
-      drop_duplicate_times(poses, path);
-      check_increasing(poses.t, path);
+      check_pose_times(poses, path, RepeatedTimes::kDrop);
       rec.streams["cam"] = poses;
     }
     if (fs::exists(dir / "gaze.csv"))

@@ -54,10 +54,11 @@ ConfigNode convert(const YAML::Node& node, const std::string& file) {
 
 std::string read_text(const std::string& path, const SourceLocation& referenced_from, const std::string& key) {
   std::ifstream in(path, std::ios::binary);
-  if (!in || fs::is_directory(path)) {  // a folder opens, and reads as an empty config
-    const std::string what = fs::is_directory(path) ? "'" + path + "' is a folder, not a config file"
-                             : fs::exists(path)     ? "cannot read config file '" + path + "'"
-                                                    : "config file '" + path + "' does not exist";
+  const bool folder = fs::is_directory(path);  // a folder opens, and reads as an empty config
+  if (!in || folder) {
+    const std::string what = folder             ? "'" + path + "' is a folder, not a config file"
+                             : fs::exists(path) ? "cannot read config file '" + path + "'"
+                                                : "config file '" + path + "' does not exist";
     if (referenced_from.file.empty()) throw ConfigError({path, 0, 0}, key, what);
     throw ConfigError(referenced_from, key, what);
   }

@@ -183,17 +183,16 @@ TEST_CASE("CLI: commands without what they need say what is missing", "[app][cli
   r = egom2p_cli("bench tokendb --tokens lots --out " + (dir / "db").string());
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Catch::Contains("--tokens lots: expected a positive count (1e8, 100M)"));
-  r = egom2p_cli("synth --config " + root + "/configs/synth/default.yaml --preview " + (dir / "p").string() +
-                 " --set synth.full.recordings=0 --set synth.nogaze.recordings=0 --set synth.nodepth.recordings=0"
-                 " --set synth.noisy.recordings=0");
-  CHECK(r.exit_code == 2);
-  CHECK_THAT(r.output, Catch::Contains("synth: every variant has 0 recordings"));
-  r = egom2p_cli("synth --config " + root + "/configs/synth/default.yaml --out " + (dir / "s").string() +
-                 " --set synth.full.recordings=0 --set synth.nogaze.recordings=0 --set synth.nodepth.recordings=0"
-                 " --set synth.noisy.recordings=0");
-  CHECK(r.exit_code == 2);
-  CHECK_THAT(r.output, Catch::Contains("synth: every variant has 0 recordings"));
-  r = egom2p_cli("synth --config " + root + "/configs/synth/default.yaml --preview " + (dir / "p").string() +
+  const std::string synth = "synth --config " + root + "/configs/synth/default.yaml";
+  const std::string no_recordings =
+      " --set synth.full.recordings=0 --set synth.nogaze.recordings=0 --set synth.nodepth.recordings=0"
+      " --set synth.noisy.recordings=0";
+  for (const std::string& out : {" --preview " + (dir / "p").string(), " --out " + (dir / "s").string()}) {
+    r = egom2p_cli(synth + out + no_recordings);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.output, Catch::Contains("synth: every variant has 0 recordings"));
+  }
+  r = egom2p_cli(synth + " --preview " + (dir / "p").string() +
                  " --set synth.full.seconds=2 --set synth.nogaze.seconds=2 --set synth.nodepth.seconds=2"
                  " --set synth.noisy.seconds=2");
   CHECK(r.exit_code == 2);
