@@ -71,6 +71,7 @@ egom2p_add_test(NAME framework UNITY 9
     framework/util/paired_difference_test.cpp
     framework/util/text_util_test.cpp
     framework/error_paths_test.cpp
+    framework/io/zip_damage_test.cpp
   LINK egom2p_framework)
 
 egom2p_add_test(NAME models TORCH_PCH UNITY 5
@@ -233,7 +234,7 @@ add_test(NAME fuzz_readers COMMAND fuzz_readers 1000 ${EGOM2P_FUZZ_ARGS})
 set_tests_properties(fuzz_readers PROPERTIES LABELS slow ENVIRONMENT "${EGOM2P_SANITIZER_ENV}")
 
 add_executable(test_readers_sanitized catch_main.cpp data/text_table_test.cpp framework/error_paths_test.cpp
-               framework/io/torch_file_test.cpp framework/io/torchscript_archive_test.cpp
+               framework/io/torch_file_test.cpp framework/io/torchscript_archive_test.cpp framework/io/zip_damage_test.cpp
                framework/clips/clip_store_test.cpp framework/tokens/token_store_test.cpp
                $<TARGET_OBJECTS:egom2p_readers_sanitized>)
 target_include_directories(test_readers_sanitized PRIVATE ${PROJECT_SOURCE_DIR})

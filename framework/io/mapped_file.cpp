@@ -35,6 +35,7 @@ MappedFile::MappedFile(const std::string& path) : path_(path) {
   Fd f{open_read(path)};
   struct stat st {};
   EGOM2P_CHECK(::fstat(f.fd, &st) == 0, IoError, "{}: cannot stat: {}", path, std::strerror(errno));
+  EGOM2P_CHECK(!S_ISDIR(st.st_mode), DataError, "{}: a folder, expected a file", path);
   size_ = static_cast<size_t>(st.st_size);
   if (size_ == 0) return;  // mmap of 0 bytes fails; an empty mapping is valid
   void* p = ::mmap(nullptr, size_, PROT_READ, MAP_SHARED, f.fd, 0);

@@ -53,15 +53,15 @@ uint64_t find_end_record(const Bytes& b, const std::string& path) {
 }
 
 /// Replaces the 0xFFFFFFFF fields of a central header by their zip64 extra values.
-void apply_zip64_extra(const Bytes& b, uint64_t extra, uint16_t extra_len, ZipEntry& e, bool big_size, bool big_comp,
-                       bool big_offset) {
+void apply_zip64_extra(const Bytes& b, const std::string& path, uint64_t extra, uint16_t extra_len, ZipEntry& e,
+                       bool big_size, bool big_comp, bool big_offset) {
   for (uint64_t p = extra; p + 4 <= extra + extra_len;) {
     const auto id = b.get<uint16_t>(p, "extra field"), len = b.get<uint16_t>(p + 2, "extra field");
     if (id == 0x0001) {
       uint64_t q = p + 4;
       const uint64_t end = q + len;
       auto next = [&](uint64_t& field) {
-        if (q + 8 > end) throw DataError(fmt::format("entry {}: zip64 extra field too short", e.name));
+        if (q + 8 > end) throw DataError(fmt::format("{}: entry {}: zip64 extra field too short", path, e.name));
         field = b.get<uint64_t>(q, "zip64 field");
         q += 8;
       };
@@ -146,7 +146,7 @@ void ZipReader::read_central_directory() {
     e.local_header = b.get<uint32_t>(p + 42, "central header");
     b.need(p + 46, static_cast<uint64_t>(name_len) + extra_len + comment_len, "entry name");
     e.name.assign(reinterpret_cast<const char*>(b.at(p + 46)), name_len);
-    apply_zip64_extra(b, p + 46 + name_len, extra_len, e, e.size == 0xFFFFFFFF, e.compressed_size == 0xFFFFFFFF,
+    apply_zip64_extra(b, path_, p + 46 + name_len, extra_len, e, e.size == 0xFFFFFFFF, e.compressed_size == 0xFFFFFFFF,
                       e.local_header == 0xFFFFFFFF);
     entries_.push_back(std::move(e));
     p += 46 + name_len + extra_len + comment_len;

@@ -266,6 +266,9 @@ TEST_CASE("adapters: recordings missing what their layout needs are refused by f
   const fs::path rec = dir / "rec";
   fs::create_directories(rec);
   CHECK_THROWS_WITH(generic->read(rec.string()), Contains("recording.yaml: missing"));
+  test::write_text(rec / "recording.yaml", "depth_scal: 1000\n");  // a misspelt key is bad data, not a usage error
+  CHECK_THROWS_AS(generic->read(rec.string()), DataError);
+  CHECK_THROWS_WITH(generic->read(rec.string()), Contains("recording.yaml") && Contains("depth_scal"));
   test::write_text(rec / "recording.yaml", "depth_scale: 1000\n");
   CHECK_THROWS_WITH(generic->read(rec.string()), Contains("rec: no stream found (video.*, rgb/"));
   test::write_text(rec / "gaze.csv", "t,dx,dy,dz\n0,0,0,1\n");

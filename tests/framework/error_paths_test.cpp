@@ -105,6 +105,10 @@ TEST_CASE("error paths: files that cannot be written, mapped or read", "[unit][e
   CHECK_THROWS_WITH(write_file_atomic(dir / "file" / "a.txt", "x"), Contains("cannot create"));
   CHECK_THROWS_WITH(MappedFile((dir / "none.bin").string()), Contains("none.bin"));
   CHECK_THROWS_WITH(file_crc32c((dir / "file").string(), 0, 16), Contains("truncated: 16 bytes expected from byte 0"));
+  fs::create_directories(dir / "folder");
+  CHECK_THROWS_WITH(MappedFile((dir / "folder").string()), Contains("folder: a folder, expected a file"));
+  CHECK_THROWS_WITH(file_crc32c((dir / "folder").string(), 0, 16),
+                    Contains("folder: read failed at byte 0: Is a directory"));
   CHECK_THROWS_WITH(read_npz((dir / "none.npz").string()), Contains("none.npz: no such file"));
   CHECK_THROWS_WITH(read_npz((dir / "file").string()), Contains("not an .npz file (not a zip archive)"));
   CHECK_THROWS_WITH(read_array_file((dir / "file.txt").string()), Contains("expected an .npy or .npz file"));
@@ -238,6 +242,12 @@ TEST_CASE("error paths: pickles that build impossible values", "[unit][errors]")
   CHECK_THAT(error_of("L123456789012345678901234567890L\n."),
              Contains("LONG '123456789012345678901234567890' is not a 64-bit integer"));
   CHECK_THAT(error_of(std::string("\x80\x04K\x01K\x02\x93.", 8)), Contains("STACK_GLOBAL of non-strings"));
+  // An object (NEWOBJ of a class) memoized, fetched back and given to BUILD as its own state.
+  CHECK_THAT(error_of(std::string("\x80\x02"
+                                  "c__main__\nX\n)\x81q\x00h\x00"
+                                  "b.",
+                                  22)),
+             Contains("an object whose state is itself"));
   const PickleValue one = unpickle(std::string("\x80\x02K\x01.", 5), "p.pkl", {});
   CHECK_THROWS_WITH(one.as_string(),
                     Contains("expected a string in the pickle, found int 1") || Contains("in the pickle, found int 1"));

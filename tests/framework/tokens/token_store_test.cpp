@@ -8,6 +8,7 @@
 
 #include <ATen/ATen.h>
 
+#include <cstring>
 #include <fstream>
 
 using namespace egom2p;
@@ -211,6 +212,40 @@ TEST_CASE("token database: damage gives a clear error naming the file", "[unit][
     test::write_text(manifest, counted);
     CHECK_THAT(error_of([&] { verify_token_database(db); }),
                Contains(manifest + ": a / train: the manifest's clip counts do not match the index files (5 clips)"));
+    CHECK_THAT(error_of([&] { TokenDatabase(db, "train"); }),
+               Contains(manifest + ": a / train lists 6 clips, its index files hold 5"));
+  }
+  SECTION("index entries that run past the end or leave bytes over (checksums recomputed)") {
+    // Chunk 1 of "a" lists clip2 and clip3: entries of 2 + 5 + 2 * 4 = 15 bytes after a 40-byte header.
+    const std::string good = test::read_text(index);
+    REQUIRE(good.size() == 40 + 30);
+    const auto with = [&](uint64_t clips, std::string body) {
+      std::string bytes = good.substr(0, 40) + body;
+      const uint64_t body_size = body.size();
+      const uint32_t body_crc = crc32c(body);
+      std::memcpy(bytes.data() + 16, &clips, 8);
+      std::memcpy(bytes.data() + 24, &body_size, 8);
+      std::memcpy(bytes.data() + 32, &body_crc, 4);
+      const uint32_t header_crc = crc32c(bytes.data(), 36);
+      std::memcpy(bytes.data() + 36, &header_crc, 4);
+      test::write_text(index, bytes);
+      return error_of([&] { TokenDatabase(db, "train"); });
+    };
+    const std::string body = good.substr(40);
+    CHECK_THAT(with(3, body), Contains(index.string() + ": entry 2 runs past the end"));
+    std::string long_name = body;
+    long_name[0] = '\x40';  // the first id claims 64 bytes
+    CHECK_THAT(with(2, long_name), Contains(index.string() + ": entry 0 runs past the end"));
+    CHECK_THAT(with(1, body), Contains(index.string() + ": 15 bytes after the last entry"));
+    CHECK(with(2, body) == "(no error)");
+  }
+  SECTION("an index row past the end of its shard") {
+    TokenChunkIndex damaged = read_token_index(index.string(), 2);
+    damaged.rows[0][0] = 5;
+    write_token_index(index.string(), damaged, 2);
+    const TokenDatabase t(db, "train");
+    CHECK_THAT(error_of([&] { t.tokens(0, 2); }),
+               Contains(index.string() + ": clip clip2 refers to row 5 of a 2-row shard"));
   }
   SECTION("a shard of another chunk in its place") {
     fs::copy_file(token_shard_path(db, "a", "train", "vid", 2), shard, fs::copy_options::overwrite_existing);
