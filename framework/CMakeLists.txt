@@ -29,6 +29,7 @@ egom2p_add_library(NAME framework UNITY 10
     io/tensorboard.cpp
     io/torch_file.cpp
     io/torchscript_archive.cpp
+    io/tar_archive.cpp
     io/zip_archive.cpp
     modality/clip_signal.cpp
     modality/modality.cpp
@@ -51,6 +52,7 @@ egom2p_add_library(NAME framework UNITY 10
     tokens/token_manifest.cpp
     tokens/token_shard.cpp
     tokens/tokenize_run.cpp
+    tokens/wds_shards.cpp
     training/autocast_scope.cpp
     training/lr_schedule.cpp
     training/train_log.cpp

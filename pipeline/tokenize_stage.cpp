@@ -9,10 +9,12 @@
 #include "framework/runtime/runtime.h"
 #include "framework/tokens/token_store.h"
 #include "framework/tokens/tokenize_run.h"
+#include "framework/tokens/wds_shards.h"
 
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <filesystem>
 
 namespace egom2p::pipeline {
 namespace {
@@ -42,16 +44,26 @@ struct TokenizeConfig {
 
 EGOM2P_REGISTER_CONFIG_SECTION(TokenizeConfig, "tokenize", "egom2p tokenize: clips -> token database");
 
-void tokenize_clips(const Config& config, const std::string& file) {
-  const RunContext rc = init_runtime(config.runtime, config.seed, config.out);
-  const auto& cfg = config.section<TokenizeConfig>("tokenize");
-  EGOM2P_CHECK(!cfg.tokenizers.empty(), UsageError,
-               "{}: tokenize.tokenizers: empty; list the tokenizer run folders (or configs) to tokenize with", file);
+namespace {
+
+/// The trained tokenizers `tokenize.tokenizers` lists, and what the manifest records of each.
+struct LoadedTokenizers {
   std::vector<TrainedTokenizer> loaded;
   std::vector<TokenizerBinding> bindings;
+  std::vector<TokenModalityInfo> infos() const {
+    std::vector<TokenModalityInfo> out;
+    for (const auto& b : bindings) out.push_back(b.info);
+    return out;
+  }
+};
+
+LoadedTokenizers load_tokenizers(const TokenizeConfig& cfg, const std::string& file, const c10::Device& device) {
+  EGOM2P_CHECK(!cfg.tokenizers.empty(), UsageError,
+               "{}: tokenize.tokenizers: empty; list the tokenizer run folders (or configs) to tokenize with", file);
+  LoadedTokenizers out;
   for (const std::string& entry : cfg.tokenizers) {
-    TrainedTokenizer t = load_trained_tokenizer(entry, rc.device);
-    for (const auto& b : bindings)
+    TrainedTokenizer t = load_trained_tokenizer(entry, device);
+    for (const auto& b : out.bindings)
       EGOM2P_CHECK(b.info.name != t.modality->name(), UsageError,
                    "tokenize.tokenizers: two tokenizers for '{}' ({} and {})", b.info.name, b.info.tokenizer, entry);
     TokenizerBinding b;
@@ -66,9 +78,23 @@ void tokenize_clips(const Config& config, const std::string& file) {
                  b.info.name, b.info.layout.codebook_size);
     fmt::print("tokenize: {} via {} ({} tokens x {} codes)\n", b.info.name, b.info.tokenizer,
                b.info.layout.grid_string(), b.info.layout.codebook_size);
-    bindings.push_back(std::move(b));
-    loaded.push_back(std::move(t));
+    out.bindings.push_back(std::move(b));
+    out.loaded.push_back(std::move(t));
   }
+  return out;
+}
+
+void print_wds_summary(const std::string& what, const WdsSummary& s, const std::string& where) {
+  fmt::print("tokenize: {} {} samples in {} shard files; {}\n", what, s.samples, s.shards, where);
+}
+
+}  // namespace
+
+void tokenize_clips(const Config& config, const std::string& file, bool official_shards) {
+  const RunContext rc = init_runtime(config.runtime, config.seed, config.out);
+  const auto& cfg = config.section<TokenizeConfig>("tokenize");
+  const LoadedTokenizers tokenizers = load_tokenizers(cfg, file, rc.device);
+  const std::vector<TokenizerBinding>& bindings = tokenizers.bindings;
   TokenizeOptions options;
   options.datasets = cfg.datasets;
   options.splits = cfg.splits;
@@ -87,6 +113,28 @@ void tokenize_clips(const Config& config, const std::string& file) {
                          s.encode_seconds[k]);
   fmt::print("tokenize: seconds reading clips + encoding, per modality: {}\n", split);
   fmt::print("tokenize: database in {}\n", config.out);
+  if (official_shards) {
+    const std::string root = (std::filesystem::path(config.out) / "wds").string();
+    print_wds_summary("wrote", export_wds(config.out, root), "official shards in " + root);
+  }
+}
+
+void export_token_shards(const std::string& db, const std::string& root, int64_t samples_per_shard) {
+  print_wds_summary("wrote", export_wds(db, root, samples_per_shard), "official shards in " + root);
+}
+
+void import_token_shards(const std::string& root, const std::string& db, const Config* config, const std::string& file,
+                         const std::string& split) {
+  WdsImportOptions options;
+  options.split = split;
+  LoadedTokenizers tokenizers;
+  if (config) {
+    const auto& cfg = config->section<TokenizeConfig>("tokenize");
+    tokenizers = load_tokenizers(cfg, file, c10::Device(c10::kCPU));
+    options.modalities = tokenizers.infos();
+    options.shard_clips = cfg.shard_clips;
+  }
+  print_wds_summary("imported", import_wds(root, db, options), "database in " + db);
 }
 
 /// The coverage table (the paper's Table 1): datasets x modalities, clips per split, tokens.

@@ -5,13 +5,25 @@
 
 #include "framework/config/config.h"
 
+#include <cstdint>
 #include <string>
 
 namespace egom2p::pipeline {
 
 /// Tokenizes `config`'s clips into its `out` (resuming a database begun with the same
-/// tokenizers); progress and the summary on stdout. `file` names the config in errors.
-void tokenize_clips(const Config& config, const std::string& file);
+/// tokenizers); progress and the summary on stdout. `file` names the config in errors. With
+/// `official_shards`, the database is then also written as the official WebDataset shards in
+/// `<out>/wds` (framework/tokens/wds_shards.h).
+void tokenize_clips(const Config& config, const std::string& file, bool official_shards = false);
+
+/// A finished database as official shards under `root`.
+void export_token_shards(const std::string& db, const std::string& root, int64_t samples_per_shard);
+
+/// Official shards under `root` into a database at `db`. Shards egom2p wrote carry their
+/// tokenizers; others take them from `config`'s `tokenize.tokenizers` (then `root` is one split,
+/// named `split`).
+void import_token_shards(const std::string& root, const std::string& db, const Config* config, const std::string& file,
+                         const std::string& split);
 
 /// The coverage table of the database at `db`: its modalities, then datasets x splits and
 /// modalities, with token counts.

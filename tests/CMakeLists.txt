@@ -72,6 +72,7 @@ egom2p_add_test(NAME framework UNITY 9
     framework/util/text_util_test.cpp
     framework/error_paths_test.cpp
     framework/io/zip_damage_test.cpp
+    framework/tokens/wds_shards_test.cpp
   LINK egom2p_framework)
 
 egom2p_add_test(NAME models TORCH_PCH UNITY 5
@@ -198,7 +199,7 @@ set(EGOM2P_SANITIZED_SOURCES
     framework/tokens/token_database_writer framework/config/config_writer framework/config/config
     framework/plugins/plugin_loader framework/plugins/interfaces framework/io/module_io framework/io/tensorboard
     framework/tokens/tokenize_run framework/runtime/parallel framework/runtime/progress_bar
-    framework/runtime/runtime framework/modality/clip_signal)
+    framework/runtime/runtime framework/modality/clip_signal framework/io/tar_archive framework/tokens/wds_shards)
 list(TRANSFORM EGOM2P_SANITIZED_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/)
 list(TRANSFORM EGOM2P_SANITIZED_SOURCES APPEND .cpp)
 find_package(ZLIB REQUIRED)
@@ -236,6 +237,7 @@ set_tests_properties(fuzz_readers PROPERTIES LABELS slow ENVIRONMENT "${EGOM2P_S
 add_executable(test_readers_sanitized catch_main.cpp data/text_table_test.cpp framework/error_paths_test.cpp
                framework/io/torch_file_test.cpp framework/io/torchscript_archive_test.cpp framework/io/zip_damage_test.cpp
                framework/clips/clip_store_test.cpp framework/tokens/token_store_test.cpp
+               framework/tokens/wds_shards_test.cpp
                $<TARGET_OBJECTS:egom2p_readers_sanitized>)
 target_include_directories(test_readers_sanitized PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_readers_sanitized PRIVATE EGOM2P_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

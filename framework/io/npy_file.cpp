@@ -160,17 +160,28 @@ at::Tensor read_npy(const std::string& path) {
 
 void write_npy(const std::string& path, const at::Tensor& tensor) { write_file_atomic(path, format_npy(tensor)); }
 
-std::map<std::string, at::Tensor> read_npz(const std::string& path) {
-  EGOM2P_CHECK(std::filesystem::is_regular_file(path), IoError, "{}: no such file", path);
-  EGOM2P_CHECK(looks_like_zip(path), DataError, "{}: not an .npz file (not a zip archive)", path);
-  const ZipReader zip(path);
+namespace {
+std::map<std::string, at::Tensor> npz_arrays(const ZipReader& zip) {
   std::map<std::string, at::Tensor> out;
   for (const ZipEntry& e : zip.entries()) {
     std::string name = e.name;
     if (name.size() > 4 && name.compare(name.size() - 4, 4, ".npy") == 0) name.resize(name.size() - 4);
-    out[name] = parse_npy(zip.read(e), path + ": " + e.name);
+    out[name] = parse_npy(zip.read(e), zip.path() + ": " + e.name);
   }
   return out;
+}
+}  // namespace
+
+std::map<std::string, at::Tensor> read_npz(const std::string& path) {
+  EGOM2P_CHECK(std::filesystem::is_regular_file(path), IoError, "{}: no such file", path);
+  EGOM2P_CHECK(looks_like_zip(path), DataError, "{}: not an .npz file (not a zip archive)", path);
+  return npz_arrays(ZipReader(path));
+}
+
+std::map<std::string, at::Tensor> parse_npz(std::shared_ptr<const std::string> bytes, const std::string& source) {
+  EGOM2P_CHECK(bytes->size() >= 4 && bytes->compare(0, 4, "PK\x03\x04") == 0, DataError,
+               "{}: not an .npz file (not a zip archive)", source);
+  return npz_arrays(ZipReader(source, std::move(bytes)));
 }
 
 at::Tensor read_npz_array(const std::string& path, const std::string& name) {
@@ -182,11 +193,19 @@ at::Tensor read_npz_array(const std::string& path, const std::string& name) {
   throw DataError(fmt::format("{}: no array '{}' (it has: {})", path, name, names.empty() ? "none" : names));
 }
 
-void write_npz(const std::string& path, const std::map<std::string, at::Tensor>& arrays) {
+namespace {
+ZipWriter npz_writer(const std::map<std::string, at::Tensor>& arrays) {
   ZipWriter zip;
   for (const auto& [name, t] : arrays) zip.add(name + ".npy", format_npy(t));
-  zip.write(path);
+  return zip;
 }
+}  // namespace
+
+void write_npz(const std::string& path, const std::map<std::string, at::Tensor>& arrays) {
+  npz_writer(arrays).write(path);
+}
+
+std::string format_npz(const std::map<std::string, at::Tensor>& arrays) { return npz_writer(arrays).bytes("npz"); }
 
 at::Tensor read_array_file(const std::string& path) {
   const std::string ext = std::filesystem::path(path).extension().string();

@@ -8,6 +8,7 @@
 #include <ATen/core/Tensor.h>
 
 #include <map>
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -25,6 +26,9 @@ std::map<std::string, at::Tensor> read_npz(const std::string& path);
 /// One array of an .npz (DataError listing the archive's names when it is absent).
 at::Tensor read_npz_array(const std::string& path, const std::string& name = "arr_0");
 void write_npz(const std::string& path, const std::map<std::string, at::Tensor>& arrays);
+/// The same, in memory (an .npz member of a tar shard); `source` names it in errors.
+std::map<std::string, at::Tensor> parse_npz(std::shared_ptr<const std::string> bytes, const std::string& source);
+std::string format_npz(const std::map<std::string, at::Tensor>& arrays);
 
 /// An .npy, or the `arr_0` (else the only array) of an .npz, by the file's extension.
 at::Tensor read_array_file(const std::string& path);

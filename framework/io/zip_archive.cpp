@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "framework/io/atomic_write.h"
 #include "framework/io/mapped_file.h"
@@ -108,14 +109,25 @@ bool looks_like_zip(const std::string& path) {
   return in.read(magic, 4) && std::memcmp(magic, "PK\x03\x04", 4) == 0;
 }
 
-ZipReader::ZipReader(const std::string& path) : path_(path), file_(std::make_shared<MappedFile>(path)) {
+ZipReader::ZipReader(const std::string& path) : path_(path) {
+  auto file = std::make_shared<MappedFile>(path);
+  data_ = file->data();
+  size_ = file->size();
+  owner_ = std::move(file);
+  read_central_directory();
+}
+
+ZipReader::ZipReader(std::string name, std::shared_ptr<const std::string> bytes) : path_(std::move(name)) {
+  data_ = reinterpret_cast<const unsigned char*>(bytes->data());
+  size_ = bytes->size();
+  owner_ = std::move(bytes);
   read_central_directory();
 }
 
 ZipReader::~ZipReader() = default;
 
 void ZipReader::read_central_directory() {
-  const Bytes b(file_->data(), file_->size(), path_);
+  const Bytes b(data_, size_, path_);
   const uint64_t end = find_end_record(b, path_);
   uint64_t count = b.get<uint16_t>(end + 10, "end record");
   uint64_t cd_size = b.get<uint32_t>(end + 12, "end record"), cd_offset = b.get<uint32_t>(end + 16, "end record");
@@ -160,7 +172,7 @@ const ZipEntry* ZipReader::find(std::string_view name) const {
 }
 
 void ZipReader::read_into(const ZipEntry& e, void* out) const {
-  const Bytes b(file_->data(), file_->size(), path_);
+  const Bytes b(data_, size_, path_);
   const std::string where = fmt::format("{}: entry {}", path_, e.name);
   EGOM2P_CHECK(b.get<uint32_t>(e.local_header, "local header") == kLocalSig, DataError,
                "{}: corrupt zip archive (bad local header)", where);
@@ -180,8 +192,8 @@ void ZipReader::read_into(const ZipEntry& e, void* out) const {
 
 void ZipReader::check_size(const ZipEntry& e) const {
   EGOM2P_CHECK(e.size <= (uint64_t{1} << 40), DataError, "{}: entry {}: implausible size {}", path_, e.name, e.size);
-  EGOM2P_CHECK(e.compressed_size <= file_->size(), DataError, "{}: entry {}: {} compressed bytes in a {}-byte file",
-               path_, e.name, e.compressed_size, file_->size());
+  EGOM2P_CHECK(e.compressed_size <= size_, DataError, "{}: entry {}: {} compressed bytes in a {}-byte file", path_,
+               e.name, e.compressed_size, size_);
   EGOM2P_CHECK(e.method != 0 || e.size == e.compressed_size, DataError,
                "{}: entry {}: stored entry of {} bytes claims {}", path_, e.name, e.compressed_size, e.size);
   EGOM2P_CHECK(e.method != 8 || e.size <= 1032 * e.compressed_size + 1024, DataError,
@@ -213,10 +225,21 @@ void put32(std::string& s, uint64_t v) {
 }  // namespace
 
 void ZipWriter::write(const std::string& path) const {
+  AtomicFile file(path);
+  emit(file.stream(), path);
+  EGOM2P_CHECK(file.stream().good(), IoError, "{}: write failed (disk full?)", path);
+  file.commit();
+}
+
+std::string ZipWriter::bytes(const std::string& name) const {
+  std::ostringstream out;
+  emit(out, name);
+  return std::move(out).str();
+}
+
+void ZipWriter::emit(std::ostream& out, const std::string& path) const {
   EGOM2P_CHECK(entries_.size() < 0xFFFF, IoError, "{}: {} entries (zip64 writing is not supported)", path,
                entries_.size());
-  AtomicFile file(path);
-  std::ofstream& out = file.stream();
   std::string central;
   uint64_t offset = 0;
   for (const auto& [name, data] : entries_) {
@@ -252,8 +275,6 @@ void ZipWriter::write(const std::string& path) const {
   put32(end, central.size()), put32(end, offset), put16(end, 0);
   out.write(central.data(), static_cast<std::streamsize>(central.size()));
   out.write(end.data(), static_cast<std::streamsize>(end.size()));
-  EGOM2P_CHECK(out.good(), IoError, "{}: write failed (disk full?)", path);
-  file.commit();
 }
 
 }  // namespace egom2p

@@ -5,14 +5,13 @@
 // entries uncompressed, data aligned to 64 bytes as torch.save does, atomically.
 
 #include <cstdint>
+#include <iosfwd>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace egom2p {
-
-class MappedFile;
 
 struct ZipEntry {
   std::string name;
@@ -26,6 +25,8 @@ class ZipReader {
  public:
   /// IoError when the file cannot be read; DataError when it is not a zip archive.
   explicit ZipReader(const std::string& path);
+  /// An archive held in memory (a member of a tar shard); `name` is what errors call it.
+  ZipReader(std::string name, std::shared_ptr<const std::string> bytes);
   ~ZipReader();
   const std::string& path() const { return path_; }
   const std::vector<ZipEntry>& entries() const { return entries_; }
@@ -45,7 +46,9 @@ class ZipReader {
  private:
   void read_central_directory();
   std::string path_;
-  std::shared_ptr<MappedFile> file_;
+  std::shared_ptr<const void> owner_;  // keeps the mapping or the bytes alive
+  const unsigned char* data_ = nullptr;
+  size_t size_ = 0;
   std::vector<ZipEntry> entries_;
 };
 
@@ -58,8 +61,11 @@ class ZipWriter {
   void add(std::string name, std::string data);
   /// IoError naming `path` on failure (then `path` is untouched).
   void write(const std::string& path) const;
+  /// The archive's bytes (`name` for errors), as write() would put them in a file.
+  std::string bytes(const std::string& name) const;
 
  private:
+  void emit(std::ostream& out, const std::string& path) const;
   std::vector<std::pair<std::string, std::string>> entries_;
 };
 

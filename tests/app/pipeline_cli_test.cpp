@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <map>
 #include <regex>
 #include <sstream>
 
@@ -318,6 +319,47 @@ TEST_CASE("CLI tokenize: a token database, --info, --verify, resuming, tokenizer
   r = cli("tokenize --info " + path(dir / "nowhere"));
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Contains("nowhere/manifest.yaml: missing (not a token database"));
+}
+
+// The token files of `db` under `relative` (a dataset's split, or "" for all), by path.
+std::map<std::string, std::string> token_files(const fs::path& db, const std::string& relative = "") {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(db / relative)) {
+    const std::string name = fs::relative(e.path(), db).string();
+    if (e.is_regular_file() && name.rfind("wds/", 0) != 0 && e.path().filename() != ".egom2p.lock")
+      out[name] = egom2p::test::read_text(e.path());
+  }
+  return out;
+}
+
+TEST_CASE("CLI tokenize: official shards written, read back byte for byte, and imported with the tokenizers",
+          "[app][cli][tokenize]") {
+  require_fixture();
+  egom2p::test::TempDir dir;
+  copy_tokenizers(dir.path());
+  const fs::path db = dir / "tokens", wds = db / "wds";
+  CommandResult r = cli(tokenize_args(dir.path(), db) + " --format wds");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("tokenize: wrote 6 samples in 6 shard files; official shards in " + path(wds)));
+  CHECK(fs::exists(wds / "train" / "rgb" / "synth_full" / "shard-000000.tar"));
+  r = cli("tokenize --import " + path(wds) + " --out " + path(dir / "back"));
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("tokenize: imported 6 samples in 6 shard files"));
+  CHECK(token_files(dir / "back") == token_files(db));
+  // Shards from elsewhere carry no tokenizers: the config gives them, one split at a time.
+  fs::remove(wds / "egom2p_manifest.yaml");
+  r = cli("tokenize --import " + path(wds / "train") + " --out " + path(dir / "other"));
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("no egom2p_manifest.yaml (shards not written by egom2p): give the tokenizers"));
+  const std::string config = tokenize_args(dir.path(), dir / "unused").substr(std::string("tokenize ").size());
+  r = cli("tokenize --import " + path(wds / "train") + " --out " + path(dir / "other") + " " + config);
+  REQUIRE(r.exit_code == 0);
+  CHECK(token_files(dir / "other", "synth_full/train") == token_files(db, "synth_full/train"));
+  CHECK(cli("tokenize --verify " + path(dir / "other")).exit_code == 0);
+  r = cli("tokenize --import " + path(wds));
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("--export-wds and --import need --out"));
 }
 
 TEST_CASE("CLI train: splits, loss weights, --init, a killed run resumed, a database of another layout",

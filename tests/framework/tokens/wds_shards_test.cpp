@@ -1,0 +1,256 @@
+// The official WebDataset token shards: a database round-trips through them byte for byte; shards
+// written by Python's tarfile and numpy as the official pipeline writes them import with the values
+// Python put in; what we write loads in Python as the official loader reads it; damage is named.
+#include "framework/tokens/wds_shards.h"
+
+#include "framework/io/tar_archive.h"
+#include "framework/runtime/error.h"
+#include "framework/tokens/token_store.h"
+#include "tests/test_support.h"
+
+#include <ATen/ATen.h>
+#include <fmt/format.h>
+
+#include <fstream>
+
+using namespace egom2p;
+using Catch::Matchers::Contains;
+namespace fs = std::filesystem;
+
+namespace {
+
+TokenModalityInfo info(const std::string& name, std::vector<int64_t> grid, int64_t codes) {
+  TokenModalityInfo m;
+  m.name = name;
+  m.layout.grid = std::move(grid);
+  m.layout.codebook_size = codes;
+  m.tokenizer = name + ".pt";
+  m.tokenizer_id = "crc32c:0000000" + std::to_string(name.size());
+  return m;
+}
+
+std::vector<TokenModalityInfo> modalities() { return {info("rgb", {2, 2, 2}, 64000), info("cam", {5}, 256)}; }
+
+uint16_t code(int64_t clip, int64_t m, int64_t i, int64_t codes) {
+  return static_cast<uint16_t>((clip * 7919 + i * 104729 + m * 31) % codes);
+}
+
+/// Dataset "ego": 5 clips with rgb and cam (train), 2 (val); dataset "sim": 3 clips, rgb only.
+void write_db(const std::string& db) {
+  const auto mods = modalities();
+  TokenDatabaseWriter w(db, mods, 2, "clips");
+  const std::vector<std::tuple<std::string, std::string, int64_t, bool>> parts{
+      {"ego", "train", 5, true}, {"ego", "val", 2, true}, {"sim", "train", 3, false}};
+  for (const auto& [dataset, split, n, with_cam] : parts) {
+    int64_t chunk = 0;
+    for (int64_t first = 0; first < n; first += 2, ++chunk) {
+      TokenChunkIndex index;
+      std::vector<std::vector<uint16_t>> tokens(2);
+      for (int64_t c = first; c < std::min<int64_t>(n, first + 2); ++c) {
+        index.ids.push_back(fmt::format("{}_{}_{}", dataset, split, c));
+        std::vector<int32_t> rows{static_cast<int32_t>(c - first), with_cam ? static_cast<int32_t>(c - first) : -1};
+        for (int64_t m = 0; m < (with_cam ? 2 : 1); ++m)
+          for (int64_t i = 0; i < mods[m].layout.num_tokens(); ++i)
+            tokens[m].push_back(code(c, m, i, mods[m].layout.codebook_size));
+        index.rows.push_back(rows);
+      }
+      w.write_chunk(dataset, split, chunk, index, tokens);
+    }
+    w.end_split(dataset, split, chunk);
+  }
+  w.finish();
+}
+
+std::map<std::string, std::string> files_of(const fs::path& root) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(root))
+    if (e.is_regular_file() && e.path().filename() != ".egom2p.lock")
+      out[fs::relative(e.path(), root).string()] = test::read_text(e.path());
+  return out;
+}
+
+template <class F>
+std::string error_of(F f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+bool have_numpy() { return test::run_command("/usr/bin/python3 -c 'import numpy'").exit_code == 0; }
+
+}  // namespace
+
+TEST_CASE("wds shards: a database round-trips through official shards byte for byte", "[unit][tokendb][wds]") {
+  test::TempDir dir;
+  const std::string db = (dir / "db").string(), root = (dir / "wds").string(), back = (dir / "back").string();
+  write_db(db);
+  const WdsSummary out = export_wds(db, root, 2);
+  CHECK(out.samples == 10);
+  CHECK(out.shards == 3 + 3 + 1 + 1 + 2);  // ego train rgb + cam, ego val rgb + cam, sim train rgb
+  CHECK(fs::exists(fs::path(root) / "train" / "rgb" / "ego" / "shard-000002.tar"));
+  CHECK_FALSE(fs::exists(fs::path(root) / "train" / "cam" / "sim"));  // sim has no cam: no folder
+  const TarReader tar((fs::path(root) / "train" / "cam" / "ego" / "shard-000001.tar").string());
+  REQUIRE(tar.members().size() == 2);
+  CHECK(tar.members()[0].name == "ego_train_2.npz");
+
+  const WdsSummary in = import_wds(root, back, {});
+  CHECK(in.samples == 10);
+  CHECK(files_of(back) == files_of(db));
+  CHECK_NOTHROW(verify_token_database(back));
+}
+
+TEST_CASE("wds shards: what we write loads as the official loader reads it", "[unit][tokendb][wds]") {
+  if (!have_numpy()) return;  // scripts/setup.sh installs python3-numpy for the tests
+  test::TempDir dir;
+  write_db((dir / "db").string());
+  export_wds((dir / "db").string(), (dir / "wds").string(), 2);
+  // The official loader: tarfile members grouped by name, np.load(...)['arr_0'], dtype and shape as saved.
+  const std::string script = fmt::format(
+      "import io, tarfile, numpy as np\n"
+      "t = tarfile.open('{0}/train/rgb/ego/shard-000000.tar')\n"
+      "names = [m.name for m in t.getmembers()]\n"
+      "a = np.load(io.BytesIO(t.extractfile(names[1]).read()))['arr_0']\n"
+      "c = tarfile.open('{0}/train/cam/ego/shard-000000.tar')\n"
+      "b = np.load(io.BytesIO(c.extractfile('ego_train_1.npz').read()))['arr_0']\n"
+      "print(names, a.dtype, a.shape, a[1, 0, 1], b.dtype, b.shape, b[3])\n",
+      (dir / "wds").string());
+  test::write_text(dir / "check.py", script);
+  const auto r = test::run_command("/usr/bin/python3 " + (dir / "check.py").string());
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  // rgb of clip 1, token (1, 0, 1) = flat index 5; cam of clip 1, token 3: code() by hand.
+  CHECK_THAT(r.output, Contains(fmt::format("['ego_train_0.npz', 'ego_train_1.npz'] int32 (2, 2, 2) {} int64 (5,) {}",
+                                            (7919 + 5 * 104729) % 64000, (7919 + 3 * 104729 + 31) % 256)));
+}
+
+TEST_CASE("wds shards: shards made by tarfile and numpy.savez_compressed import with their values",
+          "[unit][tokendb][wds]") {
+  if (!have_numpy()) return;
+  test::TempDir dir;
+  // Two samples per modality, listed out of name order; rgb tokens int32 [2, 2, 2], cam int64 [5].
+  const std::string script = fmt::format(
+      "import io, os, tarfile, numpy as np\n"
+      "for mod, shape, dt in [('rgb', (2, 2, 2), np.int32), ('cam', (5,), np.int64)]:\n"
+      "    os.makedirs('{0}/' + mod + '/holo', exist_ok=True)\n"
+      "    with tarfile.open('{0}/' + mod + '/holo/shard-000000.tar', 'w') as t:\n"
+      "        for key, base in [('R07_3', 100), ('R07_1', 200)]:\n"
+      "            b = io.BytesIO(); np.savez_compressed(b, (np.arange(np.prod(shape)) + "
+      "base).reshape(shape).astype(dt))\n"
+      "            i = tarfile.TarInfo(key + '.npz'); i.size = len(b.getvalue()); t.addfile(i, "
+      "io.BytesIO(b.getvalue()))\n",
+      (dir / "shards").string());
+  test::write_text(dir / "make.py", script);
+  const auto r = test::run_command("/usr/bin/python3 " + (dir / "make.py").string());
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  WdsImportOptions options;
+  options.modalities = modalities();
+  const WdsSummary s = import_wds((dir / "shards").string(), (dir / "db").string(), options);
+  CHECK(s.samples == 2);
+  const TokenDatabase t((dir / "db").string(), "train");
+  REQUIRE(t.dataset_sizes() == std::vector<int64_t>{2});
+  CHECK(t.clip_id(0, 0) == "R07_1");  // sorted by name
+  const auto tokens = t.tokens(0, 0);
+  CHECK(tokens[0].equal(at::arange(200, 208, at::kLong)));
+  CHECK(tokens[1].equal(at::arange(200, 205, at::kLong)));
+  CHECK(t.tokens(0, 1)[1].equal(at::arange(100, 105, at::kLong)));
+}
+
+TEST_CASE("wds shards: damage and mismatches name the shard and the member", "[unit][tokendb][wds]") {
+  test::TempDir dir;
+  const std::string db = (dir / "db").string(), root = (dir / "wds").string();
+  write_db(db);
+  export_wds(db, root, 2);
+  const fs::path rgb = fs::path(root) / "train" / "rgb" / "ego", cam = fs::path(root) / "train" / "cam" / "ego";
+  const auto import = [&] { return error_of([&] { import_wds(root, (dir / "back").string(), {}); }); };
+  const auto rewrite = [&](const fs::path& shard, const std::vector<std::pair<std::string, std::string>>& members) {
+    TarWriter w(shard.string());
+    for (const auto& [name, data] : members) w.add(name, data);
+    w.commit();
+  };
+  const auto member = [&](const fs::path& shard, size_t i) {
+    const TarReader r(shard.string());
+    return std::make_pair(r.members()[i].name, *r.read(r.members()[i]));
+  };
+
+  SECTION("a sample missing from one modality's shard") {
+    rewrite(cam / "shard-000000.tar", {member(cam / "shard-000000.tar", 0)});
+    CHECK_THAT(import(), Contains((cam / "shard-000000.tar").string() + ": 1 samples, ") &&
+                             Contains("rgb/ego/shard-000000.tar has 2"));
+  }
+  SECTION("misaligned names") {
+    rewrite(cam / "shard-000000.tar", {member(cam / "shard-000000.tar", 1), member(cam / "shard-000000.tar", 0)});
+    CHECK_THAT(import(), Contains((cam / "shard-000000.tar").string() + ": member 0 is sample 'ego_train_1', in " +
+                                  (rgb / "shard-000000.tar").string() + " it is 'ego_train_0' (misaligned names)"));
+  }
+  SECTION("a shard missing from one modality") {
+    fs::remove(cam / "shard-000001.tar");
+    CHECK_THAT(import(), Contains(cam.string() + ": no shard-000001.tar (its sibling"));
+  }
+  SECTION("a truncated tar") {
+    fs::resize_file(rgb / "shard-000001.tar", 700);
+    CHECK_THAT(import(), Contains((rgb / "shard-000001.tar").string() + ": truncated: member ego_train_2.npz needs"));
+  }
+  SECTION("a damaged header") {
+    std::string bytes = test::read_text(rgb / "shard-000001.tar");
+    bytes[3] = 'X';
+    test::write_text(rgb / "shard-000001.tar", bytes);
+    CHECK_THAT(import(), Contains((rgb / "shard-000001.tar").string() + ": not a tar archive at byte 0"));
+  }
+  SECTION("a member that is not an .npz of arr_0 integers of the layout's shape") {
+    const auto with = [&](const std::map<std::string, at::Tensor>& arrays) {
+      auto kept = member(cam / "shard-000000.tar", 1);
+      rewrite(cam / "shard-000000.tar", {{"ego_train_0.npz", format_npz(arrays)}, kept});
+      return import();
+    };
+    const std::string where = (cam / "shard-000000.tar").string() + ": member ego_train_0.npz: ";
+    CHECK_THAT(with({{"tokens", at::zeros({5}, at::kLong)}}), Contains(where + "no arr_0"));
+    CHECK_THAT(with({{"arr_0", at::zeros({5}, at::kFloat)}}),
+               Contains(where + "tokens of type Float, expected integers"));
+    CHECK_THAT(with({{"arr_0", at::zeros({6}, at::kLong)}}),
+               Contains(where + "tokens of shape [6], 'cam' lays out [5]"));
+    CHECK_THAT(with({{"arr_0", at::full({5}, 256, at::kLong)}}),
+               Contains(where + "tokens in [256, 256], outside the 256 codes of 'cam'"));
+    rewrite(cam / "shard-000000.tar", {{"ego_train_0.mp4", "x"}, member(cam / "shard-000000.tar", 1)});
+    CHECK_THAT(import(), Contains("member ego_train_0.mp4: expected <sample>.npz"));
+  }
+  SECTION("shards lost since the export") {
+    fs::remove(rgb / "shard-000002.tar");
+    fs::remove(cam / "shard-000002.tar");
+    CHECK_THAT(import(), Contains(wds_manifest_path(root) + ": ego / train lists 5 samples, its shards hold 4"));
+  }
+  SECTION("official shards without the tokenizers") {
+    fs::remove(wds_manifest_path(root));
+    CHECK_THAT(import(), Contains(": no egom2p_manifest.yaml (shards not written by egom2p): give the tokenizers"));
+  }
+}
+
+TEST_CASE("wds shards: what the official layout cannot hold is refused on export", "[unit][tokendb][wds]") {
+  test::TempDir dir;
+  const std::string db = (dir / "db").string();
+  {
+    TokenDatabaseWriter w(db, modalities(), 4, "clips");
+    TokenChunkIndex index;
+    index.ids = {"a", "b"};
+    index.rows = {{0, 0}, {1, -1}};  // b has no cam
+    w.write_chunk("ego", "train", 0, index, {std::vector<uint16_t>(16, 1), std::vector<uint16_t>(5, 2)});
+    w.end_split("ego", "train", 1);
+    w.finish();
+  }
+  CHECK_THAT(error_of([&] { export_wds(db, (dir / "wds").string()); }),
+             Contains("ego / train: 1 of 2 clips have 'cam'; official shards need every sample"));
+  {
+    TokenDatabaseWriter w(db + "2", modalities(), 4, "clips");
+    TokenChunkIndex index;
+    index.ids = {"a.b"};
+    index.rows = {{0, -1}};
+    w.write_chunk("ego", "train", 0, index, {std::vector<uint16_t>(8, 1), {}});
+    w.end_split("ego", "train", 1);
+    w.finish();
+  }
+  CHECK_THAT(error_of([&] { export_wds(db + "2", (dir / "wds2").string()); }),
+             Contains("ego / train: clip id 'a.b' has a '.', where WebDataset would cut its sample name"));
+}
