@@ -43,16 +43,20 @@ egom2p_add_library(NAME framework UNITY 10
     runtime/progress_bar.cpp
     runtime/runtime.cpp
     runtime/runtime_bench.cpp
+    tokens/dataset_mixture.cpp
     tokens/dirichlet_sampler.cpp
     tokens/sample_stream.cpp
     tokens/token_baselines.cpp
+    tokens/token_corpus.cpp
     tokens/token_database.cpp
     tokens/token_database_writer.cpp
     tokens/token_index.cpp
     tokens/token_manifest.cpp
     tokens/token_shard.cpp
     tokens/tokenize_run.cpp
+    tokens/wds_read.cpp
     tokens/wds_shards.cpp
+    tokens/wds_source.cpp
     training/autocast_scope.cpp
     training/lr_schedule.cpp
     training/train_log.cpp

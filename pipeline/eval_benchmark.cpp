@@ -38,8 +38,8 @@ std::unique_ptr<const TokenPriors> training_token_priors(const PretrainedModel& 
   std::vector<TokenLayout> layouts;
   for (const TokenModalityInfo& info : pm.manifest.modalities) layouts.push_back(info.layout);
   try {
-    const TokenDatabase db(pre.tokens, pre.train_split);
-    return std::make_unique<const TokenPriors>(db, layouts);
+    const std::unique_ptr<TokenCorpus> db = open_pretrain_tokens(*pm.config, pre.train_split);
+    return std::make_unique<const TokenPriors>(*db, layouts);
   } catch (const Error& e) {
     log::warn("eval: no per-position prior row: {}", e.what());
     return nullptr;

@@ -27,10 +27,16 @@ namespace egom2p::pipeline {
 namespace {
 namespace fs = std::filesystem;
 
-bool any_clips(const TokenDatabase& d) {
+bool any_clips(const TokenCorpus& d) {
   for (int64_t n : d.dataset_sizes())
     if (n > 0) return true;
   return false;
+}
+
+std::vector<std::string> dataset_names(const TokenCorpus& c) {
+  std::vector<std::string> names;
+  for (const auto& d : c.manifest().datasets) names.push_back(d.name);
+  return names;
 }
 
 TokenBatch to_device(TokenBatch b, const c10::Device& device) {
@@ -41,7 +47,7 @@ TokenBatch to_device(TokenBatch b, const c10::Device& device) {
 }
 
 // The model's size and the run's data, printed once.
-void print_summary(const models::EgoM2P& model, const TokenDatabase& db, const Config& config, int64_t micro,
+void print_summary(const models::EgoM2P& model, const TokenCorpus& db, const Config& config, int64_t micro,
                    int64_t world) {
   const auto& pre = config.section<PretrainConfig>("pretrain");
   const auto& train = config.section<TrainConfig>("train");
@@ -134,7 +140,7 @@ class PretrainValidation {
 };
 
 // Per-modality unigram and per-position baselines of the validation tokens (rank 0 prints them).
-std::map<std::string, TokenBaseline> validation_baselines(const TokenDatabase& db, const TokenDatabase& val) {
+std::map<std::string, TokenBaseline> validation_baselines(const TokenCorpus& db, const TokenCorpus& val) {
   std::map<std::string, TokenBaseline> out;
   std::vector<TokenLayout> layouts;
   for (const auto& m : db.manifest().modalities) layouts.push_back(m.layout);
@@ -174,21 +180,22 @@ void run_pretrain(Config& config, const PretrainRequest& request) {
   if (pre.warmup_tokens > 0) train.warmup_steps = (pre.warmup_tokens + per_step - 1) / per_step;
 
   // Everything that can be wrong is checked before the first step.
-  const TokenDatabase db(pre.tokens, pre.train_split);
+  const std::unique_ptr<TokenCorpus> train_tokens = open_pretrain_tokens(config, pre.train_split);
+  const TokenCorpus& db = *train_tokens;
   EGOM2P_CHECK(any_clips(db), DataError, "{}: no clips in split '{}' (pretrain.train_split)", pre.tokens,
                pre.train_split);
-  TokenDatabase val_db(pre.tokens, pre.val_split);
-  const bool has_val = any_clips(val_db);
+  const std::unique_ptr<TokenCorpus> val_tokens = open_pretrain_tokens(config, pre.val_split);
+  const bool has_val = any_clips(*val_tokens);
   if (!has_val && main)
     log::warn("{}: no clips in split '{}'; validating on '{}'", pre.tokens, pre.val_split, pre.train_split);
-  const TokenDatabase& val_source = has_val ? val_db : db;
+  const TokenCorpus& val_source = has_val ? *val_tokens : db;
   models::EgoM2P model = build_model(config, db);
   EGOM2P_CHECK(rc.device.is_cpu() || pre.precision == "fp32", UsageError,
                "pretrain.precision bf16 is CPU autocast here; use fp32 on {}", rc.device.str());
   model->to(rc.device);
   const DirichletSampler sampler(config.section<SamplerConfig>("sampler"), db.manifest().modality_names());
-  const SampleStream stream(db, sampler, static_cast<uint64_t>(config.seed));
-  const SampleStream val_stream(val_source, sampler, static_cast<uint64_t>(config.seed) + 1);
+  const SampleStream stream(db, sampler, static_cast<uint64_t>(config.seed), dataset_names(db));
+  const SampleStream val_stream(val_source, sampler, static_cast<uint64_t>(config.seed) + 1, dataset_names(val_source));
   const bool bf16 = pre.precision == "bf16";
   const int64_t micro = train.batch_size / train.accumulation;
   EGOM2P_CHECK(micro % world == 0, UsageError,

@@ -4,15 +4,18 @@
 #include "framework/modality/tokenizer.h"
 #include "framework/runtime/error.h"
 #include "framework/tokens/dirichlet_sampler.h"
+#include "framework/tokens/wds_shards.h"
 #include "framework/training/trainer.h"
 #include "pipeline/tokenizer_setup.h"
 
 #include <torch/torch.h>
 
+#include <filesystem>
+
 namespace egom2p::pipeline {
 
 void PretrainConfig::visit(ConfigVisitor& v) {
-  v.key("tokens", tokens, "token database (egom2p tokenize's out)").non_empty();
+  v.key("tokens", tokens, "token database (egom2p tokenize's out), or official WebDataset token shards").non_empty();
   v.key("train_split", train_split, "split trained on").non_empty();
   v.key("val_split", val_split, "split validated on").non_empty();
   v.key("precision", precision, "bf16: autocast matmuls, fp32 master weights, norms and softmax; fp32: all fp32")
@@ -37,7 +40,35 @@ at::Tensor code_vectors_of(const Modality& modality, const TokenModalityInfo& in
       .tokenizer->code_vectors();
 }
 
-models::EgoM2P build_model(const Config& config, const TokenDatabase& db) {
+namespace {
+/// Official shards carry no manifest: they are read as the config's modalities lay them out.
+std::vector<TokenModalityInfo> configured_modalities(const Config& config) {
+  std::vector<TokenModalityInfo> modalities;
+  for (const auto& m : config.modalities()) {
+    TokenModalityInfo info;
+    info.name = m->name();
+    info.layout = m->layout();
+    modalities.push_back(std::move(info));
+  }
+  return modalities;
+}
+}  // namespace
+
+std::unique_ptr<TokenCorpus> open_pretrain_tokens(const Config& config, const std::string& split) {
+  return open_token_corpus(config.section<PretrainConfig>("pretrain").tokens, split, configured_modalities(config));
+}
+
+TokenManifest pretrain_tokens_manifest(const Config& config, const std::string& tokens) {
+  namespace fs = std::filesystem;
+  if (fs::exists(wds_manifest_path(tokens)) && !fs::exists(manifest_path(tokens)))
+    return read_token_manifest(wds_manifest_path(tokens));
+  if (fs::exists(manifest_path(tokens)) || !fs::is_directory(tokens)) return read_token_manifest(manifest_path(tokens));
+  TokenManifest m;
+  m.modalities = configured_modalities(config);
+  return m;
+}
+
+models::EgoM2P build_model(const Config& config, const TokenCorpus& db) {
   for (const TokenModalityInfo& info : db.manifest().modalities)
     db.require(info.name, config.modality(info.name).layout());
   return build_model(config, db.manifest().modalities);

@@ -3,6 +3,7 @@
 // EgoM2P model for a token database (refusing a database of other layouts).
 
 #include "framework/config/config.h"
+#include "framework/tokens/token_corpus.h"
 #include "framework/tokens/token_store.h"
 #include "models/egom2p_model.h"
 
@@ -27,9 +28,16 @@ struct PretrainConfig {
   void visit(ConfigVisitor& v);
 };
 
-/// The model for the database's modalities, in manifest order; DataError naming the manifest
-/// when a modality's codebook or grid differs from the config's layout.
-models::EgoM2P build_model(const Config& config, const TokenDatabase& db);
+/// `split` of `pretrain.tokens`: a token database or official shards (open_token_corpus), the
+/// shards read with the config's modalities' layouts.
+std::unique_ptr<TokenCorpus> open_pretrain_tokens(const Config& config, const std::string& split);
+/// What those tokens are without opening them: the database's or the export's manifest, or the
+/// config's modalities (official shards, which carry no tokenizers).
+TokenManifest pretrain_tokens_manifest(const Config& config, const std::string& tokens);
+
+/// The model for the tokens' modalities, in manifest order; DataError naming the manifest (or
+/// the shards) when a modality's codebook or grid differs from the config's layout.
+models::EgoM2P build_model(const Config& config, const TokenCorpus& db);
 /// The model for these modalities (names of registered plugins; their layouts as configured).
 /// With `model.code_embeddings`, a modality's code vectors come from `loaded[m]` where given (a
 /// tokenizer already loaded for it, checked against the manifest), else from code_vectors_of.

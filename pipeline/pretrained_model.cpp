@@ -80,7 +80,7 @@ PretrainedModel load_pretrained(const std::string& run, c10::Device device,
                "{}: no weights (train the run to its end, or pass a checkpoint's model.pt)", weights.string());
   out.config = std::make_unique<Config>(load_config(config_file.string()));
   const auto& pre = out.config->section<PretrainConfig>("pretrain");
-  out.manifest = read_token_manifest(manifest_path(resolve_beside(pre.tokens, dir)));
+  out.manifest = pretrain_tokens_manifest(*out.config, resolve_beside(pre.tokens, dir));
   out.tokenizers.resize(out.manifest.modalities.size());
   std::vector<Tokenizer*> loaded;
   if (out.config->section<models::EgoM2PConfig>("model").code_embeddings) {

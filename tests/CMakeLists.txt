@@ -26,6 +26,9 @@ function(egom2p_add_test)
   endif()
   if(ARG_UNITY)  # sources per unity batch (design.md §12): Catch2 names its cases with __COUNTER__
     egom2p_unity_build(${target} ${ARG_UNITY})
+    # c10's logging header (glog's) defines CHECK: read first in every batch, so that Catch's
+    # CHECK replaces it for the whole batch (tests/test_support.h), whichever file comes first.
+    set_target_properties(${target} PROPERTIES UNITY_BUILD_CODE_BEFORE_INCLUDE "#include <c10/util/Logging.h>")
   endif()
   target_compile_definitions(${target} PRIVATE
     EGOM2P_REALDATA_DIR="${EGOM2P_REALDATA_DIR}"
@@ -73,6 +76,7 @@ egom2p_add_test(NAME framework UNITY 9
     framework/error_paths_test.cpp
     framework/io/zip_damage_test.cpp
     framework/tokens/wds_shards_test.cpp
+    framework/io/tar_archive_test.cpp
   LINK egom2p_framework)
 
 egom2p_add_test(NAME models TORCH_PCH UNITY 5
@@ -199,7 +203,9 @@ set(EGOM2P_SANITIZED_SOURCES
     framework/tokens/token_database_writer framework/config/config_writer framework/config/config
     framework/plugins/plugin_loader framework/plugins/interfaces framework/io/module_io framework/io/tensorboard
     framework/tokens/tokenize_run framework/runtime/parallel framework/runtime/progress_bar
-    framework/runtime/runtime framework/modality/clip_signal framework/io/tar_archive framework/tokens/wds_shards)
+    framework/runtime/runtime framework/modality/clip_signal framework/io/tar_archive framework/tokens/wds_shards
+    framework/tokens/wds_read framework/tokens/wds_source framework/tokens/token_corpus
+    framework/tokens/dataset_mixture)
 list(TRANSFORM EGOM2P_SANITIZED_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/)
 list(TRANSFORM EGOM2P_SANITIZED_SOURCES APPEND .cpp)
 find_package(ZLIB REQUIRED)
@@ -229,7 +235,7 @@ set(EGOM2P_FUZZ_ARGS ${EGOM2P_FUZZ_OFFICIAL} torch=${PROJECT_SOURCE_DIR}/tests/f
     npy=${PROJECT_SOURCE_DIR}/tests/fixtures/official/reader_u16.npy
     npy=${PROJECT_SOURCE_DIR}/tests/fixtures/official/reader_f64_fortran.npy
     config config=${PROJECT_SOURCE_DIR}/configs/pretrain/tiny.yaml table tum kitti euroc clip_meta manifest index shard
-    aria_calibration aria_cad
+    token_tar aria_calibration aria_cad
     video=${PROJECT_SOURCE_DIR}/tests/fuzz/seeds/tiny.mp4 video=${PROJECT_SOURCE_DIR}/tests/fuzz/seeds/tiny.avi)
 add_test(NAME fuzz_readers COMMAND fuzz_readers 1000 ${EGOM2P_FUZZ_ARGS})
 set_tests_properties(fuzz_readers PROPERTIES LABELS slow ENVIRONMENT "${EGOM2P_SANITIZER_ENV}")
@@ -237,7 +243,7 @@ set_tests_properties(fuzz_readers PROPERTIES LABELS slow ENVIRONMENT "${EGOM2P_S
 add_executable(test_readers_sanitized catch_main.cpp data/text_table_test.cpp framework/error_paths_test.cpp
                framework/io/torch_file_test.cpp framework/io/torchscript_archive_test.cpp framework/io/zip_damage_test.cpp
                framework/clips/clip_store_test.cpp framework/tokens/token_store_test.cpp
-               framework/tokens/wds_shards_test.cpp
+               framework/tokens/wds_shards_test.cpp framework/io/tar_archive_test.cpp
                $<TARGET_OBJECTS:egom2p_readers_sanitized>)
 target_include_directories(test_readers_sanitized PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_readers_sanitized PRIVATE EGOM2P_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

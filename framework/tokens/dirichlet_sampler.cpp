@@ -24,6 +24,11 @@ void SamplerConfig::visit(ConfigVisitor& v) {
         "rgb2all)");
   v.key("task_weights", task_weights, "probability weight of each task, on the scale of alpha_weights; empty = 1 each")
       .at_least(0);
+  v.key("dataset_weights", dataset_weights,
+        "per dataset 'name=w': sampling weights in place of dataset_weighting (the official mixture's weights)");
+  v.key("dataset_domains", dataset_domains,
+        "per dataset 'name=inputs->targets': what its samples may give as input and as target (the official "
+        "in_domains / out_domains), e.g. hot3d_quest=rgb+depth+cam->depth+cam");
   if (v.reading() && !alpha_weights.empty() && alpha_weights.size() != alphas.size())
     v.fail("alpha_weights", fmt::format("{} weights for {} alphas", alpha_weights.size(), alphas.size()));
   if (v.reading() && !task_weights.empty() && task_weights.size() != tasks.size())
@@ -41,7 +46,7 @@ EGOM2P_REGISTER_CONFIG_SECTION(SamplerConfig, "sampler", "multimodal token sampl
 namespace {
 
 std::vector<bool> parse_modality_list(const std::string& list, const std::string& spec,
-                                      const std::vector<std::string>& names) {
+                                      const std::vector<std::string>& names, const std::string& key) {
   std::vector<bool> on(names.size(), false);
   size_t start = 0;
   while (start <= list.size()) {
@@ -51,8 +56,8 @@ std::vector<bool> parse_modality_list(const std::string& list, const std::string
       on.assign(names.size(), true);
     } else {
       const auto it = std::find(names.begin(), names.end(), name);
-      EGOM2P_CHECK(it != names.end(), UsageError, "sampler.tasks: '{}' names '{}', not one of the modalities {}", spec,
-                   name, fmt::join(names, ", "));
+      EGOM2P_CHECK(it != names.end(), UsageError, "sampler.{}: '{}' names '{}', not one of the modalities {}", key,
+                   spec, name, fmt::join(names, ", "));
       on[static_cast<size_t>(it - names.begin())] = true;
     }
     start = comma + 1;
@@ -62,19 +67,20 @@ std::vector<bool> parse_modality_list(const std::string& list, const std::string
 
 }  // namespace
 
-SamplerTask parse_sampler_task(const std::string& spec, const std::vector<std::string>& modality_names) {
+SamplerTask parse_sampler_task(const std::string& spec, const std::vector<std::string>& modality_names,
+                               const std::string& key) {
   const size_t arrow = spec.find("->");
   EGOM2P_CHECK(arrow != std::string::npos, UsageError,
-               "sampler.tasks: '{}' is not 'inputs->targets' (e.g. rgb->cam+gaze or rgb->*)", spec);
+               "sampler.{}: '{}' is not 'inputs->targets' (e.g. rgb->cam+gaze or rgb->*)", key, spec);
   SamplerTask t;
   t.spec = spec;
-  t.input = parse_modality_list(spec.substr(0, arrow), spec, modality_names);
-  t.target = parse_modality_list(spec.substr(arrow + 2), spec, modality_names);
+  t.input = parse_modality_list(spec.substr(0, arrow), spec, modality_names, key);
+  t.target = parse_modality_list(spec.substr(arrow + 2), spec, modality_names, key);
   return t;
 }
 
 DirichletSampler::DirichletSampler(const SamplerConfig& config, const std::vector<std::string>& modality_names)
-    : config_(config) {
+    : config_(config), modality_names_(modality_names) {
   EGOM2P_CHECK(!config_.alphas.empty(), UsageError, "sampler.alphas: empty");
   alpha_weights_ =
       config_.alpha_weights.empty() ? std::vector<double>(config_.alphas.size(), 1.0) : config_.alpha_weights;
@@ -132,9 +138,15 @@ Budget DirichletSampler::split(int64_t budget, double alpha, const std::vector<i
   return b;
 }
 
-std::pair<Budget, Budget> DirichletSampler::budgets(const std::vector<int64_t>& num_tokens,
-                                                    std::mt19937_64& rng) const {
+namespace {
+bool on(const std::vector<bool>* mask, size_t m) { return mask == nullptr || (m < mask->size() && (*mask)[m]); }
+}  // namespace
+
+std::pair<Budget, Budget> DirichletSampler::budgets(const std::vector<int64_t>& num_tokens, std::mt19937_64& rng,
+                                                    const SamplerTask* domain) const {
   std::discrete_distribution<size_t> pick = pick_alpha_;  // operator() is non-const: a copy per draw
+  const std::vector<bool>* domain_in = domain ? &domain->input : nullptr;
+  const std::vector<bool>* domain_out = domain ? &domain->target : nullptr;
   const SamplerTask* task = nullptr;
   if (!tasks_.empty()) {
     // The component: a symmetric concentration or a task this sample can serve.
@@ -142,8 +154,8 @@ std::pair<Budget, Budget> DirichletSampler::budgets(const std::vector<int64_t>& 
     for (size_t k = 0; k < tasks_.size(); ++k) {
       bool has_input = false, has_target = false;
       for (size_t m = 0; m < num_tokens.size() && m < tasks_[k].input.size(); ++m) {
-        has_input = has_input || (tasks_[k].input[m] && num_tokens[m] > 0);
-        has_target = has_target || (tasks_[k].target[m] && num_tokens[m] > 0);
+        has_input = has_input || (tasks_[k].input[m] && on(domain_in, m) && num_tokens[m] > 0);
+        has_target = has_target || (tasks_[k].target[m] && on(domain_out, m) && num_tokens[m] > 0);
       }
       w.push_back(has_input && has_target ? task_weights_[k] : 0.0);
     }
@@ -155,16 +167,16 @@ std::pair<Budget, Budget> DirichletSampler::budgets(const std::vector<int64_t>& 
     if (c >= alpha_weights_.size()) task = &tasks_[c - alpha_weights_.size()];
   }
   const double alpha = config_.alphas[pick(rng)];
-  auto allowed = [&](std::vector<int64_t> room, const std::vector<bool>* on) {
-    if (on != nullptr)
-      for (size_t m = 0; m < room.size(); ++m)
-        if (m >= on->size() || !(*on)[m]) room[m] = 0;
+  auto allowed = [&](std::vector<int64_t> room, const std::vector<bool>* by_task, const std::vector<bool>* by_domain) {
+    for (size_t m = 0; m < room.size(); ++m)
+      if (!on(by_task, m) || !on(by_domain, m)) room[m] = 0;
     return room;
   };
-  const Budget input = split(config_.input_budget, alpha, allowed(num_tokens, task ? &task->input : nullptr), rng);
+  const Budget input =
+      split(config_.input_budget, alpha, allowed(num_tokens, task ? &task->input : nullptr, domain_in), rng);
   std::vector<int64_t> left(num_tokens.size());
   for (size_t m = 0; m < left.size(); ++m) left[m] = num_tokens[m] - input[m];
-  Budget target = split(config_.target_budget, alpha, allowed(left, task ? &task->target : nullptr), rng);
+  Budget target = split(config_.target_budget, alpha, allowed(left, task ? &task->target : nullptr, domain_out), rng);
   // A modality with every token given to the input keeps no target; one without any input
   // still can be a target (the model predicts it from the others).
   for (size_t m = 0; m < target.size(); ++m)
@@ -172,10 +184,10 @@ std::pair<Budget, Budget> DirichletSampler::budgets(const std::vector<int64_t>& 
   return {input, target};
 }
 
-std::vector<ModalitySelection> DirichletSampler::sample(const std::vector<int64_t>& num_tokens,
-                                                        std::mt19937_64& rng) const {
+std::vector<ModalitySelection> DirichletSampler::sample(const std::vector<int64_t>& num_tokens, std::mt19937_64& rng,
+                                                        const SamplerTask* domain) const {
   for (const int64_t n : num_tokens) EGOM2P_CHECK(n >= 0, UsageError, "sampler: negative token count {}", n);
-  const auto [input, target] = budgets(num_tokens, rng);
+  const auto [input, target] = budgets(num_tokens, rng, domain);
   std::vector<ModalitySelection> out(num_tokens.size());
   for (size_t m = 0; m < num_tokens.size(); ++m) {
     if (num_tokens[m] == 0) continue;  // missing: a placeholder, neither input nor target

@@ -27,6 +27,10 @@ struct SamplerConfig {
   // from `alphas`. Weights are on the scale of alpha_weights (which default to 1 each).
   std::vector<std::string> tasks;
   std::vector<double> task_weights;  // empty = 1 each
+  // Per dataset (dataset_mixture.h): "name=w" sampling weights in place of dataset_weighting, and
+  // "name=inputs->targets" restricting what its samples give as input and as target.
+  std::vector<std::string> dataset_weights;
+  std::vector<std::string> dataset_domains;
   void visit(ConfigVisitor& v);
 };
 
@@ -44,7 +48,8 @@ struct SamplerTask {
 
 /// Parses "rgb+depth->cam+gaze" against the modality names ("*" = all of them). UsageError naming
 /// the spec and the known names on a mistake.
-SamplerTask parse_sampler_task(const std::string& spec, const std::vector<std::string>& modality_names);
+SamplerTask parse_sampler_task(const std::string& spec, const std::vector<std::string>& modality_names,
+                               const std::string& key = "tasks");
 
 /// Tokens per modality of one split; sums to at most the budget, each entry at most its count.
 using Budget = std::vector<int64_t>;
@@ -56,17 +61,21 @@ class DirichletSampler {
 
   /// num_tokens[m]: tokens modality m has in this sample (0 = missing, so never selected). The
   /// generator is the caller's, derived from the run seed.
-  std::vector<ModalitySelection> sample(const std::vector<int64_t>& num_tokens, std::mt19937_64& rng) const;
+  /// `domain` (a dataset's): only its inputs may be input, only its targets targets.
+  std::vector<ModalitySelection> sample(const std::vector<int64_t>& num_tokens, std::mt19937_64& rng,
+                                        const SamplerTask* domain = nullptr) const;
 
   /// The two budgets alone (steps 2-3 of design.md §7): {input, target} per modality. A task
   /// component is drawn only for a sample that has one of its inputs and one of its targets.
-  std::pair<Budget, Budget> budgets(const std::vector<int64_t>& num_tokens, std::mt19937_64& rng) const;
+  std::pair<Budget, Budget> budgets(const std::vector<int64_t>& num_tokens, std::mt19937_64& rng,
+                                    const SamplerTask* domain = nullptr) const;
 
   /// A draw of a symmetric Dirichlet(alpha) over `k` entries, computed in log space so that small
   /// concentrations (0.01) do not underflow to all zeros.
   static std::vector<double> dirichlet(double alpha, int64_t k, std::mt19937_64& rng);
 
   const SamplerConfig& config() const { return config_; }
+  const std::vector<std::string>& modality_names() const { return modality_names_; }
 
  private:
   /// floor(share * budget), the remainder one token at a time to the argmax of a fresh draw,
@@ -74,6 +83,7 @@ class DirichletSampler {
   Budget split(int64_t budget, double alpha, const std::vector<int64_t>& room, std::mt19937_64& rng) const;
 
   SamplerConfig config_;
+  std::vector<std::string> modality_names_;
   std::discrete_distribution<size_t> pick_alpha_;
   std::vector<SamplerTask> tasks_;
   std::vector<double> alpha_weights_, task_weights_;  // as configured (defaults filled in)

@@ -67,21 +67,26 @@ TokenBatch collate(const std::vector<TokenSample>& samples, int64_t input_budget
   return out;
 }
 
-SampleStream::SampleStream(const TokenSource& source, const DirichletSampler& sampler, uint64_t seed)
-    : source_(source), sampler_(sampler), seed_(seed), sizes_(source.dataset_sizes()) {
-  dataset_p_ = egom2p::dataset_probabilities(sizes_, sampler.config().dataset_weighting);
-}
+SampleStream::SampleStream(const TokenSource& source, const DirichletSampler& sampler, uint64_t seed,
+                           const std::vector<std::string>& dataset_names)
+    : source_(source),
+      sampler_(sampler),
+      seed_(seed),
+      sizes_(source.dataset_sizes()),
+      mixture_(dataset_mixture(sampler.config(), dataset_names, sizes_, sampler.modality_names())) {}
 
 TokenSample SampleStream::sample(int64_t k) const {
   std::mt19937_64 rng(mix(seed_ ^ mix(static_cast<uint64_t>(k))));
-  std::discrete_distribution<size_t> pick(dataset_p_.begin(), dataset_p_.end());
+  const std::vector<double>& p = mixture_.probabilities;
+  std::discrete_distribution<size_t> pick(p.begin(), p.end());
   TokenSample s;
   s.dataset = static_cast<int64_t>(pick(rng));
   s.clip = std::uniform_int_distribution<int64_t>(0, sizes_[static_cast<size_t>(s.dataset)] - 1)(rng);
   s.tokens = source_.tokens(s.dataset, s.clip);
   std::vector<int64_t> counts;
   for (const at::Tensor& t : s.tokens) counts.push_back(t.defined() ? t.numel() : 0);
-  s.selection = sampler_.sample(counts, rng);
+  const auto& domain = mixture_.domains[static_cast<size_t>(s.dataset)];
+  s.selection = sampler_.sample(counts, rng, domain ? &*domain : nullptr);
   return s;
 }
 

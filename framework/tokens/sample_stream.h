@@ -5,6 +5,7 @@
 // share of the one global stream (2 ranks x batch B = 1 process x batch 2B), and a resumed run
 // continues where it stopped. A background loader keeps batches ready.
 
+#include "framework/tokens/dataset_mixture.h"
 #include "framework/tokens/dirichlet_sampler.h"
 
 #include <ATen/core/Tensor.h>
@@ -13,6 +14,7 @@
 #include <cstdint>
 #include <deque>
 #include <mutex>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -50,19 +52,22 @@ TokenBatch collate(const std::vector<TokenSample>& samples, int64_t input_budget
 
 class SampleStream {
  public:
-  SampleStream(const TokenSource& source, const DirichletSampler& sampler, uint64_t seed);
+  /// `dataset_names` (the source's order) are needed only for the sampler's per-dataset keys
+  /// (dataset_mixture.h).
+  SampleStream(const TokenSource& source, const DirichletSampler& sampler, uint64_t seed,
+               const std::vector<std::string>& dataset_names = {});
 
   TokenSample sample(int64_t k) const;
   /// The batch of `rank` of `world` at `step`: samples step * B * W + j * W + rank, j < B.
   TokenBatch batch(int64_t step, int64_t batch_size, int64_t rank = 0, int64_t world = 1) const;
-  const std::vector<double>& dataset_probabilities() const { return dataset_p_; }
+  const std::vector<double>& dataset_probabilities() const { return mixture_.probabilities; }
 
  private:
   const TokenSource& source_;
   const DirichletSampler& sampler_;
   uint64_t seed_;
   std::vector<int64_t> sizes_;
-  std::vector<double> dataset_p_;
+  DatasetMixture mixture_;
 };
 
 /// Builds the batches of steps first_step, first_step + 1, ... on a background thread, at most

@@ -60,6 +60,8 @@ std::vector<int64_t> TokenDatabase::dataset_sizes() const {
   return n;
 }
 
+std::string TokenDatabase::where() const { return manifest_path(db_); }
+
 const std::string& TokenDatabase::clip_id(int64_t dataset, int64_t clip) const {
   return parts_.at(static_cast<size_t>(dataset)).ids.at(static_cast<size_t>(clip));
 }

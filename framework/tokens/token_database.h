@@ -1,7 +1,7 @@
 #pragma once
 // A finished token database opened for reading: what pretraining samples from, and its verification.
 
-#include "framework/tokens/sample_stream.h"
+#include "framework/tokens/token_corpus.h"
 #include "framework/tokens/token_manifest.h"
 #include "framework/tokens/token_shard.h"
 
@@ -15,21 +15,18 @@ namespace egom2p {
 
 /// A finished database opened for reading one split: the TokenSource of pretraining. Indexes
 /// are read (and checked) on open; shards are mapped and checked on first use. Thread-safe.
-class TokenDatabase final : public TokenSource {
+class TokenDatabase final : public TokenCorpus {
  public:
   TokenDatabase(const std::string& db, const std::string& split);
   ~TokenDatabase() override;
 
-  const TokenManifest& manifest() const { return manifest_; }
+  const TokenManifest& manifest() const override { return manifest_; }
   const std::string& split() const { return split_; }
-  int64_t num_modalities() const override { return static_cast<int64_t>(manifest_.modalities.size()); }
   std::vector<int64_t> dataset_sizes() const override;
   std::vector<at::Tensor> tokens(int64_t dataset, int64_t clip) const override;
-  const std::string& clip_id(int64_t dataset, int64_t clip) const;
-
-  /// DataError naming the manifest unless it has modality `name` with this codebook and grid
-  /// (a model refuses a database made for another configuration).
-  void require(const std::string& name, const TokenLayout& layout) const;
+  const std::string& clip_id(int64_t dataset, int64_t clip) const override;
+  std::string where() const override;
+  void require(const std::string& name, const TokenLayout& layout) const override;
 
  private:
   struct ClipRef {

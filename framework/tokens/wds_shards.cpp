@@ -9,6 +9,7 @@
 #include "framework/tokens/token_database.h"
 #include "framework/tokens/token_database_writer.h"
 #include "framework/tokens/token_index.h"
+#include "framework/tokens/wds_read.h"
 
 #include <ATen/ATen.h>
 #include <fmt/format.h>
@@ -23,10 +24,6 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string shard_name(int64_t k) { return fmt::format("shard-{:06d}.tar", k); }
-
-fs::path shard_folder(const fs::path& split_root, const std::string& modality, const std::string& dataset) {
-  return split_root / modality / dataset;
-}
 
 /// The dtype the official tokenizers save a layout's tokens in: int64 [n], int32 [t, h, w].
 at::ScalarType official_dtype(const TokenLayout& layout) { return layout.grid.size() == 1 ? at::kLong : at::kInt; }
@@ -64,7 +61,7 @@ int64_t export_dataset(const TokenDatabase& t, const std::string& db, int64_t da
   for (int64_t first = 0; first < s.clips; first += per_shard, ++shards) {
     std::vector<std::unique_ptr<TarWriter>> tars;
     for (size_t k : mods) {
-      const fs::path folder = shard_folder(split_root, m.modalities[k].name, d.name);
+      const fs::path folder = wds_shard_folder(split_root, m.modalities[k].name, d.name);
       fs::create_directories(folder);
       tars.push_back(std::make_unique<TarWriter>((folder / shard_name(shards)).string()));
     }
@@ -81,7 +78,7 @@ int64_t export_dataset(const TokenDatabase& t, const std::string& db, int64_t da
     }
     for (auto& tar : tars) tar->commit();
   }
-  for (size_t k : mods) remove_stale_shards(shard_folder(split_root, m.modalities[k].name, d.name), shards);
+  for (size_t k : mods) remove_stale_shards(wds_shard_folder(split_root, m.modalities[k].name, d.name), shards);
   return shards * static_cast<int64_t>(mods.size());
 }
 
@@ -115,108 +112,7 @@ WdsSummary export_wds(const std::string& db, const std::string& root, int64_t sa
 
 namespace {
 
-/// One dataset's shards of one split, opened: the modalities it has and its samples by name.
-struct DatasetShards {
-  struct Sample {
-    std::string key;
-    int32_t shard = 0, member = 0;  // the same in every modality's shards (checked)
-  };
-  std::vector<size_t> mods;                                   // manifest indices it has
-  std::vector<std::vector<std::unique_ptr<TarReader>>> tars;  // [mods slot][shard]
-  std::vector<Sample> samples;                                // sorted by key
-};
-
-/// WebDataset's sample name of a member: the name up to the first '.' of its last path part; the
-/// rest must be "npz" (the official shards hold pre-computed tokens only).
-std::string sample_key(const TarReader& tar, const TarMember& member) {
-  const size_t slash = member.name.rfind('/');
-  const size_t dot = member.name.find('.', slash == std::string::npos ? 0 : slash + 1);
-  EGOM2P_CHECK(dot != std::string::npos && member.name.compare(dot, std::string::npos, ".npz") == 0, DataError,
-               "{}: member {}: expected <sample>.npz (pre-computed tokens)", tar.path(), member.name);
-  return member.name.substr(0, dot);
-}
-
-std::vector<std::string> tar_names(const fs::path& folder) {
-  std::vector<std::string> names;
-  if (!fs::is_directory(folder)) return names;
-  for (const auto& e : fs::directory_iterator(folder))
-    if (e.is_regular_file() && e.path().extension() == ".tar") names.push_back(e.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
-}
-
-/// Shard k of every modality must list the same samples in the same order.
-void check_aligned(const DatasetShards& d, size_t shard) {
-  const TarReader& first = *d.tars[0][shard];
-  for (size_t j = 1; j < d.mods.size(); ++j) {
-    const TarReader& other = *d.tars[j][shard];
-    EGOM2P_CHECK(other.members().size() == first.members().size(), DataError,
-                 "{}: {} samples, {} has {}: the modalities' shards must hold the same samples", other.path(),
-                 other.members().size(), first.path(), first.members().size());
-    for (size_t i = 0; i < first.members().size(); ++i) {
-      const std::string a = sample_key(first, first.members()[i]), b = sample_key(other, other.members()[i]);
-      EGOM2P_CHECK(a == b, DataError, "{}: member {} is sample '{}', in {} it is '{}' (misaligned names)", other.path(),
-                   i, b, first.path(), a);
-    }
-  }
-}
-
-DatasetShards open_dataset(const fs::path& split_root, const std::string& dataset,
-                           const std::vector<TokenModalityInfo>& modalities) {
-  DatasetShards d;
-  std::vector<std::string> names;
-  fs::path named_by;
-  for (size_t k = 0; k < modalities.size(); ++k) {
-    const fs::path folder = shard_folder(split_root, modalities[k].name, dataset);
-    const std::vector<std::string> here = tar_names(folder);
-    if (here.empty()) continue;
-    if (d.mods.empty()) names = here, named_by = folder;
-    for (const auto& n : names)
-      EGOM2P_CHECK(std::binary_search(here.begin(), here.end(), n), DataError,
-                   "{}: no {} (its sibling {} has it): every modality of a dataset needs the same shards",
-                   folder.string(), n, named_by.string());
-    EGOM2P_CHECK(here.size() == names.size(), DataError, "{}: {} shards, {} has {}", folder.string(), here.size(),
-                 named_by.string(), names.size());
-    d.mods.push_back(k);
-    d.tars.emplace_back();
-    for (const auto& n : names) d.tars.back().push_back(std::make_unique<TarReader>((folder / n).string()));
-  }
-  for (size_t s = 0; s < names.size(); ++s) {
-    check_aligned(d, s);
-    const TarReader& tar = *d.tars[0][s];
-    for (size_t i = 0; i < tar.members().size(); ++i)
-      d.samples.push_back({sample_key(tar, tar.members()[i]), static_cast<int32_t>(s), static_cast<int32_t>(i)});
-  }
-  std::sort(d.samples.begin(), d.samples.end(), [](const auto& a, const auto& b) { return a.key < b.key; });
-  for (size_t i = 1; i < d.samples.size(); ++i)
-    EGOM2P_CHECK(d.samples[i].key != d.samples[i - 1].key, DataError, "{}: sample '{}' is in the shards twice",
-                 shard_folder(split_root, modalities[d.mods[0]].name, dataset).string(), d.samples[i].key);
-  return d;
-}
-
-/// One member's `arr_0`, checked against the modality's layout, as database codes.
-void append_tokens(const TarReader& tar, const TarMember& member, const TokenModalityInfo& info,
-                   std::vector<uint16_t>& out) {
-  const std::string where = tar.path() + ": member " + member.name;
-  const auto arrays = parse_npz(tar.read(member), where);
-  const auto it = arrays.find("arr_0");
-  EGOM2P_CHECK(it != arrays.end(), DataError, "{}: no arr_0 (the official loader reads arr_0; it has {} arrays)", where,
-               arrays.size());
-  const at::Tensor& a = it->second;
-  EGOM2P_CHECK(at::isIntegralType(a.scalar_type(), false), DataError, "{}: tokens of type {}, expected integers", where,
-               c10::toString(a.scalar_type()));
-  EGOM2P_CHECK(a.sizes().vec() == info.layout.grid, DataError, "{}: tokens of shape [{}], '{}' lays out [{}]", where,
-               fmt::join(a.sizes().begin(), a.sizes().end(), ", "), info.name, fmt::join(info.layout.grid, ", "));
-  const at::Tensor codes = a.to(at::kLong).contiguous();
-  const int64_t lo = codes.min().item<int64_t>(), hi = codes.max().item<int64_t>();
-  EGOM2P_CHECK(lo >= 0 && hi < info.layout.codebook_size, DataError,
-               "{}: tokens in [{}, {}], outside the {} codes of '{}'", where, lo, hi, info.layout.codebook_size,
-               info.name);
-  const int64_t* p = codes.data_ptr<int64_t>();
-  out.insert(out.end(), p, p + codes.numel());
-}
-
-int64_t import_dataset(TokenDatabaseWriter& w, const DatasetShards& d, const std::string& dataset,
+int64_t import_dataset(TokenDatabaseWriter& w, const WdsDataset& d, const std::string& dataset,
                        const std::string& split) {
   const auto& mods = w.modalities();
   int64_t chunk = 0;
@@ -230,9 +126,10 @@ int64_t import_dataset(TokenDatabaseWriter& w, const DatasetShards& d, const std
       std::vector<int32_t> rows(mods.size(), -1);
       for (size_t j = 0; j < d.mods.size(); ++j) {
         const size_t m = d.mods[j];
-        const TarReader& tar = *d.tars[j][static_cast<size_t>(d.samples[i].shard)];
         rows[m] = static_cast<int32_t>(i - first);
-        append_tokens(tar, tar.members()[static_cast<size_t>(d.samples[i].member)], mods[m], tokens[m]);
+        const at::Tensor t = wds_sample_tokens(d, i, j, mods[m]);
+        const int64_t* p = t.data_ptr<int64_t>();
+        tokens[m].insert(tokens[m].end(), p, p + t.numel());
       }
       index.rows.push_back(std::move(rows));
     }
@@ -240,19 +137,6 @@ int64_t import_dataset(TokenDatabaseWriter& w, const DatasetShards& d, const std
   }
   w.end_split(dataset, split, chunk);
   return static_cast<int64_t>(d.samples.size());
-}
-
-/// The datasets of a split root without a manifest: the folders under its modalities' folders.
-std::vector<std::string> dataset_folders(const fs::path& split_root, const std::vector<TokenModalityInfo>& mods) {
-  std::vector<std::string> names;
-  for (const auto& m : mods) {
-    if (!fs::is_directory(split_root / m.name)) continue;
-    for (const auto& e : fs::directory_iterator(split_root / m.name))
-      if (e.is_directory()) names.push_back(e.path().filename().string());
-  }
-  std::sort(names.begin(), names.end());
-  names.erase(std::unique(names.begin(), names.end()), names.end());
-  return names;
 }
 
 }  // namespace
@@ -269,7 +153,7 @@ WdsSummary import_wds(const std::string& root, const std::string& db, const WdsI
     plan.modalities = options.modalities;
     plan.shard_clips = options.shard_clips;
     plan.source = root;
-    for (const std::string& name : dataset_folders(root, plan.modalities))
+    for (const std::string& name : wds_dataset_folders(root, plan.modalities))
       plan.datasets.push_back({name, {TokenSplitInfo{options.split, -1, 0, {}}}});
     EGOM2P_CHECK(!plan.datasets.empty(), DataError, "{}: no <modality>/<dataset>/ folders of shards", root);
   }
@@ -279,12 +163,12 @@ WdsSummary import_wds(const std::string& root, const std::string& db, const WdsI
   for (const auto& d : plan.datasets) {
     for (const auto& s : d.splits) {
       const fs::path split_root = exported ? fs::path(root) / s.name : fs::path(root);
-      const DatasetShards shards = open_dataset(split_root, d.name, plan.modalities);
+      const WdsDataset shards = open_wds_dataset(split_root, d.name, plan.modalities);
       const int64_t n = import_dataset(w, shards, d.name, s.name);
       EGOM2P_CHECK(s.clips < 0 || n == s.clips, DataError, "{}: {} / {} lists {} samples, its shards hold {}",
                    wds_manifest_path(root), d.name, s.name, s.clips, n);
       summary.samples += n;
-      for (const auto& t : shards.tars) summary.shards += static_cast<int64_t>(t.size());
+      summary.shards += shards.shard_files();
     }
   }
   w.finish();

@@ -321,6 +321,26 @@ TEST_CASE("CLI tokenize: a token database, --info, --verify, resuming, tokenizer
   CHECK_THAT(r.output, Contains("nowhere/manifest.yaml: missing (not a token database"));
 }
 
+// A train_log.csv's lines without the seconds column (which differs from run to run).
+std::vector<std::string> csv_without_seconds(const fs::path& file) {
+  std::vector<std::string> lines;
+  std::istringstream in(egom2p::test::read_text(file));
+  std::string line;
+  size_t seconds = std::string::npos;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    if (seconds == std::string::npos)
+      seconds = static_cast<size_t>(std::find(cells.begin(), cells.end(), "seconds") - cells.begin());
+    if (seconds < cells.size()) cells.erase(cells.begin() + static_cast<std::ptrdiff_t>(seconds));
+    std::string kept;
+    for (const auto& c : cells) kept += c + ",";
+    lines.push_back(kept);
+  }
+  return lines;
+}
+
 // The token files of `db` under `relative` (a dataset's split, or "" for all), by path.
 std::map<std::string, std::string> token_files(const fs::path& db, const std::string& relative = "") {
   std::map<std::string, std::string> out;
@@ -347,6 +367,16 @@ TEST_CASE("CLI tokenize: official shards written, read back byte for byte, and i
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("tokenize: imported 6 samples in 6 shard files"));
   CHECK(token_files(dir / "back") == token_files(db));
+  // Training reads the shards in place: the same samples in the same order, so the same losses.
+  const std::string steps = " --set train.steps=3 --set train.checkpoint_every=3 --set out=";
+  REQUIRE(cli(train_args(db) + steps + path(dir / "pt_db")).exit_code == 0);
+  r = cli(train_args(wds) + steps + path(dir / "pt_wds"));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("train: " + path(wds) + " (synth_full 3)"));
+  const std::vector<std::string> losses = csv_without_seconds(dir / "pt_db" / "train_log.csv");
+  CHECK(losses.size() == 4);
+  CHECK(csv_without_seconds(dir / "pt_wds" / "train_log.csv") == losses);
   // Shards from elsewhere carry no tokenizers: the config gives them, one split at a time.
   fs::remove(wds / "egom2p_manifest.yaml");
   r = cli("tokenize --import " + path(wds / "train") + " --out " + path(dir / "other"));
@@ -357,9 +387,17 @@ TEST_CASE("CLI tokenize: official shards written, read back byte for byte, and i
   REQUIRE(r.exit_code == 0);
   CHECK(token_files(dir / "other", "synth_full/train") == token_files(db, "synth_full/train"));
   CHECK(cli("tokenize --verify " + path(dir / "other")).exit_code == 0);
+  // Training on them reads each modality the config lays out that has shards.
+  r = cli(train_args(wds / "train") + steps + path(dir / "pt_official"));
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("no clips in split 'val'; validating on 'train'"));
   r = cli("tokenize --import " + path(wds));
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("--export-wds and --import need --out"));
+  r = cli("tokenize --import " + path(wds) + " --export-wds " + path(db) + " --out " + path(dir / "x"));
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("--export-wds and --import are two commands; give one"));
 }
 
 TEST_CASE("CLI train: splits, loss weights, --init, a killed run resumed, a database of another layout",

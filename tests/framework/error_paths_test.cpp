@@ -10,6 +10,7 @@
 #include "framework/io/module_io.h"
 #include "framework/io/npy_file.h"
 #include "framework/io/pickle.h"
+#include "framework/io/tar_archive.h"
 #include "framework/io/tensorboard.h"
 #include "framework/io/torch_file.h"
 #include "framework/io/torchscript_archive.h"
@@ -162,8 +163,18 @@ TEST_CASE("error paths: a full disk (a file size limit) fails the write and leav
   } catch (const IoError& e) {
     zip_error = e.what();
   }
+  std::string tar_error;
+  try {
+    TarWriter t((dir / "big.tar").string());
+    t.add("a.npz", big);
+    t.commit();
+  } catch (const IoError& e) {
+    tar_error = e.what();
+  }
   ::setrlimit(RLIMIT_FSIZE, &before);
   std::signal(SIGXFSZ, old_handler);
+  CHECK_THAT(tar_error, Contains("big.tar: write failed (disk full?)"));
+  CHECK_FALSE(fs::exists(dir / "big.tar"));
   CHECK_THAT(plain_error, Contains("big.txt: write failed (disk full?)"));
   CHECK_THAT(zip_error, Contains("big.zip: write failed (disk full?)"));
   CHECK_FALSE(fs::exists(dir / "big.txt"));

@@ -1,12 +1,17 @@
 #include "tests/fuzz/fuzz_seeds.h"
 
 #include "framework/clips/clip_store.h"
+#include "framework/io/npy_file.h"
+#include "framework/io/tar_archive.h"
 #include "framework/io/zip_archive.h"
 #include "framework/tokens/token_index.h"
 #include "framework/tokens/token_manifest.h"
 #include "framework/tokens/token_shard.h"
 
+#include <ATen/ATen.h>
 #include <fmt/format.h>
+
+#include <tuple>
 
 #include <cmath>
 #include <cstdio>
@@ -64,8 +69,17 @@ std::string manifest() {
   m.complete = true;
   m.shard_clips = 4;
   m.source = "clips";
-  m.modalities = {{"rgb", {{5, 8, 8}, 1000}, "rgb/tokenizer.pt", "crc32c:0123abcd"},
-                  {"cam", {{8}, 256}, "cam/tokenizer.pt", "crc32c:89ef4567"}};
+  // Field by field: GCC 12 warns (-Wmaybe-uninitialized, a false positive) on the nested braces.
+  for (const auto& [name, grid, codes, id] : {std::make_tuple("rgb", std::vector<int64_t>{5, 8, 8}, 1000, "0123abcd"),
+                                              std::make_tuple("cam", std::vector<int64_t>{8}, 256, "89ef4567")}) {
+    TokenModalityInfo t;
+    t.name = name;
+    t.layout.grid = grid;
+    t.layout.codebook_size = codes;
+    t.tokenizer = std::string(name) + "/tokenizer.pt";
+    t.tokenizer_id = std::string("crc32c:") + id;
+    m.modalities.push_back(t);
+  }
   m.datasets = {{"demo", {{"train", 6, 2, {6, 5}}, {"val", 2, 1, {2, 2}}}}};
   return format_token_manifest(m);
 }
@@ -99,6 +113,14 @@ std::string builtin_seed(const std::string& kind, const std::string& scratch) {
     std::vector<uint16_t> tokens(3 * 4);
     for (size_t i = 0; i < tokens.size(); ++i) tokens[i] = static_cast<uint16_t>(i * 83 % 1000);
     write_token_shard(scratch, tokens.data(), 3, 4, 1000);
+    return slurp(scratch);
+  }
+  if (kind == "token_tar") {  // two samples of a [2, 2, 2] int32 video modality
+    TarWriter tar(scratch);
+    for (int k = 0; k < 2; ++k)
+      tar.add("clip_" + std::to_string(k) + ".npz",
+              format_npz({{"arr_0", at::arange(8 * k, 8 * k + 8, at::kInt).view({2, 2, 2})}}));
+    tar.commit();
     return slurp(scratch);
   }
   throw std::invalid_argument("kind '" + kind + "' has no built-in seed: give one as " + kind + "=FILE");

@@ -10,6 +10,7 @@
 #include "framework/config/config_reader.h"
 #include "framework/io/npy_file.h"
 #include "framework/io/pickle.h"
+#include "framework/io/tar_archive.h"
 #include "framework/io/torch_file.h"
 #include "framework/io/torchscript_archive.h"
 #include "framework/io/zip_archive.h"
@@ -109,6 +110,12 @@ void read_shard(const std::string&, const std::string& path) {
   (void)sum;
 }
 
+// A WebDataset token shard as `tokenize --import` reads it: the tar, then each member's .npz.
+void read_token_tar(const std::string&, const std::string& path) {
+  const TarReader tar(path);
+  for (const TarMember& m : tar.members()) (void)parse_npz(tar.read(m), path + ": " + m.name);
+}
+
 void read_aria_calibration(const std::string&, const std::string& path) {
   (void)data::aria::read_camera_calibration(path, "camera-rgb");
 }
@@ -121,7 +128,7 @@ void read_video_file(const std::string&, const std::string& path) {
   (void)data::read_video(path, data::PixelLayout::kRgb8);
 }
 
-const std::array<Target, 15> kTargets = {{
+const std::array<Target, 16> kTargets = {{
     {"torch", ".pth", false, read_torch},
     {"pickle", ".pkl", false, read_pickle},
     {"npy", ".npy", false, read_npy_bytes},
@@ -134,6 +141,7 @@ const std::array<Target, 15> kTargets = {{
     {"manifest", ".yaml", true, read_manifest},
     {"index", ".bin", false, read_index},
     {"shard", ".u16", false, read_shard},
+    {"token_tar", ".tar", false, read_token_tar},
     {"video", ".mp4", false, read_video_file},
     {"aria_calibration", ".json", true, read_aria_calibration},
     {"aria_cad", ".csv", true, read_aria_cad},

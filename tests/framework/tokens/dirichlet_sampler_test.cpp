@@ -267,3 +267,68 @@ TEST_CASE("sample stream: 2 shards of batch B equal 1 stream of batch 2B, the lo
   CHECK(loader.next().input_tokens.equal(b.input_tokens));
   CHECK(loader.next().target_tokens.equal(stream.batch(2, 16).target_tokens));
 }
+
+TEST_CASE("sample stream: explicit dataset weights, as the official mixture gives them (chi-square)",
+          "[unit][sampler]") {
+  const MemorySource source({100, 300, 600, 0}, {20, 10}, {-1, -1, -1, -1});
+  const std::vector<std::string> datasets{"small", "mid", "big", "empty"};
+  SamplerConfig c = config(16, 16);
+  // Sizes play no part; an empty dataset is never drawn; a name the tokens lack is left out.
+  c.dataset_weights = {"small=3", "mid=0", "big=1", "empty=5", "elsewhere=2"};
+  const DirichletSampler sampler(c, {"rgb", "cam"});
+  const SampleStream stream(source, sampler, 13, datasets);
+  CHECK(stream.dataset_probabilities() == std::vector<double>{0.75, 0.0, 0.25, 0.0});
+  const int n = 4000;
+  std::vector<double> seen(4, 0);
+  for (int k = 0; k < n; ++k) seen[static_cast<size_t>(stream.sample(k).dataset)] += 1;
+  CHECK(seen[1] == 0);
+  CHECK(seen[3] == 0);
+  const double chi2 = std::pow(seen[0] - 0.75 * n, 2) / (0.75 * n) + std::pow(seen[2] - 0.25 * n, 2) / (0.25 * n);
+  CHECK(chi2 < 10.8);  // 1 degree of freedom: P(chi2 > 10.8) = 0.001
+  c.dataset_weights = {"small=3", "big=1"};
+  const DirichletSampler partial(c, {"rgb", "cam"});
+  CHECK_THROWS_WITH(SampleStream(source, partial, 1, datasets),
+                    Contains("sampler.dataset_weights: no weight for dataset 'mid' (give one for each of: small, mid, "
+                             "big, empty)"));
+  c.dataset_weights = {"small=3", "mid=-1", "big=1"};
+  const DirichletSampler negative(c, {"rgb", "cam"});
+  CHECK_THROWS_WITH(SampleStream(source, negative, 1, datasets), Contains("'mid=-1' is not dataset=w (w >= 0)"));
+  c.dataset_weights = {"small=0", "mid=0", "big=0"};
+  const DirichletSampler zero(c, {"rgb", "cam"});
+  CHECK_THROWS_WITH(SampleStream(source, zero, 1, datasets), Contains("every dataset with clips has weight 0"));
+  c.dataset_weights = {"small=3", "small=1"};
+  const DirichletSampler twice(c, {"rgb", "cam"});
+  CHECK_THROWS_WITH(SampleStream(source, twice, 1, datasets), Contains("dataset 'small' is given twice"));
+  c.dataset_weights = {"small 3"};
+  const DirichletSampler bad(c, {"rgb", "cam"});
+  CHECK_THROWS_WITH(SampleStream(source, bad, 1, datasets), Contains("'small 3' is not dataset=value"));
+}
+
+TEST_CASE("sample stream: a dataset's domains keep a modality input-only (the official in / out domains)",
+          "[unit][sampler]") {
+  // Dataset 0 ("quest") gives rgb as input only; dataset 1 ("aria") every modality both ways.
+  const MemorySource source({50, 50}, {40, 30, 20}, {-1, -1});
+  SamplerConfig c = config(24, 24);
+  c.dataset_domains = {"quest=rgb+depth+cam->depth+cam"};
+  c.dataset_weighting = "uniform";
+  const DirichletSampler sampler(c, {"rgb", "depth", "cam"});
+  const SampleStream stream(source, sampler, 17, {"quest", "aria"});
+  int64_t quest_rgb_input = 0, aria_rgb_target = 0, quest = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const TokenSample s = stream.sample(k);
+    if (s.dataset == 0) {
+      ++quest;
+      CHECK(s.selection[0].target.empty());
+      quest_rgb_input += static_cast<int64_t>(s.selection[0].input.size());
+    } else {
+      aria_rgb_target += static_cast<int64_t>(s.selection[0].target.size());
+    }
+  }
+  CHECK(quest > 800);
+  CHECK(quest_rgb_input > 0);  // still an input
+  CHECK(aria_rgb_target > 0);  // the restriction is the dataset's alone
+  c.dataset_domains = {"quest=rgb->gaze"};
+  const DirichletSampler unknown(c, {"rgb", "depth", "cam"});
+  CHECK_THROWS_WITH(SampleStream(source, unknown, 1, {"quest", "aria"}),
+                    Contains("sampler.dataset_domains: 'rgb->gaze' names 'gaze', not one of the modalities"));
+}

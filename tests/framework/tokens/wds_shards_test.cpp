@@ -3,9 +3,12 @@
 // Python put in; what we write loads in Python as the official loader reads it; damage is named.
 #include "framework/tokens/wds_shards.h"
 
+#include "framework/io/npy_file.h"
 #include "framework/io/tar_archive.h"
 #include "framework/runtime/error.h"
+#include "framework/tokens/token_corpus.h"
 #include "framework/tokens/token_store.h"
+#include "framework/tokens/wds_source.h"
 #include "tests/test_support.h"
 
 #include <ATen/ATen.h>
@@ -102,6 +105,44 @@ TEST_CASE("wds shards: a database round-trips through official shards byte for b
   CHECK_NOTHROW(verify_token_database(back));
 }
 
+TEST_CASE("wds shards: read in place, every split gives the database's clips and tokens", "[unit][tokendb][wds]") {
+  test::TempDir dir;
+  const std::string db = (dir / "db").string(), root = (dir / "wds").string();
+  write_db(db);
+  export_wds(db, root, 2);
+  for (const std::string split : {"train", "val"}) {
+    const TokenDatabase want(db, split);
+    const std::unique_ptr<TokenCorpus> got = open_token_corpus(root, split, {});
+    REQUIRE(got->dataset_sizes() == want.dataset_sizes());
+    CHECK(got->manifest().modality_names() == want.manifest().modality_names());
+    for (int64_t d = 0; d < static_cast<int64_t>(want.dataset_sizes().size()); ++d)
+      for (int64_t c = 0; c < want.dataset_sizes()[static_cast<size_t>(d)]; ++c) {
+        CHECK(got->clip_id(d, c) == want.clip_id(d, c));
+        const auto a = got->tokens(d, c), b = want.tokens(d, c);
+        for (size_t m = 0; m < b.size(); ++m) {
+          REQUIRE(a[m].defined() == b[m].defined());
+          if (b[m].defined()) CHECK(a[m].equal(b[m]));
+        }
+      }
+  }
+  const std::unique_ptr<TokenCorpus> train = open_token_corpus(root, "train", {});
+  CHECK_THAT(error_of([&] {
+               train->require("cam", {{8}, 256});
+             }),
+             Contains(root + ": 'cam' was tokenized with 256 codes on a 5 grid; the config expects 256 codes on 8"));
+  CHECK_THAT(error_of([&] {
+               train->require("gaze", {{5}, 256});
+             }),
+             Contains(root + ": no modality 'gaze' (the shards have: rgb, cam)"));
+  // Without the export's manifest: a folder of <modality>/<dataset>/ shards is the train split.
+  fs::remove(wds_manifest_path(root));
+  const std::unique_ptr<TokenCorpus> official = open_token_corpus(root + "/train", "train", modalities());
+  CHECK(official->dataset_sizes() == std::vector<int64_t>{5, 3});
+  CHECK_FALSE(official->tokens(1, 0)[1].defined());  // sim has no cam
+  CHECK(official->tokens(0, 4)[1].equal(TokenDatabase(db, "train").tokens(0, 4)[1]));
+  CHECK(open_token_corpus(root + "/train", "val", modalities())->dataset_sizes().empty());
+}
+
 TEST_CASE("wds shards: what we write loads as the official loader reads it", "[unit][tokendb][wds]") {
   if (!have_numpy()) return;  // scripts/setup.sh installs python3-numpy for the tests
   test::TempDir dir;
@@ -130,12 +171,13 @@ TEST_CASE("wds shards: shards made by tarfile and numpy.savez_compressed import 
           "[unit][tokendb][wds]") {
   if (!have_numpy()) return;
   test::TempDir dir;
-  // Two samples per modality, listed out of name order; rgb tokens int32 [2, 2, 2], cam int64 [5].
+  // The official mixture's <modality>/<dataset>/token/ layout; two samples per modality, out of name
+  // order; rgb tokens int32 [2, 2, 2], cam int64 [5].
   const std::string script = fmt::format(
       "import io, os, tarfile, numpy as np\n"
       "for mod, shape, dt in [('rgb', (2, 2, 2), np.int32), ('cam', (5,), np.int64)]:\n"
-      "    os.makedirs('{0}/' + mod + '/holo', exist_ok=True)\n"
-      "    with tarfile.open('{0}/' + mod + '/holo/shard-000000.tar', 'w') as t:\n"
+      "    os.makedirs('{0}/' + mod + '/holo/token', exist_ok=True)\n"
+      "    with tarfile.open('{0}/' + mod + '/holo/token/shard-000000.tar', 'w') as t:\n"
       "        for key, base in [('R07_3', 100), ('R07_1', 200)]:\n"
       "            b = io.BytesIO(); np.savez_compressed(b, (np.arange(np.prod(shape)) + "
       "base).reshape(shape).astype(dt))\n"
@@ -221,10 +263,35 @@ TEST_CASE("wds shards: damage and mismatches name the shard and the member", "[u
     fs::remove(rgb / "shard-000002.tar");
     fs::remove(cam / "shard-000002.tar");
     CHECK_THAT(import(), Contains(wds_manifest_path(root) + ": ego / train lists 5 samples, its shards hold 4"));
+    CHECK_THAT(error_of([&] { WdsTokenSource(root, "train", {}); }),
+               Contains(wds_manifest_path(root) + ": ego / train lists 5 samples, its shards hold 4"));
+  }
+  SECTION("a shard only one modality has, a sample in two shards") {
+    fs::copy_file(cam / "shard-000000.tar", cam / "shard-000003.tar");
+    CHECK_THAT(import(), Contains(cam.string() + ": 4 shards, " + rgb.string() + " has 3"));
+    fs::copy_file(rgb / "shard-000000.tar", rgb / "shard-000003.tar");
+    CHECK_THAT(import(), Contains(rgb.string() + ": sample 'ego_train_0' is in the shards twice"));
+  }
+  SECTION("a member that is not a zip archive") {
+    rewrite(cam / "shard-000000.tar", {{"ego_train_0.npz", "not a zip"}, member(cam / "shard-000000.tar", 1)});
+    CHECK_THAT(import(), Contains("cam/ego/shard-000000.tar: member ego_train_0.npz: not an .npz file (not a zip"));
   }
   SECTION("official shards without the tokenizers") {
     fs::remove(wds_manifest_path(root));
     CHECK_THAT(import(), Contains(": no egom2p_manifest.yaml (shards not written by egom2p): give the tokenizers"));
+  }
+  SECTION("folders that hold no shards") {
+    WdsImportOptions options;
+    options.modalities = modalities();
+    fs::create_directories(dir / "empty");
+    CHECK_THAT(error_of([&] { import_wds((dir / "empty").string(), (dir / "e").string(), options); }),
+               Contains("empty: no <modality>/<dataset>/ folders of shards"));
+    CHECK_THAT(error_of([&] { import_wds((dir / "nowhere").string(), (dir / "e").string(), options); }),
+               Contains("nowhere: no such folder"));
+    CHECK_THAT(error_of([&] { WdsTokenSource((dir / "nowhere").string(), "train", options.modalities); }),
+               Contains("nowhere: no such folder of token shards"));
+    CHECK_THAT(error_of([&] { export_wds(db, (dir / "w0").string(), 0); }),
+               Contains("samples per shard: 0, expected at least 1"));
   }
 }
 

@@ -1,0 +1,50 @@
+#pragma once
+// Reading official WebDataset token shards (wds_shards.h): one dataset's shards of one split
+// opened and checked as a whole (the same shards and the same samples in the same order for every
+// modality it has), and one sample's tokens out of its `.npz` member. What import_wds and
+// WdsTokenSource share.
+
+#include "framework/io/tar_archive.h"
+#include "framework/tokens/token_manifest.h"
+
+#include <ATen/core/Tensor.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace egom2p {
+
+/// `<split_root>/<modality>/<dataset>`.
+std::filesystem::path wds_shard_folder(const std::filesystem::path& split_root, const std::string& modality,
+                                       const std::string& dataset);
+
+/// One dataset's shards of one split, opened: the modalities it has and its samples by name.
+struct WdsDataset {
+  struct Sample {
+    std::string key;
+    int32_t shard = 0, member = 0;  // the same in every modality's shards (checked)
+  };
+  std::vector<size_t> mods;                                   // indices into the modalities it was opened with
+  std::vector<std::vector<std::unique_ptr<TarReader>>> tars;  // [mods slot][shard]
+  std::vector<Sample> samples;                                // sorted by key
+  int64_t shard_files() const;
+};
+
+/// Opens `<split_root>/<modality>/<dataset>/*.tar` (or `.../<dataset>/token/*.tar`) of each of
+/// `modalities` that has shards. DataError naming the shard and member when the modalities'
+/// shards differ in files, samples or their order, or a sample appears twice.
+WdsDataset open_wds_dataset(const std::filesystem::path& split_root, const std::string& dataset,
+                            const std::vector<TokenModalityInfo>& modalities);
+
+/// Sample `i`'s `arr_0` in modality slot `j`, checked against `info` (integers, the grid's
+/// shape, inside the codebook), as [n] int64. DataError naming the shard and member.
+at::Tensor wds_sample_tokens(const WdsDataset& d, size_t i, size_t j, const TokenModalityInfo& info);
+
+/// The datasets of a split root without a manifest: the folders under its modalities' folders.
+std::vector<std::string> wds_dataset_folders(const std::filesystem::path& split_root,
+                                             const std::vector<TokenModalityInfo>& modalities);
+
+}  // namespace egom2p

@@ -1,0 +1,79 @@
+#include "framework/tokens/wds_source.h"
+
+#include "framework/runtime/error.h"
+#include "framework/tokens/wds_shards.h"
+#include "framework/util/text_util.h"
+
+#include <ATen/ATen.h>
+#include <fmt/format.h>
+
+#include <filesystem>
+
+namespace egom2p {
+namespace fs = std::filesystem;
+
+WdsTokenSource::WdsTokenSource(const std::string& root, const std::string& split,
+                               const std::vector<TokenModalityInfo>& modalities)
+    : root_(root) {
+  EGOM2P_CHECK(fs::is_directory(root), IoError, "{}: no such folder of token shards", root);
+  const bool exported = fs::exists(wds_manifest_path(root));
+  fs::path split_root = fs::path(root) / split;
+  std::vector<std::string> names;
+  std::vector<int64_t> listed;  // an export's sample counts (-1: not listed)
+  if (exported) {
+    const TokenManifest m = read_token_manifest(wds_manifest_path(root));
+    manifest_.modalities = m.modalities;
+    for (const auto& d : m.datasets) {
+      names.push_back(d.name);
+      listed.push_back(d.split(split) ? d.split(split)->clips : 0);
+    }
+  } else {
+    manifest_.modalities = modalities;
+    if (!fs::is_directory(split_root)) split_root = split == "train" ? fs::path(root) : fs::path();
+    if (!split_root.empty()) names = wds_dataset_folders(split_root, modalities);
+  }
+  manifest_.complete = true;
+  manifest_.source = root;
+  for (const std::string& name : names) {
+    datasets_.push_back(split_root.empty() ? WdsDataset{} : open_wds_dataset(split_root, name, manifest_.modalities));
+    const WdsDataset& d = datasets_.back();
+    const int64_t want = listed.empty() ? -1 : listed[manifest_.datasets.size()];
+    EGOM2P_CHECK(want < 0 || want == static_cast<int64_t>(d.samples.size()), DataError,
+                 "{}: {} / {} lists {} samples, its shards hold {}", wds_manifest_path(root), name, split, want,
+                 d.samples.size());
+    TokenSplitInfo s{split, static_cast<int64_t>(d.samples.size()), 0,
+                     std::vector<int64_t>(manifest_.modalities.size(), 0)};
+    for (size_t m : d.mods) s.clips_with[m] = s.clips;
+    manifest_.datasets.push_back({name, {s}});
+  }
+}
+
+std::vector<int64_t> WdsTokenSource::dataset_sizes() const {
+  std::vector<int64_t> n;
+  for (const auto& d : datasets_) n.push_back(static_cast<int64_t>(d.samples.size()));
+  return n;
+}
+
+std::vector<at::Tensor> WdsTokenSource::tokens(int64_t dataset, int64_t clip) const {
+  const WdsDataset& d = datasets_.at(static_cast<size_t>(dataset));
+  std::vector<at::Tensor> out(manifest_.modalities.size());
+  for (size_t j = 0; j < d.mods.size(); ++j)
+    out[d.mods[j]] = wds_sample_tokens(d, static_cast<size_t>(clip), j, manifest_.modalities[d.mods[j]]);
+  return out;
+}
+
+const std::string& WdsTokenSource::clip_id(int64_t dataset, int64_t clip) const {
+  return datasets_.at(static_cast<size_t>(dataset)).samples.at(static_cast<size_t>(clip)).key;
+}
+
+void WdsTokenSource::require(const std::string& name, const TokenLayout& layout) const {
+  const int64_t m = manifest_.modality_index(name);
+  EGOM2P_CHECK(m >= 0, DataError, "{}: no modality '{}' (the shards have: {})", root_, name,
+               join(manifest_.modality_names(), ", "));
+  const TokenLayout& t = manifest_.modalities[static_cast<size_t>(m)].layout;
+  EGOM2P_CHECK(t.codebook_size == layout.codebook_size && t.grid == layout.grid, DataError,
+               "{}: '{}' was tokenized with {} codes on a {} grid; the config expects {} codes on {}", root_, name,
+               t.codebook_size, t.grid_string(), layout.codebook_size, layout.grid_string());
+}
+
+}  // namespace egom2p
