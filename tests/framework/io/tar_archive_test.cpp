@@ -17,7 +17,7 @@ bool have_python() { return test::run_command("/usr/bin/python3 -c 'import tarfi
 
 const std::string kLong = std::string(60, 'd') + "/" + std::string(70, 'e') + "/sample_0001.npz";  // 147 bytes
 
-TEST_CASE("tar: Python's ustar, GNU and pax archives read with their names; folders and links skipped", "[unit][tar]") {
+TEST_CASE("tar: Python's ustar, GNU and pax archives read with their names, folders and links skipped", "[unit][tar]") {
   if (!have_python()) return;
   test::TempDir dir;
   const std::string script = fmt::format(
