@@ -21,7 +21,8 @@ void run_verify(const std::string& db) {
 
 struct TokenizeOptionsCli {
   ConfigOptions config;
-  std::string info, verify, format = "db", export_wds, import_wds, out, split = "train";
+  std::string info, verify, format = "db", export_wds, out, split = "train";
+  std::vector<std::string> import_wds;
   int64_t samples_per_shard = 1000;
 };
 
@@ -45,8 +46,9 @@ void add_cmd_tokenize(CLI::App& app, GlobalOptions& global) {
       ->check(CLI::IsMember({"db", "wds"}));
   cmd->add_option("--export-wds", o->export_wds, "write a finished database as official shards in --out instead");
   cmd->add_option("--import", o->import_wds,
-                  "official shards (a folder of <modality>/<dataset>/*.tar, or an --export-wds output) into a "
-                  "database at --out; shards from elsewhere need --config for the tokenizers");
+                  "official shards into a database at --out: an --export-wds output, or folders of "
+                  "<modality>/<dataset>/*.tar and mixture data_path patterns (<root>/[rgb,cam]/<dataset>/"
+                  "shard-{000000..000040}.tar), which need --config for the tokenizers");
   cmd->add_option("--out", o->out, "--export-wds: the shard root; --import: the database");
   cmd->add_option("--split", o->split, "--import of official shards: the split they are");
   cmd->add_option("--samples-per-shard", o->samples_per_shard, "--export-wds: samples per tar (the official 1000)")

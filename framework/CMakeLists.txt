@@ -54,6 +54,7 @@ egom2p_add_library(NAME framework UNITY 10
     tokens/token_manifest.cpp
     tokens/token_shard.cpp
     tokens/tokenize_run.cpp
+    tokens/wds_pattern.cpp
     tokens/wds_read.cpp
     tokens/wds_shards.cpp
     tokens/wds_source.cpp

@@ -123,8 +123,8 @@ void export_token_shards(const std::string& db, const std::string& root, int64_t
   print_wds_summary("wrote", export_wds(db, root, samples_per_shard), "official shards in " + root);
 }
 
-void import_token_shards(const std::string& root, const std::string& db, const Config* config, const std::string& file,
-                         const std::string& split) {
+void import_token_shards(const std::vector<std::string>& sources, const std::string& db, const Config* config,
+                         const std::string& file, const std::string& split) {
   WdsImportOptions options;
   options.split = split;
   LoadedTokenizers tokenizers;
@@ -134,7 +134,7 @@ void import_token_shards(const std::string& root, const std::string& db, const C
     options.modalities = tokenizers.infos();
     options.shard_clips = cfg.shard_clips;
   }
-  print_wds_summary("imported", import_wds(root, db, options), "database in " + db);
+  print_wds_summary("imported", import_wds(sources, db, options), "database in " + db);
 }
 
 /// The coverage table (the paper's Table 1): datasets x modalities, clips per split, tokens.

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace egom2p::pipeline {
 
@@ -19,11 +20,11 @@ void tokenize_clips(const Config& config, const std::string& file, bool official
 /// A finished database as official shards under `root`.
 void export_token_shards(const std::string& db, const std::string& root, int64_t samples_per_shard);
 
-/// Official shards under `root` into a database at `db`. Shards egom2p wrote carry their
-/// tokenizers; others take them from `config`'s `tokenize.tokenizers` (then `root` is one split,
-/// named `split`).
-void import_token_shards(const std::string& root, const std::string& db, const Config* config, const std::string& file,
-                         const std::string& split);
+/// Official shards (an export, or folders and data_path patterns: wds_shards.h) into a database
+/// at `db`. Shards egom2p wrote carry their tokenizers; others take them from `config`'s
+/// `tokenize.tokenizers` (then the sources are one split, named `split`).
+void import_token_shards(const std::vector<std::string>& sources, const std::string& db, const Config* config,
+                         const std::string& file, const std::string& split);
 
 /// The coverage table of the database at `db`: its modalities, then datasets x splits and
 /// modalities, with token counts.

@@ -60,28 +60,29 @@ void check_aligned(const WdsDataset& d, size_t shard) {
 
 }  // namespace
 
-WdsDataset open_wds_dataset(const fs::path& split_root, const std::string& dataset,
-                            const std::vector<TokenModalityInfo>& modalities) {
+WdsDataset open_wds_shards(const std::vector<std::vector<fs::path>>& files) {
   WdsDataset d;
-  std::vector<std::string> names;
-  fs::path named_by;
-  for (size_t k = 0; k < modalities.size(); ++k) {
-    fs::path folder = wds_shard_folder(split_root, modalities[k].name, dataset);
-    if (tar_names(folder).empty()) folder /= "token";  // the official mixture's <modality>/<dataset>/token/
-    const std::vector<std::string> here = tar_names(folder);
-    if (here.empty()) continue;
-    if (d.mods.empty()) names = here, named_by = folder;
+  const std::vector<fs::path>* first = nullptr;
+  std::vector<std::string> names;  // the first list's file names, sorted
+  for (size_t k = 0; k < files.size(); ++k) {
+    if (files[k].empty()) continue;
+    std::vector<std::string> here;
+    for (const auto& f : files[k]) here.push_back(f.filename().string());
+    std::sort(here.begin(), here.end());
+    if (!first) first = &files[k], names = here;
+    const std::string folder = files[k].front().parent_path().string(),
+                      named_by = first->front().parent_path().string();
     for (const auto& n : names)
       EGOM2P_CHECK(std::binary_search(here.begin(), here.end(), n), DataError,
-                   "{}: no {} (its sibling {} has it): every modality of a dataset needs the same shards",
-                   folder.string(), n, named_by.string());
-    EGOM2P_CHECK(here.size() == names.size(), DataError, "{}: {} shards, {} has {}", folder.string(), here.size(),
-                 named_by.string(), names.size());
+                   "{}: no {} (its sibling {} has it): every modality of a dataset needs the same shards", folder, n,
+                   named_by);
+    EGOM2P_CHECK(here.size() == names.size(), DataError, "{}: {} shards, {} has {}", folder, here.size(), named_by,
+                 names.size());
     d.mods.push_back(k);
     d.tars.emplace_back();
-    for (const auto& n : names) d.tars.back().push_back(std::make_unique<TarReader>((folder / n).string()));
+    for (const auto& f : files[k]) d.tars.back().push_back(std::make_unique<TarReader>(f.string()));
   }
-  for (size_t s = 0; s < names.size(); ++s) {
+  for (size_t s = 0; first && s < first->size(); ++s) {
     check_aligned(d, s);
     const TarReader& tar = *d.tars[0][s];
     for (size_t i = 0; i < tar.members().size(); ++i)
@@ -90,8 +91,24 @@ WdsDataset open_wds_dataset(const fs::path& split_root, const std::string& datas
   std::sort(d.samples.begin(), d.samples.end(), [](const auto& a, const auto& b) { return a.key < b.key; });
   for (size_t i = 1; i < d.samples.size(); ++i)
     EGOM2P_CHECK(d.samples[i].key != d.samples[i - 1].key, DataError, "{}: sample '{}' is in the shards twice",
-                 wds_shard_folder(split_root, modalities[d.mods[0]].name, dataset).string(), d.samples[i].key);
+                 first->front().parent_path().string(), d.samples[i].key);
   return d;
+}
+
+std::vector<std::vector<fs::path>> wds_folder_files(const fs::path& split_root, const std::string& dataset,
+                                                    const std::vector<TokenModalityInfo>& modalities) {
+  std::vector<std::vector<fs::path>> files(modalities.size());
+  for (size_t k = 0; k < modalities.size(); ++k) {
+    fs::path folder = wds_shard_folder(split_root, modalities[k].name, dataset);
+    if (tar_names(folder).empty()) folder /= "token";  // the official mixture's <modality>/<dataset>/token/
+    for (const auto& n : tar_names(folder)) files[k].push_back(folder / n);
+  }
+  return files;
+}
+
+WdsDataset open_wds_dataset(const fs::path& split_root, const std::string& dataset,
+                            const std::vector<TokenModalityInfo>& modalities) {
+  return open_wds_shards(wds_folder_files(split_root, dataset, modalities));
 }
 
 namespace {

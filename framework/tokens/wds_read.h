@@ -33,6 +33,17 @@ struct WdsDataset {
   int64_t shard_files() const;
 };
 
+/// Opens the shard files of one dataset: files[k] of modality k (empty: the dataset lacks it).
+/// DataError naming the shard and member when the modalities' lists differ in file names, or
+/// their shards in samples or their order, or a sample appears twice.
+WdsDataset open_wds_shards(const std::vector<std::vector<std::filesystem::path>>& files);
+
+/// The `*.tar` files of `<split_root>/<modality>/<dataset>` (or `.../<dataset>/token/`) per modality,
+/// sorted by name.
+std::vector<std::vector<std::filesystem::path>> wds_folder_files(const std::filesystem::path& split_root,
+                                                                 const std::string& dataset,
+                                                                 const std::vector<TokenModalityInfo>& modalities);
+
 /// Opens `<split_root>/<modality>/<dataset>/*.tar` (or `.../<dataset>/token/*.tar`) of each of
 /// `modalities` that has shards. DataError naming the shard and member when the modalities'
 /// shards differ in files, samples or their order, or a sample appears twice.

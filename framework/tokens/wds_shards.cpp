@@ -9,7 +9,9 @@
 #include "framework/tokens/token_database.h"
 #include "framework/tokens/token_database_writer.h"
 #include "framework/tokens/token_index.h"
+#include "framework/tokens/wds_pattern.h"
 #include "framework/tokens/wds_read.h"
+#include "framework/util/text_util.h"
 
 #include <ATen/ATen.h>
 #include <fmt/format.h>
@@ -141,38 +143,93 @@ int64_t import_dataset(TokenDatabaseWriter& w, const WdsDataset& d, const std::s
 
 }  // namespace
 
-WdsSummary import_wds(const std::string& root, const std::string& db, const WdsImportOptions& options) {
-  EGOM2P_CHECK(fs::is_directory(root), IoError, "{}: no such folder", root);
-  TokenManifest plan;  // what to import: the export's manifest, or the options' modalities
-  const bool exported = fs::exists(wds_manifest_path(root));
-  if (exported) {
-    plan = read_token_manifest(wds_manifest_path(root));
-  } else {
-    EGOM2P_CHECK(!options.modalities.empty(), UsageError,
-                 "{}: no egom2p_manifest.yaml (shards not written by egom2p): give the tokenizers (--config)", root);
-    plan.modalities = options.modalities;
-    plan.shard_clips = options.shard_clips;
-    plan.source = root;
-    for (const std::string& name : wds_dataset_folders(root, plan.modalities))
-      plan.datasets.push_back({name, {TokenSplitInfo{options.split, -1, 0, {}}}});
-    EGOM2P_CHECK(!plan.datasets.empty(), DataError, "{}: no <modality>/<dataset>/ folders of shards", root);
+namespace {
+
+/// One dataset of one split to import: its shard files per manifest modality.
+struct PlannedDataset {
+  std::string name, split;
+  int64_t listed = -1;  // the export's sample count, -1 when none
+  std::vector<std::vector<fs::path>> files;
+};
+
+PlannedDataset from_pattern(const std::string& pattern, const std::vector<TokenModalityInfo>& mods,
+                            const std::string& split) {
+  const WdsDataPath p = parse_data_path(pattern);
+  PlannedDataset d{p.dataset, split, -1, std::vector<std::vector<fs::path>>(mods.size())};
+  std::vector<size_t> index;  // of each listed modality in `mods`, all checked before any file
+  for (const std::string& name : p.modalities) {
+    const auto it = std::find_if(mods.begin(), mods.end(), [&](const auto& m) { return m.name == name; });
+    EGOM2P_CHECK(it != mods.end(), UsageError, "{}: modality '{}' is not one of the tokenizers' ({})", pattern, name,
+                 join(modality_names(mods), ", "));
+    index.push_back(static_cast<size_t>(it - mods.begin()));
   }
+  for (size_t j = 0; j < index.size(); ++j)
+    for (const std::string& f : p.shards[j]) {
+      EGOM2P_CHECK(fs::is_regular_file(f), IoError, "{}: no such shard (from {})", f, pattern);
+      d.files[index[j]].push_back(f);
+    }
+  return d;
+}
+
+/// What to import: the export's manifest and datasets, or the options' tokenizers and the
+/// datasets of every folder and pattern.
+std::vector<PlannedDataset> plan_import(const std::vector<std::string>& sources, const WdsImportOptions& options,
+                                        TokenManifest& plan) {
+  std::vector<PlannedDataset> out;
+  if (sources.size() == 1 && !is_data_path_pattern(sources[0]) && fs::exists(wds_manifest_path(sources[0]))) {
+    plan = read_token_manifest(wds_manifest_path(sources[0]));
+    for (const auto& d : plan.datasets)
+      for (const auto& s : d.splits)
+        out.push_back(
+            {d.name, s.name, s.clips, wds_folder_files(fs::path(sources[0]) / s.name, d.name, plan.modalities)});
+    return out;
+  }
+  EGOM2P_CHECK(!options.modalities.empty(), UsageError,
+               "{}: no egom2p_manifest.yaml (shards not written by egom2p): give the tokenizers (--config)",
+               sources.at(0));
+  plan.modalities = options.modalities;
+  plan.shard_clips = options.shard_clips;
+  plan.source = join(sources, " ");
+  for (const std::string& src : sources) {
+    if (is_data_path_pattern(src)) {
+      out.push_back(from_pattern(src, plan.modalities, options.split));
+      continue;
+    }
+    EGOM2P_CHECK(fs::is_directory(src), IoError, "{}: no such folder", src);
+    const std::vector<std::string> names = wds_dataset_folders(src, plan.modalities);
+    EGOM2P_CHECK(!names.empty(), DataError, "{}: no <modality>/<dataset>/ folders of shards", src);
+    for (const std::string& name : names)
+      out.push_back({name, options.split, -1, wds_folder_files(src, name, plan.modalities)});
+  }
+  for (size_t i = 0; i < out.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      EGOM2P_CHECK(out[i].name != out[j].name, UsageError, "{}: dataset '{}' is given twice", plan.source, out[i].name);
+  return out;
+}
+
+}  // namespace
+
+WdsSummary import_wds(const std::vector<std::string>& sources, const std::string& db, const WdsImportOptions& options) {
+  EGOM2P_CHECK(!sources.empty(), UsageError, "tokenize --import: no shards given");
+  TokenManifest plan;
+  const std::vector<PlannedDataset> datasets = plan_import(sources, options, plan);
   const FolderLock lock(db, "tokenize --import");
   TokenDatabaseWriter w(db, plan.modalities, plan.shard_clips, plan.source);
   WdsSummary summary;
-  for (const auto& d : plan.datasets) {
-    for (const auto& s : d.splits) {
-      const fs::path split_root = exported ? fs::path(root) / s.name : fs::path(root);
-      const WdsDataset shards = open_wds_dataset(split_root, d.name, plan.modalities);
-      const int64_t n = import_dataset(w, shards, d.name, s.name);
-      EGOM2P_CHECK(s.clips < 0 || n == s.clips, DataError, "{}: {} / {} lists {} samples, its shards hold {}",
-                   wds_manifest_path(root), d.name, s.name, s.clips, n);
-      summary.samples += n;
-      summary.shards += shards.shard_files();
-    }
+  for (const PlannedDataset& d : datasets) {
+    const WdsDataset shards = open_wds_shards(d.files);
+    const int64_t n = import_dataset(w, shards, d.name, d.split);
+    EGOM2P_CHECK(d.listed < 0 || n == d.listed, DataError, "{}: {} / {} lists {} samples, its shards hold {}",
+                 wds_manifest_path(sources[0]), d.name, d.split, d.listed, n);
+    summary.samples += n;
+    summary.shards += shards.shard_files();
   }
   w.finish();
   return summary;
+}
+
+WdsSummary import_wds(const std::string& root, const std::string& db, const WdsImportOptions& options) {
+  return import_wds(std::vector<std::string>{root}, db, options);
 }
 
 }  // namespace egom2p

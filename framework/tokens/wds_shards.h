@@ -45,5 +45,8 @@ struct WdsImportOptions {
 /// member is checked: DataError naming the shard and member for misaligned or missing samples, a
 /// truncated tar, an .npz without `arr_0`, tokens of another shape or outside the codebook.
 WdsSummary import_wds(const std::string& root, const std::string& db, const WdsImportOptions& options);
+/// The same from several sources: one egom2p export, or folders of `<modality>/<dataset>/*.tar`
+/// and mixture `data_path` patterns (wds_pattern.h; one dataset each, its shards as listed).
+WdsSummary import_wds(const std::vector<std::string>& sources, const std::string& db, const WdsImportOptions& options);
 
 }  // namespace egom2p

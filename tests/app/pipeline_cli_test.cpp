@@ -387,6 +387,12 @@ TEST_CASE("CLI tokenize: official shards written, read back byte for byte, and i
   REQUIRE(r.exit_code == 0);
   CHECK(token_files(dir / "other", "synth_full/train") == token_files(db, "synth_full/train"));
   CHECK(cli("tokenize --verify " + path(dir / "other")).exit_code == 0);
+  // The mixture's data_path form names the same shards.
+  r = cli("tokenize --import '" + path(wds / "train") +
+          "/[rgb,depth,gaze]/synth_full/shard-{000000..000000}.tar' --out " + path(dir / "pattern") + " " + config);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(token_files(dir / "pattern", "synth_full/train") == token_files(db, "synth_full/train"));
   // Training on them reads each modality the config lays out that has shards.
   r = cli(train_args(wds / "train") + steps + path(dir / "pt_official"));
   INFO(r.output);

@@ -8,6 +8,7 @@
 #include "framework/runtime/error.h"
 #include "framework/tokens/token_corpus.h"
 #include "framework/tokens/token_store.h"
+#include "framework/tokens/wds_pattern.h"
 #include "framework/tokens/wds_source.h"
 #include "tests/test_support.h"
 
@@ -320,4 +321,52 @@ TEST_CASE("wds shards: what the official layout cannot hold is refused on export
   }
   CHECK_THAT(error_of([&] { export_wds(db + "2", (dir / "wds2").string()); }),
              Contains("ego / train: clip id 'a.b' has a '.', where WebDataset would cut its sample name"));
+}
+
+TEST_CASE("wds shards: brace expansion as Python's braceexpand gives it", "[unit][tokendb][wds]") {
+  using V = std::vector<std::string>;
+  CHECK(brace_expand("shard-{000000..000002}.tar") == V{"shard-000000.tar", "shard-000001.tar", "shard-000002.tar"});
+  CHECK(brace_expand("{8..10}") == V{"8", "9", "10"});
+  CHECK(brace_expand("{009..011}") == V{"009", "010", "011"});
+  CHECK(brace_expand("{3..1}") == V{"3", "2", "1"});
+  CHECK(brace_expand("{a,b}-{1..2}") == V{"a-1", "a-2", "b-1", "b-2"});
+  CHECK(brace_expand("plain.tar") == V{"plain.tar"});
+  CHECK_THROWS_WITH(brace_expand("shard-{0..2.tar"), Contains("shard-{0..2.tar: a '{' without its '}'"));
+  CHECK_THROWS_WITH(brace_expand("{a,{b,c}}"), Contains("nested braces are not supported"));
+  CHECK_THROWS_WITH(brace_expand("a}"), Contains("a '}' without its '{'"));
+}
+
+TEST_CASE("wds shards: the mixture's data_path patterns import the shards they name", "[unit][tokendb][wds]") {
+  test::TempDir dir;
+  const std::string db = (dir / "db").string(), root = (dir / "wds").string();
+  write_db(db);
+  export_wds(db, root, 2);
+  fs::remove(wds_manifest_path(root));
+  WdsImportOptions options;
+  options.modalities = modalities();
+  // Two of ego's three shards (4 of its 5 clips), with both modalities; all of sim's, rgb only.
+  const std::vector<std::string> patterns{root + "/train/[rgb,cam]/ego/shard-{000000..000001}.tar",
+                                          root + "/train/[rgb]/sim/shard-{000000..000001}.tar"};
+  const WdsSummary s = import_wds(patterns, (dir / "back").string(), options);
+  CHECK(s.samples == 7);
+  CHECK(s.shards == 6);
+  const TokenDatabase got((dir / "back").string(), "train"), want(db, "train");
+  REQUIRE(got.dataset_sizes() == std::vector<int64_t>{4, 3});
+  for (int64_t c = 0; c < 4; ++c) {
+    CHECK(got.clip_id(0, c) == want.clip_id(0, c));
+    CHECK(got.tokens(0, c)[1].equal(want.tokens(0, c)[1]));
+  }
+  CHECK_FALSE(got.tokens(1, 2)[1].defined());
+  CHECK_THAT(error_of([&] { import_wds({root + "/train/[rgb,gaze]/ego/shard-0.tar"}, (dir / "x").string(), options); }),
+             Contains("modality 'gaze' is not one of the tokenizers' (rgb, cam)"));
+  CHECK_THAT(error_of([&] {
+               import_wds({root + "/train/[rgb]/ego/shard-{000000..000004}.tar"}, (dir / "x").string(), options);
+             }),
+             Contains("/train/rgb/ego/shard-000003.tar: no such shard (from "));
+  CHECK_THAT(error_of([&] { import_wds({root + "/train/rgb/ego/shard-{0..1}.tar"}, (dir / "x").string(), options); }),
+             Contains("expected a data_path with a [modality,...] folder"));
+  CHECK_THAT(error_of([&] {
+               import_wds({patterns[0], patterns[0]}, (dir / "x").string(), options);
+             }),
+             Contains("dataset 'ego' is given twice"));
 }
