@@ -4,13 +4,10 @@
 #include "framework/modality/tokenizer.h"
 #include "framework/runtime/error.h"
 #include "framework/tokens/dirichlet_sampler.h"
-#include "framework/tokens/wds_shards.h"
 #include "framework/training/trainer.h"
 #include "pipeline/tokenizer_setup.h"
 
 #include <torch/torch.h>
-
-#include <filesystem>
 
 namespace egom2p::pipeline {
 
@@ -59,13 +56,7 @@ std::unique_ptr<TokenCorpus> open_pretrain_tokens(const Config& config, const st
 }
 
 TokenManifest pretrain_tokens_manifest(const Config& config, const std::string& tokens) {
-  namespace fs = std::filesystem;
-  if (fs::exists(wds_manifest_path(tokens)) && !fs::exists(manifest_path(tokens)))
-    return read_token_manifest(wds_manifest_path(tokens));
-  if (fs::exists(manifest_path(tokens)) || !fs::is_directory(tokens)) return read_token_manifest(manifest_path(tokens));
-  TokenManifest m;
-  m.modalities = configured_modalities(config);
-  return m;
+  return token_corpus_manifest(tokens, configured_modalities(config));
 }
 
 models::EgoM2P build_model(const Config& config, const TokenCorpus& db) {

@@ -82,6 +82,30 @@ inline CommandResult egom2p_cli(const std::string& args) {
   return run_command(std::string(EGOM2P_BINARY) + " " + args);
 }
 
+/// Whether Debian's python3 imports `module` (tests checked against Python skip without it;
+/// scripts/setup.sh installs python3-numpy and python3-torch for them).
+inline bool python_has(const std::string& module) {
+  return run_command("/usr/bin/python3 -c 'import " + module + "'").exit_code == 0;
+}
+
+/// Runs `script` with python3, from a file in `dir` (the test's temporary folder).
+inline CommandResult run_python(const std::filesystem::path& dir, const std::string& script) {
+  write_text(dir / "script.py", script);
+  return run_command("/usr/bin/python3 " + (dir / "script.py").string());
+}
+
+/// The message of the `E` that `f` throws, "(no error)" when it throws none (another exception
+/// passes through and fails the test).
+template <class E, class F>
+std::string error_message(F f) {
+  try {
+    f();
+  } catch (const E& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
 /// The values of a name -> plugin map, in name order (what curation takes).
 template <class Map>
 std::vector<typename Map::mapped_type> values_of(const Map& map) {

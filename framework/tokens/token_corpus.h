@@ -19,9 +19,11 @@ class TokenCorpus : public TokenSource {
   virtual const std::string& clip_id(int64_t dataset, int64_t clip) const = 0;
   /// What errors name: the database's manifest, or the shard root.
   virtual std::string where() const = 0;
+  /// How errors say what it holds: "the database has", "the shards have".
+  virtual const char* holds() const = 0;
   /// DataError naming where() unless it has modality `name` with this codebook and grid (a model
   /// refuses tokens made for another configuration).
-  virtual void require(const std::string& name, const TokenLayout& layout) const = 0;
+  void require(const std::string& name, const TokenLayout& layout) const;
   int64_t num_modalities() const override { return static_cast<int64_t>(manifest().modalities.size()); }
 };
 
@@ -31,5 +33,9 @@ class TokenCorpus : public TokenSource {
 /// read for those of `modalities` (names and layouts) that have shards.
 std::unique_ptr<TokenCorpus> open_token_corpus(const std::string& path, const std::string& split,
                                                const std::vector<TokenModalityInfo>& modalities);
+
+/// What open_token_corpus would read at `path`, without opening it: the database's or the
+/// export's manifest, or `modalities` (official shards carry none).
+TokenManifest token_corpus_manifest(const std::string& path, const std::vector<TokenModalityInfo>& modalities);
 
 }  // namespace egom2p

@@ -8,7 +8,6 @@
 #include "framework/runtime/error.h"
 #include "framework/tokens/token_format.h"
 #include "framework/util/crc32c.h"
-#include "framework/util/text_util.h"
 
 #include <ATen/ATen.h>
 #include <fmt/format.h>
@@ -112,18 +111,6 @@ std::vector<at::Tensor> TokenDatabase::tokens(int64_t dataset, int64_t clip) con
   }
   count_read(read);
   return out;
-}
-
-void TokenDatabase::require(const std::string& name, const TokenLayout& layout) const {
-  const std::string mpath = manifest_path(db_);
-  const int64_t m = manifest_.modality_index(name);
-  std::vector<std::string> names;
-  for (const auto& t : manifest_.modalities) names.push_back(t.name);
-  EGOM2P_CHECK(m >= 0, DataError, "{}: no modality '{}' (the database has: {})", mpath, name, join(names, ", "));
-  const auto& t = manifest_.modalities[static_cast<size_t>(m)];
-  EGOM2P_CHECK(t.layout.codebook_size == layout.codebook_size && t.layout.grid == layout.grid, DataError,
-               "{}: '{}' was tokenized with {} codes on a {} grid; the config expects {} codes on {}", mpath, name,
-               t.layout.codebook_size, t.layout.grid_string(), layout.codebook_size, layout.grid_string());
 }
 
 TokenVerifyReport verify_token_database(const std::string& db) {

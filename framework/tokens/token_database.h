@@ -26,7 +26,7 @@ class TokenDatabase final : public TokenCorpus {
   std::vector<at::Tensor> tokens(int64_t dataset, int64_t clip) const override;
   const std::string& clip_id(int64_t dataset, int64_t clip) const override;
   std::string where() const override;
-  void require(const std::string& name, const TokenLayout& layout) const override;
+  const char* holds() const override { return "the database has"; }
 
  private:
   struct ClipRef {

@@ -2,7 +2,6 @@
 
 #include "framework/runtime/error.h"
 #include "framework/tokens/wds_shards.h"
-#include "framework/util/text_util.h"
 
 #include <ATen/ATen.h>
 #include <fmt/format.h>
@@ -64,16 +63,6 @@ std::vector<at::Tensor> WdsTokenSource::tokens(int64_t dataset, int64_t clip) co
 
 const std::string& WdsTokenSource::clip_id(int64_t dataset, int64_t clip) const {
   return datasets_.at(static_cast<size_t>(dataset)).samples.at(static_cast<size_t>(clip)).key;
-}
-
-void WdsTokenSource::require(const std::string& name, const TokenLayout& layout) const {
-  const int64_t m = manifest_.modality_index(name);
-  EGOM2P_CHECK(m >= 0, DataError, "{}: no modality '{}' (the shards have: {})", root_, name,
-               join(manifest_.modality_names(), ", "));
-  const TokenLayout& t = manifest_.modalities[static_cast<size_t>(m)].layout;
-  EGOM2P_CHECK(t.codebook_size == layout.codebook_size && t.grid == layout.grid, DataError,
-               "{}: '{}' was tokenized with {} codes on a {} grid; the config expects {} codes on {}", root_, name,
-               t.codebook_size, t.grid_string(), layout.codebook_size, layout.grid_string());
 }
 
 }  // namespace egom2p

@@ -21,7 +21,7 @@ class WdsTokenSource final : public TokenCorpus {
   std::vector<at::Tensor> tokens(int64_t dataset, int64_t clip) const override;
   const std::string& clip_id(int64_t dataset, int64_t clip) const override;
   std::string where() const override { return root_; }
-  void require(const std::string& name, const TokenLayout& layout) const override;
+  const char* holds() const override { return "the shards have"; }
 
  private:
   std::string root_;

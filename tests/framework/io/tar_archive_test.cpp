@@ -13,12 +13,10 @@ namespace {
 namespace fs = std::filesystem;
 using Catch::Contains;
 
-bool have_python() { return test::run_command("/usr/bin/python3 -c 'import tarfile'").exit_code == 0; }
-
 const std::string kLong = std::string(60, 'd') + "/" + std::string(70, 'e') + "/sample_0001.npz";  // 147 bytes
 
 TEST_CASE("tar: Python's ustar, GNU and pax archives read with their names, folders and links skipped", "[unit][tar]") {
-  if (!have_python()) return;
+  if (!test::python_has("tarfile")) return;
   test::TempDir dir;
   const std::string script = fmt::format(
       "import io, tarfile\n"
@@ -29,8 +27,7 @@ TEST_CASE("tar: Python's ustar, GNU and pax archives read with their names, fold
       "            i = tarfile.TarInfo(n); i.size = len(body); t.addfile(i, io.BytesIO(body))\n"
       "        l = tarfile.TarInfo('link'); l.type = tarfile.SYMTYPE; l.linkname = 'a.npz'; t.addfile(l)\n",
       dir.path().string(), kLong);
-  test::write_text(dir / "make.py", script);
-  REQUIRE(test::run_command("/usr/bin/python3 " + (dir / "make.py").string()).exit_code == 0);
+  REQUIRE(test::run_python(dir.path(), script).exit_code == 0);
   for (const char* name : {"ustar", "gnu", "pax"}) {
     INFO(name);
     const TarReader tar((dir / (std::string(name) + ".tar")).string());
@@ -43,7 +40,7 @@ TEST_CASE("tar: Python's ustar, GNU and pax archives read with their names, fold
 }
 
 TEST_CASE("tar: what we write Python's tarfile reads, long names through the ustar prefix", "[unit][tar]") {
-  if (!have_python()) return;
+  if (!test::python_has("tarfile")) return;
   test::TempDir dir;
   const std::string path = (dir / "ours.tar").string();
   {

@@ -78,12 +78,7 @@ void flip_byte(const fs::path& file, std::streamoff at) {
 
 template <class F>
 std::string error_of(F f) {
-  try {
-    f();
-  } catch (const DataError& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return test::error_message<DataError>(f);
 }
 
 }  // namespace

@@ -75,15 +75,8 @@ std::map<std::string, std::string> files_of(const fs::path& root) {
 
 template <class F>
 std::string error_of(F f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return test::error_message<Error>(f);
 }
-
-bool have_numpy() { return test::run_command("/usr/bin/python3 -c 'import numpy'").exit_code == 0; }
 
 }  // namespace
 
@@ -145,7 +138,7 @@ TEST_CASE("wds shards: read in place, every split gives the database's clips and
 }
 
 TEST_CASE("wds shards: what we write loads as the official loader reads it", "[unit][tokendb][wds]") {
-  if (!have_numpy()) return;  // scripts/setup.sh installs python3-numpy for the tests
+  if (!test::python_has("numpy")) return;  // scripts/setup.sh installs python3-numpy for the tests
   test::TempDir dir;
   write_db((dir / "db").string());
   export_wds((dir / "db").string(), (dir / "wds").string(), 2);
@@ -159,8 +152,7 @@ TEST_CASE("wds shards: what we write loads as the official loader reads it", "[u
       "b = np.load(io.BytesIO(c.extractfile('ego_train_1.npz').read()))['arr_0']\n"
       "print(names, a.dtype, a.shape, a[1, 0, 1], b.dtype, b.shape, b[3])\n",
       (dir / "wds").string());
-  test::write_text(dir / "check.py", script);
-  const auto r = test::run_command("/usr/bin/python3 " + (dir / "check.py").string());
+  const auto r = test::run_python(dir.path(), script);
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   // rgb of clip 1, token (1, 0, 1) = flat index 5; cam of clip 1, token 3: code() by hand.
@@ -170,7 +162,7 @@ TEST_CASE("wds shards: what we write loads as the official loader reads it", "[u
 
 TEST_CASE("wds shards: shards made by tarfile and numpy.savez_compressed import with their values",
           "[unit][tokendb][wds]") {
-  if (!have_numpy()) return;
+  if (!test::python_has("numpy")) return;
   test::TempDir dir;
   // The official mixture's <modality>/<dataset>/token/ layout; two samples per modality, out of name
   // order; rgb tokens int32 [2, 2, 2], cam int64 [5].
@@ -185,8 +177,7 @@ TEST_CASE("wds shards: shards made by tarfile and numpy.savez_compressed import 
       "            i = tarfile.TarInfo(key + '.npz'); i.size = len(b.getvalue()); t.addfile(i, "
       "io.BytesIO(b.getvalue()))\n",
       (dir / "shards").string());
-  test::write_text(dir / "make.py", script);
-  const auto r = test::run_command("/usr/bin/python3 " + (dir / "make.py").string());
+  const auto r = test::run_python(dir.path(), script);
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   WdsImportOptions options;
