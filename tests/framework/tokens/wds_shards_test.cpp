@@ -325,6 +325,8 @@ TEST_CASE("wds shards: brace expansion as Python's braceexpand gives it", "[unit
   CHECK_THROWS_WITH(brace_expand("shard-{0..2.tar"), Contains("shard-{0..2.tar: a '{' without its '}'"));
   CHECK_THROWS_WITH(brace_expand("{a,{b,c}}"), Contains("nested braces are not supported"));
   CHECK_THROWS_WITH(brace_expand("a}"), Contains("a '}' without its '{'"));
+  CHECK_THROWS_WITH(brace_expand("shard-{0..99999999}.tar"), Contains("the range {0..99999999} is too long"));
+  CHECK_THROWS_WITH(parse_data_path("/data/[rgb,cam]"), Contains("expected a dataset folder after the [modality,...]"));
 }
 
 TEST_CASE("wds shards: the mixture's data_path patterns import the shards they name", "[unit][tokendb][wds]") {
@@ -360,4 +362,6 @@ TEST_CASE("wds shards: the mixture's data_path patterns import the shards they n
                import_wds({patterns[0], patterns[0]}, (dir / "x").string(), options);
              }),
              Contains("dataset 'ego' is given twice"));
+  CHECK_THAT(error_of([&] { import_wds(std::vector<std::string>{}, (dir / "x").string(), options); }),
+             Contains("tokenize --import: no shards given"));
 }
